@@ -1,0 +1,15 @@
+//! Wind-farm physics for windarena: turbines, layouts, the steady-state Gaussian wake model
+//! with its yaw optimiser (PyWake-style), and the Dynamic Wake Meandering (DWM) simulator
+//! (DYNAMIKS-style), plus flow-field sampling for pictures.
+//!
+//! Everything is in SI units (m, s, m/s, W) and radians; degrees appear only where the
+//! field's conventions put them (meteorological wind direction at the API boundary).
+//! The equations and constants come from `shared/reference/physics-spec.md`; each is cited
+//! by section where it is used.
+
+pub mod layout;
+pub mod steady;
+pub mod turbine;
+
+pub use layout::{Layout, LayoutError};
+pub use turbine::{ct2a_madsen, Turbine, TurbineError};

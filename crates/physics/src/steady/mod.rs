@@ -1,0 +1,1 @@
+//! Steady-state engineering wake model (physics-spec §2). Under construction.
