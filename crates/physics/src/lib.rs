@@ -7,9 +7,11 @@
 //! The equations and constants come from `shared/reference/physics-spec.md`; each is cited
 //! by section where it is used.
 
+pub mod dwm;
 pub mod layout;
 pub mod steady;
 pub mod turbine;
 
 pub use layout::{Layout, LayoutError};
 pub use turbine::{ct2a_madsen, Turbine, TurbineError};
+pub use steady::{Inflow, SerialRefine, SteadyFarm, SteadyResult, SteadyWakeModel, YawOptimum};

@@ -1,0 +1,566 @@
+//! The time-domain wind farm: DYNAMIKS' `DWMFlowSimulation` as WindGym configures it
+//! (physics-spec §1): particles emitted at each rotor, moved by Hill-vortex self-induction,
+//! carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the summed wakes.
+
+use super::ainslie::AinslieProfile;
+use super::induction::InductionProfile;
+use super::particles::ParticleTrain;
+use super::rotor::CGI7;
+use crate::{ct2a_madsen, Layout, Turbine};
+use serde::{Deserialize, Serialize};
+
+/// Settings of the DWM simulator; the defaults are WindGym's (physics-spec §1.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DwmConfig {
+    /// Time step (s). WindGym's training scripts use 5 s.
+    pub dt_s: f64,
+    /// Particle spacing in rotor diameters (physics-spec §1.4: 0.2 D).
+    pub particle_spacing_d: f64,
+    /// Ambient turbulence intensity seen by the Ainslie eddy viscosity (WindGym: 0).
+    pub ti: f64,
+    /// Hill-vortex self-induction factor (physics-spec §1.6: 0.4).
+    pub hill_vortex_factor: f64,
+    /// Low-pass cut-off divisor: f_c = U / (divisor · D) (physics-spec §1.6: `CutOffFrq(4)`).
+    pub cutoff_divisor: f64,
+    /// Particles per turbine; `None` sizes the train from the farm length (physics-spec §1.4).
+    pub particles_per_turbine: Option<usize>,
+    /// Yaw actuator rate (degrees per time step; physics-spec §1.10: 1° per sim step).
+    pub yaw_rate_deg_per_step: f64,
+    /// Yaw limit (degrees, symmetric; physics-spec §1.10: ±90°).
+    pub yaw_limit_deg: f64,
+}
+
+impl Default for DwmConfig {
+    fn default() -> Self {
+        Self {
+            dt_s: 5.0,
+            particle_spacing_d: 0.2,
+            ti: 0.0,
+            hill_vortex_factor: 0.4,
+            cutoff_divisor: 4.0,
+            particles_per_turbine: None,
+            yaw_rate_deg_per_step: 1.0,
+            yaw_limit_deg: 90.0,
+        }
+    }
+}
+
+/// Errors constructing a [`DwmFarm`]; each names the offending input.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DwmError {
+    /// A value is outside its physical range.
+    #[error("invalid `{field}`: {message}")]
+    Invalid {
+        field: &'static str,
+        message: String,
+    },
+}
+
+fn invalid(field: &'static str, message: impl Into<String>) -> DwmError {
+    DwmError::Invalid {
+        field,
+        message: message.into(),
+    }
+}
+
+/// What a turbine senses after a step (true values, before any sensor error).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurbineState {
+    /// Rotor-average velocity (u, v, w) in the wind frame (m/s).
+    pub velocity: [f64; 3],
+    /// Sensed wind speed |U_rot| (m/s).
+    pub ws: f64,
+    /// Sensed wind direction wd + atan2(v, u) (degrees, meteorological).
+    pub wd_deg: f64,
+    /// Yaw misalignment (degrees).
+    pub yaw_deg: f64,
+    /// Power P_tab(u cos γ) (W).
+    pub power: f64,
+    /// Thrust coefficient CT_tab(u cos γ)·cos²γ.
+    pub ct: f64,
+}
+
+/// A wind farm simulated in time with the Dynamic Wake Meandering model.
+///
+/// ```
+/// use physics::{dwm::{DwmConfig, DwmFarm}, Layout, Turbine};
+/// let mut farm = DwmFarm::new(Turbine::v80(), Layout::paper(80.0), 6.5, 270.0, DwmConfig::default()).unwrap();
+/// farm.run(300.0);
+/// assert!((farm.power(0) - 371_000.0).abs() < 1.0); // upstream turbine in free stream
+/// assert_eq!(farm.power(1), 0.0); // fully waked: below cut-in (physics-spec §3 C6)
+/// ```
+#[derive(Debug, Clone)]
+pub struct DwmFarm {
+    turbine: Turbine,
+    layout: Layout,
+    config: DwmConfig,
+    ws: f64,
+    wd_deg: f64,
+    time: f64,
+    /// Rotor centres in the wind frame (m).
+    rotor: Vec<[f64; 3]>,
+    /// Yaw misalignment per turbine (rad).
+    yaw: Vec<f64>,
+    trains: Vec<ParticleTrain>,
+    /// Rotor-average velocity with wakes (wind frame).
+    rotor_vel: Vec<[f64; 3]>,
+    induction: InductionProfile,
+    /// Low-pass coefficient α of the particle base velocity (physics-spec §1.6).
+    alpha: f64,
+    spacing: f64,
+    /// Scratch: per-node deficit accumulator.
+    nodes: [(f64, f64); 7],
+}
+
+impl DwmFarm {
+    /// A farm of identical `turbine`s at `layout`, in uniform inflow `ws` (m/s) from `wd_deg`
+    /// (meteorological degrees), at zero yaw, at time 0 (no wakes yet).
+    pub fn new(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        wd_deg: f64,
+        config: DwmConfig,
+    ) -> Result<Self, DwmError> {
+        if !(ws.is_finite() && ws > 0.0) {
+            return Err(invalid("ws", format!("must be > 0 m/s, got {ws}")));
+        }
+        if !wd_deg.is_finite() {
+            return Err(invalid("wd", format!("must be finite, got {wd_deg}")));
+        }
+        let c = &config;
+        if !(c.dt_s.is_finite() && c.dt_s > 0.0) {
+            return Err(invalid("dt_s", format!("must be > 0 s, got {}", c.dt_s)));
+        }
+        if !(c.particle_spacing_d > 0.0) {
+            return Err(invalid("particle_spacing_d", "must be > 0"));
+        }
+        if !(c.ti >= 0.0 && c.ti < 1.0) {
+            return Err(invalid("ti", format!("must be in [0, 1), got {}", c.ti)));
+        }
+        if !(c.cutoff_divisor > 0.0) {
+            return Err(invalid("cutoff_divisor", "must be > 0"));
+        }
+        if !(c.yaw_rate_deg_per_step >= 0.0) {
+            return Err(invalid("yaw_rate_deg_per_step", "must be ≥ 0"));
+        }
+        if !(c.yaw_limit_deg > 0.0 && c.yaw_limit_deg <= 90.0) {
+            return Err(invalid("yaw_limit_deg", "must be in (0, 90]"));
+        }
+        let d = turbine.diameter();
+        // Temporal filter (physics-spec §1.6): f_c = U/(4 D), α from ω = 2π f_c dt.
+        let fc = ws / (c.cutoff_divisor * d);
+        if fc > 0.5 / c.dt_s {
+            return Err(invalid(
+                "dt_s",
+                format!("low-pass cut-off {fc:.4} Hz exceeds the Nyquist limit 0.5/dt"),
+            ));
+        }
+        let om = 2.0 * std::f64::consts::PI * fc * c.dt_s;
+        let co = om.cos();
+        let alpha = co - 1.0 + (co * co - 4.0 * co + 3.0).sqrt();
+
+        let (xw, yw) = layout.wind_frame(wd_deg);
+        let h = turbine.hub_height();
+        let rotor: Vec<[f64; 3]> = xw.iter().zip(&yw).map(|(&x, &y)| [x, y, h]).collect();
+        let spacing = c.particle_spacing_d * d;
+        let n_particles = match c.particles_per_turbine {
+            Some(n) if n >= 2 => n,
+            Some(n) => {
+                return Err(invalid(
+                    "particles_per_turbine",
+                    format!("need at least 2, got {n}"),
+                ))
+            }
+            None => {
+                let x0 = xw.iter().cloned().fold(f64::INFINITY, f64::min);
+                let x1 = xw.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                (((1.2 * (x1 - x0)) / spacing).ceil() as usize).max(10)
+            }
+        };
+        let u0 = ws.max(1.0);
+        let trains = rotor
+            .iter()
+            .map(|&r| ParticleTrain::new(n_particles, r, spacing, u0))
+            .collect();
+        let n = layout.len();
+        let mut farm = Self {
+            turbine,
+            layout,
+            config,
+            ws,
+            wd_deg,
+            time: 0.0,
+            rotor,
+            yaw: vec![0.0; n],
+            trains,
+            rotor_vel: vec![[ws, 0.0, 0.0]; n],
+            induction: InductionProfile::v80_default(),
+            alpha,
+            spacing,
+            nodes: [(0.0, 0.0); 7],
+        };
+        // At t = 0 the sensors see no wakes; slot 0 of each turbine gets its profile from them.
+        for i in 0..n {
+            let b = farm.trains[i].boundary;
+            farm.reset_boundary(i, b);
+        }
+        for t in &mut farm.trains {
+            t.refresh_order();
+        }
+        Ok(farm)
+    }
+
+    /// Number of turbines.
+    pub fn n_turbines(&self) -> usize {
+        self.rotor.len()
+    }
+    /// The turbine model.
+    pub fn turbine(&self) -> &Turbine {
+        &self.turbine
+    }
+    /// The layout (ground frame).
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    /// The configuration.
+    pub fn config(&self) -> &DwmConfig {
+        &self.config
+    }
+    /// Free-stream wind speed (m/s).
+    pub fn ws(&self) -> f64 {
+        self.ws
+    }
+    /// Current wind direction (degrees).
+    pub fn wd_deg(&self) -> f64 {
+        self.wd_deg
+    }
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Particles per turbine.
+    pub fn particles_per_turbine(&self) -> usize {
+        self.trains[0].len()
+    }
+    /// Rotor centres in the wind frame (m).
+    pub fn rotor_positions(&self) -> &[[f64; 3]] {
+        &self.rotor
+    }
+
+    /// Yaw misalignment of turbine `i` (degrees).
+    pub fn yaw_deg(&self, i: usize) -> f64 {
+        self.yaw[i].to_degrees()
+    }
+
+    /// Set the yaw of every turbine directly (degrees), clipped to the yaw limit.
+    pub fn set_yaw_deg(&mut self, yaw_deg: &[f64]) {
+        assert_eq!(yaw_deg.len(), self.n_turbines(), "one yaw per turbine");
+        let lim = self.config.yaw_limit_deg;
+        for (y, &v) in self.yaw.iter_mut().zip(yaw_deg) {
+            *y = v.clamp(-lim, lim).to_radians();
+        }
+    }
+
+    /// Turn each turbine by up to the actuator rate toward its share of `budget_deg`, then
+    /// spend what was used: Δ = clip(budget, ±rate), γ ← clip(γ + Δ, ±limit), budget −= Δ
+    /// (physics-spec §1.10, WindGym's "yaw" action). Call once per DWM step, before [`step`].
+    ///
+    /// [`step`]: DwmFarm::step
+    pub fn apply_yaw_budget(&mut self, budget_deg: &mut [f64]) {
+        assert_eq!(budget_deg.len(), self.n_turbines(), "one budget per turbine");
+        let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
+        for (y, b) in self.yaw.iter_mut().zip(budget_deg.iter_mut()) {
+            let delta = b.clamp(-rate, rate);
+            *y = (y.to_degrees() + delta).clamp(-lim, lim).to_radians();
+            *b -= delta;
+        }
+    }
+
+    /// Turn each turbine toward `target_deg` at the actuator rate (one step's worth).
+    pub fn yaw_toward(&mut self, target_deg: &[f64]) {
+        let mut budget: Vec<f64> = target_deg
+            .iter()
+            .zip(&self.yaw)
+            .map(|(t, y)| t - y.to_degrees())
+            .collect();
+        self.apply_yaw_budget(&mut budget);
+    }
+
+    /// Change the wind direction (degrees): the wind frame turns with it, particles keep their
+    /// ground positions, and the yaw misalignments change so that the rotors keep their
+    /// absolute orientation (physics-spec §4, "if wd ever varies").
+    pub fn set_wind_direction(&mut self, wd_deg: f64) {
+        let delta = wd_deg - self.wd_deg;
+        if delta == 0.0 {
+            return;
+        }
+        let (ce, cn) = self.layout.bbox_centre();
+        let (s, c) = delta.to_radians().sin_cos();
+        let rot = |p: &mut [f64; 3]| {
+            let (dx, dy) = (p[0] - ce, p[1] - cn);
+            p[0] = c * dx - s * dy + ce;
+            p[1] = c * dy + s * dx + cn;
+        };
+        let rotv = |v: &mut [f64; 3]| {
+            let (a, b) = (v[0], v[1]);
+            v[0] = c * a - s * b;
+            v[1] = c * b + s * a;
+        };
+        for t in &mut self.trains {
+            for p in t.pos.iter_mut().chain(t.origin.iter_mut()) {
+                rot(p);
+            }
+            for v in &mut t.vel {
+                rotv(v);
+            }
+        }
+        let (xw, yw) = self.layout.wind_frame(wd_deg);
+        for (i, r) in self.rotor.iter_mut().enumerate() {
+            r[0] = xw[i];
+            r[1] = yw[i];
+        }
+        let lim = self.config.yaw_limit_deg.to_radians();
+        for y in &mut self.yaw {
+            *y = (*y + delta.to_radians()).clamp(-lim, lim);
+        }
+        self.wd_deg = wd_deg;
+        for t in &mut self.trains {
+            t.refresh_order();
+        }
+        self.update_sensors();
+    }
+
+    /// Run for `seconds` (rounded up to whole steps), as DYNAMIKS' `run`.
+    pub fn run(&mut self, seconds: f64) {
+        let steps = (seconds / self.config.dt_s).ceil() as usize;
+        for _ in 0..steps {
+            self.step();
+        }
+    }
+
+    /// Advance one time step (physics-spec §1.12): emission, particle motion, sensors.
+    pub fn step(&mut self) {
+        let dt = self.config.dt_s;
+        self.time = ((self.time + dt) * 1e6).round() / 1e6;
+        let n = self.n_turbines();
+        // 1. Emission (§1.5).
+        let mut emit_list: Vec<usize> = Vec::new();
+        for i in 0..n {
+            let t = &self.trains[i];
+            let next = (t.boundary + 1) % t.len();
+            if t.pos[next][0] - self.rotor[i][0] >= self.spacing {
+                emit_list.push(i);
+            }
+        }
+        if !emit_list.is_empty() {
+            let wd = self.wd_deg.to_radians();
+            for &i in &emit_list {
+                let rotor = self.rotor[i];
+                let yaw = self.yaw[i];
+                let t = &mut self.trains[i];
+                let b = t.boundary;
+                t.emitted[b] = true;
+                t.origin[b] = rotor;
+                t.yaw_abs[b] = wd - yaw;
+                let nb = (b + t.len() - 1) % t.len();
+                t.boundary = nb;
+                t.pos[nb] = rotor;
+            }
+            for t in &mut self.trains {
+                t.refresh_order();
+            }
+            self.update_sensors();
+            for &i in &emit_list {
+                let b = self.trains[i].boundary;
+                self.reset_boundary(i, b);
+            }
+        }
+        // 2. Motion (§1.6): filtered site velocity plus Hill-vortex self-induction.
+        let (alpha, u_site) = (self.alpha, self.ws);
+        let hv = self.config.hill_vortex_factor;
+        let radius = 0.5 * self.turbine.diameter();
+        let wd_now = self.wd_deg.to_radians();
+        for t in &mut self.trains {
+            let b = t.boundary;
+            for p in 0..t.len() {
+                if p == b {
+                    continue;
+                }
+                let old = t.vel[p];
+                let mut v = [
+                    (1.0 - alpha) * old[0] + alpha * u_site,
+                    (1.0 - alpha) * old[1],
+                    (1.0 - alpha) * old[2],
+                ];
+                v[0] = old[0].max(1.0); // XSpeed.Global keeps the x speed; clip u ≥ 1 m/s
+                let mut si = [0.0; 3];
+                if t.emitted[p] && t.active[p] && !t.profile[p].trivial {
+                    let rel_x = (t.pos[p][0] - t.origin[p][0]) / radius;
+                    t.profile[p].evolve_to(rel_x);
+                    let du = t.u_scale[p] * (1.0 - t.profile[p].min_u);
+                    let th_y = t.yaw_abs[p] - wd_now;
+                    // tilt = 0: v_si = f·ΔU·(−cos θy, sin θy, 0)
+                    si = [-hv * du * th_y.cos(), hv * du * th_y.sin(), 0.0];
+                }
+                for k in 0..3 {
+                    t.pos[p][k] += (v[k] + si[k]) * dt;
+                }
+                t.vel[p] = v;
+            }
+            t.refresh_order();
+        }
+        // 3. Sensors with wakes at the new positions (§1.12 step 2c).
+        self.update_sensors();
+    }
+
+    /// Build a fresh Ainslie profile for the boundary slot `b` of turbine `i` from its current
+    /// sensors (physics-spec §1.5 step 2d, §1.7.1).
+    fn reset_boundary(&mut self, i: usize, b: usize) {
+        let u = self.rotor_vel[i][0];
+        let yaw = self.yaw[i];
+        let ct = self.turbine.ct(u, yaw);
+        let a = self.induction.radial(ct2a_madsen(ct));
+        let rotor = self.rotor[i];
+        let t = &mut self.trains[i];
+        t.profile[b] = AinslieProfile::madsen(&a, self.config.ti);
+        t.u_scale[b] = u;
+        t.active[b] = true;
+        t.emitted[b] = false;
+        t.origin[b] = rotor;
+        t.pos[b] = rotor;
+        t.vel[b] = [self.ws.max(1.0), 0.0, 0.0];
+    }
+
+    /// Recompute every turbine's rotor-average velocity with wakes (physics-spec §1.3, §1.8):
+    /// CGI-7 nodes, linear sum of all other turbines' deficit vectors.
+    fn update_sensors(&mut self) {
+        let n = self.n_turbines();
+        let radius = 0.5 * self.turbine.diameter();
+        let wd_now = self.wd_deg.to_radians();
+        for j in 0..n {
+            let r = self.rotor[j];
+            for (k, node) in CGI7.iter().enumerate() {
+                self.nodes[k] = (r[1] + node.0 * radius, r[2] + node.1 * radius);
+            }
+            let mut acc = [[0.0; 3]; 7];
+            for i in 0..n {
+                if i == j {
+                    continue;
+                }
+                let t = &mut self.trains[i];
+                t.deficit_at(r[0], &self.nodes, radius, wd_now, &mut acc);
+            }
+            let mut vel = [0.0; 3];
+            for (k, node) in CGI7.iter().enumerate() {
+                vel[0] += node.2 * (self.ws - acc[k][0]);
+                vel[1] += node.2 * (-acc[k][1]);
+                vel[2] += node.2 * (-acc[k][2]);
+            }
+            self.rotor_vel[j] = vel;
+        }
+    }
+
+    /// Rotor-average velocity of turbine `i` in the wind frame (m/s).
+    pub fn rotor_velocity(&self, i: usize) -> [f64; 3] {
+        self.rotor_vel[i]
+    }
+
+    /// Power of turbine `i` (W): P_tab(u cos γ) with u the rotor-average axial speed.
+    pub fn power(&self, i: usize) -> f64 {
+        self.turbine.power(self.rotor_vel[i][0], self.yaw[i])
+    }
+
+    /// Total farm power (W).
+    pub fn farm_power(&self) -> f64 {
+        (0..self.n_turbines()).map(|i| self.power(i)).sum()
+    }
+
+    /// Everything turbine `i` senses now (true values).
+    pub fn state(&self, i: usize) -> TurbineState {
+        let v = self.rotor_vel[i];
+        TurbineState {
+            velocity: v,
+            ws: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+            wd_deg: self.wd_deg + v[1].atan2(v[0]).to_degrees(),
+            yaw_deg: self.yaw[i].to_degrees(),
+            power: self.power(i),
+            ct: self.turbine.ct(v[0], self.yaw[i]),
+        }
+    }
+
+    /// The flow velocity (u, v, w) in the wind frame at points of the plane x = `x` (wind
+    /// frame, m), `points` = (y, z). All wakes are summed. This evolves particle profiles
+    /// lazily, so it is kept off the simulation path: call it on a clone (as
+    /// [`DwmFarm::flow_field`] does).
+    pub(crate) fn velocity_in_plane(&mut self, x: f64, points: &[(f64, f64)]) -> Vec<[f64; 3]> {
+        let radius = 0.5 * self.turbine.diameter();
+        let wd_now = self.wd_deg.to_radians();
+        let mut acc = vec![[0.0; 3]; points.len()];
+        for t in &mut self.trains {
+            t.deficit_at(x, points, radius, wd_now, &mut acc);
+        }
+        acc.iter()
+            .map(|d| [self.ws - d[0], -d[1], -d[2]])
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_farm(ws: f64, wd: f64, dt: f64) -> DwmFarm {
+        let cfg = DwmConfig {
+            dt_s: dt,
+            ..DwmConfig::default()
+        };
+        DwmFarm::new(Turbine::v80(), Layout::paper(80.0), ws, wd, cfg).unwrap()
+    }
+
+    #[test]
+    fn particle_count_and_filter_match_spec() {
+        // physics-spec §1.4: P = 42 for 7 D; §3 C7: α = 0.460712 at dt 5, 0.119666 at dt 1.
+        let f = paper_farm(6.5, 270.0, 5.0);
+        assert_eq!(f.particles_per_turbine(), 42);
+        assert!((f.alpha - 0.460712).abs() < 1e-6);
+        assert!((paper_farm(6.5, 270.0, 1.0).alpha - 0.119666).abs() < 1e-6);
+        assert_eq!(paper_farm(6.5, 273.0, 5.0).particles_per_turbine(), 42);
+    }
+
+    #[test]
+    fn aligned_steady_state_matches_c6() {
+        // physics-spec §3 C6: dt 5, γ = 0: u2 = 2.87645 m/s, P1 = 371 kW, P2 = 0.
+        let mut f = paper_farm(6.5, 270.0, 5.0);
+        f.run(400.0);
+        let u2 = f.rotor_velocity(1)[0];
+        assert!((u2 - 2.87645).abs() < 2e-4, "u2 = {u2}");
+        assert_eq!(f.power(1), 0.0);
+        assert!((f.power(0) - 371_000.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn yawed_steady_state_matches_c6() {
+        // physics-spec §3 C6: dt 5, γ = 20°: u2 = 5.73756 m/s.
+        let mut f = paper_farm(6.5, 270.0, 5.0);
+        f.set_yaw_deg(&[20.0, 0.0]);
+        f.run(600.0);
+        let u2 = f.rotor_velocity(1)[0];
+        assert!((u2 - 5.73756).abs() < 2e-3, "u2 = {u2}");
+    }
+
+    #[test]
+    fn wake_arrives_at_the_spec_time() {
+        // physics-spec §3 C6: at dt 5 the aligned wake reaches WT2 at t = 120 s.
+        let mut f = paper_farm(6.5, 270.0, 5.0);
+        let mut arrival = None;
+        for _ in 0..40 {
+            f.step();
+            if arrival.is_none() && f.rotor_velocity(1)[0] < 6.4 {
+                arrival = Some(f.time());
+            }
+        }
+        assert_eq!(arrival, Some(120.0));
+    }
+}

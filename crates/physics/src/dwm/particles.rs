@@ -1,0 +1,196 @@
+//! The particle train of one turbine (physics-spec §1.4–1.8): a ring buffer of wake particles
+//! emitted at the rotor, each carrying its own Ainslie profile, and the evaluation of that
+//! turbine's wake deficit at points of one downstream position.
+
+use super::ainslie::AinslieProfile;
+use super::pchip::pchip;
+
+/// All particles of one turbine, as structure of arrays. Slot `boundary` is the particle held at
+/// the rotor; the others were emitted (or are inactive placeholders).
+#[derive(Debug, Clone)]
+pub struct ParticleTrain {
+    /// Slot of the boundary particle (held at the rotor, not yet emitted).
+    pub boundary: usize,
+    /// Positions (m) in the wind frame.
+    pub pos: Vec<[f64; 3]>,
+    /// Base (filtered site) velocities (m/s).
+    pub vel: Vec<[f64; 3]>,
+    /// Whether the slot carries a wake.
+    pub active: Vec<bool>,
+    /// Whether the particle has left the rotor.
+    pub emitted: Vec<bool>,
+    /// Position at emission (reset) (m).
+    pub origin: Vec<[f64; 3]>,
+    /// Absolute rotor direction at emission, wd − γ (rad).
+    pub yaw_abs: Vec<f64>,
+    /// Velocity scale of the profile: the emitting rotor's waked axial speed (m/s).
+    pub u_scale: Vec<f64>,
+    /// The particle's Ainslie profile.
+    pub profile: Vec<AinslieProfile>,
+    /// Scratch: active slots in order from the rotor, kept only where x increases strictly.
+    order: Vec<usize>,
+    /// Scratch: x of the slots in `order`.
+    order_x: Vec<f64>,
+}
+
+impl ParticleTrain {
+    /// `n` slots spaced `spacing` (m) downstream of `rotor`, all moving at `u0`; only slot 0
+    /// (the boundary) is active (physics-spec §1.4).
+    pub fn new(n: usize, rotor: [f64; 3], spacing: f64, u0: f64) -> Self {
+        let pos = (0..n)
+            .map(|p| [rotor[0] + p as f64 * spacing, rotor[1], rotor[2]])
+            .collect();
+        let mut active = vec![false; n];
+        active[0] = true;
+        Self {
+            boundary: 0,
+            pos,
+            vel: vec![[u0, 0.0, 0.0]; n],
+            active,
+            emitted: vec![false; n],
+            origin: vec![rotor; n],
+            yaw_abs: vec![0.0; n],
+            u_scale: vec![0.0; n],
+            profile: vec![AinslieProfile::none(); n],
+            order: Vec::with_capacity(n),
+            order_x: Vec::with_capacity(n),
+        }
+    }
+
+    /// Number of slots.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Always false: a train has at least one slot.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Rebuild the ordered, x-monotone list of active particles (physics-spec §1.8 step 1a–c).
+    /// Call after positions change and before [`ParticleTrain::deficit_at`].
+    pub fn refresh_order(&mut self) {
+        self.order.clear();
+        self.order_x.clear();
+        let n = self.len();
+        let mut x_max = f64::NEG_INFINITY;
+        for k in 0..n {
+            let p = (self.boundary + k) % n;
+            if !self.active[p] {
+                continue;
+            }
+            let x = self.pos[p][0];
+            if x > x_max {
+                self.order.push(p);
+                self.order_x.push(x);
+                x_max = x;
+            }
+        }
+    }
+
+    /// True when no particle of this train carries a deficit, so it cannot affect anyone.
+    pub fn is_wakeless(&self) -> bool {
+        self.order.iter().all(|&p| self.profile[p].trivial)
+    }
+
+    /// Add this train's wake deficit vectors (m/s, wind frame) at the points `(y, z)` (m) of
+    /// the plane x = `xq` to `out` (physics-spec §1.7.4, §1.8). The two particles bracketing
+    /// `xq` are evolved to their own travel distances (that is the lazy part of §1.7.2).
+    /// `wd_now` is the current wind direction (rad) for the yaw projection.
+    pub fn deficit_at(
+        &mut self,
+        xq: f64,
+        points: &[(f64, f64)],
+        radius: f64,
+        wd_now: f64,
+        out: &mut [[f64; 3]],
+    ) {
+        let m = self.order.len();
+        if m < 2 || xq < self.order_x[0] || xq >= self.order_x[m - 1] {
+            return;
+        }
+        // k = searchsorted_left(order_x, xq); selection {k−2 … k+1} clipped (§1.8 step 1d).
+        let k = self.order_x.partition_point(|&x| x < xq);
+        let lo = k.saturating_sub(2);
+        let hi = (k + 1).min(m - 1);
+        // The pair with x_j ≤ xq < x_{j+1}.
+        let j = if self.order_x[k] == xq { k } else { k - 1 };
+        let (pa, pb) = (self.order[j], self.order[j + 1]);
+        if self.profile[pa].trivial && self.profile[pb].trivial {
+            return;
+        }
+        // Wake centre at xq: PCHIP through the selected particles (§1.8 step 3).
+        let mut sx = [0.0; 4];
+        let mut sy = [0.0; 4];
+        let mut sz = [0.0; 4];
+        let ns = hi - lo + 1;
+        for (s, idx) in (lo..=hi).enumerate() {
+            let p = self.order[idx];
+            sx[s] = self.pos[p][0];
+            sy[s] = self.pos[p][1];
+            sz[s] = self.pos[p][2];
+        }
+        let yc = pchip(&sx[..ns], &sy[..ns], xq);
+        let zc = if sz[..ns].iter().all(|&z| z == sz[0]) {
+            sz[0]
+        } else {
+            pchip(&sx[..ns], &sz[..ns], xq)
+        };
+        let w = (self.pos[pb][0] - xq) / (self.pos[pb][0] - self.pos[pa][0]);
+        for (p, weight) in [(pa, w), (pb, 1.0 - w)] {
+            if self.profile[p].trivial {
+                continue;
+            }
+            let rel_x = (self.pos[p][0] - self.origin[p][0]) / radius;
+            self.profile[p].evolve_to(rel_x);
+            // Yaw projection (physics-spec §1.7.4), only for emitted, yawed particles.
+            let b = if self.emitted[p] {
+                -(self.yaw_abs[p] - wd_now)
+            } else {
+                0.0
+            };
+            let (sb, cb) = b.sin_cos();
+            let scale = weight * self.u_scale[p];
+            let prof = &self.profile[p];
+            for (o, &(y, z)) in out.iter_mut().zip(points) {
+                let (dy, dz) = (y - yc, z - zc);
+                let dist = (dy * dy + dz * dz).sqrt();
+                let (du, vr) = prof.deficit_at(dist / radius);
+                let (cphi, sphi) = if dist > 0.0 {
+                    (dy / dist, dz / dist)
+                } else {
+                    (1.0, 0.0)
+                };
+                let (dn_u, dn_v, dn_w) = (du, vr * cphi, vr * sphi);
+                let (gu, gv) = if b != 0.0 {
+                    (cb * dn_u - sb * dn_v, sb * dn_u + dn_v)
+                } else {
+                    (dn_u, dn_v)
+                };
+                o[0] += scale * gu;
+                o[1] += scale * gv;
+                o[2] += scale * dn_w;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn order_keeps_strictly_increasing_active_particles() {
+        let mut t = ParticleTrain::new(5, [0.0, 0.0, 70.0], 16.0, 6.5);
+        t.active = vec![true; 5];
+        t.boundary = 3;
+        t.pos[3][0] = 0.0;
+        t.pos[4][0] = 0.0; // equal x: dropped by the monotone filter
+        t.pos[0][0] = 30.0;
+        t.pos[1][0] = 20.0; // behind its predecessor: dropped
+        t.pos[2][0] = 60.0;
+        t.refresh_order();
+        assert_eq!(t.order, vec![3, 0, 2]);
+        assert_eq!(t.order_x, vec![0.0, 30.0, 60.0]);
+    }
+}
