@@ -23,8 +23,9 @@ const WD_TIE_BREAK_DEG: f64 = 0.001;
 /// 4. clip the result to ±yaw_max.
 ///
 /// The zero offset is not re-evaluated (it reproduces the current power exactly, and the
-/// strict-improvement rule means it never wins), so a call costs 1 + passes·(candidates−1)·N
-/// evaluations instead of WindGym's 1 + passes·candidates·N, with identical results.
+/// strict-improvement rule means it never wins), so the search costs
+/// 1 + passes·(candidates−1)·N evaluations instead of WindGym's 1 + passes·candidates·N, with
+/// identical results; two more report the powers at the requested (un-nudged) direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SerialRefine {
     /// Half-width of the first pass's window and the final clip (deg).
@@ -33,7 +34,7 @@ pub struct SerialRefine {
     pub passes: usize,
     /// Candidates per turbine and pass, evenly spaced over the window (≥ 2).
     pub candidates: usize,
-    /// Added to the wind direction before optimising (deg).
+    /// Added to the wind direction while searching (deg).
     pub wd_tie_break_deg: f64,
 }
 
@@ -52,10 +53,14 @@ impl Default for SerialRefine {
 /// The powers that go with optimised setpoints.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptimizedPower {
-    /// Farm power at the setpoints (W), evaluated at the nudged direction wd + tie-break.
+    /// Farm power at the setpoints (W) at the requested wind direction (as the reference
+    /// `pywake_agent_setpoints.csv` reports it).
     pub power: f64,
-    /// Farm power with every turbine aligned (W), at the same direction.
+    /// Farm power with every turbine aligned (W) at the requested wind direction.
     pub power_zero_yaw: f64,
+    /// The maximised objective: farm power at the setpoints at wd + tie-break (W), the value
+    /// physics-spec §3 C4 tabulates.
+    pub objective: f64,
     /// Number of farm evaluations made.
     pub evaluations: usize,
 }
@@ -65,10 +70,12 @@ pub struct OptimizedPower {
 pub struct YawOptimum {
     /// Yaw setpoint per turbine (deg), within ±yaw_max.
     pub yaw_deg: Vec<f64>,
-    /// Farm power at `yaw_deg` (W), at wd + tie-break.
+    /// Farm power at `yaw_deg` (W) at the requested wind direction.
     pub power: f64,
-    /// Farm power at zero yaw (W), at wd + tie-break.
+    /// Farm power at zero yaw (W) at the requested wind direction.
     pub power_zero_yaw: f64,
+    /// Farm power at `yaw_deg` at wd + tie-break (W), the value the search maximised.
+    pub objective: f64,
     /// Number of farm evaluations made.
     pub evaluations: usize,
 }
@@ -98,11 +105,13 @@ impl SerialRefine {
             yaw_deg,
             power: p.power,
             power_zero_yaw: p.power_zero_yaw,
+            objective: p.objective,
             evaluations: p.evaluations,
         })
     }
 
-    /// Optimise into `yaw_deg_out` (one entry per turbine) without allocating.
+    /// Optimise into `yaw_deg_out` (one entry per turbine) without allocating. On return the
+    /// farm holds the evaluation at the setpoints and the requested wind direction.
     pub fn optimize_into(
         &self,
         farm: &mut SteadyFarm,
@@ -117,9 +126,12 @@ impl SerialRefine {
                 got: yaw_deg_out.len(),
             });
         }
-        if !(self.yaw_max_deg.is_finite() && self.yaw_max_deg >= 0.0) || self.candidates < 2 {
+        if !(self.yaw_max_deg.is_finite() && self.yaw_max_deg >= 0.0)
+            || self.candidates < 2
+            || !self.wd_tie_break_deg.is_finite()
+        {
             return Err(SteadyError::InvalidOptimizer {
-                reason: "yaw_max_deg must be finite and ≥ 0, candidates ≥ 2",
+                reason: "yaw_max_deg and wd_tie_break_deg must be finite, yaw_max_deg ≥ 0 and candidates ≥ 2",
             });
         }
         let nudged = Inflow {
@@ -140,9 +152,9 @@ impl SerialRefine {
         }
         farm.opt_order = order;
 
+        // Steps 2 and 4 of physics-spec §2.7.
         farm.opt_yaw_deg.fill(0.0);
         let mut p_cur = farm.evaluate_opt_yaw(&nudged);
-        let power_zero_yaw = p_cur;
         let mut evaluations = 1;
         let last = (self.candidates - 1) as f64;
         for pass in 0..self.passes {
@@ -189,10 +201,18 @@ impl SerialRefine {
             evaluations += 1;
         }
         yaw_deg_out.copy_from_slice(&farm.opt_yaw_deg);
+
+        // Report both powers at the requested direction, the setpoints last so the farm's
+        // per-turbine outputs belong to them.
+        farm.opt_yaw_deg.fill(0.0);
+        let power_zero_yaw = farm.evaluate_opt_yaw(inflow);
+        farm.opt_yaw_deg.copy_from_slice(yaw_deg_out);
+        let power = farm.evaluate_opt_yaw(inflow);
         Ok(OptimizedPower {
-            power: p_cur,
+            power,
             power_zero_yaw,
-            evaluations,
+            objective: p_cur,
+            evaluations: evaluations + 2,
         })
     }
 }
