@@ -1,1 +1,55 @@
-pub fn placeholder() {}
+//! # windarena-rl: PPO for any environment
+//!
+//! Proximal Policy Optimisation with Stable-Baselines3's semantics and defaults, written so each
+//! step can be read next to its equation (CleanRL-style). It knows nothing of wind farms: any
+//! environment behind the narrow [`Env`] trait (f32 slices in and out) can be learned.
+//!
+//! - [`Mlp`]: tanh MLP, hand-written forward/backward on `matrixmultiply` (strided GEMMs, GEMV at
+//!   batch 1, rational [`tanh_fast`]), orthogonal init.
+//! - [`policy`]: diagonal Gaussian with a state-independent log-std.
+//! - [`Adam`]: PyTorch's Adam.
+//! - [`RolloutBuffer`], [`compute_gae`]: rollouts and GAE(γ, λ) with truncation bootstrapping.
+//! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`].
+//! - [`TwoPlayerEnv`], [`SelfPlayTrainer`]: two learners on one shared rollout (Self-Play).
+//! - [`checkpoint`]: safetensors + JSON, atomic, exact resume; [`FrozenPolicy`] for inference.
+//! - [`bench`]: the micro-benchmarks behind `windarena bench`.
+//!
+//! ## Example
+//!
+//! ```
+//! use rl::{tasks::Pendulum, PpoConfig, PpoTrainer};
+//!
+//! let config = PpoConfig { n_steps: 64, batch_size: 64, n_epochs: 2, seed: 1, ..Default::default() };
+//! let envs = (0..2).map(|_| Pendulum::new()).collect();
+//! let mut trainer = PpoTrainer::new(config, envs)?;
+//! let logs = trainer.train(256, |log| eprintln!("update {}: kl {:.4}", log.stats.update, log.stats.approx_kl))?;
+//! assert_eq!(logs.len(), 2);
+//! # Ok::<(), rl::RlError>(())
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod adam;
+pub mod buffer;
+pub mod config;
+pub mod env;
+pub mod error;
+pub mod gae;
+pub mod init;
+pub mod mlp;
+pub mod policy;
+pub mod ppo;
+pub mod tanh;
+pub mod tasks;
+pub mod trainer;
+
+pub use adam::{Adam, AdamConfig};
+pub use buffer::RolloutBuffer;
+pub use config::PpoConfig;
+pub use env::{BoxSpace, Env, EpisodeRecord, Step, VecEnv};
+pub use error::{Result, RlError};
+pub use gae::compute_gae;
+pub use mlp::{Mlp, MlpWorkspace};
+pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};
+pub use tanh::tanh_fast;
+pub use trainer::{PpoTrainer, UpdateLog};

@@ -1,0 +1,98 @@
+//! The crate's error type: every failure says what went wrong and where.
+
+use std::path::PathBuf;
+
+/// Errors from configuring, training, checkpointing or loading a PPO learner.
+#[derive(Debug, thiserror::Error)]
+pub enum RlError {
+    /// A hyper-parameter is out of range; `field` is its name in [`crate::PpoConfig`].
+    #[error("invalid PPO config: `{field}` {reason}")]
+    Config {
+        /// Name of the offending field.
+        field: &'static str,
+        /// What is wrong with it, and what would be valid.
+        reason: String,
+    },
+    /// An environment returned a NaN or infinite observation; training stopped before it was used.
+    #[error(
+        "env {env} returned a non-finite observation at step {step} (component {index} = {value}); \
+         training stopped before it reached the networks"
+    )]
+    NonFiniteObservation {
+        /// Vectorised step index (0-based, counted since the trainer started).
+        step: u64,
+        /// Index of the environment in the vector.
+        env: usize,
+        /// Offending component of the observation.
+        index: usize,
+        /// Its value.
+        value: f32,
+    },
+    /// An environment returned a NaN or infinite reward; training stopped before it was used.
+    #[error(
+        "env {env} returned a non-finite reward {value} at step {step}; training stopped before it \
+         reached the networks"
+    )]
+    NonFiniteReward {
+        /// Vectorised step index (0-based, counted since the trainer started).
+        step: u64,
+        /// Index of the environment in the vector.
+        env: usize,
+        /// The reward.
+        value: f32,
+    },
+    /// The loss or gradient became non-finite during an update (the weights were left untouched).
+    #[error(
+        "non-finite loss or gradient in update {update} (epoch {epoch}); weights left unchanged"
+    )]
+    NonFiniteLoss {
+        /// 1-based update index.
+        update: u64,
+        /// 0-based epoch within the update.
+        epoch: usize,
+    },
+    /// The environments do not agree with the learner on observation/action spaces.
+    #[error("space mismatch: {0}")]
+    Space(String),
+    /// A checkpoint was written for a different architecture, space or format.
+    #[error(
+        "checkpoint {path} does not match: {what} (checkpoint has {found}, expected {expected})"
+    )]
+    CheckpointMismatch {
+        /// The checkpoint's path stem.
+        path: PathBuf,
+        /// Which property differs.
+        what: &'static str,
+        /// Value expected by the caller.
+        expected: String,
+        /// Value found in the checkpoint.
+        found: String,
+    },
+    /// A checkpoint file is truncated, corrupt or inconsistent; nothing was loaded.
+    #[error("checkpoint {path} is corrupt or incomplete: {reason}")]
+    CorruptCheckpoint {
+        /// The offending file.
+        path: PathBuf,
+        /// What failed to parse or check.
+        reason: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Result alias for this crate.
+pub type Result<T, E = RlError> = std::result::Result<T, E>;
+
+pub(crate) fn config_err(field: &'static str, reason: impl Into<String>) -> RlError {
+    RlError::Config {
+        field,
+        reason: reason.into(),
+    }
+}

@@ -1,0 +1,406 @@
+//! Multi-layer perceptron with tanh hidden layers and a linear head, forward and backward by hand.
+//!
+//! Layout: parameters live in one flat `Vec<f32>`; layer `l` is its weight matrix `W_l`, stored
+//! row-major as `[in, out]` (so `W_l[i][o]` is at `i * out + o`, the *transpose* of PyTorch's
+//! `[out, in]`), followed by its bias `b_l` (`[out]`). Gradients use the same layout, which makes
+//! Adam and the global gradient-norm clip single loops over flat slices.
+//!
+//! Forward, for a row-major batch `X` of shape `[B, in]`:
+//! `Z_l = A_{l-1} W_l + b_l`, `A_l = tanh(Z_l)` for hidden layers, `A_L = Z_L` for the head.
+//! Backward, given `δ_L = ∂L/∂Z_L`:
+//! `∂L/∂W_l += A_{l-1}ᵀ δ_l`, `∂L/∂b_l += Σ_batch δ_l`, `δ_{l-1} = (δ_l W_lᵀ) ⊙ (1 − A_{l-1}²)`.
+//! The transposes are expressed as strides to `matrixmultiply::sgemm`; nothing is copied.
+//! At batch 1 the forward pass uses a GEMV loop instead (sgemm's packing dominates there).
+//!
+//! Activations and deltas live in a caller-owned [`MlpWorkspace`] that grows to the largest batch
+//! seen and is then reused: no allocation per update.
+
+use crate::init::orthogonal;
+use crate::tanh::tanh_inplace;
+use rand_chacha::ChaCha8Rng;
+use std::ops::Range;
+
+/// A tanh MLP: layer sizes `[in, h1, …, out]` and one flat parameter vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mlp {
+    sizes: Vec<usize>,
+    params: Vec<f32>,
+}
+
+/// Preallocated activations and delta buffers for one [`Mlp`] (reused across calls).
+#[derive(Clone, Debug, Default)]
+pub struct MlpWorkspace {
+    batch_capacity: usize,
+    /// Output of each layer (`tanh` for hidden layers, linear for the head), `[capacity, size]`.
+    acts: Vec<Vec<f32>>,
+    delta: Vec<f32>,
+    delta_prev: Vec<f32>,
+}
+
+impl MlpWorkspace {
+    /// An empty workspace; it sizes itself on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn ensure(&mut self, sizes: &[usize], batch: usize) {
+        let layers = sizes.len() - 1;
+        if self.acts.len() == layers
+            && self.batch_capacity >= batch
+            && self
+                .acts
+                .iter()
+                .zip(&sizes[1..])
+                .all(|(a, &s)| a.len() == s * self.batch_capacity)
+        {
+            return;
+        }
+        let cap = batch.max(self.batch_capacity).max(1);
+        let widest = sizes.iter().copied().max().unwrap_or(1);
+        self.batch_capacity = cap;
+        self.acts = sizes[1..].iter().map(|&s| vec![0.0; s * cap]).collect();
+        self.delta = vec![0.0; widest * cap];
+        self.delta_prev = vec![0.0; widest * cap];
+    }
+}
+
+impl Mlp {
+    /// An all-zero MLP with the given layer sizes `[in, hidden…, out]`.
+    ///
+    /// # Panics
+    /// If fewer than two sizes are given or any size is zero.
+    pub fn zeros(sizes: &[usize]) -> Self {
+        assert!(
+            sizes.len() >= 2,
+            "an MLP needs at least input and output sizes"
+        );
+        assert!(
+            sizes.iter().all(|&s| s > 0),
+            "MLP layer sizes must be positive: {sizes:?}"
+        );
+        let n: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
+        Self {
+            sizes: sizes.to_vec(),
+            params: vec![0.0; n],
+        }
+    }
+
+    /// SB3/CleanRL initialisation: orthogonal weights (gain `hidden_gain` for hidden layers,
+    /// `head_gain` for the last layer) and zero biases. SB3 uses √2 for hidden layers, 0.01 for
+    /// the actor head and 1.0 for the critic head.
+    pub fn orthogonal(
+        sizes: &[usize],
+        hidden_gain: f64,
+        head_gain: f64,
+        rng: &mut ChaCha8Rng,
+    ) -> Self {
+        let mut mlp = Self::zeros(sizes);
+        let layers = mlp.num_layers();
+        for l in 0..layers {
+            let (i, o) = (sizes[l], sizes[l + 1]);
+            let gain = if l + 1 == layers {
+                head_gain
+            } else {
+                hidden_gain
+            };
+            let w = mlp.weight_range(l);
+            orthogonal(&mut mlp.params[w], i, o, gain, rng);
+        }
+        mlp
+    }
+
+    /// Layer sizes `[in, hidden…, out]`.
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+    /// Number of affine layers.
+    pub fn num_layers(&self) -> usize {
+        self.sizes.len() - 1
+    }
+    /// Input width.
+    pub fn input_dim(&self) -> usize {
+        self.sizes[0]
+    }
+    /// Output width.
+    pub fn output_dim(&self) -> usize {
+        *self.sizes.last().expect("non-empty")
+    }
+    /// Total number of parameters.
+    pub fn num_params(&self) -> usize {
+        self.params.len()
+    }
+    /// All parameters, flat (see the module docs for the layout).
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+    /// All parameters, flat and mutable.
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    /// Index range of layer `l`'s weight matrix (`[in, out]` row-major) in the flat vector.
+    pub fn weight_range(&self, l: usize) -> Range<usize> {
+        let start: usize = self.sizes[..=l]
+            .windows(2)
+            .map(|w| w[0] * w[1] + w[1])
+            .sum();
+        start..start + self.sizes[l] * self.sizes[l + 1]
+    }
+    /// Index range of layer `l`'s bias in the flat vector.
+    pub fn bias_range(&self, l: usize) -> Range<usize> {
+        let w = self.weight_range(l);
+        w.end..w.end + self.sizes[l + 1]
+    }
+    /// Layer `l`'s weights, `[in, out]` row-major: `W[i][o]` at `i * out + o`.
+    pub fn weight(&self, l: usize) -> &[f32] {
+        &self.params[self.weight_range(l)]
+    }
+    /// Mutable layer `l` weights, `[in, out]` row-major.
+    pub fn weight_mut(&mut self, l: usize) -> &mut [f32] {
+        let r = self.weight_range(l);
+        &mut self.params[r]
+    }
+    /// Layer `l`'s bias.
+    pub fn bias(&self, l: usize) -> &[f32] {
+        &self.params[self.bias_range(l)]
+    }
+    /// Mutable layer `l` bias.
+    pub fn bias_mut(&mut self, l: usize) -> &mut [f32] {
+        let r = self.bias_range(l);
+        &mut self.params[r]
+    }
+
+    /// Forward pass of a row-major batch `x` (`[batch, in]`); returns the head output
+    /// `[batch, out]`, a view into `ws`. Activations stay in `ws` for [`Mlp::backward`].
+    pub fn forward<'w>(&self, x: &[f32], batch: usize, ws: &'w mut MlpWorkspace) -> &'w [f32] {
+        assert_eq!(
+            x.len(),
+            batch * self.input_dim(),
+            "Mlp::forward: input is not [batch, in]"
+        );
+        ws.ensure(&self.sizes, batch);
+        let layers = self.num_layers();
+        for l in 0..layers {
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let (before, after) = ws.acts.split_at_mut(l);
+            let input: &[f32] = if l == 0 {
+                x
+            } else {
+                &before[l - 1][..batch * n_in]
+            };
+            let z = &mut after[0][..batch * n_out];
+            let w = self.weight(l);
+            let b = self.bias(l);
+            if batch == 1 {
+                gemv_row(input, w, b, z);
+            } else {
+                // Z = bias (broadcast), then Z += X · W.
+                for row in z.chunks_exact_mut(n_out) {
+                    row.copy_from_slice(b);
+                }
+                // SAFETY: X is [batch, n_in], W is [n_in, n_out], Z is [batch, n_out], all
+                // row-major and in bounds (checked by the slice lengths above).
+                unsafe {
+                    matrixmultiply::sgemm(
+                        batch,
+                        n_in,
+                        n_out,
+                        1.0,
+                        input.as_ptr(),
+                        n_in as isize,
+                        1,
+                        w.as_ptr(),
+                        n_out as isize,
+                        1,
+                        1.0,
+                        z.as_mut_ptr(),
+                        n_out as isize,
+                        1,
+                    );
+                }
+            }
+            if l + 1 < layers {
+                tanh_inplace(z);
+            }
+        }
+        &ws.acts[layers - 1][..batch * self.output_dim()]
+    }
+
+    /// Backward pass for the batch last given to [`Mlp::forward`] with the same `ws`.
+    ///
+    /// `x` is that input again, `d_out` is `∂L/∂output` (`[batch, out]`). Parameter gradients are
+    /// *added* to `grads` (same layout as [`Mlp::params`]); zero it first for a fresh gradient.
+    pub fn backward(
+        &self,
+        x: &[f32],
+        batch: usize,
+        ws: &mut MlpWorkspace,
+        d_out: &[f32],
+        grads: &mut [f32],
+    ) {
+        assert_eq!(
+            grads.len(),
+            self.params.len(),
+            "Mlp::backward: grads length"
+        );
+        assert_eq!(
+            d_out.len(),
+            batch * self.output_dim(),
+            "Mlp::backward: d_out is not [batch, out]"
+        );
+        assert_eq!(
+            x.len(),
+            batch * self.input_dim(),
+            "Mlp::backward: input is not [batch, in]"
+        );
+        assert!(
+            ws.batch_capacity >= batch && ws.acts.len() == self.num_layers(),
+            "Mlp::backward before forward"
+        );
+        let MlpWorkspace {
+            acts,
+            delta,
+            delta_prev,
+            ..
+        } = ws;
+        delta[..d_out.len()].copy_from_slice(d_out);
+        for l in (0..self.num_layers()).rev() {
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let input: &[f32] = if l == 0 {
+                x
+            } else {
+                &acts[l - 1][..batch * n_in]
+            };
+            let d = &delta[..batch * n_out];
+            let (wr, br) = (self.weight_range(l), self.bias_range(l));
+            // ∂L/∂W_l += A_{l-1}ᵀ · δ_l   (Aᵀ by strides: row stride 1, column stride n_in)
+            // SAFETY: Aᵀ is [n_in, batch], δ is [batch, n_out], dW is [n_in, n_out], in bounds.
+            unsafe {
+                matrixmultiply::sgemm(
+                    n_in,
+                    batch,
+                    n_out,
+                    1.0,
+                    input.as_ptr(),
+                    1,
+                    n_in as isize,
+                    d.as_ptr(),
+                    n_out as isize,
+                    1,
+                    1.0,
+                    grads[wr].as_mut_ptr(),
+                    n_out as isize,
+                    1,
+                );
+            }
+            // ∂L/∂b_l += Σ_batch δ_l
+            let db = &mut grads[br];
+            for row in d.chunks_exact(n_out) {
+                for (g, v) in db.iter_mut().zip(row) {
+                    *g += v;
+                }
+            }
+            if l == 0 {
+                break;
+            }
+            // δ_{l-1} = (δ_l · W_lᵀ) ⊙ (1 − A_{l-1}²)   (Wᵀ by strides)
+            let dp = &mut delta_prev[..batch * n_in];
+            let w = self.weight(l);
+            // SAFETY: δ is [batch, n_out], Wᵀ is [n_out, n_in], dp is [batch, n_in], in bounds.
+            unsafe {
+                matrixmultiply::sgemm(
+                    batch,
+                    n_out,
+                    n_in,
+                    1.0,
+                    d.as_ptr(),
+                    n_out as isize,
+                    1,
+                    w.as_ptr(),
+                    1,
+                    n_out as isize,
+                    0.0,
+                    dp.as_mut_ptr(),
+                    n_in as isize,
+                    1,
+                );
+            }
+            for (g, a) in dp.iter_mut().zip(input) {
+                *g *= 1.0 - a * a;
+            }
+            std::mem::swap(delta, delta_prev);
+        }
+    }
+}
+
+/// `z = b + x · W` for one row `x` (`[in]`), `W` `[in, out]` row-major: an axpy per input, which
+/// vectorises over the contiguous output dimension.
+#[inline]
+fn gemv_row(x: &[f32], w: &[f32], b: &[f32], z: &mut [f32]) {
+    let n_out = b.len();
+    z.copy_from_slice(b);
+    for (xi, row) in x.iter().zip(w.chunks_exact(n_out)) {
+        for (zo, wo) in z.iter_mut().zip(row) {
+            *zo += xi * wo;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Straightforward scalar reference forward in f64.
+    fn reference_forward(mlp: &Mlp, x: &[f32], batch: usize) -> Vec<f64> {
+        let mut cur: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+        for l in 0..mlp.num_layers() {
+            let (ni, no) = (mlp.sizes()[l], mlp.sizes()[l + 1]);
+            let (w, b) = (mlp.weight(l), mlp.bias(l));
+            let mut next = vec![0.0; batch * no];
+            for r in 0..batch {
+                for o in 0..no {
+                    let mut s = b[o] as f64;
+                    for i in 0..ni {
+                        s += cur[r * ni + i] * w[i * no + o] as f64;
+                    }
+                    next[r * no + o] = if l + 1 < mlp.num_layers() {
+                        s.tanh()
+                    } else {
+                        s
+                    };
+                }
+            }
+            cur = next;
+        }
+        cur
+    }
+
+    #[test]
+    fn forward_matches_reference_for_batch_1_and_many() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut mlp = Mlp::orthogonal(&[5, 7, 6, 3], 2f64.sqrt(), 1.0, &mut rng);
+        for (k, b) in mlp.params_mut().iter_mut().enumerate() {
+            *b += 0.01 * (k as f32).sin();
+        }
+        let mut ws = MlpWorkspace::new();
+        for batch in [1usize, 2, 9] {
+            let x: Vec<f32> = (0..batch * 5).map(|k| (0.3 * k as f32).cos()).collect();
+            let out = mlp.forward(&x, batch, &mut ws).to_vec();
+            let want = reference_forward(&mlp, &x, batch);
+            for (a, b) in out.iter().zip(&want) {
+                assert!((*a as f64 - b).abs() < 1e-5, "batch {batch}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn layout_accessors_partition_params() {
+        let mlp = Mlp::zeros(&[4, 3, 2]);
+        assert_eq!(mlp.num_params(), 4 * 3 + 3 + 3 * 2 + 2);
+        assert_eq!(mlp.weight_range(0), 0..12);
+        assert_eq!(mlp.bias_range(0), 12..15);
+        assert_eq!(mlp.weight_range(1), 15..21);
+        assert_eq!(mlp.bias_range(1), 21..23);
+    }
+}

@@ -1,0 +1,712 @@
+//! The PPO learner: actor-critic, rollout collection bookkeeping and the clipped-surrogate update.
+//!
+//! Semantics are Stable-Baselines3's `PPO` (the defaults in [`PpoConfig`]); the code is laid out
+//! CleanRL-style, one step per block with its equation, so it can be checked against "The 37
+//! implementation details of PPO" in order:
+//!
+//! 1. Rollout ([`PpoLearner::act`], [`PpoLearner::record`]): sample `a ~ N(μ(s), σ²)`, store the
+//!    unclipped `a`, `log π(a|s)` and `V(s)`; step the envs with `clip(a, low, high)`; on
+//!    truncation add `γ V(final_obs)` to the reward.
+//! 2. GAE ([`PpoLearner::finish_rollout`], [`crate::gae`]).
+//! 3. Update ([`PpoLearner::update`]): `n_epochs` passes over shuffled minibatches
+//!    ([`PpoLearner::train_minibatch`]) of the clipped surrogate, value MSE and entropy bonus,
+//!    global gradient-norm clip, Adam.
+
+use crate::adam::{Adam, AdamConfig};
+use crate::buffer::RolloutBuffer;
+use crate::config::PpoConfig;
+use crate::env::BoxSpace;
+use crate::error::{Result, RlError};
+use crate::mlp::{Mlp, MlpWorkspace};
+use crate::policy::{clip_to_box, sample, HALF_LOG_2PI};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Orthogonal-init gain of hidden layers (√2, SB3/CleanRL).
+pub const HIDDEN_GAIN: f64 = std::f64::consts::SQRT_2;
+/// Orthogonal-init gain of the actor's output layer (0.01: initial actions ≈ 0).
+pub const ACTOR_HEAD_GAIN: f64 = 0.01;
+/// Orthogonal-init gain of the critic's output layer (1.0).
+pub const CRITIC_HEAD_GAIN: f64 = 1.0;
+/// Added to the advantage standard deviation when normalising (SB3: 1e-8).
+pub const ADV_NORM_EPS: f32 = 1e-8;
+
+/// One minibatch of transitions, each field row-major with `batch` rows.
+#[derive(Clone, Copy, Debug)]
+pub struct Minibatch<'a> {
+    /// Observations `[batch, obs_dim]`.
+    pub obs: &'a [f32],
+    /// Unclipped actions taken `[batch, action_dim]`.
+    pub actions: &'a [f32],
+    /// log π_old(a|s) at collection time `[batch]`.
+    pub old_log_probs: &'a [f32],
+    /// Advantages `[batch]` (normalised inside if the config says so).
+    pub advantages: &'a [f32],
+    /// Value targets `[batch]`.
+    pub returns: &'a [f32],
+}
+
+/// Losses and diagnostics of one minibatch step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MinibatchStats {
+    /// Total loss `L_clip + vf_coef · L_V − ent_coef · H`.
+    pub loss: f32,
+    /// Clipped-surrogate loss `−mean(min(ρA, clip(ρ, 1±ε)A))`.
+    pub policy_loss: f32,
+    /// `mean((V − R)²)` (not multiplied by vf_coef).
+    pub value_loss: f32,
+    /// Mean policy entropy.
+    pub entropy: f32,
+    /// `mean((ρ − 1) − log ρ)`, an unbiased estimator of KL(old ‖ new).
+    pub approx_kl: f32,
+    /// Fraction of samples with `|ρ − 1| > ε`.
+    pub clip_fraction: f32,
+    /// Global gradient norm before clipping.
+    pub grad_norm: f32,
+}
+
+/// What one PPO update did (means over all minibatches of all epochs, as SB3 logs them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UpdateStats {
+    /// 1-based index of this update.
+    pub update: u64,
+    /// Environment steps collected so far (all envs).
+    pub total_steps: u64,
+    /// Mean total loss.
+    pub loss: f32,
+    /// Mean clipped-surrogate loss.
+    pub policy_loss: f32,
+    /// Mean value MSE.
+    pub value_loss: f32,
+    /// Mean entropy.
+    pub entropy: f32,
+    /// Mean approximate KL.
+    pub approx_kl: f32,
+    /// Mean clip fraction.
+    pub clip_fraction: f32,
+    /// Mean pre-clip gradient norm.
+    pub grad_norm: f32,
+    /// `1 − Var(R − V_old) / Var(R)` over the rollout (NaN if Var(R) = 0).
+    pub explained_variance: f32,
+    /// Mean of σ = exp(log_std) after the update.
+    pub std: f32,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    ws_actor: MlpWorkspace,
+    ws_critic: MlpWorkspace,
+    indices: Vec<usize>,
+    mb_obs: Vec<f32>,
+    mb_actions: Vec<f32>,
+    mb_old_log_probs: Vec<f32>,
+    mb_advantages: Vec<f32>,
+    mb_returns: Vec<f32>,
+    advantages: Vec<f32>,
+    d_mean: Vec<f32>,
+    d_value: Vec<f32>,
+    last_values: Vec<f32>,
+}
+
+/// A PPO agent: actor and critic MLPs, log-std, Adam state, RNG and its rollout buffer.
+///
+/// Use it through a trainer ([`crate::PpoTrainer`], [`crate::SelfPlayTrainer`]) or drive it
+/// directly: per step [`act`](Self::act) then [`record`](Self::record); after `n_steps` steps
+/// [`finish_rollout`](Self::finish_rollout) and [`update`](Self::update).
+#[derive(Clone, Debug)]
+pub struct PpoLearner {
+    pub(crate) config: PpoConfig,
+    pub(crate) obs_space: BoxSpace,
+    pub(crate) action_space: BoxSpace,
+    pub(crate) n_envs: usize,
+    pub(crate) actor: Mlp,
+    pub(crate) critic: Mlp,
+    pub(crate) log_std: Vec<f32>,
+    actor_grad: Vec<f32>,
+    critic_grad: Vec<f32>,
+    log_std_grad: Vec<f32>,
+    pub(crate) adam_actor: Adam,
+    pub(crate) adam_critic: Adam,
+    pub(crate) adam_log_std: Adam,
+    pub(crate) rng: ChaCha8Rng,
+    pub(crate) buffer: RolloutBuffer,
+    pub(crate) last_episode_starts: Vec<bool>,
+    pub(crate) num_timesteps: u64,
+    pub(crate) num_updates: u64,
+    scratch: Scratch,
+}
+
+impl PpoLearner {
+    /// A freshly initialised learner for `n_envs` environments with these spaces.
+    ///
+    /// Weights are drawn from a ChaCha8 RNG seeded with `config.seed` on stream 0 (actor, then
+    /// critic), and the same RNG then drives action sampling and minibatch shuffling.
+    pub fn new(
+        config: PpoConfig,
+        obs_space: BoxSpace,
+        action_space: BoxSpace,
+        n_envs: usize,
+    ) -> Result<Self> {
+        Self::with_stream(config, obs_space, action_space, n_envs, 0)
+    }
+
+    /// Like [`PpoLearner::new`] but on RNG stream `stream`, so several learners sharing a seed
+    /// (e.g. the two Self-Play agents) get independent randomness.
+    pub fn with_stream(
+        config: PpoConfig,
+        obs_space: BoxSpace,
+        action_space: BoxSpace,
+        n_envs: usize,
+        stream: u64,
+    ) -> Result<Self> {
+        config.validate(n_envs)?;
+        if obs_space.dim() == 0 || action_space.dim() == 0 {
+            return Err(RlError::Space(
+                "observation and action spaces need at least one dimension".into(),
+            ));
+        }
+        if action_space
+            .low
+            .iter()
+            .chain(&action_space.high)
+            .any(|v| !v.is_finite())
+        {
+            return Err(RlError::Space(
+                "action bounds must be finite (actions are clipped to them)".into(),
+            ));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        rng.set_stream(stream);
+        let (od, ad) = (obs_space.dim(), action_space.dim());
+        let sizes = |hidden: &[usize], out: usize| {
+            let mut s = vec![od];
+            s.extend_from_slice(hidden);
+            s.push(out);
+            s
+        };
+        let actor = Mlp::orthogonal(
+            &sizes(&config.actor_hidden, ad),
+            HIDDEN_GAIN,
+            ACTOR_HEAD_GAIN,
+            &mut rng,
+        );
+        let critic = Mlp::orthogonal(
+            &sizes(&config.critic_hidden, 1),
+            HIDDEN_GAIN,
+            CRITIC_HEAD_GAIN,
+            &mut rng,
+        );
+        let adam = AdamConfig {
+            lr: config.learning_rate,
+            beta1: config.adam_beta1,
+            beta2: config.adam_beta2,
+            eps: config.adam_eps,
+        };
+        Ok(Self {
+            obs_space,
+            action_space,
+            n_envs,
+            actor_grad: vec![0.0; actor.num_params()],
+            critic_grad: vec![0.0; critic.num_params()],
+            log_std_grad: vec![0.0; ad],
+            adam_actor: Adam::new(actor.num_params(), adam),
+            adam_critic: Adam::new(critic.num_params(), adam),
+            adam_log_std: Adam::new(ad, adam),
+            log_std: vec![config.log_std_init; ad],
+            actor,
+            critic,
+            rng,
+            buffer: RolloutBuffer::new(config.n_steps, n_envs, od, ad),
+            last_episode_starts: vec![true; n_envs],
+            num_timesteps: 0,
+            num_updates: 0,
+            scratch: Scratch::default(),
+            config,
+        })
+    }
+
+    /// The hyper-parameters.
+    pub fn config(&self) -> &PpoConfig {
+        &self.config
+    }
+    /// Observation space the learner was built for.
+    pub fn observation_space(&self) -> &BoxSpace {
+        &self.obs_space
+    }
+    /// Action space the learner was built for.
+    pub fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+    /// Number of environments per rollout step.
+    pub fn num_envs(&self) -> usize {
+        self.n_envs
+    }
+    /// The actor MLP (observation → action mean).
+    pub fn actor(&self) -> &Mlp {
+        &self.actor
+    }
+    /// Mutable actor (e.g. to load or set weights; Adam state is not touched).
+    pub fn actor_mut(&mut self) -> &mut Mlp {
+        &mut self.actor
+    }
+    /// The critic MLP (observation → value).
+    pub fn critic(&self) -> &Mlp {
+        &self.critic
+    }
+    /// Mutable critic.
+    pub fn critic_mut(&mut self) -> &mut Mlp {
+        &mut self.critic
+    }
+    /// The state-independent log standard deviation.
+    pub fn log_std(&self) -> &[f32] {
+        &self.log_std
+    }
+    /// Mutable log standard deviation.
+    pub fn log_std_mut(&mut self) -> &mut [f32] {
+        &mut self.log_std
+    }
+    /// Environment steps recorded so far (all envs).
+    pub fn num_timesteps(&self) -> u64 {
+        self.num_timesteps
+    }
+    /// Updates done so far.
+    pub fn num_updates(&self) -> u64 {
+        self.num_updates
+    }
+    /// The rollout buffer (filled by [`act`](Self::act)/[`record`](Self::record)).
+    pub fn buffer(&self) -> &RolloutBuffer {
+        &self.buffer
+    }
+
+    /// Deterministic action for one observation: the Gaussian mean clipped to the action box
+    /// (SB3's `predict(deterministic=True)`). Uses the batch-1 GEMV path.
+    pub fn predict(&mut self, obs: &[f32], action: &mut [f32]) {
+        let mean = self.actor.forward(obs, 1, &mut self.scratch.ws_actor);
+        clip_to_box(
+            mean,
+            &self.action_space.low,
+            &self.action_space.high,
+            action,
+        );
+    }
+
+    /// Unclipped Gaussian mean μ(s) for one observation.
+    pub fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
+        mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.scratch.ws_actor));
+    }
+
+    /// V(s) for one observation.
+    pub fn value(&mut self, obs: &[f32]) -> f32 {
+        self.critic.forward(obs, 1, &mut self.scratch.ws_critic)[0]
+    }
+
+    // ---------------------------------------------------------------------------------------
+    // 1. Rollout
+    // ---------------------------------------------------------------------------------------
+
+    /// Rollout step, first half: for the current observations of all envs (`[n_envs, obs_dim]`)
+    /// sample `a ~ N(μ(s), σ²)`, store `s`, `a`, `log π(a|s)` and `V(s)` in the buffer, and write
+    /// `clip(a, low, high)` into `env_actions` for the environments.
+    pub fn act(&mut self, obs: &[f32], env_actions: &mut [f32]) {
+        let (n, od, ad) = (self.n_envs, self.obs_space.dim(), self.action_space.dim());
+        assert!(
+            !self.buffer.is_full(),
+            "PpoLearner::act on a full buffer: call finish_rollout and update"
+        );
+        assert_eq!(
+            obs.len(),
+            n * od,
+            "PpoLearner::act: observations are not [n_envs, obs_dim]"
+        );
+        assert_eq!(
+            env_actions.len(),
+            n * ad,
+            "PpoLearner::act: env_actions is not [n_envs, action_dim]"
+        );
+        let row = self.buffer.pos * n;
+        let buf_obs = &mut self.buffer.obs[row * od..(row + n) * od];
+        buf_obs.copy_from_slice(obs);
+        let means = self.actor.forward(obs, n, &mut self.scratch.ws_actor);
+        let values = self.critic.forward(obs, n, &mut self.scratch.ws_critic);
+        for e in 0..n {
+            let mean = &means[e * ad..(e + 1) * ad];
+            let a = &mut self.buffer.actions[(row + e) * ad..(row + e + 1) * ad];
+            sample(mean, &self.log_std, &mut self.rng, a);
+            self.buffer.log_probs[row + e] = crate::policy::log_prob(mean, &self.log_std, a);
+            self.buffer.values[row + e] = values[e];
+            clip_to_box(
+                a,
+                &self.action_space.low,
+                &self.action_space.high,
+                &mut env_actions[e * ad..(e + 1) * ad],
+            );
+        }
+    }
+
+    /// Rollout step, second half: the envs' rewards and done flags for the actions of the last
+    /// [`act`](Self::act). `final_obs` (`[n_envs, obs_dim]`) must hold the final observation of
+    /// every env whose episode was truncated; SB3's time-limit bootstrap adds `γ V(final_obs)` to
+    /// its reward (termination gets no bootstrap).
+    pub fn record(
+        &mut self,
+        rewards: &[f32],
+        terminated: &[bool],
+        truncated: &[bool],
+        final_obs: &[f32],
+    ) {
+        let (n, od) = (self.n_envs, self.obs_space.dim());
+        assert!(rewards.len() == n && terminated.len() == n && truncated.len() == n);
+        assert_eq!(final_obs.len(), n * od);
+        let row = self.buffer.pos * n;
+        for e in 0..n {
+            let mut r = rewards[e];
+            if truncated[e] && !terminated[e] {
+                // r_t ← r_t + γ V(s_final)
+                let v = self.critic.forward(
+                    &final_obs[e * od..(e + 1) * od],
+                    1,
+                    &mut self.scratch.ws_critic,
+                )[0];
+                r += self.config.gamma * v;
+            }
+            self.buffer.rewards[row + e] = r;
+            self.buffer.episode_starts[row + e] = self.last_episode_starts[e];
+            self.last_episode_starts[e] = terminated[e] || truncated[e];
+        }
+        self.buffer.pos += 1;
+        self.num_timesteps += n as u64;
+    }
+
+    // ---------------------------------------------------------------------------------------
+    // 2. GAE
+    // ---------------------------------------------------------------------------------------
+
+    /// After `n_steps` steps: `V(s_T)` of the observations following the rollout, then GAE
+    /// advantages and returns (see [`crate::gae`]).
+    pub fn finish_rollout(&mut self, last_obs: &[f32]) {
+        let n = self.n_envs;
+        assert_eq!(last_obs.len(), n * self.obs_space.dim());
+        let values = self
+            .critic
+            .forward(last_obs, n, &mut self.scratch.ws_critic);
+        self.scratch.last_values.clear();
+        self.scratch.last_values.extend_from_slice(values);
+        self.buffer.compute_returns_and_advantage(
+            &self.scratch.last_values,
+            &self.last_episode_starts,
+            self.config.gamma,
+            self.config.gae_lambda,
+        );
+    }
+
+    // ---------------------------------------------------------------------------------------
+    // 3. Update
+    // ---------------------------------------------------------------------------------------
+
+    /// The PPO update on the full buffer: `n_epochs` passes, each over a fresh random permutation
+    /// cut into minibatches of `batch_size` (a smaller last one if the rollout is not a
+    /// multiple, as SB3 does). Clears the buffer. Returns SB3's logged means.
+    pub fn update(&mut self) -> Result<UpdateStats> {
+        assert!(
+            self.buffer.is_full(),
+            "PpoLearner::update before the rollout is complete"
+        );
+        let total = self.buffer.len();
+        let (od, ad, bs) = (
+            self.obs_space.dim(),
+            self.action_space.dim(),
+            self.config.batch_size,
+        );
+        let mut sums = MinibatchStats::default();
+        let mut count = 0usize;
+        let mut indices = std::mem::take(&mut self.scratch.indices);
+        indices.clear();
+        indices.extend(0..total);
+        let mut mb = [
+            std::mem::take(&mut self.scratch.mb_obs),
+            std::mem::take(&mut self.scratch.mb_actions),
+            std::mem::take(&mut self.scratch.mb_old_log_probs),
+            std::mem::take(&mut self.scratch.mb_advantages),
+            std::mem::take(&mut self.scratch.mb_returns),
+        ];
+        let mut result = Ok(());
+        'epochs: for epoch in 0..self.config.n_epochs {
+            // Fisher–Yates shuffle of all transition indices.
+            for i in (1..total).rev() {
+                let j = self.rng.gen_range(0..=i);
+                indices.swap(i, j);
+            }
+            for chunk in indices.chunks(bs) {
+                // Gather the minibatch rows into contiguous buffers.
+                let [o, a, lp, adv, ret] = &mut mb;
+                o.clear();
+                a.clear();
+                lp.clear();
+                adv.clear();
+                ret.clear();
+                for &k in chunk {
+                    o.extend_from_slice(&self.buffer.obs[k * od..(k + 1) * od]);
+                    a.extend_from_slice(&self.buffer.actions[k * ad..(k + 1) * ad]);
+                    lp.push(self.buffer.log_probs[k]);
+                    adv.push(self.buffer.advantages[k]);
+                    ret.push(self.buffer.returns[k]);
+                }
+                let batch = Minibatch {
+                    obs: o,
+                    actions: a,
+                    old_log_probs: lp,
+                    advantages: adv,
+                    returns: ret,
+                };
+                match self.train_minibatch(batch) {
+                    Ok(s) => {
+                        sums.loss += s.loss;
+                        sums.policy_loss += s.policy_loss;
+                        sums.value_loss += s.value_loss;
+                        sums.entropy += s.entropy;
+                        sums.approx_kl += s.approx_kl;
+                        sums.clip_fraction += s.clip_fraction;
+                        sums.grad_norm += s.grad_norm;
+                        count += 1;
+                    }
+                    Err(RlError::NonFiniteLoss { .. }) => {
+                        result = Err(RlError::NonFiniteLoss {
+                            update: self.num_updates + 1,
+                            epoch,
+                        });
+                        break 'epochs;
+                    }
+                    Err(e) => {
+                        result = Err(e);
+                        break 'epochs;
+                    }
+                }
+            }
+        }
+        self.scratch.indices = indices;
+        let [o, a, lp, adv, ret] = mb;
+        self.scratch.mb_obs = o;
+        self.scratch.mb_actions = a;
+        self.scratch.mb_old_log_probs = lp;
+        self.scratch.mb_advantages = adv;
+        self.scratch.mb_returns = ret;
+        result?;
+        let explained_variance = explained_variance(&self.buffer.values, &self.buffer.returns);
+        self.buffer.clear();
+        self.num_updates += 1;
+        let c = count as f32;
+        Ok(UpdateStats {
+            update: self.num_updates,
+            total_steps: self.num_timesteps,
+            loss: sums.loss / c,
+            policy_loss: sums.policy_loss / c,
+            value_loss: sums.value_loss / c,
+            entropy: sums.entropy / c,
+            approx_kl: sums.approx_kl / c,
+            clip_fraction: sums.clip_fraction / c,
+            grad_norm: sums.grad_norm / c,
+            explained_variance,
+            std: self.log_std.iter().map(|l| l.exp()).sum::<f32>() / self.log_std.len() as f32,
+        })
+    }
+
+    /// One gradient step on one minibatch: [`compute_gradients`](Self::compute_gradients), then
+    /// [`apply_gradients`](Self::apply_gradients) (global grad-norm clip and Adam). If the loss or
+    /// gradient is non-finite the weights are left untouched and [`RlError::NonFiniteLoss`] is
+    /// returned.
+    pub fn train_minibatch(&mut self, mb: Minibatch<'_>) -> Result<MinibatchStats> {
+        let stats = self.compute_gradients(mb);
+        if !stats.loss.is_finite() || !stats.grad_norm.is_finite() {
+            return Err(RlError::NonFiniteLoss {
+                update: self.num_updates + 1,
+                epoch: 0,
+            });
+        }
+        self.apply_gradients(stats.grad_norm);
+        Ok(stats)
+    }
+
+    /// The PPO loss on one minibatch and its gradient with respect to every parameter (left in
+    /// the learner, see [`gradients`](Self::gradients)); the weights are not changed. Uses the
+    /// config's `normalize_advantage`, `clip_range`, `ent_coef` and `vf_coef`.
+    pub fn compute_gradients(&mut self, mb: Minibatch<'_>) -> MinibatchStats {
+        let (od, ad) = (self.obs_space.dim(), self.action_space.dim());
+        let b = mb.old_log_probs.len();
+        assert!(b > 0, "empty minibatch");
+        assert!(mb.obs.len() == b * od && mb.actions.len() == b * ad);
+        assert!(mb.advantages.len() == b && mb.returns.len() == b);
+        let cfg = &self.config;
+        let Scratch {
+            ws_actor,
+            ws_critic,
+            advantages,
+            d_mean,
+            d_value,
+            ..
+        } = &mut self.scratch;
+
+        // Forward: μ(s) from the actor, V(s) from the critic.
+        let means = self.actor.forward(mb.obs, b, ws_actor);
+        let values = self.critic.forward(mb.obs, b, ws_critic);
+
+        // Advantage normalisation per minibatch: Â ← (Â − mean) / (std + 1e-8), std with ddof 1
+        // (torch.std), skipped for a single sample as in SB3.
+        advantages.clear();
+        advantages.extend_from_slice(mb.advantages);
+        if cfg.normalize_advantage && b > 1 {
+            let mean = advantages.iter().map(|&x| x as f64).sum::<f64>() / b as f64;
+            let var = advantages
+                .iter()
+                .map(|&x| (x as f64 - mean).powi(2))
+                .sum::<f64>()
+                / (b - 1) as f64;
+            let (mean, denom) = (mean as f32, var.sqrt() as f32 + ADV_NORM_EPS);
+            for a in advantages.iter_mut() {
+                *a = (*a - mean) / denom;
+            }
+        }
+
+        d_mean.clear();
+        d_mean.resize(b * ad, 0.0);
+        d_value.clear();
+        d_value.resize(b, 0.0);
+        self.log_std_grad.iter_mut().for_each(|g| *g = 0.0);
+        let (clip, inv_b) = (cfg.clip_range, 1.0 / b as f32);
+        let (mut pg_sum, mut v_sum, mut kl_sum, mut clipped) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+        for i in 0..b {
+            let mean = &means[i * ad..(i + 1) * ad];
+            let act = &mb.actions[i * ad..(i + 1) * ad];
+            // log π(a|s) = Σ_j −½ z_j² − log σ_j − ½ log 2π,  z = (a − μ)/σ
+            let mut logp = 0.0f32;
+            for j in 0..ad {
+                let z = (act[j] - mean[j]) * (-self.log_std[j]).exp();
+                logp += -0.5 * z * z - self.log_std[j] - HALF_LOG_2PI;
+            }
+            // ρ = π(a|s) / π_old(a|s)
+            let log_ratio = logp - mb.old_log_probs[i];
+            let ratio = log_ratio.exp();
+            let adv = advantages[i];
+            // L_clip = −min(ρ Â, clip(ρ, 1 − ε, 1 + ε) Â)
+            let surr1 = ratio * adv;
+            let surr2 = ratio.clamp(1.0 - clip, 1.0 + clip) * adv;
+            pg_sum += -(surr1.min(surr2)) as f64;
+            // ∂L_clip/∂log π = −ρ Â where the unclipped term is the minimum, else 0.
+            let d_logp = if surr1 <= surr2 {
+                -ratio * adv * inv_b
+            } else {
+                0.0
+            };
+            // ∂log π/∂μ_j = z_j/σ_j,  ∂log π/∂log σ_j = z_j² − 1
+            for j in 0..ad {
+                let inv_sigma = (-self.log_std[j]).exp();
+                let z = (act[j] - mean[j]) * inv_sigma;
+                d_mean[i * ad + j] = d_logp * z * inv_sigma;
+                self.log_std_grad[j] += d_logp * (z * z - 1.0);
+            }
+            // approx KL = (ρ − 1) − log ρ;  clip fraction counts |ρ − 1| > ε
+            kl_sum += ((ratio - 1.0) - log_ratio) as f64;
+            clipped += ((ratio - 1.0).abs() > clip) as usize;
+            // L_V = vf_coef · mean((V − R)²)  (plain MSE, no ½, SB3):  ∂/∂V = vf_coef · 2(V − R)/B
+            let err = values[i] - mb.returns[i];
+            v_sum += (err as f64).powi(2);
+            d_value[i] = cfg.vf_coef * 2.0 * err * inv_b;
+        }
+        // Entropy bonus −ent_coef · mean(H), H = Σ_j (½ + ½ log 2π + log σ_j): ∂/∂log σ_j = −ent_coef
+        let entropy: f32 = self.log_std.iter().map(|&l| 0.5 + HALF_LOG_2PI + l).sum();
+        for g in self.log_std_grad.iter_mut() {
+            *g -= cfg.ent_coef;
+        }
+        let policy_loss = (pg_sum / b as f64) as f32;
+        let value_loss = (v_sum / b as f64) as f32;
+        let loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy;
+
+        // Backward through both networks (gradients overwrite the previous minibatch's).
+        self.actor_grad.iter_mut().for_each(|g| *g = 0.0);
+        self.critic_grad.iter_mut().for_each(|g| *g = 0.0);
+        self.actor
+            .backward(mb.obs, b, ws_actor, d_mean, &mut self.actor_grad);
+        self.critic
+            .backward(mb.obs, b, ws_critic, d_value, &mut self.critic_grad);
+        let grad_norm =
+            (sum_sq(&self.actor_grad) + sum_sq(&self.critic_grad) + sum_sq(&self.log_std_grad))
+                .sqrt() as f32;
+
+        MinibatchStats {
+            loss,
+            policy_loss,
+            value_loss,
+            entropy,
+            approx_kl: (kl_sum / b as f64) as f32,
+            clip_fraction: clipped as f32 * inv_b,
+            grad_norm,
+        }
+    }
+
+    /// Clip the gradients of [`compute_gradients`](Self::compute_gradients) to the global norm
+    /// `max_grad_norm` (if set; `grad_norm` is their current norm) and take one Adam step.
+    pub fn apply_gradients(&mut self, grad_norm: f32) {
+        // Global gradient-norm clip over actor, critic and log-std (torch.nn.utils.clip_grad_norm_):
+        // g ← g · min(1, max_norm / (‖g‖ + 1e-6))
+        if let Some(max_norm) = self.config.max_grad_norm {
+            let coef = max_norm / (grad_norm + 1e-6);
+            if coef < 1.0 {
+                for g in self
+                    .actor_grad
+                    .iter_mut()
+                    .chain(&mut self.critic_grad)
+                    .chain(&mut self.log_std_grad)
+                {
+                    *g *= coef;
+                }
+            }
+        }
+        // Adam step on every parameter group.
+        self.adam_actor
+            .step(self.actor.params_mut(), &self.actor_grad);
+        self.adam_critic
+            .step(self.critic.params_mut(), &self.critic_grad);
+        self.adam_log_std
+            .step(&mut self.log_std, &self.log_std_grad);
+    }
+
+    /// Gradients of the last minibatch (after clipping, if [`apply_gradients`](Self::apply_gradients) ran):
+    /// actor, critic, log-std, in the parameter layouts of [`Mlp`].
+    pub fn gradients(&self) -> (&[f32], &[f32], &[f32]) {
+        (&self.actor_grad, &self.critic_grad, &self.log_std_grad)
+    }
+}
+
+/// Σ x² with eight independent f32 accumulators (vectorisable), summed in f64.
+fn sum_sq(xs: &[f32]) -> f64 {
+    let mut acc = [0.0f32; 8];
+    let chunks = xs.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k] * c[k];
+        }
+    }
+    let mut s: f64 = acc.iter().map(|&a| a as f64).sum();
+    for &x in rest {
+        s += (x as f64) * (x as f64);
+    }
+    s
+}
+
+/// `1 − Var(returns − values) / Var(returns)` (population variances, as SB3's helper); NaN when
+/// the returns have zero variance.
+pub fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
+    let n = returns.len() as f64;
+    let var = |xs: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<f64> = xs.collect();
+        let m = v.iter().sum::<f64>() / n;
+        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n
+    };
+    let var_r = var(&mut returns.iter().map(|&r| r as f64));
+    if var_r == 0.0 {
+        return f32::NAN;
+    }
+    let var_res = var(&mut returns.iter().zip(values).map(|(&r, &v)| (r - v) as f64));
+    (1.0 - var_res / var_r) as f32
+}
