@@ -3,8 +3,8 @@
 //! and an optimiser that never loses power.
 
 use physics::steady::{
-    BlondelSuperGaussian2020, Inflow, SerialRefine, SteadyWakeModel, WakeDeficit, WakeOffset,
-    WakeSource,
+    BastankhahGaussian, BlondelSuperGaussian2020, Inflow, NoAddedTurbulence, NoDeflection,
+    SerialRefine, SquaredSum, SteadyWakeModel, WakeDeficit, WakeOffset, WakeSource,
 };
 use physics::{Layout, Turbine};
 use proptest::prelude::*;
@@ -63,6 +63,23 @@ proptest! {
     }
 
     #[test]
+    fn swapped_parts_compose((layout, yaw) in yawed_layouts(), inflow in inflows()) {
+        // Another deficit, straight wakes, no added turbulence, squared-sum superposition.
+        let t = Turbine::v80();
+        let m = SteadyWakeModel::new(t.clone(), BastankhahGaussian::niayifar())
+            .with_deflection(NoDeflection)
+            .with_turbulence(NoAddedTurbulence)
+            .with_superposition(SquaredSum);
+        let mut farm = m.farm(layout);
+        farm.evaluate(&inflow, &yaw).unwrap();
+        for i in 0..farm.len() {
+            prop_assert_eq!(farm.ti_eff()[i], inflow.ti);
+            prop_assert!((0.0..=inflow.ws).contains(&farm.ws_eff()[i]));
+            prop_assert!((0.0..=t.rated_power()).contains(&farm.power()[i]));
+        }
+    }
+
+    #[test]
     fn deficit_is_between_zero_and_the_reference_speed(
         ws in 0.1..30.0f64,
         waked in 0.0..1.0f64,
@@ -72,16 +89,19 @@ proptest! {
         hcw in -400.0..400.0f64,
         dh in -100.0..100.0f64,
     ) {
-        for m in [
-            BlondelSuperGaussian2020::default(),
-            BlondelSuperGaussian2020 { use_effective_ws: false, use_effective_ti: false, wake_radius_in_diameters: false },
-        ] {
+        let models: [(Box<dyn WakeDeficit>, bool); 4] = [
+            (Box::new(BlondelSuperGaussian2020::default()), true),
+            (Box::new(BlondelSuperGaussian2020 { use_effective_ws: false, use_effective_ti: false, wake_radius_in_diameters: false }), false),
+            (Box::new(BastankhahGaussian::default()), false),
+            (Box::new(BastankhahGaussian::niayifar()), true),
+        ];
+        for (m, effective) in models {
             let src = WakeSource {
                 diameter: 80.0, ws_ambient: ws, ws_eff: ws * waked, ti_ambient: ti, ti_eff: ti,
                 ct, yaw: 0.0,
             };
             let s = m.evaluate(&src, &WakeOffset { dw, hcw, dh });
-            let ws_ref = if m.use_effective_ws { src.ws_eff } else { ws };
+            let ws_ref = if effective { src.ws_eff } else { ws };
             prop_assert!(s.deficit >= 0.0 && s.deficit <= ws_ref, "deficit {} of {ws_ref}", s.deficit);
             prop_assert!(s.wake_radius > 0.0);
             if dw < 0.0 {

@@ -36,7 +36,9 @@ mod optimize;
 pub mod superposition;
 pub mod turbulence;
 
-pub use deficit::{BlondelSuperGaussian2020, DeficitSample, WakeDeficit};
+pub use deficit::{
+    BastankhahGaussian, BlondelSuperGaussian2020, DeficitSample, WakeDeficit, WakeExpansion,
+};
 pub use deflection::{JimenezDeflection, NoDeflection, WakeDeflection};
 pub use farm::{SteadyFarm, SteadyResult};
 pub use gamma::gamma;

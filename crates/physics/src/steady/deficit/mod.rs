@@ -4,8 +4,10 @@
 //! ([`SteadyFarm`](super::SteadyFarm)) only calls the trait, so adding a model touches one new
 //! file plus its `pub use` line here.
 
+mod bastankhah;
 mod blondel;
 
+pub use bastankhah::{BastankhahGaussian, WakeExpansion};
 pub use blondel::BlondelSuperGaussian2020;
 
 use super::{WakeOffset, WakeSource};
