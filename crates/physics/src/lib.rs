@@ -13,5 +13,5 @@ pub mod steady;
 pub mod turbine;
 
 pub use layout::{Layout, LayoutError};
-pub use turbine::{ct2a_madsen, Turbine, TurbineError};
 pub use steady::{Inflow, SerialRefine, SteadyFarm, SteadyResult, SteadyWakeModel, YawOptimum};
+pub use turbine::{ct2a_madsen, Turbine, TurbineError};
