@@ -31,9 +31,11 @@
 
 pub mod adam;
 pub mod buffer;
+pub mod checkpoint;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod frozen;
 pub mod gae;
 pub mod init;
 pub mod mlp;
@@ -45,9 +47,11 @@ pub mod trainer;
 
 pub use adam::{Adam, AdamConfig};
 pub use buffer::RolloutBuffer;
+pub use checkpoint::Checkpoint;
 pub use config::PpoConfig;
 pub use env::{BoxSpace, Env, EpisodeRecord, Step, VecEnv};
 pub use error::{Result, RlError};
+pub use frozen::FrozenPolicy;
 pub use gae::compute_gae;
 pub use mlp::{Mlp, MlpWorkspace};
 pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};

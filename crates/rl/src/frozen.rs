@@ -1,0 +1,139 @@
+//! A frozen policy: inference only (deterministic mean action and value), no optimiser, no RNG.
+//!
+//! This is what other crates evaluate: a trained protagonist or adversary loaded from a
+//! checkpoint and acted deterministically (SB3's `predict(deterministic=True)`), e.g. in a gauntlet.
+
+use crate::env::BoxSpace;
+use crate::error::{Result, RlError};
+use crate::mlp::{Mlp, MlpWorkspace};
+use crate::policy::clip_to_box;
+use crate::ppo::PpoLearner;
+
+/// Actor, critic and log-std of a trained agent, for inference only. `Clone` it per thread.
+#[derive(Clone, Debug)]
+pub struct FrozenPolicy {
+    pub(crate) actor: Mlp,
+    pub(crate) critic: Mlp,
+    pub(crate) log_std: Vec<f32>,
+    pub(crate) obs_space: BoxSpace,
+    pub(crate) action_space: BoxSpace,
+    ws_actor: MlpWorkspace,
+    ws_critic: MlpWorkspace,
+}
+
+impl FrozenPolicy {
+    /// Assemble from parts (checked for consistent dimensions).
+    pub fn new(
+        actor: Mlp,
+        critic: Mlp,
+        log_std: Vec<f32>,
+        obs_space: BoxSpace,
+        action_space: BoxSpace,
+    ) -> Result<Self> {
+        if actor.input_dim() != obs_space.dim() || critic.input_dim() != obs_space.dim() {
+            return Err(RlError::Space(
+                "actor/critic input width differs from the observation space".into(),
+            ));
+        }
+        if actor.output_dim() != action_space.dim()
+            || log_std.len() != action_space.dim()
+            || critic.output_dim() != 1
+        {
+            return Err(RlError::Space(
+                "actor/log-std width differs from the action space, or critic is not scalar".into(),
+            ));
+        }
+        Ok(Self {
+            actor,
+            critic,
+            log_std,
+            obs_space,
+            action_space,
+            ws_actor: MlpWorkspace::new(),
+            ws_critic: MlpWorkspace::new(),
+        })
+    }
+
+    /// A snapshot of a learner's current networks.
+    pub fn from_learner(learner: &PpoLearner) -> Self {
+        Self::new(
+            learner.actor().clone(),
+            learner.critic().clone(),
+            learner.log_std().to_vec(),
+            learner.observation_space().clone(),
+            learner.action_space().clone(),
+        )
+        .expect("a learner's parts are consistent")
+    }
+
+    /// Deterministic action: the Gaussian mean clipped to the action box (batch-1 GEMV path).
+    pub fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let mean = self.actor.forward(obs, 1, &mut self.ws_actor);
+        clip_to_box(
+            mean,
+            &self.action_space.low,
+            &self.action_space.high,
+            action,
+        );
+    }
+
+    /// The unclipped Gaussian mean μ(s).
+    pub fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
+        mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.ws_actor));
+    }
+
+    /// The critic's value V(s).
+    pub fn value(&mut self, obs: &[f32]) -> f32 {
+        self.critic.forward(obs, 1, &mut self.ws_critic)[0]
+    }
+
+    /// Deterministic action and value in one call (what `inference_us` measures).
+    pub fn act_and_value(&mut self, obs: &[f32], action: &mut [f32]) -> f32 {
+        self.act(obs, action);
+        self.value(obs)
+    }
+
+    /// Observation space.
+    pub fn observation_space(&self) -> &BoxSpace {
+        &self.obs_space
+    }
+    /// Action space.
+    pub fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+    /// The log-std the policy was trained with (not used by deterministic actions).
+    pub fn log_std(&self) -> &[f32] {
+        &self.log_std
+    }
+    /// The actor network.
+    pub fn actor(&self) -> &Mlp {
+        &self.actor
+    }
+    /// The critic network.
+    pub fn critic(&self) -> &Mlp {
+        &self.critic
+    }
+
+    /// Error unless this policy was trained for exactly these spaces.
+    pub fn expect_spaces(&self, obs_space: &BoxSpace, action_space: &BoxSpace) -> Result<()> {
+        if &self.obs_space != obs_space {
+            return Err(RlError::Space(format!(
+                "policy expects observations of dim {} in {:?}..{:?}, got dim {}",
+                self.obs_space.dim(),
+                self.obs_space.low,
+                self.obs_space.high,
+                obs_space.dim()
+            )));
+        }
+        if &self.action_space != action_space {
+            return Err(RlError::Space(format!(
+                "policy produces actions of dim {} in {:?}..{:?}, env wants dim {}",
+                self.action_space.dim(),
+                self.action_space.low,
+                self.action_space.high,
+                action_space.dim()
+            )));
+        }
+        Ok(())
+    }
+}
