@@ -14,20 +14,57 @@ pub const DR: f64 = R_MAX / (NR as f64 - 1.0);
 /// Marching step in rotor radii (physics-spec §1.1: dx = 0.1 R).
 pub const DX: f64 = 0.1;
 /// Madsen eddy-viscosity constant for the ambient-turbulence term (physics-spec §1.7.3).
-const K1: f64 = 0.07;
+pub(crate) const K1: f64 = 0.07;
 /// Madsen eddy-viscosity constant for the wake-shear term (physics-spec §1.7.3).
-const K2: f64 = 0.008;
+pub(crate) const K2: f64 = 0.008;
 /// Induction clip of the Madsen boundary condition (physics-spec §1.7.1).
 const A_CLIP: f64 = 0.47;
+
+/// Node radii r_i (R), as numpy's `linspace(0, 3, 51)`.
+pub(crate) const RADII: [f64; NR] = {
+    let mut r = [0.0; NR];
+    let mut i = 0;
+    while i < NR {
+        r[i] = if i == NR - 1 { R_MAX } else { i as f64 * DR };
+        i += 1;
+    }
+    r
+};
+/// 1/r_i (0 on the axis, where it is never used).
+pub(crate) const INV_R: [f64; NR] = {
+    let mut v = [0.0; NR];
+    let mut i = 1;
+    while i < NR {
+        v[i] = 1.0 / RADII[i];
+        i += 1;
+    }
+    v
+};
+/// 1/(2 r_i dr) for the 1/r ∂U/∂r term (0 on the axis).
+pub(crate) const INV_2R_DR: [f64; NR] = {
+    let mut v = [0.0; NR];
+    let mut i = 1;
+    while i < NR {
+        v[i] = 1.0 / (2.0 * RADII[i] * DR);
+        i += 1;
+    }
+    v
+};
+/// Annulus areas r_k² − r_{k−1}² (π cancels in the wake-width ratio).
+pub(crate) const ANNULUS: [f64; NR] = {
+    let mut v = [0.0; NR];
+    let mut i = 1;
+    while i < NR {
+        v[i] = RADII[i] * RADII[i] - RADII[i - 1] * RADII[i - 1];
+        i += 1;
+    }
+    v
+};
 
 /// Radius (R) of node `i` of the radial grid, as numpy's `linspace(0, 3, 51)`.
 #[inline]
 pub fn node_radius(i: usize) -> f64 {
-    if i == NR - 1 {
-        R_MAX
-    } else {
-        i as f64 * DR
-    }
+    RADII[i]
 }
 
 /// One particle's wake profile: U(r), V(r) at the distance `x` (R) reached so far.
@@ -137,38 +174,33 @@ impl AinslieProfile {
     fn step(&mut self, dx: f64) {
         let x_new = self.x + dx;
         let nu = eddy_viscosity(x_new, &self.u, self.min_u, self.ti);
-        let dr2 = DR * DR;
-        // Tridiagonal system: sub (lo), diagonal (di), super (up), right-hand side (rhs).
-        let mut lo = [0.0; NR];
-        let mut di = [0.0; NR];
-        let mut up = [0.0; NR];
-        let mut rhs = [0.0; NR];
+        let c = nu / (DR * DR);
         let inv_dx = 1.0 / dx;
-        di[0] = self.u[0] * inv_dx + 2.0 * nu / dr2;
-        up[0] = -2.0 * nu / dr2;
-        rhs[0] = self.u[0] * self.u[0] * inv_dx;
-        for i in 1..NR - 1 {
-            let r = node_radius(i);
-            let (ui, vi) = (self.u[i], self.v[i]);
-            lo[i] = -vi / (2.0 * DR) + nu / (2.0 * r * DR) - nu / dr2;
-            di[i] = ui * inv_dx + 2.0 * nu / dr2;
-            up[i] = vi / (2.0 * DR) - nu / (2.0 * r * DR) - nu / dr2;
-            rhs[i] = ui * ui * inv_dx;
-        }
-        di[NR - 1] = inv_dx;
-        rhs[NR - 1] = self.u[NR - 1] * inv_dx;
-        // Thomas algorithm (the system is diagonally dominant, so no pivoting is needed).
+        let half_inv_dr = 0.5 / DR;
+        // Tridiagonal system A·U_new = B, built row by row inside the Thomas forward sweep
+        // (the system is diagonally dominant, so no pivoting is needed):
+        //   axis   A00 = U0/dx + 2ν/dr², A01 = −2ν/dr², B0 = U0²/dx
+        //   inner  A_{i,i∓1} = ∓V_i/(2dr) ± ν/(2 r_i dr) − ν/dr², A_ii = U_i/dx + 2ν/dr²,
+        //          B_i = U_i²/dx
+        //   edge   U_{N−1} held.
         let mut cp = [0.0; NR];
         let mut dp = [0.0; NR];
-        cp[0] = up[0] / di[0];
-        dp[0] = rhs[0] / di[0];
-        for i in 1..NR {
-            let denom = di[i] - lo[i] * cp[i - 1];
-            cp[i] = up[i] / denom;
-            dp[i] = (rhs[i] - lo[i] * dp[i - 1]) / denom;
+        let d0 = self.u[0] * inv_dx + 2.0 * c;
+        let inv = 1.0 / d0;
+        cp[0] = -2.0 * c * inv;
+        dp[0] = self.u[0] * self.u[0] * inv_dx * inv;
+        for i in 1..NR - 1 {
+            let (ui, vi) = (self.u[i], self.v[i]);
+            let nr = nu * INV_2R_DR[i];
+            let lo = -vi * half_inv_dr + nr - c;
+            let di = ui * inv_dx + 2.0 * c;
+            let up = vi * half_inv_dr - nr - c;
+            let inv = 1.0 / (di - lo * cp[i - 1]);
+            cp[i] = up * inv;
+            dp[i] = (ui * ui * inv_dx - lo * dp[i - 1]) * inv;
         }
         let mut u_new = [0.0; NR];
-        u_new[NR - 1] = dp[NR - 1];
+        u_new[NR - 1] = self.u[NR - 1];
         for i in (0..NR - 1).rev() {
             u_new[i] = dp[i] - cp[i] * u_new[i + 1];
         }
@@ -178,10 +210,9 @@ impl AinslieProfile {
         let mut cum = 0.0;
         let mut min_u = u_new[0];
         for j in 1..NR {
-            let r = node_radius(j);
-            let g = r * (u_new[j] - self.u[j]) * inv_dx;
+            let g = RADII[j] * (u_new[j] - self.u[j]) * inv_dx;
             cum += g + g_prev;
-            v_new[j] = -(DR / 2.0) * cum / r;
+            v_new[j] = -(DR / 2.0) * cum * INV_R[j];
             g_prev = g;
             min_u = min_u.min(u_new[j]);
         }
@@ -213,6 +244,14 @@ impl AinslieProfile {
 /// Madsen eddy viscosity (physics-spec §1.7.3), x in rotor radii, scalar in r:
 /// ν = F2(x)·k2·W(U)·(1 − min U) + F1(x)·k1·TI.
 fn eddy_viscosity(x: f64, u: &[f64; NR], min_u: f64, ti: f64) -> f64 {
+    let (f1, f2) = madsen_filters(x);
+    f2 * K2 * wake_width(u) * (1.0 - min_u) + f1 * K1 * ti
+}
+
+/// Madsen's filter functions F1 (ambient term) and F2 (shear term), x in R
+/// (physics-spec §1.7.3).
+#[inline]
+pub(crate) fn madsen_filters(x: f64) -> (f64, f64) {
     let f1 = if x < 4.0 { x / 4.0 } else { 1.0 };
     let f2 = if x < 4.0 {
         0.0625
@@ -223,7 +262,7 @@ fn eddy_viscosity(x: f64, u: &[f64; NR], min_u: f64, ti: f64) -> f64 {
     } else {
         1.0
     };
-    f2 * K2 * wake_width(u) * (1.0 - min_u) + f1 * K1 * ti
+    (f1, f2)
 }
 
 /// Wake width W (R): the largest annulus mid-radius whose cumulative share of the total
@@ -233,8 +272,7 @@ fn wake_width(u: &[f64; NR]) -> f64 {
     let mut deficits = [0.0; NR];
     let mut total = 0.0;
     for k in 1..NR {
-        let (r0, r1) = (node_radius(k - 1), node_radius(k));
-        let d = (1.0 - u[k]) * (r1 * r1 - r0 * r0);
+        let d = (1.0 - u[k]) * ANNULUS[k];
         deficits[k] = d;
         total += d;
     }
@@ -243,13 +281,12 @@ fn wake_width(u: &[f64; NR]) -> f64 {
     }
     let mut cum = 0.0;
     let mut width = 0.0;
+    let limit = 0.95 * total; // cum/total < 0.95 without a division per annulus
     for (k, d) in deficits.iter().enumerate().skip(1) {
         cum += d;
-        if cum / total < 0.95 {
-            let r_mid = node_radius(k - 1) + DR / 2.0;
-            if r_mid > width {
-                width = r_mid;
-            }
+        if cum < limit {
+            // r_mid,k = r_{k−1} + dr/2 grows with k, so the last qualifying one is the largest.
+            width = RADII[k - 1] + DR / 2.0;
         }
     }
     width

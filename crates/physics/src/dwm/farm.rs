@@ -3,6 +3,7 @@
 //! carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the summed wakes.
 
 use super::ainslie::AinslieProfile;
+use super::ainslie_batch::{LaneBlock, LANES};
 use super::induction::InductionProfile;
 use super::particles::ParticleTrain;
 use super::rotor::CGI7;
@@ -29,6 +30,10 @@ pub struct DwmConfig {
     pub yaw_rate_deg_per_step: f64,
     /// Yaw limit (degrees, symmetric; physics-spec §1.10: ±90°).
     pub yaw_limit_deg: f64,
+    /// Simulate every wake particle, even those that can no longer reach a turbine. Off by
+    /// default: turbine observables are bit-identical either way, and skipping the far wake
+    /// and the wakes of the last row is much faster. Turn it on for flow-field pictures.
+    pub all_wakes: bool,
 }
 
 impl Default for DwmConfig {
@@ -42,6 +47,7 @@ impl Default for DwmConfig {
             particles_per_turbine: None,
             yaw_rate_deg_per_step: 1.0,
             yaw_limit_deg: 90.0,
+            all_wakes: false,
         }
     }
 }
@@ -109,6 +115,13 @@ pub struct DwmFarm {
     /// Low-pass coefficient α of the particle base velocity (physics-spec §1.6).
     alpha: f64,
     spacing: f64,
+    /// Per turbine: the x (wind frame) up to which its wake must stay exact, `None` when no
+    /// turbine is downstream (see [`ParticleTrain::freeze_beyond`]).
+    wake_reach: Vec<Option<f64>>,
+    /// Scratch: profiles to march this step (turbine, slot, target distance in R).
+    jobs: Vec<(usize, usize, f64)>,
+    /// Scratch: the lane block the marches run in.
+    block: Box<LaneBlock>,
     /// Scratch: per-node deficit accumulator.
     nodes: [(f64, f64); 7],
 }
@@ -199,8 +212,12 @@ impl DwmFarm {
             induction: InductionProfile::v80_default(),
             alpha,
             spacing,
+            wake_reach: Vec::new(),
+            jobs: Vec::new(),
+            block: Box::new(LaneBlock::new()),
             nodes: [(0.0, 0.0); 7],
         };
+        farm.wake_reach = farm.compute_wake_reach();
         // At t = 0 the sensors see no wakes; slot 0 of each turbine gets its profile from them.
         for i in 0..n {
             let b = farm.trains[i].boundary;
@@ -326,6 +343,24 @@ impl DwmFarm {
             *y = (*y + delta.to_radians()).clamp(-lim, lim);
         }
         self.wd_deg = wd_deg;
+        // A wake that must now reach further than before lost its frozen tail: drop it.
+        let reach = self.compute_wake_reach();
+        for (i, t) in self.trains.iter_mut().enumerate() {
+            let grew = match (self.wake_reach[i], reach[i]) {
+                (_, None) => false,
+                (None, Some(_)) => true,
+                (Some(a), Some(b)) => b > a,
+            };
+            if grew {
+                for p in 0..t.len() {
+                    if t.frozen[p] {
+                        t.active[p] = false;
+                        t.frozen[p] = false;
+                    }
+                }
+                self.wake_reach[i] = reach[i];
+            }
+        }
         for t in &mut self.trains {
             t.refresh_order();
         }
@@ -377,15 +412,43 @@ impl DwmFarm {
                 self.reset_boundary(i, b);
             }
         }
-        // 2. Motion (§1.6): filtered site velocity plus Hill-vortex self-induction.
+        // 2. Motion (§1.6): filtered site velocity plus Hill-vortex self-induction, which
+        // needs every live emitted particle's profile at its pre-move distance. Those
+        // marches are independent, so they run lane-parallel in blocks.
+        let radius = 0.5 * self.turbine.diameter();
+        self.jobs.clear();
+        for (i, t) in self.trains.iter().enumerate() {
+            let b = t.boundary;
+            for p in 0..t.len() {
+                if p != b && !t.frozen[p] && t.emitted[p] && t.active[p] && !t.profile[p].trivial
+                {
+                    let rel_x = (t.pos[p][0] - t.origin[p][0]) / radius;
+                    if rel_x > t.profile[p].x + 1e-6 {
+                        self.jobs.push((i, p, rel_x));
+                    }
+                }
+            }
+        }
+        let block = &mut self.block;
+        for chunk in self.jobs.chunks(LANES) {
+            block.clear();
+            let mut targets = [0.0; LANES];
+            for (l, &(i, p, x)) in chunk.iter().enumerate() {
+                block.load(l, &self.trains[i].profile[p]);
+                targets[l] = x;
+            }
+            block.evolve_to(&targets);
+            for (l, &(i, p, _)) in chunk.iter().enumerate() {
+                block.store(l, &mut self.trains[i].profile[p]);
+            }
+        }
         let (alpha, u_site) = (self.alpha, self.ws);
         let hv = self.config.hill_vortex_factor;
-        let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
         for t in &mut self.trains {
             let b = t.boundary;
             for p in 0..t.len() {
-                if p == b {
+                if p == b || t.frozen[p] {
                     continue;
                 }
                 let old = t.vel[p];
@@ -397,8 +460,6 @@ impl DwmFarm {
                 v[0] = old[0].max(1.0); // XSpeed.Global keeps the x speed; clip u ≥ 1 m/s
                 let mut si = [0.0; 3];
                 if t.emitted[p] && t.active[p] && !t.profile[p].trivial {
-                    let rel_x = (t.pos[p][0] - t.origin[p][0]) / radius;
-                    t.profile[p].evolve_to(rel_x);
                     let du = t.u_scale[p] * (1.0 - t.profile[p].min_u);
                     let th_y = t.yaw_abs[p] - wd_now;
                     // tilt = 0: v_si = f·ΔU·(−cos θy, sin θy, 0)
@@ -410,6 +471,9 @@ impl DwmFarm {
                 t.vel[p] = v;
             }
             t.refresh_order();
+        }
+        for (t, &reach) in self.trains.iter_mut().zip(&self.wake_reach) {
+            t.freeze_beyond(reach);
         }
         // 3. Sensors with wakes at the new positions (§1.12 step 2c).
         self.update_sensors();
@@ -431,6 +495,28 @@ impl DwmFarm {
         t.origin[b] = rotor;
         t.pos[b] = rotor;
         t.vel[b] = [self.ws.max(1.0), 0.0, 0.0];
+        t.frozen[b] = false;
+    }
+
+    /// For each turbine, how far downstream (wind-frame x) its wake must stay exact: the
+    /// furthest turbine downstream of it plus a margin of 2 D (so that small wind-direction
+    /// changes keep it valid), `None` if no turbine is downstream; unlimited with `all_wakes`.
+    fn compute_wake_reach(&self) -> Vec<Option<f64>> {
+        let margin = 2.0 * self.turbine.diameter();
+        (0..self.n_turbines())
+            .map(|i| {
+                if self.config.all_wakes {
+                    return Some(f64::INFINITY);
+                }
+                let xi = self.rotor[i][0];
+                self.rotor
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, r)| j != i && r[0] > xi)
+                    .map(|(_, r)| r[0] + margin)
+                    .reduce(f64::max)
+            })
+            .collect()
     }
 
     /// Recompute every turbine's rotor-average velocity with wakes (physics-spec §1.3, §1.8):
@@ -510,6 +596,25 @@ impl DwmFarm {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn skipping_unreachable_particles_changes_no_observable() {
+        let mut cfg = DwmConfig::default();
+        let layout = Layout::new(vec![0.0, 560.0, 1120.0, 300.0], vec![0.0, 0.0, 40.0, 400.0]).unwrap();
+        let mut fast = DwmFarm::new(Turbine::v80(), layout.clone(), 7.0, 268.0, cfg.clone()).unwrap();
+        cfg.all_wakes = true;
+        let mut full = DwmFarm::new(Turbine::v80(), layout, 7.0, 268.0, cfg).unwrap();
+        for k in 0..150 {
+            let target = [25.0 * ((k / 30) % 2) as f64, -10.0, 5.0, 0.0];
+            fast.yaw_toward(&target);
+            full.yaw_toward(&target);
+            fast.step();
+            full.step();
+            for i in 0..4 {
+                assert_eq!(fast.rotor_velocity(i), full.rotor_velocity(i), "step {k} turbine {i}");
+            }
+        }
+    }
 
     fn paper_farm(ws: f64, wd: f64, dt: f64) -> DwmFarm {
         let cfg = DwmConfig {

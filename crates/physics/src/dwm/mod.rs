@@ -2,6 +2,7 @@
 //! Ainslie deficit and Hill-vortex particle motion, as WindGym runs it.
 //!
 //! - [`ainslie`]: the eddy-viscosity deficit profile each particle carries (§1.7);
+//! - [`ainslie_batch`]: the same marching for many profiles at once, lane-parallel;
 //! - [`induction`]: the radial induction a(r) that starts a profile (§1.3);
 //! - [`particles`]: one turbine's particle train and its wake deficit at a point (§1.4–1.8);
 //! - [`pchip`]: the wake-centre interpolation between particles (§1.8);
@@ -9,6 +10,8 @@
 //! - [`farm`]: the farm that wires them in the order of §1.12.
 
 pub mod ainslie;
+pub mod ainslie_batch;
+pub mod bench;
 pub mod farm;
 pub mod induction;
 pub mod particles;

@@ -27,6 +27,8 @@ pub struct ParticleTrain {
     pub u_scale: Vec<f64>,
     /// The particle's Ainslie profile.
     pub profile: Vec<AinslieProfile>,
+    /// Particles that can no longer influence any turbine: neither moved nor evolved.
+    pub frozen: Vec<bool>,
     /// Scratch: active slots in order from the rotor, kept only where x increases strictly.
     order: Vec<usize>,
     /// Scratch: x of the slots in `order`.
@@ -52,6 +54,7 @@ impl ParticleTrain {
             yaw_abs: vec![0.0; n],
             u_scale: vec![0.0; n],
             profile: vec![AinslieProfile::none(); n],
+            frozen: vec![false; n],
             order: Vec::with_capacity(n),
             order_x: Vec::with_capacity(n),
         }
@@ -85,6 +88,39 @@ impl ParticleTrain {
                 self.order_x.push(x);
                 x_max = x;
             }
+        }
+    }
+
+    /// Freeze the particles that cannot influence a turbine at x ≤ `limit` any more: those
+    /// older than the second ordered particle beyond `limit` (the deficit at x uses the
+    /// ordered particles up to the second one past x, §1.8), or every emitted particle when
+    /// `limit` is `None` (no turbine downstream). Particles only move downstream, so a frozen
+    /// particle never matters again; observables are bit-identical to simulating all of them.
+    /// Call right after [`ParticleTrain::refresh_order`].
+    pub fn freeze_beyond(&mut self, limit: Option<f64>) {
+        let n = self.len();
+        let cut_age = match limit {
+            None => 0,
+            Some(lim) => {
+                let mut seen = 0;
+                let mut cut = None;
+                for (&p, &x) in self.order.iter().zip(&self.order_x) {
+                    if x > lim {
+                        seen += 1;
+                        if seen == 2 {
+                            cut = Some((p + n - self.boundary) % n);
+                            break;
+                        }
+                    }
+                }
+                match cut {
+                    Some(a) => a,
+                    None => return,
+                }
+            }
+        };
+        for age in cut_age + 1..n {
+            self.frozen[(self.boundary + age) % n] = true;
         }
     }
 

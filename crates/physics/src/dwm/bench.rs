@@ -1,0 +1,42 @@
+//! Throughput measurements of the DWM simulator for `windarena bench` (DESIGN §4).
+//! Timings are medians over several batches, measured on a farm that has been spun up so
+//! that its wakes are fully developed (the steady working regime).
+
+use super::{DwmConfig, DwmFarm};
+use crate::{Layout, Turbine};
+use std::time::Instant;
+
+/// Median wall time (µs) of one DWM step of a spun-up farm at `layout`, ws 6.5, wd 270,
+/// upstream turbines yawed alternately ±20° so that wakes partially hit their neighbours.
+pub fn dwm_step_us(layout: Layout, batches: usize, steps_per_batch: usize) -> f64 {
+    let mut farm = DwmFarm::new(Turbine::v80(), layout, 6.5, 270.0, DwmConfig::default())
+        .expect("benchmark farm is valid");
+    let yaw: Vec<f64> = (0..farm.n_turbines())
+        .map(|i| if i % 2 == 0 { 20.0 } else { -10.0 })
+        .collect();
+    farm.set_yaw_deg(&yaw);
+    // Spin up: two flow-throughs of the farm.
+    let x = farm.rotor_positions().iter().map(|r| r[0]);
+    let len = x.clone().fold(f64::MIN, f64::max) - x.fold(f64::MAX, f64::min);
+    farm.run(2.0 * len.max(80.0) / 6.5 + 60.0);
+    let mut times = Vec::with_capacity(batches);
+    for _ in 0..batches {
+        let t0 = Instant::now();
+        for _ in 0..steps_per_batch {
+            farm.step();
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
+    }
+    median(&mut times)
+}
+
+/// Median of a non-empty sample (sorts it).
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
