@@ -5,34 +5,8 @@ use physics::steady::{Inflow, SerialRefine, SteadyFarm, SteadyWakeModel};
 use physics::{Layout, Turbine};
 use std::collections::HashMap;
 
-/// `shared/` sits beside the repository (physics-spec README §3).
-fn data_path(name: &str) -> String {
-    let path = format!(
-        "{}/../../../shared/reference/data/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    assert!(
-        std::path::Path::new(&path).is_file(),
-        "reference file {path} is missing: clone the repository with `shared/` beside it"
-    );
-    path
-}
-
-/// All rows of a reference CSV as column-name → number maps.
-fn read_rows(name: &str) -> Vec<HashMap<String, f64>> {
-    let mut rdr = csv::Reader::from_path(data_path(name)).expect("readable CSV");
-    let headers = rdr.headers().expect("header row").clone();
-    rdr.records()
-        .map(|rec| {
-            let rec = rec.expect("well-formed row");
-            headers
-                .iter()
-                .zip(rec.iter())
-                .filter_map(|(h, v)| v.trim().parse().ok().map(|v| (h.to_string(), v)))
-                .collect()
-        })
-        .collect()
-}
+mod common;
+use common::read_rows;
 
 fn paper_farm() -> SteadyFarm {
     SteadyWakeModel::pywake_default(Turbine::v80()).farm(Layout::paper(80.0))
