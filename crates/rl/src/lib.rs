@@ -44,6 +44,7 @@ pub mod ppo;
 pub mod tanh;
 pub mod tasks;
 pub mod trainer;
+pub mod two_player;
 
 pub use adam::{Adam, AdamConfig};
 pub use buffer::RolloutBuffer;
@@ -57,3 +58,4 @@ pub use mlp::{Mlp, MlpWorkspace};
 pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};
 pub use tanh::tanh_fast;
 pub use trainer::{PpoTrainer, UpdateLog};
+pub use two_player::{SelfPlayLog, SelfPlayTrainer, TwoPlayerEnv, TwoPlayerStep, VecTwoPlayerEnv};
