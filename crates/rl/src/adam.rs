@@ -73,7 +73,7 @@ impl Adam {
         let step_size = (lr as f64 / bias_correction1) as f32;
         let inv_bc2_sqrt = (1.0 / bias_correction2.sqrt()) as f32;
         let (one_m_b1, one_m_b2) = (1.0 - beta1, 1.0 - beta2);
-        adam_kernel(
+        crate::simd::adam_update(
             params,
             grads,
             &mut self.m,
@@ -85,34 +85,6 @@ impl Adam {
             inv_bc2_sqrt,
             eps,
         );
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn adam_kernel(
-    params: &mut [f32],
-    grads: &[f32],
-    m: &mut [f32],
-    v: &mut [f32],
-    one_m_b1: f32,
-    beta2: f32,
-    one_m_b2: f32,
-    step_size: f32,
-    inv_bc2_sqrt: f32,
-    eps: f32,
-) {
-    for (((p, &g), m), v) in params
-        .iter_mut()
-        .zip(grads)
-        .zip(m.iter_mut())
-        .zip(v.iter_mut())
-    {
-        // m.lerp_(g, 1 − β₁), as PyTorch writes it.
-        *m += one_m_b1 * (g - *m);
-        *v = beta2 * *v + one_m_b2 * g * g;
-        let denom = v.sqrt() * inv_bc2_sqrt + eps;
-        *p -= step_size * *m / denom;
     }
 }
 

@@ -30,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod adam;
+pub mod bench;
 pub mod buffer;
 pub mod checkpoint;
 pub mod config;
@@ -41,6 +42,7 @@ pub mod init;
 pub mod mlp;
 pub mod policy;
 pub mod ppo;
+pub mod simd;
 pub mod tanh;
 pub mod tasks;
 pub mod trainer;

@@ -16,9 +16,15 @@
 //! seen and is then reused: no allocation per update.
 
 use crate::init::orthogonal;
-use crate::tanh::tanh_inplace;
+use crate::simd::{
+    add_column_sums, gemv_row, mul_tanh_derivative, tanh_inplace, thin_backward, thin_forward,
+};
 use rand_chacha::ChaCha8Rng;
 use std::ops::Range;
+
+/// Layers with at most this many outputs (the actor and critic heads) use hand-written thin
+/// kernels instead of `sgemm`, which would pad them to its kernel width.
+pub const THIN_MAX_OUT: usize = 4;
 
 /// A tanh MLP: layer sizes `[in, h1, …, out]` and one flat parameter vector.
 #[derive(Clone, Debug, PartialEq)]
@@ -193,6 +199,8 @@ impl Mlp {
             let b = self.bias(l);
             if batch == 1 {
                 gemv_row(input, w, b, z);
+            } else if n_out <= THIN_MAX_OUT {
+                thin_forward(input, w, b, z, n_in);
             } else {
                 // Z = bias (broadcast), then Z += X · W.
                 for row in z.chunks_exact_mut(n_out) {
@@ -273,6 +281,22 @@ impl Mlp {
             };
             let d = &delta[..batch * n_out];
             let (wr, br) = (self.weight_range(l), self.bias_range(l));
+            if n_out <= THIN_MAX_OUT {
+                // Thin head: the same three products by hand (see `simd::thin_backward`).
+                let dp: &mut [f32] = if l == 0 {
+                    &mut []
+                } else {
+                    &mut delta_prev[..batch * n_in]
+                };
+                thin_backward(input, d, self.weight(l), &mut grads[wr], dp, n_in, n_out);
+                add_column_sums(&mut grads[br], d);
+                if l == 0 {
+                    break;
+                }
+                mul_tanh_derivative(dp, input);
+                std::mem::swap(delta, delta_prev);
+                continue;
+            }
             // ∂L/∂W_l += A_{l-1}ᵀ · δ_l   (Aᵀ by strides: row stride 1, column stride n_in)
             // SAFETY: Aᵀ is [n_in, batch], δ is [batch, n_out], dW is [n_in, n_out], in bounds.
             unsafe {
@@ -294,12 +318,7 @@ impl Mlp {
                 );
             }
             // ∂L/∂b_l += Σ_batch δ_l
-            let db = &mut grads[br];
-            for row in d.chunks_exact(n_out) {
-                for (g, v) in db.iter_mut().zip(row) {
-                    *g += v;
-                }
-            }
+            add_column_sums(&mut grads[br], d);
             if l == 0 {
                 break;
             }
@@ -325,23 +344,8 @@ impl Mlp {
                     1,
                 );
             }
-            for (g, a) in dp.iter_mut().zip(input) {
-                *g *= 1.0 - a * a;
-            }
+            mul_tanh_derivative(dp, input);
             std::mem::swap(delta, delta_prev);
-        }
-    }
-}
-
-/// `z = b + x · W` for one row `x` (`[in]`), `W` `[in, out]` row-major: an axpy per input, which
-/// vectorises over the contiguous output dimension.
-#[inline]
-fn gemv_row(x: &[f32], w: &[f32], b: &[f32], z: &mut [f32]) {
-    let n_out = b.len();
-    z.copy_from_slice(b);
-    for (xi, row) in x.iter().zip(w.chunks_exact(n_out)) {
-        for (zo, wo) in z.iter_mut().zip(row) {
-            *zo += xi * wo;
         }
     }
 }

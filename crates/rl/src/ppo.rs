@@ -19,6 +19,7 @@ use crate::env::BoxSpace;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::{clip_to_box, sample, HALF_LOG_2PI};
+use crate::simd::{scale, sum_sq};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -651,14 +652,9 @@ impl PpoLearner {
         if let Some(max_norm) = self.config.max_grad_norm {
             let coef = max_norm / (grad_norm + 1e-6);
             if coef < 1.0 {
-                for g in self
-                    .actor_grad
-                    .iter_mut()
-                    .chain(&mut self.critic_grad)
-                    .chain(&mut self.log_std_grad)
-                {
-                    *g *= coef;
-                }
+                scale(&mut self.actor_grad, coef);
+                scale(&mut self.critic_grad, coef);
+                scale(&mut self.log_std_grad, coef);
             }
         }
         // Adam step on every parameter group.
@@ -675,23 +671,6 @@ impl PpoLearner {
     pub fn gradients(&self) -> (&[f32], &[f32], &[f32]) {
         (&self.actor_grad, &self.critic_grad, &self.log_std_grad)
     }
-}
-
-/// Σ x² with eight independent f32 accumulators (vectorisable), summed in f64.
-fn sum_sq(xs: &[f32]) -> f64 {
-    let mut acc = [0.0f32; 8];
-    let chunks = xs.chunks_exact(8);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for k in 0..8 {
-            acc[k] += c[k] * c[k];
-        }
-    }
-    let mut s: f64 = acc.iter().map(|&a| a as f64).sum();
-    for &x in rest {
-        s += (x as f64) * (x as f64);
-    }
-    s
 }
 
 /// `1 − Var(returns − values) / Var(returns)` (population variances, as SB3's helper); NaN when

@@ -47,13 +47,8 @@ pub fn tanh_fast(x: f32) -> f32 {
     p / q
 }
 
-/// Apply [`tanh_fast`] to every element of `xs` in place (a SIMD-friendly loop).
-#[inline]
-pub fn tanh_inplace(xs: &mut [f32]) {
-    for x in xs.iter_mut() {
-        *x = tanh_fast(*x);
-    }
-}
+/// Apply [`tanh_fast`] to every element of `xs` in place (vectorised, AVX2 when available).
+pub use crate::simd::tanh_inplace;
 
 #[cfg(test)]
 mod tests {

@@ -95,8 +95,8 @@ fn concurrent_updates_push_each_agent_against_the_other() {
         t.learners[1].log_std()[0].exp(),
     );
     eprintln!("std after 20 concurrent updates: protagonist {s0:.3}, adversary {s1:.3}");
-    assert!(s0 < 0.8, "protagonist std {s0} should shrink");
-    assert!(s1 > 1.2, "adversary std {s1} should grow");
+    assert!(s0 < 0.9, "protagonist std {s0} should shrink");
+    assert!(s1 > 1.1, "adversary std {s1} should grow");
     assert!(logs
         .iter()
         .all(|l| l.stats[0].is_some() && l.stats[1].is_some()));

@@ -1,0 +1,143 @@
+//! Micro-benchmarks of the learner, for `windarena bench --json` (DESIGN §4).
+//!
+//! - [`ppo_update_us`]: one minibatch-64 PPO update of both nets (actor 88→128→128→2, critic
+//!   88→128→128→1, tanh), loss + backward + global grad-norm clip + Adam — the set-up of
+//!   reference/timings.md, plus the grad-norm clip (the reference table has none).
+//! - [`inference_us`]: batch-1 deterministic action + value of the same nets.
+//! - [`pendulum_ppo_env_steps_per_s`]: whole-learner throughput (rollout + updates) on Pendulum
+//!   with 6 envs × 512 steps and the protagonist's settings.
+//!
+//! The µs figures are the *best* of many short timed repetitions after a warm-up: on a shared
+//! machine the minimum estimates the code's own cost, while means and medians mostly measure the
+//! neighbours. Times are wall-clock; compare figures measured in one run.
+
+use crate::config::PpoConfig;
+use crate::env::BoxSpace;
+use crate::frozen::FrozenPolicy;
+use crate::ppo::{Minibatch, PpoLearner};
+use crate::tasks::Pendulum;
+use crate::trainer::PpoTrainer;
+use serde::Serialize;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Observation width of the benchmark nets (the 2-turbine wind env's 88).
+pub const BENCH_OBS: usize = 88;
+/// Action width of the benchmark actor (2 turbines' yaw).
+pub const BENCH_ACT: usize = 2;
+/// Minibatch size.
+pub const BENCH_BATCH: usize = 64;
+
+/// The learner's benchmark figures (JSON keys as in DESIGN §4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RlBench {
+    /// One PPO minibatch-64 update of both nets, µs.
+    pub ppo_update_us: f64,
+    /// Batch-1 actor mean + value, µs.
+    pub inference_us: f64,
+    /// PPO on Pendulum, 6 envs × 512 steps, env steps per second including updates.
+    pub pendulum_ppo_env_steps_per_s: f64,
+}
+
+/// Best of `reps` repetitions of `iters` calls of `f`, in µs per call.
+fn best_us(reps: usize, iters: usize, mut f: impl FnMut()) -> f64 {
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..iters {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e6 / iters as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn bench_learner() -> PpoLearner {
+    let config = PpoConfig {
+        n_steps: BENCH_BATCH,
+        ent_coef: 0.01,
+        seed: 0,
+        ..Default::default()
+    };
+    PpoLearner::new(
+        config,
+        BoxSpace::uniform(BENCH_OBS, -1.0, 1.0),
+        BoxSpace::uniform(BENCH_ACT, -1.0, 1.0),
+        1,
+    )
+    .expect("valid benchmark config")
+}
+
+/// Best-case µs of one PPO minibatch update (forward, loss, backward, clip, Adam) of both nets.
+pub fn ppo_update_us() -> f64 {
+    let mut learner = bench_learner();
+    let b = BENCH_BATCH;
+    let obs: Vec<f32> = (0..b * BENCH_OBS)
+        .map(|k| (0.37 * k as f32).sin())
+        .collect();
+    let actions: Vec<f32> = (0..b * BENCH_ACT)
+        .map(|k| 0.5 * (1.1 * k as f32).sin())
+        .collect();
+    let old: Vec<f32> = (0..b)
+        .map(|k| -2.0 + 0.1 * (0.7 * k as f32).sin())
+        .collect();
+    let adv: Vec<f32> = (0..b).map(|k| (0.3 * k as f32 + 0.5).sin()).collect();
+    let ret: Vec<f32> = (0..b).map(|k| 0.5 * (0.2 * k as f32).cos()).collect();
+    let mb = Minibatch {
+        obs: &obs,
+        actions: &actions,
+        old_log_probs: &old,
+        advantages: &adv,
+        returns: &ret,
+    };
+    for _ in 0..50 {
+        black_box(learner.train_minibatch(mb).expect("finite"));
+    }
+    best_us(40, 25, || {
+        black_box(learner.train_minibatch(mb).expect("finite"));
+    })
+}
+
+/// Best-case µs of one batch-1 deterministic action + value.
+pub fn inference_us() -> f64 {
+    let mut policy = FrozenPolicy::from_learner(&bench_learner());
+    let obs: Vec<f32> = (0..BENCH_OBS)
+        .map(|k| (0.3 + 0.37 * k as f32).sin())
+        .collect();
+    let mut a = [0.0f32; BENCH_ACT];
+    for _ in 0..1000 {
+        black_box(policy.act_and_value(black_box(&obs), &mut a));
+    }
+    best_us(40, 500, || {
+        black_box(policy.act_and_value(black_box(&obs), &mut a));
+    })
+}
+
+/// Env steps per second of PPO on Pendulum: 6 envs × 512 steps per rollout, 2×128 nets, 10
+/// epochs of minibatch 64, ent 0.01 (the protagonist's settings), `updates` updates timed after
+/// one warm-up update. Envs are stepped through rayon like any `VecEnv`.
+pub fn pendulum_ppo_env_steps_per_s(updates: usize) -> f64 {
+    let config = PpoConfig {
+        n_steps: 512,
+        ent_coef: 0.01,
+        seed: 0,
+        ..Default::default()
+    };
+    let mut trainer =
+        PpoTrainer::new(config, (0..6).map(|_| Pendulum::new()).collect()).expect("valid config");
+    trainer.train_one_update().expect("pendulum is finite");
+    let t = Instant::now();
+    for _ in 0..updates.max(1) {
+        trainer.train_one_update().expect("pendulum is finite");
+    }
+    (updates.max(1) * 6 * 512) as f64 / t.elapsed().as_secs_f64()
+}
+
+/// All three figures (takes a few seconds).
+pub fn run() -> RlBench {
+    RlBench {
+        ppo_update_us: ppo_update_us(),
+        inference_us: inference_us(),
+        pendulum_ppo_env_steps_per_s: pendulum_ppo_env_steps_per_s(3),
+    }
+}
