@@ -58,6 +58,13 @@ impl Adam {
 
     /// One Adam step: update `params` in place from `grads` (both of the length given to `new`).
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
+        self.step_scaled(params, grads, 1.0);
+    }
+
+    /// One Adam step on the gradient `grad_scale · grads`, computed element by element exactly as
+    /// scaling the gradient in place first would (`torch.nn.utils.clip_grad_norm_` then
+    /// `optimizer.step()`), but in one pass over memory.
+    pub fn step_scaled(&mut self, params: &mut [f32], grads: &[f32], grad_scale: f32) {
         assert_eq!(params.len(), self.m.len(), "Adam::step: parameter count");
         assert_eq!(grads.len(), self.m.len(), "Adam::step: gradient count");
         self.t += 1;
@@ -78,6 +85,7 @@ impl Adam {
             grads,
             &mut self.m,
             &mut self.v,
+            grad_scale,
             one_m_b1,
             beta2,
             one_m_b2,

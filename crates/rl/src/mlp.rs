@@ -246,6 +246,31 @@ impl Mlp {
         d_out: &[f32],
         grads: &mut [f32],
     ) {
+        self.backward_impl(x, batch, ws, d_out, grads, false);
+    }
+
+    /// Like [`Mlp::backward`] but *overwrites* `grads` (saves zeroing them and reading them in
+    /// the GEMMs; what the PPO update uses).
+    pub fn backward_overwrite(
+        &self,
+        x: &[f32],
+        batch: usize,
+        ws: &mut MlpWorkspace,
+        d_out: &[f32],
+        grads: &mut [f32],
+    ) {
+        self.backward_impl(x, batch, ws, d_out, grads, true);
+    }
+
+    fn backward_impl(
+        &self,
+        x: &[f32],
+        batch: usize,
+        ws: &mut MlpWorkspace,
+        d_out: &[f32],
+        grads: &mut [f32],
+        overwrite: bool,
+    ) {
         assert_eq!(
             grads.len(),
             self.params.len(),
@@ -281,7 +306,13 @@ impl Mlp {
             };
             let d = &delta[..batch * n_out];
             let (wr, br) = (self.weight_range(l), self.bias_range(l));
+            if overwrite {
+                grads[br.clone()].iter_mut().for_each(|g| *g = 0.0);
+            }
             if n_out <= THIN_MAX_OUT {
+                if overwrite {
+                    grads[wr.clone()].iter_mut().for_each(|g| *g = 0.0);
+                }
                 // Thin head: the same three products by hand (see `simd::thin_backward`).
                 let dp: &mut [f32] = if l == 0 {
                     &mut []
@@ -297,7 +328,7 @@ impl Mlp {
                 std::mem::swap(delta, delta_prev);
                 continue;
             }
-            // ∂L/∂W_l += A_{l-1}ᵀ · δ_l   (Aᵀ by strides: row stride 1, column stride n_in)
+            // ∂L/∂W_l (+)= A_{l-1}ᵀ · δ_l   (Aᵀ by strides: row stride 1, column stride n_in)
             // SAFETY: Aᵀ is [n_in, batch], δ is [batch, n_out], dW is [n_in, n_out], in bounds.
             unsafe {
                 matrixmultiply::sgemm(
@@ -311,7 +342,7 @@ impl Mlp {
                     d.as_ptr(),
                     n_out as isize,
                     1,
-                    1.0,
+                    if overwrite { 0.0 } else { 1.0 },
                     grads[wr].as_mut_ptr(),
                     n_out as isize,
                     1,

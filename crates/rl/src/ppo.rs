@@ -19,7 +19,7 @@ use crate::env::BoxSpace;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::{clip_to_box, sample, HALF_LOG_2PI};
-use crate::simd::{scale, sum_sq};
+use crate::simd::sum_sq;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -623,12 +623,10 @@ impl PpoLearner {
         let loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy;
 
         // Backward through both networks (gradients overwrite the previous minibatch's).
-        self.actor_grad.iter_mut().for_each(|g| *g = 0.0);
-        self.critic_grad.iter_mut().for_each(|g| *g = 0.0);
         self.actor
-            .backward(mb.obs, b, ws_actor, d_mean, &mut self.actor_grad);
+            .backward_overwrite(mb.obs, b, ws_actor, d_mean, &mut self.actor_grad);
         self.critic
-            .backward(mb.obs, b, ws_critic, d_value, &mut self.critic_grad);
+            .backward_overwrite(mb.obs, b, ws_critic, d_value, &mut self.critic_grad);
         let grad_norm =
             (sum_sq(&self.actor_grad) + sum_sq(&self.critic_grad) + sum_sq(&self.log_std_grad))
                 .sqrt() as f32;
@@ -648,26 +646,22 @@ impl PpoLearner {
     /// `max_grad_norm` (if set; `grad_norm` is their current norm) and take one Adam step.
     pub fn apply_gradients(&mut self, grad_norm: f32) {
         // Global gradient-norm clip over actor, critic and log-std (torch.nn.utils.clip_grad_norm_):
-        // g ← g · min(1, max_norm / (‖g‖ + 1e-6))
-        if let Some(max_norm) = self.config.max_grad_norm {
-            let coef = max_norm / (grad_norm + 1e-6);
-            if coef < 1.0 {
-                scale(&mut self.actor_grad, coef);
-                scale(&mut self.critic_grad, coef);
-                scale(&mut self.log_std_grad, coef);
-            }
-        }
+        // g ← g · min(1, max_norm / (‖g‖ + 1e-6)), applied inside the Adam pass.
+        let coef = match self.config.max_grad_norm {
+            Some(max_norm) if max_norm / (grad_norm + 1e-6) < 1.0 => max_norm / (grad_norm + 1e-6),
+            _ => 1.0,
+        };
         // Adam step on every parameter group.
         self.adam_actor
-            .step(self.actor.params_mut(), &self.actor_grad);
+            .step_scaled(self.actor.params_mut(), &self.actor_grad, coef);
         self.adam_critic
-            .step(self.critic.params_mut(), &self.critic_grad);
+            .step_scaled(self.critic.params_mut(), &self.critic_grad, coef);
         self.adam_log_std
-            .step(&mut self.log_std, &self.log_std_grad);
+            .step_scaled(&mut self.log_std, &self.log_std_grad, coef);
     }
 
-    /// Gradients of the last minibatch (after clipping, if [`apply_gradients`](Self::apply_gradients) ran):
-    /// actor, critic, log-std, in the parameter layouts of [`Mlp`].
+    /// Gradients of the last minibatch before clipping (the clip factor is applied inside the
+    /// Adam pass): actor, critic, log-std, in the parameter layouts of [`Mlp`].
     pub fn gradients(&self) -> (&[f32], &[f32], &[f32]) {
         (&self.actor_grad, &self.critic_grad, &self.log_std_grad)
     }

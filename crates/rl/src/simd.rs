@@ -201,6 +201,7 @@ dispatch! {
         grads: &[f32],
         m: &mut [f32],
         v: &mut [f32],
+        grad_scale: f32,
         one_m_b1: f32,
         beta2: f32,
         one_m_b2: f32,
@@ -209,6 +210,7 @@ dispatch! {
         eps: f32,
     ) {
         for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m.iter_mut()).zip(v.iter_mut()) {
+            let g = g * grad_scale;
             // m.lerp_(g, 1 − β₁), as PyTorch writes it.
             *m += one_m_b1 * (g - *m);
             *v = beta2 * *v + one_m_b2 * g * g;
