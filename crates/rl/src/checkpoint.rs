@@ -257,9 +257,12 @@ fn mlp_tensors(set: &mut TensorSet, prefix: &str, module: &str, mlp: &Mlp, flat:
     }
 }
 
+/// (name prefix, actor, critic, log-std) of one parameter-shaped group (weights or a moment).
+type ParamGroup<'a> = (&'a str, &'a [f32], &'a [f32], &'a [f32]);
+
 fn learner_tensors(set: &mut TensorSet, l: &PpoLearner, prefix: &str) {
     let ad = l.log_std.len();
-    let groups: [(&str, &[f32], &[f32], &[f32]); 3] = [
+    let groups: [ParamGroup<'_>; 3] = [
         ("", l.actor.params(), l.critic.params(), &l.log_std),
         (
             "adam.exp_avg.",

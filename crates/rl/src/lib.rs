@@ -12,7 +12,7 @@
 //! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`].
 //! - [`TwoPlayerEnv`], [`SelfPlayTrainer`]: two learners on one shared rollout (Self-Play).
 //! - [`checkpoint`]: safetensors + JSON, atomic, exact resume; [`FrozenPolicy`] for inference.
-//! - [`bench`]: the micro-benchmarks behind `windarena bench`.
+//! - [`mod@bench`]: the micro-benchmarks behind `windarena bench`.
 //!
 //! ## Example
 //!

@@ -25,14 +25,8 @@ const B6: f32 = 1.198_258_4e-6;
 /// Fast `tanh` of one value (max abs error < 1e-6). NaN propagates.
 #[inline(always)]
 pub fn tanh_fast(x: f32) -> f32 {
-    // Written as comparisons (not `f32::clamp`) so a NaN input stays NaN and the loop vectorises.
-    let x = if x > CLAMP {
-        CLAMP
-    } else if x < -CLAMP {
-        -CLAMP
-    } else {
-        x
-    };
+    // `f32::clamp` keeps NaN as NaN and compiles to branch-free min/max.
+    let x = x.clamp(-CLAMP, CLAMP);
     let x2 = x * x;
     let p = x2 * A13 + A11;
     let p = x2 * p + A9;

@@ -369,18 +369,18 @@ impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
                 }
             }
             for (ret, len) in std::mem::take(&mut self.envs.episodes) {
-                for p in 0..2 {
-                    self.windows[p].push(ret[p], len as f64);
+                for (window, r) in self.windows.iter_mut().zip(ret) {
+                    window.push(r, len as f64);
                 }
                 episodes += 1;
             }
         }
         // GAE and the update, independently per player.
         let mut stats = [None, None];
-        for p in 0..2 {
+        for (p, (learner, s)) in self.learners.iter_mut().zip(stats.iter_mut()).enumerate() {
             if self.training[p] {
-                self.learners[p].finish_rollout(self.envs.observations(p));
-                stats[p] = Some(self.learners[p].update()?);
+                learner.finish_rollout(self.envs.observations(p));
+                *s = Some(learner.update()?);
             }
         }
         let secs = start.elapsed().as_secs_f64();
