@@ -1,1 +1,20 @@
+//! windarena's experiments, evaluation, reports and command line (DESIGN §2 `arena`).
 
+pub mod cli;
+pub mod commands;
+pub mod error;
+pub mod figures;
+
+use anyhow::Result;
+use cli::{Cli, Command};
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Steady(a) => commands::steady::run(&a),
+        Command::Optimize(a) => commands::optimize::run(&a),
+        Command::Simulate(a) => commands::simulate::run(&a),
+        Command::Bench(a) => commands::bench::run(&a),
+        Command::Paper(a) => commands::paper::run(&a),
+    }
+}

@@ -1,0 +1,136 @@
+//! Command-line definitions of the `windarena` binary (DESIGN §3).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// windarena: wind-farm controllers that stay safe when their sensors lie.
+///
+/// Physics: Dynamic Wake Meandering (DYNAMIKS-style) for truth, a steady-state Gaussian wake
+/// model with a yaw optimiser for the PyWake-style expert. All angles on the command line are
+/// in degrees; wind direction is meteorological (270 = from the west).
+#[derive(Debug, Parser)]
+#[command(name = "windarena", version, about, long_about = None)]
+pub struct Cli {
+    /// What to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Steady-state powers of the farm at given yaws (PyWake-style Gaussian wake model).
+    Steady(SteadyArgs),
+    /// PyWake-style yaw setpoints by serial refine (±45°, 6 passes × 7 candidates).
+    Optimize(OptimizeArgs),
+    /// Time-domain DWM simulation of the farm and its zero-yaw baseline; CSV and pictures.
+    Simulate(SimulateArgs),
+    /// Throughput figures (DESIGN §4), as one JSON object with --json.
+    Bench(BenchArgs),
+    /// The paper end to end (with --quick: a small budget, a few minutes).
+    Paper(PaperArgs),
+}
+
+/// The farm and its inflow.
+#[derive(Debug, Args, Clone)]
+pub struct FarmArgs {
+    /// Free-stream wind speed (m/s).
+    #[arg(long, default_value_t = 6.5, allow_negative_numbers = true)]
+    pub ws: f64,
+    /// Wind direction (degrees, meteorological, in [0, 360)).
+    #[arg(long, default_value_t = 270.0, allow_negative_numbers = true)]
+    pub wd: f64,
+    /// Layout: `paper` (2 turbines 7 D apart), `NXxNY` (a grid at 7 D × 5 D, e.g. `3x3`), or a
+    /// CSV file with columns x,y in metres.
+    #[arg(long, default_value = "paper")]
+    pub layout: String,
+    /// Turbine description (TOML or CSV, see the README); the Vestas V80 by default.
+    #[arg(long)]
+    pub turbine: Option<PathBuf>,
+}
+
+/// `windarena steady`.
+#[derive(Debug, Args)]
+pub struct SteadyArgs {
+    #[command(flatten)]
+    pub farm: FarmArgs,
+    /// Ambient turbulence intensity of the steady model.
+    #[arg(long, default_value_t = 0.07, allow_negative_numbers = true)]
+    pub ti: f64,
+    /// Yaw misalignment per turbine (degrees, comma-separated); zeros by default.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub yaw: Option<Vec<f64>>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena optimize`.
+#[derive(Debug, Args)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub farm: FarmArgs,
+    /// Ambient turbulence intensity of the steady model.
+    #[arg(long, default_value_t = 0.07, allow_negative_numbers = true)]
+    pub ti: f64,
+    /// Yaw search limit (degrees).
+    #[arg(long, default_value_t = 45.0)]
+    pub yaw_max: f64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub farm: FarmArgs,
+    /// Agent steps (10 s each) after reset and warm-up.
+    #[arg(long, default_value_t = 200)]
+    pub steps: usize,
+    /// Yaw target per turbine (degrees, comma-separated), approached from zero at the full
+    /// yaw rate (2° per agent step); zeros by default.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub yaw_target: Option<Vec<f64>>,
+    /// Ambient turbulence intensity seen by the Ainslie wake (the paper: 0).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub ti: f64,
+    /// DWM time step (s); the agent step stays 10 s.
+    #[arg(long, default_value_t = 5.0)]
+    pub dt: f64,
+    /// Write one row per agent step to this CSV file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write the hub-height flow field at the end of the run to this PNG file.
+    #[arg(long)]
+    pub flow_png: Option<PathBuf>,
+    /// Print a JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print one JSON object (the DESIGN §4 keys).
+    #[arg(long)]
+    pub json: bool,
+    /// Fewer repetitions (a rough figure in seconds).
+    #[arg(long)]
+    pub quick: bool,
+}
+
+/// `windarena paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Run directory.
+    #[arg(long, default_value = "runs/paper")]
+    pub out: PathBuf,
+    /// Small budget: the same pipeline in a few minutes.
+    #[arg(long)]
+    pub quick: bool,
+    /// Independent training replicates per method.
+    #[arg(long, default_value_t = 1)]
+    pub seeds: usize,
+}

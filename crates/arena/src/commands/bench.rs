@@ -1,0 +1,70 @@
+//! `windarena bench`: throughput figures (DESIGN §4), measured in this process.
+
+use crate::cli::BenchArgs;
+use anyhow::Result;
+use physics::dwm::bench::dwm_step_us;
+use physics::dwm::{DwmConfig, DwmFarm};
+use physics::steady::bench::{optimize_us, steady_farm_us};
+use physics::{Layout, Turbine};
+use serde_json::{json, Map, Value};
+
+/// Run the command.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    let d = Turbine::v80().diameter();
+    let batches = if args.quick { 3 } else { 7 };
+    let mut farms: Vec<(String, Layout)> = [2usize, 4, 8, 16, 32]
+        .iter()
+        .map(|&n| (n.to_string(), Layout::row(n, 7.0 * d).expect("a row")))
+        .collect();
+    farms.push(("4x4".into(), Layout::grid(4, 4, 7.0 * d, 5.0 * d).expect("a grid")));
+    if args.quick {
+        farms.retain(|(k, _)| k != "32");
+    }
+    let mut by_turbines = Map::new();
+    let mut particles = Map::new();
+    for (key, layout) in &farms {
+        let n = layout.len();
+        let p = DwmFarm::new(Turbine::v80(), layout.clone(), 6.5, 270.0, DwmConfig::default())?
+            .particles_per_turbine();
+        let steps = (400 / (n * n)).clamp(3, 200);
+        let us = dwm_step_us(layout.clone(), batches, steps);
+        if !args.json {
+            eprintln!("DWM step, {key} turbines ({p} particles each): {us:.1} µs");
+        }
+        by_turbines.insert(key.clone(), json!(us));
+        particles.insert(key.clone(), json!(n * p));
+    }
+    let steady = steady_farm_us();
+    let opt = optimize_us();
+    let out = json!({
+        "dwm_step_us": by_turbines["2"],
+        "dwm_step_us_by_turbines": Value::Object(by_turbines),
+        "dwm_particles_by_turbines": Value::Object(particles),
+        "steady_farm_us": steady,
+        "optimize_us": opt,
+        "threads": 1,
+        "machine": machine(),
+    });
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        eprintln!("steady-state farm evaluation (2 turbines): {steady:.2} µs");
+        eprintln!("serial-refine optimisation (2 turbines): {opt:.1} µs");
+    }
+    Ok(())
+}
+
+/// A short description of the machine (CPU model and logical cores).
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cores} logical cores")
+}

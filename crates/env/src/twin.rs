@@ -1,0 +1,270 @@
+//! The controlled farm and its baseline, stepped in lock-step (DESIGN §1 "time", "warm-up",
+//! "reward"): one agent step is `dt_env / dt_sim` DWM steps of both farms; the baseline farm
+//! has the same inflow and stays at zero yaw, so the reward measures what control gained.
+
+use crate::reward::RewardWindow;
+use physics::dwm::{DwmConfig, DwmError, DwmFarm, TurbineState};
+use physics::{Layout, Turbine};
+use serde::{Deserialize, Serialize};
+
+/// Timing of the game (DESIGN §1 "time"): DWM step, agent step, warm-up lengths.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TwinConfig {
+    /// The DWM simulator settings (dt 5 s, 1° yaw per DWM step, ±90°).
+    pub dwm: DwmConfig,
+    /// Agent step (s); a whole multiple of the DWM step (DESIGN §1: 10 s).
+    pub dt_env_s: f64,
+    /// Spin-up length in flow-throughs of the farm before any measurement (DESIGN §1: 2).
+    pub spin_up_flow_throughs: f64,
+    /// Uncontrolled agent steps after spin-up, so that every history slot and every
+    /// reward-window entry holds a real measurement (DESIGN §1: 11 = current + 10 previous).
+    pub warm_up_steps: usize,
+    /// Reward window length in agent steps (DESIGN §1: 10).
+    pub reward_window: usize,
+}
+
+impl Default for TwinConfig {
+    fn default() -> Self {
+        Self {
+            dwm: DwmConfig::default(),
+            dt_env_s: 10.0,
+            spin_up_flow_throughs: 2.0,
+            warm_up_steps: 11,
+            reward_window: 10,
+        }
+    }
+}
+
+/// Errors of the twin farm: invalid configuration, each naming its key.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum TwinError {
+    /// A DWM setting or the inflow is invalid.
+    #[error(transparent)]
+    Dwm(#[from] DwmError),
+    /// A timing setting is invalid.
+    #[error("invalid `{field}`: {message}")]
+    Invalid {
+        field: &'static str,
+        message: String,
+    },
+}
+
+/// One agent step of one turbine: the means over the step's DWM sub-steps (what a sensor
+/// reports for the step) and the true state at its last sub-step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurbineStep {
+    /// Mean sensed wind speed (m/s).
+    pub ws_mean: f64,
+    /// Mean sensed wind direction (degrees).
+    pub wd_mean: f64,
+    /// Mean yaw (degrees).
+    pub yaw_mean: f64,
+    /// Mean power (W).
+    pub power_mean: f64,
+    /// Mean power of the same turbine in the baseline farm (W).
+    pub base_power_mean: f64,
+    /// The true state at the last DWM sub-step.
+    pub last: TurbineState,
+    /// Power of the baseline turbine at the last DWM sub-step (W).
+    pub base_power_last: f64,
+}
+
+/// What one agent step produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TwinStep {
+    /// Per turbine.
+    pub turbines: Vec<TurbineStep>,
+    /// Farm power mean over the step (W).
+    pub farm_power_mean: f64,
+    /// Baseline farm power mean over the step (W).
+    pub base_farm_power_mean: f64,
+    /// r = mean(P_farm over the window) / mean(P_baseline over the window) − 1.
+    pub reward: f64,
+}
+
+/// A controlled DWM farm and its zero-yaw baseline twin in the same inflow.
+#[derive(Debug, Clone)]
+pub struct TwinFarm {
+    agent: DwmFarm,
+    base: DwmFarm,
+    config: TwinConfig,
+    sub_steps: usize,
+    window: RewardWindow,
+    steps: usize,
+}
+
+impl TwinFarm {
+    /// Build both farms at time 0 (nothing run yet; see [`TwinFarm::warm_up`]).
+    pub fn new(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        wd_deg: f64,
+        config: TwinConfig,
+    ) -> Result<Self, TwinError> {
+        let ratio = config.dt_env_s / config.dwm.dt_s;
+        if !(ratio.is_finite() && ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
+            return Err(TwinError::Invalid {
+                field: "dt_env_s",
+                message: format!(
+                    "must be a whole multiple of the DWM step {} s, got {}",
+                    config.dwm.dt_s, config.dt_env_s
+                ),
+            });
+        }
+        if config.reward_window == 0 {
+            return Err(TwinError::Invalid {
+                field: "reward_window",
+                message: "must be at least 1 agent step".into(),
+            });
+        }
+        if !(config.spin_up_flow_throughs >= 0.0) {
+            return Err(TwinError::Invalid {
+                field: "spin_up_flow_throughs",
+                message: "must be ≥ 0".into(),
+            });
+        }
+        let agent = DwmFarm::new(turbine, layout, ws, wd_deg, config.dwm.clone())?;
+        let base = agent.clone();
+        Ok(Self {
+            agent,
+            base,
+            sub_steps: ratio.round() as usize,
+            window: RewardWindow::new(config.reward_window),
+            config,
+            steps: 0,
+        })
+    }
+
+    /// Spin-up: ⌈flow-throughs · L / ws⌉ seconds with L the farm's streamwise length (D for
+    /// a single turbine), as WindGym's `t_developed` (DESIGN §1 "warm-up").
+    pub fn spin_up_s(&self) -> f64 {
+        let x = self.agent.rotor_positions().iter().map(|r| r[0]);
+        let len = x.clone().fold(f64::MIN, f64::max) - x.fold(f64::MAX, f64::min);
+        let len = if len > 0.0 {
+            len
+        } else {
+            self.agent.turbine().diameter()
+        };
+        (self.config.spin_up_flow_throughs * len / self.agent.ws()).ceil()
+    }
+
+    /// Spin up, then run the uncontrolled warm-up agent steps, returning them (oldest first)
+    /// so that the caller can fill its sensor histories.
+    pub fn warm_up(&mut self) -> Vec<TwinStep> {
+        let t = self.spin_up_s();
+        self.agent.run(t);
+        self.base.run(t);
+        let zero = vec![0.0; self.agent.n_turbines()];
+        (0..self.config.warm_up_steps)
+            .map(|_| self.step(&zero))
+            .collect()
+    }
+
+    /// One agent step: each turbine may turn by `yaw_change_deg` in total, at the actuator
+    /// rate per DWM sub-step (physics-spec §1.10); the baseline farm steps alongside.
+    pub fn step(&mut self, yaw_change_deg: &[f64]) -> TwinStep {
+        let n = self.agent.n_turbines();
+        assert_eq!(yaw_change_deg.len(), n, "one yaw change per turbine");
+        let mut budget = yaw_change_deg.to_vec();
+        let mut sums = vec![[0.0f64; 5]; n];
+        for _ in 0..self.sub_steps {
+            self.agent.apply_yaw_budget(&mut budget);
+            self.agent.step();
+            self.base.step();
+            for (i, s) in sums.iter_mut().enumerate() {
+                let st = self.agent.state(i);
+                s[0] += st.ws;
+                s[1] += st.wd_deg;
+                s[2] += st.yaw_deg;
+                s[3] += st.power;
+                s[4] += self.base.power(i);
+            }
+        }
+        let k = self.sub_steps as f64;
+        let turbines: Vec<TurbineStep> = sums
+            .iter()
+            .enumerate()
+            .map(|(i, s)| TurbineStep {
+                ws_mean: s[0] / k,
+                wd_mean: s[1] / k,
+                yaw_mean: s[2] / k,
+                power_mean: s[3] / k,
+                base_power_mean: s[4] / k,
+                last: self.agent.state(i),
+                base_power_last: self.base.power(i),
+            })
+            .collect();
+        let farm_power_mean = turbines.iter().map(|t| t.power_mean).sum();
+        let base_farm_power_mean = turbines.iter().map(|t| t.base_power_mean).sum();
+        self.window.push(farm_power_mean, base_farm_power_mean);
+        self.steps += 1;
+        TwinStep {
+            turbines,
+            farm_power_mean,
+            base_farm_power_mean,
+            reward: self.window.reward(),
+        }
+    }
+
+    /// The controlled farm.
+    pub fn agent(&self) -> &DwmFarm {
+        &self.agent
+    }
+    /// The baseline farm.
+    pub fn baseline(&self) -> &DwmFarm {
+        &self.base
+    }
+    /// The configuration.
+    pub fn config(&self) -> &TwinConfig {
+        &self.config
+    }
+    /// Agent steps taken so far, warm-up included.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_timing() {
+        let mut t = TwinFarm::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            6.5,
+            270.0,
+            TwinConfig::default(),
+        )
+        .unwrap();
+        assert_eq!(t.spin_up_s(), 173.0);
+        let warm = t.warm_up();
+        assert_eq!(warm.len(), 11);
+        // 35 DWM steps of spin-up (175 s) plus 11 agent steps of 10 s.
+        assert_eq!(t.agent().time(), 285.0);
+        assert_eq!(warm[10].reward, 0.0);
+        assert_eq!(warm[10].turbines[1].power_mean, 0.0);
+    }
+
+    #[test]
+    fn bad_timing_is_rejected_naming_the_key() {
+        let cfg = TwinConfig {
+            dt_env_s: 7.0,
+            ..TwinConfig::default()
+        };
+        let e = TwinFarm::new(Turbine::v80(), Layout::paper(80.0), 6.5, 270.0, cfg).unwrap_err();
+        assert!(e.to_string().contains("dt_env_s"), "{e}");
+        let e = TwinFarm::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            -1.0,
+            270.0,
+            TwinConfig::default(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("`ws`"), "{e}");
+    }
+}
