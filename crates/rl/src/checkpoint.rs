@@ -22,6 +22,7 @@ use crate::frozen::FrozenPolicy;
 use crate::mlp::Mlp;
 use crate::ppo::PpoLearner;
 use crate::trainer::{EpisodeWindow, PpoTrainer};
+use crate::two_player::{SelfPlayTrainer, TwoPlayerEnv, TwoPlayerSnapshot, VecTwoPlayerEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
@@ -134,6 +135,9 @@ pub struct TrainerMeta {
     pub vec_env_steps: u64,
     /// Number of environments.
     pub n_envs: usize,
+    /// Per player, whether it was training (Self-Play checkpoints only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub training: Vec<bool>,
 }
 
 /// The JSON sidecar.
@@ -651,6 +655,7 @@ pub(crate) fn trainer_tensors<E: Env>(
         env_states_saved: snap.is_some(),
         vec_env_steps: envs.steps(),
         n_envs: envs.num_envs(),
+        training: Vec::new(),
     };
     if let Some(s) = snap {
         set.insert(
@@ -817,4 +822,154 @@ impl<E: Env> PpoTrainer<E> {
         t.window = window;
         Ok(t)
     }
+}
+
+fn f64_tensor(xs: Vec<f64>) -> OwnedTensor {
+    OwnedTensor {
+        dtype: Dtype::F64,
+        shape: vec![xs.len()],
+        data: xs.iter().flat_map(|x| x.to_le_bytes()).collect(),
+    }
+}
+
+/// Tensors and metadata of a Self-Play trainer besides its two learners.
+pub(crate) fn self_play_tensors<E: TwoPlayerEnv>(
+    t: &SelfPlayTrainer<E>,
+) -> (TrainerMeta, TensorSet) {
+    let mut set = TensorSet::default();
+    for p in 0..2 {
+        set.insert(
+            format!("trainer.window_returns.{p}"),
+            f64_tensor(t.windows[p].returns.iter().copied().collect()),
+        );
+        set.insert(
+            format!("trainer.window_lengths.{p}"),
+            f64_tensor(t.windows[p].lengths.iter().copied().collect()),
+        );
+    }
+    let snap = t.envs.snapshot();
+    let n = t.envs.num_envs();
+    let meta = TrainerMeta {
+        env_states_saved: snap.is_some(),
+        vec_env_steps: t.envs.steps(),
+        n_envs: n,
+        training: t.training.to_vec(),
+    };
+    if let Some(s) = snap {
+        for p in 0..2 {
+            let od = t.envs.observation_space(p).dim();
+            set.insert(
+                format!("vec_env.obs.{p}"),
+                f32_tensor(vec![n, od], s.obs[p].iter().copied()),
+            );
+            set.insert(
+                format!("vec_env.ep_returns.{p}"),
+                f64_tensor(s.ep_returns[p].clone()),
+            );
+        }
+        set.insert(
+            "vec_env.ep_lens".into(),
+            f64_tensor(s.ep_lens.iter().map(|&x| x as f64).collect()),
+        );
+        for (i, st) in s.env_states.into_iter().enumerate() {
+            set.insert(
+                format!("vec_env.env.{i}.state"),
+                OwnedTensor {
+                    dtype: Dtype::U8,
+                    shape: vec![st.len()],
+                    data: st,
+                },
+            );
+        }
+    }
+    (meta, set)
+}
+
+impl Checkpoint {
+    fn len_of(&self, st: &SafeTensors<'_>, name: &str) -> Result<usize> {
+        st.tensor(name)
+            .map(|x| x.shape().first().copied().unwrap_or(0))
+            .map_err(|_| corrupt(&self.st_path(), format!("missing tensor {name:?}")))
+    }
+}
+
+pub(crate) fn resume_self_play<E: TwoPlayerEnv>(
+    path: &Path,
+    envs: Vec<E>,
+) -> Result<SelfPlayTrainer<E>> {
+    let ck = Checkpoint::read(path)?;
+    if ck.meta.kind != "self_play_trainer" {
+        return Err(mismatch(path, "kind", "self_play_trainer", &ck.meta.kind));
+    }
+    let mut learners = [ck.learner(0)?, ck.learner(1)?];
+    let t = ck
+        .meta
+        .trainer
+        .clone()
+        .ok_or_else(|| corrupt(path, "self-play checkpoint without trainer state"))?;
+    let n = envs.len();
+    if t.n_envs != n {
+        return Err(mismatch(path, "number of environments", n, t.n_envs));
+    }
+    if let Some(e) = envs.first() {
+        for p in 0..2 {
+            check_spaces(
+                path,
+                ck.learner_meta(p)?,
+                &e.observation_space(p),
+                &e.action_space(p),
+            )?;
+        }
+    }
+    let st = ck.tensors();
+    let mut windows: [EpisodeWindow; 2] = Default::default();
+    for (p, w) in windows.iter_mut().enumerate() {
+        let name = format!("trainer.window_returns.{p}");
+        let len = ck.len_of(&st, &name)?;
+        w.returns = ck.get_f64(&st, &name, &[len])?.into();
+        w.lengths = ck
+            .get_f64(&st, &format!("trainer.window_lengths.{p}"), &[len])?
+            .into();
+    }
+    let mut venv = VecTwoPlayerEnv::new(envs, learners[0].config.seed)?;
+    if t.env_states_saved {
+        let mut env_states = Vec::with_capacity(n);
+        for i in 0..n {
+            let name = format!("vec_env.env.{i}.state");
+            let len = ck.len_of(&st, &name)?;
+            env_states.push(ck.get(&st, &name, Dtype::U8, &[len])?);
+        }
+        let obs = [0, 1].map(|p| {
+            ck.get_f32(
+                &st,
+                &format!("vec_env.obs.{p}"),
+                &[n, venv.observation_space(p).dim()],
+            )
+        });
+        let rets = [0, 1].map(|p| ck.get_f64(&st, &format!("vec_env.ep_returns.{p}"), &[n]));
+        let [o0, o1] = obs;
+        let [r0, r1] = rets;
+        let snap = TwoPlayerSnapshot {
+            env_states,
+            obs: [o0?, o1?],
+            ep_returns: [r0?, r1?],
+            ep_lens: ck
+                .get_f64(&st, "vec_env.ep_lens", &[n])?
+                .into_iter()
+                .map(|x| x as u64)
+                .collect(),
+            steps: t.vec_env_steps,
+        };
+        venv.restore(&snap).map_err(|e| corrupt(path, e))?;
+    } else {
+        for l in learners.iter_mut() {
+            l.last_episode_starts.iter_mut().for_each(|s| *s = true);
+        }
+    }
+    let mut trainer = SelfPlayTrainer::from_parts(learners, venv);
+    for p in 0..2 {
+        trainer.training[p] = t.training.get(p).copied().unwrap_or(true);
+    }
+    trainer.windows = windows;
+    Ok(trainer)
 }

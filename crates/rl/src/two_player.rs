@@ -42,6 +42,25 @@ pub trait TwoPlayerEnv: Send {
     fn reset(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]);
     /// Apply both actions, write both next observations, return both rewards and the done flags.
     fn step(&mut self, actions: [&[f32]; 2], obs: [&mut [f32]; 2]) -> TwoPlayerStep;
+    /// Serialise the complete internal state (as [`crate::Env::save_state`]); `None` = not
+    /// supported, and a resumed Self-Play run then starts new episodes.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Restore a state produced by [`TwoPlayerEnv::save_state`].
+    fn load_state(&mut self, _state: &[u8]) -> std::result::Result<(), String> {
+        Err("this environment does not support state snapshots".into())
+    }
+}
+
+/// The resumable state of a [`VecTwoPlayerEnv`].
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct TwoPlayerSnapshot {
+    pub(crate) env_states: Vec<Vec<u8>>,
+    pub(crate) obs: [Vec<f32>; 2],
+    pub(crate) ep_returns: [Vec<f64>; 2],
+    pub(crate) ep_lens: Vec<u64>,
+    pub(crate) steps: u64,
 }
 
 #[derive(Clone, Debug)]
@@ -249,6 +268,54 @@ impl<E: TwoPlayerEnv> VecTwoPlayerEnv<E> {
     pub fn steps(&self) -> u64 {
         self.steps
     }
+
+    pub(crate) fn snapshot(&self) -> Option<TwoPlayerSnapshot> {
+        let mut env_states = Vec::with_capacity(self.slots.len());
+        for s in &self.slots {
+            env_states.push(s.env.save_state()?);
+        }
+        Some(TwoPlayerSnapshot {
+            env_states,
+            obs: self.obs.clone(),
+            ep_returns: [0, 1].map(|p| self.slots.iter().map(|s| s.ep_return[p]).collect()),
+            ep_lens: self.slots.iter().map(|s| s.ep_len).collect(),
+            steps: self.steps,
+        })
+    }
+
+    pub(crate) fn restore(&mut self, snap: &TwoPlayerSnapshot) -> std::result::Result<(), String> {
+        let n = self.slots.len();
+        if snap.env_states.len() != n
+            || snap.ep_lens.len() != n
+            || (0..2).any(|p| snap.obs[p].len() != self.obs[p].len())
+        {
+            return Err(format!(
+                "snapshot is for {} envs, this vector has {n}",
+                snap.env_states.len()
+            ));
+        }
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            s.env
+                .load_state(&snap.env_states[i])
+                .map_err(|e| format!("env {i}: {e}"))?;
+            for p in 0..2 {
+                let od = self.obs_space[p].dim();
+                s.obs[p].copy_from_slice(&snap.obs[p][i * od..(i + 1) * od]);
+                s.ep_return[p] = snap.ep_returns[p][i];
+            }
+            s.ep_len = snap.ep_lens[i];
+            s.finished = None;
+            s.step = TwoPlayerStep {
+                rewards: [0.0; 2],
+                terminated: false,
+                truncated: false,
+            };
+        }
+        self.obs = snap.obs.clone();
+        self.steps = snap.steps;
+        self.episodes.clear();
+        Ok(())
+    }
 }
 
 /// What one Self-Play update did, per player (`None` for a frozen player).
@@ -270,8 +337,8 @@ pub struct SelfPlayTrainer<E: TwoPlayerEnv> {
     pub learners: [PpoLearner; 2],
     /// The environments.
     pub envs: VecTwoPlayerEnv<E>,
-    training: [bool; 2],
-    windows: [EpisodeWindow; 2],
+    pub(crate) training: [bool; 2],
+    pub(crate) windows: [EpisodeWindow; 2],
     env_actions: [Vec<f32>; 2],
 }
 
@@ -407,18 +474,48 @@ impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
         Ok(logs)
     }
 
-    /// Save both learners (weights, Adam, RNG, counters; `player0.` / `player1.` prefixes) at
-    /// stem `path`. Load one for inference with [`crate::FrozenPolicy::load_player`] or warm-start
-    /// with [`PpoLearner::load_weights`]. (Environment state is not saved.)
+    /// Whether `player` is being trained (see [`SelfPlayTrainer::set_training`]).
+    pub fn is_training(&self, player: usize) -> bool {
+        self.training[player]
+    }
+
+    /// Save both learners (weights, Adam, RNG, counters; `player0.` / `player1.` prefixes), the
+    /// frozen/training flags and, if the environments support [`TwoPlayerEnv::save_state`], their
+    /// state, at stem `path`, between updates. Load one player for inference with
+    /// [`crate::FrozenPolicy::load_player`], warm-start with [`PpoLearner::load_weights`], or
+    /// continue exactly with [`SelfPlayTrainer::resume`].
     pub fn save_checkpoint(&self, path: impl AsRef<Path>) -> Result<()> {
+        let extra = crate::checkpoint::self_play_tensors(self);
         crate::checkpoint::write_checkpoint(
             path.as_ref(),
-            "self_play",
+            "self_play_trainer",
             &[
                 (&self.learners[0], "player0."),
                 (&self.learners[1], "player1."),
             ],
-            None,
+            Some(extra),
         )
+    }
+
+    /// Continue from a [`SelfPlayTrainer::save_checkpoint`] with fresh environment objects of the
+    /// same kind (restored from the file when their state was saved). Errors if spaces or the
+    /// number of environments differ.
+    pub fn resume(path: impl AsRef<Path>, envs: Vec<E>) -> Result<Self> {
+        crate::checkpoint::resume_self_play(path.as_ref(), envs)
+    }
+
+    pub(crate) fn from_parts(learners: [PpoLearner; 2], envs: VecTwoPlayerEnv<E>) -> Self {
+        let n = envs.num_envs();
+        let env_actions = [
+            vec![0.0; n * envs.action_space(0).dim()],
+            vec![0.0; n * envs.action_space(1).dim()],
+        ];
+        Self {
+            learners,
+            envs,
+            training: [true; 2],
+            windows: Default::default(),
+            env_actions,
+        }
     }
 }

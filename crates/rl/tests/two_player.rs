@@ -130,3 +130,51 @@ fn self_play_checkpoint_loads_each_player() {
     assert!(rl::FrozenPolicy::load_player(dir.join("sp"), 2).is_err());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn self_play_resume_continues_bit_identically() {
+    let dir = std::env::temp_dir().join(format!("rl-sp-resume-{}", std::process::id()));
+    let path = dir.join("sp");
+    // n_steps 24 with 16-step episodes: the checkpoint falls mid-episode.
+    let cfg = |seed| PpoConfig {
+        n_steps: 24,
+        batch_size: 32,
+        ..config(seed)
+    };
+    let make = || {
+        SelfPlayTrainer::new(
+            [cfg(3), cfg(3)],
+            (0..2).map(|_| TrackingDuel::new()).collect(),
+        )
+        .unwrap()
+    };
+    let mut a = make();
+    a.set_training(1, false);
+    let logs_a = a.train(5, |_| {}).unwrap();
+    let mut b = make();
+    b.set_training(1, false);
+    b.train(2, |_| {}).unwrap();
+    b.save_checkpoint(&path).unwrap();
+    drop(b);
+    let mut c =
+        SelfPlayTrainer::resume(&path, (0..2).map(|_| TrackingDuel::new()).collect()).unwrap();
+    assert!(c.is_training(0) && !c.is_training(1));
+    let logs_c = c.train(3, |_| {}).unwrap();
+    for p in 0..2 {
+        assert_eq!(
+            a.learners[p].actor().params(),
+            c.learners[p].actor().params()
+        );
+        assert_eq!(a.learners[p].log_std(), c.learners[p].log_std());
+    }
+    for (x, y) in logs_a[2..].iter().zip(&logs_c) {
+        assert_eq!(x.stats, y.stats);
+        assert_eq!(x.mean_episode_return, y.mean_episode_return);
+    }
+    // A different number of environments is refused with a clear error.
+    let e = SelfPlayTrainer::resume(&path, (0..3).map(|_| TrackingDuel::new()).collect())
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("number of environments"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
