@@ -119,7 +119,7 @@ impl TwinFarm {
                 message: "must be at least 1 agent step".into(),
             });
         }
-        if !(config.spin_up_flow_throughs >= 0.0) {
+        if !(config.spin_up_flow_throughs.is_finite() && config.spin_up_flow_throughs >= 0.0) {
             return Err(TwinError::Invalid {
                 field: "spin_up_flow_throughs",
                 message: "must be ≥ 0".into(),

@@ -19,12 +19,7 @@ pub enum LayoutError {
     NonFinite { index: usize, x: f64, y: f64 },
     /// Two turbines (closer than 1 m) share one spot.
     #[error("turbines {a} and {b} stand in the same spot ({x} m, {y} m)")]
-    Coincident {
-        a: usize,
-        b: usize,
-        x: f64,
-        y: f64,
-    },
+    Coincident { a: usize, b: usize, x: f64, y: f64 },
     /// A layout file could not be read or parsed.
     #[error("layout file {path}: {message}")]
     File { path: String, message: String },

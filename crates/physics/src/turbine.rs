@@ -116,7 +116,10 @@ impl Turbine {
         if power.iter().any(|p| !p.is_finite() || *p < 0.0) {
             return Err(bad("power values must be finite and ≥ 0 W".into()));
         }
-        if ct.iter().any(|c| !c.is_finite() || !(0.0..=3.0).contains(c)) {
+        if ct
+            .iter()
+            .any(|c| !c.is_finite() || !(0.0..=3.0).contains(c))
+        {
             return Err(bad("CT values must be within [0, 3]".into()));
         }
         let rated_power = power.iter().cloned().fold(0.0, f64::max);
@@ -223,10 +226,7 @@ impl Turbine {
         let diameter = diameter.ok_or_else(|| parse_err("missing `# diameter_m = …`".into()))?;
         let hub = hub.ok_or_else(|| parse_err("missing `# hub_height_m = …`".into()))?;
         let mut rdr = csv::Reader::from_reader(body.as_bytes());
-        let headers = rdr
-            .headers()
-            .map_err(|e| parse_err(e.to_string()))?
-            .clone();
+        let headers = rdr.headers().map_err(|e| parse_err(e.to_string()))?.clone();
         let col = |n: &str| {
             headers
                 .iter()
@@ -363,11 +363,25 @@ ct = [0.8, 0.8, 0.1]
 
     #[test]
     fn invalid_tables_are_rejected_with_reason() {
-        let e = Turbine::new("X", 80.0, 70.0, vec![3.0, 2.0], vec![0.0, 1.0], vec![0.1, 0.1])
-            .unwrap_err();
+        let e = Turbine::new(
+            "X",
+            80.0,
+            70.0,
+            vec![3.0, 2.0],
+            vec![0.0, 1.0],
+            vec![0.1, 0.1],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("strictly increasing"), "{e}");
-        let e = Turbine::new("X", -1.0, 70.0, vec![3.0, 4.0], vec![0.0, 1.0], vec![0.1, 0.1])
-            .unwrap_err();
+        let e = Turbine::new(
+            "X",
+            -1.0,
+            70.0,
+            vec![3.0, 4.0],
+            vec![0.0, 1.0],
+            vec![0.1, 0.1],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("diameter"), "{e}");
         let e = Turbine::from_toml_str("name='x'\ndiameter_m=1\n").unwrap_err();
         assert!(matches!(e, TurbineError::Parse { .. }));

@@ -6,7 +6,9 @@ use proptest::prelude::*;
 
 /// Equal up to summation-order rounding (the CGI-7 weights and the wake sum).
 fn same(a: [f64; 3], b: [f64; 3]) -> bool {
-    a.iter().zip(&b).all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs()))
+    a.iter()
+        .zip(&b)
+        .all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs()))
 }
 
 fn farm(layout: Layout, ws: f64, wd: f64) -> DwmFarm {
@@ -95,5 +97,9 @@ fn time_varying_wind_direction_is_followed() {
     }
     assert!((f.yaw_deg(0) - 10.0).abs() < 1e-9, "{}", f.yaw_deg(0));
     f.run(400.0);
-    assert!(f.power(1) > 50_000.0, "wake should miss at wd 280: P1 = {}", f.power(1));
+    assert!(
+        f.power(1) > 50_000.0,
+        "wake should miss at wd 280: P1 = {}",
+        f.power(1)
+    );
 }

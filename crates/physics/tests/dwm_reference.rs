@@ -95,13 +95,26 @@ fn replay(name: &str) {
         for i in 0..2 {
             let s = agent.state(i);
             let ctx = format!("{name} step {k} turbine {i}");
-            assert!((s.yaw_deg - row[&format!("yaw_{i}")]).abs() < 1e-9, "{ctx}: yaw");
+            assert!(
+                (s.yaw_deg - row[&format!("yaw_{i}")]).abs() < 1e-9,
+                "{ctx}: yaw"
+            );
             let (p, p_ref) = (s.power, row[&format!("power_{i}")]);
-            assert!((p - p_ref).abs() <= 0.01 * rated, "{ctx}: P {p:.0} vs {p_ref:.0}");
-            assert!((s.ws - row[&format!("ws_{i}")]).abs() < 0.05, "{ctx}: ws {}", s.ws);
+            assert!(
+                (p - p_ref).abs() <= 0.01 * rated,
+                "{ctx}: P {p:.0} vs {p_ref:.0}"
+            );
+            assert!(
+                (s.ws - row[&format!("ws_{i}")]).abs() < 0.05,
+                "{ctx}: ws {}",
+                s.ws
+            );
             let bp = base.power(i);
             let bp_ref = row[&format!("base_power_{i}")];
-            assert!((bp - bp_ref).abs() <= 0.01 * rated, "{ctx}: base P {bp} vs {bp_ref}");
+            assert!(
+                (bp - bp_ref).abs() <= 0.01 * rated,
+                "{ctx}: base P {bp} vs {bp_ref}"
+            );
             worst = worst.max((p - p_ref).abs());
         }
     }
@@ -132,5 +145,8 @@ fn yaw_ramp_episode_matches_step_by_step_including_wake_arrival() {
     }
     let first_change = p1.iter().position(|&p| p > 1.0).unwrap();
     let ref_first = rows.iter().position(|r| r["power_1"] > 1.0).unwrap();
-    assert_eq!(first_change, ref_first, "wake response starts at the same agent step");
+    assert_eq!(
+        first_change, ref_first,
+        "wake response starts at the same agent step"
+    );
 }

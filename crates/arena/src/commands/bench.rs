@@ -16,7 +16,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         .iter()
         .map(|&n| (n.to_string(), Layout::row(n, 7.0 * d).expect("a row")))
         .collect();
-    farms.push(("4x4".into(), Layout::grid(4, 4, 7.0 * d, 5.0 * d).expect("a grid")));
+    farms.push((
+        "4x4".into(),
+        Layout::grid(4, 4, 7.0 * d, 5.0 * d).expect("a grid"),
+    ));
     if args.quick {
         farms.retain(|(k, _)| k != "32");
     }
@@ -24,8 +27,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut particles = Map::new();
     for (key, layout) in &farms {
         let n = layout.len();
-        let p = DwmFarm::new(Turbine::v80(), layout.clone(), 6.5, 270.0, DwmConfig::default())?
-            .particles_per_turbine();
+        let p = DwmFarm::new(
+            Turbine::v80(),
+            layout.clone(),
+            6.5,
+            270.0,
+            DwmConfig::default(),
+        )?
+        .particles_per_turbine();
         let steps = (400 / (n * n)).clamp(3, 200);
         let us = dwm_step_us(layout.clone(), batches, steps);
         if !args.json {

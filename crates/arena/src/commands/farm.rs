@@ -23,7 +23,10 @@ pub fn resolve(args: &FarmArgs) -> Result<Farm> {
         usage!("--ws must be a positive wind speed in m/s, got {}", args.ws);
     }
     if !(args.wd.is_finite() && (0.0..360.0).contains(&args.wd)) {
-        usage!("--wd must be a wind direction in [0, 360) degrees, got {}", args.wd);
+        usage!(
+            "--wd must be a wind direction in [0, 360) degrees, got {}",
+            args.wd
+        );
     }
     let turbine = match &args.turbine {
         None => Turbine::v80(),

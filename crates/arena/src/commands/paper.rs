@@ -39,7 +39,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let (mut dwm_curve, mut steady_curve) = (vec![], vec![]);
     for yaw in (-30..=30).step_by(step) {
         let y = yaw as f64;
-        let mut f = DwmFarm::new(turbine.clone(), layout.clone(), ws, wd, DwmConfig::default())?;
+        let mut f = DwmFarm::new(
+            turbine.clone(),
+            layout.clone(),
+            ws,
+            wd,
+            DwmConfig::default(),
+        )?;
         f.set_yaw_deg(&[y, 0.0]);
         f.run(400.0);
         let sp = steady.evaluate(&inflow, &[y, 0.0])?;
@@ -56,20 +62,33 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         steady_curve.push((y, sp));
     }
     std::fs::write(out.join("yaw_sweep.csv"), &sweep_csv)?;
-    let best = |c: &[(f64, f64)]| c.iter().cloned().fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let best = |c: &[(f64, f64)]| {
+        c.iter()
+            .cloned()
+            .fold((0.0, f64::MIN), |a, b| if b.1 >= a.1 { b } else { a })
+    };
     let (dwm_best, steady_best) = (best(&dwm_curve), best(&steady_curve));
     let zero = |c: &[(f64, f64)]| c.iter().find(|p| p.0 == 0.0).map_or(f64::NAN, |p| p.1);
     draw_yaw_sweep(
         &[
-            Curve { label: "DWM (truth)".into(), points: dwm_curve.clone(), color: RGBColor(200, 30, 30) },
-            Curve { label: "steady Gaussian (expert's model)".into(), points: steady_curve.clone(), color: RGBColor(30, 80, 200) },
+            Curve {
+                label: "DWM (truth)".into(),
+                points: dwm_curve.clone(),
+                color: RGBColor(200, 30, 30),
+            },
+            Curve {
+                label: "steady Gaussian (expert's model)".into(),
+                points: steady_curve.clone(),
+                color: RGBColor(30, 80, 200),
+            },
         ],
         &format!("Farm power vs upstream yaw, 2 × V80 at 7 D, ws {ws} m/s, wd {wd}°"),
         &out.join("yaw_sweep.png"),
     )?;
 
     eprintln!("[2/3] PyWake-style expert setpoints");
-    let mut setpoints = String::from("wd,ws,setpoint_yaw_0,setpoint_yaw_1,power_opt_w,power_zero_yaw_w,gain\n");
+    let mut setpoints =
+        String::from("wd,ws,setpoint_yaw_0,setpoint_yaw_1,power_opt_w,power_zero_yaw_w,gain\n");
     let opt = SerialRefine::default();
     for wd_k in [267.0, 270.0, 273.0] {
         for ws_k in [6.0, 6.5, 7.0] {
@@ -77,14 +96,21 @@ pub fn run(args: &PaperArgs) -> Result<()> {
             writeln!(
                 setpoints,
                 "{wd_k},{ws_k},{},{},{},{},{}",
-                r.yaw_deg[0], r.yaw_deg[1], r.power, r.power_zero_yaw, r.gain()
+                r.yaw_deg[0],
+                r.yaw_deg[1],
+                r.power,
+                r.power_zero_yaw,
+                r.gain()
             )?;
         }
     }
     std::fs::write(out.join("expert_setpoints.csv"), &setpoints)?;
 
     eprintln!("[3/3] Figure 2: DWM flow field behind the yawed upstream turbine");
-    let cfg = DwmConfig { all_wakes: true, ..DwmConfig::default() };
+    let cfg = DwmConfig {
+        all_wakes: true,
+        ..DwmConfig::default()
+    };
     let mut f = DwmFarm::new(turbine.clone(), layout.clone(), ws, wd, cfg)?;
     f.set_yaw_deg(&[dwm_best.0, 0.0]);
     f.run(500.0);
@@ -92,19 +118,42 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let field = FlowField::sample(&f, (-2.0 * d, 13.0 * d), (-2.5 * d, 2.5 * d), 300, 100);
     draw_flow_field(
         &field,
-        &format!("DWM hub-height flow, ws {ws} m/s, wd {wd}°, upstream yaw {}°", dwm_best.0),
+        &format!(
+            "DWM hub-height flow, ws {ws} m/s, wd {wd}°, upstream yaw {}°",
+            dwm_best.0
+        ),
         &out.join("flow_field.png"),
     )?;
 
     let mut md = String::new();
-    writeln!(md, "# windarena paper run{}\n", if args.quick { " (--quick)" } else { "" })?;
-    writeln!(md, "2 × Vestas V80 at 7 D, ws {ws} m/s, wd {wd}° (the paper's case).\n")?;
+    writeln!(
+        md,
+        "# windarena paper run{}\n",
+        if args.quick { " (--quick)" } else { "" }
+    )?;
+    writeln!(
+        md,
+        "2 × Vestas V80 at 7 D, ws {ws} m/s, wd {wd}° (the paper's case).\n"
+    )?;
     writeln!(md, "## Physics stage\n")?;
-    writeln!(md, "| model | farm power at yaw 0 (kW) | best upstream yaw | farm power there (kW) | gain |")?;
+    writeln!(
+        md,
+        "| model | farm power at yaw 0 (kW) | best upstream yaw | farm power there (kW) | gain |"
+    )?;
     writeln!(md, "|---|---|---|---|---|")?;
-    for (name, c, b) in [("DWM (truth)", &dwm_curve, dwm_best), ("steady Gaussian", &steady_curve, steady_best)] {
+    for (name, c, b) in [
+        ("DWM (truth)", &dwm_curve, dwm_best),
+        ("steady Gaussian", &steady_curve, steady_best),
+    ] {
         let z = zero(c);
-        writeln!(md, "| {name} | {:.1} | {:+}° | {:.1} | {:+.1} % |", z / 1e3, b.0, b.1 / 1e3, 100.0 * (b.1 / z - 1.0))?;
+        writeln!(
+            md,
+            "| {name} | {:.1} | {:+}° | {:.1} | {:+.1} % |",
+            z / 1e3,
+            b.0,
+            b.1 / 1e3,
+            100.0 * (b.1 / z - 1.0)
+        )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
     writeln!(md, "## Training, gauntlet and comparison\n")?;
@@ -116,7 +165,14 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
         "stages": ["physics"], "wall_s": t_start.elapsed().as_secs_f64(),
     });
-    std::fs::write(out.join("manifest.json"), serde_json::to_string_pretty(&manifest)?)?;
-    eprintln!("done in {:.1} s: {}", t_start.elapsed().as_secs_f64(), out.join("summary.md").display());
+    std::fs::write(
+        out.join("manifest.json"),
+        serde_json::to_string_pretty(&manifest)?,
+    )?;
+    eprintln!(
+        "done in {:.1} s: {}",
+        t_start.elapsed().as_secs_f64(),
+        out.join("summary.md").display()
+    );
     Ok(())
 }

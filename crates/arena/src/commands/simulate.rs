@@ -38,12 +38,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Err(e) => usage!("{e}"),
     };
     let mut csv = match &args.csv {
-        Some(p) => Some(
-            std::io::BufWriter::new(
-                std::fs::File::create(p)
-                    .with_context(|| format!("--csv: cannot create {}", p.display()))?,
-            ),
-        ),
+        Some(p) => Some(std::io::BufWriter::new(
+            std::fs::File::create(p)
+                .with_context(|| format!("--csv: cannot create {}", p.display()))?,
+        )),
         None => None,
     };
     if let Some(w) = csv.as_mut() {
@@ -83,8 +81,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         let d = a.turbine().diameter();
         let xs = a.rotor_positions().iter().map(|r| r[0]);
         let ys = a.rotor_positions().iter().map(|r| r[1]);
-        let (x0, x1) = (xs.clone().fold(f64::MAX, f64::min), xs.fold(f64::MIN, f64::max));
-        let (y0, y1) = (ys.clone().fold(f64::MAX, f64::min), ys.fold(f64::MIN, f64::max));
+        let (x0, x1) = (
+            xs.clone().fold(f64::MAX, f64::min),
+            xs.fold(f64::MIN, f64::max),
+        );
+        let (y0, y1) = (
+            ys.clone().fold(f64::MAX, f64::min),
+            ys.fold(f64::MIN, f64::max),
+        );
         let (xr, yr) = ((x0 - 2.0 * d, x1 + 6.0 * d), (y0 - 2.5 * d, y1 + 2.5 * d));
         let nx = (((xr.1 - xr.0) / 4.0) as usize).clamp(50, 500);
         let ny = (((yr.1 - yr.0) / 4.0) as usize).clamp(30, 300);

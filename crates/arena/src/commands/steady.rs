@@ -45,13 +45,13 @@ pub fn run(args: &SteadyArgs) -> Result<()> {
             "{:>4} {:>9} {:>9} {:>8} {:>8} {:>8} {:>7} {:>12}",
             "wt", "x (m)", "y (m)", "yaw (°)", "ws_eff", "ti_eff", "ct", "power (W)"
         );
-        for i in 0..n {
+        for (i, y) in yaw.iter().enumerate() {
             println!(
                 "{:>4} {:>9.1} {:>9.1} {:>8.2} {:>8.4} {:>8.4} {:>7.4} {:>12.1}",
                 i,
                 farm.layout.x()[i],
                 farm.layout.y()[i],
-                yaw[i],
+                y,
                 eval.ws_eff()[i],
                 eval.ti_eff()[i],
                 eval.ct()[i],

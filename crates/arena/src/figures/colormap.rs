@@ -17,7 +17,11 @@ const VIRIDIS: [(u8, u8, u8); 9] = [
 
 /// Viridis colour at `t` ∈ [0, 1] (clamped), linear between anchors.
 pub fn viridis(t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let s = t * (VIRIDIS.len() - 1) as f64;
     let i = (s.floor() as usize).min(VIRIDIS.len() - 2);
     let f = s - i as f64;

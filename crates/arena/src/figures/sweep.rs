@@ -21,9 +21,17 @@ pub fn draw_yaw_sweep(curves: &[Curve], title: &str, path: &Path) -> Result<()> 
     let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let xs = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0));
-    let (x0, x1) = (xs.clone().fold(f64::MAX, f64::min), xs.fold(f64::MIN, f64::max));
-    let ps = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1 / 1e3));
-    let (p0, p1) = (ps.clone().fold(f64::MAX, f64::min), ps.fold(f64::MIN, f64::max));
+    let (x0, x1) = (
+        xs.clone().fold(f64::MAX, f64::min),
+        xs.fold(f64::MIN, f64::max),
+    );
+    let ps = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1 / 1e3));
+    let (p0, p1) = (
+        ps.clone().fold(f64::MAX, f64::min),
+        ps.fold(f64::MIN, f64::max),
+    );
     let pad = 0.05 * (p1 - p0).max(1.0);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 26))
@@ -47,11 +55,13 @@ pub fn draw_yaw_sweep(curves: &[Curve], title: &str, path: &Path) -> Result<()> 
                 color.stroke_width(3),
             ))?
             .label(c.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 25, y)], color.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 25, y)], color.stroke_width(3))
+            });
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerMiddle)
+        .position(SeriesLabelPosition::UpperMiddle)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font((FONT, 18))

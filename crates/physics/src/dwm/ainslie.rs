@@ -129,9 +129,9 @@ impl AinslieProfile {
         let mut r_out = [0.0; NR];
         for i in 0..NR - 1 {
             let (ri, rn) = (node_radius(i), node_radius(i + 1));
-            r_out[i + 1] =
-                ((1.0 - a_c[i]) / (1.0 - 2.0 * a_c[i]) * (rn * rn - ri * ri) + r_out[i] * r_out[i])
-                    .sqrt();
+            r_out[i + 1] = ((1.0 - a_c[i]) / (1.0 - 2.0 * a_c[i]) * (rn * rn - ri * ri)
+                + r_out[i] * r_out[i])
+                .sqrt();
         }
         let mut u_out = [0.0; NR];
         for i in 0..NR {
@@ -332,7 +332,12 @@ mod tests {
     fn centreline_deficit_matches_c5() {
         // physics-spec §3 C5: uniform dx = 0.1 R, TI 0, on-axis 1 − U at 1, 2, 4, 7 D.
         let mut p = profile_at_ct(0.8045);
-        for (xd, expect) in [(1.0, 0.09429), (2.0, 0.17901), (4.0, 0.38410), (7.0, 0.55521)] {
+        for (xd, expect) in [
+            (1.0, 0.09429),
+            (2.0, 0.17901),
+            (4.0, 0.38410),
+            (7.0, 0.55521),
+        ] {
             p.evolve_to(2.0 * xd);
             let got = 1.0 - p.u[0];
             assert!((got - expect).abs() < 5e-5, "x/D {xd}: {got} vs {expect}");

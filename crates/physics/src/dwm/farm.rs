@@ -146,16 +146,16 @@ impl DwmFarm {
         if !(c.dt_s.is_finite() && c.dt_s > 0.0) {
             return Err(invalid("dt_s", format!("must be > 0 s, got {}", c.dt_s)));
         }
-        if !(c.particle_spacing_d > 0.0) {
+        if !(c.particle_spacing_d.is_finite() && c.particle_spacing_d > 0.0) {
             return Err(invalid("particle_spacing_d", "must be > 0"));
         }
         if !(c.ti >= 0.0 && c.ti < 1.0) {
             return Err(invalid("ti", format!("must be in [0, 1), got {}", c.ti)));
         }
-        if !(c.cutoff_divisor > 0.0) {
+        if !(c.cutoff_divisor.is_finite() && c.cutoff_divisor > 0.0) {
             return Err(invalid("cutoff_divisor", "must be > 0"));
         }
-        if !(c.yaw_rate_deg_per_step >= 0.0) {
+        if !(c.yaw_rate_deg_per_step.is_finite() && c.yaw_rate_deg_per_step >= 0.0) {
             return Err(invalid("yaw_rate_deg_per_step", "must be ≥ 0"));
         }
         if !(c.yaw_limit_deg > 0.0 && c.yaw_limit_deg <= 90.0) {
@@ -286,7 +286,11 @@ impl DwmFarm {
     ///
     /// [`step`]: DwmFarm::step
     pub fn apply_yaw_budget(&mut self, budget_deg: &mut [f64]) {
-        assert_eq!(budget_deg.len(), self.n_turbines(), "one budget per turbine");
+        assert_eq!(
+            budget_deg.len(),
+            self.n_turbines(),
+            "one budget per turbine"
+        );
         let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
         for (y, b) in self.yaw.iter_mut().zip(budget_deg.iter_mut()) {
             let delta = b.clamp(-rate, rate);
@@ -420,8 +424,7 @@ impl DwmFarm {
         for (i, t) in self.trains.iter().enumerate() {
             let b = t.boundary;
             for p in 0..t.len() {
-                if p != b && !t.frozen[p] && t.emitted[p] && t.active[p] && !t.profile[p].trivial
-                {
+                if p != b && !t.frozen[p] && t.emitted[p] && t.active[p] && !t.profile[p].trivial {
                     let rel_x = (t.pos[p][0] - t.origin[p][0]) / radius;
                     if rel_x > t.profile[p].x + 1e-6 {
                         self.jobs.push((i, p, rel_x));
@@ -587,9 +590,7 @@ impl DwmFarm {
         for t in &mut self.trains {
             t.deficit_at(x, points, radius, wd_now, &mut acc);
         }
-        acc.iter()
-            .map(|d| [self.ws - d[0], -d[1], -d[2]])
-            .collect()
+        acc.iter().map(|d| [self.ws - d[0], -d[1], -d[2]]).collect()
     }
 }
 
@@ -600,8 +601,10 @@ mod tests {
     #[test]
     fn skipping_unreachable_particles_changes_no_observable() {
         let mut cfg = DwmConfig::default();
-        let layout = Layout::new(vec![0.0, 560.0, 1120.0, 300.0], vec![0.0, 0.0, 40.0, 400.0]).unwrap();
-        let mut fast = DwmFarm::new(Turbine::v80(), layout.clone(), 7.0, 268.0, cfg.clone()).unwrap();
+        let layout =
+            Layout::new(vec![0.0, 560.0, 1120.0, 300.0], vec![0.0, 0.0, 40.0, 400.0]).unwrap();
+        let mut fast =
+            DwmFarm::new(Turbine::v80(), layout.clone(), 7.0, 268.0, cfg.clone()).unwrap();
         cfg.all_wakes = true;
         let mut full = DwmFarm::new(Turbine::v80(), layout, 7.0, 268.0, cfg).unwrap();
         for k in 0..150 {
@@ -611,7 +614,11 @@ mod tests {
             fast.step();
             full.step();
             for i in 0..4 {
-                assert_eq!(fast.rotor_velocity(i), full.rotor_velocity(i), "step {k} turbine {i}");
+                assert_eq!(
+                    fast.rotor_velocity(i),
+                    full.rotor_velocity(i),
+                    "step {k} turbine {i}"
+                );
             }
         }
     }

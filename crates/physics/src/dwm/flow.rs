@@ -34,7 +34,10 @@ impl FlowField {
         nx: usize,
         ny: usize,
     ) -> Self {
-        assert!(nx >= 2 && ny >= 2, "a flow field needs at least 2 × 2 points");
+        assert!(
+            nx >= 2 && ny >= 2,
+            "a flow field needs at least 2 × 2 points"
+        );
         let lin = |a: f64, b: f64, n: usize| -> Vec<f64> {
             (0..n)
                 .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
@@ -58,7 +61,11 @@ impl FlowField {
             y: ys,
             u,
             v,
-            rotors: farm.rotor_positions().iter().map(|r| (r[0], r[1])).collect(),
+            rotors: farm
+                .rotor_positions()
+                .iter()
+                .map(|r| (r[0], r[1]))
+                .collect(),
             yaw_deg: (0..farm.n_turbines()).map(|i| farm.yaw_deg(i)).collect(),
             diameter: farm.turbine().diameter(),
         }
@@ -77,8 +84,7 @@ mod tests {
             all_wakes: true,
             ..DwmConfig::default()
         };
-        let mut farm =
-            DwmFarm::new(Turbine::v80(), Layout::paper(80.0), 6.5, 270.0, cfg).unwrap();
+        let mut farm = DwmFarm::new(Turbine::v80(), Layout::paper(80.0), 6.5, 270.0, cfg).unwrap();
         farm.set_yaw_deg(&[25.0, 0.0]);
         farm.run(400.0);
         let before = farm.power(1);
@@ -101,8 +107,14 @@ mod tests {
             // second wake is scaled by that rotor's own inflow, DYNAMIKS' LinearSum): allow it
             // only there.
             let (x, y) = (f.x[k % 51], f.y[k / 51]);
-            assert!(u.is_finite() && v.is_finite() && u <= 6.5 * 1.05, "u {u} v {v}");
-            assert!(u > 0.0 || (x >= 560.0 && y.abs() < 80.0), "u {u} at ({x}, {y})");
+            assert!(
+                u.is_finite() && v.is_finite() && u <= 6.5 * 1.05,
+                "u {u} v {v}"
+            );
+            assert!(
+                u > 0.0 || (x >= 560.0 && y.abs() < 80.0),
+                "u {u} at ({x}, {y})"
+            );
         }
     }
 }

@@ -36,18 +36,18 @@ impl InductionProfile {
         let mut shape = [0.0; NR];
         for (i, s) in shape.iter_mut().enumerate() {
             let x = node_radius(i);
-            *s = if x <= 1.0 { f(x) / (2.0 * integral) } else { 0.0 };
+            *s = if x <= 1.0 {
+                f(x) / (2.0 * integral)
+            } else {
+                0.0
+            };
         }
         Self { shape }
     }
 
     /// a(r) on the Ainslie grid for rotor-average induction `a_mean`.
     pub fn radial(&self, a_mean: f64) -> [f64; NR] {
-        let mut a = [0.0; NR];
-        for i in 0..NR {
-            a[i] = a_mean * self.shape[i];
-        }
-        a
+        self.shape.map(|s| a_mean * s)
     }
 }
 

@@ -111,7 +111,8 @@ mod tests {
         // Hand evaluation of the Hermite cubic with those slopes.
         let at = |x: f64| pchip(&xs, &ys, x);
         let t: f64 = 0.5;
-        let expect0 = (t.powi(3) - 2.0 * t * t + t) * (8.5 / 3.0) + (-2.0 * t.powi(3) + 3.0 * t * t) * 2.0;
+        let expect0 =
+            (t.powi(3) - 2.0 * t * t + t) * (8.5 / 3.0) + (-2.0 * t.powi(3) + 3.0 * t * t) * 2.0;
         assert!((at(0.5) - expect0).abs() < 1e-12);
         assert!((at(2.0) - 1.5).abs() < 1e-12);
     }

@@ -1,0 +1,123 @@
+//! The command-line contract (DESIGN §3): outputs, CSV columns, and bad input rejected with
+//! one line naming the argument and exit code 2.
+
+use std::process::Command;
+
+fn windarena(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("windarena-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn bad_input_names_the_argument_and_exits_2() {
+    let lay = tmp("twin.csv");
+    std::fs::write(&lay, "x,y\n0,0\n0,0.5\n").unwrap();
+    let lay = lay.to_str().unwrap().to_string();
+    for (args, needle) in [
+        (vec!["steady", "--ws", "-1"], "--ws"),
+        (vec!["steady", "--wd", "360"], "--wd"),
+        (vec!["optimize", "--wd", "-5"], "--wd"),
+        (vec!["steady", "--yaw", "1,2,3"], "--yaw"),
+        (vec!["simulate", "--yaw-target", "10"], "--yaw-target"),
+        (
+            vec!["steady", "--turbine", "/no/such/turbine.toml"],
+            "--turbine",
+        ),
+        (vec!["simulate", "--layout", &lay], "same spot"),
+        (vec!["steady", "--ti", "2"], "--ti"),
+    ] {
+        let out = windarena(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "{args:?}: one line, got {err}"
+        );
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn steady_json_reports_the_reference_powers() {
+    let out = windarena(&[
+        "steady", "--ws", "6.5", "--wd", "270", "--yaw", "20,0", "--json",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let p0 = v["turbines"][0]["power_w"].as_f64().unwrap();
+    assert!((p0 - 301_224.36).abs() < 0.01, "{p0}");
+}
+
+#[test]
+fn optimize_json_gives_the_expert_setpoint() {
+    let out = windarena(&["optimize", "--ws", "6.5", "--wd", "270", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["setpoints_deg"][0].as_f64().unwrap() - 20.625).abs() < 1e-9);
+    assert_eq!(v["setpoints_deg"][1].as_f64().unwrap(), 0.0);
+}
+
+#[test]
+fn simulate_writes_the_design_columns_and_the_flow_picture() {
+    let (csv, png) = (tmp("sim.csv"), tmp("flow.png"));
+    let out = windarena(&[
+        "simulate",
+        "--steps",
+        "25",
+        "--yaw-target",
+        "20,0",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--flow-png",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "step,time_s,ws_0,wd_0,yaw_0,power_0,base_power_0,ws_1,wd_1,yaw_1,power_1,base_power_1,farm_power,base_farm_power,reward"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 26, "step 0 (after warm-up) plus 25 actions");
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], k as f64);
+        assert_eq!(r[1], 285.0 + 10.0 * k as f64, "warm-up ends at 285 s");
+        assert!(
+            (r[4] - (2.0 * k as f64).min(20.0)).abs() < 1e-9,
+            "2° per agent step toward 20°"
+        );
+        assert!((r[12] - (r[5] + r[10])).abs() < 1e-6);
+    }
+    // The ramp raises farm power once the deflected wake reaches WT1.
+    assert!(rows[25][12] > rows[0][12] * 1.3);
+    let png_bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&png_bytes[1..4], b"PNG");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["power_gain"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn help_lists_every_subcommand() {
+    let out = windarena(&["--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for cmd in ["steady", "optimize", "simulate", "bench", "paper"] {
+        assert!(text.contains(cmd), "{cmd} missing from --help");
+    }
+}
