@@ -350,11 +350,16 @@ fn checkpoint_errors_are_clear_and_nothing_half_loads() {
 /// one does not; the stored action is the unclipped sample, the env gets the clipped one.
 #[test]
 fn truncation_bootstraps_from_the_final_observation_and_termination_does_not() {
-    let cfg = PpoConfig { n_steps: 2, batch_size: 2, gamma: 0.9, log_std_init: 2.0, ..small_config(0) };
+    let cfg = PpoConfig {
+        n_steps: 2,
+        batch_size: 2,
+        gamma: 0.9,
+        log_std_init: 2.0,
+        ..small_config(0)
+    };
     let space = BoxSpace::uniform(1, -1.0, 1.0);
     let mut l = PpoLearner::new(cfg, BoxSpace::uniform(1, -10.0, 10.0), space, 3).unwrap();
-    // Critic V(s) = 2 s: zero hidden weights except a path through the first unit is awkward,
-    // so make it V(s) = 5 for every state (zero head weights, bias 5).
+    // A constant critic, V(s) = 5 (zero head weights, bias 5).
     let last = l.critic().num_layers() - 1;
     l.critic_mut().weight_mut(last).fill(0.0);
     l.critic_mut().bias_mut(last)[0] = 5.0;
@@ -366,9 +371,17 @@ fn truncation_bootstraps_from_the_final_observation_and_termination_does_not() {
     for (a, e) in stored.iter().zip(&env_actions) {
         assert_eq!(*e, a.clamp(-1.0, 1.0));
     }
-    assert!(stored.iter().any(|a| a.abs() > 1.0), "test needs at least one clipped sample: {stored:?}");
+    assert!(
+        stored.iter().any(|a| a.abs() > 1.0),
+        "test needs at least one clipped sample: {stored:?}"
+    );
     let final_obs = [7.0f32, 8.0, 9.0];
-    l.record(&[1.0, 1.0, 1.0], &[false, true, false], &[true, false, false], &final_obs);
+    l.record(
+        &[1.0, 1.0, 1.0],
+        &[false, true, false],
+        &[true, false, false],
+        &final_obs,
+    );
     let r = &l.buffer().rewards[..3];
     assert_eq!(r[0], 1.0 + 0.9 * 5.0, "truncated: bootstrapped");
     assert_eq!(r[1], 1.0, "terminated: no bootstrap");
