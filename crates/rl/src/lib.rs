@@ -26,6 +26,20 @@
 //! assert_eq!(logs.len(), 2);
 //! # Ok::<(), rl::RlError>(())
 //! ```
+//!
+//! ## Plugging in an environment
+//!
+//! Implement [`Env`] (or [`TwoPlayerEnv`] for protagonist + adversary): report the observation
+//! and action [`BoxSpace`]s, write observations into the slice you are given, return a [`Step`]
+//! (reward, `terminated`, `truncated`). Own your RNG and reseed it when `reset` gets
+//! `Some(seed)`; the vector gives env `i` seed `seed + i` once and `None` afterwards. Optionally
+//! implement `save_state`/`load_state` so trainer checkpoints resume bit-identically.
+//! Evaluate a trained agent with [`FrozenPolicy::load`] and [`FrozenPolicy::act`] (deterministic,
+//! clipped mean action).
+//!
+//! Determinism: a run is a pure function of the config (seed included) and the environments;
+//! the number of rayon threads does not matter. Non-finite observations or rewards stop training
+//! with [`RlError::NonFiniteObservation`] / [`RlError::NonFiniteReward`] naming step and env.
 
 #![warn(missing_docs)]
 

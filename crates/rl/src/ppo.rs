@@ -670,16 +670,16 @@ impl PpoLearner {
 /// `1 − Var(returns − values) / Var(returns)` (population variances, as SB3's helper); NaN when
 /// the returns have zero variance.
 pub fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
-    let n = returns.len() as f64;
-    let var = |xs: &mut dyn Iterator<Item = f64>| {
-        let v: Vec<f64> = xs.collect();
-        let m = v.iter().sum::<f64>() / n;
-        v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n
-    };
-    let var_r = var(&mut returns.iter().map(|&r| r as f64));
+    let var_r = population_variance(returns.len(), |k| returns[k] as f64);
     if var_r == 0.0 {
         return f32::NAN;
     }
-    let var_res = var(&mut returns.iter().zip(values).map(|(&r, &v)| (r - v) as f64));
+    let var_res = population_variance(returns.len(), |k| (returns[k] - values[k]) as f64);
     (1.0 - var_res / var_r) as f32
+}
+
+/// Population variance of `x(0..n)` in two passes (no allocation).
+fn population_variance(n: usize, x: impl Fn(usize) -> f64) -> f64 {
+    let mean = (0..n).map(&x).sum::<f64>() / n as f64;
+    (0..n).map(|k| (x(k) - mean).powi(2)).sum::<f64>() / n as f64
 }

@@ -391,3 +391,37 @@ fn truncation_bootstraps_from_the_final_observation_and_termination_does_not() {
     l.record(&[0.0; 3], &[false; 3], &[false; 3], &final_obs);
     assert_eq!(&l.buffer().episode_starts[3..6], &[true, true, false]);
 }
+
+/// A non-finite loss (here from a NaN value target) is an error and leaves the weights untouched.
+#[test]
+fn non_finite_loss_is_an_error_and_weights_stay() {
+    use rl::Minibatch;
+    let mut l = PpoLearner::new(
+        small_config(1),
+        BoxSpace::uniform(2, -1.0, 1.0),
+        BoxSpace::uniform(1, -1.0, 1.0),
+        1,
+    )
+    .unwrap();
+    let before = bits(&l);
+    let obs = [0.1f32, 0.2, 0.3, 0.4];
+    let mb = Minibatch {
+        obs: &obs,
+        actions: &[0.1, -0.1],
+        old_log_probs: &[-1.0, -1.0],
+        advantages: &[1.0, -1.0],
+        returns: &[0.5, f32::NAN],
+    };
+    let e = l.train_minibatch(mb).unwrap_err();
+    assert!(matches!(e, RlError::NonFiniteLoss { .. }), "{e}");
+    assert_eq!(bits(&l), before);
+}
+
+#[test]
+fn explained_variance_matches_definition() {
+    let r = [1.0f32, 2.0, 3.0, 4.0];
+    assert_eq!(rl::ppo::explained_variance(&r, &r), 1.0);
+    let ev = rl::ppo::explained_variance(&[0.0; 4], &r);
+    assert!(ev.abs() < 1e-7);
+    assert!(rl::ppo::explained_variance(&[0.0; 4], &[2.0; 4]).is_nan());
+}
