@@ -12,7 +12,8 @@
 //! neighbours. Times are wall-clock; compare figures measured in one run.
 
 use crate::config::PpoConfig;
-use crate::env::BoxSpace;
+use crate::env::{BoxSpace, Env};
+use crate::error::Result;
 use crate::frozen::FrozenPolicy;
 use crate::ppo::{Minibatch, PpoLearner};
 use crate::tasks::Pendulum;
@@ -113,24 +114,36 @@ pub fn inference_us() -> f64 {
     })
 }
 
-/// Env steps per second of PPO on Pendulum: 6 envs × 512 steps per rollout, 2×128 nets, 10
-/// epochs of minibatch 64, ent 0.01 (the protagonist's settings), `updates` updates timed after
-/// one warm-up update. Envs are stepped through rayon like any `VecEnv`.
-pub fn pendulum_ppo_env_steps_per_s(updates: usize) -> f64 {
+/// Env steps per second of PPO on any environment: `n_envs` envs from `make_env`, rollouts of
+/// `n_steps` per env, the protagonist's settings (2×128 nets, 10 epochs of minibatch 64,
+/// ent 0.01); `updates` updates (rollout + update) timed after one warm-up update. The envs are
+/// stepped through rayon like any [`crate::VecEnv`]. This is `ppo_env_steps_per_s` of DESIGN §4
+/// when given the wind env with 6 × 512.
+pub fn ppo_env_steps_per_s<E: Env>(
+    make_env: impl Fn() -> E,
+    n_envs: usize,
+    n_steps: usize,
+    updates: usize,
+) -> Result<f64> {
     let config = PpoConfig {
-        n_steps: 512,
+        n_steps,
         ent_coef: 0.01,
         seed: 0,
         ..Default::default()
     };
-    let mut trainer =
-        PpoTrainer::new(config, (0..6).map(|_| Pendulum::new()).collect()).expect("valid config");
-    trainer.train_one_update().expect("pendulum is finite");
+    let mut trainer = PpoTrainer::new(config, (0..n_envs).map(|_| make_env()).collect())?;
+    trainer.train_one_update()?;
     let t = Instant::now();
     for _ in 0..updates.max(1) {
-        trainer.train_one_update().expect("pendulum is finite");
+        trainer.train_one_update()?;
     }
-    (updates.max(1) * 6 * 512) as f64 / t.elapsed().as_secs_f64()
+    Ok((updates.max(1) * n_envs * n_steps) as f64 / t.elapsed().as_secs_f64())
+}
+
+/// [`ppo_env_steps_per_s`] on Pendulum with 6 envs × 512 steps.
+pub fn pendulum_ppo_env_steps_per_s(updates: usize) -> f64 {
+    ppo_env_steps_per_s(Pendulum::new, 6, 512, updates)
+        .expect("Pendulum is finite and the config valid")
 }
 
 /// All three figures (takes a few seconds).
