@@ -17,7 +17,8 @@
 
 use crate::init::orthogonal;
 use crate::simd::{
-    add_column_sums, gemv_row, mul_tanh_derivative, tanh_inplace, thin_backward, thin_forward,
+    add_bias_rows, add_column_sums, bias_tanh, gemv_row, mul_tanh_derivative, tanh_inplace,
+    thin_backward, thin_forward,
 };
 use rand_chacha::ChaCha8Rng;
 use std::ops::Range;
@@ -202,10 +203,7 @@ impl Mlp {
             } else if n_out <= THIN_MAX_OUT {
                 thin_forward(input, w, b, z, n_in);
             } else {
-                // Z = bias (broadcast), then Z += X · W.
-                for row in z.chunks_exact_mut(n_out) {
-                    row.copy_from_slice(b);
-                }
+                // Z = X · W, then the bias (fused with tanh below for hidden layers).
                 // SAFETY: X is [batch, n_in], W is [n_in, n_out], Z is [batch, n_out], all
                 // row-major and in bounds (checked by the slice lengths above).
                 unsafe {
@@ -220,12 +218,18 @@ impl Mlp {
                         w.as_ptr(),
                         n_out as isize,
                         1,
-                        1.0,
+                        0.0,
                         z.as_mut_ptr(),
                         n_out as isize,
                         1,
                     );
                 }
+                if l + 1 < layers {
+                    bias_tanh(z, b);
+                } else {
+                    add_bias_rows(z, b);
+                }
+                continue;
             }
             if l + 1 < layers {
                 tanh_inplace(z);

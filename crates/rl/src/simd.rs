@@ -72,6 +72,28 @@ dispatch! {
 }
 
 dispatch! {
+    /// `Z ← tanh(Z + b)` row by row (bias broadcast over the rows of a row-major `Z`).
+    pub fn bias_tanh(z: &mut [f32], b: &[f32]) {
+        for row in z.chunks_exact_mut(b.len()) {
+            for (x, &bb) in row.iter_mut().zip(b) {
+                *x = crate::tanh::tanh_fast(*x + bb);
+            }
+        }
+    }
+}
+
+dispatch! {
+    /// `Z ← Z + b` row by row.
+    pub fn add_bias_rows(z: &mut [f32], b: &[f32]) {
+        for row in z.chunks_exact_mut(b.len()) {
+            for (x, &bb) in row.iter_mut().zip(b) {
+                *x += bb;
+            }
+        }
+    }
+}
+
+dispatch! {
     /// `d ← d ⊙ (1 − a²)`: the tanh derivative expressed through the tanh output `a`.
     pub fn mul_tanh_derivative(d: &mut [f32], a: &[f32]) {
         for (g, &y) in d.iter_mut().zip(a) {
