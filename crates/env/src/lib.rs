@@ -2,8 +2,15 @@
 //! protagonist and its zero-yaw baseline twin in the same inflow, the power-gain reward,
 //! sensors and their error models, and expert agents. It knows no neural network.
 
+pub mod config;
+pub mod observation;
 pub mod reward;
 pub mod twin;
 
+pub use config::ConfigError;
+pub use observation::{
+    observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
+    N_SIGNALS,
+};
 pub use reward::RewardWindow;
 pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
