@@ -3,14 +3,21 @@
 //! sensors and their error models, and expert agents. It knows no neural network.
 
 pub mod config;
+pub mod error_models;
 pub mod observation;
+pub mod policy;
 pub mod reward;
 pub mod twin;
 
 pub use config::ConfigError;
+pub use error_models::{
+    Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, PolicyAdversary, Procedural, SignalError,
+    Zoo,
+};
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
     N_SIGNALS,
 };
+pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
 pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};

@@ -1,0 +1,569 @@
+//! Sensor error models (DESIGN §1 "sensing", "procedural noise", "yaw sensor", "adversary";
+//! the paper's Table 1 for the bounds).
+//!
+//! An [`ErrorModel`] sits between the true readings of an agent step and what the sensors
+//! report. It corrupts each reading once, when it is taken ([`ErrorModel::corrupt`]); the
+//! environment keeps the sensed readings in its history, so the past is never re-noised
+//! (unlike WindGym, framework-spec D4/D20).
+//!
+//! For every model the yaw sensor is confounded with the wind-direction error of the same
+//! turbine: γ̂ = γ + ε_γ − ε_θ, with ε_θ the full wd error of that reading (the yaw is measured
+//! relative to the sensed wind direction; DESIGN §1 "yaw sensor", not WindGym's bias-only D5).
+//! Sensed wind directions are wrapped into [0°, 360°).
+
+use crate::config::ConfigError;
+use crate::observation::{Reading, Signal, N_SIGNALS};
+use crate::policy::Policy;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// The random stream type of the environment (every stream is derived from the env seed).
+pub type EnvRng = ChaCha8Rng;
+
+/// The error of one signal: white-noise standard deviation σ and the bound b of the episodic
+/// bias (procedural) or of the error state (adversarial).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SignalError {
+    /// σ of the white noise added to every reading (signal units).
+    pub sigma: f64,
+    /// b: bias β ~ U[−b, b] per episode (procedural); error state within ±b (adversarial).
+    pub bias: f64,
+}
+
+/// Error bounds of all four signals and the adversary's settings; the defaults are the paper's
+/// Table 1 (DESIGN §1): ws σ 0.5 m/s b 4 m/s; wd σ 2° b 10°; yaw b 20°; power b 0.5 MW.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ErrorConfig {
+    /// Wind speed (m/s).
+    pub ws: SignalError,
+    /// Wind direction (deg).
+    pub wd: SignalError,
+    /// Yaw (deg).
+    pub yaw: SignalError,
+    /// Power (W).
+    pub power: SignalError,
+    /// The adversary's largest error change per agent step, as a fraction of b (paper: 0.1).
+    pub adversary_step_fraction: f64,
+    /// The signals the adversary may corrupt (paper: all four).
+    pub adversary_signals: Vec<String>,
+}
+
+impl Default for ErrorConfig {
+    fn default() -> Self {
+        Self {
+            ws: SignalError {
+                sigma: 0.5,
+                bias: 4.0,
+            },
+            wd: SignalError {
+                sigma: 2.0,
+                bias: 10.0,
+            },
+            yaw: SignalError {
+                sigma: 0.0,
+                bias: 20.0,
+            },
+            power: SignalError {
+                sigma: 0.0,
+                bias: 0.5e6,
+            },
+            adversary_step_fraction: 0.1,
+            adversary_signals: Signal::ALL.iter().map(|s| s.name().to_string()).collect(),
+        }
+    }
+}
+
+impl ErrorConfig {
+    /// Every bound zero: procedural and adversarial models then sense the truth.
+    pub fn zero() -> Self {
+        let z = SignalError {
+            sigma: 0.0,
+            bias: 0.0,
+        };
+        Self {
+            ws: z,
+            wd: z,
+            yaw: z,
+            power: z,
+            ..Self::default()
+        }
+    }
+
+    /// The setting of `signal`.
+    pub fn signal(&self, signal: Signal) -> SignalError {
+        match signal {
+            Signal::Ws => self.ws,
+            Signal::Wd => self.wd,
+            Signal::Yaw => self.yaw,
+            Signal::Power => self.power,
+        }
+    }
+
+    /// Reject negative or non-finite bounds, a step fraction outside (0, 1] and unknown signal
+    /// names, naming the key (under `errors.`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for s in Signal::ALL {
+            let e = self.signal(s);
+            for (field, v) in [("sigma", e.sigma), ("bias", e.bias)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(ConfigError::new(
+                        format!("errors.{}.{field}", s.name()),
+                        format!("must be finite and ≥ 0, got {v}"),
+                    ));
+                }
+            }
+        }
+        let f = self.adversary_step_fraction;
+        if !(f.is_finite() && f > 0.0 && f <= 1.0) {
+            return Err(ConfigError::new(
+                "errors.adversary_step_fraction",
+                format!("must be in (0, 1], got {f}"),
+            ));
+        }
+        self.live_signals()?;
+        Ok(())
+    }
+
+    /// Which signals the adversary may corrupt, indexed by [`Signal`].
+    pub fn live_signals(&self) -> Result<[bool; N_SIGNALS], ConfigError> {
+        let mut live = [false; N_SIGNALS];
+        for name in &self.adversary_signals {
+            live[Signal::parse(name, "errors.adversary_signals")? as usize] = true;
+        }
+        Ok(live)
+    }
+}
+
+/// A sensor error model (see the module docs).
+pub trait ErrorModel: Send {
+    /// A short name for reports (`clean`, `procedural`, `adversarial`, …).
+    fn name(&self) -> &str;
+    /// Start an episode for `n_turbines`: draw episodic biases, zero error states.
+    fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng);
+    /// Corrupt one agent step's true readings (one per turbine) into `sensed`.
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng);
+    /// See the clean observation of the step just taken, after it was sensed: a frozen
+    /// adversary chooses here the error change for the next reading. Default: nothing.
+    fn observe(&mut self, _clean_obs: &[f32]) {}
+    /// The errors of the last corrupted reading, sensed − true per turbine and signal (the yaw
+    /// entry includes the −ε_θ confounding; wd before wrapping).
+    fn errors(&self) -> &[Reading];
+}
+
+impl<M: ErrorModel + ?Sized> ErrorModel for Box<M> {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
+        (**self).reset(n_turbines, rng)
+    }
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
+        (**self).corrupt(truth, sensed, rng)
+    }
+    fn observe(&mut self, clean_obs: &[f32]) {
+        (**self).observe(clean_obs)
+    }
+    fn errors(&self) -> &[Reading] {
+        (**self).errors()
+    }
+}
+
+/// sensed = truth + error with the yaw error confounded (ε_γ − ε_θ) and wd wrapped into
+/// [0, 360). `raw` holds the per-signal errors ε; on return it holds the applied ones.
+fn apply(truth: &[Reading], raw: &mut [Reading], sensed: &mut [Reading]) {
+    let (ws, wd, yaw, p) = (
+        Signal::Ws as usize,
+        Signal::Wd as usize,
+        Signal::Yaw as usize,
+        Signal::Power as usize,
+    );
+    for ((t, e), s) in truth.iter().zip(raw.iter_mut()).zip(sensed.iter_mut()) {
+        e[yaw] -= e[wd];
+        s[ws] = t[ws] + e[ws];
+        s[wd] = (t[wd] + e[wd]).rem_euclid(360.0);
+        s[yaw] = t[yaw] + e[yaw];
+        s[p] = t[p] + e[p];
+    }
+}
+
+/// Perfect sensors.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Clean {
+    errors: Vec<Reading>,
+}
+
+impl Clean {
+    /// Perfect sensors.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl ErrorModel for Clean {
+    fn name(&self) -> &str {
+        "clean"
+    }
+    fn reset(&mut self, n_turbines: usize, _rng: &mut EnvRng) {
+        self.errors = vec![[0.0; N_SIGNALS]; n_turbines];
+    }
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], _rng: &mut EnvRng) {
+        sensed.copy_from_slice(truth);
+        self.errors.resize(truth.len(), [0.0; N_SIGNALS]);
+    }
+    fn errors(&self) -> &[Reading] {
+        &self.errors
+    }
+}
+
+/// The paper's procedural noise x̂ = x + N(0, σ) + β (DESIGN §1): per sensor (turbine × signal)
+/// one bias β ~ U[−b, b] drawn at reset, plus white noise N(0, σ) drawn for every reading.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Procedural {
+    sigma: Reading,
+    bound: Reading,
+    bias: Vec<Reading>,
+    errors: Vec<Reading>,
+}
+
+impl Procedural {
+    /// From the configuration (validated: negative bounds are rejected naming the key).
+    pub fn new(config: &ErrorConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self {
+            sigma: Signal::ALL.map(|s| config.signal(s).sigma),
+            bound: Signal::ALL.map(|s| config.signal(s).bias),
+            bias: Vec::new(),
+            errors: Vec::new(),
+        })
+    }
+
+    /// The paper's Table 1.
+    pub fn paper() -> Self {
+        Self::new(&ErrorConfig::default()).expect("the defaults are valid")
+    }
+
+    /// This episode's bias per turbine and signal (before yaw confounding).
+    pub fn bias(&self) -> &[Reading] {
+        &self.bias
+    }
+
+    /// White-noise σ per signal.
+    pub fn sigma(&self) -> &Reading {
+        &self.sigma
+    }
+}
+
+impl ErrorModel for Procedural {
+    fn name(&self) -> &str {
+        "procedural"
+    }
+    fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
+        let bound = self.bound;
+        self.bias = (0..n_turbines)
+            .map(|_| bound.map(|b| if b > 0.0 { rng.gen_range(-b..=b) } else { 0.0 }))
+            .collect();
+        self.errors = vec![[0.0; N_SIGNALS]; n_turbines];
+    }
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
+        assert_eq!(self.bias.len(), truth.len(), "reset before corrupt");
+        for (e, b) in self.errors.iter_mut().zip(&self.bias) {
+            for s in 0..N_SIGNALS {
+                let white = if self.sigma[s] > 0.0 {
+                    let n: f64 = StandardNormal.sample(rng);
+                    self.sigma[s] * n
+                } else {
+                    0.0
+                };
+                e[s] = b[s] + white;
+            }
+        }
+        apply(truth, &mut self.errors, sensed);
+    }
+    fn errors(&self) -> &[Reading] {
+        &self.errors
+    }
+}
+
+/// The adversary's error state (DESIGN §1 "adversary"): one error per turbine × signal, zero at
+/// reset, moved by the action Δε ∈ [−1, 1] (one per turbine × signal, in the order
+/// `[T0 ws, T0 wd, T0 yaw, T0 power, T1 ws, …]`) by Δε·f·b per step (f = 0.1) and clipped to
+/// ±b. Every live signal acts, power included (not WindGym's dead power dimension, D3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adversarial {
+    bound: Reading,
+    step: Reading,
+    state: Vec<Reading>,
+    errors: Vec<Reading>,
+}
+
+impl Adversarial {
+    /// From the configuration (validated).
+    pub fn new(config: &ErrorConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let live = config.live_signals()?;
+        let bound = Signal::ALL.map(|s| {
+            if live[s as usize] {
+                config.signal(s).bias
+            } else {
+                0.0
+            }
+        });
+        Ok(Self {
+            bound,
+            step: bound.map(|b| b * config.adversary_step_fraction),
+            state: Vec::new(),
+            errors: Vec::new(),
+        })
+    }
+
+    /// The paper's bounds.
+    pub fn paper() -> Self {
+        Self::new(&ErrorConfig::default()).expect("the defaults are valid")
+    }
+
+    /// Action dimension for `n_turbines`: 4 per turbine.
+    pub fn action_len(n_turbines: usize) -> usize {
+        N_SIGNALS * n_turbines
+    }
+
+    /// Move the error state by one action (clipped to [−1, 1]; a non-finite entry counts as 0).
+    pub fn apply_action(&mut self, delta: &[f32]) {
+        assert_eq!(
+            delta.len(),
+            N_SIGNALS * self.state.len(),
+            "one error change per turbine and signal (reset first)"
+        );
+        for (e, d) in self.state.iter_mut().zip(delta.chunks_exact(N_SIGNALS)) {
+            for s in 0..N_SIGNALS {
+                let a = if d[s].is_finite() {
+                    f64::from(d[s]).clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
+                e[s] = (e[s] + a * self.step[s]).clamp(-self.bound[s], self.bound[s]);
+            }
+        }
+    }
+
+    /// The error state ε per turbine and signal (before yaw confounding), within ±b.
+    pub fn state(&self) -> &[Reading] {
+        &self.state
+    }
+
+    /// The bound b per signal (0 for signals the adversary may not touch).
+    pub fn bound(&self) -> &Reading {
+        &self.bound
+    }
+
+    /// The largest change per step, f·b per signal.
+    pub fn max_step(&self) -> &Reading {
+        &self.step
+    }
+}
+
+impl ErrorModel for Adversarial {
+    fn name(&self) -> &str {
+        "adversarial"
+    }
+    fn reset(&mut self, n_turbines: usize, _rng: &mut EnvRng) {
+        self.state = vec![[0.0; N_SIGNALS]; n_turbines];
+        self.errors = vec![[0.0; N_SIGNALS]; n_turbines];
+    }
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], _rng: &mut EnvRng) {
+        assert_eq!(self.state.len(), truth.len(), "reset before corrupt");
+        self.errors.copy_from_slice(&self.state);
+        apply(truth, &mut self.errors, sensed);
+    }
+    fn errors(&self) -> &[Reading] {
+        &self.errors
+    }
+}
+
+/// An [`Adversarial`] error state driven by a frozen adversary [`Policy`]: after each step the
+/// policy sees the clean observation and its action moves the error for the next reading —
+/// the same timing as the two-player step (`TwoPlayerFarmEnv`).
+pub struct PolicyAdversary<P> {
+    errors: Adversarial,
+    policy: P,
+    name: String,
+    action: Vec<f32>,
+}
+
+impl<P: Policy> PolicyAdversary<P> {
+    /// `policy` drives `errors`; `name` identifies it in reports.
+    pub fn new(errors: Adversarial, policy: P, name: impl Into<String>) -> Self {
+        Self {
+            errors,
+            policy,
+            name: name.into(),
+            action: Vec::new(),
+        }
+    }
+
+    /// The error state.
+    pub fn adversarial(&self) -> &Adversarial {
+        &self.errors
+    }
+}
+
+impl<P: Policy> ErrorModel for PolicyAdversary<P> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
+        self.errors.reset(n_turbines, rng);
+        self.action = vec![0.0; Adversarial::action_len(n_turbines)];
+    }
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
+        self.errors.corrupt(truth, sensed, rng)
+    }
+    fn observe(&mut self, clean_obs: &[f32]) {
+        self.policy.act(clean_obs, &mut self.action);
+        self.errors.apply_action(&self.action);
+    }
+    fn errors(&self) -> &[Reading] {
+        self.errors.errors()
+    }
+}
+
+/// A pool of error models with a uniform draw per episode (Synthetic Self-Play's opponent,
+/// DESIGN §1 "Arms Race / SSP"). The draw uses the stream the environment passes to
+/// [`ErrorModel::reset`], so it is derived from the env seed.
+pub struct Zoo {
+    models: Vec<Box<dyn ErrorModel>>,
+    current: usize,
+}
+
+impl Zoo {
+    /// A pool; it must not be empty.
+    pub fn new(models: Vec<Box<dyn ErrorModel>>) -> Result<Self, ConfigError> {
+        if models.is_empty() {
+            return Err(ConfigError::new("zoo", "needs at least one error model"));
+        }
+        Ok(Self { models, current: 0 })
+    }
+
+    /// Index of this episode's model.
+    pub fn current(&self) -> usize {
+        self.current
+    }
+
+    /// Number of models in the pool.
+    pub fn len(&self) -> usize {
+        self.models.len()
+    }
+
+    /// Always false (a zoo is never empty).
+    pub fn is_empty(&self) -> bool {
+        self.models.is_empty()
+    }
+}
+
+impl ErrorModel for Zoo {
+    fn name(&self) -> &str {
+        self.models[self.current].name()
+    }
+    fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
+        self.current = rng.gen_range(0..self.models.len());
+        self.models[self.current].reset(n_turbines, rng);
+    }
+    fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
+        self.models[self.current].corrupt(truth, sensed, rng)
+    }
+    fn observe(&mut self, clean_obs: &[f32]) {
+        self.models[self.current].observe(clean_obs)
+    }
+    fn errors(&self) -> &[Reading] {
+        self.models[self.current].errors()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn truth() -> Vec<Reading> {
+        vec![[6.5, 270.0, 0.0, 371e3], [2.9, 270.0, 0.0, 0.0]]
+    }
+
+    #[test]
+    fn procedural_bias_is_per_sensor_and_fixed_for_the_episode() {
+        let mut rng = EnvRng::seed_from_u64(1);
+        let mut m = Procedural::new(&ErrorConfig {
+            ws: SignalError {
+                sigma: 0.0,
+                bias: 4.0,
+            },
+            wd: SignalError {
+                sigma: 0.0,
+                bias: 10.0,
+            },
+            ..ErrorConfig::default()
+        })
+        .unwrap();
+        m.reset(2, &mut rng);
+        let mut a = vec![[0.0; 4]; 2];
+        let mut b = vec![[0.0; 4]; 2];
+        m.corrupt(&truth(), &mut a, &mut rng);
+        m.corrupt(&truth(), &mut b, &mut rng);
+        assert_eq!(a, b, "no white noise: the same bias every reading");
+        let bias = m.bias().to_vec();
+        assert_ne!(bias[0], bias[1], "each turbine has its own sensors");
+        // Yaw confounding: γ̂ = γ + β_γ − ε_θ.
+        assert!((a[0][2] - (bias[0][2] - bias[0][1])).abs() < 1e-12);
+        assert!((a[1][3] - bias[1][3]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn adversarial_state_is_rate_limited_and_bounded() {
+        let mut rng = EnvRng::seed_from_u64(1);
+        let mut m = Adversarial::paper();
+        m.reset(2, &mut rng);
+        let mut s = vec![[0.0; 4]; 2];
+        m.corrupt(&truth(), &mut s, &mut rng);
+        assert_eq!(s, truth(), "zero at reset");
+        for _ in 0..15 {
+            m.apply_action(&[1.0, 5.0, -1.0, 0.5, 0.0, f32::NAN, 0.0, -1.0]);
+        }
+        assert_eq!(m.state()[0], [4.0, 10.0, -20.0, 0.5 * 15.0 * 0.05e6]);
+        assert_eq!(m.state()[1], [0.0, 0.0, 0.0, -0.5e6]);
+        m.corrupt(&truth(), &mut s, &mut rng);
+        assert_eq!(s[0][2], -30.0, "yaw error −20° minus the wd error 10°");
+        assert_eq!(m.errors()[0][2], -30.0);
+    }
+
+    #[test]
+    fn bad_bounds_and_signal_names_are_rejected_naming_the_key() {
+        let mut c = ErrorConfig::default();
+        c.wd.bias = -1.0;
+        let e = Procedural::new(&c).unwrap_err();
+        assert_eq!(e.key, "errors.wd.bias");
+        let c = ErrorConfig {
+            adversary_signals: vec!["ws".into(), "pitch".into()],
+            ..ErrorConfig::default()
+        };
+        let e = Adversarial::new(&c).unwrap_err();
+        assert_eq!(e.key, "errors.adversary_signals");
+        assert!(e.to_string().contains("pitch"), "{e}");
+    }
+
+    #[test]
+    fn dead_signals_stay_clean() {
+        let c = ErrorConfig {
+            adversary_signals: vec!["ws".into()],
+            ..ErrorConfig::default()
+        };
+        let mut rng = EnvRng::seed_from_u64(1);
+        let mut m = Adversarial::new(&c).unwrap();
+        m.reset(2, &mut rng);
+        m.apply_action(&[1.0; 8]);
+        let mut s = vec![[0.0; 4]; 2];
+        m.corrupt(&truth(), &mut s, &mut rng);
+        assert_eq!(s[0], [6.9, 270.0, 0.0, 371e3]);
+    }
+}

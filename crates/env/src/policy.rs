@@ -1,0 +1,36 @@
+//! The one thing the environment asks of a policy (DESIGN §2: "defines the small traits a policy
+//! must satisfy; knows no neural network").
+
+/// A deterministic map from an observation to an action, e.g. a frozen PPO actor's mean.
+///
+/// `&mut self` lets an implementation keep scratch buffers; it must not make the action depend
+/// on anything but `obs` (frozen opponents are deterministic, DESIGN §1 "evaluation").
+pub trait Policy: Send {
+    /// Write the action for `obs` into `action` (its length is the action dimension).
+    fn act(&mut self, obs: &[f32], action: &mut [f32]);
+}
+
+impl<P: Policy + ?Sized> Policy for Box<P> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        (**self).act(obs, action)
+    }
+}
+
+/// A policy from a closure, for scripted opponents and tests.
+pub struct FnPolicy<F>(pub F);
+
+impl<F: FnMut(&[f32], &mut [f32]) + Send> Policy for FnPolicy<F> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        (self.0)(obs, action)
+    }
+}
+
+/// The same action whatever the observation (e.g. an adversary that drifts at a fixed rate).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstantPolicy(pub Vec<f32>);
+
+impl Policy for ConstantPolicy {
+    fn act(&mut self, _obs: &[f32], action: &mut [f32]) {
+        action.copy_from_slice(&self.0);
+    }
+}
