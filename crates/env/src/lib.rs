@@ -4,6 +4,7 @@
 
 pub mod config;
 pub mod error_models;
+pub mod farm_env;
 pub mod observation;
 pub mod policy;
 pub mod reward;
@@ -14,6 +15,7 @@ pub use error_models::{
     Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, PolicyAdversary, Procedural, SignalError,
     Zoo,
 };
+pub use farm_env::{EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult};
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
     N_SIGNALS,
