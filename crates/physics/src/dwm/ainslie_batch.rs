@@ -12,7 +12,7 @@ use super::ainslie::{
 };
 
 /// Profiles marched together.
-pub const LANES: usize = 8;
+pub const LANES: usize = 32;
 
 /// Up to [`LANES`] profiles laid out node-major for lane-parallel marching.
 #[derive(Debug, Clone)]

@@ -432,19 +432,7 @@ impl DwmFarm {
                 }
             }
         }
-        let block = &mut self.block;
-        for chunk in self.jobs.chunks(LANES) {
-            block.clear();
-            let mut targets = [0.0; LANES];
-            for (l, &(i, p, x)) in chunk.iter().enumerate() {
-                block.load(l, &self.trains[i].profile[p]);
-                targets[l] = x;
-            }
-            block.evolve_to(&targets);
-            for (l, &(i, p, _)) in chunk.iter().enumerate() {
-                block.store(l, &mut self.trains[i].profile[p]);
-            }
-        }
+        self.march_jobs();
         let (alpha, u_site) = (self.alpha, self.ws);
         let hv = self.config.hill_vortex_factor;
         let wd_now = self.wd_deg.to_radians();
@@ -480,6 +468,23 @@ impl DwmFarm {
         }
         // 3. Sensors with wakes at the new positions (§1.12 step 2c).
         self.update_sensors();
+    }
+
+    /// March the profiles listed in `jobs` to their targets, lane-parallel in blocks.
+    fn march_jobs(&mut self) {
+        let block = &mut self.block;
+        for chunk in self.jobs.chunks(LANES) {
+            block.clear();
+            let mut targets = [0.0; LANES];
+            for (l, &(i, p, x)) in chunk.iter().enumerate() {
+                block.load(l, &self.trains[i].profile[p]);
+                targets[l] = x;
+            }
+            block.evolve_to(&targets);
+            for (l, &(i, p, _)) in chunk.iter().enumerate() {
+                block.store(l, &mut self.trains[i].profile[p]);
+            }
+        }
     }
 
     /// Build a fresh Ainslie profile for the boundary slot `b` of turbine `i` from its current
@@ -528,6 +533,22 @@ impl DwmFarm {
         let n = self.n_turbines();
         let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
+        // March the particles bracketing each rotor first, all together (the evaluation
+        // below would otherwise march them one by one; the result is the same).
+        self.jobs.clear();
+        for j in 0..n {
+            for i in (0..n).filter(|&i| i != j) {
+                let t = &self.trains[i];
+                for (p, x) in t.bracketing(self.rotor[j][0], radius) {
+                    if x > t.profile[p].x + 1e-6
+                        && !self.jobs.iter().any(|&(a, b, _)| a == i && b == p)
+                    {
+                        self.jobs.push((i, p, x));
+                    }
+                }
+            }
+        }
+        self.march_jobs();
         for j in 0..n {
             let r = self.rotor[j];
             for (k, node) in CGI7.iter().enumerate() {

@@ -129,6 +129,29 @@ impl ParticleTrain {
         self.order.iter().all(|&p| self.profile[p].trivial)
     }
 
+    /// Where `xq` falls in the ordered particles: `(j, k)` with the pair
+    /// `order[j] ≤ xq < order[j + 1]` and k = searchsorted_left(order_x, xq) (§1.8 step 1d);
+    /// `None` upstream of the rotor or beyond the last particle.
+    fn bracket(&self, xq: f64) -> Option<(usize, usize)> {
+        let m = self.order.len();
+        if m < 2 || xq < self.order_x[0] || xq >= self.order_x[m - 1] {
+            return None;
+        }
+        let k = self.order_x.partition_point(|&x| x < xq);
+        let j = if self.order_x[k] == xq { k } else { k - 1 };
+        Some((j, k))
+    }
+
+    /// The slots of the two particles whose profiles the deficit at `xq` reads, with their
+    /// travel distances (R), for marching them ahead of [`ParticleTrain::deficit_at`].
+    pub fn bracketing(&self, xq: f64, radius: f64) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.bracket(xq)
+            .into_iter()
+            .flat_map(move |(j, _)| [self.order[j], self.order[j + 1]])
+            .filter(move |&p| !self.profile[p].trivial)
+            .map(move |p| (p, (self.pos[p][0] - self.origin[p][0]) / radius))
+    }
+
     /// Add this train's wake deficit vectors (m/s, wind frame) at the points `(y, z)` (m) of
     /// the plane x = `xq` to `out` (physics-spec §1.7.4, §1.8). The two particles bracketing
     /// `xq` are evolved to their own travel distances (that is the lazy part of §1.7.2).
@@ -141,16 +164,12 @@ impl ParticleTrain {
         wd_now: f64,
         out: &mut [[f64; 3]],
     ) {
-        let m = self.order.len();
-        if m < 2 || xq < self.order_x[0] || xq >= self.order_x[m - 1] {
+        let Some((j, k)) = self.bracket(xq) else {
             return;
-        }
-        // k = searchsorted_left(order_x, xq); selection {k−2 … k+1} clipped (§1.8 step 1d).
-        let k = self.order_x.partition_point(|&x| x < xq);
+        };
+        let m = self.order.len();
         let lo = k.saturating_sub(2);
         let hi = (k + 1).min(m - 1);
-        // The pair with x_j ≤ xq < x_{j+1}.
-        let j = if self.order_x[k] == xq { k } else { k - 1 };
         let (pa, pb) = (self.order[j], self.order[j + 1]);
         if self.profile[pa].trivial && self.profile[pb].trivial {
             return;
