@@ -14,6 +14,17 @@ use super::ainslie::{
 /// Profiles marched together.
 pub const LANES: usize = 32;
 
+/// Marching steps [`AinslieProfile::evolve_to`] takes from distance `x` to `xq` (R): the
+/// whole 0.1 R steps and the partial step, as (whole, partial length or 0).
+pub fn schedule(x: f64, xq: f64) -> (usize, f64) {
+    let (mut x, mut k) = (x, 0);
+    while x + DX < xq {
+        x += DX;
+        k += 1;
+    }
+    (k, if xq > x + 1e-6 { xq - x } else { 0.0 })
+}
+
 /// Up to [`LANES`] profiles laid out node-major for lane-parallel marching.
 #[derive(Debug, Clone)]
 pub struct LaneBlock {
@@ -91,17 +102,9 @@ impl LaneBlock {
         let mut counts = [0usize; LANES];
         let mut partial = [0.0f64; LANES];
         for l in 0..self.n {
-            let (mut x, xq) = (self.x[l], targets[l]);
-            let mut k = 0;
-            while x + DX < xq {
-                x += DX;
-                k += 1;
-            }
-            counts[l] = k;
-            if xq > x + 1e-6 {
-                partial[l] = xq - x;
-                counts[l] += 1;
-            }
+            let (k, part) = schedule(self.x[l], targets[l]);
+            counts[l] = k + usize::from(part > 0.0);
+            partial[l] = part;
         }
         let rounds = counts.iter().copied().max().unwrap_or(0);
         let full: [usize; LANES] = std::array::from_fn(|l| {
@@ -123,16 +126,19 @@ impl LaneBlock {
                     on[l] = true;
                 }
             }
-            self.step(&dx, &on);
+            // Lanes loaded longest-first are active as a prefix: work on lanes 0..na only.
+            let na = on.iter().rposition(|&o| o).map_or(0, |l| l + 1);
+            self.step(&dx, &on, na);
         }
     }
 
-    /// One implicit step of size `dx[l]` in every lane with `on[l]`; other lanes unchanged.
-    fn step(&mut self, dx: &[f64; LANES], on: &[bool; LANES]) {
+    /// One implicit step of size `dx[l]` in every lane with `on[l]` (all below `na`); other
+    /// lanes unchanged.
+    fn step(&mut self, dx: &[f64; LANES], on: &[bool; LANES], na: usize) {
         let x_new: [f64; LANES] = std::array::from_fn(|l| self.x[l] + dx[l]);
-        let width = self.wake_width();
+        let width = self.wake_width(na);
         let mut nu = [0.0; LANES];
-        for l in 0..LANES {
+        for l in 0..na {
             let (f1, f2) = madsen_filters(x_new[l]);
             nu[l] = f2 * K2 * width[l] * (1.0 - self.min_u[l]) + f1 * K1 * self.ti[l];
         }
@@ -140,7 +146,7 @@ impl LaneBlock {
         let inv_dx: [f64; LANES] = std::array::from_fn(|l| 1.0 / dx[l]);
         let half_inv_dr = 0.5 / DR;
         let (cp, dp) = (&mut self.cp, &mut self.dp);
-        for l in 0..LANES {
+        for l in 0..na {
             let u0 = self.u[0][l];
             let d0 = u0 * inv_dx[l] + 2.0 * c[l];
             let inv = 1.0 / d0;
@@ -149,7 +155,7 @@ impl LaneBlock {
         }
         for i in 1..NR - 1 {
             let k = INV_2R_DR[i];
-            for l in 0..LANES {
+            for l in 0..na {
                 let (ui, vi) = (self.u[i][l], self.v[i][l]);
                 let nr = nu[l] * k;
                 let lo = -vi * half_inv_dr + nr - c[l];
@@ -163,7 +169,7 @@ impl LaneBlock {
         let u_new = &mut self.u_new;
         u_new[NR - 1] = self.u[NR - 1];
         for i in (0..NR - 1).rev() {
-            for l in 0..LANES {
+            for l in 0..na {
                 u_new[i][l] = dp[i][l] - cp[i][l] * u_new[i + 1][l];
             }
         }
@@ -173,7 +179,7 @@ impl LaneBlock {
         let v_new = &mut self.v_new;
         v_new[0] = [0.0; LANES];
         for j in 1..NR {
-            for l in 0..LANES {
+            for l in 0..na {
                 let g = RADII[j] * (u_new[j][l] - self.u[j][l]) * inv_dx[l];
                 cum[l] += g + g_prev[l];
                 v_new[j][l] = -(DR / 2.0) * cum[l] * INV_R[j];
@@ -181,12 +187,14 @@ impl LaneBlock {
                 min_u[l] = min_u[l].min(u_new[j][l]);
             }
         }
-        if on.iter().all(|&o| o) {
-            self.u = *u_new;
-            self.v = *v_new;
+        if on[..na].iter().all(|&o| o) {
+            for i in 0..NR {
+                self.u[i][..na].copy_from_slice(&u_new[i][..na]);
+                self.v[i][..na].copy_from_slice(&v_new[i][..na]);
+            }
         } else {
             for i in 0..NR {
-                for l in 0..LANES {
+                for l in 0..na {
                     if on[l] {
                         self.u[i][l] = u_new[i][l];
                         self.v[i][l] = v_new[i][l];
@@ -194,7 +202,7 @@ impl LaneBlock {
                 }
             }
         }
-        for l in 0..LANES {
+        for l in 0..na {
             if on[l] {
                 self.min_u[l] = min_u[l];
                 self.x[l] = x_new[l];
@@ -203,11 +211,11 @@ impl LaneBlock {
     }
 
     /// Per-lane wake width, as `ainslie::wake_width`.
-    fn wake_width(&mut self) -> [f64; LANES] {
+    fn wake_width(&mut self, na: usize) -> [f64; LANES] {
         let mut total = [0.0; LANES];
         let deficits = &mut self.deficits;
         for k in 1..NR {
-            for l in 0..LANES {
+            for l in 0..na {
                 let d = (1.0 - self.u[k][l]) * ANNULUS[k];
                 deficits[k][l] = d;
                 total[l] += d;
@@ -218,7 +226,7 @@ impl LaneBlock {
         let limit: [f64; LANES] = std::array::from_fn(|l| 0.95 * total[l]);
         for k in 1..NR {
             let r_mid = RADII[k - 1] + DR / 2.0;
-            for l in 0..LANES {
+            for l in 0..na {
                 cum[l] += deficits[k][l];
                 if total[l] != 0.0 && cum[l] < limit[l] {
                     width[l] = r_mid;

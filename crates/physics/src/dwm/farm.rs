@@ -3,7 +3,7 @@
 //! carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the summed wakes.
 
 use super::ainslie::AinslieProfile;
-use super::ainslie_batch::{LaneBlock, LANES};
+use super::ainslie_batch::{schedule, LaneBlock, LANES};
 use super::induction::InductionProfile;
 use super::particles::ParticleTrain;
 use super::rotor::CGI7;
@@ -472,6 +472,12 @@ impl DwmFarm {
 
     /// March the profiles listed in `jobs` to their targets, lane-parallel in blocks.
     fn march_jobs(&mut self) {
+        // Longest marches first, so that in each block the lanes still marching are a prefix.
+        let trains = &self.trains;
+        self.jobs.sort_by_cached_key(|&(i, p, x)| {
+            let (k, part) = schedule(trains[i].profile[p].x, x);
+            std::cmp::Reverse(k + usize::from(part > 0.0))
+        });
         let block = &mut self.block;
         for chunk in self.jobs.chunks(LANES) {
             block.clear();
