@@ -4,17 +4,20 @@
 
 pub mod config;
 pub mod error_models;
+pub mod experts;
 pub mod farm_env;
 pub mod observation;
 pub mod policy;
 pub mod reward;
 pub mod twin;
+pub mod two_player;
 
 pub use config::ConfigError;
 pub use error_models::{
     Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, PolicyAdversary, Procedural, SignalError,
     Zoo,
 };
+pub use experts::{Expert, Greedy, PyWakeExpert};
 pub use farm_env::{EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult};
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
@@ -23,3 +26,6 @@ pub use observation::{
 pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
 pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
+pub use two_player::{
+    AgainstAdversary, AgainstProtagonist, AgainstZoo, TwoPlayerFarmEnv, TwoPlayerStep,
+};
