@@ -13,6 +13,8 @@ use super::ainslie::{
 
 /// Profiles marched together.
 pub const LANES: usize = 32;
+/// Lanes per vector register group the inner loops are sized in (8 × f64 = 512 bits).
+const VECTOR: usize = 8;
 
 /// Marching steps [`AinslieProfile::evolve_to`] takes from distance `x` to `xq` (R): the
 /// whole 0.1 R steps and the partial step, as (whole, partial length or 0).
@@ -135,10 +137,13 @@ impl LaneBlock {
     /// One implicit step of size `dx[l]` in every lane with `on[l]` (all below `na`); other
     /// lanes unchanged.
     fn step(&mut self, dx: &[f64; LANES], on: &[bool; LANES], na: usize) {
+        // Work on whole vectors: lanes na..nv are computed and discarded, which keeps every
+        // inner loop free of a scalar remainder.
+        let nv = na.div_ceil(VECTOR).saturating_mul(VECTOR).min(LANES);
         let x_new: [f64; LANES] = std::array::from_fn(|l| self.x[l] + dx[l]);
-        let width = self.wake_width(na);
+        let width = self.wake_width(nv);
         let mut nu = [0.0; LANES];
-        for l in 0..na {
+        for l in 0..nv {
             let (f1, f2) = madsen_filters(x_new[l]);
             nu[l] = f2 * K2 * width[l] * (1.0 - self.min_u[l]) + f1 * K1 * self.ti[l];
         }
@@ -146,7 +151,7 @@ impl LaneBlock {
         let inv_dx: [f64; LANES] = std::array::from_fn(|l| 1.0 / dx[l]);
         let half_inv_dr = 0.5 / DR;
         let (cp, dp) = (&mut self.cp, &mut self.dp);
-        for l in 0..na {
+        for l in 0..nv {
             let u0 = self.u[0][l];
             let d0 = u0 * inv_dx[l] + 2.0 * c[l];
             let inv = 1.0 / d0;
@@ -155,7 +160,7 @@ impl LaneBlock {
         }
         for i in 1..NR - 1 {
             let k = INV_2R_DR[i];
-            for l in 0..na {
+            for l in 0..nv {
                 let (ui, vi) = (self.u[i][l], self.v[i][l]);
                 let nr = nu[l] * k;
                 let lo = -vi * half_inv_dr + nr - c[l];
@@ -169,7 +174,7 @@ impl LaneBlock {
         let u_new = &mut self.u_new;
         u_new[NR - 1] = self.u[NR - 1];
         for i in (0..NR - 1).rev() {
-            for l in 0..na {
+            for l in 0..nv {
                 u_new[i][l] = dp[i][l] - cp[i][l] * u_new[i + 1][l];
             }
         }
@@ -179,7 +184,7 @@ impl LaneBlock {
         let v_new = &mut self.v_new;
         v_new[0] = [0.0; LANES];
         for j in 1..NR {
-            for l in 0..na {
+            for l in 0..nv {
                 let g = RADII[j] * (u_new[j][l] - self.u[j][l]) * inv_dx[l];
                 cum[l] += g + g_prev[l];
                 v_new[j][l] = -(DR / 2.0) * cum[l] * INV_R[j];
@@ -211,11 +216,11 @@ impl LaneBlock {
     }
 
     /// Per-lane wake width, as `ainslie::wake_width`.
-    fn wake_width(&mut self, na: usize) -> [f64; LANES] {
+    fn wake_width(&mut self, nv: usize) -> [f64; LANES] {
         let mut total = [0.0; LANES];
         let deficits = &mut self.deficits;
         for k in 1..NR {
-            for l in 0..na {
+            for l in 0..nv {
                 let d = (1.0 - self.u[k][l]) * ANNULUS[k];
                 deficits[k][l] = d;
                 total[l] += d;
@@ -226,7 +231,7 @@ impl LaneBlock {
         let limit: [f64; LANES] = std::array::from_fn(|l| 0.95 * total[l]);
         for k in 1..NR {
             let r_mid = RADII[k - 1] + DR / 2.0;
-            for l in 0..na {
+            for l in 0..nv {
                 cum[l] += deficits[k][l];
                 if total[l] != 0.0 && cum[l] < limit[l] {
                     width[l] = r_mid;
