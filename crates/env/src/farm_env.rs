@@ -221,7 +221,7 @@ pub struct StepResult {
 }
 
 /// Gymnasium's reset/step contract, for [`FarmEnv`] and the one-player views of the
-/// two-player game; what `VecEnv` runs.
+/// two-player game; what [`crate::VecEnv`] runs.
 pub trait Environment: Send {
     /// Length of every observation.
     fn observation_len(&self) -> usize;

@@ -11,6 +11,7 @@ pub mod policy;
 pub mod reward;
 pub mod twin;
 pub mod two_player;
+pub mod vec_env;
 
 pub use config::ConfigError;
 pub use error_models::{
@@ -29,3 +30,4 @@ pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, TwoPlayerFarmEnv, TwoPlayerStep,
 };
+pub use vec_env::{VecEnv, VecStep};

@@ -269,8 +269,8 @@ mod tests {
         let mut obs = vec![0.0; 88];
         h.write_observation(&ObservationScale::default(), &mut obs);
         // Turbine 0's ws group holds readings 1 … 11, oldest first.
-        for j in 0..11 {
-            assert_eq!(obs[j], ((j + 1) as f64 / 15.0 - 1.0) as f32);
+        for (j, v) in obs[..11].iter().enumerate() {
+            assert_eq!(*v, ((j + 1) as f64 / 15.0 - 1.0) as f32);
         }
         // Turbine 1's wd group starts at 44 + 11; its current entry is last.
         assert_eq!(obs[44 + 11 + 10], (111.0 / 180.0 - 1.0) as f32);

@@ -1,0 +1,262 @@
+//! Property tests of the environment (issue 4 "What it must show"): observation bounds, error
+//! bounds, zero errors = clean, seeded reproducibility, zero-sum rewards, and that the history
+//! keeps what was sensed.
+
+mod common;
+
+use common::clean_env;
+use env::{
+    Adversarial, AgainstAdversary, AgainstProtagonist, ConstantPolicy, EnvConfig, Environment,
+    ErrorConfig, ErrorModel, FarmEnv, FnPolicy, InflowConfig, PolicyAdversary, Procedural,
+    TwoPlayerFarmEnv, N_SIGNALS,
+};
+use physics::{Layout, Turbine};
+use proptest::prelude::*;
+
+fn short(steps: usize) -> EnvConfig {
+    EnvConfig {
+        episode_steps: steps,
+        ..EnvConfig::default()
+    }
+}
+
+fn procedural_env(config: EnvConfig) -> FarmEnv<Procedural> {
+    let model = Procedural::new(&config.errors).unwrap();
+    FarmEnv::new(Turbine::v80(), Layout::paper(80.0), config, model).unwrap()
+}
+
+fn game(config: EnvConfig) -> TwoPlayerFarmEnv {
+    TwoPlayerFarmEnv::new(Turbine::v80(), Layout::paper(80.0), config).unwrap()
+}
+
+/// Actions in [−1.5, 1.5] (beyond the box, to exercise the clipping).
+fn actions(len: usize, steps: usize) -> impl Strategy<Value = Vec<Vec<f32>>> {
+    prop::collection::vec(prop::collection::vec(-1.5f32..1.5, len), steps)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    #[test]
+    fn observations_stay_in_the_unit_box(seed in 0u64..1000, prot in actions(2, 15), adv in actions(8, 15)) {
+        let mut g = game(short(15));
+        let ([o, c], _) = g.reset(Some(seed)).unwrap();
+        prop_assert!(o.iter().chain(&c).all(|v| (-1.0..=1.0).contains(v)));
+        for (p, a) in prot.iter().zip(&adv) {
+            let s = g.step(p, a).unwrap();
+            prop_assert!(s.protagonist_obs.iter().chain(&s.adversary_obs).all(|v| (-1.0..=1.0).contains(v)));
+        }
+        let mut e = procedural_env(short(15));
+        e.reset(Some(seed)).unwrap();
+        for p in &prot {
+            let r = e.step(p).unwrap();
+            prop_assert!(r.obs.iter().chain(&r.info.clean_obs).all(|v| (-1.0..=1.0).contains(v)));
+        }
+    }
+
+    #[test]
+    fn procedural_errors_are_within_bias_plus_five_sigma(seed in 0u64..1000, prot in actions(2, 12)) {
+        let mut e = procedural_env(short(12));
+        let (_, info) = e.reset(Some(seed)).unwrap();
+        let cfg = ErrorConfig::default();
+        let mut infos = vec![info];
+        for p in &prot {
+            infos.push(e.step(p).unwrap().info);
+        }
+        let bias = e.model().bias().to_vec();
+        let sigma = *e.model().sigma();
+        let bound = [cfg.ws.bias, cfg.wd.bias, cfg.yaw.bias, cfg.power.bias];
+        for info in &infos {
+            for (i, err) in info.errors.iter().enumerate() {
+                for s in 0..N_SIGNALS {
+                    prop_assert!(bias[i][s].abs() <= bound[s]);
+                    // The yaw sensor carries −ε_θ: bias β_γ − β_θ, white noise of wd.
+                    let (b, sd) = if s == 2 { (bias[i][2] - bias[i][1], sigma[1]) } else { (bias[i][s], sigma[s]) };
+                    prop_assert!((err[s] - b).abs() <= 5.0 * sd + 1e-9, "turbine {} signal {}: {} vs bias {}", i, s, err[s], b);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn adversarial_errors_are_bounded_and_rate_limited(seed in 0u64..1000, adv in prop::collection::vec(prop::collection::vec(-3.0f32..3.0, 8), 30)) {
+        let mut g = game(short(30));
+        g.reset(Some(seed)).unwrap();
+        let m = Adversarial::paper();
+        let (b, step) = (*m.bound(), *m.max_step());
+        prop_assert_eq!(g.env().model().state(), &[[0.0; 4]; 2][..]);
+        let mut prev = g.env().model().state().to_vec();
+        for a in &adv {
+            g.step(&[0.0, 0.0], a).unwrap();
+            let now = g.env().model().state().to_vec();
+            for i in 0..2 {
+                for s in 0..N_SIGNALS {
+                    prop_assert!(now[i][s].abs() <= b[s]);
+                    prop_assert!((now[i][s] - prev[i][s]).abs() <= step[s] * (1.0 + 1e-12));
+                }
+            }
+            prev = now;
+        }
+    }
+
+    #[test]
+    fn zero_errors_give_the_clean_observation(seed in 0u64..1000, prot in actions(2, 10), adv in actions(8, 10)) {
+        let cfg = EnvConfig { errors: ErrorConfig::zero(), ..short(10) };
+        let mut clean = clean_env(cfg.clone());
+        let mut noisy = procedural_env(cfg.clone());
+        let mut g = game(cfg);
+        let (oc, _) = clean.reset(Some(seed)).unwrap();
+        let (on, _) = noisy.reset(Some(seed)).unwrap();
+        let ([og, _], _) = g.reset(Some(seed)).unwrap();
+        prop_assert_eq!(&oc, &on);
+        prop_assert_eq!(&oc, &og);
+        for (p, a) in prot.iter().zip(&adv) {
+            let rc = clean.step(p).unwrap();
+            let rn = noisy.step(p).unwrap();
+            let rg = g.step(p, a).unwrap();
+            prop_assert_eq!(&rc.obs, &rn.obs);
+            prop_assert_eq!(&rc.obs, &rn.info.clean_obs);
+            prop_assert_eq!(&rc.obs, &rg.protagonist_obs);
+            prop_assert_eq!(rc.reward, rg.rewards[0]);
+        }
+    }
+
+    #[test]
+    fn a_fixed_seed_reproduces_an_episode_bit_for_bit(seed in 0u64..1000, prot in actions(2, 10)) {
+        let run = || {
+            let mut e = procedural_env(short(10));
+            let mut out = vec![e.reset(Some(seed)).unwrap()];
+            for p in &prot {
+                let r = e.step(p).unwrap();
+                out.push((r.obs, r.info));
+            }
+            out
+        };
+        prop_assert_eq!(run(), run());
+        // Another seed draws another inflow.
+        let mut e = procedural_env(short(10));
+        let (_, a) = e.reset(Some(seed)).unwrap();
+        let (_, b) = e.reset(Some(seed + 1)).unwrap();
+        prop_assert_ne!((a.ws, a.wd), (b.ws, b.wd));
+    }
+
+    #[test]
+    fn the_adversary_gets_exactly_minus_r(seed in 0u64..1000, prot in actions(2, 12), adv in actions(8, 12)) {
+        let mut g = game(short(12));
+        g.reset(Some(seed)).unwrap();
+        for (p, a) in prot.iter().zip(&adv) {
+            let s = g.step(p, a).unwrap();
+            prop_assert_eq!(s.rewards[1], -s.rewards[0]);
+            prop_assert_eq!(&s.adversary_obs, &s.info.clean_obs);
+        }
+    }
+}
+
+#[test]
+fn the_history_keeps_what_was_sensed() {
+    // Each step shifts every group by one: the older entries are the readings as sensed then,
+    // not re-noised.
+    let mut e = procedural_env(short(6));
+    let (mut prev, _) = e.reset(Some(3)).unwrap();
+    for _ in 0..6 {
+        let r = e.step(&[1.0, 0.0]).unwrap();
+        for g in 0..8 {
+            assert_eq!(&r.obs[11 * g..11 * g + 10], &prev[11 * g + 1..11 * g + 11]);
+        }
+        assert_ne!(r.obs, r.info.clean_obs);
+        prev = r.obs;
+    }
+}
+
+#[test]
+fn the_views_play_the_same_game() {
+    // A frozen adversary through AgainstAdversary, the same policy as a PolicyAdversary error
+    // model, and the two-player step driven by hand give the same episode bit for bit.
+    let drift = |obs: &[f32], a: &mut [f32]| {
+        for (k, v) in a.iter_mut().enumerate() {
+            *v = (obs[k * 11 + 10] * 3.0 + 0.5).sin();
+        }
+    };
+    let cfg = EnvConfig {
+        inflow: InflowConfig::default(),
+        ..short(25)
+    };
+    let prot = |k: usize| [((k as f32) * 0.3).cos(), 0.2];
+    let mut view = AgainstAdversary::new(game(cfg.clone()), FnPolicy(drift));
+    let model = PolicyAdversary::new(Adversarial::paper(), FnPolicy(drift), "drift");
+    let mut farm = FarmEnv::new(Turbine::v80(), Layout::paper(80.0), cfg.clone(), model).unwrap();
+    let mut g = game(cfg.clone());
+    let (o1, _) = view.reset(Some(11)).unwrap();
+    let (o2, _) = farm.reset(Some(11)).unwrap();
+    let ([o3, mut clean], _) = g.reset(Some(11)).unwrap();
+    assert_eq!((&o1, &o1), (&o2, &o3));
+    let mut adv = vec![0.0f32; 8];
+    for k in 0..25 {
+        let r1 = view.step(&prot(k)).unwrap();
+        let r2 = farm.step(&prot(k)).unwrap();
+        drift(&clean, &mut adv);
+        let r3 = g.step(&prot(k), &adv).unwrap();
+        clean = r3.adversary_obs.clone();
+        assert_eq!(r1.obs, r2.obs, "step {k}");
+        assert_eq!(r1.obs, r3.protagonist_obs, "step {k}");
+        assert_eq!(r1.reward, r3.rewards[0]);
+        assert_eq!(r1.info.errors, r2.info.errors);
+    }
+    assert!(farm.model().adversarial().state()[0][1] != 0.0);
+
+    // The adversary's view: clean observations and −r, against a frozen protagonist.
+    let mut adv_view = AgainstProtagonist::new(game(cfg.clone()), ConstantPolicy(vec![1.0, 0.0]));
+    let mut g = game(cfg);
+    let (oc, _) = adv_view.reset(Some(5)).unwrap();
+    let ([_, c], _) = g.reset(Some(5)).unwrap();
+    assert_eq!(oc, c);
+    for _ in 0..10 {
+        let a = [0.5f32, 1.0, -1.0, 0.2, 0.0, 1.0, 0.3, -0.4];
+        let r = adv_view.step(&a).unwrap();
+        let s = g.step(&[1.0, 0.0], &a).unwrap();
+        assert_eq!(r.obs, s.adversary_obs);
+        assert_eq!(r.reward, s.rewards[1]);
+        assert_eq!(r.reward, -s.rewards[0]);
+    }
+}
+
+fn zoo() -> FarmEnv<env::Zoo> {
+    let models: Vec<Box<dyn ErrorModel>> = vec![
+        Box::new(Procedural::paper()),
+        Box::new(PolicyAdversary::new(
+            Adversarial::paper(),
+            ConstantPolicy(vec![1.0; 8]),
+            "A0",
+        )),
+        Box::new(PolicyAdversary::new(
+            Adversarial::paper(),
+            ConstantPolicy(vec![-1.0; 8]),
+            "A1",
+        )),
+    ];
+    FarmEnv::against_zoo(Turbine::v80(), Layout::paper(80.0), short(1), models).unwrap()
+}
+
+#[test]
+fn the_zoo_draws_uniformly_per_episode_from_the_env_seed() {
+    let draws = |env: &mut FarmEnv<env::Zoo>| {
+        env.reset(Some(9)).unwrap();
+        (0..30)
+            .map(|_| env.reset(None).unwrap().1.error_model)
+            .collect::<Vec<_>>()
+    };
+    let mut z = zoo();
+    let names = draws(&mut z);
+    for name in ["procedural", "A0", "A1"] {
+        let n = names.iter().filter(|m| *m == name).count();
+        assert!(n >= 5, "{name} drawn {n} times of 30: {names:?}");
+    }
+    assert_eq!(names, draws(&mut zoo()), "the draw follows the env seed");
+    // The drawn model acts: A0's errors grow during the episode.
+    while z.model().current() != 1 {
+        z.reset(None).unwrap();
+    }
+    let r = z.step(&[0.0, 0.0]).unwrap();
+    assert_eq!(r.info.error_model, "A0");
+    assert!(r.info.errors[0][0] > 0.0);
+}
