@@ -94,7 +94,7 @@ pub fn ppo_update_us() -> f64 {
     for _ in 0..50 {
         black_box(learner.train_minibatch(mb).expect("finite"));
     }
-    best_us(40, 25, || {
+    best_us(200, 10, || {
         black_box(learner.train_minibatch(mb).expect("finite"));
     })
 }
@@ -109,7 +109,7 @@ pub fn inference_us() -> f64 {
     for _ in 0..1000 {
         black_box(policy.act_and_value(black_box(&obs), &mut a));
     }
-    best_us(40, 500, || {
+    best_us(200, 200, || {
         black_box(policy.act_and_value(black_box(&obs), &mut a));
     })
 }
