@@ -2,6 +2,7 @@
 //! protagonist and its zero-yaw baseline twin in the same inflow, the power-gain reward,
 //! sensors and their error models, and expert agents. It knows no neural network.
 
+pub mod bench;
 pub mod config;
 pub mod error_models;
 pub mod experts;

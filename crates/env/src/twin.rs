@@ -152,19 +152,30 @@ impl TwinFarm {
 
     /// Spin up, then run the uncontrolled warm-up agent steps, returning them (oldest first)
     /// so that the caller can fill its sensor histories.
+    ///
+    /// Until the first action both farms are the same aligned farm in the same inflow, so only
+    /// the controlled one is simulated and the baseline starts as its copy: bit-identical to
+    /// running both (the DWM is deterministic), at half the cost of a reset.
     pub fn warm_up(&mut self) -> Vec<TwinStep> {
         let t = self.spin_up_s();
         self.agent.run(t);
-        self.base.run(t);
         let zero = vec![0.0; self.agent.n_turbines()];
-        (0..self.config.warm_up_steps)
-            .map(|_| self.step(&zero))
-            .collect()
+        let steps = (0..self.config.warm_up_steps)
+            .map(|_| self.advance(&zero, false))
+            .collect();
+        self.base = self.agent.clone();
+        steps
     }
 
     /// One agent step: each turbine may turn by `yaw_change_deg` in total, at the actuator
     /// rate per DWM sub-step (physics-spec §1.10); the baseline farm steps alongside.
     pub fn step(&mut self, yaw_change_deg: &[f64]) -> TwinStep {
+        self.advance(yaw_change_deg, true)
+    }
+
+    /// One agent step; without `with_base` the baseline is not stepped and reports the
+    /// controlled farm's powers (only valid while both are the same aligned farm).
+    fn advance(&mut self, yaw_change_deg: &[f64], with_base: bool) -> TwinStep {
         let n = self.agent.n_turbines();
         assert_eq!(yaw_change_deg.len(), n, "one yaw change per turbine");
         let mut budget = yaw_change_deg.to_vec();
@@ -172,16 +183,20 @@ impl TwinFarm {
         for _ in 0..self.sub_steps {
             self.agent.apply_yaw_budget(&mut budget);
             self.agent.step();
-            self.base.step();
+            if with_base {
+                self.base.step();
+            }
+            let base = if with_base { &self.base } else { &self.agent };
             for (i, s) in sums.iter_mut().enumerate() {
                 let st = self.agent.state(i);
                 s[0] += st.ws;
                 s[1] += st.wd_deg;
                 s[2] += st.yaw_deg;
                 s[3] += st.power;
-                s[4] += self.base.power(i);
+                s[4] += base.power(i);
             }
         }
+        let base = if with_base { &self.base } else { &self.agent };
         let k = self.sub_steps as f64;
         let turbines: Vec<TurbineStep> = sums
             .iter()
@@ -193,7 +208,7 @@ impl TwinFarm {
                 power_mean: s[3] / k,
                 base_power_mean: s[4] / k,
                 last: self.agent.state(i),
-                base_power_last: self.base.power(i),
+                base_power_last: base.power(i),
             })
             .collect();
         let farm_power_mean = turbines.iter().map(|t| t.power_mean).sum();
@@ -247,6 +262,48 @@ mod tests {
         assert_eq!(t.agent().time(), 285.0);
         assert_eq!(warm[10].reward, 0.0);
         assert_eq!(warm[10].turbines[1].power_mean, 0.0);
+    }
+
+    #[test]
+    fn shared_warm_up_is_bit_identical_to_running_both_farms() {
+        let (ws, wd) = (6.3, 268.7);
+        let mut t = TwinFarm::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            ws,
+            wd,
+            TwinConfig::default(),
+        )
+        .unwrap();
+        let warm = t.warm_up();
+        let mut alone = DwmFarm::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            ws,
+            wd,
+            DwmConfig::default(),
+        )
+        .unwrap();
+        alone.run(t.spin_up_s());
+        for w in &warm {
+            let mut p = [0.0; 2];
+            for _ in 0..2 {
+                alone.step();
+                p[0] += alone.power(0);
+                p[1] += alone.power(1);
+            }
+            assert_eq!(w.base_farm_power_mean, (p[0] / 2.0) + (p[1] / 2.0));
+        }
+        for _ in 0..15 {
+            let s = t.step(&[2.0, -1.0]);
+            alone.step();
+            alone.step();
+            for i in 0..2 {
+                assert_eq!(s.turbines[i].base_power_last, alone.power(i));
+                assert_eq!(t.baseline().rotor_velocity(i), alone.rotor_velocity(i));
+            }
+        }
+        assert_eq!(t.baseline().time(), alone.time());
     }
 
     #[test]
