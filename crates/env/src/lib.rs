@@ -1,9 +1,36 @@
 //! The farm-control environment of windarena (DESIGN §2 `env`): a DWM farm controlled by the
 //! protagonist and its zero-yaw baseline twin in the same inflow, the power-gain reward,
-//! sensors and their error models, and expert agents. It knows no neural network.
+//! sensors and their error models, the two-player protagonist/adversary step, expert agents
+//! and vectorised environments. It knows no neural network: policies enter through
+//! [`Policy`].
+//!
+//! The path of one agent step: action → [`TwinFarm`] (both farms, 2 DWM steps) → true
+//! readings → [`ErrorModel`] (corrupts each reading once) → [`History`] → observation
+//! (88 values for 2 turbines, layout in [`observation`]) and reward.
+//!
+//! ```
+//! use env::{EnvConfig, FarmEnv, InflowConfig, Procedural, PyWakeExpert, Expert};
+//! use physics::{Layout, Turbine};
+//!
+//! let config = EnvConfig { inflow: InflowConfig::fixed(6.5, 270.0), episode_steps: 20, ..EnvConfig::default() };
+//! let mut env = FarmEnv::new(Turbine::v80(), Layout::paper(80.0), config, Procedural::paper()).unwrap();
+//! let mut expert = PyWakeExpert::new(Turbine::v80(), Layout::paper(80.0), env.max_yaw_change_deg());
+//! let (obs, mut info) = env.reset(Some(1)).unwrap();
+//! assert_eq!(obs.len(), 88);
+//! let mut action = [0.0f32; 2];
+//! loop {
+//!     expert.act(&info, &mut action);
+//!     let r = env.step(&action).unwrap();
+//!     assert!(r.obs.iter().all(|v| (-1.0..=1.0).contains(v)));
+//!     info = r.info;
+//!     if r.truncated { break; }
+//! }
+//! assert!(env.step(&action).is_err()); // the episode is over: reset first
+//! ```
 
 pub mod bench;
 pub mod config;
+pub mod episode;
 pub mod error_models;
 pub mod experts;
 pub mod farm_env;
@@ -15,6 +42,7 @@ pub mod two_player;
 pub mod vec_env;
 
 pub use config::ConfigError;
+pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{
     Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, PolicyAdversary, Procedural, SignalError,
     Zoo,

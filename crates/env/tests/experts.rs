@@ -6,36 +6,16 @@ mod common;
 
 use common::{clean_env, config};
 use env::{
-    AgainstAdversary, ConstantPolicy, Environment, Expert, Greedy, PyWakeExpert, StepInfo,
-    TwoPlayerFarmEnv,
+    run_expert, AgainstAdversary, ConstantPolicy, Environment, Expert, Greedy, PyWakeExpert,
+    TwoPlayerFarmEnv, STANDARD_INFLOWS as INFLOWS,
 };
 use physics::{Layout, Turbine};
 
-/// The five standard evaluation inflows (ws m/s, wd °), DESIGN §1.
-const INFLOWS: [(f64, f64); 5] = [
-    (6.1, 267.5),
-    (6.3, 272.5),
-    (6.5, 270.0),
-    (6.7, 268.5),
-    (6.9, 271.5),
-];
-
-/// Run one 200-step episode with `expert`, returning G = mean(P_agent)/mean(P_base) − 1.
+/// One episode (200 steps unless configured) from seed 0: G = mean(P_agent)/mean(P_base) − 1.
 fn gain(env: &mut impl Environment, expert: &mut impl Expert) -> f64 {
-    let (_, mut info): (Vec<f32>, StepInfo) = env.reset(Some(0)).unwrap();
-    let (mut p, mut b) = (0.0, 0.0);
-    let mut action = vec![0.0f32; env.action_len()];
-    loop {
-        expert.act(&info, &mut action);
-        let r = env.step(&action).unwrap();
-        p += r.info.farm_power;
-        b += r.info.base_farm_power;
-        info = r.info;
-        if r.truncated {
-            break;
-        }
-    }
-    p / b - 1.0
+    let trace = run_expert(env, Some(0), expert).unwrap();
+    assert!(trace.steps.last().unwrap().step >= 50);
+    trace.power_gain()
 }
 
 fn pywake() -> PyWakeExpert {
