@@ -4,6 +4,7 @@ pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod figures;
+pub mod learn;
 
 use anyhow::Result;
 use cli::{Cli, Command};

@@ -1,7 +1,9 @@
 //! `windarena bench`: throughput figures (DESIGN §4), measured in this process.
 
 use crate::cli::BenchArgs;
+use crate::learn::WindEnv;
 use anyhow::Result;
+use env::{EnvConfig, FarmEnv, Procedural};
 use physics::dwm::bench::dwm_step_us;
 use physics::dwm::{DwmConfig, DwmFarm};
 use physics::steady::bench::{optimize_us, steady_farm_us};
@@ -45,13 +47,37 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     let steady = steady_farm_us();
     let opt = optimize_us();
+    let env_step = env::bench::env_step_us(batches, if args.quick { 50 } else { 200 });
+    let rl = rl::bench::run();
+    let updates = if args.quick { 1 } else { 3 };
+    let wind_ppo = rl::bench::ppo_env_steps_per_s(
+        || {
+            WindEnv::new(
+                FarmEnv::new(
+                    Turbine::v80(),
+                    Layout::paper(d),
+                    EnvConfig::default(),
+                    Procedural::paper(),
+                )
+                .expect("the paper's env is valid"),
+            )
+        },
+        6,
+        512,
+        updates,
+    )?;
     let out = json!({
         "dwm_step_us": by_turbines["2"],
         "dwm_step_us_by_turbines": Value::Object(by_turbines),
         "dwm_particles_by_turbines": Value::Object(particles),
         "steady_farm_us": steady,
         "optimize_us": opt,
-        "threads": 1,
+        "env_step_us": env_step,
+        "ppo_update_us": rl.ppo_update_us,
+        "inference_us": rl.inference_us,
+        "ppo_env_steps_per_s": wind_ppo,
+        "pendulum_ppo_env_steps_per_s": rl.pendulum_ppo_env_steps_per_s,
+        "threads": rayon::current_num_threads(),
         "machine": machine(),
     });
     if args.json {
@@ -59,6 +85,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         eprintln!("steady-state farm evaluation (2 turbines): {steady:.2} µs");
         eprintln!("serial-refine optimisation (2 turbines): {opt:.1} µs");
+        eprintln!("env step (2 turbines, both farms, procedural noise): {env_step:.1} µs");
+        eprintln!(
+            "PPO update (minibatch 64, both nets): {:.0} µs",
+            rl.ppo_update_us
+        );
+        eprintln!("batch-1 inference: {:.1} µs", rl.inference_us);
+        eprintln!("PPO on the wind env, 6 envs × 512: {wind_ppo:.0} env steps/s");
     }
     Ok(())
 }

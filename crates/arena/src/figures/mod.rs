@@ -4,6 +4,7 @@
 pub mod colormap;
 pub mod flow;
 pub mod sweep;
+pub mod timeseries;
 
 use std::sync::Once;
 

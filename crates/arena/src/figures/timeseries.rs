@@ -1,0 +1,117 @@
+//! The paper's time-series figure: one row per signal (wd, ws, power, yaw), one column per
+//! turbine; the true signal dashed red, the sensed one solid black, and the band of errors the
+//! sensor model allows around the truth in grey.
+
+use super::{init_fonts, FONT};
+use anyhow::{Context, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One signal of one turbine over an episode.
+#[derive(Debug, Clone)]
+pub struct SignalTrace {
+    /// Axis label, with unit.
+    pub label: String,
+    /// True values, one per time.
+    pub truth: Vec<f64>,
+    /// Sensed values, one per time.
+    pub sensed: Vec<f64>,
+    /// Half-width of the allowed-error band around the truth (0 draws no band).
+    pub band: f64,
+}
+
+/// Draw `columns[t][s]` (turbine t, signal s; every column the same signals in the same
+/// order) against `time` (s) and write a PNG.
+pub fn draw_time_series(
+    time: &[f64],
+    columns: &[Vec<SignalTrace>],
+    title: &str,
+    path: &Path,
+) -> Result<()> {
+    init_fonts();
+    let rows = columns.first().map_or(0, |c| c.len());
+    anyhow::ensure!(rows > 0 && !time.is_empty(), "nothing to draw");
+    let (w, h) = (560 * columns.len() as u32 + 60, 230 * rows as u32 + 90);
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(title, (FONT, 24))?;
+    let cells = root.split_evenly((rows, columns.len()));
+    let (t0, t1) = (time[0], time[time.len() - 1].max(time[0] + 1.0));
+    let grey = RGBColor(215, 215, 215);
+    let red = RGBColor(210, 30, 30);
+    for (k, cell) in cells.iter().enumerate() {
+        let (r, c) = (k / columns.len(), k % columns.len());
+        let s = &columns[c][r];
+        let vals = s
+            .truth
+            .iter()
+            .chain(&s.sensed)
+            .map(|v| *v)
+            .chain(s.truth.iter().flat_map(|v| [v - s.band, v + s.band]))
+            .filter(|v| v.is_finite());
+        let (lo, hi) = vals.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+        let pad = 0.08 * (hi - lo).max(1e-6);
+        let caption = if r == 0 {
+            format!("turbine {c}")
+        } else {
+            String::new()
+        };
+        let mut chart = ChartBuilder::on(cell)
+            .caption(caption, (FONT, 20))
+            .margin(8)
+            .x_label_area_size(if r + 1 == rows { 40 } else { 22 })
+            .y_label_area_size(70)
+            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))?;
+        let mut mesh = chart.configure_mesh();
+        mesh.y_desc(s.label.as_str())
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .light_line_style(RGBColor(240, 240, 240));
+        if r + 1 == rows {
+            mesh.x_desc("time (s)");
+        }
+        mesh.draw()?;
+        if s.band > 0.0 {
+            let mut poly: Vec<(f64, f64)> = time
+                .iter()
+                .zip(&s.truth)
+                .map(|(&t, &v)| (t, v + s.band))
+                .collect();
+            poly.extend(
+                time.iter()
+                    .zip(&s.truth)
+                    .rev()
+                    .map(|(&t, &v)| (t, v - s.band)),
+            );
+            chart.draw_series(std::iter::once(Polygon::new(poly, grey.filled())))?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                time.iter().cloned().zip(s.sensed.iter().cloned()),
+                BLACK.stroke_width(2),
+            ))?
+            .label("sensed")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        chart
+            .draw_series(DashedLineSeries::new(
+                time.iter().cloned().zip(s.truth.iter().cloned()),
+                8,
+                5,
+                red.stroke_width(2),
+            ))?
+            .label("true")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+        if r == 0 && c == 0 {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 14))
+                .draw()?;
+        }
+    }
+    root.present()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}

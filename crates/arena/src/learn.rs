@@ -1,0 +1,62 @@
+//! The bridge between the wind-farm game (`env`) and the generic learner (`rl`): any
+//! [`env::Environment`] is an [`rl::Env`] with observations and actions in [−1, 1].
+
+use env::Environment;
+use rl::{BoxSpace, Env, Step};
+
+/// An [`env::Environment`] seen by the PPO learner.
+pub struct WindEnv<E: Environment> {
+    inner: E,
+    obs_len: usize,
+    act_len: usize,
+}
+
+impl<E: Environment> WindEnv<E> {
+    /// Wrap `inner`.
+    pub fn new(inner: E) -> Self {
+        let (obs_len, act_len) = (inner.observation_len(), inner.action_len());
+        Self {
+            inner,
+            obs_len,
+            act_len,
+        }
+    }
+
+    /// The wrapped environment.
+    pub fn inner(&self) -> &E {
+        &self.inner
+    }
+}
+
+impl<E: Environment> Env for WindEnv<E> {
+    fn observation_space(&self) -> BoxSpace {
+        BoxSpace::uniform(self.obs_len, -1.0, 1.0)
+    }
+
+    fn action_space(&self) -> BoxSpace {
+        BoxSpace::uniform(self.act_len, -1.0, 1.0)
+    }
+
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+        // A validated environment cannot fail to reset: its settings were checked when built.
+        let (o, _) = self
+            .inner
+            .reset(seed)
+            .unwrap_or_else(|e| panic!("reset of a validated wind env failed: {e}"));
+        obs.copy_from_slice(&o);
+    }
+
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
+        // The learner resets after every truncation, so stepping cannot be out of phase.
+        let r = self
+            .inner
+            .step(action)
+            .unwrap_or_else(|e| panic!("step of the wind env failed: {e}"));
+        obs.copy_from_slice(&r.obs);
+        Step {
+            reward: r.reward as f32,
+            terminated: r.terminated,
+            truncated: r.truncated,
+        }
+    }
+}
