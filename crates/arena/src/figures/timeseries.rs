@@ -46,7 +46,7 @@ pub fn draw_time_series(
             .truth
             .iter()
             .chain(&s.sensed)
-            .map(|v| *v)
+            .copied()
             .chain(s.truth.iter().flat_map(|v| [v - s.band, v + s.band]))
             .filter(|v| v.is_finite());
         let (lo, hi) = vals.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
