@@ -22,6 +22,7 @@
 use crate::config::ConfigError;
 use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
 use crate::observation::{observation_len, History, ObservationScale, Reading};
+use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinConfig, TwinError, TwinFarm, TwinStep};
 use physics::dwm::{DwmError, TurbineState};
 use physics::{Layout, Turbine};
@@ -168,6 +169,9 @@ pub enum EnvError {
     /// The drawn inflow could not be simulated.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// A snapshot does not fit this environment.
+    #[error("cannot restore the snapshot: {0}")]
+    Snapshot(String),
 }
 
 /// Everything one step (or reset) produced besides the observation and the reward.
@@ -231,6 +235,11 @@ pub trait Environment: Send {
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError>;
     /// Advance one agent step.
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError>;
+    /// Everything needed to put the environment back exactly where it is (see
+    /// [`crate::snapshot`]).
+    fn snapshot(&self) -> EnvSnapshot;
+    /// Put the environment where `snapshot` was taken (replaying the running episode).
+    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError>;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -259,6 +268,10 @@ pub struct FarmEnv<M: ErrorModel = Box<dyn ErrorModel>> {
     phase: Phase,
     t: usize,
     max_change_deg: f64,
+    /// The random streams as they were at the start of the episode (for snapshots).
+    episode_start: (RngState, RngState),
+    /// The protagonist's actions since the reset (for snapshots).
+    log: Vec<Vec<f32>>,
 }
 
 /// Stream numbers of the ChaCha generator, one per consumer, all from the same seed.
@@ -320,6 +333,11 @@ impl<M: ErrorModel> FarmEnv<M> {
             phase: Phase::NotReset,
             t: 0,
             max_change_deg,
+            episode_start: (
+                RngState::of(&EnvRng::seed_from_u64(0)),
+                RngState::of(&EnvRng::seed_from_u64(0)),
+            ),
+            log: Vec::new(),
             config,
         };
         env.seed(env.config.seed);
@@ -327,7 +345,7 @@ impl<M: ErrorModel> FarmEnv<M> {
     }
 
     /// Reseed every random stream from `seed` (what `reset(Some(seed))` does).
-    pub fn seed(&mut self, seed: u64) {
+    fn seed(&mut self, seed: u64) {
         self.rng_inflow = EnvRng::seed_from_u64(seed);
         self.rng_inflow.set_stream(STREAM_INFLOW);
         self.rng_noise = EnvRng::seed_from_u64(seed);
@@ -394,6 +412,11 @@ impl<M: ErrorModel> FarmEnv<M> {
         if let Some(s) = seed {
             self.seed(s);
         }
+        self.episode_start = (
+            RngState::of(&self.rng_inflow),
+            RngState::of(&self.rng_noise),
+        );
+        self.log.clear();
         let draw = |rng: &mut EnvRng, [lo, hi]: [f64; 2]| lo + (hi - lo) * rng.gen::<f64>();
         let ws = draw(&mut self.rng_inflow, self.config.inflow.ws);
         let wd = draw(&mut self.rng_inflow, self.config.inflow.wd);
@@ -451,6 +474,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             .map(|&a| f64::from(a).clamp(-1.0, 1.0) * self.max_change_deg)
             .collect();
         let s = self.twin.as_mut().expect("running").step(&change);
+        self.log.push(action.to_vec());
         self.sense(&s);
         self.t += 1;
         let truncated = self.t >= self.config.episode_steps;
@@ -465,6 +489,67 @@ impl<M: ErrorModel> FarmEnv<M> {
             truncated,
             info,
         })
+    }
+
+    /// The snapshot of this environment (protagonist actions only).
+    pub fn snapshot(&self) -> EnvSnapshot {
+        let (phase, (inflow_rng, noise_rng)) = match self.phase {
+            Phase::NotReset => (
+                0,
+                (
+                    RngState::of(&self.rng_inflow),
+                    RngState::of(&self.rng_noise),
+                ),
+            ),
+            Phase::Running => (1, self.episode_start),
+            Phase::Done => (2, self.episode_start),
+        };
+        EnvSnapshot {
+            phase,
+            inflow_rng,
+            noise_rng,
+            actions: self.log.clone(),
+            adversary_actions: Vec::new(),
+        }
+    }
+
+    /// Restore `snapshot`, calling `before_step(self, k)` before replaying the k-th step (the
+    /// two-player game moves its error state there).
+    pub fn replay(
+        &mut self,
+        snapshot: &EnvSnapshot,
+        mut before_step: impl FnMut(&mut Self, usize),
+    ) -> Result<(), EnvError> {
+        let bad = |m: String| Err(EnvError::Snapshot(m));
+        if snapshot.actions.len() > self.config.episode_steps {
+            return bad(format!(
+                "{} actions in an episode of {} steps",
+                snapshot.actions.len(),
+                self.config.episode_steps
+            ));
+        }
+        self.rng_inflow = snapshot.inflow_rng.rng();
+        self.rng_noise = snapshot.noise_rng.rng();
+        if snapshot.phase == 0 {
+            self.phase = Phase::NotReset;
+            self.twin = None;
+            self.log.clear();
+            self.t = 0;
+            return Ok(());
+        }
+        self.reset(None)?;
+        for (k, a) in snapshot.actions.iter().enumerate() {
+            before_step(self, k);
+            self.step(a)?;
+        }
+        let phase = if self.phase == Phase::Done { 2 } else { 1 };
+        if phase != snapshot.phase {
+            return bad(format!(
+                "replay ended in phase {phase}, the snapshot says {}",
+                snapshot.phase
+            ));
+        }
+        Ok(())
     }
 
     /// Take one reading: truth from the step means, corrupted once, stored in both histories.
@@ -518,6 +603,17 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
     }
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
         FarmEnv::step(self, action)
+    }
+    fn snapshot(&self) -> EnvSnapshot {
+        FarmEnv::snapshot(self)
+    }
+    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        if !snapshot.adversary_actions.is_empty() {
+            return Err(EnvError::Snapshot(
+                "a two-player snapshot: restore it into a TwoPlayerFarmEnv".into(),
+            ));
+        }
+        self.replay(snapshot, |_, _| {})
     }
 }
 

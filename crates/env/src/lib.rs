@@ -37,6 +37,7 @@ pub mod farm_env;
 pub mod observation;
 pub mod policy;
 pub mod reward;
+pub mod snapshot;
 pub mod twin;
 pub mod two_player;
 pub mod vec_env;
@@ -55,6 +56,7 @@ pub use observation::{
 };
 pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
+pub use snapshot::{EnvSnapshot, RngState};
 pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, TwoPlayerFarmEnv, TwoPlayerStep,

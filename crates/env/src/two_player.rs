@@ -21,6 +21,7 @@ use crate::error_models::{Adversarial, ErrorModel, Zoo};
 use crate::farm_env::{EnvConfig, EnvError, Environment, FarmEnv, StepInfo, StepResult};
 use crate::observation::observation_len;
 use crate::policy::Policy;
+use crate::snapshot::EnvSnapshot;
 use physics::{Layout, Turbine};
 
 /// What one two-player step produced.
@@ -43,6 +44,8 @@ pub struct TwoPlayerStep {
 /// The farm environment with an adversarial error state moved by a second player.
 pub struct TwoPlayerFarmEnv {
     env: FarmEnv<Adversarial>,
+    /// The adversary's actions since the reset (for snapshots).
+    log: Vec<Vec<f32>>,
 }
 
 impl TwoPlayerFarmEnv {
@@ -51,6 +54,7 @@ impl TwoPlayerFarmEnv {
         let model = Adversarial::new(&config.errors)?;
         Ok(Self {
             env: FarmEnv::new(turbine, layout, config, model)?,
+            log: Vec::new(),
         })
     }
 
@@ -78,6 +82,7 @@ impl TwoPlayerFarmEnv {
     /// are equal because the errors start at zero.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<([Vec<f32>; 2], StepInfo), EnvError> {
         let (obs, info) = self.env.reset(seed)?;
+        self.log.clear();
         Ok(([obs, info.clean_obs.clone()], info))
     }
 
@@ -103,6 +108,7 @@ impl TwoPlayerFarmEnv {
             });
         }
         self.env.model_mut().apply_action(adversary);
+        self.log.push(adversary.to_vec());
         let r = self.env.step(protagonist)?;
         Ok(TwoPlayerStep {
             protagonist_obs: r.obs,
@@ -112,6 +118,39 @@ impl TwoPlayerFarmEnv {
             truncated: r.truncated,
             info: r.info,
         })
+    }
+}
+
+impl TwoPlayerFarmEnv {
+    /// The snapshot of the game (both players' actions since the reset).
+    pub fn snapshot(&self) -> EnvSnapshot {
+        EnvSnapshot {
+            adversary_actions: self.log.clone(),
+            ..self.env.snapshot()
+        }
+    }
+
+    /// Restore a snapshot of [`TwoPlayerFarmEnv::snapshot`] by replaying the episode.
+    pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        if snapshot.adversary_actions.len() != snapshot.actions.len() {
+            return Err(EnvError::Snapshot(format!(
+                "{} protagonist but {} adversary actions",
+                snapshot.actions.len(),
+                snapshot.adversary_actions.len()
+            )));
+        }
+        let adv = &snapshot.adversary_actions;
+        let len = self.adversary_action_len();
+        if let Some(a) = adv.iter().find(|a| a.len() != len) {
+            return Err(EnvError::Snapshot(format!(
+                "adversary action of {} entries, expected {len}",
+                a.len()
+            )));
+        }
+        self.env
+            .replay(snapshot, |env, k| env.model_mut().apply_action(&adv[k]))?;
+        self.log = adv.clone();
+        Ok(())
     }
 }
 
@@ -167,6 +206,14 @@ impl<P: Policy> Environment for AgainstAdversary<P> {
             info: s.info,
         })
     }
+    fn snapshot(&self) -> EnvSnapshot {
+        self.game.snapshot()
+    }
+    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        self.game.restore(snapshot)?;
+        self.clean = self.game.env.clean_observation().to_vec();
+        Ok(())
+    }
 }
 
 /// The adversary learns against a frozen protagonist policy acting on the sensed observation;
@@ -220,6 +267,14 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
             truncated: s.truncated,
             info: s.info,
         })
+    }
+    fn snapshot(&self) -> EnvSnapshot {
+        self.game.snapshot()
+    }
+    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        self.game.restore(snapshot)?;
+        self.sensed = self.game.env.observation().to_vec();
+        Ok(())
     }
 }
 

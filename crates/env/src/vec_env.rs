@@ -4,6 +4,7 @@
 //! autoreset with `final_observation`, SB3's `terminal_observation`).
 
 use crate::farm_env::{EnvError, Environment, StepInfo};
+use crate::snapshot::EnvSnapshot;
 use rayon::prelude::*;
 
 /// One copy's result of a vector step.
@@ -107,5 +108,25 @@ impl<E: Environment> VecEnv<E> {
                 })
             })
             .collect()
+    }
+
+    /// Snapshots of every copy (for exact resumption).
+    pub fn snapshot(&self) -> Vec<EnvSnapshot> {
+        self.envs.iter().map(|e| e.snapshot()).collect()
+    }
+
+    /// Restore every copy from [`VecEnv::snapshot`] (in parallel).
+    pub fn restore(&mut self, snapshots: &[EnvSnapshot]) -> Result<(), EnvError> {
+        if snapshots.len() != self.envs.len() {
+            return Err(EnvError::Snapshot(format!(
+                "{} snapshots for {} environments",
+                snapshots.len(),
+                self.envs.len()
+            )));
+        }
+        self.envs
+            .par_iter_mut()
+            .zip(snapshots)
+            .try_for_each(|(e, s)| e.restore(s))
     }
 }

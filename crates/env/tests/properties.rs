@@ -260,3 +260,54 @@ fn the_zoo_draws_uniformly_per_episode_from_the_env_seed() {
     assert_eq!(r.info.error_model, "A0");
     assert!(r.info.errors[0][0] > 0.0);
 }
+
+#[test]
+fn a_snapshot_restores_the_environment_exactly() {
+    // Mid-episode, through the byte encoding, into a fresh environment: the continuation —
+    // including the next episode's draws — is bit-identical.
+    let prot = |k: usize| [((k as f32) * 0.37).sin(), ((k as f32) * 0.11).cos()];
+    let mut live = procedural_env(short(8));
+    live.reset(Some(21)).unwrap();
+    for k in 0..5 {
+        live.step(&prot(k)).unwrap();
+    }
+    let bytes = Environment::snapshot(&live).to_bytes();
+    let mut copy = procedural_env(short(8));
+    Environment::restore(&mut copy, &env::EnvSnapshot::from_bytes(&bytes).unwrap()).unwrap();
+    assert_eq!(copy.observation(), live.observation());
+    for k in 5..8 {
+        assert_eq!(copy.step(&prot(k)).unwrap(), live.step(&prot(k)).unwrap());
+    }
+    assert!(
+        copy.step(&prot(0)).is_err(),
+        "the restored episode ends where the live one does"
+    );
+    assert_eq!(copy.reset(None).unwrap(), live.reset(None).unwrap());
+    assert_eq!(copy.step(&prot(0)).unwrap(), live.step(&prot(0)).unwrap());
+
+    // The two-player game through the protagonist's view, with a frozen adversary.
+    let drift = |obs: &[f32], a: &mut [f32]| {
+        for (k, v) in a.iter_mut().enumerate() {
+            *v = (obs[k * 11 + 10] * 5.0).cos();
+        }
+    };
+    let mut live = AgainstAdversary::new(game(short(8)), FnPolicy(drift));
+    live.reset(Some(4)).unwrap();
+    for k in 0..4 {
+        live.step(&prot(k)).unwrap();
+    }
+    let snap = live.snapshot();
+    assert_eq!(snap.adversary_actions.len(), 4);
+    let mut copy = AgainstAdversary::new(game(short(8)), FnPolicy(drift));
+    copy.restore(&snap).unwrap();
+    for k in 4..8 {
+        assert_eq!(copy.step(&prot(k)).unwrap(), live.step(&prot(k)).unwrap());
+    }
+    assert_eq!(
+        copy.game().env().model().state(),
+        live.game().env().model().state()
+    );
+    // A two-player snapshot does not fit a one-player env; garbage is rejected.
+    assert!(Environment::restore(&mut procedural_env(short(8)), &snap).is_err());
+    assert!(env::EnvSnapshot::from_bytes(&bytes[..bytes.len() - 1]).is_err());
+}

@@ -74,3 +74,24 @@ fn wrong_action_length_is_an_error() {
     v.reset(0).unwrap();
     assert!(v.step(&[0.0; 3]).is_err());
 }
+
+#[test]
+fn a_vector_snapshot_resumes_exactly_across_auto_resets() {
+    let act = |k: usize| -> Vec<f32> { (0..4).map(|j| ((k * 4 + j) as f32 * 0.3).sin()).collect() };
+    let mut live = envs(2);
+    live.reset(7).unwrap();
+    for k in 0..7 {
+        live.step(&act(k)).unwrap();
+    }
+    let snaps = live.snapshot();
+    let mut copy = envs(2);
+    copy.restore(&snaps).unwrap();
+    for k in 7..14 {
+        assert_eq!(
+            copy.step(&act(k)).unwrap(),
+            live.step(&act(k)).unwrap(),
+            "step {k}"
+        );
+    }
+    assert!(envs(3).restore(&snaps).is_err());
+}
