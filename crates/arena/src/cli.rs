@@ -89,10 +89,22 @@ pub struct SimulateArgs {
     /// Agent steps (10 s each) after reset and warm-up.
     #[arg(long, default_value_t = 200)]
     pub steps: usize,
-    /// Yaw target per turbine (degrees, comma-separated), approached from zero at the full
-    /// yaw rate (2° per agent step); zeros by default.
+    /// Who yaws the turbines: `target` (toward --yaw-target at the full rate), `greedy`
+    /// (stay aligned: the baseline itself) or `pywake` (the PyWake-style expert, re-optimising
+    /// every step from the sensed inflow).
+    #[arg(long, value_enum, default_value_t = AgentKind::Target)]
+    pub agent: AgentKind,
+    /// Yaw target per turbine for `--agent target` (degrees, comma-separated), approached from
+    /// zero at the full yaw rate (2° per agent step); zeros by default.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub yaw_target: Option<Vec<f64>>,
+    /// Sensor errors: `clean` or `procedural` (paper Table 1: white noise plus an episodic
+    /// bias per sensor).
+    #[arg(long, value_enum, default_value_t = NoiseKind::Clean)]
+    pub noise: NoiseKind,
+    /// Seed of the sensor-noise stream.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
     /// Ambient turbulence intensity seen by the Ainslie wake (the paper: 0).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub ti: f64,
@@ -105,9 +117,33 @@ pub struct SimulateArgs {
     /// Write the hub-height flow field at the end of the run to this PNG file.
     #[arg(long)]
     pub flow_png: Option<PathBuf>,
+    /// Write the time-series figure (wd, ws, power, yaw per turbine; true vs sensed, with the
+    /// allowed-error band) to this PNG file.
+    #[arg(long)]
+    pub plot_png: Option<PathBuf>,
     /// Print a JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Controllers `simulate` can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AgentKind {
+    /// Drive toward `--yaw-target` at the full yaw rate.
+    Target,
+    /// Zero offsets (the baseline farm's behaviour).
+    Greedy,
+    /// The PyWake-style expert.
+    Pywake,
+}
+
+/// Sensor error models `simulate` can apply.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NoiseKind {
+    /// No sensor errors.
+    Clean,
+    /// White noise plus an episodic bias per sensor (paper Table 1).
+    Procedural,
 }
 
 /// `windarena bench`.

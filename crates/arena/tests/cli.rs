@@ -121,3 +121,37 @@ fn help_lists_every_subcommand() {
         assert!(text.contains(cmd), "{cmd} missing from --help");
     }
 }
+
+#[test]
+fn simulate_runs_the_experts_under_noise_and_draws_the_time_series() {
+    let png = tmp("ts.png");
+    let out = windarena(&[
+        "simulate",
+        "--agent",
+        "pywake",
+        "--noise",
+        "procedural",
+        "--seed",
+        "3",
+        "--steps",
+        "40",
+        "--plot-png",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    let out = windarena(&["simulate", "--agent", "greedy", "--steps", "20", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        v["power_gain"].as_f64().unwrap(),
+        0.0,
+        "greedy is the baseline"
+    );
+    let out = windarena(&["simulate", "--agent", "greedy", "--yaw-target", "5,0"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,81 +1,81 @@
-//! `windarena simulate`: the DWM farm and its zero-yaw baseline in time, as the environment
-//! runs them (reset and warm-up as DESIGN §1), with the CSV columns of DESIGN §3.
+//! `windarena simulate`: one episode of the farm environment with a chosen controller and
+//! sensor-error model: the DWM farm and its zero-yaw baseline in time, reset and warm-up as
+//! DESIGN §1, the CSV columns of DESIGN §3, and the paper's pictures.
 
 use super::farm::{check_ti, per_turbine, resolve};
-use crate::cli::SimulateArgs;
+use crate::cli::{AgentKind, NoiseKind, SimulateArgs};
 use crate::figures::flow::draw_flow_field;
+use crate::figures::timeseries::{draw_time_series, SignalTrace};
 use crate::usage;
 use anyhow::{Context, Result};
-use env::{TwinConfig, TwinFarm, TwinStep};
-use physics::dwm::{DwmConfig, FlowField};
+use env::{
+    run_episode, Clean, EnvConfig, EpisodeTrace, ErrorConfig, ErrorModel, Expert, FarmEnv, Greedy,
+    InflowConfig, Procedural, PyWakeExpert,
+};
+use physics::dwm::FlowField;
 use serde_json::json;
 use std::io::Write;
 use std::time::Instant;
-
-/// Largest yaw change per agent step (degrees): a = ±1 turns 2° (DESIGN §1 "time").
-const MAX_YAW_CHANGE_DEG: f64 = 2.0;
 
 /// Run the command.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let farm = resolve(&args.farm)?;
     check_ti(args.ti)?;
     let n = farm.layout.len();
+    if args.yaw_target.is_some() && args.agent != AgentKind::Target {
+        usage!("--yaw-target applies to --agent target only");
+    }
     let target = per_turbine("yaw-target", &args.yaw_target, n, 90.0)?;
     if !(args.dt.is_finite() && args.dt > 0.0) {
         usage!("--dt must be a positive time step in s, got {}", args.dt);
     }
-    let config = TwinConfig {
-        dwm: DwmConfig {
-            dt_s: args.dt,
-            ti: args.ti,
-            all_wakes: args.flow_png.is_some(),
-            ..DwmConfig::default()
-        },
-        ..TwinConfig::default()
+    if args.steps == 0 {
+        usage!("--steps must be at least 1");
+    }
+    let mut config = EnvConfig {
+        inflow: InflowConfig::fixed(farm.ws, farm.wd),
+        episode_steps: args.steps,
+        seed: args.seed,
+        ..EnvConfig::default()
     };
-    let mut twin = match TwinFarm::new(farm.turbine, farm.layout, farm.ws, farm.wd, config) {
-        Ok(t) => t,
+    config.twin.dwm.dt_s = args.dt;
+    config.twin.dwm.ti = args.ti;
+    config.twin.dwm.all_wakes = args.flow_png.is_some();
+    let errors = config.errors.clone();
+    let model: Box<dyn ErrorModel> = match args.noise {
+        NoiseKind::Clean => Box::new(Clean::new()),
+        NoiseKind::Procedural => Box::new(Procedural::new(&errors)?),
+    };
+    let mut env = match FarmEnv::new(farm.turbine.clone(), farm.layout.clone(), config, model) {
+        Ok(e) => e,
         Err(e) => usage!("{e}"),
     };
-    let mut csv = match &args.csv {
-        Some(p) => Some(std::io::BufWriter::new(
-            std::fs::File::create(p)
-                .with_context(|| format!("--csv: cannot create {}", p.display()))?,
-        )),
-        None => None,
+    let max_change = env.max_yaw_change_deg();
+    let mut expert: Option<Box<dyn Expert>> = match args.agent {
+        AgentKind::Target => None,
+        AgentKind::Greedy => Some(Box::new(Greedy::new(n, max_change))),
+        AgentKind::Pywake => Some(Box::new(PyWakeExpert::new(
+            farm.turbine.clone(),
+            farm.layout.clone(),
+            max_change,
+        ))),
     };
-    if let Some(w) = csv.as_mut() {
-        let mut head = vec!["step".to_string(), "time_s".into()];
-        for i in 0..n {
-            for c in ["ws", "wd", "yaw", "power", "base_power"] {
-                head.push(format!("{c}_{i}"));
+    let t0 = Instant::now();
+    let trace = run_episode(&mut env, Some(args.seed), |_, info, a| {
+        match expert.as_mut() {
+            Some(e) => e.act(info, a),
+            None => {
+                for ((a, &t), s) in a.iter_mut().zip(&target).zip(&info.last) {
+                    *a = ((t - s.yaw_deg) / max_change).clamp(-1.0, 1.0) as f32;
+                }
             }
         }
-        head.extend(["farm_power", "base_farm_power", "reward"].map(String::from));
-        writeln!(w, "{}", head.join(","))?;
-    }
-    let t0 = Instant::now();
-    let warm = twin.warm_up();
-    let mut last = warm.last().cloned().expect("warm-up has at least one step");
-    let mut gains = Vec::with_capacity(args.steps);
-    let (mut sum_farm, mut sum_base) = (0.0, 0.0);
-    write_row(csv.as_mut(), 0, &twin, &last)?;
-    for k in 1..=args.steps {
-        let change: Vec<f64> = (0..n)
-            .map(|i| {
-                (target[i] - twin.agent().yaw_deg(i)).clamp(-MAX_YAW_CHANGE_DEG, MAX_YAW_CHANGE_DEG)
-            })
-            .collect();
-        last = twin.step(&change);
-        sum_farm += last.farm_power_mean;
-        sum_base += last.base_farm_power_mean;
-        gains.push(last.reward);
-        write_row(csv.as_mut(), k, &twin, &last)?;
-    }
-    if let Some(mut w) = csv {
-        w.flush()?;
-    }
+    })?;
     let elapsed = t0.elapsed().as_secs_f64();
+    if let Some(p) = &args.csv {
+        write_csv(p, &trace).with_context(|| format!("--csv: cannot write {}", p.display()))?;
+    }
+    let twin = env.twin().expect("the episode ran");
     if let Some(path) = &args.flow_png {
         let a = twin.agent();
         let d = a.turbine().diameter();
@@ -104,19 +104,27 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         draw_flow_field(&field, &title, path)
             .with_context(|| format!("--flow-png: cannot draw {}", path.display()))?;
     }
-    let gain = if sum_base > 0.0 {
-        sum_farm / sum_base - 1.0
-    } else {
-        0.0
-    };
+    let gain = trace.power_gain();
+    if let Some(path) = &args.plot_png {
+        let title = format!(
+            "{} agent, {} sensors: ws {} m/s, wd {}°, power gain {:+.1} %",
+            agent_name(args.agent),
+            noise_name(args.noise),
+            farm.ws,
+            farm.wd,
+            100.0 * gain
+        );
+        plot(&trace, args.noise, &errors, &title, path)
+            .with_context(|| format!("--plot-png: cannot draw {}", path.display()))?;
+    }
+    let last = trace.steps.last().expect("at least the reset");
     if args.json {
         let out = json!({
-            "steps": args.steps, "time_s": twin.agent().time(),
-            "power_gain": gain,
-            "final_power_w": (0..n).map(|i| last.turbines[i].last.power).collect::<Vec<_>>(),
-            "final_base_power_w": (0..n).map(|i| last.turbines[i].base_power_last).collect::<Vec<_>>(),
-            "final_reward": last.reward,
-            "wall_s": elapsed,
+            "agent": agent_name(args.agent), "noise": noise_name(args.noise),
+            "steps": args.steps, "time_s": last.time_s, "power_gain": gain,
+            "final_power_w": last.last.iter().map(|s| s.power).collect::<Vec<_>>(),
+            "final_base_power_w": last.base_power_last,
+            "final_reward": last.reward, "wall_s": elapsed,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
@@ -131,19 +139,80 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-fn write_row(w: Option<&mut impl Write>, k: usize, twin: &TwinFarm, s: &TwinStep) -> Result<()> {
-    let Some(w) = w else { return Ok(()) };
-    let mut row = format!("{k},{}", twin.agent().time());
-    let (mut farm, mut base) = (0.0, 0.0);
-    for t in &s.turbines {
-        let l = &t.last;
-        row.push_str(&format!(
-            ",{},{},{},{},{}",
-            l.ws, l.wd_deg, l.yaw_deg, l.power, t.base_power_last
-        ));
-        farm += l.power;
-        base += t.base_power_last;
+fn agent_name(a: AgentKind) -> &'static str {
+    match a {
+        AgentKind::Target => "yaw-target",
+        AgentKind::Greedy => "greedy",
+        AgentKind::Pywake => "PyWake expert",
     }
-    writeln!(w, "{row},{farm},{base},{}", s.reward)?;
+}
+
+fn noise_name(n: NoiseKind) -> &'static str {
+    match n {
+        NoiseKind::Clean => "clean",
+        NoiseKind::Procedural => "procedural",
+    }
+}
+
+/// One row per agent step (DESIGN §3): true values at the last DWM sub-step.
+fn write_csv(path: &std::path::Path, trace: &EpisodeTrace) -> Result<()> {
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let n = trace.steps[0].last.len();
+    let mut head = vec!["step".to_string(), "time_s".into()];
+    for i in 0..n {
+        for c in ["ws", "wd", "yaw", "power", "base_power"] {
+            head.push(format!("{c}_{i}"));
+        }
+    }
+    head.extend(["farm_power", "base_farm_power", "reward"].map(String::from));
+    writeln!(w, "{}", head.join(","))?;
+    for s in &trace.steps {
+        let mut row = format!("{},{}", s.step, s.time_s);
+        let (mut farm, mut base) = (0.0, 0.0);
+        for (l, b) in s.last.iter().zip(&s.base_power_last) {
+            row.push_str(&format!(
+                ",{},{},{},{},{}",
+                l.ws, l.wd_deg, l.yaw_deg, l.power, b
+            ));
+            farm += l.power;
+            base += b;
+        }
+        writeln!(w, "{row},{farm},{base},{}", s.reward)?;
+    }
+    w.flush()?;
     Ok(())
+}
+
+/// The time-series figure from the agent-step means, true vs sensed.
+fn plot(
+    trace: &EpisodeTrace,
+    noise: NoiseKind,
+    e: &ErrorConfig,
+    title: &str,
+    path: &std::path::Path,
+) -> Result<()> {
+    let time: Vec<f64> = trace.steps.iter().map(|s| s.time_s).collect();
+    let n = trace.steps[0].truth.len();
+    let on = if noise == NoiseKind::Clean { 0.0 } else { 1.0 };
+    // Rows in the paper's order: wd, ws, power, yaw; the reading index and band of each. The
+    // yaw sensor also carries the wd error, so its band is b_yaw + b_wd.
+    let rows = [
+        ("wd (°)", 1usize, e.wd.bias, 1.0),
+        ("ws (m/s)", 0, e.ws.bias, 1.0),
+        ("power (kW)", 3, e.power.bias, 1e-3),
+        ("yaw (°)", 2, e.yaw.bias + e.wd.bias, 1.0),
+    ];
+    let columns: Vec<Vec<SignalTrace>> = (0..n)
+        .map(|i| {
+            rows.iter()
+                .map(|&(label, k, band, scale)| SignalTrace {
+                    label: label.to_string(),
+                    truth: trace.steps.iter().map(|s| s.truth[i][k] * scale).collect(),
+                    sensed: trace.steps.iter().map(|s| s.sensed[i][k] * scale).collect(),
+                    band: on * band * scale,
+                })
+                .collect()
+        })
+        .collect();
+    draw_time_series(&time, &columns, title, path)
 }
