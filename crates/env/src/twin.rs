@@ -22,6 +22,11 @@ pub struct TwinConfig {
     pub warm_up_steps: usize,
     /// Reward window length in agent steps (DESIGN §1: 10).
     pub reward_window: usize,
+    /// Stop simulating the baseline farm once it is stationary: its inflow is constant and
+    /// it never yaws, so when its powers have repeated bit for bit for longer than its
+    /// particle trains take to renew, every later step would repeat them again. Results are
+    /// bit-identical (tested); the environment step costs about half.
+    pub freeze_stationary_baseline: bool,
 }
 
 impl Default for TwinConfig {
@@ -32,6 +37,7 @@ impl Default for TwinConfig {
             spin_up_flow_throughs: 2.0,
             warm_up_steps: 11,
             reward_window: 10,
+            freeze_stationary_baseline: true,
         }
     }
 }
@@ -92,6 +98,12 @@ pub struct TwinFarm {
     sub_steps: usize,
     window: RewardWindow,
     steps: usize,
+    /// The baseline's (mean, last) power per turbine of the previous agent step.
+    base_prev: Vec<(f64, f64)>,
+    /// Agent steps in a row whose baseline powers repeated the previous ones bit for bit.
+    base_repeats: usize,
+    /// Set once the baseline is stationary: its powers from then on.
+    base_frozen: Option<Vec<(f64, f64)>>,
 }
 
 impl TwinFarm {
@@ -134,6 +146,9 @@ impl TwinFarm {
             window: RewardWindow::new(config.reward_window),
             config,
             steps: 0,
+            base_prev: Vec::new(),
+            base_repeats: 0,
+            base_frozen: None,
         })
     }
 
@@ -178,12 +193,13 @@ impl TwinFarm {
     fn advance(&mut self, yaw_change_deg: &[f64], with_base: bool) -> TwinStep {
         let n = self.agent.n_turbines();
         assert_eq!(yaw_change_deg.len(), n, "one yaw change per turbine");
+        let step_base = with_base && self.base_frozen.is_none();
         let mut budget = yaw_change_deg.to_vec();
         let mut sums = vec![[0.0f64; 5]; n];
         for _ in 0..self.sub_steps {
             self.agent.apply_yaw_budget(&mut budget);
             self.agent.step();
-            if with_base {
+            if step_base {
                 self.base.step();
             }
             let base = if with_base { &self.base } else { &self.agent };
@@ -198,6 +214,15 @@ impl TwinFarm {
         }
         let base = if with_base { &self.base } else { &self.agent };
         let k = self.sub_steps as f64;
+        let mut base_powers: Vec<(f64, f64)> =
+            (0..n).map(|i| (sums[i][4] / k, base.power(i))).collect();
+        if with_base {
+            if let Some(frozen) = &self.base_frozen {
+                base_powers.clone_from(frozen);
+            } else if self.config.freeze_stationary_baseline {
+                self.note_baseline(&base_powers);
+            }
+        }
         let turbines: Vec<TurbineStep> = sums
             .iter()
             .enumerate()
@@ -206,9 +231,9 @@ impl TwinFarm {
                 wd_mean: s[1] / k,
                 yaw_mean: s[2] / k,
                 power_mean: s[3] / k,
-                base_power_mean: s[4] / k,
+                base_power_mean: base_powers[i].0,
                 last: self.agent.state(i),
-                base_power_last: base.power(i),
+                base_power_last: base_powers[i].1,
             })
             .collect();
         let farm_power_mean = turbines.iter().map(|t| t.power_mean).sum();
@@ -223,11 +248,32 @@ impl TwinFarm {
         }
     }
 
+    /// Count bit-identical repeats of the baseline's powers; freeze it once they outlast a
+    /// full renewal of its particle trains (plus a margin), see
+    /// [`TwinConfig::freeze_stationary_baseline`].
+    fn note_baseline(&mut self, powers: &[(f64, f64)]) {
+        if self.base_prev.as_slice() == powers {
+            self.base_repeats += 1;
+        } else {
+            self.base_repeats = 0;
+            self.base_prev = powers.to_vec();
+        }
+        let renewal = self.base.particles_per_turbine().div_ceil(self.sub_steps) + 2;
+        if self.base_repeats >= renewal {
+            self.base_frozen = Some(self.base_prev.clone());
+        }
+    }
+
+    /// Whether the baseline farm has been found stationary and is no longer simulated.
+    pub fn baseline_frozen(&self) -> bool {
+        self.base_frozen.is_some()
+    }
+
     /// The controlled farm.
     pub fn agent(&self) -> &DwmFarm {
         &self.agent
     }
-    /// The baseline farm.
+    /// The baseline farm (as of the step it was frozen at, if [`TwinFarm::baseline_frozen`]).
     pub fn baseline(&self) -> &DwmFarm {
         &self.base
     }
@@ -304,6 +350,40 @@ mod tests {
             }
         }
         assert_eq!(t.baseline().time(), alone.time());
+    }
+
+    #[test]
+    fn freezing_the_stationary_baseline_changes_nothing() {
+        let inflows = [
+            (6.1, 267.5),
+            (6.5, 270.0),
+            (6.9, 271.5),
+            (6.23, 268.9),
+            (9.0, 273.0),
+        ];
+        for (ws, wd) in inflows {
+            let run = |freeze: bool| {
+                let cfg = TwinConfig {
+                    freeze_stationary_baseline: freeze,
+                    ..TwinConfig::default()
+                };
+                let mut t =
+                    TwinFarm::new(Turbine::v80(), Layout::paper(80.0), ws, wd, cfg).unwrap();
+                let mut out = t.warm_up();
+                for k in 0..250 {
+                    let a = 2.0 * ((k as f64) * 0.13).sin();
+                    out.push(t.step(&[a, -0.5 * a]));
+                }
+                (out, t.baseline_frozen())
+            };
+            let (fast, frozen) = run(true);
+            let (full, never) = run(false);
+            assert!(
+                frozen && !never,
+                "ws {ws} wd {wd}: the baseline should freeze"
+            );
+            assert_eq!(fast, full, "ws {ws} wd {wd}");
+        }
     }
 
     #[test]
