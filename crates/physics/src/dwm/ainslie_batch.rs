@@ -130,18 +130,26 @@ impl LaneBlock {
             }
             // Lanes loaded longest-first are active as a prefix: work on lanes 0..na only.
             let na = on.iter().rposition(|&o| o).map_or(0, |l| l + 1);
-            self.step(&dx, &on, na);
+            // Constant lane counts let the compiler unroll and keep the sweeps in registers.
+            match na.div_ceil(VECTOR) {
+                0 => {}
+                1 => self.step::<VECTOR>(&dx, &on, na),
+                2 => self.step::<{ 2 * VECTOR }>(&dx, &on, na),
+                3 => self.step::<{ 3 * VECTOR }>(&dx, &on, na),
+                _ => self.step::<LANES>(&dx, &on, na),
+            }
         }
     }
 
     /// One implicit step of size `dx[l]` in every lane with `on[l]` (all below `na`); other
     /// lanes unchanged.
-    fn step(&mut self, dx: &[f64; LANES], on: &[bool; LANES], na: usize) {
-        // Work on whole vectors: lanes na..nv are computed and discarded, which keeps every
+    fn step<const NV: usize>(&mut self, dx: &[f64; LANES], on: &[bool; LANES], na: usize) {
+        // Work on whole vectors: lanes na..NV are computed and discarded, which keeps every
         // inner loop free of a scalar remainder.
-        let nv = na.div_ceil(VECTOR).saturating_mul(VECTOR).min(LANES);
+        let nv = NV;
+        debug_assert!(na <= NV && NV <= LANES);
         let x_new: [f64; LANES] = std::array::from_fn(|l| self.x[l] + dx[l]);
-        let width = self.wake_width(nv);
+        let width = self.wake_width::<NV>();
         let mut nu = [0.0; LANES];
         for l in 0..nv {
             let (f1, f2) = madsen_filters(x_new[l]);
@@ -194,8 +202,10 @@ impl LaneBlock {
         }
         if on[..na].iter().all(|&o| o) {
             for i in 0..NR {
-                self.u[i][..na].copy_from_slice(&u_new[i][..na]);
-                self.v[i][..na].copy_from_slice(&v_new[i][..na]);
+                for l in 0..na {
+                    self.u[i][l] = u_new[i][l];
+                    self.v[i][l] = v_new[i][l];
+                }
             }
         } else {
             for i in 0..NR {
@@ -216,7 +226,8 @@ impl LaneBlock {
     }
 
     /// Per-lane wake width, as `ainslie::wake_width`.
-    fn wake_width(&mut self, nv: usize) -> [f64; LANES] {
+    fn wake_width<const NV: usize>(&mut self) -> [f64; LANES] {
+        let nv = NV;
         let mut total = [0.0; LANES];
         let deficits = &mut self.deficits;
         for k in 1..NR {
