@@ -146,8 +146,9 @@ pub trait ErrorModel: Send {
     fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng);
     /// Corrupt one agent step's true readings (one per turbine) into `sensed`.
     fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng);
-    /// See the clean observation of the step just taken, after it was sensed: a frozen
-    /// adversary chooses here the error change for the next reading. Default: nothing.
+    /// See the clean observation of the step whose reading is about to be corrupted: a frozen
+    /// adversary moves its error state here. Not called for the warm-up readings before step
+    /// 0. Default: nothing.
     fn observe(&mut self, _clean_obs: &[f32]) {}
     /// The errors of the last corrupted reading, sensed − true per turbine and signal (the yaw
     /// entry includes the −ε_θ confounding; wd before wrapping).
@@ -383,9 +384,10 @@ impl ErrorModel for Adversarial {
     }
 }
 
-/// An [`Adversarial`] error state driven by a frozen adversary [`Policy`]: after each step the
-/// policy sees the clean observation and its action moves the error for the next reading —
-/// the same timing as the two-player step (`TwoPlayerFarmEnv`).
+/// An [`Adversarial`] error state driven by a frozen adversary [`Policy`]: at every step of
+/// the episode the policy sees the clean observation and its action moves the error state
+/// before that step's reading is corrupted (DESIGN §1: "sees the true state, acts on the
+/// reading of the same step"; the sequential order of [`crate::two_player`]).
 pub struct PolicyAdversary<P> {
     errors: Adversarial,
     policy: P,

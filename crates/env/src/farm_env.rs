@@ -169,6 +169,9 @@ pub enum EnvError {
     /// The drawn inflow could not be simulated.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// A move out of turn in the sequential two-player game.
+    #[error("out of turn: {0}")]
+    OutOfTurn(&'static str),
     /// A snapshot does not fit this environment.
     #[error("cannot restore the snapshot: {0}")]
     Snapshot(String),
@@ -242,11 +245,16 @@ pub trait Environment: Send {
     fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError>;
 }
 
+/// Where the environment is within an agent step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Phase {
+    /// No episode yet.
     NotReset,
-    Running,
-    Done,
+    /// The latest reading is taken (clean observation ready) but not yet sensed.
+    Sensing,
+    /// The latest reading is sensed; waiting for the protagonist's action (or, when the
+    /// episode has reached its length, for a reset).
+    Acting,
 }
 
 /// The farm-control environment (see the module docs), generic over its error model.
@@ -268,6 +276,8 @@ pub struct FarmEnv<M: ErrorModel = Box<dyn ErrorModel>> {
     phase: Phase,
     t: usize,
     max_change_deg: f64,
+    /// The latest agent step of the twin farm.
+    last: Option<TwinStep>,
     /// The random streams as they were at the start of the episode (for snapshots).
     episode_start: (RngState, RngState),
     /// The protagonist's actions since the reset (for snapshots).
@@ -333,6 +343,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             phase: Phase::NotReset,
             t: 0,
             max_change_deg,
+            last: None,
             episode_start: (
                 RngState::of(&EnvRng::seed_from_u64(0)),
                 RngState::of(&EnvRng::seed_from_u64(0)),
@@ -409,6 +420,119 @@ impl<M: ErrorModel> FarmEnv<M> {
 
     /// Start an episode (see the module docs); `Some(seed)` reseeds every stream first.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
+        self.reset_unsensed(seed)?;
+        self.sense_pending();
+        Ok((self.obs.clone(), self.info()))
+    }
+
+    /// Whether the episode has reached its length (the next call must be a reset).
+    pub fn is_over(&self) -> bool {
+        self.phase != Phase::NotReset && self.t >= self.config.episode_steps
+    }
+
+    /// Check an action without stepping: the phase, its length and finiteness.
+    pub fn check_action(&self, action: &[f32], who: &'static str) -> Result<(), EnvError> {
+        match self.phase {
+            Phase::NotReset => return Err(EnvError::NotReset),
+            _ if self.is_over() => return Err(EnvError::EpisodeOver { steps: self.t }),
+            Phase::Sensing => return Err(EnvError::OutOfTurn(
+                "the latest reading must be sensed (adversary's move) before the protagonist acts",
+            )),
+            Phase::Acting => {}
+        }
+        let expected = self.n_turbines();
+        if action.len() != expected {
+            return Err(EnvError::ActionLength {
+                who,
+                expected,
+                got: action.len(),
+            });
+        }
+        if let Some(index) = action.iter().position(|a| !a.is_finite()) {
+            return Err(EnvError::NonFiniteAction { who, index });
+        }
+        Ok(())
+    }
+
+    /// One agent step with the protagonist's `action` (one entry per turbine, clipped to
+    /// [−1, 1]): yaw change 2a° per turbine; the new reading is taken and sensed.
+    pub fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
+        let reward = self.advance(action)?;
+        self.sense_pending();
+        Ok(StepResult {
+            obs: self.obs.clone(),
+            reward,
+            terminated: false,
+            truncated: self.is_over(),
+            info: self.info(),
+        })
+    }
+
+    /// The snapshot of this environment (protagonist actions only).
+    pub fn snapshot(&self) -> EnvSnapshot {
+        let (phase, (inflow_rng, noise_rng)) = match self.phase {
+            Phase::NotReset => (
+                0,
+                (
+                    RngState::of(&self.rng_inflow),
+                    RngState::of(&self.rng_noise),
+                ),
+            ),
+            Phase::Acting => (1, self.episode_start),
+            Phase::Sensing => (2, self.episode_start),
+        };
+        EnvSnapshot {
+            phase,
+            inflow_rng,
+            noise_rng,
+            actions: self.log.clone(),
+            adversary_actions: Vec::new(),
+        }
+    }
+
+    /// Restore `snapshot` by replaying its episode, calling `before_sense(self, k)` before
+    /// reading k (0 = the reset's) is sensed (the two-player game moves its error state there).
+    pub fn replay(
+        &mut self,
+        snapshot: &EnvSnapshot,
+        mut before_sense: impl FnMut(&mut Self, usize),
+    ) -> Result<(), EnvError> {
+        let n = snapshot.actions.len();
+        if n > self.config.episode_steps {
+            return Err(EnvError::Snapshot(format!(
+                "{n} actions in an episode of {} steps",
+                self.config.episode_steps
+            )));
+        }
+        self.rng_inflow = snapshot.inflow_rng.rng();
+        self.rng_noise = snapshot.noise_rng.rng();
+        if snapshot.phase == 0 {
+            self.phase = Phase::NotReset;
+            self.twin = None;
+            self.last = None;
+            self.log.clear();
+            self.t = 0;
+            return Ok(());
+        }
+        self.reset_unsensed(None)?;
+        for k in 0..=n {
+            if k == n && snapshot.phase == 2 {
+                break;
+            }
+            before_sense(self, k);
+            self.sense_pending();
+            if k < n {
+                self.advance(&snapshot.actions[k])?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Draw the inflow, reset the error model, spin up and warm up; every warm-up reading but
+    /// the last is sensed (with the error model's reset state: an adversary does not act
+    /// before the episode starts); the last is step 0's reading, left for
+    /// [`FarmEnv::sense_pending`].
+    pub(crate) fn reset_unsensed(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         if let Some(s) = seed {
             self.seed(s);
         }
@@ -432,42 +556,23 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.model.reset(self.n_turbines(), &mut self.rng_noise);
         self.truth_hist.clear();
         self.sensed_hist.clear();
-        let warm = twin.warm_up();
+        let mut warm = twin.warm_up();
+        let last = warm.pop().expect("validated: warm-up has steps");
         for s in &warm {
-            self.sense(s);
+            self.take_truth(s);
+            self.take_sensed(false);
         }
+        self.take_truth(&last);
+        self.last = Some(last);
         self.twin = Some(twin);
-        let last = warm.last().expect("validated: warm-up has steps");
         self.t = 0;
-        self.phase = Phase::Running;
-        let info = self.finish_step(last);
-        Ok((self.obs.clone(), info))
-    }
-
-    /// Check an action without stepping: the phase, its length and finiteness.
-    pub fn check_action(&self, action: &[f32], who: &'static str) -> Result<(), EnvError> {
-        match self.phase {
-            Phase::NotReset => return Err(EnvError::NotReset),
-            Phase::Done => return Err(EnvError::EpisodeOver { steps: self.t }),
-            Phase::Running => {}
-        }
-        let expected = self.n_turbines();
-        if action.len() != expected {
-            return Err(EnvError::ActionLength {
-                who,
-                expected,
-                got: action.len(),
-            });
-        }
-        if let Some(index) = action.iter().position(|a| !a.is_finite()) {
-            return Err(EnvError::NonFiniteAction { who, index });
-        }
+        self.phase = Phase::Sensing;
         Ok(())
     }
 
-    /// One agent step with the protagonist's `action` (one entry per turbine, clipped to
-    /// [−1, 1]): yaw change 2a° per turbine.
-    pub fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
+    /// Turn the turbines by `action`, advance both farms one agent step and take the true
+    /// reading (the clean observation is then ready; sensing is pending). Returns the reward.
+    pub(crate) fn advance(&mut self, action: &[f32]) -> Result<f64, EnvError> {
         self.check_action(action, "protagonist")?;
         let change: Vec<f64> = action
             .iter()
@@ -475,102 +580,55 @@ impl<M: ErrorModel> FarmEnv<M> {
             .collect();
         let s = self.twin.as_mut().expect("running").step(&change);
         self.log.push(action.to_vec());
-        self.sense(&s);
+        self.take_truth(&s);
+        let reward = s.reward;
+        self.last = Some(s);
         self.t += 1;
-        let truncated = self.t >= self.config.episode_steps;
-        if truncated {
-            self.phase = Phase::Done;
-        }
-        let info = self.finish_step(&s);
-        Ok(StepResult {
-            obs: self.obs.clone(),
-            reward: s.reward,
-            terminated: false,
-            truncated,
-            info,
-        })
+        self.phase = Phase::Sensing;
+        Ok(reward)
     }
 
-    /// The snapshot of this environment (protagonist actions only).
-    pub fn snapshot(&self) -> EnvSnapshot {
-        let (phase, (inflow_rng, noise_rng)) = match self.phase {
-            Phase::NotReset => (
-                0,
-                (
-                    RngState::of(&self.rng_inflow),
-                    RngState::of(&self.rng_noise),
-                ),
-            ),
-            Phase::Running => (1, self.episode_start),
-            Phase::Done => (2, self.episode_start),
-        };
-        EnvSnapshot {
-            phase,
-            inflow_rng,
-            noise_rng,
-            actions: self.log.clone(),
-            adversary_actions: Vec::new(),
-        }
+    /// Sense the pending reading: the error model sees the clean observation of this step
+    /// (a frozen adversary moves here), then corrupts the reading once.
+    pub(crate) fn sense_pending(&mut self) {
+        assert_eq!(self.phase, Phase::Sensing, "a reading is pending");
+        self.take_sensed(true);
+        self.phase = Phase::Acting;
     }
 
-    /// Restore `snapshot`, calling `before_step(self, k)` before replaying the k-th step (the
-    /// two-player game moves its error state there).
-    pub fn replay(
-        &mut self,
-        snapshot: &EnvSnapshot,
-        mut before_step: impl FnMut(&mut Self, usize),
-    ) -> Result<(), EnvError> {
-        let bad = |m: String| Err(EnvError::Snapshot(m));
-        if snapshot.actions.len() > self.config.episode_steps {
-            return bad(format!(
-                "{} actions in an episode of {} steps",
-                snapshot.actions.len(),
-                self.config.episode_steps
-            ));
-        }
-        self.rng_inflow = snapshot.inflow_rng.rng();
-        self.rng_noise = snapshot.noise_rng.rng();
-        if snapshot.phase == 0 {
-            self.phase = Phase::NotReset;
-            self.twin = None;
-            self.log.clear();
-            self.t = 0;
-            return Ok(());
-        }
-        self.reset(None)?;
-        for (k, a) in snapshot.actions.iter().enumerate() {
-            before_step(self, k);
-            self.step(a)?;
-        }
-        let phase = if self.phase == Phase::Done { 2 } else { 1 };
-        if phase != snapshot.phase {
-            return bad(format!(
-                "replay ended in phase {phase}, the snapshot says {}",
-                snapshot.phase
-            ));
-        }
-        Ok(())
+    /// Whether a reading is waiting to be sensed.
+    pub(crate) fn is_pending(&self) -> bool {
+        self.phase == Phase::Sensing
     }
 
-    /// Take one reading: truth from the step means, corrupted once, stored in both histories.
-    fn sense(&mut self, s: &TwinStep) {
+    /// The true reading of a step: stored in the true history, clean observation rebuilt.
+    fn take_truth(&mut self, s: &TwinStep) {
         for (r, t) in self.truth.iter_mut().zip(&s.turbines) {
             *r = [t.ws_mean, t.wd_mean, t.yaw_mean, t.power_mean];
         }
-        self.model
-            .corrupt(&self.truth, &mut self.sensed, &mut self.rng_noise);
         self.truth_hist.push(&self.truth);
-        self.sensed_hist.push(&self.sensed);
+        self.truth_hist
+            .write_observation(&self.config.scale, &mut self.clean_obs);
     }
 
-    /// Build both observations, let the error model see the clean one, and assemble the info.
-    fn finish_step(&mut self, s: &TwinStep) -> StepInfo {
-        let scale = &self.config.scale;
-        self.truth_hist
-            .write_observation(scale, &mut self.clean_obs);
-        self.sensed_hist.write_observation(scale, &mut self.obs);
-        self.model.observe(&self.clean_obs);
-        let twin = self.twin.as_ref().expect("running");
+    /// Corrupt the latest true reading once (after letting the model see the clean
+    /// observation when `observe`), store it, rebuild the sensed observation.
+    fn take_sensed(&mut self, observe: bool) {
+        if observe {
+            self.model.observe(&self.clean_obs);
+        }
+        self.model
+            .corrupt(&self.truth, &mut self.sensed, &mut self.rng_noise);
+        self.sensed_hist.push(&self.sensed);
+        self.sensed_hist
+            .write_observation(&self.config.scale, &mut self.obs);
+    }
+
+    /// The information of the latest step (its sensed fields are those of the latest sensed
+    /// reading).
+    pub fn info(&self) -> StepInfo {
+        let twin = self.twin.as_ref().expect("reset first");
+        let s = self.last.as_ref().expect("reset first");
         StepInfo {
             step: self.t,
             time_s: twin.agent().time(),

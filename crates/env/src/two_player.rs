@@ -3,21 +3,27 @@
 //!
 //! # Timing
 //!
-//! Both players act simultaneously on what they see at step t — the adversary the clean
-//! observation O_t, the protagonist the sensed Ô_t. [`TwoPlayerFarmEnv::step`] then moves the
-//! error state by the adversary's action, turns the turbines by the protagonist's action,
-//! advances both farms and takes the reading of step t + 1, corrupted by the new error state.
-//! It returns O_{t+1} to the adversary and Ô_{t+1} (the same reading, corrupted) to the
-//! protagonist. Errors are zero at reset, so the first observation of an episode is clean.
+//! DESIGN §1: the adversary "sees the true state, acts on the reading of the same step". At
+//! each step t the true reading is taken and the clean observation O_t built; the adversary
+//! moves the error state from O_t; the reading is corrupted by the new state into the sensed
+//! observation Ô_t; the protagonist acts on Ô_t; both farms advance to t + 1. The error state
+//! is zero at reset and the adversary's first move corrupts step 0's reading. This *sequential*
+//! order is what [`AgainstAdversary`] (a frozen adversary, the protagonist learns),
+//! [`AgainstProtagonist`] (a frozen protagonist, the adversary learns), [`AgainstZoo`] (frozen
+//! adversaries as [`crate::PolicyAdversary`]) and the split calls
+//! [`TwoPlayerFarmEnv::reset_sequential`], [`TwoPlayerFarmEnv::sense`],
+//! [`TwoPlayerFarmEnv::advance`] implement.
 //!
-//! The one-player views train one side against the other frozen, with exactly this timing:
-//! [`AgainstAdversary`] (the protagonist learns), [`AgainstProtagonist`] (the adversary learns)
-//! and [`AgainstZoo`] (the protagonist learns against a per-episode uniform draw of error
-//! models, Synthetic Self-Play); a frozen adversary inside a zoo is a
-//! [`crate::PolicyAdversary`], which acts with the same timing.
+//! [`TwoPlayerFarmEnv::step`] is the *simultaneous* form for learners that act at the same
+//! time (Self-Play with a parallel two-agent API): one call takes both actions, chosen on
+//! O_t and Ô_t; it advances the farms with the protagonist's, moves the error state with the
+//! adversary's and senses reading t + 1 with it, returning O_{t+1} and Ô_{t+1}. The adversary's
+//! move thus reaches the protagonist one reading later than in the sequential order — the
+//! one-step delay WindGym's self-play also has (framework-spec 3.8, D12), inherent to
+//! simultaneous moves. Its reset observation is clean (no adversary move before step 0).
 
 use crate::config::ConfigError;
-use crate::error_models::{Adversarial, ErrorModel, Zoo};
+use crate::error_models::{Adversarial, ErrorModel, PolicyAdversary, Zoo};
 use crate::farm_env::{EnvConfig, EnvError, Environment, FarmEnv, StepInfo, StepResult};
 use crate::observation::observation_len;
 use crate::policy::Policy;
@@ -44,7 +50,7 @@ pub struct TwoPlayerStep {
 /// The farm environment with an adversarial error state moved by a second player.
 pub struct TwoPlayerFarmEnv {
     env: FarmEnv<Adversarial>,
-    /// The adversary's actions since the reset (for snapshots).
+    /// The adversary's action before each sensed reading since the reset (for snapshots).
     log: Vec<Vec<f32>>,
 }
 
@@ -78,21 +84,7 @@ impl TwoPlayerFarmEnv {
         Adversarial::action_len(self.env.n_turbines())
     }
 
-    /// Start an episode; returns [protagonist (sensed), adversary (clean)] observations, which
-    /// are equal because the errors start at zero.
-    pub fn reset(&mut self, seed: Option<u64>) -> Result<([Vec<f32>; 2], StepInfo), EnvError> {
-        let (obs, info) = self.env.reset(seed)?;
-        self.log.clear();
-        Ok(([obs, info.clean_obs.clone()], info))
-    }
-
-    /// One simultaneous step (see the module docs for the timing).
-    pub fn step(
-        &mut self,
-        protagonist: &[f32],
-        adversary: &[f32],
-    ) -> Result<TwoPlayerStep, EnvError> {
-        self.env.check_action(protagonist, "protagonist")?;
+    fn check_adversary(&self, adversary: &[f32]) -> Result<(), EnvError> {
         let expected = self.adversary_action_len();
         if adversary.len() != expected {
             return Err(EnvError::ActionLength {
@@ -107,21 +99,87 @@ impl TwoPlayerFarmEnv {
                 index,
             });
         }
+        Ok(())
+    }
+
+    fn move_errors(&mut self, adversary: &[f32]) {
         self.env.model_mut().apply_action(adversary);
         self.log.push(adversary.to_vec());
-        let r = self.env.step(protagonist)?;
+    }
+
+    /// Simultaneous form: start an episode; returns [protagonist (sensed), adversary (clean)]
+    /// observations, equal because the errors start at zero.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<([Vec<f32>; 2], StepInfo), EnvError> {
+        self.env.reset_unsensed(seed)?;
+        self.log.clear();
+        self.move_errors(&vec![0.0; self.adversary_action_len()]);
+        self.env.sense_pending();
+        let info = self.env.info();
+        Ok((
+            [self.env.observation().to_vec(), info.clean_obs.clone()],
+            info,
+        ))
+    }
+
+    /// Simultaneous form: one step with both players' actions (see the module docs).
+    pub fn step(
+        &mut self,
+        protagonist: &[f32],
+        adversary: &[f32],
+    ) -> Result<TwoPlayerStep, EnvError> {
+        self.env.check_action(protagonist, "protagonist")?;
+        self.check_adversary(adversary)?;
+        let reward = self.env.advance(protagonist)?;
+        self.move_errors(adversary);
+        self.env.sense_pending();
+        let info = self.env.info();
         Ok(TwoPlayerStep {
-            protagonist_obs: r.obs,
-            adversary_obs: r.info.clean_obs.clone(),
-            rewards: [r.reward, -r.reward],
-            terminated: r.terminated,
-            truncated: r.truncated,
-            info: r.info,
+            protagonist_obs: self.env.observation().to_vec(),
+            adversary_obs: info.clean_obs.clone(),
+            rewards: [reward, -reward],
+            terminated: false,
+            truncated: self.env.is_over(),
+            info,
         })
     }
-}
 
-impl TwoPlayerFarmEnv {
+    /// Sequential form: start an episode and return step 0's clean observation (the
+    /// adversary's); its reading waits for [`TwoPlayerFarmEnv::sense`].
+    pub fn reset_sequential(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
+        self.env.reset_unsensed(seed)?;
+        self.log.clear();
+        Ok(self.env.clean_observation().to_vec())
+    }
+
+    /// Sequential form, the adversary's move: change the error state and sense the pending
+    /// reading; returns the protagonist's observation of this step and the step's info.
+    pub fn sense(&mut self, adversary: &[f32]) -> Result<(Vec<f32>, StepInfo), EnvError> {
+        if self.env.twin().is_none() {
+            return Err(EnvError::NotReset);
+        }
+        if !self.env.is_pending() {
+            return Err(EnvError::OutOfTurn(
+                "this step's reading is already sensed: the protagonist moves next",
+            ));
+        }
+        self.check_adversary(adversary)?;
+        self.move_errors(adversary);
+        self.env.sense_pending();
+        Ok((self.env.observation().to_vec(), self.env.info()))
+    }
+
+    /// Sequential form, the protagonist's move: turn, advance and take the next reading;
+    /// returns its clean observation (the adversary's next input), the reward r and whether
+    /// the episode is truncated.
+    pub fn advance(&mut self, protagonist: &[f32]) -> Result<(Vec<f32>, f64, bool), EnvError> {
+        let reward = self.env.advance(protagonist)?;
+        Ok((
+            self.env.clean_observation().to_vec(),
+            reward,
+            self.env.is_over(),
+        ))
+    }
+
     /// The snapshot of the game (both players' actions since the reset).
     pub fn snapshot(&self) -> EnvSnapshot {
         EnvSnapshot {
@@ -132,14 +190,19 @@ impl TwoPlayerFarmEnv {
 
     /// Restore a snapshot of [`TwoPlayerFarmEnv::snapshot`] by replaying the episode.
     pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
-        if snapshot.adversary_actions.len() != snapshot.actions.len() {
+        let n = snapshot.actions.len();
+        let sensed = match snapshot.phase {
+            0 => 0,
+            1 => n + 1,
+            _ => n,
+        };
+        let adv = &snapshot.adversary_actions;
+        if adv.len() != sensed {
             return Err(EnvError::Snapshot(format!(
-                "{} protagonist but {} adversary actions",
-                snapshot.actions.len(),
-                snapshot.adversary_actions.len()
+                "{} adversary actions for {sensed} sensed readings",
+                adv.len()
             )));
         }
-        let adv = &snapshot.adversary_actions;
         let len = self.adversary_action_len();
         if let Some(a) = adv.iter().find(|a| a.len() != len) {
             return Err(EnvError::Snapshot(format!(
@@ -154,74 +217,63 @@ impl TwoPlayerFarmEnv {
     }
 }
 
-/// The protagonist learns; the errors come from a frozen adversary policy acting on the clean
-/// observation (deterministically).
-pub struct AgainstAdversary<P> {
-    game: TwoPlayerFarmEnv,
-    adversary: P,
-    clean: Vec<f32>,
-    action: Vec<f32>,
+/// The protagonist learns; the errors come from a frozen adversary policy that sees the clean
+/// observation of each step and moves the error state before that step's reading is sensed
+/// (sequential order, module docs).
+pub struct AgainstAdversary<P: Policy> {
+    env: FarmEnv<PolicyAdversary<P>>,
 }
 
 impl<P: Policy> AgainstAdversary<P> {
-    /// `adversary` plays the error state of `game`.
-    pub fn new(game: TwoPlayerFarmEnv, adversary: P) -> Self {
-        let action = vec![0.0; game.adversary_action_len()];
-        Self {
-            game,
-            adversary,
-            clean: Vec::new(),
-            action,
-        }
+    /// `adversary` plays an error state with the bounds of `config.errors`.
+    pub fn new(
+        turbine: Turbine,
+        layout: Layout,
+        config: EnvConfig,
+        adversary: P,
+    ) -> Result<Self, ConfigError> {
+        let model = PolicyAdversary::new(Adversarial::new(&config.errors)?, adversary, "adversary");
+        Ok(Self {
+            env: FarmEnv::new(turbine, layout, config, model)?,
+        })
     }
 
-    /// The game.
-    pub fn game(&self) -> &TwoPlayerFarmEnv {
-        &self.game
+    /// The environment (its error model holds the adversary and its error state).
+    pub fn env(&self) -> &FarmEnv<PolicyAdversary<P>> {
+        &self.env
     }
 }
 
 impl<P: Policy> Environment for AgainstAdversary<P> {
     fn observation_len(&self) -> usize {
-        self.game.observation_len()
+        self.env.observation_len()
     }
     fn action_len(&self) -> usize {
-        self.game.protagonist_action_len()
+        self.env.action_len()
     }
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
-        let ([sensed, clean], info) = self.game.reset(seed)?;
-        self.clean = clean;
-        Ok((sensed, info))
+        self.env.reset(seed)
     }
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
-        self.game.env.check_action(action, "protagonist")?;
-        self.adversary.act(&self.clean, &mut self.action);
-        let s = self.game.step(action, &self.action)?;
-        self.clean = s.adversary_obs;
-        Ok(StepResult {
-            obs: s.protagonist_obs,
-            reward: s.rewards[0],
-            terminated: s.terminated,
-            truncated: s.truncated,
-            info: s.info,
-        })
+        self.env.step(action)
     }
     fn snapshot(&self) -> EnvSnapshot {
-        self.game.snapshot()
+        self.env.snapshot()
     }
     fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
-        self.game.restore(snapshot)?;
-        self.clean = self.game.env.clean_observation().to_vec();
-        Ok(())
+        Environment::restore(&mut self.env, snapshot)
     }
 }
 
 /// The adversary learns against a frozen protagonist policy acting on the sensed observation;
-/// it observes the clean observation and is rewarded −r.
+/// it observes the clean observation and is rewarded −r (sequential order: its action moves
+/// the error state before the reading it saw is sensed).
+///
+/// The info of a step has that step's truth, powers and reward; its sensed readings and errors
+/// are those of the previous step's reading (the new one is sensed on the next move).
 pub struct AgainstProtagonist<P> {
     game: TwoPlayerFarmEnv,
     protagonist: P,
-    sensed: Vec<f32>,
     action: Vec<f32>,
 }
 
@@ -232,7 +284,6 @@ impl<P: Policy> AgainstProtagonist<P> {
         Self {
             game,
             protagonist,
-            sensed: Vec::new(),
             action,
         }
     }
@@ -251,30 +302,31 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
         self.game.adversary_action_len()
     }
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
-        let ([sensed, clean], info) = self.game.reset(seed)?;
-        self.sensed = sensed;
-        Ok((clean, info))
+        let clean = self.game.reset_sequential(seed)?;
+        Ok((clean, self.game.env.info()))
     }
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
-        self.game.env.check_action(&self.action, "protagonist")?;
-        self.protagonist.act(&self.sensed, &mut self.action);
-        let s = self.game.step(&self.action, action)?;
-        self.sensed = s.protagonist_obs;
+        if self.game.env.is_over() {
+            return Err(EnvError::EpisodeOver {
+                steps: self.game.env.episode_step(),
+            });
+        }
+        let (sensed, _) = self.game.sense(action)?;
+        self.protagonist.act(&sensed, &mut self.action);
+        let (clean, reward, truncated) = self.game.advance(&self.action)?;
         Ok(StepResult {
-            obs: s.adversary_obs,
-            reward: s.rewards[1],
-            terminated: s.terminated,
-            truncated: s.truncated,
-            info: s.info,
+            obs: clean,
+            reward: -reward,
+            terminated: false,
+            truncated,
+            info: self.game.env.info(),
         })
     }
     fn snapshot(&self) -> EnvSnapshot {
         self.game.snapshot()
     }
     fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
-        self.game.restore(snapshot)?;
-        self.sensed = self.game.env.observation().to_vec();
-        Ok(())
+        self.game.restore(snapshot)
     }
 }
 

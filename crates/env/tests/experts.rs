@@ -7,7 +7,7 @@ mod common;
 use common::{clean_env, config};
 use env::{
     run_expert, AgainstAdversary, ConstantPolicy, Environment, Expert, Greedy, PyWakeExpert,
-    TwoPlayerFarmEnv, STANDARD_INFLOWS as INFLOWS,
+    STANDARD_INFLOWS as INFLOWS,
 };
 use physics::{Layout, Turbine};
 
@@ -64,9 +64,13 @@ fn pywake_expert_front_row_uses_only_the_free_stream_turbine() {
 /// One 200-step episode of the PyWake expert against a constant-drift adversary (error
 /// changes in the order [T0 ws, T0 wd, T0 yaw, T0 power, T1 …], each ±1 = 0.1·b per step).
 fn against_drift(ws: f64, wd: f64, drift: Vec<f32>) -> f64 {
-    let game =
-        TwoPlayerFarmEnv::new(Turbine::v80(), Layout::paper(80.0), config(ws, wd, 200)).unwrap();
-    let mut env = AgainstAdversary::new(game, ConstantPolicy(drift));
+    let mut env = AgainstAdversary::new(
+        Turbine::v80(),
+        Layout::paper(80.0),
+        config(ws, wd, 200),
+        ConstantPolicy(drift),
+    )
+    .unwrap();
     gain(&mut env, &mut pywake())
 }
 

@@ -7,8 +7,8 @@ mod common;
 use common::clean_env;
 use env::{
     Adversarial, AgainstAdversary, AgainstProtagonist, ConstantPolicy, EnvConfig, Environment,
-    ErrorConfig, ErrorModel, FarmEnv, FnPolicy, InflowConfig, PolicyAdversary, Procedural,
-    TwoPlayerFarmEnv, N_SIGNALS,
+    ErrorConfig, ErrorModel, FarmEnv, FnPolicy, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
+    N_SIGNALS,
 };
 use physics::{Layout, Turbine};
 use proptest::prelude::*;
@@ -168,55 +168,107 @@ fn the_history_keeps_what_was_sensed() {
     }
 }
 
+/// A frozen adversary that reacts to the clean observation (current entries of each group).
+fn drift(obs: &[f32], a: &mut [f32]) {
+    for (k, v) in a.iter_mut().enumerate() {
+        *v = (obs[k * 11 + 10] * 3.0 + 0.5).sin();
+    }
+}
+
+fn prot(k: usize) -> [f32; 2] {
+    [((k as f32) * 0.3).cos(), 0.2]
+}
+
 #[test]
-fn the_views_play_the_same_game() {
-    // A frozen adversary through AgainstAdversary, the same policy as a PolicyAdversary error
-    // model, and the two-player step driven by hand give the same episode bit for bit.
-    let drift = |obs: &[f32], a: &mut [f32]| {
-        for (k, v) in a.iter_mut().enumerate() {
-            *v = (obs[k * 11 + 10] * 3.0 + 0.5).sin();
-        }
-    };
-    let cfg = EnvConfig {
-        inflow: InflowConfig::default(),
-        ..short(25)
-    };
-    let prot = |k: usize| [((k as f32) * 0.3).cos(), 0.2];
-    let mut view = AgainstAdversary::new(game(cfg.clone()), FnPolicy(drift));
+fn the_views_play_the_sequential_game() {
+    // The adversary sees the clean O_t and moves the errors before reading t is sensed; the
+    // protagonist acts on the sensed Ô_t. AgainstAdversary, a PolicyAdversary error model and
+    // the sequential calls driven by hand give the same episode bit for bit.
+    let cfg = short(25);
+    let mut view = AgainstAdversary::new(
+        Turbine::v80(),
+        Layout::paper(80.0),
+        cfg.clone(),
+        FnPolicy(drift),
+    )
+    .unwrap();
     let model = PolicyAdversary::new(Adversarial::paper(), FnPolicy(drift), "drift");
     let mut farm = FarmEnv::new(Turbine::v80(), Layout::paper(80.0), cfg.clone(), model).unwrap();
     let mut g = game(cfg.clone());
-    let (o1, _) = view.reset(Some(11)).unwrap();
-    let (o2, _) = farm.reset(Some(11)).unwrap();
-    let ([o3, mut clean], _) = g.reset(Some(11)).unwrap();
-    assert_eq!((&o1, &o1), (&o2, &o3));
     let mut adv = vec![0.0f32; 8];
+    let (o1, i1) = view.reset(Some(11)).unwrap();
+    let (o2, _) = farm.reset(Some(11)).unwrap();
+    let clean = g.reset_sequential(Some(11)).unwrap();
+    drift(&clean, &mut adv);
+    let (o3, _) = g.sense(&adv).unwrap();
+    assert_eq!((&o1, &o1), (&o2, &o3));
+    assert_ne!(
+        o1, i1.clean_obs,
+        "the adversary's first move corrupts step 0"
+    );
     for k in 0..25 {
         let r1 = view.step(&prot(k)).unwrap();
         let r2 = farm.step(&prot(k)).unwrap();
+        let (clean, r, truncated) = g.advance(&prot(k)).unwrap();
         drift(&clean, &mut adv);
-        let r3 = g.step(&prot(k), &adv).unwrap();
-        clean = r3.adversary_obs.clone();
+        let (o3, _) = g.sense(&adv).unwrap();
         assert_eq!(r1.obs, r2.obs, "step {k}");
-        assert_eq!(r1.obs, r3.protagonist_obs, "step {k}");
-        assert_eq!(r1.reward, r3.rewards[0]);
+        assert_eq!(r1.obs, o3, "step {k}");
+        assert_eq!(r1.info.clean_obs, clean);
+        assert_eq!((r1.reward, r1.truncated), (r, truncated));
         assert_eq!(r1.info.errors, r2.info.errors);
     }
-    assert!(farm.model().adversarial().state()[0][1] != 0.0);
+    assert!(view.step(&prot(0)).is_err());
 
     // The adversary's view: clean observations and −r, against a frozen protagonist.
-    let mut adv_view = AgainstProtagonist::new(game(cfg.clone()), ConstantPolicy(vec![1.0, 0.0]));
+    let frozen = [1.0f32, 0.0];
+    let mut adv_view = AgainstProtagonist::new(game(cfg.clone()), ConstantPolicy(frozen.to_vec()));
     let mut g = game(cfg);
     let (oc, _) = adv_view.reset(Some(5)).unwrap();
-    let ([_, c], _) = g.reset(Some(5)).unwrap();
-    assert_eq!(oc, c);
-    for _ in 0..10 {
-        let a = [0.5f32, 1.0, -1.0, 0.2, 0.0, 1.0, 0.3, -0.4];
+    assert_eq!(oc, g.reset_sequential(Some(5)).unwrap());
+    for k in 0..25 {
+        let a = [0.5f32, 1.0, -1.0, 0.2, 0.0, 1.0, 0.3, -(k as f32) / 25.0];
         let r = adv_view.step(&a).unwrap();
-        let s = g.step(&[1.0, 0.0], &a).unwrap();
-        assert_eq!(r.obs, s.adversary_obs);
-        assert_eq!(r.reward, s.rewards[1]);
-        assert_eq!(r.reward, -s.rewards[0]);
+        g.sense(&a).unwrap();
+        let (clean, reward, truncated) = g.advance(&frozen).unwrap();
+        assert_eq!(r.obs, clean);
+        assert_eq!(r.reward, -reward);
+        assert_eq!(r.truncated, truncated);
+    }
+    assert!(matches!(
+        adv_view.step(&[0.0; 8]),
+        Err(env::EnvError::EpisodeOver { .. })
+    ));
+    // Out of turn in the sequential game is an error, not a panic.
+    let mut g = game(short(3));
+    assert!(g.sense(&[0.0; 8]).is_err());
+    g.reset_sequential(Some(1)).unwrap();
+    assert!(g.advance(&[0.0, 0.0]).is_err());
+    g.sense(&[0.0; 8]).unwrap();
+    assert!(g.sense(&[0.0; 8]).is_err());
+}
+
+#[test]
+fn the_simultaneous_step_is_the_sequential_game_with_a_one_reading_delay() {
+    // step(p, a) = advance(p) then sense(a): the adversary's action chosen on O_t reaches
+    // the reading of t + 1.
+    let mut sim = game(short(12));
+    let mut seq = game(short(12));
+    let ([o, c], _) = sim.reset(Some(8)).unwrap();
+    assert_eq!(o, c, "no adversary move before step 0");
+    seq.reset_sequential(Some(8)).unwrap();
+    assert_eq!(seq.sense(&[0.0; 8]).unwrap().0, o);
+    let mut adv = vec![0.0f32; 8];
+    let mut clean = c;
+    for k in 0..12 {
+        drift(&clean, &mut adv);
+        let s = sim.step(&prot(k), &adv).unwrap();
+        let (c2, r, _) = seq.advance(&prot(k)).unwrap();
+        let (o2, _) = seq.sense(&adv).unwrap();
+        assert_eq!(s.protagonist_obs, o2);
+        assert_eq!(s.adversary_obs, c2);
+        assert_eq!(s.rewards, [r, -r]);
+        clean = s.adversary_obs;
     }
 }
 
@@ -291,22 +343,58 @@ fn a_snapshot_restores_the_environment_exactly() {
             *v = (obs[k * 11 + 10] * 5.0).cos();
         }
     };
-    let mut live = AgainstAdversary::new(game(short(8)), FnPolicy(drift));
+    let mk = || {
+        AgainstAdversary::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            short(8),
+            FnPolicy(drift),
+        )
+        .unwrap()
+    };
+    let mut live = mk();
     live.reset(Some(4)).unwrap();
     for k in 0..4 {
         live.step(&prot(k)).unwrap();
     }
     let snap = live.snapshot();
-    assert_eq!(snap.adversary_actions.len(), 4);
-    let mut copy = AgainstAdversary::new(game(short(8)), FnPolicy(drift));
+    let mut copy = mk();
     copy.restore(&snap).unwrap();
     for k in 4..8 {
         assert_eq!(copy.step(&prot(k)).unwrap(), live.step(&prot(k)).unwrap());
     }
     assert_eq!(
-        copy.game().env().model().state(),
-        live.game().env().model().state()
+        copy.env().model().adversarial().state(),
+        live.env().model().adversarial().state()
     );
+
+    // The sequential game mid-step (a reading pending), through the adversary's view.
+    let mk = || {
+        AgainstProtagonist::new(
+            game(short(8)),
+            FnPolicy(|o: &[f32], a: &mut [f32]| {
+                a[0] = o[10];
+                a[1] = -o[54];
+            }),
+        )
+    };
+    let adv = |k: usize| -> Vec<f32> { (0..8).map(|j| ((k * 8 + j) as f32).sin()).collect() };
+    let mut live = mk();
+    live.reset(Some(6)).unwrap();
+    for k in 0..3 {
+        live.step(&adv(k)).unwrap();
+    }
+    let snap = live.snapshot();
+    assert_eq!(
+        (snap.phase, snap.actions.len(), snap.adversary_actions.len()),
+        (2, 3, 3)
+    );
+    let mut copy = mk();
+    copy.restore(&env::EnvSnapshot::from_bytes(&snap.to_bytes()).unwrap())
+        .unwrap();
+    for k in 3..8 {
+        assert_eq!(copy.step(&adv(k)).unwrap(), live.step(&adv(k)).unwrap());
+    }
     // A two-player snapshot does not fit a one-player env; garbage is rejected.
     assert!(Environment::restore(&mut procedural_env(short(8)), &snap).is_err());
     assert!(env::EnvSnapshot::from_bytes(&bytes[..bytes.len() - 1]).is_err());
