@@ -11,8 +11,9 @@
 //!   uncontrolled warm-up steps until every history slot and reward-window entry holds a real
 //!   measurement, and returns the first observation.
 //! * [`FarmEnv::step`] takes one action a ∈ [−1, 1] per turbine (clipped): the turbine turns by
-//!   2a° over the 10 s agent step at 1° per 5 s DWM step; the next readings are taken,
-//!   corrupted once and stored; the reward is r = mean(P_farm)/mean(P_baseline) − 1 over the
+//!   2a° over the 10 s agent step at 1° per 5 s DWM step; the next readings are taken (the
+//!   clean observation is built), the error model sees the clean observation (a frozen
+//!   adversary moves here) and corrupts the readings once; both are stored; the reward is r = mean(P_farm)/mean(P_baseline) − 1 over the
 //!   last 10 agent steps. `terminated` is always false; after `episode_steps` (200) steps the
 //!   episode is `truncated` and the next call must be a reset.
 //!
