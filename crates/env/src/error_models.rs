@@ -332,6 +332,9 @@ impl Adversarial {
     }
 
     /// Move the error state by one action (clipped to [−1, 1]; a non-finite entry counts as 0).
+    ///
+    /// # Panics
+    /// If `delta` does not hold 4 entries per turbine of the last reset.
     pub fn apply_action(&mut self, delta: &[f32]) {
         assert_eq!(
             delta.len(),

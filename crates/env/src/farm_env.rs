@@ -423,7 +423,7 @@ impl<M: ErrorModel> FarmEnv<M> {
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
         self.reset_unsensed(seed)?;
         self.sense_pending();
-        Ok((self.obs.clone(), self.info()))
+        Ok((self.obs.clone(), self.current_info()))
     }
 
     /// Whether the episode has reached its length (the next call must be a reset).
@@ -465,7 +465,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             reward,
             terminated: false,
             truncated: self.is_over(),
-            info: self.info(),
+            info: self.current_info(),
         })
     }
 
@@ -626,8 +626,13 @@ impl<M: ErrorModel> FarmEnv<M> {
     }
 
     /// The information of the latest step (its sensed fields are those of the latest sensed
-    /// reading).
-    pub fn info(&self) -> StepInfo {
+    /// reading); `None` before the first reset.
+    pub fn info(&self) -> Option<StepInfo> {
+        self.twin.as_ref().map(|_| self.current_info())
+    }
+
+    /// [`FarmEnv::info`] of a running episode.
+    pub(crate) fn current_info(&self) -> StepInfo {
         let twin = self.twin.as_ref().expect("reset first");
         let s = self.last.as_ref().expect("reset first");
         StepInfo {

@@ -148,6 +148,9 @@ pub fn observation_len(n_turbines: usize, history: usize) -> usize {
 
 /// Index of (turbine, signal, age) in the observation (see the module docs); age 0 is the
 /// current step, age `history` the oldest.
+///
+/// # Panics
+/// If `age > history`.
 pub fn observation_index(history: usize, turbine: usize, signal: Signal, age: usize) -> usize {
     assert!(age <= history, "age {age} beyond the history of {history}");
     let group = history + 1;
@@ -158,6 +161,9 @@ pub fn observation_index(history: usize, turbine: usize, signal: Signal, age: us
 /// group for each (turbine, signal) is `[m9, m9, m1, …, m8, m0]` with `m9` the newest of its
 /// 10-entry deque (framework-spec §1.5): WindGym's slot 0 and 1 hold age 0, slot k + 1 (k = 1…8)
 /// age 9 − k, slot 10 age 9. Our oldest entry (age 10) has no place in WindGym's vector.
+///
+/// # Panics
+/// If `obs` is not an observation with a history of 10 for `n_turbines`.
 pub fn windgym_order(obs: &[f32], n_turbines: usize) -> Vec<f32> {
     const H: usize = 10;
     assert_eq!(
@@ -194,7 +200,10 @@ pub struct History {
 }
 
 impl History {
-    /// An empty history of `history` previous steps (≥ 1) for `n_turbines`.
+    /// An empty history of `history` previous steps for `n_turbines`.
+    ///
+    /// # Panics
+    /// If `history` is 0 (configurations are checked before: `history` must be ≥ 1).
     pub fn new(n_turbines: usize, history: usize) -> Self {
         assert!(history >= 1, "the history holds at least one previous step");
         Self {

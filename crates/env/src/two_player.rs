@@ -114,7 +114,7 @@ impl TwoPlayerFarmEnv {
         self.log.clear();
         self.move_errors(&vec![0.0; self.adversary_action_len()]);
         self.env.sense_pending();
-        let info = self.env.info();
+        let info = self.env.current_info();
         Ok((
             [self.env.observation().to_vec(), info.clean_obs.clone()],
             info,
@@ -132,7 +132,7 @@ impl TwoPlayerFarmEnv {
         let reward = self.env.advance(protagonist)?;
         self.move_errors(adversary);
         self.env.sense_pending();
-        let info = self.env.info();
+        let info = self.env.current_info();
         Ok(TwoPlayerStep {
             protagonist_obs: self.env.observation().to_vec(),
             adversary_obs: info.clean_obs.clone(),
@@ -165,7 +165,7 @@ impl TwoPlayerFarmEnv {
         self.check_adversary(adversary)?;
         self.move_errors(adversary);
         self.env.sense_pending();
-        Ok((self.env.observation().to_vec(), self.env.info()))
+        Ok((self.env.observation().to_vec(), self.env.current_info()))
     }
 
     /// Sequential form, the protagonist's move: turn, advance and take the next reading;
@@ -303,7 +303,7 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
     }
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
         let clean = self.game.reset_sequential(seed)?;
-        Ok((clean, self.game.env.info()))
+        Ok((clean, self.game.env.current_info()))
     }
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
         if self.game.env.is_over() {
@@ -319,7 +319,7 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
             reward: -reward,
             terminated: false,
             truncated,
-            info: self.game.env.info(),
+            info: self.game.env.current_info(),
         })
     }
     fn snapshot(&self) -> EnvSnapshot {

@@ -30,7 +30,10 @@ pub struct VecEnv<E> {
 }
 
 impl<E: Environment> VecEnv<E> {
-    /// The vector of `envs` (at least one; all with the same observation and action lengths).
+    /// The vector of `envs`.
+    ///
+    /// # Panics
+    /// If `envs` is empty or the copies' observation or action lengths differ.
     pub fn new(envs: Vec<E>) -> Self {
         assert!(!envs.is_empty(), "a vector of at least one environment");
         let (o, a) = (envs[0].observation_len(), envs[0].action_len());
