@@ -25,6 +25,10 @@ pub enum Command {
     Optimize(OptimizeArgs),
     /// Time-domain DWM simulation of the farm and its zero-yaw baseline; CSV and pictures.
     Simulate(SimulateArgs),
+    /// Co-train protagonists and adversaries (Arms Race or Synthetic Self-Play).
+    Train(TrainArgs),
+    /// Every protagonist of a run against every environment of it (five standard inflows).
+    Gauntlet(GauntletArgs),
     /// Throughput figures (DESIGN §4), as one JSON object with --json.
     Bench(BenchArgs),
     /// The paper end to end (with --quick: a small budget, a few minutes).
@@ -144,6 +148,42 @@ pub enum NoiseKind {
     Clean,
     /// White noise plus an episodic bias per sensor (paper Table 1).
     Procedural,
+}
+
+/// `windarena train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Paradigm.
+    #[arg(long, value_enum, default_value_t = crate::train::Method::ArmsRace)]
+    pub method: crate::train::Method,
+    /// Generations (one protagonist and one adversary each).
+    #[arg(long, default_value_t = 10)]
+    pub generations: usize,
+    /// Environment steps per training run.
+    #[arg(long, default_value_t = 250_000)]
+    pub steps: u64,
+    /// Run seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Parallel environments.
+    #[arg(long, default_value_t = 6)]
+    pub n_envs: usize,
+    /// Rollout length per environment.
+    #[arg(long, default_value_t = 512)]
+    pub n_steps: usize,
+    /// Run directory (models, manifest); an existing one is resumed.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `windarena gauntlet`.
+#[derive(Debug, Args)]
+pub struct GauntletArgs {
+    /// Run directory written by `windarena train`.
+    pub dir: PathBuf,
+    /// Print the matrix as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `windarena bench`.

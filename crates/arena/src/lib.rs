@@ -5,6 +5,7 @@ pub mod commands;
 pub mod error;
 pub mod figures;
 pub mod learn;
+pub mod train;
 
 use anyhow::Result;
 use cli::{Cli, Command};
@@ -15,6 +16,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Steady(a) => commands::steady::run(&a),
         Command::Optimize(a) => commands::optimize::run(&a),
         Command::Simulate(a) => commands::simulate::run(&a),
+        Command::Train(a) => commands::train::run(&a),
+        Command::Gauntlet(a) => commands::gauntlet::run(&a),
         Command::Bench(a) => commands::bench::run(&a),
         Command::Paper(a) => commands::paper::run(&a),
     }

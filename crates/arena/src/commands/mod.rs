@@ -2,7 +2,9 @@
 
 pub mod bench;
 pub mod farm;
+pub mod gauntlet;
 pub mod optimize;
 pub mod paper;
 pub mod simulate;
 pub mod steady;
+pub mod train;

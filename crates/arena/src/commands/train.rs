@@ -1,0 +1,43 @@
+//! `windarena train`: one co-training run into a run directory.
+
+use crate::cli::TrainArgs;
+use crate::train::{train_run, RunConfig};
+use crate::usage;
+use anyhow::Result;
+
+/// Run the command.
+pub fn run(args: &TrainArgs) -> Result<()> {
+    if args.generations == 0 {
+        usage!("--generations must be at least 1");
+    }
+    if args.n_envs == 0 || args.n_steps == 0 {
+        usage!("--n-envs and --n-steps must be at least 1");
+    }
+    if args.steps < (args.n_envs * args.n_steps) as u64 {
+        usage!(
+            "--steps {} is less than one rollout (--n-envs {} × --n-steps {})",
+            args.steps,
+            args.n_envs,
+            args.n_steps
+        );
+    }
+    let cfg = RunConfig {
+        method: args.method,
+        generations: args.generations,
+        steps: args.steps,
+        seed: args.seed,
+        n_envs: args.n_envs,
+        n_steps: args.n_steps,
+        ..RunConfig::default()
+    };
+    let t0 = std::time::Instant::now();
+    let s = train_run(&cfg, &args.out)?;
+    eprintln!(
+        "{} protagonists and {} adversaries in {} ({:.1} s)",
+        s.protagonists.len(),
+        s.adversaries.len(),
+        args.out.display(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

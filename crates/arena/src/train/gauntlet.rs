@@ -1,0 +1,181 @@
+//! The gauntlet (DESIGN §1 "evaluation"): every protagonist of a run, plus the PyWake expert
+//! and Greedy, against every environment of the run (clean, procedural, each adversary), on
+//! the five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and
+//! standard error (ddof 1) of the power gain G over the five inflows.
+
+use super::frozen::{load, Frozen};
+use super::paradigm::model_stem;
+use anyhow::Result;
+use env::{
+    run_expert, run_policy, AgainstAdversary, Clean, EnvConfig, Environment, FarmEnv, Greedy,
+    InflowConfig, Procedural, PyWakeExpert, STANDARD_INFLOWS,
+};
+use physics::{Layout, Turbine};
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Who plays the protagonist.
+#[derive(Clone)]
+pub enum Agent {
+    /// A trained network.
+    Net(Box<Frozen>),
+    /// The PyWake-style expert.
+    PyWake,
+    /// Zero offsets.
+    Greedy,
+}
+
+/// What corrupts the sensors.
+#[derive(Clone)]
+pub enum Opponent {
+    /// No errors.
+    Clean,
+    /// Paper Table 1 noise.
+    Procedural,
+    /// A trained adversary.
+    Adversary(Box<Frozen>),
+}
+
+/// The matrix: rows are protagonists, columns environments.
+#[derive(Debug, Clone)]
+pub struct Gauntlet {
+    /// Row names (P0 …, PyWake, Greedy).
+    pub rows: Vec<String>,
+    /// Column names (clean, procedural, A0 …).
+    pub cols: Vec<String>,
+    /// Per cell the five gains, one per standard inflow.
+    pub gains: Vec<Vec<[f64; 5]>>,
+}
+
+impl Gauntlet {
+    /// Mean gain of a cell.
+    pub fn mean(&self, r: usize, c: usize) -> f64 {
+        self.gains[r][c].iter().sum::<f64>() / 5.0
+    }
+    /// Standard error (ddof 1) of a cell.
+    pub fn se(&self, r: usize, c: usize) -> f64 {
+        let m = self.mean(r, c);
+        let var = self.gains[r][c]
+            .iter()
+            .map(|g| (g - m).powi(2))
+            .sum::<f64>()
+            / 4.0;
+        (var / 5.0).sqrt()
+    }
+    /// The long CSV: one row per cell with mean, SE and the five per-inflow gains.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("protagonist,environment,mean_gain,se_gain");
+        for (ws, wd) in STANDARD_INFLOWS {
+            let _ = write!(s, ",gain_ws{ws}_wd{wd}");
+        }
+        s.push('\n');
+        for (r, row) in self.rows.iter().enumerate() {
+            for (c, col) in self.cols.iter().enumerate() {
+                let _ = write!(s, "{row},{col},{},{}", self.mean(r, c), self.se(r, c));
+                for g in &self.gains[r][c] {
+                    let _ = write!(s, ",{g}");
+                }
+                s.push('\n');
+            }
+        }
+        s
+    }
+}
+
+fn config_for(inflow: (f64, f64), seed: u64) -> EnvConfig {
+    EnvConfig {
+        inflow: InflowConfig::fixed(inflow.0, inflow.1),
+        seed,
+        ..EnvConfig::default()
+    }
+}
+
+fn play<E: Environment>(env: &mut E, agent: &Agent, seed: u64) -> Result<f64> {
+    let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
+    let trace = match agent {
+        Agent::Net(f) => run_policy(env, Some(seed), &mut (**f).clone())?,
+        Agent::PyWake => run_expert(
+            env,
+            Some(seed),
+            &mut PyWakeExpert::new(turbine, layout, 2.0),
+        )?,
+        Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(layout.len(), 2.0))?,
+    };
+    Ok(trace.power_gain())
+}
+
+/// G of `agent` against `opponent` at standard inflow `k` (the noise seed is `k`, the same
+/// for every cell, so that cells differ only in who plays).
+pub fn episode_gain(agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
+    let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
+    let cfg = config_for(STANDARD_INFLOWS[k], k as u64);
+    let seed = k as u64;
+    match opponent {
+        Opponent::Clean => play(
+            &mut FarmEnv::new(turbine, layout, cfg, Clean::new())?,
+            agent,
+            seed,
+        ),
+        Opponent::Procedural => {
+            let p = Procedural::new(&cfg.errors)?;
+            play(&mut FarmEnv::new(turbine, layout, cfg, p)?, agent, seed)
+        }
+        Opponent::Adversary(a) => play(
+            &mut AgainstAdversary::new(turbine, layout, cfg, (**a).clone())?,
+            agent,
+            seed,
+        ),
+    }
+}
+
+/// Evaluate `agents` × `opponents`, all cells and inflows in parallel.
+pub fn evaluate(agents: &[(String, Agent)], opponents: &[(String, Opponent)]) -> Result<Gauntlet> {
+    let tasks: Vec<(usize, usize, usize)> = (0..agents.len())
+        .flat_map(|r| (0..opponents.len()).flat_map(move |c| (0..5).map(move |k| (r, c, k))))
+        .collect();
+    let results: Vec<Result<f64>> = tasks
+        .par_iter()
+        .map(|&(r, c, k)| episode_gain(&agents[r].1, &opponents[c].1, k))
+        .collect();
+    let mut gains = vec![vec![[0.0; 5]; opponents.len()]; agents.len()];
+    for (&(r, c, k), g) in tasks.iter().zip(results) {
+        gains[r][c][k] = g?;
+    }
+    Ok(Gauntlet {
+        rows: agents.iter().map(|a| a.0.clone()).collect(),
+        cols: opponents.iter().map(|o| o.0.clone()).collect(),
+        gains,
+    })
+}
+
+/// The gauntlet of a run directory: its protagonists P0 … plus PyWake and Greedy, against
+/// clean, procedural and its adversaries A0 ….
+pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
+    let mut agents = vec![];
+    let mut opponents = vec![
+        ("clean".to_string(), Opponent::Clean),
+        ("procedural".to_string(), Opponent::Procedural),
+    ];
+    for n in 0.. {
+        let p = model_stem(dir, 'P', n);
+        if !p.with_extension("json").is_file() {
+            break;
+        }
+        agents.push((format!("P{n}"), Agent::Net(Box::new(load(&p)?))));
+        let a = model_stem(dir, 'A', n);
+        if a.with_extension("json").is_file() {
+            opponents.push((format!("A{n}"), Opponent::Adversary(Box::new(load(&a)?))));
+        }
+    }
+    anyhow::ensure!(
+        !agents.is_empty(),
+        "{} holds no trained models (expected {}): run `windarena train --out {}` first",
+        dir.display(),
+        model_stem(dir, 'P', 0).with_extension("json").display(),
+        dir.display()
+    );
+    agents.push(("PyWake".into(), Agent::PyWake));
+    agents.push(("Greedy".into(), Agent::Greedy));
+    evaluate(&agents, &opponents)
+}

@@ -1,0 +1,9 @@
+//! Co-training of protagonists and adversaries (DESIGN §1 "Arms Race / SSP"), and the
+//! gauntlet that scores every protagonist of a run against every environment of it.
+
+pub mod frozen;
+pub mod gauntlet;
+pub mod paradigm;
+
+pub use frozen::Frozen;
+pub use paradigm::{train_run, Method, RunConfig, RunSummary};

@@ -1,0 +1,281 @@
+//! Arms Race and Synthetic Self-Play (DESIGN §1; framework-spec §5.2, as the paper intends:
+//! the adversary's actions reach its training environment, unlike WindGym's D1).
+//!
+//! Generation n trains a protagonist P_n, then an adversary A_n against P_n frozen:
+//! - P_0 learns against procedural noise;
+//! - Arms Race: P_{n+1} learns against A_n only;
+//! - SSP: P_{n+1} learns against a uniform per-episode draw from {procedural, A_0 … A_n}.
+//!
+//! Every run starts from scratch. Models go to `DIR/models/{P,A}{n}.{safetensors,json}`,
+//! and `DIR/manifest.json` lists what is done; a rerun skips finished models (resume at
+//! model granularity).
+
+use super::frozen::{load, Frozen};
+use crate::learn::WindEnv;
+use anyhow::{Context, Result};
+use env::{
+    Adversarial, AgainstAdversary, AgainstProtagonist, AgainstZoo, EnvConfig, Environment,
+    ErrorModel, FarmEnv, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
+};
+use physics::{Layout, Turbine};
+use rl::{PpoConfig, PpoLearner, PpoTrainer};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The co-training paradigm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// P_{n+1} against A_n only.
+    ArmsRace,
+    /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode.
+    Ssp,
+}
+
+impl Method {
+    /// Name as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::ArmsRace => "arms-race",
+            Method::Ssp => "ssp",
+        }
+    }
+}
+
+/// One training run's settings; the defaults are the paper's.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunConfig {
+    /// Paradigm.
+    pub method: Method,
+    /// Generations (a protagonist and an adversary each).
+    pub generations: usize,
+    /// Environment steps per training run (paper: 250 000).
+    pub steps: u64,
+    /// Run seed; every model's seed derives from it.
+    pub seed: u64,
+    /// Parallel environments (paper: 6).
+    pub n_envs: usize,
+    /// Rollout length per environment (paper: 512).
+    pub n_steps: usize,
+    /// The game.
+    pub env: EnvConfig,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            method: Method::ArmsRace,
+            generations: 10,
+            steps: 250_000,
+            seed: 0,
+            n_envs: 6,
+            n_steps: 512,
+            env: EnvConfig::default(),
+        }
+    }
+}
+
+/// What a finished run produced.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// Protagonist checkpoints, P_0 first.
+    pub protagonists: Vec<PathBuf>,
+    /// Adversary checkpoints, A_0 first.
+    pub adversaries: Vec<PathBuf>,
+}
+
+/// Stem of model `kind` (`P` or `A`) of generation `n`.
+pub fn model_stem(dir: &Path, kind: char, n: usize) -> PathBuf {
+    dir.join("models").join(format!("{kind}{n}"))
+}
+
+fn exists(stem: &Path) -> bool {
+    stem.with_extension("json").is_file() && stem.with_extension("safetensors").is_file()
+}
+
+/// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
+fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
+    let mut z = seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Train one policy with PPO on `n_envs` copies of `make()`; log a line per few updates.
+fn train_policy<E: Environment + 'static>(
+    make: impl Fn() -> Result<E>,
+    cfg: &RunConfig,
+    seed: u64,
+    ent_coef: f32,
+    label: &str,
+) -> Result<PpoLearner> {
+    let ppo = PpoConfig {
+        n_steps: cfg.n_steps,
+        ent_coef,
+        seed,
+        ..PpoConfig::default()
+    };
+    let envs = (0..cfg.n_envs)
+        .map(|_| make().map(WindEnv::new))
+        .collect::<Result<Vec<_>>>()?;
+    let mut trainer = PpoTrainer::new(ppo, envs).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    let t0 = Instant::now();
+    let mut k = 0;
+    trainer
+        .train(cfg.steps, |log| {
+            k += 1;
+            if k % 10 == 1 {
+                eprintln!(
+                    "  {label}: update {k}, {:.0} steps/s, mean episode return {}",
+                    log.steps_per_s,
+                    log.mean_episode_return
+                        .map_or("–".into(), |r| format!("{r:.2}"))
+                );
+            }
+        })
+        .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    eprintln!("  {label}: done in {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(trainer.learner)
+}
+
+/// Train (or resume) a whole run into `dir`.
+pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
+    std::fs::create_dir_all(dir.join("models"))
+        .with_context(|| format!("cannot create {}", dir.display()))?;
+    let turbine = Turbine::v80();
+    let layout = Layout::paper(turbine.diameter());
+    let env_cfg = |seed: u64| EnvConfig {
+        seed,
+        ..cfg.env.clone()
+    };
+    let mut summary = RunSummary {
+        protagonists: vec![],
+        adversaries: vec![],
+    };
+    let t_run = Instant::now();
+    for n in 0..cfg.generations {
+        let p_stem = model_stem(dir, 'P', n);
+        if !exists(&p_stem) {
+            eprintln!("{} generation {n}: protagonist P{n}", cfg.method.name());
+            let seed = derive_seed(cfg.seed, 'P', n);
+            let learner = if n == 0 {
+                train_policy(
+                    || {
+                        Ok(FarmEnv::new(
+                            turbine.clone(),
+                            layout.clone(),
+                            env_cfg(seed),
+                            Procedural::new(&cfg.env.errors)?,
+                        )?)
+                    },
+                    cfg,
+                    seed,
+                    0.01,
+                    &format!("P{n}"),
+                )?
+            } else {
+                match cfg.method {
+                    Method::ArmsRace => {
+                        let adv = load(&model_stem(dir, 'A', n - 1))?;
+                        train_policy(
+                            || {
+                                Ok(AgainstAdversary::new(
+                                    turbine.clone(),
+                                    layout.clone(),
+                                    env_cfg(seed),
+                                    adv.clone(),
+                                )?)
+                            },
+                            cfg,
+                            seed,
+                            0.01,
+                            &format!("P{n}"),
+                        )?
+                    }
+                    Method::Ssp => {
+                        let advs = (0..n)
+                            .map(|k| load(&model_stem(dir, 'A', k)))
+                            .collect::<Result<Vec<Frozen>>>()?;
+                        train_policy(
+                            || {
+                                let mut pool: Vec<Box<dyn ErrorModel>> =
+                                    vec![Box::new(Procedural::new(&cfg.env.errors)?)];
+                                for (k, a) in advs.iter().enumerate() {
+                                    pool.push(Box::new(PolicyAdversary::new(
+                                        Adversarial::new(&cfg.env.errors)?,
+                                        a.clone(),
+                                        format!("A{k}"),
+                                    )));
+                                }
+                                Ok(AgainstZoo::against_zoo(
+                                    turbine.clone(),
+                                    layout.clone(),
+                                    env_cfg(seed),
+                                    pool,
+                                )?)
+                            },
+                            cfg,
+                            seed,
+                            0.01,
+                            &format!("P{n}"),
+                        )?
+                    }
+                }
+            };
+            learner
+                .save(&p_stem)
+                .map_err(|e| anyhow::anyhow!("cannot save P{n}: {e}"))?;
+        }
+        summary.protagonists.push(p_stem.clone());
+        let a_stem = model_stem(dir, 'A', n);
+        if !exists(&a_stem) {
+            eprintln!(
+                "{} generation {n}: adversary A{n} against P{n}",
+                cfg.method.name()
+            );
+            let prot = load(&p_stem)?;
+            let seed = derive_seed(cfg.seed, 'A', n);
+            let learner = train_policy(
+                || {
+                    let game =
+                        TwoPlayerFarmEnv::new(turbine.clone(), layout.clone(), env_cfg(seed))?;
+                    Ok(AgainstProtagonist::new(game, prot.clone()))
+                },
+                cfg,
+                seed,
+                0.0,
+                &format!("A{n}"),
+            )?;
+            learner
+                .save(&a_stem)
+                .map_err(|e| anyhow::anyhow!("cannot save A{n}: {e}"))?;
+        }
+        summary.adversaries.push(a_stem);
+        write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
+    }
+    Ok(summary)
+}
+
+fn write_manifest(cfg: &RunConfig, dir: &Path, s: &RunSummary, wall_s: f64) -> Result<()> {
+    let names = |v: &[PathBuf]| -> Vec<String> {
+        v.iter()
+            .map(|p| {
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect()
+    };
+    let m = json!({
+        "command": "train", "version": env!("CARGO_PKG_VERSION"),
+        "config": cfg, "protagonists": names(&s.protagonists), "adversaries": names(&s.adversaries),
+        "wall_s_this_invocation": wall_s,
+    });
+    let tmp = dir.join("manifest.json.tmp");
+    std::fs::write(&tmp, serde_json::to_string_pretty(&m)?)?;
+    std::fs::rename(&tmp, dir.join("manifest.json"))?;
+    Ok(())
+}

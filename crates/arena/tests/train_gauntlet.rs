@@ -1,0 +1,93 @@
+//! Co-training and the gauntlet end to end on a tiny budget (one rollout per model): models and
+//! manifest are written, a rerun resumes without retraining, and the gauntlet is well formed.
+
+use std::process::Command;
+
+fn windarena(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn arms_race_and_ssp_train_resume_and_run_the_gauntlet() {
+    let root = std::env::temp_dir().join(format!("windarena-train-{}", std::process::id()));
+    for method in ["arms-race", "ssp"] {
+        let dir = root.join(method);
+        let d = dir.to_str().unwrap();
+        let args = [
+            "train",
+            "--method",
+            method,
+            "--generations",
+            "2",
+            "--steps",
+            "1024",
+            "--n-envs",
+            "2",
+            "--n-steps",
+            "512",
+            "--seed",
+            "7",
+            "--out",
+            d,
+        ];
+        let out = windarena(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        for m in ["P0", "A0", "P1", "A1"] {
+            for ext in ["json", "safetensors"] {
+                assert!(
+                    dir.join("models").join(format!("{m}.{ext}")).is_file(),
+                    "{m}.{ext}"
+                );
+            }
+        }
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap())
+                .unwrap();
+        assert_eq!(manifest["protagonists"].as_array().unwrap().len(), 2);
+        assert_eq!(manifest["config"]["method"], method);
+        // A rerun finds every model and trains nothing.
+        let before = std::fs::metadata(dir.join("models/P1.safetensors"))
+            .unwrap()
+            .modified()
+            .unwrap();
+        let out = windarena(&args);
+        assert!(out.status.success());
+        assert!(!String::from_utf8_lossy(&out.stderr).contains("protagonist P"));
+        let after = std::fs::metadata(dir.join("models/P1.safetensors"))
+            .unwrap()
+            .modified()
+            .unwrap();
+        assert_eq!(before, after);
+    }
+    let dir = root.join("arms-race");
+    let out = windarena(&["gauntlet", dir.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cells: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    // (P0, P1, PyWake, Greedy) × (clean, procedural, A0, A1).
+    assert_eq!(cells.len(), 16);
+    for c in &cells {
+        let (m, se) = (c["mean"].as_f64().unwrap(), c["se"].as_f64().unwrap());
+        assert!(m.is_finite() && se.is_finite() && se >= 0.0, "{c}");
+        if c["protagonist"] == "Greedy" {
+            assert_eq!(m, 0.0, "Greedy is the baseline: {c}");
+        }
+        if c["protagonist"] == "PyWake" && c["environment"] == "clean" {
+            assert!(m > 0.1, "the clean expert gains: {c}");
+        }
+    }
+    let csv = std::fs::read_to_string(dir.join("gauntlet.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 17);
+    let out = windarena(&["gauntlet", root.join("nothing").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+}
