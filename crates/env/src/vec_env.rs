@@ -70,7 +70,8 @@ impl<E: Environment> VecEnv<E> {
         &self.envs
     }
 
-    /// Reset every copy; copy k is seeded with `seed + k` (its own streams).
+    /// Reset every copy; copy k is seeded with `seed + k` (its own streams), as Gymnasium's
+    /// vector environments do.
     pub fn reset(&mut self, seed: u64) -> Result<Vec<Vec<f32>>, EnvError> {
         self.envs
             .par_iter_mut()

@@ -399,3 +399,23 @@ fn a_snapshot_restores_the_environment_exactly() {
     assert!(Environment::restore(&mut procedural_env(short(8)), &snap).is_err());
     assert!(env::EnvSnapshot::from_bytes(&bytes[..bytes.len() - 1]).is_err());
 }
+
+#[test]
+fn a_procedural_bias_belongs_to_the_sensor_not_to_the_observation_entry() {
+    // Power has no white noise: every history entry of a power sensor carries the same
+    // episodic bias (WindGym draws one per entry, framework-spec D4).
+    let mut e = procedural_env(short(3));
+    for seed in 0..4 {
+        let (obs, info) = e.reset(Some(seed)).unwrap();
+        let bias = e.model().bias()[0][3];
+        for j in 33..44 {
+            // The sensed value is clipped to [−1, 1] like every entry.
+            let expected = (f64::from(info.clean_obs[j]) + bias / 1e6).clamp(-1.0, 1.0);
+            let got = f64::from(obs[j]);
+            assert!(
+                (got - expected).abs() < 1e-6,
+                "entry {j}: {got} vs {expected}"
+            );
+        }
+    }
+}
