@@ -1,13 +1,15 @@
 //! `windarena paper`: the paper end to end.
 //!
-//! What exists today is the physics stage: the paper's Figure 2 (the DWM flow field behind a
-//! yawed turbine), the yaw sweeps of both wake models and the PyWake-style expert's setpoints.
-//! The training, gauntlet and comparison stages (Arms Race, Synthetic Self-Play, Self-Play)
-//! are not built yet; `summary.md` says so rather than inventing numbers.
+//! Stages today: physics (the paper's Figure 2, the yaw sweeps of both wake models, the
+//! expert's setpoints); co-training by Arms Race and Synthetic Self-Play; each run's gauntlet.
+//! Self-Play, the cross-method comparison and the remaining figures are not built yet;
+//! `summary.md` says so rather than inventing numbers.
 
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
+use crate::train::gauntlet::{run_gauntlet, Gauntlet};
+use crate::train::{train_run, Method, RunConfig};
 use crate::usage;
 use anyhow::{Context, Result};
 use physics::dwm::{DwmConfig, DwmFarm, FlowField};
@@ -31,7 +33,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let layout = Layout::paper(turbine.diameter());
     let (ws, wd) = (6.5, 270.0);
     let step = if args.quick { 2 } else { 1 };
-    eprintln!("[1/3] DWM and steady-state yaw sweeps at ws {ws} m/s, wd {wd}°");
+    eprintln!("[1/4] DWM and steady-state yaw sweeps at ws {ws} m/s, wd {wd}°");
     let model = SteadyWakeModel::pywake_default(turbine.clone());
     let mut steady = model.farm(layout.clone());
     let inflow = Inflow::new(ws, wd);
@@ -86,7 +88,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         &out.join("yaw_sweep.png"),
     )?;
 
-    eprintln!("[2/3] PyWake-style expert setpoints");
+    eprintln!("[2/4] PyWake-style expert setpoints");
     let mut setpoints =
         String::from("wd,ws,setpoint_yaw_0,setpoint_yaw_1,power_opt_w,power_zero_yaw_w,gain\n");
     let opt = SerialRefine::default();
@@ -106,7 +108,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
     std::fs::write(out.join("expert_setpoints.csv"), &setpoints)?;
 
-    eprintln!("[3/3] Figure 2: DWM flow field behind the yawed upstream turbine");
+    eprintln!("[3/4] Figure 2: DWM flow field behind the yawed upstream turbine");
     let cfg = DwmConfig {
         all_wakes: true,
         ..DwmConfig::default()
@@ -124,6 +126,33 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         ),
         &out.join("flow_field.png"),
     )?;
+
+    // Co-training and gauntlets. --quick: 3 generations of 4 rollouts (6 × 512) per model.
+    let (generations, steps) = if args.quick {
+        (3, 12_288)
+    } else {
+        (10, 250_000)
+    };
+    let mut runs: Vec<(Method, Gauntlet, f64)> = vec![];
+    for method in [Method::ArmsRace, Method::Ssp] {
+        eprintln!(
+            "[4/4] {}: {generations} generations × {steps} steps per model",
+            method.name()
+        );
+        let t0 = Instant::now();
+        let cfg = RunConfig {
+            method,
+            generations,
+            steps,
+            seed: 0,
+            ..RunConfig::default()
+        };
+        let dir = out.join(method.name());
+        train_run(&cfg, &dir)?;
+        let g = run_gauntlet(&dir)?;
+        std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
+        runs.push((method, g, t0.elapsed().as_secs_f64()));
+    }
 
     let mut md = String::new();
     writeln!(
@@ -156,14 +185,41 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "## Training, gauntlet and comparison\n")?;
-    writeln!(md, "Not built yet: Arms Race, Synthetic Self-Play and Self-Play training, the gauntlet and the cross-method comparison come with the co-training issue. No training numbers are reported until they are measured.")?;
+    writeln!(md, "## Co-training and gauntlets\n")?;
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000). Power gain G = mean(P_agent)/mean(P_base) − 1 over 200 agent steps, mean ± SE over the five standard inflows; worst case = the row's minimum over procedural noise and the adversaries.\n")?;
+    for (method, g, wall) in &runs {
+        writeln!(md, "### {} ({:.0} s)\n", method.name(), wall)?;
+        write!(md, "| protagonist |")?;
+        for c in &g.cols {
+            write!(md, " {c} |")?;
+        }
+        writeln!(md, " worst case |")?;
+        writeln!(md, "|---|{}---|", "---|".repeat(g.cols.len()))?;
+        for (r, row) in g.rows.iter().enumerate() {
+            write!(md, "| {row} |")?;
+            let mut worst = f64::INFINITY;
+            for c in 0..g.cols.len() {
+                write!(
+                    md,
+                    " {:+.1} ± {:.1} % |",
+                    100.0 * g.mean(r, c),
+                    100.0 * g.se(r, c)
+                )?;
+                if c > 0 {
+                    worst = worst.min(g.mean(r, c));
+                }
+            }
+            writeln!(md, " {:+.1} % |", 100.0 * worst)?;
+        }
+        writeln!(md)?;
+    }
+    writeln!(md, "The paper's headline (worst case of the best protagonist): Arms Race +7.9 %, procedural −39 %. Not built yet: Self-Play, the cross-method comparison and the summary figures; compare these tables with the paper only at the full budget.")?;
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics"], "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "gauntlet"], "generations": generations, "steps_per_model": steps, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
