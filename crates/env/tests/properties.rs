@@ -408,10 +408,16 @@ fn a_procedural_bias_belongs_to_the_sensor_not_to_the_observation_entry() {
     for seed in 0..4 {
         let (obs, info) = e.reset(Some(seed)).unwrap();
         let bias = e.model().bias()[0][3];
-        for j in 33..44 {
+        for (j, (&sensed, &clean)) in obs
+            .iter()
+            .zip(&info.clean_obs)
+            .enumerate()
+            .take(44)
+            .skip(33)
+        {
             // The sensed value is clipped to [−1, 1] like every entry.
-            let expected = (f64::from(info.clean_obs[j]) + bias / 1e6).clamp(-1.0, 1.0);
-            let got = f64::from(obs[j]);
+            let expected = (f64::from(clean) + bias / 1e6).clamp(-1.0, 1.0);
+            let got = f64::from(sensed);
             assert!(
                 (got - expected).abs() < 1e-6,
                 "entry {j}: {got} vs {expected}"
