@@ -60,3 +60,57 @@ impl<E: Environment> Env for WindEnv<E> {
         }
     }
 }
+
+/// The two-player wind-farm game seen by the Self-Play learner: player 0 the protagonist
+/// (sensed observation, yaw actions), player 1 the adversary (clean observation, error
+/// changes), rewards r and −r.
+pub struct WindGame {
+    inner: env::TwoPlayerFarmEnv,
+}
+
+impl WindGame {
+    /// Wrap `inner`.
+    pub fn new(inner: env::TwoPlayerFarmEnv) -> Self {
+        Self { inner }
+    }
+}
+
+impl rl::TwoPlayerEnv for WindGame {
+    fn observation_space(&self, _player: usize) -> BoxSpace {
+        BoxSpace::uniform(self.inner.observation_len(), -1.0, 1.0)
+    }
+
+    fn action_space(&self, player: usize) -> BoxSpace {
+        let n = if player == 0 {
+            self.inner.protagonist_action_len()
+        } else {
+            self.inner.adversary_action_len()
+        };
+        BoxSpace::uniform(n, -1.0, 1.0)
+    }
+
+    fn reset(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) {
+        let (o, _) = self
+            .inner
+            .reset(seed)
+            .unwrap_or_else(|e| panic!("reset of a validated wind game failed: {e}"));
+        let [p, a] = obs;
+        p.copy_from_slice(&o[0]);
+        a.copy_from_slice(&o[1]);
+    }
+
+    fn step(&mut self, actions: [&[f32]; 2], obs: [&mut [f32]; 2]) -> rl::TwoPlayerStep {
+        let r = self
+            .inner
+            .step(actions[0], actions[1])
+            .unwrap_or_else(|e| panic!("step of the wind game failed: {e}"));
+        let [p, a] = obs;
+        p.copy_from_slice(&r.protagonist_obs);
+        a.copy_from_slice(&r.adversary_obs);
+        rl::TwoPlayerStep {
+            rewards: [r.rewards[0] as f32, r.rewards[1] as f32],
+            terminated: r.terminated,
+            truncated: r.truncated,
+        }
+    }
+}

@@ -11,9 +11,9 @@ fn windarena(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn arms_race_and_ssp_train_resume_and_run_the_gauntlet() {
+fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     let root = std::env::temp_dir().join(format!("windarena-train-{}", std::process::id()));
-    for method in ["arms-race", "ssp"] {
+    for method in ["arms-race", "ssp", "self-play"] {
         let dir = root.join(method);
         let d = dir.to_str().unwrap();
         let args = [

@@ -1,8 +1,8 @@
 //! `windarena paper`: the paper end to end.
 //!
 //! Stages today: physics (the paper's Figure 2, the yaw sweeps of both wake models, the
-//! expert's setpoints); co-training by Arms Race and Synthetic Self-Play; each run's gauntlet.
-//! Self-Play, the cross-method comparison and the remaining figures are not built yet;
+//! expert's setpoints); co-training by Arms Race, Synthetic Self-Play and Self-Play; each
+//! run's gauntlet. The cross-method comparison and the remaining figures are not built yet;
 //! `summary.md` says so rather than inventing numbers.
 
 use crate::cli::PaperArgs;
@@ -134,7 +134,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         (10, 250_000)
     };
     let mut runs: Vec<(Method, Gauntlet, f64)> = vec![];
-    for method in [Method::ArmsRace, Method::Ssp] {
+    for method in [Method::ArmsRace, Method::Ssp, Method::SelfPlay] {
         eprintln!(
             "[4/4] {}: {generations} generations × {steps} steps per model",
             method.name()
@@ -213,13 +213,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         }
         writeln!(md)?;
     }
-    writeln!(md, "The paper's headline (worst case of the best protagonist): Arms Race +7.9 %, procedural −39 %. Not built yet: Self-Play, the cross-method comparison and the summary figures; compare these tables with the paper only at the full budget.")?;
+    writeln!(md, "The paper's headline (worst case of the best protagonist): Arms Race +7.9 %, procedural −39 %. Not built yet: the cross-method comparison and the summary figures; compare these tables with the paper only at the full budget.")?;
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "gauntlet"], "generations": generations, "steps_per_model": steps, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet"], "generations": generations, "steps_per_model": steps, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),

@@ -32,6 +32,9 @@ pub enum Method {
     ArmsRace,
     /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode.
     Ssp,
+    /// Both learn concurrently on one env (2048-step rollouts); a snapshot of both every
+    /// `steps` is one generation, warm-started across generations.
+    SelfPlay,
 }
 
 impl Method {
@@ -40,6 +43,7 @@ impl Method {
         match self {
             Method::ArmsRace => "arms-race",
             Method::Ssp => "ssp",
+            Method::SelfPlay => "self-play",
         }
     }
 }
@@ -144,6 +148,9 @@ fn train_policy<E: Environment + 'static>(
 pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     std::fs::create_dir_all(dir.join("models"))
         .with_context(|| format!("cannot create {}", dir.display()))?;
+    if cfg.method == Method::SelfPlay {
+        return self_play(cfg, dir);
+    }
     let turbine = Turbine::v80();
     let layout = Layout::paper(turbine.diameter());
     let env_cfg = |seed: u64| EnvConfig {
@@ -194,6 +201,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                             &format!("P{n}"),
                         )?
                     }
+                    Method::SelfPlay => unreachable!("self-play is trained by self_play()"),
                     Method::Ssp => {
                         let advs = (0..n)
                             .map(|k| load(&model_stem(dir, 'A', k)))
@@ -253,6 +261,87 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                 .map_err(|e| anyhow::anyhow!("cannot save A{n}: {e}"))?;
         }
         summary.adversaries.push(a_stem);
+        write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
+    }
+    Ok(summary)
+}
+
+/// Rollout length of Self-Play (DESIGN §1: one env × 2048 steps).
+const SELF_PLAY_STEPS: usize = 2048;
+
+/// Self-Play: two learners on one shared game, snapshot both every `cfg.steps`; the trainer's
+/// state is checkpointed after each generation, so a rerun continues from the last one.
+fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
+    use crate::learn::WindGame;
+    use rl::SelfPlayTrainer;
+    let turbine = Turbine::v80();
+    let layout = Layout::paper(turbine.diameter());
+    let seed = derive_seed(cfg.seed, 'S', 0);
+    let game = || -> Result<Vec<WindGame>> {
+        let env = EnvConfig {
+            seed,
+            ..cfg.env.clone()
+        };
+        Ok(vec![WindGame::new(TwoPlayerFarmEnv::new(
+            turbine.clone(),
+            layout.clone(),
+            env,
+        )?)])
+    };
+    let state = dir.join("models").join("self_play_state");
+    let done = (0..cfg.generations)
+        .take_while(|&n| exists(&model_stem(dir, 'P', n)) && exists(&model_stem(dir, 'A', n)))
+        .count();
+    let mut trainer = if done > 0 && exists(&state) {
+        SelfPlayTrainer::resume(&state, game()?).map_err(|e| anyhow::anyhow!("resume: {e}"))?
+    } else {
+        let p = PpoConfig {
+            n_steps: SELF_PLAY_STEPS,
+            ent_coef: 0.01,
+            seed,
+            ..PpoConfig::default()
+        };
+        let a = PpoConfig {
+            ent_coef: 0.0,
+            seed: derive_seed(cfg.seed, 'S', 1),
+            ..p.clone()
+        };
+        SelfPlayTrainer::new([p, a], game()?).map_err(|e| anyhow::anyhow!("self-play: {e}"))?
+    };
+    let start = if exists(&state) { done } else { 0 };
+    let updates = (cfg.steps as usize).div_ceil(SELF_PLAY_STEPS).max(1);
+    let mut summary = RunSummary {
+        protagonists: (0..start).map(|n| model_stem(dir, 'P', n)).collect(),
+        adversaries: (0..start).map(|n| model_stem(dir, 'A', n)).collect(),
+    };
+    let t_run = Instant::now();
+    for n in start..cfg.generations {
+        eprintln!("self-play generation {n}: {updates} updates of {SELF_PLAY_STEPS} steps");
+        let mut k = 0;
+        trainer
+            .train(updates, |log| {
+                k += 1;
+                if k % 10 == 1 {
+                    let r = log.mean_episode_return[0].map_or("–".into(), |r| format!("{r:.2}"));
+                    eprintln!(
+                        "  update {k}, {:.0} steps/s, protagonist return {r}",
+                        log.steps_per_s
+                    );
+                }
+            })
+            .map_err(|e| anyhow::anyhow!("self-play generation {n}: {e}"))?;
+        let (p, a) = (model_stem(dir, 'P', n), model_stem(dir, 'A', n));
+        trainer.learners[0]
+            .save(&p)
+            .map_err(|e| anyhow::anyhow!("cannot save P{n}: {e}"))?;
+        trainer.learners[1]
+            .save(&a)
+            .map_err(|e| anyhow::anyhow!("cannot save A{n}: {e}"))?;
+        trainer
+            .save_checkpoint(&state)
+            .map_err(|e| anyhow::anyhow!("cannot save the self-play state: {e}"))?;
+        summary.protagonists.push(p);
+        summary.adversaries.push(a);
         write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
     }
     Ok(summary)
