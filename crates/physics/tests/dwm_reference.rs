@@ -3,10 +3,9 @@
 //! `windgym_{zero_action,yaw20}_ws6.5_wd270.csv` (true ws and power of the controlled and the
 //! baseline farm at every agent step, including the wake's arrival after a yaw change).
 
-mod common;
-use common::read_rows;
 use physics::dwm::{DwmConfig, DwmFarm};
 use physics::{Layout, Turbine};
+use testdata::read_rows;
 
 fn paper_farm(ws: f64, wd: f64) -> DwmFarm {
     DwmFarm::new(

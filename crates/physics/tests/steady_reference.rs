@@ -5,8 +5,7 @@ use physics::steady::{Inflow, SerialRefine, SteadyFarm, SteadyWakeModel};
 use physics::{Layout, Turbine};
 use std::collections::HashMap;
 
-mod common;
-use common::read_rows;
+use testdata::read_rows;
 
 fn paper_farm() -> SteadyFarm {
     SteadyWakeModel::pywake_default(Turbine::v80()).farm(Layout::paper(80.0))

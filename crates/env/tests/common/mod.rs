@@ -1,46 +1,11 @@
-//! Shared helpers of the env integration tests: the Python original's reference data and a
-//! few environment builders.
+//! Shared helpers of the env integration tests: a few environment builders (the reference
+//! data comes from the `testdata` crate).
 #![allow(dead_code)]
 
 use env::{Clean, EnvConfig, FarmEnv, InflowConfig};
 use physics::{Layout, Turbine};
-use std::collections::HashMap;
 
-/// Path of a file in `shared/reference/data/`; `shared/` sits beside the repository.
-pub fn data_path(name: &str) -> String {
-    let path = format!(
-        "{}/../../../shared/reference/data/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    assert!(
-        std::path::Path::new(&path).is_file(),
-        "reference file {path} is missing: clone the repository with `shared/` beside it"
-    );
-    path
-}
-
-/// All rows of a reference CSV as column-name → number maps (non-numbers such as `nan` are
-/// left out).
-pub fn read_rows(name: &str) -> Vec<HashMap<String, f64>> {
-    let mut rdr = csv::Reader::from_path(data_path(name)).expect("readable CSV");
-    let headers = rdr.headers().expect("header row").clone();
-    rdr.records()
-        .map(|rec| {
-            let rec = rec.expect("well-formed row");
-            headers
-                .iter()
-                .zip(rec.iter())
-                .filter_map(|(h, v)| {
-                    v.trim()
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|v| v.is_finite())
-                        .map(|v| (h.to_string(), v))
-                })
-                .collect()
-        })
-        .collect()
-}
+pub use testdata::read_rows;
 
 /// The paper's 2-turbine farm with a fixed inflow and the given episode length.
 pub fn config(ws: f64, wd: f64, steps: usize) -> EnvConfig {

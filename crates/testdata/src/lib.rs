@@ -1,9 +1,11 @@
-//! Shared helpers of the physics integration tests: the Python original's reference data.
+//! The Python original's reference data (`shared/reference/data/`, README there), for the
+//! workspace's tests. `shared/` sits beside the repository, in development and in CI.
 
 use std::collections::HashMap;
 
 /// Path of a file in `shared/reference/data/`; `shared/` sits beside the repository.
 pub fn data_path(name: &str) -> String {
+    // This crate lives at crates/testdata, so shared/ is three levels up.
     let path = format!(
         "{}/../../../shared/reference/data/{name}",
         env!("CARGO_MANIFEST_DIR")
