@@ -4,8 +4,9 @@
 
 mod common;
 
-use common::{clean_env, config, read_rows};
+use common::{clean_env, config};
 use env::{windgym_order, Environment};
+use testdata::read_rows;
 
 /// 1 % of the V80's rated power (W).
 const POWER_TOL: f64 = 0.01 * 2.0e6;

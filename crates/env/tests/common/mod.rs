@@ -5,8 +5,6 @@
 use env::{Clean, EnvConfig, FarmEnv, InflowConfig};
 use physics::{Layout, Turbine};
 
-pub use testdata::read_rows;
-
 /// The paper's 2-turbine farm with a fixed inflow and the given episode length.
 pub fn config(ws: f64, wd: f64, steps: usize) -> EnvConfig {
     EnvConfig {
