@@ -48,6 +48,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let steady = steady_farm_us();
     let opt = optimize_us();
     let env_step = env::bench::env_step_us(batches, if args.quick { 50 } else { 200 });
+    let env_reset = env::bench::reset_ms(if args.quick { 3 } else { 7 });
+    let vec_env = env::bench::vec_env_steps_per_s(6, if args.quick { 100 } else { 400 });
     let rl = rl::bench::run();
     let updates = if args.quick { 1 } else { 3 };
     let wind_ppo = rl::bench::ppo_env_steps_per_s(
@@ -73,6 +75,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "steady_farm_us": steady,
         "optimize_us": opt,
         "env_step_us": env_step,
+        "env_reset_ms": env_reset,
+        "vec_env_steps_per_s": vec_env,
         "ppo_update_us": rl.ppo_update_us,
         "inference_us": rl.inference_us,
         "ppo_env_steps_per_s": wind_ppo,
