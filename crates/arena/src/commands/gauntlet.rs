@@ -15,6 +15,11 @@ pub fn run(args: &GauntletArgs) -> Result<()> {
     let path = args.dir.join("gauntlet.csv");
     std::fs::write(&path, g.to_csv())
         .with_context(|| format!("cannot write {}", path.display()))?;
+    let name = args.dir.file_name().unwrap_or_default().to_string_lossy();
+    g.draw(
+        &format!("Gauntlet of {name}: power gain, mean ± SE over 5 inflows"),
+        &args.dir.join("gauntlet.png"),
+    )?;
     if args.json {
         let cells: Vec<_> = (0..g.rows.len())
             .flat_map(|r| (0..g.cols.len()).map(move |c| (r, c)))

@@ -151,6 +151,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         train_run(&cfg, &dir)?;
         let g = run_gauntlet(&dir)?;
         std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
+        g.draw(
+            &format!(
+                "Gauntlet, {}: power gain, mean ± SE over 5 inflows",
+                method.name()
+            ),
+            &dir.join("gauntlet.png"),
+        )?;
         runs.push((method, g, t0.elapsed().as_secs_f64()));
     }
 

@@ -3,6 +3,7 @@
 
 pub mod colormap;
 pub mod flow;
+pub mod heatmap;
 pub mod sweep;
 pub mod timeseries;
 

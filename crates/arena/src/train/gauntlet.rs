@@ -63,6 +63,18 @@ impl Gauntlet {
             / 4.0;
         (var / 5.0).sqrt()
     }
+    /// Draw the heatmap (the paper's Figure 3) to `path`.
+    pub fn draw(&self, title: &str, path: &Path) -> Result<()> {
+        let (nr, nc) = (self.rows.len(), self.cols.len());
+        let mean: Vec<Vec<f64>> = (0..nr)
+            .map(|r| (0..nc).map(|c| self.mean(r, c)).collect())
+            .collect();
+        let se: Vec<Vec<f64>> = (0..nr)
+            .map(|r| (0..nc).map(|c| self.se(r, c)).collect())
+            .collect();
+        crate::figures::heatmap::draw_heatmap(&self.rows, &self.cols, &mean, &se, title, path)
+    }
+
     /// The long CSV: one row per cell with mean, SE and the five per-inflow gains.
     pub fn to_csv(&self) -> String {
         let mut s = String::from("protagonist,environment,mean_gain,se_gain");
