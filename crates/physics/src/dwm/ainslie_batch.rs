@@ -40,8 +40,7 @@ pub struct LaneBlock {
     // has to clear fresh arrays).
     cp: [[f64; LANES]; NR],
     dp: [[f64; LANES]; NR],
-    u_new: [[f64; LANES]; NR],
-    v_new: [[f64; LANES]; NR],
+    g: [[f64; LANES]; NR],
     deficits: [[f64; LANES]; NR],
 }
 
@@ -63,8 +62,7 @@ impl LaneBlock {
             min_u: [1.0; LANES],
             cp: [[0.0; LANES]; NR],
             dp: [[0.0; LANES]; NR],
-            u_new: [[0.0; LANES]; NR],
-            v_new: [[0.0; LANES]; NR],
+            g: [[0.0; LANES]; NR],
             deficits: [[0.0; LANES]; NR],
         }
     }
@@ -179,46 +177,37 @@ impl LaneBlock {
                 dp[i][l] = (ui * ui * inv_dx[l] - lo * dp[i - 1][l]) * inv;
             }
         }
-        let u_new = &mut self.u_new;
-        u_new[NR - 1] = self.u[NR - 1];
+        // Back-substitution straight into U (the outer node is held), keeping each node's
+        // g = r ∂U/∂x for the continuity pass; lanes that are not marching keep their values.
+        let keep: [bool; LANES] = std::array::from_fn(|l| !on[l]);
+        let g = &mut self.g;
+        g[NR - 1] = [0.0; LANES];
+        let mut next = self.u[NR - 1];
+        let mut min_u = next;
         for i in (0..NR - 1).rev() {
             for l in 0..nv {
-                u_new[i][l] = dp[i][l] - cp[i][l] * u_new[i + 1][l];
+                let old = self.u[i][l];
+                let new = dp[i][l] - cp[i][l] * next[l];
+                g[i][l] = RADII[i] * (new - old) * inv_dx[l];
+                min_u[l] = min_u[l].min(new);
+                next[l] = new;
+                self.u[i][l] = if keep[l] { old } else { new };
             }
         }
-        let mut g_prev = [0.0; LANES];
+        // Radial velocity from continuity, cumulative trapezoid of g (§1.7.2 step 3).
         let mut cum = [0.0; LANES];
-        let mut min_u = u_new[0];
-        let v_new = &mut self.v_new;
-        v_new[0] = [0.0; LANES];
         for j in 1..NR {
             for l in 0..nv {
-                let g = RADII[j] * (u_new[j][l] - self.u[j][l]) * inv_dx[l];
-                cum[l] += g + g_prev[l];
-                v_new[j][l] = -(DR / 2.0) * cum[l] * INV_R[j];
-                g_prev[l] = g;
-                min_u[l] = min_u[l].min(u_new[j][l]);
-            }
-        }
-        if on[..na].iter().all(|&o| o) {
-            for i in 0..NR {
-                for l in 0..na {
-                    self.u[i][l] = u_new[i][l];
-                    self.v[i][l] = v_new[i][l];
-                }
-            }
-        } else {
-            for i in 0..NR {
-                for l in 0..na {
-                    if on[l] {
-                        self.u[i][l] = u_new[i][l];
-                        self.v[i][l] = v_new[i][l];
-                    }
+                cum[l] += g[j][l] + g[j - 1][l];
+                let v = -(DR / 2.0) * cum[l] * INV_R[j];
+                if !keep[l] {
+                    self.v[j][l] = v;
                 }
             }
         }
-        for l in 0..na {
-            if on[l] {
+        for l in 0..nv {
+            if !keep[l] {
+                self.v[0][l] = 0.0;
                 self.min_u[l] = min_u[l];
                 self.x[l] = x_new[l];
             }

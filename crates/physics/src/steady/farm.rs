@@ -225,8 +225,10 @@ impl SteadyFarm {
                 .deficit_superposition
                 .combine(&self.deficit_parts[i * n..i * n + received]);
             // PyWake leaves a negative speed when many wakes overlap; floor it at 0 so deficits
-            // and power stay physical.
-            let ws_i = (inflow.ws - deficit).max(0.0);
+            // and power stay physical. A deficit that rounds to a hair below 0 (the
+            // super-Gaussian's C is a difference of nearly equal terms far off the centreline)
+            // must not lift the speed above the free stream either.
+            let ws_i = (inflow.ws - deficit).clamp(0.0, inflow.ws);
             let ti_row = i * (n + 1);
             self.ti_parts[ti_row] = inflow.ti;
             let ti_i = m
