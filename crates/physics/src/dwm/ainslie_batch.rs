@@ -189,7 +189,7 @@ impl LaneBlock {
                 let old = self.u[i][l];
                 let new = dp[i][l] - cp[i][l] * next[l];
                 g[i][l] = RADII[i] * (new - old) * inv_dx[l];
-                min_u[l] = min_u[l].min(new);
+                min_u[l] = if new < min_u[l] { new } else { min_u[l] };
                 next[l] = new;
                 self.u[i][l] = if keep[l] { old } else { new };
             }
