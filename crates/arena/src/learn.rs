@@ -59,6 +59,15 @@ impl<E: Environment> Env for WindEnv<E> {
             truncated: r.truncated,
         }
     }
+
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(self.inner.snapshot().to_bytes())
+    }
+
+    fn load_state(&mut self, state: &[u8]) -> std::result::Result<(), String> {
+        let snap = env::EnvSnapshot::from_bytes(state)?;
+        self.inner.restore(&snap).map_err(|e| e.to_string())
+    }
 }
 
 /// The two-player wind-farm game seen by the Self-Play learner: player 0 the protagonist
@@ -112,5 +121,14 @@ impl rl::TwoPlayerEnv for WindGame {
             terminated: r.terminated,
             truncated: r.truncated,
         }
+    }
+
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(self.inner.snapshot().to_bytes())
+    }
+
+    fn load_state(&mut self, state: &[u8]) -> std::result::Result<(), String> {
+        let snap = env::EnvSnapshot::from_bytes(state)?;
+        self.inner.restore(&snap).map_err(|e| e.to_string())
     }
 }

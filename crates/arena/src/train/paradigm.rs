@@ -99,6 +99,21 @@ fn exists(stem: &Path) -> bool {
     stem.with_extension("json").is_file() && stem.with_extension("safetensors").is_file()
 }
 
+/// Whether the model at `stem` is finished: both files present and readable. A corrupt or
+/// truncated model is an error (never loaded, never silently retrained over).
+fn finished(stem: &Path) -> Result<bool> {
+    if !exists(stem) {
+        return Ok(false);
+    }
+    match rl::Checkpoint::read(stem) {
+        Ok(_) => Ok(true),
+        Err(e) => anyhow::bail!(
+            "model {} is corrupt or truncated ({e}); delete its .json and .safetensors to train it again",
+            stem.display()
+        ),
+    }
+}
+
 /// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
 fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
     let mut z = seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
@@ -164,7 +179,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     let t_run = Instant::now();
     for n in 0..cfg.generations {
         let p_stem = model_stem(dir, 'P', n);
-        if !exists(&p_stem) {
+        if !finished(&p_stem)? {
             eprintln!("{} generation {n}: protagonist P{n}", cfg.method.name());
             let seed = derive_seed(cfg.seed, 'P', n);
             let learner = if n == 0 {
@@ -238,7 +253,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         }
         summary.protagonists.push(p_stem.clone());
         let a_stem = model_stem(dir, 'A', n);
-        if !exists(&a_stem) {
+        if !finished(&a_stem)? {
             eprintln!(
                 "{} generation {n}: adversary A{n} against P{n}",
                 cfg.method.name()
@@ -288,11 +303,13 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
             env,
         )?)])
     };
+    // The trainer's checkpoint is written before a generation's models, so it alone says how
+    // many generations are done; a generation whose models are missing (a kill in between) is
+    // saved again from it, since the trainer stands exactly at that generation's end.
     let state = dir.join("models").join("self_play_state");
-    let done = (0..cfg.generations)
-        .take_while(|&n| exists(&model_stem(dir, 'P', n)) && exists(&model_stem(dir, 'A', n)))
-        .count();
-    let mut trainer = if done > 0 && exists(&state) {
+    let updates = (cfg.steps as usize).div_ceil(SELF_PLAY_STEPS).max(1);
+    let per_generation = (updates * SELF_PLAY_STEPS) as u64;
+    let mut trainer = if finished(&state)? {
         SelfPlayTrainer::resume(&state, game()?).map_err(|e| anyhow::anyhow!("resume: {e}"))?
     } else {
         let p = PpoConfig {
@@ -308,8 +325,16 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         };
         SelfPlayTrainer::new([p, a], game()?).map_err(|e| anyhow::anyhow!("self-play: {e}"))?
     };
-    let start = if exists(&state) { done } else { 0 };
-    let updates = (cfg.steps as usize).div_ceil(SELF_PLAY_STEPS).max(1);
+    let start = (trainer.learners[0].num_timesteps() / per_generation) as usize;
+    if start > 0 {
+        let (p, a) = (
+            model_stem(dir, 'P', start - 1),
+            model_stem(dir, 'A', start - 1),
+        );
+        if !finished(&p)? || !finished(&a)? {
+            save_pair(&trainer, &p, &a, start - 1)?;
+        }
+    }
     let mut summary = RunSummary {
         protagonists: (0..start).map(|n| model_stem(dir, 'P', n)).collect(),
         adversaries: (0..start).map(|n| model_stem(dir, 'A', n)).collect(),
@@ -331,20 +356,31 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
             })
             .map_err(|e| anyhow::anyhow!("self-play generation {n}: {e}"))?;
         let (p, a) = (model_stem(dir, 'P', n), model_stem(dir, 'A', n));
-        trainer.learners[0]
-            .save(&p)
-            .map_err(|e| anyhow::anyhow!("cannot save P{n}: {e}"))?;
-        trainer.learners[1]
-            .save(&a)
-            .map_err(|e| anyhow::anyhow!("cannot save A{n}: {e}"))?;
         trainer
             .save_checkpoint(&state)
             .map_err(|e| anyhow::anyhow!("cannot save the self-play state: {e}"))?;
+        save_pair(&trainer, &p, &a, n)?;
         summary.protagonists.push(p);
         summary.adversaries.push(a);
         write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
     }
     Ok(summary)
+}
+
+/// Save both Self-Play learners as generation `n`'s protagonist and adversary.
+fn save_pair(
+    trainer: &rl::SelfPlayTrainer<crate::learn::WindGame>,
+    p: &Path,
+    a: &Path,
+    n: usize,
+) -> Result<()> {
+    trainer.learners[0]
+        .save(p)
+        .map_err(|e| anyhow::anyhow!("cannot save P{n}: {e}"))?;
+    trainer.learners[1]
+        .save(a)
+        .map_err(|e| anyhow::anyhow!("cannot save A{n}: {e}"))?;
+    Ok(())
 }
 
 fn write_manifest(cfg: &RunConfig, dir: &Path, s: &RunSummary, wall_s: f64) -> Result<()> {

@@ -1,0 +1,114 @@
+//! A `train` killed with SIGKILL mid-run and started again finishes with the same models as an
+//! uninterrupted run (training is deterministic for a seed, so an interrupted model is simply
+//! trained again); a corrupt or truncated model is reported, never loaded.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn train_args(method: &str, out: &Path) -> Vec<String> {
+    [
+        "train",
+        "--method",
+        method,
+        "--generations",
+        "2",
+        "--steps",
+        "4096",
+        "--n-envs",
+        "2",
+        "--n-steps",
+        "512",
+        "--seed",
+        "11",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.to_str().unwrap().to_string()])
+    .collect()
+}
+
+fn run(args: &[String]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Each model's name and a hash of its weights file.
+fn weights(dir: &Path) -> Vec<(String, u64)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir.join("models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "safetensors"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                fnv(&std::fs::read(&p).unwrap()),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn fnv(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    })
+}
+
+#[test]
+fn sigkill_mid_run_then_restart_gives_the_uninterrupted_models() {
+    let root = std::env::temp_dir().join(format!("windarena-resume-{}", std::process::id()));
+    for method in ["arms-race", "self-play"] {
+        let (full, killed) = (
+            root.join(format!("{method}-full")),
+            root.join(format!("{method}-killed")),
+        );
+        assert!(run(&train_args(method, &full)).status.success());
+        // Start, wait until the first generation is on disk, then kill in the middle of the rest.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_windarena"))
+            .args(train_args(method, &killed))
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let t0 = Instant::now();
+        while !killed.join("models/P0.json").is_file() && t0.elapsed() < Duration::from_secs(120) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        assert!(
+            !killed.join("models/P1.json").is_file() || !killed.join("models/A1.json").is_file(),
+            "{method}: the kill came too late to interrupt anything"
+        );
+        let out = run(&train_args(method, &killed));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            weights(&full),
+            weights(&killed),
+            "{method}: resumed models differ"
+        );
+    }
+    // A truncated model is detected and named, by train (resume) and by gauntlet.
+    let dir = root.join("arms-race-full");
+    let a0 = dir.join("models/A0.safetensors");
+    let bytes = std::fs::read(&a0).unwrap();
+    std::fs::write(&a0, &bytes[..bytes.len() / 2]).unwrap();
+    let out = run(&train_args("arms-race", &dir));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("A0") && err.contains("corrupt"),
+        "{err}"
+    );
+    let out = run(&["gauntlet".into(), dir.to_str().unwrap().into()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("A0"), "{err}");
+}
