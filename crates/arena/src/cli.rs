@@ -29,6 +29,8 @@ pub enum Command {
     Train(TrainArgs),
     /// Every protagonist of a run against every environment of it (five standard inflows).
     Gauntlet(GauntletArgs),
+    /// Cross-method comparison: each run's best protagonist and most formidable adversary.
+    Compare(CompareArgs),
     /// Throughput figures (DESIGN §4), as one JSON object with --json.
     Bench(BenchArgs),
     /// The paper end to end (with --quick: a small budget, a few minutes).
@@ -182,6 +184,21 @@ pub struct GauntletArgs {
     /// Run directory written by `windarena train`.
     pub dir: PathBuf,
     /// Print the matrix as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Run directories written by `windarena train` (e.g. one per method).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write comparison.csv, comparison.png and comparison.md (default: beside the
+    /// first run, `comparison/`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the worst cases as JSON.
     #[arg(long)]
     pub json: bool,
 }

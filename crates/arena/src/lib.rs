@@ -18,6 +18,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Train(a) => commands::train::run(&a),
         Command::Gauntlet(a) => commands::gauntlet::run(&a),
+        Command::Compare(a) => commands::compare::run(&a),
         Command::Bench(a) => commands::bench::run(&a),
         Command::Paper(a) => commands::paper::run(&a),
     }

@@ -88,6 +88,30 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     }
     let csv = std::fs::read_to_string(dir.join("gauntlet.csv")).unwrap();
     assert_eq!(csv.lines().count(), 17);
+    // The comparison of the three runs: 3 best protagonists + P0 + PyWake, worst cases finite.
+    let dirs: Vec<String> = ["arms-race", "ssp", "self-play"]
+        .iter()
+        .map(|m| root.join(m).to_str().unwrap().to_string())
+        .collect();
+    let mut args = vec!["compare".to_string(), "--json".into()];
+    args.extend(dirs);
+    let out = Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rows.len(), 5);
+    assert!(rows
+        .iter()
+        .all(|r| r["worst_case"].as_f64().unwrap().is_finite()));
+    for f in ["comparison.csv", "comparison.png", "comparison.md"] {
+        assert!(root.join("comparison").join(f).is_file(), "{f}");
+    }
     let out = windarena(&["gauntlet", root.join("nothing").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
 }

@@ -8,6 +8,7 @@
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
+use crate::train::compare::compare;
 use crate::train::gauntlet::{run_gauntlet, Gauntlet};
 use crate::train::{train_run, Method, RunConfig};
 use crate::usage;
@@ -161,6 +162,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         runs.push((method, g, t0.elapsed().as_secs_f64()));
     }
 
+    eprintln!("comparison of the three methods");
+    let dirs: Vec<_> = runs.iter().map(|(m, _, _)| out.join(m.name())).collect();
+    let comparison = compare(&dirs)?;
+    let cmp_dir = out.join("comparison");
+    std::fs::create_dir_all(&cmp_dir)?;
+    super::compare::write_outputs(&comparison, &cmp_dir)?;
+
     let mut md = String::new();
     writeln!(
         md,
@@ -220,13 +228,16 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         }
         writeln!(md)?;
     }
-    writeln!(md, "The paper's headline (worst case of the best protagonist): Arms Race +7.9 %, procedural −39 %. Not built yet: the cross-method comparison and the summary figures; compare these tables with the paper only at the full budget.")?;
+    writeln!(md, "## Cross-method comparison\n")?;
+    writeln!(md, "Each method's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0 and the PyWake expert; worst case = row minimum (`comparison/`).\n")?;
+    md.push_str(&super::compare::markdown(&comparison));
+    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %. Compare with the paper only at the full budget (`paper` without `--quick`). Not built yet: the summary (Figure 4) and behaviour (Figure 6) figures.")?;
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet"], "generations": generations, "steps_per_model": steps, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet", "comparison"], "generations": generations, "steps_per_model": steps, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),

@@ -1,6 +1,7 @@
 //! Co-training of protagonists and adversaries (DESIGN §1 "Arms Race / SSP"), and the
 //! gauntlet that scores every protagonist of a run against every environment of it.
 
+pub mod compare;
 pub mod frozen;
 pub mod gauntlet;
 pub mod paradigm;

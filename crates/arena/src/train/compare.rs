@@ -1,0 +1,139 @@
+//! The cross-method comparison (DESIGN §1 "Selection"; the paper's §4.2 and Figure 5): per
+//! run, the best protagonist (highest mean gain over that run's adversaries) and the most
+//! formidable adversary (lowest mean gain over that run's trained protagonists); then those
+//! protagonists, the procedurally trained P0 and the PyWake expert against those adversaries
+//! plus clean and procedural. Each protagonist's worst case is its row minimum.
+
+use super::frozen::load;
+use super::gauntlet::{evaluate, run_gauntlet, Agent, Gauntlet, Opponent};
+use super::paradigm::model_stem;
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// What one run contributes.
+#[derive(Debug, Clone)]
+pub struct Selection {
+    /// Run name (its directory's name).
+    pub run: String,
+    /// Run directory.
+    pub dir: PathBuf,
+    /// Index n of the best protagonist P_n.
+    pub best_protagonist: usize,
+    /// Its mean gain over the run's adversaries.
+    pub best_mean: f64,
+    /// Index n of the most formidable adversary A_n.
+    pub formidable_adversary: usize,
+    /// The mean gain of the run's protagonists against it.
+    pub formidable_mean: f64,
+}
+
+/// Pick the best protagonist and the most formidable adversary of a run from its gauntlet.
+pub fn select(run: &str, dir: &Path, g: &Gauntlet) -> Result<Selection> {
+    // Trained models are named P<n> / A<n>; the experts and the fixed environments are not.
+    let is_model = |name: &str, kind: char| {
+        name.starts_with(kind) && name.len() > 1 && name[1..].bytes().all(|b| b.is_ascii_digit())
+    };
+    let prot: Vec<usize> = (0..g.rows.len())
+        .filter(|&r| is_model(&g.rows[r], 'P'))
+        .collect();
+    let adv: Vec<usize> = (0..g.cols.len())
+        .filter(|&c| is_model(&g.cols[c], 'A'))
+        .collect();
+    anyhow::ensure!(
+        !prot.is_empty() && !adv.is_empty(),
+        "{}: its gauntlet has no trained protagonist or adversary",
+        dir.display()
+    );
+    let mean_over =
+        |r: usize, cs: &[usize]| cs.iter().map(|&c| g.mean(r, c)).sum::<f64>() / cs.len() as f64;
+    let col_mean = |c: usize| prot.iter().map(|&r| g.mean(r, c)).sum::<f64>() / prot.len() as f64;
+    let index = |name: &str| -> Result<usize> {
+        name[1..]
+            .parse()
+            .with_context(|| format!("unexpected model name {name}"))
+    };
+    let (br, bm) =
+        prot.iter()
+            .map(|&r| (r, mean_over(r, &adv)))
+            .fold(
+                (prot[0], f64::NEG_INFINITY),
+                |a, b| if b.1 > a.1 { b } else { a },
+            );
+    let (fc, fm) = adv
+        .iter()
+        .map(|&c| (c, col_mean(c)))
+        .fold(
+            (adv[0], f64::INFINITY),
+            |a, b| if b.1 < a.1 { b } else { a },
+        );
+    Ok(Selection {
+        run: run.to_string(),
+        dir: dir.to_path_buf(),
+        best_protagonist: index(&g.rows[br])?,
+        best_mean: bm,
+        formidable_adversary: index(&g.cols[fc])?,
+        formidable_mean: fm,
+    })
+}
+
+/// The comparison of several runs: the selections and the cross matrix.
+pub struct Comparison {
+    /// One per run, in the order given.
+    pub selections: Vec<Selection>,
+    /// Rows: each run's best protagonist, P0 (procedural, of the first run), PyWake.
+    /// Columns: clean, procedural, each run's most formidable adversary.
+    pub matrix: Gauntlet,
+}
+
+impl Comparison {
+    /// Worst case (row minimum over all environments) of row `r`.
+    pub fn worst_case(&self, r: usize) -> f64 {
+        (0..self.matrix.cols.len())
+            .map(|c| self.matrix.mean(r, c))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Compare the runs in `dirs` (each a `windarena train` directory; its gauntlet is computed
+/// when `gauntlet.csv` is not there yet, and written).
+pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
+    anyhow::ensure!(!dirs.is_empty(), "give at least one run directory");
+    let mut selections = vec![];
+    for dir in dirs {
+        let run = dir.file_name().map_or_else(
+            || dir.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let g = run_gauntlet(dir)?;
+        std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
+        selections.push(select(&run, dir, &g)?);
+    }
+    let mut agents = vec![];
+    for s in &selections {
+        let stem = model_stem(&s.dir, 'P', s.best_protagonist);
+        agents.push((
+            format!("{} P{}", s.run, s.best_protagonist),
+            Agent::Net(Box::new(load(&stem)?)),
+        ));
+    }
+    agents.push((
+        "procedural P0".to_string(),
+        Agent::Net(Box::new(load(&model_stem(&selections[0].dir, 'P', 0))?)),
+    ));
+    agents.push(("PyWake".to_string(), Agent::PyWake));
+    let mut opponents = vec![
+        ("clean".to_string(), Opponent::Clean),
+        ("procedural".to_string(), Opponent::Procedural),
+    ];
+    for s in &selections {
+        let stem = model_stem(&s.dir, 'A', s.formidable_adversary);
+        opponents.push((
+            format!("{} A{}", s.run, s.formidable_adversary),
+            Opponent::Adversary(Box::new(load(&stem)?)),
+        ));
+    }
+    Ok(Comparison {
+        matrix: evaluate(&agents, &opponents)?,
+        selections,
+    })
+}
