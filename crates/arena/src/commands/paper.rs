@@ -8,7 +8,7 @@
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
-use crate::train::compare::compare;
+use crate::train::compare::compare_gauntlets;
 use crate::train::gauntlet::{run_gauntlet, Gauntlet};
 use crate::train::{train_run, Method, RunConfig};
 use crate::usage;
@@ -163,8 +163,11 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
 
     eprintln!("comparison of the three methods");
-    let dirs: Vec<_> = runs.iter().map(|(m, _, _)| out.join(m.name())).collect();
-    let comparison = compare(&dirs)?;
+    let done: Vec<_> = runs
+        .iter()
+        .map(|(m, g, _)| (out.join(m.name()), g.clone()))
+        .collect();
+    let comparison = compare_gauntlets(&done)?;
     let cmp_dir = out.join("comparison");
     std::fs::create_dir_all(&cmp_dir)?;
     super::compare::write_outputs(&comparison, &cmp_dir)?;

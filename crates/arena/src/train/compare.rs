@@ -98,15 +98,25 @@ impl Comparison {
 /// when `gauntlet.csv` is not there yet, and written).
 pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
     anyhow::ensure!(!dirs.is_empty(), "give at least one run directory");
-    let mut selections = vec![];
+    let mut runs = vec![];
     for dir in dirs {
+        let g = run_gauntlet(dir)?;
+        std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
+        runs.push((dir.clone(), g));
+    }
+    compare_gauntlets(&runs)
+}
+
+/// [`compare`] for runs whose gauntlets are already computed.
+pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
+    anyhow::ensure!(!runs.is_empty(), "give at least one run directory");
+    let mut selections = vec![];
+    for (dir, g) in runs {
         let run = dir.file_name().map_or_else(
             || dir.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
-        let g = run_gauntlet(dir)?;
-        std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
-        selections.push(select(&run, dir, &g)?);
+        selections.push(select(&run, dir, g)?);
     }
     let mut agents = vec![];
     for s in &selections {
