@@ -162,6 +162,24 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         runs.push((method, g, t0.elapsed().as_secs_f64()));
     }
 
+    let named: Vec<(String, &Gauntlet)> = runs
+        .iter()
+        .map(|(m, g, _)| (m.name().to_string(), g))
+        .collect();
+    crate::figures::summary::draw_summary(&named, &out.join("summary.png"))?;
+    // The figure's data: method, generation, then the six panels' values.
+    let mut csv = String::from("method,generation,p_vs_a,p_clean,p_procedural,pywake_vs_a,p_mean_over_adversaries,all_p_vs_a\n");
+    for (name, g) in &named {
+        let s = crate::figures::summary::series(g);
+        for n in 0..s[0].len() {
+            write!(csv, "{name},{n}")?;
+            for panel in &s {
+                write!(csv, ",{}", panel[n])?;
+            }
+            csv.push('\n');
+        }
+    }
+    std::fs::write(out.join("summary.csv"), csv)?;
     eprintln!("comparison of the three methods");
     let done: Vec<_> = runs
         .iter()
@@ -231,10 +249,14 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         }
         writeln!(md)?;
     }
+    writeln!(
+        md,
+        "Figure 4 (`summary.png`): the six per-generation panels, one line per method.\n"
+    )?;
     writeln!(md, "## Cross-method comparison\n")?;
     writeln!(md, "Each method's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0 and the PyWake expert; worst case = row minimum (`comparison/`).\n")?;
     md.push_str(&super::compare::markdown(&comparison));
-    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %. Compare with the paper only at the full budget (`paper` without `--quick`). Not built yet: the summary (Figure 4) and behaviour (Figure 6) figures.")?;
+    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %. Compare with the paper only at the full budget (`paper` without `--quick`). Not built yet: the behaviour figure (Figure 6).")?;
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,

@@ -4,6 +4,7 @@
 pub mod colormap;
 pub mod flow;
 pub mod heatmap;
+pub mod summary;
 pub mod sweep;
 pub mod timeseries;
 

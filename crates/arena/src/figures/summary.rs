@@ -1,0 +1,176 @@
+//! The paper's Figure 4: six panels against the generation n, one line per method.
+
+use super::{init_fonts, FONT};
+use crate::train::gauntlet::Gauntlet;
+use anyhow::{Context, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Panel titles, in the order of [`series`].
+pub const PANELS: [&str; 6] = [
+    "P_n vs A_n",
+    "P_n, clean",
+    "P_n, procedural noise",
+    "PyWake expert vs A_n",
+    "P_n, mean over the method's adversaries",
+    "all P of the method vs A_n (mean)",
+];
+
+/// The six series of one run's gauntlet, indexed by generation (gains as fractions). Rows
+/// `P<n>` and columns `A<n>`, `clean`, `procedural` are looked up by name.
+pub fn series(g: &Gauntlet) -> [Vec<f64>; 6] {
+    let row = |name: &str| g.rows.iter().position(|r| r == name);
+    let col = |name: &str| g.cols.iter().position(|c| c == name);
+    let gens = (0..)
+        .take_while(|n| row(&format!("P{n}")).is_some())
+        .count();
+    let prot: Vec<usize> = (0..gens).filter_map(|n| row(&format!("P{n}"))).collect();
+    let adv: Vec<usize> = (0..gens).filter_map(|n| col(&format!("A{n}"))).collect();
+    let (clean, proc_, pywake) = (col("clean"), col("procedural"), row("PyWake"));
+    let mean = |v: &mut dyn Iterator<Item = f64>| {
+        let (s, k) = v.fold((0.0, 0usize), |(s, k), x| (s + x, k + 1));
+        if k == 0 {
+            f64::NAN
+        } else {
+            s / k as f64
+        }
+    };
+    let at = |r: Option<usize>, c: Option<usize>| match (r, c) {
+        (Some(r), Some(c)) => g.mean(r, c),
+        _ => f64::NAN,
+    };
+    let mut out: [Vec<f64>; 6] = Default::default();
+    for n in 0..gens {
+        let (p, a) = (prot.get(n).copied(), adv.get(n).copied());
+        out[0].push(at(p, a));
+        out[1].push(at(p, clean));
+        out[2].push(at(p, proc_));
+        out[3].push(at(pywake, a));
+        out[4].push(mean(&mut adv.iter().map(|&c| at(p, Some(c)))));
+        out[5].push(mean(&mut prot.iter().map(|&r| at(Some(r), a))));
+    }
+    out
+}
+
+/// Draw Figure 4 for `runs` (name, gauntlet) to `path`.
+pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
+    init_fonts();
+    let data: Vec<(String, [Vec<f64>; 6])> =
+        runs.iter().map(|(n, g)| (n.clone(), series(g))).collect();
+    let gens = data.iter().map(|d| d.1[0].len()).max().unwrap_or(0).max(1);
+    let root = BitMapBackend::new(path, (1500, 900)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(
+        "Power gain G by generation (mean over five inflows)",
+        (FONT, 24),
+    )?;
+    let colors = [
+        RGBColor(200, 30, 30),
+        RGBColor(30, 90, 200),
+        RGBColor(40, 150, 60),
+        RGBColor(150, 60, 170),
+    ];
+    for (k, cell) in root.split_evenly((2, 3)).iter().enumerate() {
+        let vals = data
+            .iter()
+            .flat_map(|d| d.1[k].iter())
+            .filter(|v| v.is_finite());
+        let (lo, hi) = vals.fold((0.0f64, 0.0f64), |(a, b), v| {
+            (a.min(100.0 * v), b.max(100.0 * v))
+        });
+        let pad = 0.1 * (hi - lo).max(1.0);
+        let mut chart = ChartBuilder::on(cell)
+            .caption(PANELS[k], (FONT, 18))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(55)
+            .build_cartesian_2d(-0.3..(gens as f64 - 0.7), (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_labels(gens.min(12))
+            .x_label_formatter(&|x| format!("{:.0}", x))
+            .x_desc("generation n")
+            .y_desc("G (%)")
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(-0.3, 0.0), (gens as f64 - 0.7, 0.0)],
+            BLACK.mix(0.4),
+        )))?;
+        for (m, (name, d)) in data.iter().enumerate() {
+            let c = colors[m % colors.len()];
+            let pts: Vec<(f64, f64)> = d[k]
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(n, v)| (n as f64, 100.0 * v))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
+                .label(name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
+        }
+        if k == 0 {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 13))
+                .draw()?;
+        }
+    }
+    root.present()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gauntlet(gens: usize, shift: f64) -> Gauntlet {
+        let mut rows: Vec<String> = (0..gens).map(|n| format!("P{n}")).collect();
+        rows.extend(["PyWake".to_string(), "Greedy".to_string()]);
+        let mut cols = vec!["clean".to_string(), "procedural".to_string()];
+        cols.extend((0..gens).map(|n| format!("A{n}")));
+        let gains = (0..rows.len())
+            .map(|r| {
+                (0..cols.len())
+                    .map(|c| {
+                        let v = shift + 0.01 * r as f64 - 0.02 * c as f64;
+                        [v - 0.01, v, v + 0.01, v - 0.02, v + 0.02]
+                    })
+                    .collect()
+            })
+            .collect();
+        Gauntlet { rows, cols, gains }
+    }
+
+    #[test]
+    #[allow(clippy::needless_range_loop)] // n indexes the series and the gauntlet alike
+    fn series_are_the_gauntlet_cells() {
+        let g = gauntlet(4, 0.1);
+        let s = series(&g);
+        for n in 0..4 {
+            // Diagonal: row P_n, column A_n (column index n + 2).
+            assert!((s[0][n] - g.mean(n, n + 2)).abs() < 1e-15);
+            assert!((s[1][n] - g.mean(n, 0)).abs() < 1e-15);
+            assert!((s[2][n] - g.mean(n, 1)).abs() < 1e-15);
+            assert!((s[3][n] - g.mean(4, n + 2)).abs() < 1e-15);
+            let over_adv = (0..4).map(|k| g.mean(n, k + 2)).sum::<f64>() / 4.0;
+            assert!((s[4][n] - over_adv).abs() < 1e-15);
+            let over_prot = (0..4).map(|k| g.mean(k, n + 2)).sum::<f64>() / 4.0;
+            assert!((s[5][n] - over_prot).abs() < 1e-15);
+        }
+        let path = std::env::temp_dir().join(format!("summary-{}.png", std::process::id()));
+        let h = gauntlet(4, -0.05);
+        draw_summary(&[("a".into(), &g), ("b".into(), &h)], &path).unwrap();
+        assert_eq!(&std::fs::read(&path).unwrap()[1..4], b"PNG");
+    }
+}
