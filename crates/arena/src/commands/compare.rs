@@ -34,7 +34,8 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
-/// Write comparison.csv (long form), comparison.png (heatmap) and comparison.md into `out`.
+/// Write comparison.csv (long form), comparison.png (heatmap), comparison.md and the two
+/// behaviour figures into `out`.
 pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.csv"), c.matrix.to_csv())?;
     c.matrix.draw(
@@ -42,6 +43,7 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
         &out.join("comparison.png"),
     )?;
     std::fs::write(out.join("comparison.md"), markdown(c))?;
+    crate::train::compare::draw_behaviour(c, out)?;
     Ok(())
 }
 

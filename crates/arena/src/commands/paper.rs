@@ -256,7 +256,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     writeln!(md, "## Cross-method comparison\n")?;
     writeln!(md, "Each method's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0 and the PyWake expert; worst case = row minimum (`comparison/`).\n")?;
     md.push_str(&super::compare::markdown(&comparison));
-    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %. Compare with the paper only at the full budget (`paper` without `--quick`). Not built yet: the behaviour figure (Figure 6).")?;
+    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %. Compare with the paper only at the full budget (`paper` without `--quick`). Figure 6 (`comparison/behaviour_procedural.png`, `comparison/behaviour_robust.png`): P0 and the most robust protagonist under the most formidable adversary.")?;
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,

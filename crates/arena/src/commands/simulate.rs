@@ -5,12 +5,12 @@
 use super::farm::{check_ti, per_turbine, resolve};
 use crate::cli::{AgentKind, NoiseKind, SimulateArgs};
 use crate::figures::flow::draw_flow_field;
-use crate::figures::timeseries::{draw_time_series, SignalTrace};
+use crate::figures::timeseries::draw_episode;
 use crate::usage;
 use anyhow::{Context, Result};
 use env::{
-    run_episode, Clean, EnvConfig, EpisodeTrace, ErrorConfig, ErrorModel, Expert, FarmEnv, Greedy,
-    InflowConfig, Procedural, PyWakeExpert,
+    run_episode, Clean, EnvConfig, EpisodeTrace, ErrorModel, Expert, FarmEnv, Greedy, InflowConfig,
+    Procedural, PyWakeExpert,
 };
 use physics::dwm::FlowField;
 use serde_json::json;
@@ -114,7 +114,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             farm.wd,
             100.0 * gain
         );
-        plot(&trace, args.noise, &errors, &title, path)
+        let bands = (args.noise != NoiseKind::Clean).then_some(&errors);
+        draw_episode(&trace, bands, &title, path)
             .with_context(|| format!("--plot-png: cannot draw {}", path.display()))?;
     }
     let last = trace.steps.last().expect("at least the reset");
@@ -181,38 +182,4 @@ fn write_csv(path: &std::path::Path, trace: &EpisodeTrace) -> Result<()> {
     }
     w.flush()?;
     Ok(())
-}
-
-/// The time-series figure from the agent-step means, true vs sensed.
-fn plot(
-    trace: &EpisodeTrace,
-    noise: NoiseKind,
-    e: &ErrorConfig,
-    title: &str,
-    path: &std::path::Path,
-) -> Result<()> {
-    let time: Vec<f64> = trace.steps.iter().map(|s| s.time_s).collect();
-    let n = trace.steps[0].truth.len();
-    let on = if noise == NoiseKind::Clean { 0.0 } else { 1.0 };
-    // Rows in the paper's order: wd, ws, power, yaw; the reading index and band of each. The
-    // yaw sensor also carries the wd error, so its band is b_yaw + b_wd.
-    let rows = [
-        ("wd (°)", 1usize, e.wd.bias, 1.0),
-        ("ws (m/s)", 0, e.ws.bias, 1.0),
-        ("power (kW)", 3, e.power.bias, 1e-3),
-        ("yaw (°)", 2, e.yaw.bias + e.wd.bias, 1.0),
-    ];
-    let columns: Vec<Vec<SignalTrace>> = (0..n)
-        .map(|i| {
-            rows.iter()
-                .map(|&(label, k, band, scale)| SignalTrace {
-                    label: label.to_string(),
-                    truth: trace.steps.iter().map(|s| s.truth[i][k] * scale).collect(),
-                    sensed: trace.steps.iter().map(|s| s.sensed[i][k] * scale).collect(),
-                    band: on * band * scale,
-                })
-                .collect()
-        })
-        .collect();
-    draw_time_series(&time, &columns, title, path)
 }

@@ -4,6 +4,7 @@
 
 use super::{init_fonts, FONT};
 use anyhow::{Context, Result};
+use env::{EpisodeTrace, ErrorConfig};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -114,4 +115,38 @@ pub fn draw_time_series(
     root.present()
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
+}
+
+/// The figure of one episode from its agent-step means, true vs sensed; `bands` draws the
+/// allowed errors of an error model (`None` for clean sensors).
+pub fn draw_episode(
+    trace: &EpisodeTrace,
+    bands: Option<&ErrorConfig>,
+    title: &str,
+    path: &Path,
+) -> Result<()> {
+    let time: Vec<f64> = trace.steps.iter().map(|s| s.time_s).collect();
+    let n = trace.steps[0].truth.len();
+    let e = bands.cloned().unwrap_or_else(ErrorConfig::zero);
+    // Rows in the paper's order: wd, ws, power, yaw; the reading index and band of each. The
+    // yaw sensor also carries the wd error, so its band is b_yaw + b_wd.
+    let rows = [
+        ("wd (°)", 1usize, e.wd.bias, 1.0),
+        ("ws (m/s)", 0, e.ws.bias, 1.0),
+        ("power (kW)", 3, e.power.bias, 1e-3),
+        ("yaw (°)", 2, e.yaw.bias + e.wd.bias, 1.0),
+    ];
+    let columns: Vec<Vec<SignalTrace>> = (0..n)
+        .map(|i| {
+            rows.iter()
+                .map(|&(label, k, band, scale)| SignalTrace {
+                    label: label.to_string(),
+                    truth: trace.steps.iter().map(|s| s.truth[i][k] * scale).collect(),
+                    sensed: trace.steps.iter().map(|s| s.sensed[i][k] * scale).collect(),
+                    band: band * scale,
+                })
+                .collect()
+        })
+        .collect();
+    draw_time_series(&time, &columns, title, path)
 }

@@ -147,3 +147,62 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         selections,
     })
 }
+
+/// The paper's Figure 6: the procedurally trained P0 and the most robust protagonist (highest
+/// worst case among the methods' best), each under the most formidable adversary of the
+/// comparison (lowest mean over the protagonists), at the standard inflow (6.5 m/s, 270°).
+/// Writes `behaviour_procedural.png` and `behaviour_robust.png` into `out`.
+pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
+    use env::{run_policy, AgainstAdversary, EnvConfig, InflowConfig, STANDARD_INFLOWS};
+    use physics::{Layout, Turbine};
+    let g = &c.matrix;
+    let k = c.selections.len();
+    let robust = (0..k)
+        .max_by(|&a, &b| c.worst_case(a).total_cmp(&c.worst_case(b)))
+        .expect("at least one run");
+    let adv_col = (2..g.cols.len())
+        .min_by(|&a, &b| {
+            let m = |col: usize| (0..=k).map(|r| g.mean(r, col)).sum::<f64>();
+            m(a).total_cmp(&m(b))
+        })
+        .expect("at least one adversary");
+    let sel_adv = &c.selections[adv_col - 2];
+    let adversary = load(&model_stem(&sel_adv.dir, 'A', sel_adv.formidable_adversary))?;
+    let (ws, wd) = STANDARD_INFLOWS[2];
+    let players = [
+        ("procedural", k, model_stem(&c.selections[0].dir, 'P', 0)),
+        (
+            "robust",
+            robust,
+            model_stem(
+                &c.selections[robust].dir,
+                'P',
+                c.selections[robust].best_protagonist,
+            ),
+        ),
+    ];
+    for (tag, row, stem) in players {
+        let cfg = EnvConfig {
+            inflow: InflowConfig::fixed(ws, wd),
+            seed: 2,
+            ..EnvConfig::default()
+        };
+        let errors = cfg.errors.clone();
+        let mut env =
+            AgainstAdversary::new(Turbine::v80(), Layout::paper(80.0), cfg, adversary.clone())?;
+        let trace = run_policy(&mut env, Some(2), &mut load(&stem)?)?;
+        let title = format!(
+            "{} under {}: ws {ws} m/s, wd {wd}°, power gain {:+.1} %",
+            g.rows[row],
+            g.cols[adv_col],
+            100.0 * trace.power_gain()
+        );
+        crate::figures::timeseries::draw_episode(
+            &trace,
+            Some(&errors),
+            &title,
+            &out.join(format!("behaviour_{tag}.png")),
+        )?;
+    }
+    Ok(())
+}
