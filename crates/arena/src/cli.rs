@@ -31,6 +31,8 @@ pub enum Command {
     Gauntlet(GauntletArgs),
     /// Cross-method comparison: each run's best protagonist and most formidable adversary.
     Compare(CompareArgs),
+    /// Figures and report.md of trained runs (one run directory or a folder of them).
+    Report(ReportArgs),
     /// Throughput figures (DESIGN §4), as one JSON object with --json.
     Bench(BenchArgs),
     /// The paper end to end (with --quick: a small budget, a few minutes).
@@ -201,6 +203,13 @@ pub struct CompareArgs {
     /// Print the worst cases as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `windarena report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A run directory of `windarena train`, or a folder of them (such as `paper --out`).
+    pub dir: PathBuf,
 }
 
 /// `windarena bench`.

@@ -112,6 +112,18 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     for f in ["comparison.csv", "comparison.png", "comparison.md"] {
         assert!(root.join("comparison").join(f).is_file(), "{f}");
     }
+    // The report of the folder of runs: report.md, Figure 4 and the comparison.
+    let out = windarena(&["report", root.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(root.join("report.md")).unwrap();
+    assert!(
+        md.contains("### arms-race") && md.contains("### self-play") && md.contains("worst case")
+    );
+    assert!(root.join("summary.png").is_file() && root.join("summary.csv").is_file());
     let out = windarena(&["gauntlet", root.join("nothing").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
 }

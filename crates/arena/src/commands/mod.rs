@@ -6,6 +6,7 @@ pub mod farm;
 pub mod gauntlet;
 pub mod optimize;
 pub mod paper;
+pub mod report;
 pub mod simulate;
 pub mod steady;
 pub mod train;

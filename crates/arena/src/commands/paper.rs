@@ -8,8 +8,6 @@
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
-use crate::train::compare::compare_gauntlets;
-use crate::train::gauntlet::{run_gauntlet, Gauntlet};
 use crate::train::{train_run, Method, RunConfig};
 use crate::usage;
 use anyhow::{Context, Result};
@@ -134,7 +132,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     } else {
         (10, 250_000)
     };
-    let mut runs: Vec<(Method, Gauntlet, f64)> = vec![];
+    let mut runs = vec![];
     for method in [Method::ArmsRace, Method::Ssp, Method::SelfPlay] {
         eprintln!(
             "[4/4] {}: {generations} generations × {steps} steps per model",
@@ -150,45 +148,9 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         };
         let dir = out.join(method.name());
         train_run(&cfg, &dir)?;
-        let g = run_gauntlet(&dir)?;
-        std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
-        g.draw(
-            &format!(
-                "Gauntlet, {}: power gain, mean ± SE over 5 inflows",
-                method.name()
-            ),
-            &dir.join("gauntlet.png"),
-        )?;
-        runs.push((method, g, t0.elapsed().as_secs_f64()));
+        runs.push((dir, Some(t0.elapsed().as_secs_f64())));
     }
-
-    let named: Vec<(String, &Gauntlet)> = runs
-        .iter()
-        .map(|(m, g, _)| (m.name().to_string(), g))
-        .collect();
-    crate::figures::summary::draw_summary(&named, &out.join("summary.png"))?;
-    // The figure's data: method, generation, then the six panels' values.
-    let mut csv = String::from("method,generation,p_vs_a,p_clean,p_procedural,pywake_vs_a,p_mean_over_adversaries,all_p_vs_a\n");
-    for (name, g) in &named {
-        let s = crate::figures::summary::series(g);
-        for n in 0..s[0].len() {
-            write!(csv, "{name},{n}")?;
-            for panel in &s {
-                write!(csv, ",{}", panel[n])?;
-            }
-            csv.push('\n');
-        }
-    }
-    std::fs::write(out.join("summary.csv"), csv)?;
-    eprintln!("comparison of the three methods");
-    let done: Vec<_> = runs
-        .iter()
-        .map(|(m, g, _)| (out.join(m.name()), g.clone()))
-        .collect();
-    let comparison = compare_gauntlets(&done)?;
-    let cmp_dir = out.join("comparison");
-    std::fs::create_dir_all(&cmp_dir)?;
-    super::compare::write_outputs(&comparison, &cmp_dir)?;
+    let report = super::report::report_runs(out, &runs)?;
 
     let mut md = String::new();
     writeln!(
@@ -221,42 +183,8 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "## Co-training and gauntlets\n")?;
-    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000). Power gain G = mean(P_agent)/mean(P_base) − 1 over 200 agent steps, mean ± SE over the five standard inflows; worst case = the row's minimum over procedural noise and the adversaries.\n")?;
-    for (method, g, wall) in &runs {
-        writeln!(md, "### {} ({:.0} s)\n", method.name(), wall)?;
-        write!(md, "| protagonist |")?;
-        for c in &g.cols {
-            write!(md, " {c} |")?;
-        }
-        writeln!(md, " worst case |")?;
-        writeln!(md, "|---|{}---|", "---|".repeat(g.cols.len()))?;
-        for (r, row) in g.rows.iter().enumerate() {
-            write!(md, "| {row} |")?;
-            let mut worst = f64::INFINITY;
-            for c in 0..g.cols.len() {
-                write!(
-                    md,
-                    " {:+.1} ± {:.1} % |",
-                    100.0 * g.mean(r, c),
-                    100.0 * g.se(r, c)
-                )?;
-                if c > 0 {
-                    worst = worst.min(g.mean(r, c));
-                }
-            }
-            writeln!(md, " {:+.1} % |", 100.0 * worst)?;
-        }
-        writeln!(md)?;
-    }
-    writeln!(
-        md,
-        "Figure 4 (`summary.png`): the six per-generation panels, one line per method.\n"
-    )?;
-    writeln!(md, "## Cross-method comparison\n")?;
-    writeln!(md, "Each method's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0 and the PyWake expert; worst case = row minimum (`comparison/`).\n")?;
-    md.push_str(&super::compare::markdown(&comparison));
-    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %. Compare with the paper only at the full budget (`paper` without `--quick`). Figure 6 (`comparison/behaviour_procedural.png`, `comparison/behaviour_robust.png`): P0 and the most robust protagonist under the most formidable adversary.")?;
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000).\n")?;
+    md.push_str(&report);
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,

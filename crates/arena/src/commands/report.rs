@@ -1,0 +1,127 @@
+//! `windarena report DIR`: the figures and `report.md` of trained runs — each run's gauntlet
+//! (CSV and Figure 3), the per-generation summary (Figure 4, `summary.csv`) and, with
+//! adversaries present, the cross-method comparison (Figure 5, Figure 6). `paper` uses the same
+//! code after training.
+
+use crate::cli::ReportArgs;
+use crate::train::compare::compare_gauntlets;
+use crate::train::gauntlet::{run_gauntlet, Gauntlet};
+use crate::usage;
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Run the command: DIR is one run directory or a folder of them (as `paper` writes).
+pub fn run(args: &ReportArgs) -> Result<()> {
+    let dir = &args.dir;
+    if !dir.is_dir() {
+        usage!("{} is not a directory", dir.display());
+    }
+    let is_run = |d: &Path| d.join("models").is_dir();
+    let runs: Vec<(PathBuf, Option<f64>)> = if is_run(dir) {
+        vec![(dir.clone(), None)]
+    } else {
+        let mut v: Vec<_> = std::fs::read_dir(dir)
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| is_run(p))
+            .map(|p| (p, None))
+            .collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    };
+    if runs.is_empty() {
+        usage!(
+            "{} holds no run directories (folders with models/ from `windarena train`)",
+            dir.display()
+        );
+    }
+    let md = report_runs(dir, &runs)?;
+    let path = dir.join("report.md");
+    std::fs::write(&path, format!("# windarena report\n\n{md}"))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    eprintln!("{}", path.display());
+    Ok(())
+}
+
+/// Evaluate `runs` (directory, training wall time if known) and write their figures under
+/// `out`; returns the Markdown of the gauntlet tables and the comparison.
+pub fn report_runs(out: &Path, runs: &[(PathBuf, Option<f64>)]) -> Result<String> {
+    let name = |d: &Path| {
+        d.file_name().map_or_else(
+            || d.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    };
+    let mut gauntlets: Vec<(PathBuf, Gauntlet)> = vec![];
+    let mut md = String::from("## Co-training and gauntlets\n\nPower gain G = mean(P_agent)/mean(P_base) − 1 over 200 agent steps, mean ± SE over the five standard inflows; worst case = the row's minimum over procedural noise and the adversaries.\n\n");
+    for (dir, wall) in runs {
+        eprintln!("gauntlet of {}", dir.display());
+        let g = run_gauntlet(dir)?;
+        std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
+        g.draw(
+            &format!(
+                "Gauntlet, {}: power gain, mean ± SE over 5 inflows",
+                name(dir)
+            ),
+            &dir.join("gauntlet.png"),
+        )?;
+        match wall {
+            Some(w) => writeln!(md, "### {} (trained in {w:.0} s)\n", name(dir))?,
+            None => writeln!(md, "### {}\n", name(dir))?,
+        }
+        write!(md, "| protagonist |")?;
+        for c in &g.cols {
+            write!(md, " {c} |")?;
+        }
+        writeln!(
+            md,
+            " worst case |\n|---|{}---|",
+            "---|".repeat(g.cols.len())
+        )?;
+        for (r, row) in g.rows.iter().enumerate() {
+            write!(md, "| {row} |")?;
+            let mut worst = f64::INFINITY;
+            for c in 0..g.cols.len() {
+                write!(
+                    md,
+                    " {:+.1} ± {:.1} % |",
+                    100.0 * g.mean(r, c),
+                    100.0 * g.se(r, c)
+                )?;
+                if c > 0 {
+                    worst = worst.min(g.mean(r, c));
+                }
+            }
+            writeln!(md, " {:+.1} % |", 100.0 * worst)?;
+        }
+        writeln!(md)?;
+        gauntlets.push((dir.clone(), g));
+    }
+    let named: Vec<(String, &Gauntlet)> = gauntlets.iter().map(|(d, g)| (name(d), g)).collect();
+    crate::figures::summary::draw_summary(&named, &out.join("summary.png"))?;
+    // The figure's data: method, generation, then the six panels' values.
+    let mut csv = String::from("method,generation,p_vs_a,p_clean,p_procedural,pywake_vs_a,p_mean_over_adversaries,all_p_vs_a\n");
+    for (name, g) in &named {
+        let s = crate::figures::summary::series(g);
+        for n in 0..s[0].len() {
+            write!(csv, "{name},{n}")?;
+            for panel in &s {
+                write!(csv, ",{}", panel[n])?;
+            }
+            csv.push('\n');
+        }
+    }
+    std::fs::write(out.join("summary.csv"), csv)?;
+    writeln!(md, "Figure 4 (`summary.png`, data in `summary.csv`): the six per-generation panels, one line per run.\n")?;
+    eprintln!("comparison of {} runs", gauntlets.len());
+    let comparison = compare_gauntlets(&gauntlets)?;
+    let cmp_dir = out.join("comparison");
+    std::fs::create_dir_all(&cmp_dir)?;
+    super::compare::write_outputs(&comparison, &cmp_dir)?;
+    writeln!(md, "## Cross-method comparison\n")?;
+    writeln!(md, "Each run's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0 and the PyWake expert; worst case = row minimum (`comparison/`).\n")?;
+    md.push_str(&super::compare::markdown(&comparison));
+    writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %; compare with it only at the full budget. Figure 6 (`comparison/behaviour_procedural.png`, `comparison/behaviour_robust.png`): P0 and the most robust protagonist under the most formidable adversary.")?;
+    Ok(md)
+}
