@@ -221,6 +221,9 @@ pub struct BenchArgs {
     /// Fewer repetitions (a rough figure in seconds).
     #[arg(long)]
     pub quick: bool,
+    /// Also time one 250 000-step protagonist training run (`train_run_s`, about a minute).
+    #[arg(long)]
+    pub full: bool,
 }
 
 /// `windarena paper`.

@@ -68,7 +68,32 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         512,
         updates,
     )?;
-    let out = json!({
+    let train_run = if args.full {
+        let envs = (0..6)
+            .map(|_| {
+                FarmEnv::new(
+                    Turbine::v80(),
+                    Layout::paper(d),
+                    EnvConfig::default(),
+                    Procedural::paper(),
+                )
+                .map(WindEnv::new)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let cfg = rl::PpoConfig {
+            ent_coef: 0.01,
+            ..rl::PpoConfig::default()
+        };
+        let mut trainer = rl::PpoTrainer::new(cfg, envs).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let t0 = std::time::Instant::now();
+        trainer
+            .train(250_000, |_| {})
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        Some(t0.elapsed().as_secs_f64())
+    } else {
+        None
+    };
+    let mut out = json!({
         "dwm_step_us": by_turbines["2"],
         "dwm_step_us_by_turbines": Value::Object(by_turbines),
         "dwm_particles_by_turbines": Value::Object(particles),
@@ -84,6 +109,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "threads": rayon::current_num_threads(),
         "machine": machine(),
     });
+    if let Some(t) = train_run {
+        out["train_run_s"] = json!(t);
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
@@ -96,6 +124,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         );
         eprintln!("batch-1 inference: {:.1} µs", rl.inference_us);
         eprintln!("PPO on the wind env, 6 envs × 512: {wind_ppo:.0} env steps/s");
+        if let Some(t) = train_run {
+            eprintln!("one 250 000-step protagonist training run: {t:.1} s");
+        }
     }
     Ok(())
 }
