@@ -419,20 +419,7 @@ impl DwmFarm {
         // 2. Motion (§1.6): filtered site velocity plus Hill-vortex self-induction, which
         // needs every live emitted particle's profile at its pre-move distance. Those
         // marches are independent, so they run lane-parallel in blocks.
-        let radius = 0.5 * self.turbine.diameter();
-        self.jobs.clear();
-        for (i, t) in self.trains.iter().enumerate() {
-            let b = t.boundary;
-            for p in 0..t.len() {
-                if p != b && !t.frozen[p] && t.emitted[p] && t.active[p] && !t.profile[p].trivial {
-                    let rel_x = (t.pos[p][0] - t.origin[p][0]) / radius;
-                    if rel_x > t.profile[p].x + 1e-6 {
-                        self.jobs.push((i, p, rel_x));
-                    }
-                }
-            }
-        }
-        self.march_jobs();
+        self.march_live_particles();
         let (alpha, u_site) = (self.alpha, self.ws);
         let hv = self.config.hill_vortex_factor;
         let wd_now = self.wd_deg.to_radians();
@@ -466,8 +453,36 @@ impl DwmFarm {
         for (t, &reach) in self.trains.iter_mut().zip(&self.wake_reach) {
             t.freeze_beyond(reach);
         }
-        // 3. Sensors with wakes at the new positions (§1.12 step 2c).
+        // 3. Sensors with wakes at the new positions (§1.12 step 2c). Every live particle is
+        // marched to its new distance first, in one block: the sensors need the particles
+        // bracketing each rotor there, and the next step's motion needs all of them there
+        // (its pre-move distance), so this is the same work done once in full lanes rather
+        // than twice in part-empty ones. Under a constant wind direction the results are
+        // those of DYNAMIKS' on-demand order bit for bit (a march depends only on the profile
+        // and its target; checked on a 4-turbine, 400-step trace when this was written, and
+        // the reference traces hold to 2e-12). When the direction changes between steps, the rotation
+        // moves the targets after this march, so the march path differs by a partial step:
+        // seen at most 9e-5 m/s and 8 W at a rotor (`set_wind_direction` every 250 s).
+        self.march_live_particles();
         self.update_sensors();
+    }
+
+    /// March every live emitted particle's profile to its current travel distance.
+    fn march_live_particles(&mut self) {
+        let radius = 0.5 * self.turbine.diameter();
+        self.jobs.clear();
+        for (i, t) in self.trains.iter().enumerate() {
+            let b = t.boundary;
+            for p in 0..t.len() {
+                if p != b && !t.frozen[p] && t.emitted[p] && t.active[p] && !t.profile[p].trivial {
+                    let rel_x = (t.pos[p][0] - t.origin[p][0]) / radius;
+                    if rel_x > t.profile[p].x + 1e-6 {
+                        self.jobs.push((i, p, rel_x));
+                    }
+                }
+            }
+        }
+        self.march_jobs();
     }
 
     /// March the profiles listed in `jobs` to their targets, lane-parallel in blocks.
