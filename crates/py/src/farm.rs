@@ -1,0 +1,453 @@
+//! The native environments behind `windarena.FarmEnv`, `windarena.ArenaEnv` and
+//! `windarena.VecFarmEnv`: thin holders of the Rust environments that convert arrays and
+//! release the GIL while the physics runs.
+
+use crate::info::{env_error, info_dict};
+use crate::render::flow_rgb;
+use crate::setup::{env_config, error_model, layout, turbine, value_error};
+use env::{Adversarial, EnvConfig, ErrorModel, FarmEnv, StepInfo, TwoPlayerFarmEnv};
+use numpy::{
+    PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
+use physics::{Layout, Turbine};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+use std::sync::{Mutex, MutexGuard};
+
+/// The farm, its configuration and turbine from the constructor arguments.
+fn farm_setup(
+    config: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyDict>>,
+    layout_spec: Option<&Bound<'_, PyAny>>,
+    turbine_spec: Option<&Bound<'_, PyAny>>,
+    flow: bool,
+) -> PyResult<(Turbine, Layout, EnvConfig)> {
+    let mut config = env_config(config, overrides)?;
+    // Keep every wake for flow-field pictures; turbine observables are bit-identical.
+    config.twin.dwm.all_wakes |= flow;
+    let turbine = turbine(turbine_spec)?;
+    let layout = layout(layout_spec, turbine.diameter())?;
+    Ok((turbine, layout, config))
+}
+
+fn lock<T>(m: &Mutex<T>) -> PyResult<MutexGuard<'_, T>> {
+    m.lock()
+        .map_err(|_| PyRuntimeError::new_err("the environment panicked earlier; create a new one"))
+}
+
+/// One farm environment (Rust `env::FarmEnv` with a boxed error model).
+#[pyclass(module = "windarena._native", name = "FarmEnv")]
+pub struct NativeFarmEnv {
+    env: Mutex<FarmEnv<Box<dyn ErrorModel>>>,
+    obs_len: usize,
+    n_turbines: usize,
+    max_yaw_change_deg: f64,
+    config_toml: String,
+}
+
+#[pymethods]
+impl NativeFarmEnv {
+    /// Build (nothing is simulated until `reset`).
+    #[new]
+    #[pyo3(signature = (config=None, overrides=None, noise=None, layout=None, turbine=None, flow=false))]
+    fn new(
+        config: Option<&Bound<'_, PyAny>>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        noise: Option<&Bound<'_, PyAny>>,
+        layout: Option<&Bound<'_, PyAny>>,
+        turbine: Option<&Bound<'_, PyAny>>,
+        flow: bool,
+    ) -> PyResult<Self> {
+        let (turbine, layout, config) = farm_setup(config, overrides, layout, turbine, flow)?;
+        let model = error_model(noise, &config, layout.len())?;
+        let config_toml = toml::to_string(&config).map_err(value_error)?;
+        let env = FarmEnv::new(turbine, layout, config, model).map_err(value_error)?;
+        Ok(Self {
+            obs_len: env::Environment::observation_len(&env),
+            n_turbines: env.n_turbines(),
+            max_yaw_change_deg: env.max_yaw_change_deg(),
+            env: Mutex::new(env),
+            config_toml,
+        })
+    }
+
+    /// Start an episode: `(observation float32 array, info dict)`; a seed reseeds every stream.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+        let (obs, info) = py
+            .detach(|| lock(&self.env).map(|mut e| e.reset(seed)))?
+            .map_err(env_error)?;
+        Ok((PyArray1::from_vec(py, obs), info_dict(py, &info)?))
+    }
+
+    /// One agent step: `(obs, reward, terminated, truncated, info)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let a = action.as_slice()?.to_vec();
+        let r = py
+            .detach(|| lock(&self.env).map(|mut e| e.step(&a)))?
+            .map_err(env_error)?;
+        Ok((
+            PyArray1::from_vec(py, r.obs),
+            r.reward,
+            r.terminated,
+            r.truncated,
+            info_dict(py, &r.info)?,
+        ))
+    }
+
+    /// The hub-height flow field of the controlled farm as an RGB array (height, width, 3),
+    /// about `metres_per_pixel` m per pixel; `None` before the first reset.
+    #[pyo3(signature = (metres_per_pixel=4.0))]
+    fn flow_rgb<'py>(
+        &self,
+        py: Python<'py>,
+        metres_per_pixel: f64,
+    ) -> PyResult<Option<Bound<'py, PyArray3<u8>>>> {
+        let img = py.detach(|| {
+            lock(&self.env).map(|e| e.twin().map(|t| flow_rgb(t.agent(), metres_per_pixel)))
+        })?;
+        img.map(|(h, w, px)| PyArray1::from_vec(py, px).reshape([h, w, 3]))
+            .transpose()
+    }
+
+    /// Observation length (88 for 2 turbines).
+    #[getter]
+    fn observation_len(&self) -> usize {
+        self.obs_len
+    }
+    /// Action length (one per turbine).
+    #[getter]
+    fn action_len(&self) -> usize {
+        self.n_turbines
+    }
+    /// The yaw change of a full action a = ±1 over one agent step (deg; paper 2°).
+    #[getter]
+    fn max_yaw_change_deg(&self) -> f64 {
+        self.max_yaw_change_deg
+    }
+    /// The resolved configuration as TOML (defaults filled in).
+    #[getter]
+    fn config_toml(&self) -> &str {
+        &self.config_toml
+    }
+    /// Ground-frame turbine positions, (n, 2) metres.
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let e = lock(&self.env)?;
+        let l = e.layout();
+        let flat: Vec<f64> = l
+            .x()
+            .iter()
+            .zip(l.y())
+            .flat_map(|(&x, &y)| [x, y])
+            .collect();
+        PyArray1::from_vec(py, flat).reshape([l.len(), 2])
+    }
+}
+
+/// The two-player game, simultaneous form (Rust `env::TwoPlayerFarmEnv::step`).
+#[pyclass(module = "windarena._native", name = "ArenaEnv")]
+pub struct NativeArenaEnv {
+    game: Mutex<TwoPlayerFarmEnv>,
+    obs_len: usize,
+    n_turbines: usize,
+    adversary_action_len: usize,
+}
+
+#[pymethods]
+impl NativeArenaEnv {
+    /// Build; the adversary's bounds are the configuration's `errors`.
+    #[new]
+    #[pyo3(signature = (config=None, overrides=None, layout=None, turbine=None))]
+    fn new(
+        config: Option<&Bound<'_, PyAny>>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        layout: Option<&Bound<'_, PyAny>>,
+        turbine: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (turbine, layout, config) = farm_setup(config, overrides, layout, turbine, false)?;
+        let game = TwoPlayerFarmEnv::new(turbine, layout, config).map_err(value_error)?;
+        Ok(Self {
+            obs_len: game.observation_len(),
+            n_turbines: game.protagonist_action_len(),
+            adversary_action_len: game.adversary_action_len(),
+            game: Mutex::new(game),
+        })
+    }
+
+    /// Start an episode: `(protagonist obs (sensed), adversary obs (clean), info)`.
+    #[pyo3(signature = (seed=None))]
+    #[allow(clippy::type_complexity)]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyDict>,
+    )> {
+        let ([p, a], info) = py
+            .detach(|| lock(&self.game).map(|mut g| g.reset(seed)))?
+            .map_err(env_error)?;
+        Ok((
+            PyArray1::from_vec(py, p),
+            PyArray1::from_vec(py, a),
+            info_dict(py, &info)?,
+        ))
+    }
+
+    /// Both players move: `(protagonist obs, adversary obs, r, truncated, info)`; the
+    /// protagonist's reward is r, the adversary's −r.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        protagonist: PyReadonlyArray1<'py, f32>,
+        adversary: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let (p, a) = (
+            protagonist.as_slice()?.to_vec(),
+            adversary.as_slice()?.to_vec(),
+        );
+        let s = py
+            .detach(|| lock(&self.game).map(|mut g| g.step(&p, &a)))?
+            .map_err(env_error)?;
+        Ok((
+            PyArray1::from_vec(py, s.protagonist_obs),
+            PyArray1::from_vec(py, s.adversary_obs),
+            s.rewards[0],
+            s.truncated,
+            info_dict(py, &s.info)?,
+        ))
+    }
+
+    /// Observation length of either player.
+    #[getter]
+    fn observation_len(&self) -> usize {
+        self.obs_len
+    }
+    /// Protagonist action length (one per turbine).
+    #[getter]
+    fn protagonist_action_len(&self) -> usize {
+        self.n_turbines
+    }
+    /// Adversary action length (one per turbine and signal).
+    #[getter]
+    fn adversary_action_len(&self) -> usize {
+        self.adversary_action_len
+    }
+}
+
+/// What one copy of the vector produced in a step.
+struct CopyStep {
+    obs: Vec<f32>,
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    final_obs: Option<Vec<f32>>,
+    info: StepInfo,
+}
+
+/// N farm environments stepped in parallel on Rust threads (rayon), with same-step autoreset
+/// (as `env::VecEnv`): a copy whose episode ends is reset at once and its last observation
+/// returned as the final observation.
+#[pyclass(module = "windarena._native", name = "VecFarmEnv")]
+pub struct NativeVecFarmEnv {
+    envs: Mutex<Vec<FarmEnv<Box<dyn ErrorModel>>>>,
+    obs_len: usize,
+    action_len: usize,
+}
+
+#[pymethods]
+impl NativeVecFarmEnv {
+    /// `n` copies with the same configuration (each with its own random streams).
+    #[new]
+    #[pyo3(signature = (n, config=None, overrides=None, noise=None, layout=None, turbine=None))]
+    fn new(
+        n: usize,
+        config: Option<&Bound<'_, PyAny>>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        noise: Option<&Bound<'_, PyAny>>,
+        layout: Option<&Bound<'_, PyAny>>,
+        turbine: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        if n == 0 {
+            return Err(value_error("num_envs must be at least 1"));
+        }
+        let (turbine, layout, config) = farm_setup(config, overrides, layout, turbine, false)?;
+        let envs = (0..n)
+            .map(|_| {
+                let model = error_model(noise, &config, layout.len())?;
+                FarmEnv::new(turbine.clone(), layout.clone(), config.clone(), model)
+                    .map_err(value_error)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(Self {
+            obs_len: env::Environment::observation_len(&envs[0]),
+            action_len: envs[0].n_turbines(),
+            envs: Mutex::new(envs),
+        })
+    }
+
+    /// Reset every copy; copy k gets `seeds[k]` (None: its streams continue). Returns the
+    /// (n, obs_len) observations.
+    #[pyo3(signature = (seeds=None))]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seeds: Option<Vec<Option<u64>>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let obs = py.detach(|| -> PyResult<Vec<f32>> {
+            let mut envs = lock(&self.envs)?;
+            let seeds = seeds.unwrap_or_else(|| vec![None; envs.len()]);
+            if seeds.len() != envs.len() {
+                return Err(value_error(format!(
+                    "{} seeds for {} environments",
+                    seeds.len(),
+                    envs.len()
+                )));
+            }
+            let obs: Vec<Vec<f32>> = envs
+                .par_iter_mut()
+                .zip(seeds)
+                .map(|(e, s)| e.reset(s).map(|(o, _)| o))
+                .collect::<Result<_, _>>()
+                .map_err(env_error)?;
+            Ok(obs.concat())
+        })?;
+        let n = obs.len() / self.obs_len;
+        PyArray1::from_vec(py, obs).reshape([n, self.obs_len])
+    }
+
+    /// Step every copy with its row of `actions` (n, action_len). Returns `(obs, rewards,
+    /// terminated, truncated, final_obs, info)`: final_obs holds the last observation of the
+    /// copies whose episode ended (zeros elsewhere); info a dict of per-copy arrays (`step`,
+    /// `ws`, `wd`, `farm_power`, `base_farm_power`, `reward`), of the finished episode for
+    /// copies that ended one.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyDict>,
+    )> {
+        let shape = actions.shape().to_vec();
+        let a = actions.as_slice()?.to_vec();
+        let steps = py.detach(|| -> PyResult<Vec<CopyStep>> {
+            let mut envs = lock(&self.envs)?;
+            if shape != [envs.len(), self.action_len] {
+                return Err(value_error(format!(
+                    "actions have shape {shape:?}, expected [{}, {}]",
+                    envs.len(),
+                    self.action_len
+                )));
+            }
+            envs.par_iter_mut()
+                .zip(a.par_chunks(self.action_len))
+                .map(|(e, act)| {
+                    let r = e.step(act)?;
+                    let (obs, final_obs) = if r.terminated || r.truncated {
+                        (e.reset(None)?.0, Some(r.obs))
+                    } else {
+                        (r.obs, None)
+                    };
+                    Ok(CopyStep {
+                        obs,
+                        reward: r.reward,
+                        terminated: r.terminated,
+                        truncated: r.truncated,
+                        final_obs,
+                        info: r.info,
+                    })
+                })
+                .collect::<Result<_, _>>()
+                .map_err(env_error)
+        })?;
+        let n = steps.len();
+        let mut obs = Vec::with_capacity(n * self.obs_len);
+        let mut fin = vec![0.0f32; n * self.obs_len];
+        for (k, s) in steps.iter().enumerate() {
+            obs.extend_from_slice(&s.obs);
+            if let Some(f) = &s.final_obs {
+                fin[k * self.obs_len..(k + 1) * self.obs_len].copy_from_slice(f);
+            }
+        }
+        let col = |f: fn(&CopyStep) -> f64| -> Vec<f64> { steps.iter().map(f).collect() };
+        let info = PyDict::new(py);
+        info.set_item(
+            "step",
+            PyArray1::from_vec(py, steps.iter().map(|s| s.info.step as i64).collect()),
+        )?;
+        info.set_item("ws", PyArray1::from_vec(py, col(|s| s.info.ws)))?;
+        info.set_item("wd", PyArray1::from_vec(py, col(|s| s.info.wd)))?;
+        info.set_item(
+            "farm_power",
+            PyArray1::from_vec(py, col(|s| s.info.farm_power)),
+        )?;
+        info.set_item(
+            "base_farm_power",
+            PyArray1::from_vec(py, col(|s| s.info.base_farm_power)),
+        )?;
+        Ok((
+            PyArray1::from_vec(py, obs).reshape([n, self.obs_len])?,
+            PyArray1::from_vec(py, col(|s| s.reward)),
+            PyArray1::from_vec(py, steps.iter().map(|s| s.terminated).collect()),
+            PyArray1::from_vec(py, steps.iter().map(|s| s.truncated).collect()),
+            PyArray1::from_vec(py, fin).reshape([n, self.obs_len])?,
+            info,
+        ))
+    }
+
+    /// Number of copies.
+    #[getter]
+    fn num_envs(&self) -> PyResult<usize> {
+        Ok(lock(&self.envs)?.len())
+    }
+    /// Observation length of each copy.
+    #[getter]
+    fn observation_len(&self) -> usize {
+        self.obs_len
+    }
+    /// Action length of each copy.
+    #[getter]
+    fn action_len(&self) -> usize {
+        self.action_len
+    }
+}
+
+/// Adversary action length for `n` turbines (one per turbine and signal).
+#[pyfunction]
+pub fn adversary_action_len(n: usize) -> usize {
+    Adversarial::action_len(n)
+}

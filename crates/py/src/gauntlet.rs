@@ -1,0 +1,101 @@
+//! The gauntlet from Python: the whole matrix of a run directory as `windarena gauntlet`
+//! computes it, and its pieces (the plan of rows and columns, one episode's gain) so that the
+//! episodes can be spread over processes or machines (`windarena.distributed`, Ray).
+
+use crate::setup::{load_policy, value_error};
+use arena::train::gauntlet::Gauntlet;
+use arena::train::gauntlet::{episode_gain as arena_episode_gain, run_gauntlet, Agent, Opponent};
+use arena::train::paradigm::model_stem;
+use arena::train::Frozen;
+use env::STANDARD_INFLOWS;
+use pyo3::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Rows, columns and the five gains of every cell.
+type Matrix = (Vec<String>, Vec<String>, Vec<Vec<[f64; 5]>>);
+
+/// `windarena gauntlet DIR` without its files: `(rows, cols, gains)` with `gains[r][c]` the
+/// five per-inflow power gains (mean and SE follow from them).
+#[pyfunction]
+pub fn gauntlet(py: Python<'_>, run_dir: PathBuf) -> PyResult<Matrix> {
+    let g = py.detach(|| run_gauntlet(&run_dir)).map_err(value_error)?;
+    Ok((g.rows, g.cols, g.gains))
+}
+
+/// The players of a run's gauntlet, in the order of `windarena gauntlet`: rows
+/// `[(name, spec)]` (P0 …, PyWake, Greedy) and columns (clean, procedural, A0 …). A spec is
+/// `pywake`, `greedy`, `clean`, `procedural` or a model's checkpoint stem.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn gauntlet_plan(run_dir: PathBuf) -> PyResult<(Vec<(String, String)>, Vec<(String, String)>)> {
+    let stem = |p: PathBuf| p.to_string_lossy().into_owned();
+    let mut rows = vec![];
+    let mut cols = vec![
+        ("clean".to_string(), "clean".to_string()),
+        ("procedural".to_string(), "procedural".to_string()),
+    ];
+    for n in 0.. {
+        let p = model_stem(&run_dir, 'P', n);
+        if !p.with_extension("json").is_file() {
+            break;
+        }
+        rows.push((format!("P{n}"), stem(p)));
+        let a = model_stem(&run_dir, 'A', n);
+        if a.with_extension("json").is_file() {
+            cols.push((format!("A{n}"), stem(a)));
+        }
+    }
+    if rows.is_empty() {
+        return Err(value_error(format!(
+            "{} holds no trained models (expected {}): run `windarena train --out {}` first",
+            run_dir.display(),
+            model_stem(&run_dir, 'P', 0)
+                .with_extension("json")
+                .display(),
+            run_dir.display()
+        )));
+    }
+    rows.push(("PyWake".into(), "pywake".into()));
+    rows.push(("Greedy".into(), "greedy".into()));
+    Ok((rows, cols))
+}
+
+fn frozen(spec: &str) -> PyResult<Box<Frozen>> {
+    Ok(Box::new(Frozen(load_policy(Path::new(spec))?)))
+}
+
+/// The power gain G of protagonist `agent` against `opponent` (specs as in
+/// [`gauntlet_plan`]) at standard inflow `k` (0–4), exactly as one gauntlet episode.
+#[pyfunction]
+pub fn episode_gain(py: Python<'_>, agent: &str, opponent: &str, k: usize) -> PyResult<f64> {
+    if k >= STANDARD_INFLOWS.len() {
+        return Err(value_error(format!(
+            "inflow index {k}: there are {} standard inflows",
+            STANDARD_INFLOWS.len()
+        )));
+    }
+    let a = match agent {
+        "pywake" => Agent::PyWake,
+        "greedy" => Agent::Greedy,
+        s => Agent::Net(frozen(s)?),
+    };
+    let o = match opponent {
+        "clean" => Opponent::Clean,
+        "procedural" => Opponent::Procedural,
+        s => Opponent::Adversary(frozen(s)?),
+    };
+    py.detach(|| arena_episode_gain(&a, &o, k))
+        .map_err(value_error)
+}
+
+/// The gauntlet CSV of `windarena gauntlet` (`DIR/gauntlet.csv`) for a matrix.
+#[pyfunction]
+pub fn gauntlet_csv(rows: Vec<String>, cols: Vec<String>, gains: Vec<Vec<[f64; 5]>>) -> String {
+    Gauntlet { rows, cols, gains }.to_csv()
+}
+
+/// The five standard evaluation inflows `(ws m/s, wd deg)`.
+#[pyfunction]
+pub fn standard_inflows() -> Vec<(f64, f64)> {
+    STANDARD_INFLOWS.to_vec()
+}

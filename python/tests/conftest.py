@@ -1,0 +1,47 @@
+"""Shared fixtures: the `windarena` CLI (for comparisons with the Rust side) and a small run
+directory of untrained models (for policies and gauntlets)."""
+
+import os
+import pathlib
+import shutil
+
+import pytest
+
+import windarena
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _find_cli():
+    candidates = [os.environ.get("WINDARENA_BIN")]
+    if os.environ.get("CARGO_TARGET_DIR"):
+        candidates.append(os.path.join(os.environ["CARGO_TARGET_DIR"], "release", "windarena"))
+    candidates += [str(REPO / "target" / "release" / "windarena"), shutil.which("windarena")]
+    for c in candidates:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return c
+    return None
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Path of the `windarena` binary; skips (or fails with WINDARENA_REQUIRE_CLI=1) without it."""
+    path = _find_cli()
+    if path is None:
+        if os.environ.get("WINDARENA_REQUIRE_CLI") == "1":
+            pytest.fail("the windarena binary was not found (set WINDARENA_BIN)")
+        pytest.skip("the windarena binary was not found (cargo build --release; or set WINDARENA_BIN)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def run_dir(tmp_path_factory):
+    """A run directory laid out as `windarena train` writes it: models P0, A0, P1 (untrained,
+    seeded), enough for a 4 x 3 gauntlet."""
+    d = tmp_path_factory.mktemp("run")
+    (d / "models").mkdir()
+    n_obs = 88
+    windarena.Policy.random(n_obs, 2, seed=1).save(d / "models" / "P0")
+    windarena.Policy.random(n_obs, windarena.adversary_action_len(2), seed=2).save(d / "models" / "A0")
+    windarena.Policy.random(n_obs, 2, seed=3).save(d / "models" / "P1")
+    return d

@@ -1,0 +1,49 @@
+"""The gauntlet from Python equals `windarena gauntlet`, and on Ray equals the local one."""
+
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import windarena
+
+
+@pytest.fixture(scope="module")
+def local(run_dir):
+    return windarena.gauntlet(run_dir)
+
+
+def test_gauntlet_shape_and_names(local):
+    assert local.rows == ["P0", "P1", "PyWake", "Greedy"]
+    assert local.cols == ["clean", "procedural", "A0"]
+    assert local.gains.shape == (4, 3, 5)
+    np.testing.assert_array_equal(local.gains[3], 0.0)  # Greedy is the baseline
+    assert local.mean[2, 0] > 0.3  # the PyWake expert gains in clean conditions
+
+
+def test_gauntlet_equals_cli(cli, local, run_dir, tmp_path):
+    subprocess.run([cli, "gauntlet", str(run_dir)], check=True, capture_output=True)
+    assert (run_dir / "gauntlet.csv").read_text() == local.to_csv()
+
+
+def test_episode_gain_is_the_cell(local, run_dir):
+    g = windarena._native.episode_gain(str(run_dir / "models" / "P0"), "procedural", 2)
+    assert g == local.cell("P0", "procedural")[2]
+
+
+def test_ray_gauntlet_equals_local_cell_by_cell(local, run_dir):
+    ray = pytest.importorskip("ray")
+    from windarena.distributed import ray_gauntlet
+
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    # A local Ray instance on loopback, owned by this test (ray.shutdown ends it).
+    ray.init(_node_ip_address="127.0.0.1", num_cpus=2, include_dashboard=False,
+             log_to_driver=False)
+    try:
+        remote = ray_gauntlet(run_dir)
+    finally:
+        ray.shutdown()
+    assert remote.rows == local.rows and remote.cols == local.cols
+    np.testing.assert_array_equal(remote.gains, local.gains)
+    assert remote.to_csv() == local.to_csv()

@@ -1,0 +1,46 @@
+"""Policy: checkpoints as deterministic callables, and as frozen adversaries in FarmEnv."""
+
+import numpy as np
+import pytest
+
+import windarena
+
+
+def test_load_and_call(run_dir):
+    p = windarena.Policy.load(run_dir / "models" / "P0")
+    assert (p.observation_dim, p.action_dim) == (88, 2)
+    same = windarena.Policy.load(str(run_dir / "models" / "P0.json"))
+    env = windarena.FarmEnv(noise="procedural")
+    obs, _ = env.reset(seed=0)
+    a = p(obs)
+    assert a.shape == (2,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1)
+    np.testing.assert_array_equal(a, same(obs))
+    np.testing.assert_array_equal(a, windarena.Policy.random(88, 2, seed=1)(obs))
+    batch = np.stack([obs, -obs, obs])
+    out = p(batch)
+    assert out.shape == (3, 2)
+    np.testing.assert_array_equal(out[0], a)
+    np.testing.assert_array_equal(out[2], a)
+    assert p.value(batch).shape == (3, 1)
+    with pytest.raises(ValueError, match="expects"):
+        p(np.zeros(5, np.float32))
+    with pytest.raises(FileNotFoundError):
+        windarena.Policy.load(run_dir / "models" / "P7")
+
+
+def test_policy_drives_an_episode(run_dir):
+    p = windarena.Policy.load(run_dir / "models" / "P0")
+    env = windarena.FarmEnv(episode_steps=5)
+    obs, _ = env.reset(seed=0)
+    done = False
+    while not done:
+        obs, r, term, trunc, _ = env.step(p(obs))
+        done = term or trunc
+
+
+def test_adversary_checkpoint_as_noise(run_dir):
+    env = windarena.FarmEnv(noise=run_dir / "models" / "A0", episode_steps=5)
+    _, info = env.reset(seed=0)
+    assert info["error_model"] == "adversary"
+    with pytest.raises(ValueError, match="not an adversary for this farm"):
+        windarena.FarmEnv(noise=run_dir / "models" / "P0")  # 2 actions, not 8

@@ -1,0 +1,99 @@
+"""Gauntlets on a Ray cluster: every (protagonist, environment, inflow) episode is one task.
+
+The episodes of a gauntlet are independent and deterministic (fixed inflows, noise seed k
+for inflow k, deterministic actions), so spreading them over machines gives exactly the
+local matrix, cell by cell. The models are shipped with the tasks (read once by the driver,
+put in Ray's object store), so workers need the ``windarena`` package but not the run
+directory.
+
+    import ray, windarena.distributed as wd
+    ray.init(address="auto")               # or ray.init() for a local instance
+    g = wd.ray_gauntlet("runs/ar")         # == windarena.gauntlet("runs/ar")
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from typing import Dict, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from .gauntlet import Gauntlet
+
+_BUILTIN = {"pywake", "greedy", "clean", "procedural"}
+
+# Per worker process: model digest -> checkpoint stem materialised in a temp directory.
+_MATERIALISED: Dict[str, str] = {}
+
+
+def _read_model(stem: str) -> Tuple[bytes, bytes]:
+    with open(stem + ".json", "rb") as f:
+        js = f.read()
+    with open(stem + ".safetensors", "rb") as f:
+        st = f.read()
+    return js, st
+
+
+def _materialise(name: str, files: Tuple[bytes, bytes]) -> str:
+    """Write a shipped model into this worker's temp directory once; its stem."""
+    digest = hashlib.sha256(files[0] + files[1]).hexdigest()[:16]
+    stem = _MATERIALISED.get(digest)
+    if stem is None:
+        d = tempfile.mkdtemp(prefix=f"windarena-{digest}-")
+        stem = os.path.join(d, name)
+        with open(stem + ".json", "wb") as f:
+            f.write(files[0])
+        with open(stem + ".safetensors", "wb") as f:
+            f.write(files[1])
+        _MATERIALISED[digest] = stem
+    return stem
+
+
+def _episode(agent: Tuple[str, object], opponent: Tuple[str, object], k: int) -> float:
+    """One gauntlet episode; a player is ``(spec, None)`` or ``(name, model files)``."""
+    specs = []
+    for name, files in (agent, opponent):
+        specs.append(name if files is None else _materialise(name, files))
+    return _native.episode_gain(specs[0], specs[1], k)
+
+
+def ray_gauntlet(
+    run_dir: Union[str, os.PathLike],
+    *,
+    address: Optional[str] = None,
+    num_cpus_per_task: float = 1.0,
+) -> Gauntlet:
+    """The gauntlet of ``run_dir`` computed on Ray, equal cell by cell to :func:`windarena.gauntlet`.
+
+    Uses the Ray connection of this process if there is one; otherwise ``ray.init(address)``
+    (``None`` starts a local instance, ``"auto"`` joins a running cluster). The file names
+    in the plan refer to the driver's disk; models travel through the object store.
+    """
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address)
+    rows, cols = _native.gauntlet_plan(os.fspath(run_dir))
+
+    def player(name: str, spec: str):
+        if spec in _BUILTIN:
+            return (spec, None)
+        return (name, _read_model(spec))
+
+    agents = [ray.put(player(n, s)) for n, s in rows]
+    opponents = [ray.put(player(n, s)) for n, s in cols]
+    task = ray.remote(num_cpus=num_cpus_per_task)(_episode)
+    refs = {
+        (r, c, k): task.remote(agents[r], opponents[c], k)
+        for r in range(len(rows))
+        for c in range(len(cols))
+        for k in range(5)
+    }
+    values = ray.get(list(refs.values()))
+    gains = np.zeros((len(rows), len(cols), 5))
+    for (r, c, k), g in zip(refs, values):
+        gains[r, c, k] = g
+    return Gauntlet([n for n, _ in rows], [n for n, _ in cols], gains)

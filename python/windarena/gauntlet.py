@@ -1,0 +1,53 @@
+"""The gauntlet from Python: every protagonist of a run against every environment of it."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import List, Union
+
+import numpy as np
+
+from . import _native
+
+
+@dataclass
+class Gauntlet:
+    """The evaluation matrix of a run (DESIGN §1 "evaluation").
+
+    ``gains[r, c, k]`` is the power gain G = mean(P_agent)/mean(P_base) - 1 of protagonist
+    ``rows[r]`` against environment ``cols[c]`` at standard inflow k (200 agent steps,
+    deterministic actions); a cell is the mean +- standard error (ddof 1) over the five.
+    """
+
+    rows: List[str]
+    cols: List[str]
+    gains: np.ndarray
+
+    @property
+    def mean(self) -> np.ndarray:
+        """Mean gain per cell, (rows, cols)."""
+        return self.gains.mean(axis=2)
+
+    @property
+    def se(self) -> np.ndarray:
+        """Standard error (ddof 1) per cell, (rows, cols)."""
+        return self.gains.std(axis=2, ddof=1) / np.sqrt(self.gains.shape[2])
+
+    def to_csv(self) -> str:
+        """The CSV that ``windarena gauntlet DIR`` writes to ``DIR/gauntlet.csv``."""
+        return _native.gauntlet_csv(self.rows, self.cols, self.gains.tolist())
+
+    def cell(self, row: str, col: str) -> np.ndarray:
+        """The five per-inflow gains of one cell, by names."""
+        return self.gains[self.rows.index(row), self.cols.index(col)]
+
+
+def gauntlet(run_dir: Union[str, os.PathLike]) -> Gauntlet:
+    """``windarena gauntlet DIR`` on this machine (all cores), without writing files.
+
+    Rows: the run's protagonists P0 ..., then PyWake and Greedy; columns: clean,
+    procedural and the run's adversaries A0 ....
+    """
+    rows, cols, gains = _native.gauntlet(os.fspath(run_dir))
+    return Gauntlet(list(rows), list(cols), np.asarray(gains, dtype=np.float64))
