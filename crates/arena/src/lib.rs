@@ -5,6 +5,7 @@ pub mod commands;
 pub mod error;
 pub mod figures;
 pub mod learn;
+pub mod progress;
 pub mod train;
 
 use anyhow::Result;

@@ -17,6 +17,7 @@ use physics::{Layout, Turbine};
 use plotters::style::RGBColor;
 use serde_json::json;
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Run the command.
@@ -132,24 +133,12 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     } else {
         (10, 250_000)
     };
-    let mut runs = vec![];
-    for method in [Method::ArmsRace, Method::Ssp, Method::SelfPlay] {
-        eprintln!(
-            "[4/4] {}: {generations} generations × {steps} steps per model",
-            method.name()
-        );
-        let t0 = Instant::now();
-        let cfg = RunConfig {
-            method,
-            generations,
-            steps,
-            seed: 0,
-            ..RunConfig::default()
-        };
-        let dir = out.join(method.name());
-        train_run(&cfg, &dir)?;
-        runs.push((dir, Some(t0.elapsed().as_secs_f64())));
-    }
+    eprintln!(
+        "[4/4] co-training: Arms Race, SSP and Self-Play concurrently, {generations} generations × {steps} steps per model"
+    );
+    let t_train = Instant::now();
+    let runs = train_concurrently(out, generations, steps)?;
+    let train_wall = t_train.elapsed().as_secs_f64();
     let report = super::report::report_runs(out, &runs)?;
 
     let mut md = String::new();
@@ -183,14 +172,14 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000).\n")?;
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000). The three methods trained concurrently, sharing the cores, in {train_wall:.0} s of wall time (each run's own time below overlaps the others'); SSP's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
     md.push_str(&report);
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet", "comparison"], "generations": generations, "steps_per_model": steps, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
@@ -201,5 +190,84 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         t_start.elapsed().as_secs_f64(),
         out.join("summary.md").display()
     );
+    Ok(())
+}
+
+/// Train the three paradigms into `out/<method>` at once. Self-Play steps one environment on
+/// one core and every PPO update runs on the caller's thread, so one run alone leaves a core
+/// idle much of the time; side by side they keep both busy. Results do not depend on this
+/// (every run is deterministic whatever the scheduling). Arms Race and SSP share generation 0
+/// (P0 on procedural noise, A0 against P0: same seeds, same environments), so Arms Race trains
+/// it first and SSP starts from a copy. Returns each run's directory and wall time.
+fn train_concurrently(
+    out: &Path,
+    generations: usize,
+    steps: u64,
+) -> Result<Vec<(PathBuf, Option<f64>)>> {
+    let cfg = |method| RunConfig {
+        method,
+        generations,
+        steps,
+        seed: 0,
+        ..RunConfig::default()
+    };
+    let dir = |m: Method| out.join(m.name());
+    let timed = |c: RunConfig| -> Result<f64> {
+        let t0 = Instant::now();
+        train_run(&c, &dir(c.method))?;
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    let joined = |h: std::thread::ScopedJoinHandle<'_, Result<f64>>, m: Method| {
+        h.join()
+            .map_err(|_| anyhow::anyhow!("the {} training thread panicked", m.name()))?
+    };
+    let (ar, ssp, sp) = std::thread::scope(|s| -> Result<(f64, f64, f64)> {
+        let sp = s.spawn(|| timed(cfg(Method::SelfPlay)));
+        let t0 = Instant::now();
+        let first = RunConfig {
+            generations: generations.min(1),
+            ..cfg(Method::ArmsRace)
+        };
+        let shared = train_run(&first, &dir(Method::ArmsRace))
+            .and_then(|_| copy_generation_zero(&dir(Method::ArmsRace), &dir(Method::Ssp)));
+        let ssp = match shared {
+            Ok(()) => Some(s.spawn(|| timed(cfg(Method::Ssp)))),
+            Err(e) => {
+                let _ = joined(sp, Method::SelfPlay);
+                return Err(e);
+            }
+        };
+        let ar = timed(cfg(Method::ArmsRace)).map(|_| t0.elapsed().as_secs_f64());
+        let ssp = joined(ssp.expect("spawned"), Method::Ssp);
+        let sp = joined(sp, Method::SelfPlay);
+        Ok((ar?, ssp?, sp?))
+    })?;
+    Ok(vec![
+        (dir(Method::ArmsRace), Some(ar)),
+        (dir(Method::Ssp), Some(ssp)),
+        (dir(Method::SelfPlay), Some(sp)),
+    ])
+}
+
+/// Copy generation 0's finished models (P0, A0) of `from` into `to`, unless `to` has them.
+fn copy_generation_zero(from: &Path, to: &Path) -> Result<()> {
+    let models = to.join("models");
+    std::fs::create_dir_all(&models)
+        .with_context(|| format!("cannot create {}", models.display()))?;
+    for stem in ["P0", "A0"] {
+        for ext in ["json", "safetensors"] {
+            let (src, dst) = (
+                from.join("models").join(format!("{stem}.{ext}")),
+                models.join(format!("{stem}.{ext}")),
+            );
+            if src.is_file() && !dst.is_file() {
+                let tmp = dst.with_extension(format!("{ext}.tmp"));
+                std::fs::copy(&src, &tmp).with_context(|| {
+                    format!("cannot copy {} to {}", src.display(), tmp.display())
+                })?;
+                std::fs::rename(&tmp, &dst)?;
+            }
+        }
+    }
     Ok(())
 }

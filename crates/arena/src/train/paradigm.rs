@@ -12,11 +12,13 @@
 
 use super::frozen::{load, Frozen};
 use crate::learn::WindEnv;
+use crate::progress;
 use anyhow::{Context, Result};
 use env::{
     Adversarial, AgainstAdversary, AgainstProtagonist, AgainstZoo, EnvConfig, Environment,
     ErrorModel, FarmEnv, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
 };
+use indicatif::ProgressBar;
 use physics::{Layout, Turbine};
 use rl::{PpoConfig, PpoLearner, PpoTrainer};
 use serde::{Deserialize, Serialize};
@@ -122,14 +124,24 @@ fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Train one policy with PPO on `n_envs` copies of `make()`; log a line per few updates.
+/// Environment steps one model's training takes: `steps` rounded up to whole rollouts.
+fn model_steps(cfg: &RunConfig) -> u64 {
+    let rollout = (cfg.n_steps * cfg.n_envs).max(1) as u64;
+    cfg.steps.div_ceil(rollout).max(1) * rollout
+}
+
+/// Train one policy with PPO on `n_envs` copies of `make()`; advance `bar` per update and log
+/// a line per few updates.
 fn train_policy<E: Environment + 'static>(
     make: impl Fn() -> Result<E>,
     cfg: &RunConfig,
     seed: u64,
     ent_coef: f32,
     label: &str,
+    bar: &ProgressBar,
 ) -> Result<PpoLearner> {
+    bar.set_message(format!("{label} of {} gens", cfg.generations));
+    let label = format!("{} {label}", cfg.method.name());
     let ppo = PpoConfig {
         n_steps: cfg.n_steps,
         ent_coef,
@@ -142,20 +154,25 @@ fn train_policy<E: Environment + 'static>(
     let mut trainer = PpoTrainer::new(ppo, envs).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
     let t0 = Instant::now();
     let mut k = 0;
+    let per_update = (cfg.n_steps * cfg.n_envs) as u64;
     trainer
         .train(cfg.steps, |log| {
             k += 1;
+            bar.inc(per_update);
             if k % 10 == 1 {
-                eprintln!(
+                progress::log(format!(
                     "  {label}: update {k}, {:.0} steps/s, mean episode return {}",
                     log.steps_per_s,
                     log.mean_episode_return
                         .map_or("–".into(), |r| format!("{r:.2}"))
-                );
+                ));
             }
         })
         .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
-    eprintln!("  {label}: done in {:.1} s", t0.elapsed().as_secs_f64());
+    progress::log(format!(
+        "  {label}: done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    ));
     Ok(trainer.learner)
 }
 
@@ -177,10 +194,17 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         adversaries: vec![],
     };
     let t_run = Instant::now();
+    let per_model = model_steps(cfg);
+    let bar = progress::run_bar(cfg.method.name(), 2 * cfg.generations as u64 * per_model, 0);
     for n in 0..cfg.generations {
         let p_stem = model_stem(dir, 'P', n);
-        if !finished(&p_stem)? {
-            eprintln!("{} generation {n}: protagonist P{n}", cfg.method.name());
+        if finished(&p_stem)? {
+            bar.inc(per_model);
+        } else {
+            progress::log(format!(
+                "{} generation {n}: protagonist P{n}",
+                cfg.method.name()
+            ));
             let seed = derive_seed(cfg.seed, 'P', n);
             let learner = if n == 0 {
                 train_policy(
@@ -196,6 +220,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                     seed,
                     0.01,
                     &format!("P{n}"),
+                    &bar,
                 )?
             } else {
                 match cfg.method {
@@ -214,6 +239,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                             seed,
                             0.01,
                             &format!("P{n}"),
+                            &bar,
                         )?
                     }
                     Method::SelfPlay => unreachable!("self-play is trained by self_play()"),
@@ -243,6 +269,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                             seed,
                             0.01,
                             &format!("P{n}"),
+                            &bar,
                         )?
                     }
                 }
@@ -253,11 +280,13 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         }
         summary.protagonists.push(p_stem.clone());
         let a_stem = model_stem(dir, 'A', n);
-        if !finished(&a_stem)? {
-            eprintln!(
+        if finished(&a_stem)? {
+            bar.inc(per_model);
+        } else {
+            progress::log(format!(
                 "{} generation {n}: adversary A{n} against P{n}",
                 cfg.method.name()
-            );
+            ));
             let prot = load(&p_stem)?;
             let seed = derive_seed(cfg.seed, 'A', n);
             let learner = train_policy(
@@ -270,6 +299,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                 seed,
                 0.0,
                 &format!("A{n}"),
+                &bar,
             )?;
             learner
                 .save(&a_stem)
@@ -278,6 +308,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         summary.adversaries.push(a_stem);
         write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
     }
+    bar.finish_with_message("done");
     Ok(summary)
 }
 
@@ -340,18 +371,27 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         adversaries: (0..start).map(|n| model_stem(dir, 'A', n)).collect(),
     };
     let t_run = Instant::now();
+    let bar = progress::run_bar(
+        cfg.method.name(),
+        cfg.generations as u64 * per_generation,
+        start as u64 * per_generation,
+    );
     for n in start..cfg.generations {
-        eprintln!("self-play generation {n}: {updates} updates of {SELF_PLAY_STEPS} steps");
+        progress::log(format!(
+            "self-play generation {n}: {updates} updates of {SELF_PLAY_STEPS} steps"
+        ));
+        bar.set_message(format!("P{n}/A{n} of {} gens", cfg.generations));
         let mut k = 0;
         trainer
             .train(updates, |log| {
                 k += 1;
+                bar.inc(SELF_PLAY_STEPS as u64);
                 if k % 10 == 1 {
                     let r = log.mean_episode_return[0].map_or("–".into(), |r| format!("{r:.2}"));
-                    eprintln!(
-                        "  update {k}, {:.0} steps/s, protagonist return {r}",
+                    progress::log(format!(
+                        "  self-play P{n}/A{n}: update {k}, {:.0} steps/s, protagonist return {r}",
                         log.steps_per_s
-                    );
+                    ));
                 }
             })
             .map_err(|e| anyhow::anyhow!("self-play generation {n}: {e}"))?;
@@ -364,6 +404,7 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         summary.adversaries.push(a);
         write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
     }
+    bar.finish_with_message("done");
     Ok(summary)
 }
 
