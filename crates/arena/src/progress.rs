@@ -6,7 +6,7 @@
 //! log file) the bars draw nothing and [`log`] falls back to `eprintln!`, so logs keep the
 //! same content.
 
-use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressState, ProgressStyle};
 use std::sync::OnceLock;
 
 fn multi() -> &'static MultiProgress {
@@ -28,9 +28,12 @@ pub fn run_bar(name: &str, total: u64, done: u64) -> ProgressBar {
     let bar = multi().add(ProgressBar::new(total.max(1)));
     bar.set_style(
         ProgressStyle::with_template(
-            "{prefix:>10} [{bar:28}] {percent:>3}% {msg:<16} {per_sec:>14} ETA {eta}",
+            "{prefix:>10} [{bar:28}] {percent:>3}% {msg:<16} {rate:>13} ETA {eta}",
         )
         .expect("the template is valid")
+        .with_key("rate", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{:.0} steps/s", s.per_sec());
+        })
         .progress_chars("=> "),
     );
     bar.set_prefix(name.to_string());
