@@ -196,13 +196,16 @@ impl LaneBlock {
         }
         // Radial velocity from continuity, cumulative trapezoid of g (§1.7.2 step 3).
         let mut cum = [0.0; LANES];
+        let v_all = &mut self.v;
         for j in 1..NR {
+            let (g_lo, g_hi) = (&g[j - 1], &g[j]);
+            let inv_r = INV_R[j];
+            let row = &mut v_all[j];
             for l in 0..nv {
-                cum[l] += g[j][l] + g[j - 1][l];
-                let v = -(DR / 2.0) * cum[l] * INV_R[j];
-                if !keep[l] {
-                    self.v[j][l] = v;
-                }
+                cum[l] += g_hi[l] + g_lo[l];
+                let v = -(DR / 2.0) * cum[l] * inv_r;
+                // A select, not a branch around the store, so that the loop vectorises.
+                row[l] = if keep[l] { row[l] } else { v };
             }
         }
         for l in 0..nv {
