@@ -212,6 +212,33 @@ pub(crate) struct OwnedTensor {
     data: Vec<u8>,
 }
 
+fn f64_tensor(xs: Vec<f64>) -> OwnedTensor {
+    OwnedTensor {
+        dtype: Dtype::F64,
+        shape: vec![xs.len()],
+        data: xs.iter().flat_map(|x| x.to_le_bytes()).collect(),
+    }
+}
+
+/// Each environment's opaque state as a byte tensor `vec_env.env.{i}.state`, and the episode
+/// lengths so far, of a vectorised env's snapshot.
+fn insert_env_states(set: &mut TensorSet, states: Vec<Vec<u8>>, ep_lens: &[u64]) {
+    set.insert(
+        "vec_env.ep_lens".into(),
+        f64_tensor(ep_lens.iter().map(|&x| x as f64).collect()),
+    );
+    for (i, st) in states.into_iter().enumerate() {
+        set.insert(
+            format!("vec_env.env.{i}.state"),
+            OwnedTensor {
+                dtype: Dtype::U8,
+                shape: vec![st.len()],
+                data: st,
+            },
+        );
+    }
+}
+
 fn f32_tensor(shape: Vec<usize>, xs: impl IntoIterator<Item = f32>) -> OwnedTensor {
     OwnedTensor {
         dtype: Dtype::F32,
@@ -637,18 +664,13 @@ pub(crate) fn trainer_tensors<E: Env>(
     window: &EpisodeWindow,
 ) -> (TrainerMeta, TensorSet) {
     let mut set = TensorSet::default();
-    let f64t = |xs: Vec<f64>| OwnedTensor {
-        dtype: Dtype::F64,
-        shape: vec![xs.len()],
-        data: xs.iter().flat_map(|x| x.to_le_bytes()).collect(),
-    };
     set.insert(
         "trainer.window_returns".into(),
-        f64t(window.returns.iter().copied().collect()),
+        f64_tensor(window.returns.iter().copied().collect()),
     );
     set.insert(
         "trainer.window_lengths".into(),
-        f64t(window.lengths.iter().copied().collect()),
+        f64_tensor(window.lengths.iter().copied().collect()),
     );
     let snap = envs.snapshot();
     let meta = TrainerMeta {
@@ -662,21 +684,8 @@ pub(crate) fn trainer_tensors<E: Env>(
             "vec_env.obs".into(),
             f32_tensor(vec![envs.num_envs(), envs.observation_space().dim()], s.obs),
         );
-        set.insert("vec_env.ep_returns".into(), f64t(s.ep_returns));
-        set.insert(
-            "vec_env.ep_lens".into(),
-            f64t(s.ep_lens.iter().map(|&x| x as f64).collect()),
-        );
-        for (i, st) in s.env_states.into_iter().enumerate() {
-            set.insert(
-                format!("vec_env.env.{i}.state"),
-                OwnedTensor {
-                    dtype: Dtype::U8,
-                    shape: vec![st.len()],
-                    data: st,
-                },
-            );
-        }
+        set.insert("vec_env.ep_returns".into(), f64_tensor(s.ep_returns));
+        insert_env_states(&mut set, s.env_states, &s.ep_lens);
     }
     (meta, set)
 }
@@ -824,14 +833,6 @@ impl<E: Env> PpoTrainer<E> {
     }
 }
 
-fn f64_tensor(xs: Vec<f64>) -> OwnedTensor {
-    OwnedTensor {
-        dtype: Dtype::F64,
-        shape: vec![xs.len()],
-        data: xs.iter().flat_map(|x| x.to_le_bytes()).collect(),
-    }
-}
-
 /// Tensors and metadata of a Self-Play trainer besides its two learners.
 pub(crate) fn self_play_tensors<E: TwoPlayerEnv>(
     t: &SelfPlayTrainer<E>,
@@ -867,20 +868,7 @@ pub(crate) fn self_play_tensors<E: TwoPlayerEnv>(
                 f64_tensor(s.ep_returns[p].clone()),
             );
         }
-        set.insert(
-            "vec_env.ep_lens".into(),
-            f64_tensor(s.ep_lens.iter().map(|&x| x as f64).collect()),
-        );
-        for (i, st) in s.env_states.into_iter().enumerate() {
-            set.insert(
-                format!("vec_env.env.{i}.state"),
-                OwnedTensor {
-                    dtype: Dtype::U8,
-                    shape: vec![st.len()],
-                    data: st,
-                },
-            );
-        }
+        insert_env_states(&mut set, s.env_states, &s.ep_lens);
     }
     (meta, set)
 }

@@ -139,6 +139,34 @@ pub(crate) fn first_non_finite(xs: &[f32]) -> Option<(usize, f32)> {
         .map(|(i, &v)| (i, v))
 }
 
+/// Check env `env`'s new observation (and, where its episode ended, the final one) for NaN/inf,
+/// naming the step and env, then copy them into that env's row (`od` values) of the batch arrays.
+pub(crate) fn store_row(
+    step: u64,
+    env: usize,
+    od: usize,
+    obs: &[f32],
+    final_obs: Option<&[f32]>,
+    obs_out: &mut [f32],
+    final_out: &mut [f32],
+) -> Result<(), RlError> {
+    for o in final_obs.into_iter().chain([obs]) {
+        if let Some((index, value)) = first_non_finite(o) {
+            return Err(RlError::NonFiniteObservation {
+                step,
+                env,
+                index,
+                value,
+            });
+        }
+    }
+    obs_out[env * od..(env + 1) * od].copy_from_slice(obs);
+    if let Some(f) = final_obs {
+        final_out[env * od..(env + 1) * od].copy_from_slice(f);
+    }
+    Ok(())
+}
+
 /// N environments stepped together (in parallel on rayon's current pool), with auto-reset.
 ///
 /// After [`VecEnv::step`], [`VecEnv::observations`] holds each environment's next observation — the
@@ -271,25 +299,15 @@ impl<E: Env> VecEnv<E> {
                 });
             }
             let done = s.step.terminated || s.step.truncated;
-            let checks: &[&[f32]] = if done {
-                &[&s.final_obs, &s.obs]
-            } else {
-                &[&s.obs]
-            };
-            for o in checks {
-                if let Some((index, value)) = first_non_finite(o) {
-                    return Err(RlError::NonFiniteObservation {
-                        step: self.steps,
-                        env: i,
-                        index,
-                        value,
-                    });
-                }
-            }
-            self.obs[i * od..(i + 1) * od].copy_from_slice(&s.obs);
-            if done {
-                self.final_obs[i * od..(i + 1) * od].copy_from_slice(&s.final_obs);
-            }
+            store_row(
+                self.steps,
+                i,
+                od,
+                &s.obs,
+                done.then_some(&s.final_obs[..]),
+                &mut self.obs,
+                &mut self.final_obs,
+            )?;
             self.rewards[i] = s.step.reward;
             self.terminated[i] = s.step.terminated;
             self.truncated[i] = s.step.truncated;

@@ -9,7 +9,7 @@
 //! opponent).
 
 use crate::config::PpoConfig;
-use crate::env::{first_non_finite, BoxSpace};
+use crate::env::{store_row, BoxSpace};
 use crate::error::{Result, RlError};
 use crate::ppo::{PpoLearner, UpdateStats};
 use crate::trainer::EpisodeWindow;
@@ -199,26 +199,15 @@ impl<E: TwoPlayerEnv> VecTwoPlayerEnv<E> {
                     });
                 }
                 let done = s.step.terminated || s.step.truncated;
-                let checks: &[&[f32]] = if done {
-                    &[&s.final_obs[p], &s.obs[p]]
-                } else {
-                    &[&s.obs[p]]
-                };
-                for o in checks {
-                    if let Some((index, value)) = first_non_finite(o) {
-                        return Err(RlError::NonFiniteObservation {
-                            step: self.steps,
-                            env: i,
-                            index,
-                            value,
-                        });
-                    }
-                }
-                let od = self.obs_space[p].dim();
-                self.obs[p][i * od..(i + 1) * od].copy_from_slice(&s.obs[p]);
-                if done {
-                    self.final_obs[p][i * od..(i + 1) * od].copy_from_slice(&s.final_obs[p]);
-                }
+                store_row(
+                    self.steps,
+                    i,
+                    self.obs_space[p].dim(),
+                    &s.obs[p],
+                    done.then_some(&s.final_obs[p][..]),
+                    &mut self.obs[p],
+                    &mut self.final_obs[p],
+                )?;
                 self.rewards[p][i] = s.step.rewards[p];
             }
             self.terminated[i] = s.step.terminated;
