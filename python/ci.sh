@@ -23,6 +23,7 @@ if [ "${WINDARENA_RAY:-1}" != "0" ]; then
     "${PIP[@]}" "ray>=2.9"
 fi
 
+cargo fmt --check --manifest-path "$ROOT/crates/py/Cargo.toml"
 # The CLI the tests compare against (already built by `cargo test --workspace --release`).
 cargo build --release --quiet --manifest-path "$ROOT/Cargo.toml" -p windarena --bin windarena
 export WINDARENA_BIN="$CARGO_TARGET_DIR/release/windarena" WINDARENA_REQUIRE_CLI=1

@@ -45,3 +45,14 @@ def run_dir(tmp_path_factory):
     windarena.Policy.random(n_obs, windarena.adversary_action_len(2), seed=2).save(d / "models" / "A0")
     windarena.Policy.random(n_obs, 2, seed=3).save(d / "models" / "P1")
     return d
+
+
+@pytest.fixture(scope="session")
+def ray_local():
+    """A local Ray instance on loopback, started and ended by this test session
+    (ray.shutdown stops the processes ray.init started); skips without Ray."""
+    ray = pytest.importorskip("ray")
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    ray.init(_node_ip_address="127.0.0.1", num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()

@@ -1,6 +1,5 @@
 """The gauntlet from Python equals `windarena gauntlet`, and on Ray equals the local one."""
 
-import os
 import subprocess
 
 import numpy as np
@@ -32,18 +31,10 @@ def test_episode_gain_is_the_cell(local, run_dir):
     assert g == local.cell("P0", "procedural")[2]
 
 
-def test_ray_gauntlet_equals_local_cell_by_cell(local, run_dir):
-    ray = pytest.importorskip("ray")
+def test_ray_gauntlet_equals_local_cell_by_cell(local, run_dir, ray_local):
     from windarena.distributed import ray_gauntlet
 
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    # A local Ray instance on loopback, owned by this test (ray.shutdown ends it).
-    ray.init(_node_ip_address="127.0.0.1", num_cpus=2, include_dashboard=False,
-             log_to_driver=False)
-    try:
-        remote = ray_gauntlet(run_dir)
-    finally:
-        ray.shutdown()
+    remote = ray_gauntlet(run_dir)
     assert remote.rows == local.rows and remote.cols == local.cols
     np.testing.assert_array_equal(remote.gains, local.gains)
     assert remote.to_csv() == local.to_csv()

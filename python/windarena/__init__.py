@@ -9,13 +9,13 @@ A thin Python skin over the Rust crates of the windarena repository:
 - :class:`VecFarmEnv`: ``n`` copies of :class:`FarmEnv` stepped in parallel on Rust threads
   (Gymnasium's vector API, same-step autoreset).
 - :class:`Policy`: a checkpoint of ``windarena train`` as a deterministic callable.
-- :func:`gauntlet`: ``windarena gauntlet DIR`` from Python; :mod:`windarena.distributed` runs
-  it on a Ray cluster with identical results.
+- :func:`gauntlet`: ``windarena gauntlet DIR`` from Python; :func:`train`: ``windarena
+  train``; :mod:`windarena.distributed` runs both on a Ray cluster with identical results.
 
 Units: m, s, W; angles in degrees at this boundary (as in the TOML configuration and the CLI).
 """
 
-from ._native import Policy, __version__, adversary_action_len, standard_inflows
+from ._native import Policy, __version__, adversary_action_len, standard_inflows, train
 from .envs import FarmEnv
 from .gauntlet import Gauntlet, gauntlet
 from .vector import VecFarmEnv
@@ -41,6 +41,7 @@ __all__ = [
     "__version__",
     "adversary_action_len",
     "gauntlet",
+    "train",
 ]
 
 

@@ -1,4 +1,7 @@
-"""Gauntlets on a Ray cluster: every (protagonist, environment, inflow) episode is one task.
+"""Gauntlets and seed replicates on a Ray cluster.
+
+:func:`ray_gauntlet`: every (protagonist, environment, inflow) episode of a gauntlet is one
+task. :func:`ray_train`: every training run (one method, one seed) is one task.
 
 The episodes of a gauntlet are independent and deterministic (fixed inflows, noise seed k
 for inflow k, deterministic actions), so spreading them over machines gives exactly the
@@ -9,14 +12,19 @@ directory.
     import ray, windarena.distributed as wd
     ray.init(address="auto")               # or ray.init() for a local instance
     g = wd.ray_gauntlet("runs/ar")         # == windarena.gauntlet("runs/ar")
+    dirs = wd.ray_train("runs/seeds", seeds=range(4))   # == windarena.train per seed
+
+Training runs are deterministic given their seed (whatever the thread count), so a run
+trained on a worker is bit-identical to the same run trained locally.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import tempfile
-from typing import Dict, Optional, Tuple, Union
+from typing import Dict, Iterable, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -97,3 +105,56 @@ def ray_gauntlet(
     for (r, c, k), g in zip(refs, values):
         gains[r, c, k] = g
     return Gauntlet([n for n, _ in rows], [n for n, _ in cols], gains)
+
+
+def _train_task(method: str, seed: int, generations: int, steps: int, n_envs: int, n_steps: int) -> Dict[str, bytes]:
+    """One training run in a worker's temp directory; every file of the run directory."""
+    d = tempfile.mkdtemp(prefix="windarena-train-")
+    try:
+        _native.train(d, method, generations, steps, seed, n_envs, n_steps)
+        files = {}
+        for root, _, names in os.walk(d):
+            for n in names:
+                p = os.path.join(root, n)
+                with open(p, "rb") as f:
+                    files[os.path.relpath(p, d)] = f.read()
+        return files
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def ray_train(
+    out: Union[str, os.PathLike],
+    *,
+    method: str = "arms-race",
+    seeds: Iterable[int] = (0,),
+    generations: int = 10,
+    steps: int = 250_000,
+    n_envs: int = 6,
+    n_steps: int = 512,
+    num_cpus_per_task: float = 2.0,
+    address: Optional[str] = None,
+) -> List[str]:
+    """Seed replicates of one method on Ray: run ``out/<method>-seed<s>`` for each seed.
+
+    Each run is one task (``windarena.train`` on a worker, which uses ``num_cpus_per_task``
+    cores); its files come back through the object store and are written under ``out``.
+    Returns the run directories, ready for :func:`ray_gauntlet` or ``windarena gauntlet``.
+    """
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address)
+    seeds = [int(s) for s in seeds]
+    task = ray.remote(num_cpus=num_cpus_per_task)(_train_task)
+    refs = [task.remote(method, s, generations, steps, n_envs, n_steps) for s in seeds]
+    dirs = []
+    for s, files in zip(seeds, ray.get(refs)):
+        d = os.path.join(os.fspath(out), f"{method}-seed{s}")
+        for rel, data in files.items():
+            p = os.path.join(d, rel)
+            os.makedirs(os.path.dirname(p), exist_ok=True)
+            with open(p, "wb") as f:
+                f.write(data)
+        dirs.append(d)
+    return dirs

@@ -11,6 +11,7 @@ mod info;
 mod policy;
 mod render;
 mod setup;
+mod train;
 
 use pyo3::prelude::*;
 
@@ -35,6 +36,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gauntlet::episode_gain, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::gauntlet_csv, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::standard_inflows, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(rust_env_step_us, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,0 +1,51 @@
+//! Training runs from Python (`windarena.train`): what `windarena train` does, into a run
+//! directory, so that seed replicates can be spread over processes or machines
+//! (`windarena.distributed.ray_train`). Every run is deterministic given its seed.
+
+use crate::setup::value_error;
+use arena::train::{train_run, Method, RunConfig};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// Train `method` (`arms-race`, `ssp`, `self-play`) for `generations` × `steps` environment
+/// steps per model with run seed `seed` into `out` (`out/models/{P,A}{n}`); rerunning resumes
+/// after the last finished model. Returns the protagonist and adversary checkpoint stems.
+#[pyfunction]
+#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of a Python function
+pub fn train(
+    py: Python<'_>,
+    out: PathBuf,
+    method: &str,
+    generations: usize,
+    steps: u64,
+    seed: u64,
+    n_envs: usize,
+    n_steps: usize,
+) -> PyResult<(Vec<String>, Vec<String>)> {
+    let method = match method {
+        "arms-race" => Method::ArmsRace,
+        "ssp" => Method::Ssp,
+        "self-play" => Method::SelfPlay,
+        m => {
+            return Err(value_error(format!(
+                "method `{m}`: use arms-race, ssp or self-play"
+            )))
+        }
+    };
+    if generations == 0 {
+        return Err(value_error("generations must be at least 1"));
+    }
+    let cfg = RunConfig {
+        method,
+        generations,
+        steps,
+        seed,
+        n_envs,
+        n_steps,
+        ..RunConfig::default()
+    };
+    let s = py.detach(|| train_run(&cfg, &out)).map_err(value_error)?;
+    let names = |v: Vec<PathBuf>| v.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+    Ok((names(s.protagonists), names(s.adversaries)))
+}
