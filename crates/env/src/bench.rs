@@ -10,22 +10,42 @@ use physics::{Layout, Turbine};
 use std::time::Instant;
 
 fn paper_env(episode_steps: usize) -> FarmEnv<Procedural> {
+    env_on(Layout::paper(80.0), episode_steps)
+}
+
+fn env_on(layout: Layout, episode_steps: usize) -> FarmEnv<Procedural> {
     let config = EnvConfig {
         episode_steps,
         ..EnvConfig::default()
     };
-    FarmEnv::new(
-        Turbine::v80(),
-        Layout::paper(80.0),
-        config,
-        Procedural::paper(),
-    )
-    .expect("the paper's configuration is valid")
+    FarmEnv::new(Turbine::v80(), layout, config, Procedural::paper())
+        .expect("the paper's configuration is valid")
+}
+
+/// The farms throughput is reported for: 2 turbines as in the paper (7 D apart), otherwise a
+/// √n × √n grid at 7 D × 5 D (4, 9, 16, …); `None` if `n` is neither 2 nor a square.
+pub fn farm_of(n: usize) -> Option<Layout> {
+    let d = Turbine::v80().diameter();
+    if n == 2 {
+        return Some(Layout::paper(d));
+    }
+    let side = (n as f64).sqrt().round() as usize;
+    (side * side == n && side > 0)
+        .then(|| Layout::grid(side, side, 7.0 * d, 5.0 * d).expect("a grid of distinct points"))
 }
 
 /// A deterministic, varied action sequence (turns the upstream turbine back and forth).
 fn action(k: usize) -> [f32; 2] {
     [((k as f32) * 0.1).sin(), 0.3 * ((k as f32) * 0.07).cos()]
+}
+
+/// The same kind of sequence for `n` turbines (the first two as [`action`]).
+fn action_n(k: usize, n: usize) -> impl Iterator<Item = f32> {
+    let a = action(k);
+    (0..n).map(move |i| match i {
+        0 | 1 => a[i],
+        _ => 0.5 * ((k as f32) * 0.05 + i as f32).sin(),
+    })
 }
 
 /// Median wall time (µs) of one agent step (both farms, sensing, noise, observations,
@@ -62,11 +82,17 @@ pub fn reset_ms(resets: usize) -> f64 {
 /// Agent steps per second of `n_envs` paper envs (200-step episodes, auto-reset included)
 /// stepped `steps` times in parallel on the current rayon pool.
 pub fn vec_env_steps_per_s(n_envs: usize, steps: usize) -> f64 {
-    let mut v = VecEnv::new((0..n_envs).map(|_| paper_env(200)).collect());
+    vec_env_steps_per_s_on(Layout::paper(80.0), n_envs, steps)
+}
+
+/// [`vec_env_steps_per_s`] on any layout (procedural noise, the paper's inflow ranges).
+pub fn vec_env_steps_per_s_on(layout: Layout, n_envs: usize, steps: usize) -> f64 {
+    let n = layout.len();
+    let mut v = VecEnv::new((0..n_envs).map(|_| env_on(layout.clone(), 200)).collect());
     v.reset(0).expect("reset");
     let t0 = Instant::now();
     for k in 0..steps {
-        let a: Vec<f32> = (0..n_envs).flat_map(|j| action(k + 31 * j)).collect();
+        let a: Vec<f32> = (0..n_envs).flat_map(|j| action_n(k + 31 * j, n)).collect();
         v.step(&a).expect("step");
     }
     (n_envs * steps) as f64 / t0.elapsed().as_secs_f64()

@@ -68,6 +68,42 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         512,
         updates,
     )?;
+    // Throughput against farm size (issue 6: 2, 4, 9 and 16 turbines; grids at 7 D × 5 D).
+    let mut env_by_turbines = Map::new();
+    let mut ppo_by_turbines = Map::new();
+    for n in [2usize, 4, 9, 16] {
+        let layout = env::bench::farm_of(n).expect("2 or a square");
+        let (steps, n_steps) = match (n, args.quick) {
+            (..=4, false) => (200, 512),
+            (..=4, true) => (50, 256),
+            (_, false) => (40, 128),
+            (_, true) => (10, 64),
+        };
+        let vec_env = env::bench::vec_env_steps_per_s_on(layout.clone(), 6, steps);
+        let ppo = rl::bench::ppo_env_steps_per_s(
+            || {
+                WindEnv::new(
+                    FarmEnv::new(
+                        Turbine::v80(),
+                        layout.clone(),
+                        EnvConfig::default(),
+                        Procedural::paper(),
+                    )
+                    .expect("a valid farm"),
+                )
+            },
+            6,
+            n_steps,
+            1,
+        )?;
+        if !args.json {
+            eprintln!(
+                "{n} turbines: 6 envs {vec_env:.0} env steps/s, PPO 6 × {n_steps} {ppo:.0} env steps/s"
+            );
+        }
+        env_by_turbines.insert(n.to_string(), json!(vec_env));
+        ppo_by_turbines.insert(n.to_string(), json!(ppo));
+    }
     let train_run = if args.full {
         let envs = (0..6)
             .map(|_| {
@@ -105,6 +141,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "ppo_update_us": rl.ppo_update_us,
         "inference_us": rl.inference_us,
         "ppo_env_steps_per_s": wind_ppo,
+        "vec_env_steps_per_s_by_turbines": Value::Object(env_by_turbines),
+        "ppo_env_steps_per_s_by_turbines": Value::Object(ppo_by_turbines),
         "pendulum_ppo_env_steps_per_s": rl.pendulum_ppo_env_steps_per_s,
         "threads": rayon::current_num_threads(),
         "machine": machine(),
