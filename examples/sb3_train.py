@@ -1,7 +1,8 @@
 """Train Stable-Baselines3 PPO on windarena's FarmEnv, and measure its steps/s.
 
     pip install ./python stable-baselines3      # SB3 brings torch
-    python examples/sb3_train.py --steps 20480 [--n-envs 1] [--noise procedural] [--out runs/sb3]
+    python examples/sb3_train.py --steps 20480 [--n-envs 1] [--noise procedural] [--out runs/sb3] [--eval]
+    python examples/sb3_train.py --n-envs 6 --rust-vec    # 6 copies stepped on Rust threads
 
 The set-up of the Python original's timing (shared/reference/timings.md: SB3 PPO, 1 env,
 n_steps 512, batch 64, 5.3 env steps/s) with the paper's PPO settings (DESIGN §1: 2 x 128
@@ -23,6 +24,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=20480, help="total env steps")
     ap.add_argument("--n-envs", type=int, default=1)
+    ap.add_argument("--rust-vec", action="store_true",
+                    help="step the copies in parallel on Rust threads (windarena.sb3.SB3VecFarmEnv)")
     ap.add_argument("--noise", default="procedural", help="clean, procedural or an adversary checkpoint")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=None, help="save the SB3 model here (zip)")
@@ -34,7 +37,15 @@ def main():
     from stable_baselines3.common.env_util import make_vec_env
 
     torch.set_num_threads(1)
-    venv = make_vec_env(lambda: windarena.FarmEnv(noise=args.noise), n_envs=args.n_envs, seed=args.seed)
+    if args.rust_vec:
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from windarena.sb3 import SB3VecFarmEnv
+
+        venv = VecMonitor(SB3VecFarmEnv(args.n_envs, noise=args.noise))
+        venv.seed(args.seed)
+    else:
+        venv = make_vec_env(lambda: windarena.FarmEnv(noise=args.noise), n_envs=args.n_envs, seed=args.seed)
     model = PPO(
         "MlpPolicy",
         venv,
@@ -57,7 +68,7 @@ def main():
     model.learn(total_timesteps=args.steps)
     wall = time.perf_counter() - t0
     result = {"env_steps": model.num_timesteps, "wall_s": wall, "steps_per_s": model.num_timesteps / wall,
-              "n_envs": args.n_envs, "torch": torch.__version__}
+              "n_envs": args.n_envs, "rust_vec": args.rust_vec, "torch": torch.__version__}
     if args.out:
         model.save(args.out)
     if args.eval:

@@ -24,13 +24,17 @@ if [ "${WINDARENA_RAY:-1}" != "0" ]; then
 fi
 
 cargo fmt --check --manifest-path "$ROOT/crates/py/Cargo.toml"
-# The CLI the tests compare against (already built by `cargo test --workspace --release`).
-cargo build --release --quiet --manifest-path "$ROOT/Cargo.toml" -p windarena --bin windarena
+# The CLI the tests compare against. In CI, `cargo test --workspace --release` has just built
+# it from this tree (with the workspace's feature set, which a `cargo build -p` would not
+# reuse); elsewhere build it.
 export WINDARENA_BIN="$CARGO_TARGET_DIR/release/windarena" WINDARENA_REQUIRE_CLI=1
+if [ "${CI:-}" != "true" ] || [ ! -x "$WINDARENA_BIN" ]; then
+    cargo build --release --quiet --manifest-path "$ROOT/Cargo.toml" -p windarena --bin windarena
+fi
 
 WHEELS="$(mktemp -d)"
 trap 'rm -rf "$WHEELS"' EXIT
-PYO3_PYTHON="$VENV/bin/python" "$VENV/bin/maturin" build --release --quiet \
+PYO3_PYTHON="$VENV/bin/python" "$VENV/bin/maturin" build --release \
     --interpreter "$VENV/bin/python" --out "$WHEELS"
 "${PIP[@]}" --force-reinstall --no-deps "$WHEELS"/windarena-*.whl
 
