@@ -48,8 +48,8 @@ pub struct FarmArgs {
     /// Wind direction (degrees, meteorological, in [0, 360)).
     #[arg(long, default_value_t = 270.0, allow_negative_numbers = true)]
     pub wd: f64,
-    /// Layout: `paper` (2 turbines 7 D apart), `NXxNY` (a grid at 7 D × 5 D, e.g. `3x3`), or a
-    /// CSV file with columns x,y in metres.
+    /// Layout: `paper` (2 turbines 7 D apart), `NXxNY` (a grid at 7 D × 5 D, e.g. `3x3`),
+    /// `NXxNY@SXxSY` (a grid with its spacings in D), or a CSV file with columns x,y in metres.
     #[arg(long, default_value = "paper")]
     pub layout: String,
     /// Turbine description (TOML or CSV, see the README); the Vestas V80 by default.
@@ -175,6 +175,11 @@ pub struct TrainArgs {
     /// Rollout length per environment.
     #[arg(long, default_value_t = 512)]
     pub n_steps: usize,
+    /// The farm: `paper` (two turbines 7 D apart), a grid `NXxNY` at 7 D × 5 D (`3x3`), a grid
+    /// with its spacings in D (`4x2@6x4`), or a CSV with columns `x,y` (m). Recorded in the
+    /// run's manifest, which the gauntlet and comparison read.
+    #[arg(long, visible_alias = "farm", default_value = "paper")]
+    pub layout: String,
     /// Run directory (models, manifest); an existing one is resumed.
     #[arg(long)]
     pub out: PathBuf,

@@ -44,17 +44,35 @@ pub fn resolve(args: &FarmArgs) -> Result<Farm> {
     })
 }
 
-/// `paper`, `NXxNY` (7 D × 5 D grid) or a CSV path.
-fn parse_layout(spec: &str, d: f64) -> Result<Layout> {
+/// `paper`, `NXxNY` (a grid at 7 D × 5 D), `NXxNY@SXxSY` (spacings in D) or a CSV path.
+pub fn parse_layout(spec: &str, d: f64) -> Result<Layout> {
     if spec == "paper" {
         return Ok(Layout::paper(d));
     }
-    if let Some((a, b)) = spec.split_once('x') {
+    let (grid, spacing) = match spec.split_once('@') {
+        Some((g, s)) => (g, Some(s)),
+        None => (spec, None),
+    };
+    if let Some((a, b)) = grid.split_once('x') {
         if let (Ok(nx), Ok(ny)) = (a.parse::<usize>(), b.parse::<usize>()) {
             if nx == 0 || ny == 0 {
                 usage!("--layout {spec}: a grid needs at least one turbine per side");
             }
-            return match Layout::grid(nx, ny, 7.0 * d, 5.0 * d) {
+            let (sx, sy) = match spacing {
+                None => (7.0, 5.0),
+                Some(s) => match s
+                    .split_once('x')
+                    .map(|(x, y)| (x.parse::<f64>(), y.parse::<f64>()))
+                {
+                    Some((Ok(x), Ok(y))) if x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 => {
+                        (x, y)
+                    }
+                    _ => usage!(
+                        "--layout {spec}: the spacings after `@` must be two positive numbers of rotor diameters, like `@7x5`"
+                    ),
+                },
+            };
+            return match Layout::grid(nx, ny, sx * d, sy * d) {
                 Ok(l) => Ok(l),
                 Err(e) => usage!("--layout {spec}: {e}"),
             };
@@ -62,7 +80,9 @@ fn parse_layout(spec: &str, d: f64) -> Result<Layout> {
     }
     let path = std::path::Path::new(spec);
     if !path.is_file() {
-        usage!("--layout: `{spec}` is neither `paper`, a grid like `3x3`, nor a CSV file");
+        usage!(
+            "--layout: `{spec}` is neither `paper`, a grid like `3x3` or `3x3@7x5`, nor a CSV file"
+        );
     }
     match Layout::load_csv(path) {
         Ok(l) => Ok(l),

@@ -1,7 +1,7 @@
 //! `windarena train`: one co-training run into a run directory.
 
 use crate::cli::TrainArgs;
-use crate::train::{train_run, RunConfig};
+use crate::train::{train_run, FarmLayout, RunConfig};
 use crate::usage;
 use anyhow::Result;
 
@@ -21,6 +21,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
+    let layout = super::farm::parse_layout(&args.layout, physics::Turbine::v80().diameter())?;
     let cfg = RunConfig {
         method: args.method,
         generations: args.generations,
@@ -28,6 +29,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         seed: args.seed,
         n_envs: args.n_envs,
         n_steps: args.n_steps,
+        layout: FarmLayout::from_layout(&layout),
         ..RunConfig::default()
     };
     let t0 = std::time::Instant::now();

@@ -5,8 +5,8 @@
 //! plus clean and procedural. Each protagonist's worst case is its row minimum.
 
 use super::frozen::load;
-use super::gauntlet::{evaluate, run_gauntlet, Agent, Gauntlet, Opponent};
-use super::paradigm::model_stem;
+use super::gauntlet::{evaluate_on, run_gauntlet, Agent, Gauntlet, Opponent};
+use super::paradigm::{model_stem, run_layout};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -118,6 +118,15 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         );
         selections.push(select(&run, dir, g)?);
     }
+    let layout = run_layout(&runs[0].0)?;
+    for (dir, _) in &runs[1..] {
+        anyhow::ensure!(
+            run_layout(dir)? == layout,
+            "{} and {} were trained on different farms; compare runs of one layout",
+            runs[0].0.display(),
+            dir.display()
+        );
+    }
     let mut agents = vec![];
     for s in &selections {
         let stem = model_stem(&s.dir, 'P', s.best_protagonist);
@@ -143,7 +152,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         ));
     }
     Ok(Comparison {
-        matrix: evaluate(&agents, &opponents)?,
+        matrix: evaluate_on(&layout, &agents, &opponents)?,
         selections,
     })
 }
@@ -154,8 +163,9 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
 /// Writes `behaviour_procedural.png` and `behaviour_robust.png` into `out`.
 pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
     use env::{run_policy, AgainstAdversary, EnvConfig, InflowConfig, STANDARD_INFLOWS};
-    use physics::{Layout, Turbine};
+    use physics::Turbine;
     let g = &c.matrix;
+    let layout = run_layout(&c.selections[0].dir)?;
     let k = c.selections.len();
     let robust = (0..k)
         .max_by(|&a, &b| c.worst_case(a).total_cmp(&c.worst_case(b)))
@@ -189,7 +199,7 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
         };
         let errors = cfg.errors.clone();
         let mut env =
-            AgainstAdversary::new(Turbine::v80(), Layout::paper(80.0), cfg, adversary.clone())?;
+            AgainstAdversary::new(Turbine::v80(), layout.clone(), cfg, adversary.clone())?;
         let trace = run_policy(&mut env, Some(2), &mut load(&stem)?)?;
         let title = format!(
             "{} under {}: ws {ws} m/s, wd {wd}°, power gain {:+.1} %",

@@ -4,7 +4,7 @@
 //! standard error (ddof 1) of the power gain G over the five inflows.
 
 use super::frozen::{load, Frozen};
-use super::paradigm::model_stem;
+use super::paradigm::{model_stem, run_layout};
 use anyhow::Result;
 use env::{
     run_expert, run_policy, AgainstAdversary, Clean, EnvConfig, Environment, FarmEnv, Greedy,
@@ -103,8 +103,8 @@ fn config_for(inflow: (f64, f64), seed: u64) -> EnvConfig {
     }
 }
 
-fn play<E: Environment>(env: &mut E, agent: &Agent, seed: u64) -> Result<f64> {
-    let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
+fn play<E: Environment>(env: &mut E, layout: &Layout, agent: &Agent, seed: u64) -> Result<f64> {
+    let (turbine, layout) = (Turbine::v80(), layout.clone());
     let trace = match agent {
         Agent::Net(f) => run_policy(env, Some(seed), &mut (**f).clone())?,
         Agent::PyWake => run_expert(
@@ -117,38 +117,60 @@ fn play<E: Environment>(env: &mut E, agent: &Agent, seed: u64) -> Result<f64> {
     Ok(trace.power_gain())
 }
 
-/// G of `agent` against `opponent` at standard inflow `k` (the noise seed is `k`, the same
-/// for every cell, so that cells differ only in who plays).
+/// G of `agent` against `opponent` at standard inflow `k` on the paper's farm (the noise
+/// seed is `k`, the same for every cell, so that cells differ only in who plays).
 pub fn episode_gain(agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
-    let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
+    episode_gain_on(&Layout::paper(80.0), agent, opponent, k)
+}
+
+/// [`episode_gain`] on the farm `layout`.
+pub fn episode_gain_on(
+    layout: &Layout,
+    agent: &Agent,
+    opponent: &Opponent,
+    k: usize,
+) -> Result<f64> {
+    let turbine = Turbine::v80();
     let cfg = config_for(STANDARD_INFLOWS[k], k as u64);
     let seed = k as u64;
+    let l = layout.clone();
     match opponent {
         Opponent::Clean => play(
-            &mut FarmEnv::new(turbine, layout, cfg, Clean::new())?,
+            &mut FarmEnv::new(turbine, l, cfg, Clean::new())?,
+            layout,
             agent,
             seed,
         ),
         Opponent::Procedural => {
             let p = Procedural::new(&cfg.errors)?;
-            play(&mut FarmEnv::new(turbine, layout, cfg, p)?, agent, seed)
+            play(&mut FarmEnv::new(turbine, l, cfg, p)?, layout, agent, seed)
         }
         Opponent::Adversary(a) => play(
-            &mut AgainstAdversary::new(turbine, layout, cfg, (**a).clone())?,
+            &mut AgainstAdversary::new(turbine, l, cfg, (**a).clone())?,
+            layout,
             agent,
             seed,
         ),
     }
 }
 
-/// Evaluate `agents` × `opponents`, all cells and inflows in parallel.
+/// Evaluate `agents` × `opponents` on the paper's farm, all cells and inflows in parallel.
 pub fn evaluate(agents: &[(String, Agent)], opponents: &[(String, Opponent)]) -> Result<Gauntlet> {
+    evaluate_on(&Layout::paper(80.0), agents, opponents)
+}
+
+/// [`evaluate`] on the farm `layout`.
+pub fn evaluate_on(
+    layout: &Layout,
+    agents: &[(String, Agent)],
+    opponents: &[(String, Opponent)],
+) -> Result<Gauntlet> {
     let tasks: Vec<(usize, usize, usize)> = (0..agents.len())
         .flat_map(|r| (0..opponents.len()).flat_map(move |c| (0..5).map(move |k| (r, c, k))))
         .collect();
     let results: Vec<Result<f64>> = tasks
         .par_iter()
-        .map(|&(r, c, k)| episode_gain(&agents[r].1, &opponents[c].1, k))
+        .map(|&(r, c, k)| episode_gain_on(layout, &agents[r].1, &opponents[c].1, k))
         .collect();
     let mut gains = vec![vec![[0.0; 5]; opponents.len()]; agents.len()];
     for (&(r, c, k), g) in tasks.iter().zip(results) {
@@ -162,8 +184,9 @@ pub fn evaluate(agents: &[(String, Agent)], opponents: &[(String, Opponent)]) ->
 }
 
 /// The gauntlet of a run directory: its protagonists P0 … plus PyWake and Greedy, against
-/// clean, procedural and its adversaries A0 ….
+/// clean, procedural and its adversaries A0 …, on the run's farm.
 pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
+    let layout = run_layout(dir)?;
     let mut agents = vec![];
     let mut opponents = vec![
         ("clean".to_string(), Opponent::Clean),
@@ -189,5 +212,5 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     );
     agents.push(("PyWake".into(), Agent::PyWake));
     agents.push(("Greedy".into(), Agent::Greedy));
-    evaluate(&agents, &opponents)
+    evaluate_on(&layout, &agents, &opponents)
 }

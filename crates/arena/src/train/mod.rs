@@ -7,4 +7,4 @@ pub mod gauntlet;
 pub mod paradigm;
 
 pub use frozen::Frozen;
-pub use paradigm::{train_run, Method, RunConfig, RunSummary};
+pub use paradigm::{run_layout, train_run, FarmLayout, Method, RunConfig, RunSummary};

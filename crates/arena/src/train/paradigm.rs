@@ -50,6 +50,54 @@ impl Method {
     }
 }
 
+/// The farm a run plays on: ground-frame turbine coordinates (m). The default is the paper's
+/// two turbines 7 D apart; any layout works (observation and action sizes follow it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FarmLayout {
+    /// Easting of each turbine (m).
+    pub x_m: Vec<f64>,
+    /// Northing of each turbine (m).
+    pub y_m: Vec<f64>,
+}
+
+impl Default for FarmLayout {
+    fn default() -> Self {
+        Self::from_layout(&Layout::paper(Turbine::v80().diameter()))
+    }
+}
+
+impl FarmLayout {
+    /// The coordinates of `layout`.
+    pub fn from_layout(layout: &Layout) -> Self {
+        Self {
+            x_m: layout.x().to_vec(),
+            y_m: layout.y().to_vec(),
+        }
+    }
+    /// The layout, checked (distinct, finite positions).
+    pub fn layout(&self) -> Result<Layout> {
+        Layout::new(self.x_m.clone(), self.y_m.clone())
+            .map_err(|e| anyhow::anyhow!("the run's layout is invalid: {e}"))
+    }
+}
+
+/// The layout recorded in the manifest of run `dir` (the paper's two turbines for a run
+/// directory without one, or from before layouts were recorded).
+pub fn run_layout(dir: &Path) -> Result<Layout> {
+    let path = dir.join("manifest.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return FarmLayout::default().layout();
+    };
+    let m: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not valid JSON", path.display()))?;
+    match m.get("config").and_then(|c| c.get("layout")) {
+        None => FarmLayout::default().layout(),
+        Some(l) => serde_json::from_value::<FarmLayout>(l.clone())
+            .with_context(|| format!("{}: config.layout is malformed", path.display()))?
+            .layout(),
+    }
+}
+
 /// One training run's settings; the defaults are the paper's.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunConfig {
@@ -67,6 +115,9 @@ pub struct RunConfig {
     pub n_steps: usize,
     /// The game.
     pub env: EnvConfig,
+    /// The farm (the paper's two turbines unless set).
+    #[serde(default)]
+    pub layout: FarmLayout,
 }
 
 impl Default for RunConfig {
@@ -79,6 +130,7 @@ impl Default for RunConfig {
             n_envs: 6,
             n_steps: 512,
             env: EnvConfig::default(),
+            layout: FarmLayout::default(),
         }
     }
 }
@@ -184,7 +236,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
         return self_play(cfg, dir);
     }
     let turbine = Turbine::v80();
-    let layout = Layout::paper(turbine.diameter());
+    let layout = cfg.layout.layout()?;
     let env_cfg = |seed: u64| EnvConfig {
         seed,
         ..cfg.env.clone()
@@ -321,7 +373,7 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     use crate::learn::WindGame;
     use rl::SelfPlayTrainer;
     let turbine = Turbine::v80();
-    let layout = Layout::paper(turbine.diameter());
+    let layout = cfg.layout.layout()?;
     let seed = derive_seed(cfg.seed, 'S', 0);
     let game = || -> Result<Vec<WindGame>> {
         let env = EnvConfig {
