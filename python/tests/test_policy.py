@@ -44,3 +44,20 @@ def test_adversary_checkpoint_as_noise(run_dir):
     assert info["error_model"] == "adversary"
     with pytest.raises(ValueError, match="not an adversary for this farm"):
         windarena.FarmEnv(noise=run_dir / "models" / "P0")  # 2 actions, not 8
+
+
+def test_python_episode_equals_the_gauntlet_episode(run_dir):
+    # P0 acting from Python against A0 as FarmEnv noise is the gauntlet's (P0, A0) episode.
+    models = run_dir / "models"
+    p = windarena.Policy.load(models / "P0")
+    k = 1
+    ws, wd = windarena.STANDARD_INFLOWS[k]
+    env = windarena.FarmEnv(noise=models / "A0", seed=k, inflow={"ws": [ws, ws], "wd": [wd, wd]})
+    obs, _ = env.reset(seed=k)
+    power = base = 0.0
+    done = False
+    while not done:
+        obs, _, term, trunc, info = env.step(p(obs))
+        power, base, done = power + info["farm_power"], base + info["base_farm_power"], term or trunc
+    gain = windarena._native.episode_gain(str(models / "P0"), str(models / "A0"), k)
+    assert power / base - 1.0 == gain
