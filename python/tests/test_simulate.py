@@ -37,6 +37,28 @@ def _as_csv_row(info):
     return row
 
 
+@pytest.mark.parametrize("agent,noise,seed", [("pywake", "procedural", 3), ("pywake", "clean", 0), ("greedy", "procedural", 2)])
+def test_expert_episode_equals_cli_simulate(cli, tmp_path, agent, noise, seed):
+    steps, ws, wd = 30, 6.7, 268.5
+    out = tmp_path / "sim.csv"
+    subprocess.run(
+        [cli, "simulate", "--ws", str(ws), "--wd", str(wd), "--steps", str(steps), "--agent", agent,
+         "--noise", noise, "--seed", str(seed), "--csv", str(out)],
+        check=True, capture_output=True,
+    )
+    expected = _read_csv(out)
+    env = windarena.FarmEnv(
+        noise=noise, seed=seed, episode_steps=steps, inflow={"ws": [ws, ws], "wd": [wd, wd]}
+    )
+    got = [_as_csv_row(i) for i in _python_rows(env, seed, lambda info: env.expert_action(agent))]
+    assert len(got) == len(expected) == steps + 1
+    for g, e in zip(got, expected):
+        for k, v in e.items():
+            assert float(v) == float(g[k]), f"step {e['step']} column {k}: CLI {v}, Python {g[k]!r}"
+    if agent == "pywake":
+        assert max(abs(float(r["yaw_0"])) for r in expected) > 5  # the expert does steer
+
+
 @pytest.mark.parametrize(
     "noise,target,seed,ws,wd",
     [("procedural", (20.0, 0.0), 3, 6.5, 270.0), ("clean", (-12.0, 6.0), 1, 6.1, 267.5)],

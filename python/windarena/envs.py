@@ -122,6 +122,17 @@ class FarmEnv(gym.Env):
             a = a.reshape(-1)
         return self._env.step(a)
 
+    def expert_action(self, kind: str = "pywake") -> np.ndarray:
+        """The action an expert would take now, from the latest step's information.
+
+        ``"pywake"``: the PyWake-style expert (steady-state wake model and serial-refine yaw
+        optimiser, re-optimised every step from the *sensed* free-stream ws and wd, set-points
+        tracked at the full yaw rate), as ``windarena simulate --agent pywake`` and the
+        gauntlet's PyWake row; ``"greedy"``: aligned with the wind (the baseline). A new
+        expert starts at every reset.
+        """
+        return self._env.expert_action(kind)
+
     def render(self):
         """The hub-height flow field of the controlled farm, an RGB array (H, W, 3)."""
         if self.render_mode != "rgb_array":

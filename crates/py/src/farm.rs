@@ -5,7 +5,10 @@
 use crate::info::{env_error, info_dict};
 use crate::render::flow_rgb;
 use crate::setup::{env_config, error_model, layout, turbine, value_error};
-use env::{Adversarial, EnvConfig, ErrorModel, FarmEnv, StepInfo, TwoPlayerFarmEnv};
+use env::{
+    Adversarial, EnvConfig, ErrorModel, Expert, FarmEnv, Greedy, PyWakeExpert, StepInfo,
+    TwoPlayerFarmEnv,
+};
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
     PyUntypedArrayMethods,
@@ -46,6 +49,9 @@ pub struct NativeFarmEnv {
     n_turbines: usize,
     max_yaw_change_deg: f64,
     config_toml: String,
+    /// The expert of `expert_action` for the running episode (new at every reset, as the
+    /// gauntlet and `simulate` start one per episode).
+    expert: Mutex<Option<(String, Box<dyn Expert>)>>,
 }
 
 #[pymethods]
@@ -71,6 +77,7 @@ impl NativeFarmEnv {
             max_yaw_change_deg: env.max_yaw_change_deg(),
             env: Mutex::new(env),
             config_toml,
+            expert: Mutex::new(None),
         })
     }
 
@@ -84,7 +91,47 @@ impl NativeFarmEnv {
         let (obs, info) = py
             .detach(|| lock(&self.env).map(|mut e| e.reset(seed)))?
             .map_err(env_error)?;
+        *lock(&self.expert)? = None;
         Ok((PyArray1::from_vec(py, obs), info_dict(py, &info)?))
+    }
+
+    /// The action an expert takes now from the latest step's information (it reads the
+    /// *sensed* inflow and the turbines' yaw): `pywake` (the PyWake-style expert, re-optimising
+    /// every step, as `simulate --agent pywake` and the gauntlet's PyWake row) or `greedy`
+    /// (aligned, the baseline).
+    fn expert_action<'py>(
+        &self,
+        py: Python<'py>,
+        kind: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        if !matches!(kind, "pywake" | "greedy") {
+            return Err(value_error(format!(
+                "expert `{kind}`: use `pywake` or `greedy`"
+            )));
+        }
+        let a = py.detach(|| -> PyResult<Vec<f32>> {
+            let env = lock(&self.env)?;
+            let info = env
+                .info()
+                .ok_or_else(|| PyRuntimeError::new_err("expert_action called before reset"))?;
+            let mut slot = lock(&self.expert)?;
+            if slot.as_ref().is_none_or(|(k, _)| k != kind) {
+                let max = env.max_yaw_change_deg();
+                let e: Box<dyn Expert> = match kind {
+                    "pywake" => Box::new(PyWakeExpert::new(
+                        env.turbine().clone(),
+                        env.layout().clone(),
+                        max,
+                    )),
+                    _ => Box::new(Greedy::new(env.n_turbines(), max)),
+                };
+                *slot = Some((kind.to_string(), e));
+            }
+            let mut a = vec![0.0f32; env.n_turbines()];
+            slot.as_mut().expect("set above").1.act(&info, &mut a);
+            Ok(a)
+        })?;
+        Ok(PyArray1::from_vec(py, a))
     }
 
     /// One agent step: `(obs, reward, terminated, truncated, info)`.
