@@ -1,0 +1,442 @@
+//! Statistics over seed replicates (issue 6 item 1): mean, standard deviation, the Student-t
+//! confidence interval of a mean with an exact t quantile for any number of degrees of freedom,
+//! a seeded percentile bootstrap, the paired t-test and Holm's correction.
+//!
+//! Why t and not only the bootstrap: with K = 2 … 5 seeds the percentile bootstrap's interval is
+//! too narrow (with K = 2 it is the range of the two values), while the t interval has its
+//! nominal coverage for normal data at any K. The t interval is the headline; the bootstrap is
+//! reported beside it (`docs/decisions.md`).
+//!
+//! ```
+//! use arena::stats::{mean, t_interval};
+//! let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+//! let ci = t_interval(&x, 0.95);
+//! assert_eq!(mean(&x), 3.0);
+//! // 3 ± t(0.975; 4) · s/√5 = 3 ± 2.776445 · 0.707107
+//! assert!((ci.lo - 1.036757).abs() < 1e-6 && (ci.hi - 4.963243).abs() < 1e-6);
+//! ```
+
+/// Arithmetic mean; NaN for an empty sample.
+pub fn mean(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return f64::NAN;
+    }
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// Sample standard deviation (ddof 1); NaN for fewer than two values.
+pub fn std_dev(x: &[f64]) -> f64 {
+    if x.len() < 2 {
+        return f64::NAN;
+    }
+    let m = mean(x);
+    (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
+}
+
+/// A point estimate with a two-sided confidence interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interval {
+    /// The sample mean.
+    pub mean: f64,
+    /// Lower bound (NaN when the sample is too small for an interval).
+    pub lo: f64,
+    /// Upper bound (NaN when the sample is too small for an interval).
+    pub hi: f64,
+}
+
+impl Interval {
+    /// Half the width (NaN without an interval).
+    pub fn half_width(&self) -> f64 {
+        0.5 * (self.hi - self.lo)
+    }
+}
+
+/// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms; relative error below 1e-15).
+fn ln_gamma(x: f64) -> f64 {
+    const G: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Reflection: Γ(x)Γ(1−x) = π / sin(πx).
+        let pi = std::f64::consts::PI;
+        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let t = x + 7.5;
+    let s = G[1..]
+        .iter()
+        .enumerate()
+        .fold(G[0], |s, (i, g)| s + g / (x + 1.0 + i as f64));
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + s.ln()
+}
+
+/// Continued fraction of the incomplete beta function (modified Lentz).
+fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 - qab * x / qap;
+    if d.abs() < TINY {
+        d = TINY;
+    }
+    d = 1.0 / d;
+    let mut h = d;
+    for m in 1..=500 {
+        let m = m as f64;
+        let m2 = 2.0 * m;
+        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+        d = 1.0 + aa * d;
+        d = if d.abs() < TINY { TINY } else { d };
+        c = 1.0 + aa / c;
+        c = if c.abs() < TINY { TINY } else { c };
+        d = 1.0 / d;
+        h *= d * c;
+        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+        d = 1.0 + aa * d;
+        d = if d.abs() < TINY { TINY } else { d };
+        c = 1.0 + aa / c;
+        c = if c.abs() < TINY { TINY } else { c };
+        d = 1.0 / d;
+        let del = d * c;
+        h *= del;
+        if (del - 1.0).abs() < 1e-16 {
+            break;
+        }
+    }
+    h
+}
+
+/// The regularised incomplete beta function I_x(a, b) for a, b > 0 and x in [0, 1].
+fn inc_beta(a: f64, b: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
+    // The continued fraction converges fast for x < (a+1)/(a+b+2); use the symmetry otherwise.
+    if x < (a + 1.0) / (a + b + 2.0) {
+        ln_front.exp() * beta_cf(a, b, x) / a
+    } else {
+        1.0 - ln_front.exp() * beta_cf(b, a, 1.0 - x) / b
+    }
+}
+
+/// Cumulative distribution function of Student's t with `df` > 0 degrees of freedom.
+pub fn t_cdf(t: f64, df: f64) -> f64 {
+    if t.is_nan() || df.is_nan() || df <= 0.0 {
+        return f64::NAN;
+    }
+    if t.is_infinite() {
+        return if t > 0.0 { 1.0 } else { 0.0 };
+    }
+    let tail = 0.5 * inc_beta(0.5 * df, 0.5, df / (df + t * t));
+    if t > 0.0 {
+        1.0 - tail
+    } else {
+        tail
+    }
+}
+
+/// The quantile t(p; df): the value with `t_cdf(q, df) = p`, for p in (0, 1). Found by
+/// bisection on the exact CDF, so it is correct for small df (df = 1: 12.706 at p = 0.975).
+pub fn t_quantile(p: f64, df: f64) -> f64 {
+    if !(p > 0.0 && p < 1.0) || !(df > 0.0) {
+        return f64::NAN;
+    }
+    if p < 0.5 {
+        return -t_quantile(1.0 - p, df);
+    }
+    let mut hi = 1.0;
+    while t_cdf(hi, df) < p {
+        hi *= 2.0;
+    }
+    let mut lo = 0.0;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if t_cdf(mid, df) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-14 * hi {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The Student-t confidence interval of the mean at `level` (e.g. 0.95):
+/// mean ± t((1+level)/2; n−1) · s/√n. Bounds are NaN for fewer than two values.
+pub fn t_interval(x: &[f64], level: f64) -> Interval {
+    let m = mean(x);
+    let n = x.len();
+    if n < 2 {
+        return Interval {
+            mean: m,
+            lo: f64::NAN,
+            hi: f64::NAN,
+        };
+    }
+    let half = t_quantile(0.5 * (1.0 + level), (n - 1) as f64) * std_dev(x) / (n as f64).sqrt();
+    Interval {
+        mean: m,
+        lo: m - half,
+        hi: m + half,
+    }
+}
+
+/// SplitMix64: the bootstrap's deterministic stream.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform index below `n` (Lemire's multiply-shift).
+    fn below(&mut self, n: usize) -> usize {
+        ((self.next() as u128 * n as u128) >> 64) as usize
+    }
+}
+
+/// Quantile of sorted values by linear interpolation (type 7, as numpy's default).
+fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
+    let h = q * (sorted.len() - 1) as f64;
+    let (i, f) = (h.floor() as usize, h - h.floor());
+    if i + 1 >= sorted.len() {
+        sorted[sorted.len() - 1]
+    } else {
+        sorted[i] + f * (sorted[i + 1] - sorted[i])
+    }
+}
+
+/// The percentile bootstrap interval of the mean: `resamples` resamples with replacement drawn
+/// from a stream seeded by `seed` (the same seed gives the same interval), the interval between
+/// the (1−level)/2 and (1+level)/2 quantiles of the resampled means. Bounds are NaN for fewer
+/// than two values. Too narrow for very small samples (see the module's note).
+pub fn bootstrap_interval(x: &[f64], level: f64, resamples: usize, seed: u64) -> Interval {
+    let m = mean(x);
+    let n = x.len();
+    if n < 2 || resamples == 0 {
+        return Interval {
+            mean: m,
+            lo: f64::NAN,
+            hi: f64::NAN,
+        };
+    }
+    let mut rng = SplitMix64(seed);
+    let mut means: Vec<f64> = (0..resamples)
+        .map(|_| (0..n).map(|_| x[rng.below(n)]).sum::<f64>() / n as f64)
+        .collect();
+    means.sort_by(f64::total_cmp);
+    Interval {
+        mean: m,
+        lo: sorted_quantile(&means, 0.5 * (1.0 - level)),
+        hi: sorted_quantile(&means, 0.5 * (1.0 + level)),
+    }
+}
+
+/// The result of a t-test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TTest {
+    /// The mean of the differences.
+    pub mean_diff: f64,
+    /// The t statistic.
+    pub t: f64,
+    /// Degrees of freedom.
+    pub df: f64,
+    /// Two-sided p-value.
+    pub p: f64,
+}
+
+/// The paired t-test of H0 "mean(a − b) = 0" on paired samples of equal length (two-sided).
+/// With fewer than two pairs p is NaN; with identical differences p is 0 (or 1 if they are 0).
+pub fn paired_t_test(a: &[f64], b: &[f64]) -> TTest {
+    assert_eq!(a.len(), b.len(), "paired samples of equal length");
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let (m, n) = (mean(&d), d.len());
+    if n < 2 {
+        return TTest {
+            mean_diff: m,
+            t: f64::NAN,
+            df: f64::NAN,
+            p: f64::NAN,
+        };
+    }
+    let se = std_dev(&d) / (n as f64).sqrt();
+    let df = (n - 1) as f64;
+    if se == 0.0 {
+        let (t, p) = if m == 0.0 {
+            (0.0, 1.0)
+        } else {
+            (m.signum() * f64::INFINITY, 0.0)
+        };
+        return TTest {
+            mean_diff: m,
+            t,
+            df,
+            p,
+        };
+    }
+    let t = m / se;
+    TTest {
+        mean_diff: m,
+        t,
+        df,
+        p: (2.0 * t_cdf(-t.abs(), df)).min(1.0),
+    }
+}
+
+/// Holm–Bonferroni adjusted p-values (same order as `p`; NaN stays NaN and is not counted).
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..p.len()).filter(|&i| !p[i].is_nan()).collect();
+    idx.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
+    let m = idx.len();
+    let mut out = vec![f64::NAN; p.len()];
+    let mut running = 0.0f64;
+    for (rank, &i) in idx.iter().enumerate() {
+        running = running.max(((m - rank) as f64 * p[i]).min(1.0));
+        out[i] = running;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64, tol: f64) {
+        assert!((a - b).abs() <= tol, "{a} vs {b}");
+    }
+
+    #[test]
+    fn mean_and_standard_deviation_of_known_samples() {
+        close(mean(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]), 5.0, 1e-15);
+        // Σ(x − 5)² = 32, ddof 1: √(32/7).
+        close(
+            std_dev(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]),
+            (32.0f64 / 7.0).sqrt(),
+            1e-15,
+        );
+        assert!(mean(&[]).is_nan() && std_dev(&[1.0]).is_nan());
+    }
+
+    #[test]
+    fn t_cdf_matches_closed_forms() {
+        // df = 1 is Cauchy: F(t) = 1/2 + atan(t)/π; df = 2: F(t) = 1/2 + t / (2√(2 + t²)).
+        for t in [-30.0, -3.0, -1.0, -0.2, 0.0, 0.5, 1.7, 4.0, 100.0] {
+            close(
+                t_cdf(t, 1.0),
+                0.5 + f64::atan(t) / std::f64::consts::PI,
+                1e-13,
+            );
+            close(t_cdf(t, 2.0), 0.5 + t / (2.0 * (2.0 + t * t).sqrt()), 1e-13);
+            // df = 4: F(t) = 1/2 + (3/8)·u·(1 − u²/12), u = t/√(1 + t²/4).
+            let u = t / (1.0 + t * t / 4.0).sqrt();
+            close(t_cdf(t, 4.0), 0.5 + 0.375 * u * (1.0 - u * u / 12.0), 1e-13);
+        }
+        // Large df tends to the normal: Φ(1.96) = 0.9750021.
+        close(t_cdf(1.959_963_984_540_054, 1e7), 0.975, 1e-6);
+    }
+
+    #[test]
+    fn t_quantiles_match_the_tables() {
+        // t(0.975; df) from standard tables (scipy.stats.t.ppf to 9 digits).
+        for (df, q) in [
+            (1.0, 12.706_204_736),
+            (2.0, 4.302_652_730),
+            (3.0, 3.182_446_305),
+            (4.0, 2.776_445_105),
+            (5.0, 2.570_581_836),
+            (9.0, 2.262_157_163),
+            (10.0, 2.228_138_852),
+            (30.0, 2.042_272_456),
+        ] {
+            close(t_quantile(0.975, df), q, 1e-8);
+            close(t_quantile(0.025, df), -q, 1e-8);
+        }
+        close(t_quantile(0.995, 4.0), 4.604_094_871, 1e-8);
+        assert!(t_quantile(1.0, 3.0).is_nan() && t_quantile(0.5, 0.0).is_nan());
+    }
+
+    #[test]
+    fn t_intervals_by_hand() {
+        // 1..5: mean 3, s = √2.5, s/√5 = √0.5; t(0.975; 4) = 2.776445105.
+        let ci = t_interval(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.95);
+        let half = 2.776_445_105 * 0.5f64.sqrt();
+        close(ci.mean, 3.0, 1e-15);
+        close(ci.lo, 3.0 - half, 1e-8);
+        close(ci.hi, 3.0 + half, 1e-8);
+        // Two seeds, −0.40 and −0.20: mean −0.30, s = √0.02, s/√2 = 0.1, t(0.975; 1) = 12.7062.
+        let ci = t_interval(&[-0.40, -0.20], 0.95);
+        close(ci.mean, -0.30, 1e-15);
+        close(ci.half_width(), 1.270_620_473_6, 1e-8);
+        // One seed: no interval.
+        let ci = t_interval(&[0.1], 0.95);
+        assert!(ci.mean == 0.1 && ci.lo.is_nan() && ci.hi.is_nan());
+    }
+
+    #[test]
+    fn bootstrap_is_seeded_and_bounded() {
+        let x = [0.1, -0.3, 0.25, 0.05, -0.1, 0.4];
+        let a = bootstrap_interval(&x, 0.95, 4000, 7);
+        assert_eq!(a, bootstrap_interval(&x, 0.95, 4000, 7), "same seed");
+        assert_ne!(a, bootstrap_interval(&x, 0.95, 4000, 8), "another seed");
+        assert!(a.lo < a.mean && a.mean < a.hi);
+        // Resampled means lie within the sample's range, and are narrower than the t interval.
+        assert!(a.lo >= -0.3 && a.hi <= 0.4);
+        let t = t_interval(&x, 0.95);
+        assert!(a.hi - a.lo < t.hi - t.lo);
+        // Two values: the resampled means are 0, ½ and 1 with probabilities ¼, ½, ¼, so the
+        // 95 % interval is the sample's range.
+        let b = bootstrap_interval(&[0.0, 1.0], 0.95, 2000, 1);
+        assert_eq!((b.lo, b.hi), (0.0, 1.0));
+        // A constant sample: a zero-width interval.
+        let c = bootstrap_interval(&[0.2; 4], 0.95, 100, 1);
+        assert_eq!((c.lo, c.hi), (0.2, 0.2));
+    }
+
+    #[test]
+    fn paired_t_test_of_known_samples() {
+        // d = (1, 2, 3, 4, 5) − 0: t = 3/√0.5 = 4.2426, df 4; p = 2·(1 − F(4.2426; 4)).
+        let t = paired_t_test(&[1.0, 2.0, 3.0, 4.0, 5.0], &[0.0; 5]);
+        close(t.t, 3.0 / 0.5f64.sqrt(), 1e-12);
+        assert_eq!(t.df, 4.0);
+        close(t.p, 2.0 * (1.0 - t_cdf(t.t, 4.0)), 1e-15);
+        // At the critical value the two-sided p is 0.05: d = m + (−1, 0, 1), s = 1, t = m√3.
+        let q = t_quantile(0.975, 2.0);
+        let m = q / 3.0f64.sqrt();
+        let r = paired_t_test(&[m - 1.0, m, m + 1.0], &[0.0; 3]);
+        close(r.t, q, 1e-12);
+        close(r.p, 0.05, 1e-12);
+        // Identical differences.
+        assert_eq!(paired_t_test(&[1.0, 2.0], &[0.0, 1.0]).p, 0.0);
+        assert_eq!(paired_t_test(&[1.0, 2.0], &[1.0, 2.0]).p, 1.0);
+        assert!(paired_t_test(&[1.0], &[0.0]).p.is_nan());
+    }
+
+    #[test]
+    fn holm_adjusts_in_order() {
+        // p = (0.01, 0.04, 0.03): sorted 0.01·3 = 0.03, 0.03·2 = 0.06, 0.04·1 → max(0.06, 0.04).
+        let h = holm(&[0.01, 0.04, 0.03]);
+        close(h[0], 0.03, 1e-15);
+        close(h[2], 0.06, 1e-15);
+        close(h[1], 0.06, 1e-15);
+        let h = holm(&[f64::NAN, 0.2]);
+        assert!(h[0].is_nan());
+        close(h[1], 0.2, 1e-15);
+    }
+}
