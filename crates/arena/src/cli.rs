@@ -31,6 +31,8 @@ pub enum Command {
     Gauntlet(GauntletArgs),
     /// Cross-method comparison: each run's best protagonist and most formidable adversary.
     Compare(CompareArgs),
+    /// Exploitability: train a fresh adversary against one frozen protagonist of a run.
+    Exploit(ExploitArgs),
     /// Figures and report.md of trained runs (one run directory or a folder of them).
     Report(ReportArgs),
     /// Throughput figures (DESIGN §4), as one JSON object with --json.
@@ -206,6 +208,26 @@ pub struct CompareArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the worst cases as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena exploit`.
+#[derive(Debug, Args)]
+pub struct ExploitArgs {
+    /// Run directory written by `windarena train`.
+    pub dir: PathBuf,
+    /// The protagonist to exploit: `P3` or `3`.
+    #[arg(long)]
+    pub protagonist: String,
+    /// Environment steps of the best-response training (default: 4 × the run's steps per
+    /// model).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Seed of the best-response training (default: the run's seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
 }

@@ -25,7 +25,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     write_outputs(&c, &out)?;
     if args.json {
         let rows: Vec<_> = (0..c.matrix.rows.len())
-            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "worst_case": c.worst_case(r)}))
+            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "worst_case": c.worst_case(r), "best_response": c.best_response[r].as_ref().map(|b| b.mean_gain)}))
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
@@ -38,12 +38,58 @@ pub fn run(args: &CompareArgs) -> Result<()> {
 /// behaviour figures into `out`.
 pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.csv"), c.matrix.to_csv())?;
-    c.matrix.draw(
+    let g = &c.matrix;
+    let (nr, nc) = (g.rows.len(), g.cols.len());
+    let mut cols = g.cols.clone();
+    let mut mean: Vec<Vec<f64>> = (0..nr)
+        .map(|r| (0..nc).map(|col| g.mean(r, col)).collect())
+        .collect();
+    let mut se: Vec<Vec<f64>> = (0..nr)
+        .map(|r| (0..nc).map(|col| g.se(r, col)).collect())
+        .collect();
+    // The best responses, each row against its own, as a last column set apart ("–" without).
+    if c.best_response.iter().any(Option::is_some) {
+        cols.push("own best response".into());
+        for r in 0..nr {
+            let b = c.best_response[r].as_ref();
+            mean[r].push(b.map_or(f64::NAN, |b| b.mean_gain));
+            se[r].push(b.map_or(f64::NAN, |b| b.se_gain));
+        }
+    }
+    crate::figures::heatmap::draw_heatmap(
+        &g.rows,
+        &cols,
+        &mean,
+        &se,
         "Cross-method comparison: power gain, mean ± SE over 5 inflows",
         &out.join("comparison.png"),
     )?;
+    write_best_response_csv(c, out)?;
     std::fs::write(out.join("comparison.md"), markdown(c))?;
     crate::train::compare::draw_behaviour(c, out)?;
+    Ok(())
+}
+
+/// `best_response.csv`: per protagonist of the comparison its worst case in the zoo beside its
+/// gain against its own best-response adversary (empty where none is stored).
+pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
+    let mut s = String::from(
+        "protagonist,zoo_worst_case,best_response_gain,best_response_se,best_response_steps\n",
+    );
+    for (r, row) in c.matrix.rows.iter().enumerate() {
+        match &c.best_response[r] {
+            Some(b) => writeln!(
+                s,
+                "{row},{},{},{},{}",
+                c.worst_case(r),
+                b.mean_gain,
+                b.se_gain,
+                b.steps
+            )?,
+            None => writeln!(s, "{row},{},,,", c.worst_case(r))?,
+        }
+    }
+    std::fs::write(out.join("best_response.csv"), s)?;
     Ok(())
 }
 
@@ -66,8 +112,8 @@ pub fn markdown(c: &Comparison) -> String {
     for col in &g.cols {
         let _ = write!(md, " {col} |");
     }
-    md.push_str(" worst case |\n|---|");
-    md.push_str(&"---|".repeat(g.cols.len() + 1));
+    md.push_str(" worst case in the zoo | best response |\n|---|");
+    md.push_str(&"---|".repeat(g.cols.len() + 2));
     md.push('\n');
     for (r, row) in g.rows.iter().enumerate() {
         let _ = write!(md, "| {row} |");
@@ -79,7 +125,18 @@ pub fn markdown(c: &Comparison) -> String {
                 100.0 * g.se(r, col)
             );
         }
-        let _ = writeln!(md, " **{:+.1} %** |", 100.0 * c.worst_case(r));
+        let _ = write!(md, " **{:+.1} %** |", 100.0 * c.worst_case(r));
+        let _ = match &c.best_response[r] {
+            Some(b) => writeln!(
+                md,
+                " **{:+.1} ± {:.1} %** ({} steps) |",
+                100.0 * b.mean_gain,
+                100.0 * b.se_gain,
+                b.steps
+            ),
+            None => writeln!(md, " – |"),
+        };
     }
+    md.push_str("\nWorst case in the zoo: the row minimum over the columns. Best response: the gain against an adversary trained from scratch against that protagonist alone (`windarena exploit`); its true worst case within the error bounds is at most the lower of the two.\n");
     md
 }

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod exploit;
 pub mod farm;
 pub mod gauntlet;
 pub mod optimize;

@@ -27,7 +27,8 @@ fn diverging(g: f64, span: f64) -> RGBColor {
     }
 }
 
-/// Draw the matrix `mean[r][c]` ± `se[r][c]` (fractions) with row and column labels.
+/// Draw the matrix `mean[r][c]` ± `se[r][c]` (fractions) with row and column labels; a NaN
+/// mean is an empty cell, drawn grey with "–".
 pub fn draw_heatmap(
     rows: &[String],
     cols: &[String],
@@ -47,6 +48,7 @@ pub fn draw_heatmap(
     let span = mean
         .iter()
         .flatten()
+        .filter(|g| g.is_finite())
         .map(|g| g.abs())
         .fold(0.0f64, f64::max)
         .max(0.01);
@@ -90,14 +92,27 @@ pub fn draw_heatmap(
         for c in 0..nc {
             let y0 = (nr - 1 - r) as f64;
             let g = mean[r][c];
+            let fill = if g.is_finite() {
+                diverging(g, span)
+            } else {
+                RGBColor(235, 235, 235)
+            };
             chart.draw_series(std::iter::once(Rectangle::new(
                 [(c as f64, y0), (c as f64 + 1.0, y0 + 1.0)],
-                diverging(g, span).filled(),
+                fill.filled(),
             )))?;
             chart.draw_series(std::iter::once(Rectangle::new(
                 [(c as f64, y0), (c as f64 + 1.0, y0 + 1.0)],
                 RGBColor(200, 200, 200).stroke_width(1),
             )))?;
+            if !g.is_finite() {
+                chart.draw_series(std::iter::once(Text::new(
+                    "–",
+                    (c as f64 + 0.45, y0 + 0.55),
+                    (FONT, 15).into_font().color(&BLACK),
+                )))?;
+                continue;
+            }
             let dark = (g / span).abs() > 0.6;
             let color = if dark { WHITE } else { BLACK };
             let style = (FONT, 15).into_font().color(&color);

@@ -4,6 +4,7 @@
 //! protagonists, the procedurally trained P0 and the PyWake expert against those adversaries
 //! plus clean and procedural. Each protagonist's worst case is its row minimum.
 
+use super::exploit::{load_result, ExploitResult};
 use super::frozen::load;
 use super::gauntlet::{evaluate_on, run_gauntlet, Agent, Gauntlet, Opponent};
 use super::paradigm::{model_stem, run_layout};
@@ -83,14 +84,37 @@ pub struct Comparison {
     /// Rows: each run's best protagonist, P0 (procedural, of the first run), PyWake.
     /// Columns: clean, procedural, each run's most formidable adversary.
     pub matrix: Gauntlet,
+    /// Per row of `matrix`, the gain against a best-response adversary trained against that
+    /// protagonist (`windarena exploit`), where one is stored; never for PyWake.
+    pub best_response: Vec<Option<ExploitResult>>,
 }
 
 impl Comparison {
-    /// Worst case (row minimum over all environments) of row `r`.
+    /// Worst case in the zoo: the row minimum over all environments of row `r`.
     pub fn worst_case(&self, r: usize) -> f64 {
         (0..self.matrix.cols.len())
             .map(|c| self.matrix.mean(r, c))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The protagonists a best response is trained against: (row, run directory, n) for each
+    /// run's best protagonist and for P0; PyWake is not a network and is left out.
+    pub fn exploit_targets(&self) -> Vec<(usize, PathBuf, usize)> {
+        let mut t: Vec<_> = self
+            .selections
+            .iter()
+            .enumerate()
+            .map(|(r, s)| (r, s.dir.clone(), s.best_protagonist))
+            .collect();
+        t.push((self.selections.len(), self.selections[0].dir.clone(), 0));
+        t
+    }
+
+    /// The best-response gain of row `r` (NaN without one).
+    pub fn best_response_gain(&self, r: usize) -> f64 {
+        self.best_response[r]
+            .as_ref()
+            .map_or(f64::NAN, |b| b.mean_gain)
     }
 }
 
@@ -151,10 +175,16 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
             Opponent::Adversary(Box::new(load(&stem)?)),
         ));
     }
-    Ok(Comparison {
-        matrix: evaluate_on(&layout, &agents, &opponents)?,
+    let matrix = evaluate_on(&layout, &agents, &opponents)?;
+    let mut c = Comparison {
+        best_response: vec![None; matrix.rows.len()],
+        matrix,
         selections,
-    })
+    };
+    for (r, dir, n) in c.exploit_targets() {
+        c.best_response[r] = load_result(&dir, n);
+    }
+    Ok(c)
 }
 
 /// The paper's Figure 6: the procedurally trained P0 and the most robust protagonist (highest

@@ -2,6 +2,7 @@
 //! gauntlet that scores every protagonist of a run against every environment of it.
 
 pub mod compare;
+pub mod exploit;
 pub mod frozen;
 pub mod gauntlet;
 pub mod paradigm;

@@ -169,7 +169,7 @@ fn finished(stem: &Path) -> Result<bool> {
 }
 
 /// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
-fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
+pub fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
     let mut z = seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -177,14 +177,14 @@ fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
 }
 
 /// Environment steps one model's training takes: `steps` rounded up to whole rollouts.
-fn model_steps(cfg: &RunConfig) -> u64 {
+pub(crate) fn model_steps(cfg: &RunConfig) -> u64 {
     let rollout = (cfg.n_steps * cfg.n_envs).max(1) as u64;
     cfg.steps.div_ceil(rollout).max(1) * rollout
 }
 
 /// Train one policy with PPO on `n_envs` copies of `make()`; advance `bar` per update and log
 /// a line per few updates.
-fn train_policy<E: Environment + 'static>(
+pub(crate) fn train_policy<E: Environment + 'static>(
     make: impl Fn() -> Result<E>,
     cfg: &RunConfig,
     seed: u64,
