@@ -262,7 +262,16 @@ pub struct PaperArgs {
     /// Small budget: the same pipeline in a few minutes.
     #[arg(long)]
     pub quick: bool,
-    /// Independent training replicates per method.
+    /// Independent training replicates per method (run in sequence, each in
+    /// `OUT/replicate-<k>`; with 1, the runs go straight into OUT).
     #[arg(long, default_value_t = 1)]
     pub seeds: usize,
+    /// Run seed: replicate 0 trains with it, replicate k ≥ 1 with the k-th SplitMix64 output
+    /// seeded by it.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Steps of each best-response adversary (default: 4 × the steps per model; 0 skips the
+    /// best responses).
+    #[arg(long)]
+    pub exploit_steps: Option<u64>,
 }

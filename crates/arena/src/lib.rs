@@ -6,6 +6,7 @@ pub mod error;
 pub mod figures;
 pub mod learn;
 pub mod progress;
+pub mod replicates;
 pub mod stats;
 pub mod train;
 

@@ -1,6 +1,7 @@
 //! `windarena paper --quick` end to end (the README's first command): every output exists and
 //! is well formed, numbers are finite and consistent (the figure's diagonal is the gauntlet's,
-//! SE ≥ 0, Greedy's gain is 0).
+//! SE ≥ 0, Greedy's gain is 0; the headline rows are the comparison's worst cases and the best
+//! responses stored in the runs).
 
 use std::collections::HashMap;
 use std::process::Command;
@@ -43,10 +44,20 @@ fn paper_quick_writes_every_output_consistently() {
         "comparison/comparison.csv",
         "comparison/comparison.png",
         "comparison/comparison.md",
+        "comparison/best_response.csv",
+        "headline.png",
+        "replicates.csv",
+        "replicates_summary.csv",
+        "significance.csv",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    for png in ["summary.png", "flow_field.png", "comparison/comparison.png"] {
+    for png in [
+        "summary.png",
+        "flow_field.png",
+        "comparison/comparison.png",
+        "headline.png",
+    ] {
         assert_eq!(
             &std::fs::read(out.join(png)).unwrap()[1..4],
             b"PNG",
@@ -56,6 +67,9 @@ fn paper_quick_writes_every_output_consistently() {
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["quick"], true);
+    assert_eq!(manifest["replicate_seeds"], serde_json::json!([0]));
+    let exploit_steps = manifest["exploit_steps"].as_u64().unwrap();
+    assert_eq!(exploit_steps, 2 * 12_288);
     let summary = read_csv(&out.join("summary.csv"));
     for method in ["arms-race", "ssp", "self-play"] {
         let dir = out.join(method);
@@ -93,12 +107,59 @@ fn paper_quick_writes_every_output_consistently() {
             assert_eq!(clean, cell(&format!("P{n}"), "clean"));
         }
     }
+    // Headline rows: the comparison's worst cases (row minima of comparison.csv) and the best
+    // responses stored in the run directories, one seed.
+    let cmp = read_csv(&out.join("comparison/comparison.csv"));
+    let br = read_csv(&out.join("comparison/best_response.csv"));
+    let heads = read_csv(&out.join("replicates.csv"));
+    assert_eq!(heads.len(), 5, "3 methods, P0, PyWake");
+    assert_eq!(br.len(), 5);
+    let f = |s: &str| -> f64 { s.parse().unwrap() };
+    for (h, b) in heads.iter().zip(&br) {
+        assert_eq!(h["replicate"], "0");
+        let row_min = cmp
+            .iter()
+            .filter(|c| c["protagonist"] == b["protagonist"])
+            .map(|c| f(&c["mean_gain"]))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(f(&h["zoo_worst_case"]), row_min, "{h:?}");
+        assert_eq!(f(&b["zoo_worst_case"]), row_min, "{b:?}");
+        if h["protagonist"] == "PyWake" {
+            assert_eq!(h["best_response"], "", "no best response for the expert");
+            assert_eq!(f(&h["worst_case"]), row_min);
+            continue;
+        }
+        let g = f(&h["best_response"]);
+        assert!(g.is_finite() && g > -1.0 && g < 1.0, "{h:?}");
+        assert_eq!(g, f(&b["best_response_gain"]));
+        assert_eq!(f(&b["best_response_steps"]), exploit_steps as f64);
+        assert_eq!(f(&h["worst_case"]), row_min.min(g));
+        // The same number in the run's exploit.csv, for the model the role stands for.
+        let dir = if h["protagonist"] == "procedural P0" {
+            "arms-race"
+        } else {
+            h["protagonist"].as_str()
+        };
+        let stored = read_csv(&out.join(dir).join("exploit.csv"));
+        let s = stored
+            .iter()
+            .find(|s| s["protagonist"] == h["model"])
+            .unwrap_or_else(|| panic!("{dir}/exploit.csv lacks {}", h["model"]));
+        assert_eq!(f(&s["mean_gain"]), g);
+        assert!(f(&s["se_gain"]) >= 0.0);
+    }
+    let sums = read_csv(&out.join("replicates_summary.csv"));
+    assert_eq!(sums.len(), 5 * 5, "5 roles × 5 metrics");
+    assert!(sums.iter().all(|s| s["seeds"] == "1" || s["seeds"] == "0"));
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     for needle in [
         "## Physics stage",
         "## Co-training and gauntlets",
         "## Cross-method comparison",
         "worst case",
+        "## Headline over 1 seed",
+        "worst case in the zoo",
+        "best response",
     ] {
         assert!(md.contains(needle), "summary.md lacks {needle}");
     }

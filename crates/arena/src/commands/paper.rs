@@ -1,13 +1,18 @@
 //! `windarena paper`: the paper end to end.
 //!
-//! Stages today: physics (the paper's Figure 2, the yaw sweeps of both wake models, the
-//! expert's setpoints); co-training by Arms Race, Synthetic Self-Play and Self-Play; each
-//! run's gauntlet. The cross-method comparison and the remaining figures are not built yet;
-//! `summary.md` says so rather than inventing numbers.
+//! Stages: physics (the paper's Figure 2, the yaw sweeps of both wake models, the expert's
+//! setpoints); co-training by Arms Race, Synthetic Self-Play and Self-Play, `--seeds K`
+//! replicates of each in sequence (`replicates`); per replicate the gauntlets (Figure 3),
+//! Figure 4, a best-response adversary against each method's selected protagonist and P0
+//! (`train::exploit`) and the comparison (Figure 5, Figure 6); then the headline numbers over
+//! the seeds with 95 % intervals and the significance of the ranking (`summary.md`,
+//! `replicates*.csv`, `significance.csv`, `headline.png`).
 
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
+use crate::replicates::{headline, replicate_dir, replicate_seed, train_replicates, Replicates};
+use crate::train::exploit::BUDGET_FACTOR;
 use crate::train::{train_run, Method, RunConfig};
 use crate::usage;
 use anyhow::{Context, Result};
@@ -25,6 +30,10 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     if args.seeds == 0 {
         usage!("--seeds must be at least 1");
     }
+    let rollout = (RunConfig::default().n_envs * RunConfig::default().n_steps) as u64;
+    if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
+        usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
+    }
     let t_start = Instant::now();
     let out = &args.out;
     std::fs::create_dir_all(out)
@@ -33,7 +42,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let layout = Layout::paper(turbine.diameter());
     let (ws, wd) = (6.5, 270.0);
     let step = if args.quick { 2 } else { 1 };
-    eprintln!("[1/4] DWM and steady-state yaw sweeps at ws {ws} m/s, wd {wd}°");
+    eprintln!("[1/5] DWM and steady-state yaw sweeps at ws {ws} m/s, wd {wd}°");
     let model = SteadyWakeModel::pywake_default(turbine.clone());
     let mut steady = model.farm(layout.clone());
     let inflow = Inflow::new(ws, wd);
@@ -88,7 +97,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         &out.join("yaw_sweep.png"),
     )?;
 
-    eprintln!("[2/4] PyWake-style expert setpoints");
+    eprintln!("[2/5] PyWake-style expert setpoints");
     let mut setpoints =
         String::from("wd,ws,setpoint_yaw_0,setpoint_yaw_1,power_opt_w,power_zero_yaw_w,gain\n");
     let opt = SerialRefine::default();
@@ -108,7 +117,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
     std::fs::write(out.join("expert_setpoints.csv"), &setpoints)?;
 
-    eprintln!("[3/4] Figure 2: DWM flow field behind the yawed upstream turbine");
+    eprintln!("[3/5] Figure 2: DWM flow field behind the yawed upstream turbine");
     let cfg = DwmConfig {
         all_wakes: true,
         ..DwmConfig::default()
@@ -133,13 +142,55 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     } else {
         (10, 250_000)
     };
+    // Best responses: 4 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
+    let exploit_steps = args.exploit_steps.unwrap_or(if args.quick {
+        2 * steps
+    } else {
+        BUDGET_FACTOR * steps
+    });
+    let k_seeds = args.seeds;
     eprintln!(
-        "[4/4] co-training: Arms Race, SSP and Self-Play concurrently, {generations} generations × {steps} steps per model"
+        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each Arms Race, SSP and Self-Play concurrently, {generations} generations × {steps} steps per model"
     );
+    let base = RunConfig {
+        generations,
+        steps,
+        seed: args.seed,
+        ..RunConfig::default()
+    };
+    let methods = [Method::ArmsRace, Method::Ssp, Method::SelfPlay];
     let t_train = Instant::now();
-    let runs = train_concurrently(out, generations, steps)?;
+    let all_runs = train_replicates(&base, k_seeds, out)?;
     let train_wall = t_train.elapsed().as_secs_f64();
-    let report = super::report::report_runs(out, &runs)?;
+    eprintln!(
+        "[5/5] gauntlets, best responses ({exploit_steps} steps each) and comparison of {k_seeds} replicate(s)"
+    );
+    let mut reports = vec![];
+    for (k, runs) in all_runs.iter().enumerate() {
+        let dir = replicate_dir(out, k, k_seeds);
+        eprintln!("replicate {}/{k_seeds}: {}", k + 1, dir.display());
+        let r = super::report::report_runs(&dir, runs, Some(exploit_steps))?;
+        if k_seeds > 1 {
+            std::fs::write(
+                dir.join("report.md"),
+                format!(
+                    "# windarena paper, replicate {k} (seed {})\n\n{}",
+                    replicate_seed(args.seed, k),
+                    r.markdown
+                ),
+            )?;
+        }
+        reports.push(r);
+    }
+    let seeds: Vec<u64> = (0..k_seeds).map(|k| replicate_seed(args.seed, k)).collect();
+    let reps = Replicates {
+        seeds: seeds.clone(),
+        rows: reports.iter().map(|r| headline(&r.comparison)).collect(),
+    };
+    reps.write(out)?;
+    if k_seeds > 1 {
+        write_summary_over_seeds(&reports, &methods, out)?;
+    }
 
     let mut md = String::new();
     writeln!(
@@ -172,14 +223,21 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000). The three methods trained concurrently, sharing the cores, in {train_wall:.0} s of wall time (each run's own time below overlaps the others'); SSP's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
-    md.push_str(&report);
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); best-response adversaries {exploit_steps} steps each. Within a replicate the three methods trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others'); SSP's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
+    if k_seeds == 1 {
+        md.push_str(&reports[0].markdown);
+        md.push_str("\n\n");
+    } else {
+        writeln!(md, "{k_seeds} replicates, trained one after another (each training uses both cores), each in its own directory with its gauntlets, Figure 4 and comparison: {}. Figure 4 over the seeds (`summary.png`, data in `summary.csv`): mean and 95 % t-interval per generation.\n", (0..k_seeds).map(|k| format!("`replicate-{k}/report.md`")).collect::<Vec<_>>().join(", "))?;
+    }
+    md.push_str(&reps.markdown());
     std::fs::write(out.join("summary.md"), &md)?;
     let manifest = json!({
-        "command": "paper", "quick": args.quick, "seeds": args.seeds,
+        "command": "paper", "quick": args.quick, "seeds": args.seeds, "seed": args.seed,
+        "replicate_seeds": seeds, "exploit_steps": exploit_steps,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
@@ -198,18 +256,14 @@ pub fn run(args: &PaperArgs) -> Result<()> {
 /// idle much of the time; side by side they keep both busy. Results do not depend on this
 /// (every run is deterministic whatever the scheduling). Arms Race and SSP share generation 0
 /// (P0 on procedural noise, A0 against P0: same seeds, same environments), so Arms Race trains
-/// it first and SSP starts from a copy. Returns each run's directory and wall time.
-fn train_concurrently(
-    out: &Path,
-    generations: usize,
-    steps: u64,
-) -> Result<Vec<(PathBuf, Option<f64>)>> {
+/// it first and SSP starts from a copy. Returns each run's directory and wall time. `base`
+/// gives everything but the method (budget, seed, rollout); `replicates` calls this once per
+/// seed replicate.
+pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, Option<f64>)>> {
+    let generations = base.generations;
     let cfg = |method| RunConfig {
         method,
-        generations,
-        steps,
-        seed: 0,
-        ..RunConfig::default()
+        ..base.clone()
     };
     let dir = |m: Method| out.join(m.name());
     let timed = |c: RunConfig| -> Result<f64> {
@@ -270,4 +324,50 @@ fn copy_generation_zero(from: &Path, to: &Path) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Figure 4 over the seeds: per method and generation the mean of each panel over the
+/// replicates with its 95 % t-interval (`summary.png`), data in `summary.csv`.
+fn write_summary_over_seeds(
+    reports: &[super::report::Report],
+    methods: &[Method],
+    out: &std::path::Path,
+) -> Result<()> {
+    use crate::figures::summary::{draw_summary_intervals, series_over_seeds};
+    const PANELS: [&str; 6] = [
+        "p_vs_a",
+        "p_clean",
+        "p_procedural",
+        "pywake_vs_a",
+        "p_mean_over_adversaries",
+        "all_p_vs_a",
+    ];
+    let mut csv = String::from("method,generation,seeds");
+    for p in PANELS {
+        write!(csv, ",{p}_mean,{p}_ci_lo,{p}_ci_hi")?;
+    }
+    csv.push('\n');
+    let mut data = vec![];
+    for (m, method) in methods.iter().enumerate() {
+        let gs: Vec<_> = reports.iter().map(|r| &r.gauntlets[m].1).collect();
+        let s = series_over_seeds(&gs);
+        for n in 0..s[0].len() {
+            write!(csv, "{},{n},{}", method.name(), gs.len())?;
+            for panel in &s {
+                let i = panel[n];
+                write!(csv, ",{},{},{}", i.mean, i.lo, i.hi)?;
+            }
+            csv.push('\n');
+        }
+        data.push((method.name().to_string(), s));
+    }
+    std::fs::write(out.join("summary.csv"), csv)?;
+    draw_summary_intervals(
+        &data,
+        &format!(
+            "Power gain G by generation: mean over {} seeds with 95 % t-interval (each seed: mean over five inflows)",
+            reports.len()
+        ),
+        &out.join("summary.png"),
+    )
 }

@@ -4,8 +4,10 @@
 //! code after training.
 
 use crate::cli::ReportArgs;
-use crate::train::compare::compare_gauntlets;
+use crate::train::compare::{compare_gauntlets, Comparison};
+use crate::train::exploit;
 use crate::train::gauntlet::{run_gauntlet, Gauntlet};
+use crate::train::paradigm::model_stem;
 use crate::usage;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
@@ -36,7 +38,7 @@ pub fn run(args: &ReportArgs) -> Result<()> {
             dir.display()
         );
     }
-    let md = report_runs(dir, &runs)?;
+    let md = report_runs(dir, &runs, None)?.markdown;
     let path = dir.join("report.md");
     std::fs::write(&path, format!("# windarena report\n\n{md}"))
         .with_context(|| format!("cannot write {}", path.display()))?;
@@ -44,9 +46,25 @@ pub fn run(args: &ReportArgs) -> Result<()> {
     Ok(())
 }
 
+/// What [`report_runs`] evaluated.
+pub struct Report {
+    /// The gauntlet tables and the comparison as Markdown.
+    pub markdown: String,
+    /// Each run's gauntlet.
+    pub gauntlets: Vec<(PathBuf, Gauntlet)>,
+    /// The cross-method comparison, with the best responses stored or trained.
+    pub comparison: Comparison,
+}
+
 /// Evaluate `runs` (directory, training wall time if known) and write their figures under
-/// `out`; returns the Markdown of the gauntlet tables and the comparison.
-pub fn report_runs(out: &Path, runs: &[(PathBuf, Option<f64>)]) -> Result<String> {
+/// `out`. With `exploit_steps` = Some(N > 0), a best-response adversary of N steps is trained
+/// (or reused) against each run's selected protagonist and P0 before the comparison is
+/// written; otherwise only stored best responses are shown.
+pub fn report_runs(
+    out: &Path,
+    runs: &[(PathBuf, Option<f64>)],
+    exploit_steps: Option<u64>,
+) -> Result<Report> {
     let name = |d: &Path| {
         d.file_name().map_or_else(
             || d.display().to_string(),
@@ -115,7 +133,10 @@ pub fn report_runs(out: &Path, runs: &[(PathBuf, Option<f64>)]) -> Result<String
     std::fs::write(out.join("summary.csv"), csv)?;
     writeln!(md, "Figure 4 (`summary.png`, data in `summary.csv`): the six per-generation panels, one line per run.\n")?;
     eprintln!("comparison of {} runs", gauntlets.len());
-    let comparison = compare_gauntlets(&gauntlets)?;
+    let mut comparison = compare_gauntlets(&gauntlets)?;
+    if let Some(steps) = exploit_steps.filter(|&s| s > 0) {
+        best_responses(&mut comparison, steps)?;
+    }
     let cmp_dir = out.join("comparison");
     std::fs::create_dir_all(&cmp_dir)?;
     super::compare::write_outputs(&comparison, &cmp_dir)?;
@@ -123,5 +144,45 @@ pub fn report_runs(out: &Path, runs: &[(PathBuf, Option<f64>)]) -> Result<String
     writeln!(md, "Each run's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0 and the PyWake expert; worst case = row minimum (`comparison/`).\n")?;
     md.push_str(&super::compare::markdown(&comparison));
     writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %; compare with it only at the full budget. Figure 6 (`comparison/behaviour_procedural.png`, `comparison/behaviour_robust.png`): P0 and the most robust protagonist under the most formidable adversary.")?;
-    Ok(md)
+    Ok(Report {
+        markdown: md,
+        gauntlets,
+        comparison,
+    })
+}
+
+/// Train (or reuse) the best responses of the comparison's protagonists, `steps` each, seeded
+/// by each run's seed. A protagonist whose weights, index and seed equal one already done (the
+/// P0 that Arms Race and SSP share) gets a copy of that result instead of a second training.
+pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
+    let targets = c.exploit_targets();
+    let mut done: Vec<(String, usize, u64, PathBuf)> = vec![];
+    for (k, (row, dir, n)) in targets.iter().enumerate() {
+        eprintln!(
+            "best response {}/{}: {} (P{n} of {})",
+            k + 1,
+            targets.len(),
+            c.matrix.rows[*row],
+            dir.display()
+        );
+        let seed = exploit::run_config(dir)?.seed;
+        let hash = exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?;
+        if let Some((.., src)) = done
+            .iter()
+            .find(|d| d.0 == hash && d.1 == *n && d.2 == seed && &d.3 != dir)
+        {
+            std::fs::create_dir_all(dir.join("exploit"))?;
+            for f in [
+                format!("BR-P{n}.json"),
+                format!("BR-P{n}.safetensors"),
+                format!("P{n}.json"),
+            ] {
+                std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
+            }
+        }
+        c.best_response[*row] = Some(exploit::exploit(dir, *n, steps, seed)?);
+        exploit::write_table(dir)?;
+        done.push((hash, *n, seed, dir.clone()));
+    }
+    Ok(())
 }

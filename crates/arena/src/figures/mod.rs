@@ -3,6 +3,7 @@
 
 pub mod colormap;
 pub mod flow;
+pub mod headline;
 pub mod heatmap;
 pub mod summary;
 pub mod sweep;

@@ -1,6 +1,7 @@
 //! The paper's Figure 4: six panels against the generation n, one line per method.
 
 use super::{init_fonts, FONT};
+use crate::stats::{t_interval, Interval};
 use crate::train::gauntlet::Gauntlet;
 use anyhow::{Context, Result};
 use plotters::prelude::*;
@@ -52,18 +53,61 @@ pub fn series(g: &Gauntlet) -> [Vec<f64>; 6] {
     out
 }
 
+/// The six series of one method over its seed replicates (one gauntlet per replicate): per
+/// panel and generation the mean over the seeds with its Student-t 95 % interval.
+pub fn series_over_seeds(gs: &[&Gauntlet]) -> [Vec<Interval>; 6] {
+    let per: Vec<[Vec<f64>; 6]> = gs.iter().map(|g| series(g)).collect();
+    let gens = per.iter().map(|s| s[0].len()).min().unwrap_or(0);
+    std::array::from_fn(|k| {
+        (0..gens)
+            .map(|n| {
+                let x: Vec<f64> = per
+                    .iter()
+                    .map(|s| s[k][n])
+                    .filter(|v| !v.is_nan())
+                    .collect();
+                t_interval(&x, crate::replicates::LEVEL)
+            })
+            .collect()
+    })
+}
+
 /// Draw Figure 4 for `runs` (name, gauntlet) to `path`.
 pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
+    let data: Vec<(String, [Vec<Interval>; 6])> = runs
+        .iter()
+        .map(|(n, g)| {
+            let s = series(g).map(|v| {
+                v.into_iter()
+                    .map(|mean| Interval {
+                        mean,
+                        lo: f64::NAN,
+                        hi: f64::NAN,
+                    })
+                    .collect()
+            });
+            (n.clone(), s)
+        })
+        .collect();
+    draw_summary_intervals(
+        &data,
+        "Power gain G by generation (mean over five inflows)",
+        path,
+    )
+}
+
+/// Draw Figure 4 with error bars: per method (name) and panel one value per generation, its
+/// interval drawn where it has one.
+pub fn draw_summary_intervals(
+    data: &[(String, [Vec<Interval>; 6])],
+    title: &str,
+    path: &Path,
+) -> Result<()> {
     init_fonts();
-    let data: Vec<(String, [Vec<f64>; 6])> =
-        runs.iter().map(|(n, g)| (n.clone(), series(g))).collect();
     let gens = data.iter().map(|d| d.1[0].len()).max().unwrap_or(0).max(1);
     let root = BitMapBackend::new(path, (1500, 900)).into_drawing_area();
     root.fill(&WHITE)?;
-    let root = root.titled(
-        "Power gain G by generation (mean over five inflows)",
-        (FONT, 24),
-    )?;
+    let root = root.titled(title, (FONT, 24))?;
     let colors = [
         RGBColor(200, 30, 30),
         RGBColor(30, 90, 200),
@@ -73,7 +117,7 @@ pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
     for (k, cell) in root.split_evenly((2, 3)).iter().enumerate() {
         let vals = data
             .iter()
-            .flat_map(|d| d.1[k].iter())
+            .flat_map(|d| d.1[k].iter().flat_map(|i| [i.mean, i.lo, i.hi]))
             .filter(|v| v.is_finite());
         let (lo, hi) = vals.fold((0.0f64, 0.0f64), |(a, b), v| {
             (a.min(100.0 * v), b.max(100.0 * v))
@@ -101,12 +145,24 @@ pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
         )))?;
         for (m, (name, d)) in data.iter().enumerate() {
             let c = colors[m % colors.len()];
+            // Methods side by side within a generation, so their error bars do not overlap.
+            let dx = 0.06 * (m as f64 - 0.5 * (data.len() as f64 - 1.0));
             let pts: Vec<(f64, f64)> = d[k]
                 .iter()
                 .enumerate()
-                .filter(|(_, v)| v.is_finite())
-                .map(|(n, v)| (n as f64, 100.0 * v))
+                .filter(|(_, v)| v.mean.is_finite())
+                .map(|(n, v)| (n as f64 + dx, 100.0 * v.mean))
                 .collect();
+            for (n, v) in d[k].iter().enumerate() {
+                if v.lo.is_finite() && v.hi.is_finite() {
+                    let (x, l, h) = (n as f64 + dx, 100.0 * v.lo, 100.0 * v.hi);
+                    chart.draw_series([
+                        PathElement::new(vec![(x, l), (x, h)], c.stroke_width(1)),
+                        PathElement::new(vec![(x - 0.04, l), (x + 0.04, l)], c.stroke_width(1)),
+                        PathElement::new(vec![(x - 0.04, h), (x + 0.04, h)], c.stroke_width(1)),
+                    ])?;
+                }
+            }
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
                 .label(name.clone())

@@ -1,0 +1,126 @@
+//! The headline figure over seed replicates: per protagonist role (each method's selected
+//! protagonist, P0, PyWake) its worst case in the zoo beside its gain against its own best
+//! response — every seed as a dot, the mean as a bar end, the Student-t 95 % interval as an
+//! error bar.
+
+use super::{init_fonts, FONT};
+use crate::replicates::{Replicates, METRICS};
+use anyhow::{Context, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Draw `headline.png`.
+pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
+    init_fonts();
+    let roles = r.roles();
+    let k = r.rows.len();
+    let sums = r.summaries();
+    let series: [(usize, &str, RGBColor, f64); 2] = [
+        (2, "worst case in the zoo", RGBColor(30, 90, 200), -0.17),
+        (3, "own best response", RGBColor(200, 30, 30), 0.17),
+    ];
+    // Value range over every dot and interval bound, with zero in view.
+    let mut vals = vec![0.0f64];
+    for (i, _) in roles.iter().enumerate() {
+        for (m, ..) in series {
+            let s = &sums[i * METRICS.len() + m];
+            vals.extend(s.values.iter().chain([&s.t.lo, &s.t.hi]).map(|v| 100.0 * v));
+        }
+    }
+    let vals: Vec<f64> = vals.into_iter().filter(|v| v.is_finite()).collect();
+    let (lo, hi) = vals
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let pad = 0.08 * (hi - lo).max(1.0);
+    let root = BitMapBackend::new(path, (1200, 650)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let title = if k == 1 {
+        "Worst-case power gain: zoo vs best response (one seed)".to_string()
+    } else {
+        format!(
+            "Worst-case power gain: zoo vs best response, mean and 95 % t-interval over {k} seeds"
+        )
+    };
+    let n = roles.len();
+    let names = roles.clone();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..n as f64, (lo - pad)..(hi + pad))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(2 * n + 1)
+        .x_label_formatter(&|x| {
+            let i = (x - 0.5).round();
+            if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+                names[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc("power gain G (%)")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(0.0, 0.0), (n as f64, 0.0)],
+        BLACK.mix(0.5),
+    )))?;
+    for (m, label, color, dx) in series {
+        let mut first = true;
+        for i in 0..n {
+            let s = &sums[i * METRICS.len() + m];
+            if s.t.mean.is_nan() {
+                continue;
+            }
+            let x = i as f64 + 0.5 + dx;
+            // The mean as a bar from zero, the seeds as dots, the interval as an error bar.
+            let bar = chart.draw_series(std::iter::once(Rectangle::new(
+                [(x - 0.12, 0.0), (x + 0.12, 100.0 * s.t.mean)],
+                color.mix(0.35).filled(),
+            )))?;
+            if first {
+                bar.label(label).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.mix(0.5).filled())
+                });
+                first = false;
+            }
+            chart.draw_series(s.values.iter().filter(|v| v.is_finite()).enumerate().map(
+                |(j, v)| {
+                    let jitter = 0.06 * (j as f64 - 0.5 * (k as f64 - 1.0)) / k.max(1) as f64;
+                    Circle::new((x + jitter, 100.0 * v), 4, color.filled())
+                },
+            ))?;
+            if s.t.lo.is_finite() {
+                let (l, h) = (100.0 * s.t.lo, 100.0 * s.t.hi);
+                chart.draw_series([
+                    PathElement::new(vec![(x, l), (x, h)], BLACK.stroke_width(2)),
+                    PathElement::new(vec![(x - 0.05, l), (x + 0.05, l)], BLACK.stroke_width(2)),
+                    PathElement::new(vec![(x - 0.05, h), (x + 0.05, h)], BLACK.stroke_width(2)),
+                ])?;
+            }
+            chart.draw_series(std::iter::once(Text::new(
+                format!("{:+.1} %", 100.0 * s.t.mean),
+                (
+                    x - 0.11,
+                    100.0 * s.t.mean + if s.t.mean < 0.0 { -0.5 } else { 0.5 } * pad,
+                ),
+                (FONT, 13).into_font().color(&BLACK),
+            )))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, 15))
+        .draw()?;
+    root.present()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}

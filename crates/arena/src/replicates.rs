@@ -1,0 +1,544 @@
+//! Seed replicates (issue 6 item 1): K independent trainings of each method, and the headline
+//! numbers of the comparison as mean and 95 % confidence interval over the K seeds.
+//!
+//! Seeds: replicate 0 trains with the run seed itself (so one replicate is the single run of
+//! `windarena train --seed S`), replicate k ≥ 1 with the k-th output of SplitMix64 seeded by
+//! the run seed ([`replicate_seed`]). Every model's seed then derives from its replicate's seed
+//! (`train::paradigm::derive_seed`), so replicate k run alone with `train --seed
+//! <replicate_seed(S, k)>` gives the same models as inside the K-replicate run. Evaluation
+//! inflows and noise seeds are the gauntlet's, the same for every replicate.
+//!
+//! Replicates run one after another, the three methods of a replicate side by side (as `paper`
+//! trains them): three concurrent trainings already keep both cores busy, so more replicates
+//! at once would not be faster on this machine.
+//!
+//! Statistics (`docs/decisions.md`): per protagonist role (each method's selected protagonist,
+//! P0, PyWake) the mean and Student-t 95 % interval over seeds, with the percentile bootstrap
+//! beside it; the ranking of the methods by worst-case gain is tested pairwise by paired
+//! t-tests over the seeds (a replicate's methods share its seed, its P0 and the comparison's
+//! adversaries), Holm-adjusted.
+
+use crate::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
+use crate::train::compare::Comparison;
+use crate::train::RunConfig;
+use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Confidence level of every interval.
+pub const LEVEL: f64 = 0.95;
+/// Resamples of the percentile bootstrap.
+pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+/// Seed of the bootstrap's stream (fixed: the same data give the same interval).
+pub const BOOTSTRAP_SEED: u64 = 0x5EED;
+
+/// The training seed of replicate `k` of a run seeded `run_seed`: the seed itself for k = 0,
+/// the k-th output of SplitMix64 seeded by it for k ≥ 1.
+pub fn replicate_seed(run_seed: u64, k: usize) -> u64 {
+    if k == 0 {
+        return run_seed;
+    }
+    let mut z = run_seed.wrapping_add((k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Directory of replicate `k` of `count` under `out`: `out` itself for a single replicate,
+/// `out/replicate-<k>` otherwise.
+pub fn replicate_dir(out: &Path, k: usize, count: usize) -> PathBuf {
+    if count == 1 {
+        out.to_path_buf()
+    } else {
+        out.join(format!("replicate-{k}"))
+    }
+}
+
+/// One replicate's run directories, each with its training wall time (s) if known.
+pub type ReplicateRuns = Vec<(PathBuf, Option<f64>)>;
+
+/// Train `count` replicates of the three methods into [`replicate_dir`]s, one replicate after
+/// another, the methods of one replicate concurrently (`commands::paper::train_concurrently`,
+/// as `paper` does), with `base` as the config and seeds from [`replicate_seed`]`(base.seed,
+/// k)`; returns per replicate the run directories with their training wall times.
+pub fn train_replicates(base: &RunConfig, count: usize, out: &Path) -> Result<Vec<ReplicateRuns>> {
+    let mut all = vec![];
+    for k in 0..count {
+        let seed = replicate_seed(base.seed, k);
+        crate::progress::log(format!(
+            "replicate {}/{count} (seed {seed}): arms-race, ssp, self-play, {} generations × {} steps per model",
+            k + 1,
+            base.generations,
+            base.steps
+        ));
+        let cfg = RunConfig {
+            seed,
+            ..base.clone()
+        };
+        all.push(crate::commands::paper::train_concurrently(
+            &replicate_dir(out, k, count),
+            &cfg,
+        )?);
+    }
+    Ok(all)
+}
+
+/// The metrics of one protagonist in one replicate's comparison (gains as fractions).
+#[derive(Debug, Clone)]
+pub struct Headline {
+    /// Role: the method's name (its selected protagonist), `procedural P0` or `PyWake`.
+    pub role: String,
+    /// The model behind the role in this replicate (e.g. `P5`).
+    pub model: String,
+    /// Gain in the clean environment.
+    pub clean: f64,
+    /// Gain under procedural noise.
+    pub procedural: f64,
+    /// Worst case in the zoo: row minimum of the comparison matrix.
+    pub zoo_worst: f64,
+    /// Gain against its own best response (NaN without one).
+    pub best_response: f64,
+    /// The lower of the two: the best estimate of the true worst case.
+    pub worst: f64,
+}
+
+/// Metric names in the CSVs, in the order of [`Headline::metrics`].
+pub const METRICS: [&str; 5] = [
+    "clean",
+    "procedural",
+    "zoo_worst_case",
+    "best_response",
+    "worst_case",
+];
+
+impl Headline {
+    /// The metrics in the order of [`METRICS`].
+    pub fn metrics(&self) -> [f64; 5] {
+        [
+            self.clean,
+            self.procedural,
+            self.zoo_worst,
+            self.best_response,
+            self.worst,
+        ]
+    }
+}
+
+/// The headline rows of one replicate's comparison: each method's selected protagonist, then
+/// P0 and PyWake.
+pub fn headline(c: &Comparison) -> Vec<Headline> {
+    let g = &c.matrix;
+    let k = c.selections.len();
+    (0..g.rows.len())
+        .map(|r| {
+            let (role, model) = if r < k {
+                let s = &c.selections[r];
+                (s.run.clone(), format!("P{}", s.best_protagonist))
+            } else if r == k {
+                ("procedural P0".into(), "P0".into())
+            } else {
+                (g.rows[r].clone(), g.rows[r].clone())
+            };
+            let (zoo, br) = (c.worst_case(r), c.best_response_gain(r));
+            Headline {
+                role,
+                model,
+                clean: g.mean(r, 0),
+                procedural: g.mean(r, 1),
+                zoo_worst: zoo,
+                best_response: br,
+                worst: if br.is_nan() { zoo } else { zoo.min(br) },
+            }
+        })
+        .collect()
+}
+
+/// One metric of one role over the seeds.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    /// Role (see [`Headline::role`]).
+    pub role: String,
+    /// Metric name (one of [`METRICS`]).
+    pub metric: &'static str,
+    /// The per-seed values, replicate 0 first.
+    pub values: Vec<f64>,
+    /// Student-t interval.
+    pub t: Interval,
+    /// Percentile bootstrap interval.
+    pub bootstrap: Interval,
+}
+
+/// A pairwise comparison of two roles on one metric.
+#[derive(Debug, Clone)]
+pub struct Pair {
+    /// First role (the higher mean).
+    pub a: String,
+    /// Second role.
+    pub b: String,
+    /// The paired t-test of a − b.
+    pub test: TTest,
+    /// Holm-adjusted p over the pairs of the same metric.
+    pub p_holm: f64,
+}
+
+/// Every replicate's headline rows, and what follows from them.
+pub struct Replicates {
+    /// Training seed per replicate.
+    pub seeds: Vec<u64>,
+    /// Per replicate, its headline rows (the same roles in the same order in each).
+    pub rows: Vec<Vec<Headline>>,
+}
+
+impl Replicates {
+    /// The roles, in the order of the rows.
+    pub fn roles(&self) -> Vec<String> {
+        self.rows[0].iter().map(|h| h.role.clone()).collect()
+    }
+
+    /// Values of `metric` (index into [`METRICS`]) of role `i` over the seeds.
+    pub fn values(&self, i: usize, metric: usize) -> Vec<f64> {
+        self.rows.iter().map(|r| r[i].metrics()[metric]).collect()
+    }
+
+    /// Mean and intervals of every role × metric (NaN values, e.g. PyWake's best response, are
+    /// left out).
+    pub fn summaries(&self) -> Vec<Summary> {
+        let mut out = vec![];
+        for (i, role) in self.roles().into_iter().enumerate() {
+            for (m, &metric) in METRICS.iter().enumerate() {
+                let values = self.values(i, m);
+                let x: Vec<f64> = values.iter().copied().filter(|v| !v.is_nan()).collect();
+                out.push(Summary {
+                    role: role.clone(),
+                    metric,
+                    t: t_interval(&x, LEVEL),
+                    bootstrap: bootstrap_interval(&x, LEVEL, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED),
+                    values,
+                });
+            }
+        }
+        out
+    }
+
+    /// The trained roles (methods and P0; PyWake does not learn) ranked by the mean of
+    /// `metric`, best first, and the paired t-test of every pair, Holm-adjusted.
+    pub fn ranking(&self, metric: usize) -> (Vec<(String, f64)>, Vec<Pair>) {
+        let roles = self.roles();
+        let mut ranked: Vec<(usize, f64)> = (0..roles.len())
+            .filter(|&i| roles[i] != "PyWake")
+            .map(|i| (i, crate::stats::mean(&self.values(i, metric))))
+            .filter(|(_, m)| !m.is_nan())
+            .collect();
+        ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let mut pairs = vec![];
+        for x in 0..ranked.len() {
+            for y in x + 1..ranked.len() {
+                let (i, j) = (ranked[x].0, ranked[y].0);
+                pairs.push(Pair {
+                    a: roles[i].clone(),
+                    b: roles[j].clone(),
+                    test: paired_t_test(&self.values(i, metric), &self.values(j, metric)),
+                    p_holm: f64::NAN,
+                });
+            }
+        }
+        let adj = holm(&pairs.iter().map(|p| p.test.p).collect::<Vec<_>>());
+        for (p, h) in pairs.iter_mut().zip(adj) {
+            p.p_holm = h;
+        }
+        (
+            ranked
+                .into_iter()
+                .map(|(i, m)| (roles[i].clone(), m))
+                .collect(),
+            pairs,
+        )
+    }
+
+    /// `replicates.csv`: one row per replicate and role with every metric.
+    pub fn per_seed_csv(&self) -> String {
+        let mut s = format!("replicate,seed,protagonist,model,{}\n", METRICS.join(","));
+        for (k, rows) in self.rows.iter().enumerate() {
+            for h in rows {
+                let _ = write!(s, "{k},{},{},{}", self.seeds[k], h.role, h.model);
+                for v in h.metrics() {
+                    let _ = write!(
+                        s,
+                        ",{}",
+                        if v.is_nan() {
+                            String::new()
+                        } else {
+                            v.to_string()
+                        }
+                    );
+                }
+                s.push('\n');
+            }
+        }
+        s
+    }
+
+    /// `replicates_summary.csv`: per role and metric the number of seeds, mean, standard
+    /// deviation, t interval and bootstrap interval.
+    pub fn summary_csv(&self) -> String {
+        let mut s = String::from(
+            "protagonist,metric,seeds,mean,sd,t_ci_lo,t_ci_hi,bootstrap_ci_lo,bootstrap_ci_hi\n",
+        );
+        let f = |v: f64| {
+            if v.is_nan() {
+                String::new()
+            } else {
+                v.to_string()
+            }
+        };
+        for m in self.summaries() {
+            let x: Vec<f64> = m.values.iter().copied().filter(|v| !v.is_nan()).collect();
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},{}",
+                m.role,
+                m.metric,
+                x.len(),
+                f(m.t.mean),
+                f(std_dev(&x)),
+                f(m.t.lo),
+                f(m.t.hi),
+                f(m.bootstrap.lo),
+                f(m.bootstrap.hi)
+            );
+        }
+        s
+    }
+
+    /// `significance.csv`: the pairwise paired t-tests on the zoo worst case and on the worst
+    /// case with the best response.
+    pub fn significance_csv(&self) -> String {
+        let mut s = String::from("metric,a,b,mean_diff,t,df,p,p_holm,significant\n");
+        let f = |v: f64| {
+            if v.is_nan() {
+                String::new()
+            } else {
+                v.to_string()
+            }
+        };
+        for m in [2, 4] {
+            for p in self.ranking(m).1 {
+                let _ = writeln!(
+                    s,
+                    "{},{},{},{},{},{},{},{},{}",
+                    METRICS[m],
+                    p.a,
+                    p.b,
+                    f(p.test.mean_diff),
+                    f(p.test.t),
+                    f(p.test.df),
+                    f(p.test.p),
+                    f(p.p_holm),
+                    p.p_holm < 1.0 - LEVEL
+                );
+            }
+        }
+        s
+    }
+
+    /// The headline section of `summary.md`: the table with intervals and the significance.
+    pub fn markdown(&self) -> String {
+        let k = self.rows.len();
+        let pct = |v: f64| format!("{:+.1} %", 100.0 * v);
+        let cell = |s: &Summary| -> String {
+            if s.t.mean.is_nan() {
+                "–".into()
+            } else if s.t.lo.is_nan() {
+                pct(s.t.mean)
+            } else {
+                format!(
+                    "{} [{:+.1}, {:+.1}]",
+                    pct(s.t.mean),
+                    100.0 * s.t.lo,
+                    100.0 * s.t.hi
+                )
+            }
+        };
+        let mut md = String::new();
+        let _ = writeln!(
+            md,
+            "## Headline over {k} seed{}\n",
+            if k == 1 { "" } else { "s" }
+        );
+        let seeds: Vec<String> = self.seeds.iter().map(|s| s.to_string()).collect();
+        if k == 1 {
+            let _ = writeln!(md, "One training seed ({}): no confidence interval and no test; `--seeds K` runs K replicates.\n", seeds[0]);
+        } else {
+            let _ = writeln!(md, "{k} independent replicates (training seeds {}; the same five evaluation inflows). Each cell: mean over the seeds [Student-t 95 % confidence interval, t quantile with {} degrees of freedom]. Per-seed values: `replicates.csv`; means, standard deviations, t and bootstrap intervals: `replicates_summary.csv`; figure: `headline.png`.\n", seeds.join(", "), k - 1);
+        }
+        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural | worst case in the zoo | best response | worst case (zoo or best response) |\n|---|---|---|---|---|---|---|");
+        let sums = self.summaries();
+        for (i, role) in self.roles().iter().enumerate() {
+            let models: Vec<String> = self.rows.iter().map(|r| r[i].model.clone()).collect();
+            let _ = write!(md, "| {role} | {} |", models.join(", "));
+            for m in 0..METRICS.len() {
+                let _ = write!(md, " {} |", cell(&sums[i * METRICS.len() + m]));
+            }
+            md.push('\n');
+        }
+        md.push('\n');
+        for (m, what) in [
+            (2, "worst case in the zoo"),
+            (4, "worst case with the best response"),
+        ] {
+            let (ranked, pairs) = self.ranking(m);
+            let order: Vec<String> = ranked
+                .iter()
+                .map(|(r, v)| format!("{r} ({})", pct(*v)))
+                .collect();
+            let _ = writeln!(md, "Ranking by {what}: {}.", order.join(" > "));
+            if k < 2 {
+                md.push('\n');
+                continue;
+            }
+            let sig = |a: &str, b: &str| {
+                pairs
+                    .iter()
+                    .find(|p| (p.a == a && p.b == b) || (p.a == b && p.b == a))
+                    .map(|p| (p.p_holm < 1.0 - LEVEL, p.p_holm))
+            };
+            let adjacent: Vec<(String, bool, f64)> = ranked
+                .windows(2)
+                .map(|w| {
+                    let (s, p) = sig(&w[0].0, &w[1].0).unwrap_or((false, f64::NAN));
+                    (format!("{} > {}", w[0].0, w[1].0), s, p)
+                })
+                .collect();
+            let all = adjacent.iter().all(|a| a.1);
+            let _ = writeln!(
+                md,
+                "{} at {k} seeds (paired t-tests over the seeds, two-sided, Holm-adjusted over the {} pairs, 5 % level): {}.\n",
+                if all { "The ranking is significant" } else { "The ranking is not significant" },
+                pairs.len(),
+                adjacent
+                    .iter()
+                    .map(|(s, sig, p)| format!("{s} {} (p = {p:.3})", if *sig { "significant" } else { "not significant" }))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            );
+        }
+        md
+    }
+
+    /// Write the CSVs and `headline.png` into `out`.
+    pub fn write(&self, out: &Path) -> Result<()> {
+        std::fs::write(out.join("replicates.csv"), self.per_seed_csv())?;
+        std::fs::write(out.join("replicates_summary.csv"), self.summary_csv())?;
+        std::fs::write(out.join("significance.csv"), self.significance_csv())?;
+        crate::figures::headline::draw_headline(self, &out.join("headline.png"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replicate_seeds_are_distinct_streams() {
+        // Every model seed of 50 replicates (P, A, S, B kinds × 20 generations) and the env
+        // copies seeded from them (seed + i, i < 6) are distinct: no two replicates share a
+        // random stream.
+        use crate::train::paradigm::derive_seed;
+        for run_seed in [0u64, 1, 42, u64::MAX] {
+            assert_eq!(replicate_seed(run_seed, 0), run_seed);
+            let mut seen = std::collections::HashSet::new();
+            for k in 0..50 {
+                let s = replicate_seed(run_seed, k);
+                for kind in ['P', 'A', 'S', 'B'] {
+                    for n in 0..20 {
+                        let d = derive_seed(s, kind, n);
+                        for i in 0..6 {
+                            assert!(seen.insert(d.wrapping_add(i)), "k {k} {kind}{n} env {i}");
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(replicate_dir(Path::new("o"), 0, 1), Path::new("o"));
+        assert_eq!(
+            replicate_dir(Path::new("o"), 1, 3),
+            Path::new("o/replicate-1")
+        );
+    }
+
+    fn reps(worst: &[[f64; 3]]) -> Replicates {
+        let row = |role: &str, w: f64| Headline {
+            role: role.into(),
+            model: "P1".into(),
+            clean: 0.3,
+            procedural: 0.1,
+            zoo_worst: w,
+            best_response: w - 0.1,
+            worst: w - 0.1,
+        };
+        Replicates {
+            seeds: (0..worst.len() as u64).collect(),
+            rows: worst
+                .iter()
+                .map(|w| {
+                    vec![
+                        row("arms-race", w[0]),
+                        row("ssp", w[1]),
+                        row("procedural P0", w[2]),
+                        Headline {
+                            best_response: f64::NAN,
+                            worst: 0.0,
+                            ..row("PyWake", 0.0)
+                        },
+                    ]
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn ranking_and_intervals_over_seeds() {
+        // ssp always ~0.2 above arms-race, which is ~0.2 above P0: consistent across 4 seeds.
+        let r = reps(&[
+            [-0.30, -0.10, -0.50],
+            [-0.28, -0.07, -0.52],
+            [-0.33, -0.12, -0.49],
+            [-0.29, -0.09, -0.51],
+        ]);
+        let (ranked, pairs) = r.ranking(2);
+        let names: Vec<&str> = ranked.iter().map(|x| x.0.as_str()).collect();
+        assert_eq!(
+            names,
+            ["ssp", "arms-race", "procedural P0"],
+            "PyWake not ranked"
+        );
+        assert_eq!(pairs.len(), 3);
+        assert!(pairs.iter().all(|p| p.p_holm < 0.05), "{pairs:?}");
+        let md = r.markdown();
+        assert!(md.contains("The ranking is significant at 4 seeds"), "{md}");
+        let s = r.summaries();
+        let ar = s
+            .iter()
+            .find(|s| s.role == "arms-race" && s.metric == "zoo_worst_case")
+            .unwrap();
+        assert_eq!(ar.t, t_interval(&[-0.30, -0.28, -0.33, -0.29], LEVEL));
+        // PyWake's missing best response: no values, no interval.
+        let pw = s
+            .iter()
+            .find(|s| s.role == "PyWake" && s.metric == "best_response")
+            .unwrap();
+        assert!(pw.t.mean.is_nan());
+        // Reversals between seeds: not significant.
+        let r = reps(&[[-0.30, -0.10, -0.5], [-0.10, -0.30, -0.5]]);
+        assert!(r
+            .markdown()
+            .contains("The ranking is not significant at 2 seeds"));
+        // CSV: one row per seed and role, the missing best response empty.
+        let csv = r.per_seed_csv();
+        assert_eq!(csv.lines().count(), 1 + 2 * 4);
+        assert!(
+            csv.lines().any(|l| l == "1,1,PyWake,P1,0.3,0.1,0,,0"),
+            "{csv}"
+        );
+    }
+}
