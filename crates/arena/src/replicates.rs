@@ -369,7 +369,7 @@ impl Replicates {
         if k == 1 {
             let _ = writeln!(md, "One training seed ({}): no confidence interval and no test; `--seeds K` runs K replicates.\n", seeds[0]);
         } else {
-            let _ = writeln!(md, "{k} independent replicates (training seeds {}; the same five evaluation inflows). Each cell: mean over the seeds [Student-t 95 % confidence interval, t quantile with {} degrees of freedom]. Per-seed values: `replicates.csv`; means, standard deviations, t and bootstrap intervals: `replicates_summary.csv`; figure: `headline.png`.\n", seeds.join(", "), k - 1);
+            let _ = writeln!(md, "{k} independent replicates (training seeds {}; the same five evaluation inflows). Each cell: mean over the seeds [Student-t 95 % confidence interval, t quantile with K − 1 = {} degree{} of freedom]. Per-seed values: `replicates.csv`; means, standard deviations, t and bootstrap intervals: `replicates_summary.csv`; figure: `headline.png`.\n", seeds.join(", "), k - 1, if k == 2 { "" } else { "s" });
         }
         let _ = writeln!(md, "| protagonist | models per seed | clean | procedural | worst case in the zoo | best response | worst case (zoo or best response) |\n|---|---|---|---|---|---|---|");
         let sums = self.summaries();

@@ -150,7 +150,7 @@ pub fn t_cdf(t: f64, df: f64) -> f64 {
 /// The quantile t(p; df): the value with `t_cdf(q, df) = p`, for p in (0, 1). Found by
 /// bisection on the exact CDF, so it is correct for small df (df = 1: 12.706 at p = 0.975).
 pub fn t_quantile(p: f64, df: f64) -> f64 {
-    if !(p > 0.0 && p < 1.0) || !(df > 0.0) {
+    if p.is_nan() || p <= 0.0 || p >= 1.0 || df.is_nan() || df <= 0.0 {
         return f64::NAN;
     }
     if p < 0.5 {

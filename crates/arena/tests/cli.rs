@@ -21,6 +21,7 @@ fn bad_input_names_the_argument_and_exits_2() {
     let lay = tmp("twin.csv");
     std::fs::write(&lay, "x,y\n0,0\n0,0.5\n").unwrap();
     let lay = lay.to_str().unwrap().to_string();
+    let paper_out = tmp("paper-never-written").to_str().unwrap().to_string();
     for (args, needle) in [
         (vec!["steady", "--ws", "-1"], "--ws"),
         (vec!["steady", "--wd", "360"], "--wd"),
@@ -33,6 +34,14 @@ fn bad_input_names_the_argument_and_exits_2() {
         ),
         (vec!["simulate", "--layout", &lay], "same spot"),
         (vec!["steady", "--ti", "2"], "--ti"),
+        (
+            vec!["paper", "--seeds", "0", "--out", &paper_out],
+            "--seeds",
+        ),
+        (
+            vec!["paper", "--exploit-steps", "5", "--out", &paper_out],
+            "--exploit-steps",
+        ),
     ] {
         let out = windarena(&args);
         let err = String::from_utf8_lossy(&out.stderr);
@@ -44,6 +53,10 @@ fn bad_input_names_the_argument_and_exits_2() {
         );
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+    assert!(
+        !std::path::Path::new(&paper_out).exists(),
+        "nothing written"
+    );
 }
 
 #[test]

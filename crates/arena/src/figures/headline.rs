@@ -19,26 +19,24 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
         (2, "worst case in the zoo", RGBColor(30, 90, 200), -0.17),
         (3, "own best response", RGBColor(200, 30, 30), 0.17),
     ];
-    // Value range over every dot and interval bound, with zero in view.
-    let mut vals = vec![0.0f64];
-    for (i, _) in roles.iter().enumerate() {
+    // Value range over every dot and mean, widened for the intervals (clipped if far wider).
+    let (mut vals, mut bounds) = (vec![], vec![]);
+    for i in 0..roles.len() {
         for (m, ..) in series {
             let s = &sums[i * METRICS.len() + m];
-            vals.extend(s.values.iter().chain([&s.t.lo, &s.t.hi]).map(|v| 100.0 * v));
+            vals.extend(s.values.iter().chain([&s.t.mean]).map(|v| 100.0 * v));
+            bounds.extend([100.0 * s.t.lo, 100.0 * s.t.hi]);
         }
     }
-    let vals: Vec<f64> = vals.into_iter().filter(|v| v.is_finite()).collect();
-    let (lo, hi) = vals
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    let pad = 0.08 * (hi - lo).max(1.0);
+    let (lo, hi, clipped) = super::gain_axis_range(vals, bounds);
     let root = BitMapBackend::new(path, (1200, 650)).into_drawing_area();
     root.fill(&WHITE)?;
     let title = if k == 1 {
         "Worst-case power gain: zoo vs best response (one seed)".to_string()
     } else {
         format!(
-            "Worst-case power gain: zoo vs best response, mean and 95 % t-interval over {k} seeds"
+            "Worst-case power gain: zoo vs best response, mean and 95 % t-interval over {k} seeds{}",
+            if clipped { " (bars clipped)" } else { "" }
         )
     };
     let n = roles.len();
@@ -48,7 +46,7 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
         .margin(20)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d(0.0..n as f64, (lo - pad)..(hi + pad))?;
+        .build_cartesian_2d(0.0..n as f64, lo..hi)?;
     chart
         .configure_mesh()
         .disable_x_mesh()
@@ -91,25 +89,32 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
             }
             chart.draw_series(s.values.iter().filter(|v| v.is_finite()).enumerate().map(
                 |(j, v)| {
-                    let jitter = 0.06 * (j as f64 - 0.5 * (k as f64 - 1.0)) / k.max(1) as f64;
+                    let jitter = 0.16 * (j as f64 - 0.5 * (k as f64 - 1.0)) / k as f64;
                     Circle::new((x + jitter, 100.0 * v), 4, color.filled())
                 },
             ))?;
             if s.t.lo.is_finite() {
                 let (l, h) = (100.0 * s.t.lo, 100.0 * s.t.hi);
-                chart.draw_series([
-                    PathElement::new(vec![(x, l), (x, h)], BLACK.stroke_width(2)),
-                    PathElement::new(vec![(x - 0.05, l), (x + 0.05, l)], BLACK.stroke_width(2)),
-                    PathElement::new(vec![(x - 0.05, h), (x + 0.05, h)], BLACK.stroke_width(2)),
-                ])?;
+                let (lc, hc) = (l.max(lo), h.min(hi));
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(x, lc), (x, hc)],
+                    RGBColor(70, 70, 70).stroke_width(2),
+                )))?;
+                // A cap where the interval ends inside the frame.
+                for (v, inside) in [(lc, l >= lo), (hc, h <= hi)] {
+                    if inside {
+                        chart.draw_series(std::iter::once(PathElement::new(
+                            vec![(x - 0.05, v), (x + 0.05, v)],
+                            RGBColor(70, 70, 70).stroke_width(2),
+                        )))?;
+                    }
+                }
             }
+            // The mean's value along the bottom of the frame, under its bar.
             chart.draw_series(std::iter::once(Text::new(
                 format!("{:+.1} %", 100.0 * s.t.mean),
-                (
-                    x - 0.11,
-                    100.0 * s.t.mean + if s.t.mean < 0.0 { -0.5 } else { 0.5 } * pad,
-                ),
-                (FONT, 13).into_font().color(&BLACK),
+                (x - 0.1, lo + 0.04 * (hi - lo)),
+                (FONT, 14).into_font().color(&color),
             )))?;
         }
     }

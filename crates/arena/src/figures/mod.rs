@@ -24,3 +24,50 @@ pub fn init_fonts() {
             .unwrap_or_else(|_| panic!("vendored DejaVu Sans is a valid font"));
     });
 }
+
+/// The y range (in %) of a chart of gains with error bars: the `values` (means and per-seed
+/// points) padded, widened to hold the interval `bounds` by at most half the values' span (at
+/// least 10 points) on either side, and never below −100 % (no power at all). Returns (lo, hi,
+/// whether some bound falls outside and is clipped at the frame). With two or three seeds a t
+/// interval can be many times wider than the data; the data stay readable and the table holds
+/// the interval's numbers.
+pub fn gain_axis_range(
+    values: impl IntoIterator<Item = f64>,
+    bounds: impl IntoIterator<Item = f64>,
+) -> (f64, f64, bool) {
+    let fin = |v: f64| v.is_finite();
+    let (mut lo, mut hi) = values
+        .into_iter()
+        .filter(|v| fin(*v))
+        .fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let span = (hi - lo).max(10.0);
+    let (min_lo, max_hi) = ((lo - 0.5 * span).max(-100.0), hi + 0.5 * span);
+    let mut clipped = false;
+    for b in bounds.into_iter().filter(|v| fin(*v)) {
+        if b < min_lo || b > max_hi {
+            clipped = true;
+        }
+        lo = lo.min(b.max(min_lo));
+        hi = hi.max(b.min(max_hi));
+    }
+    let pad = 0.06 * (hi - lo).max(1.0);
+    ((lo - pad).max(-100.0 - pad), hi + pad, clipped)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn gain_axis_range_holds_the_data_and_clips_wide_intervals() {
+        let (lo, hi, clipped) = super::gain_axis_range([-20.0, 10.0], [-25.0, 15.0]);
+        assert!(lo < -25.0 && hi > 15.0 && !clipped);
+        // A df = 1 interval of ±200 %: clipped to half the data's span beyond it.
+        let (lo, hi, clipped) = super::gain_axis_range([-20.0, 10.0], [-220.0, 200.0]);
+        assert!(
+            clipped && (-40.0..-35.0).contains(&lo) && (25.0..30.0).contains(&hi),
+            "{lo} {hi}"
+        );
+        // Never far below −100 %.
+        let (lo, ..) = super::gain_axis_range([-95.0, 0.0], [-300.0]);
+        assert!(lo > -110.0, "{lo}");
+    }
+}

@@ -117,18 +117,24 @@ pub fn draw_summary_intervals(
     for (k, cell) in root.split_evenly((2, 3)).iter().enumerate() {
         let vals = data
             .iter()
-            .flat_map(|d| d.1[k].iter().flat_map(|i| [i.mean, i.lo, i.hi]))
-            .filter(|v| v.is_finite());
-        let (lo, hi) = vals.fold((0.0f64, 0.0f64), |(a, b), v| {
-            (a.min(100.0 * v), b.max(100.0 * v))
-        });
-        let pad = 0.1 * (hi - lo).max(1.0);
+            .flat_map(|d| d.1[k].iter().map(|i| 100.0 * i.mean));
+        let bounds = data
+            .iter()
+            .flat_map(|d| d.1[k].iter().flat_map(|i| [100.0 * i.lo, 100.0 * i.hi]));
+        let (lo, hi, clipped) = super::gain_axis_range(vals, bounds);
         let mut chart = ChartBuilder::on(cell)
-            .caption(PANELS[k], (FONT, 18))
+            .caption(
+                if clipped {
+                    format!("{} (bars clipped)", PANELS[k])
+                } else {
+                    PANELS[k].to_string()
+                },
+                (FONT, 18),
+            )
             .margin(10)
             .x_label_area_size(36)
             .y_label_area_size(55)
-            .build_cartesian_2d(-0.3..(gens as f64 - 0.7), (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d(-0.3..(gens as f64 - 0.7), lo..hi)?;
         chart
             .configure_mesh()
             .x_labels(gens.min(12))
@@ -156,11 +162,19 @@ pub fn draw_summary_intervals(
             for (n, v) in d[k].iter().enumerate() {
                 if v.lo.is_finite() && v.hi.is_finite() {
                     let (x, l, h) = (n as f64 + dx, 100.0 * v.lo, 100.0 * v.hi);
-                    chart.draw_series([
-                        PathElement::new(vec![(x, l), (x, h)], c.stroke_width(1)),
-                        PathElement::new(vec![(x - 0.04, l), (x + 0.04, l)], c.stroke_width(1)),
-                        PathElement::new(vec![(x - 0.04, h), (x + 0.04, h)], c.stroke_width(1)),
-                    ])?;
+                    let (lc, hc) = (l.max(lo), h.min(hi));
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        vec![(x, lc), (x, hc)],
+                        c.stroke_width(1),
+                    )))?;
+                    for (y, inside) in [(lc, l >= lo), (hc, h <= hi)] {
+                        if inside {
+                            chart.draw_series(std::iter::once(PathElement::new(
+                                vec![(x - 0.04, y), (x + 0.04, y)],
+                                c.stroke_width(1),
+                            )))?;
+                        }
+                    }
                 }
             }
             chart
@@ -224,8 +238,18 @@ mod tests {
             let over_prot = (0..4).map(|k| g.mean(k, n + 2)).sum::<f64>() / 4.0;
             assert!((s[5][n] - over_prot).abs() < 1e-15);
         }
-        let path = std::env::temp_dir().join(format!("summary-{}.png", std::process::id()));
+        // Over seeds: the mean of the two replicates' series, with a t interval.
         let h = gauntlet(4, -0.05);
+        let over = series_over_seeds(&[&g, &h]);
+        let (sg, sh) = (series(&g), series(&h));
+        for k in 0..6 {
+            for n in 0..4 {
+                let i = over[k][n];
+                assert!((i.mean - 0.5 * (sg[k][n] + sh[k][n])).abs() < 1e-15);
+                assert_eq!(i, t_interval(&[sg[k][n], sh[k][n]], 0.95));
+            }
+        }
+        let path = std::env::temp_dir().join(format!("summary-{}.png", std::process::id()));
         draw_summary(&[("a".into(), &g), ("b".into(), &h)], &path).unwrap();
         assert_eq!(&std::fs::read(&path).unwrap()[1..4], b"PNG");
     }
