@@ -130,7 +130,9 @@ fn simulate_writes_the_design_columns_and_the_flow_picture() {
 fn help_lists_every_subcommand() {
     let out = windarena(&["--help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["steady", "optimize", "simulate", "bench", "paper"] {
+    for cmd in [
+        "steady", "optimize", "simulate", "bench", "paper", "exploit",
+    ] {
         assert!(text.contains(cmd), "{cmd} missing from --help");
     }
 }
