@@ -31,6 +31,8 @@ pub enum Command {
     Gauntlet(GauntletArgs),
     /// Cross-method comparison: each run's best protagonist and most formidable adversary.
     Compare(CompareArgs),
+    /// Exploitability: train a fresh adversary against one frozen protagonist of a run.
+    Exploit(ExploitArgs),
     /// Figures and report.md of trained runs (one run directory or a folder of them).
     Report(ReportArgs),
     /// Throughput figures (DESIGN §4), as one JSON object with --json.
@@ -210,6 +212,26 @@ pub struct CompareArgs {
     pub json: bool,
 }
 
+/// `windarena exploit`.
+#[derive(Debug, Args)]
+pub struct ExploitArgs {
+    /// Run directory written by `windarena train`.
+    pub dir: PathBuf,
+    /// The protagonist to exploit: `P3` or `3`.
+    #[arg(long)]
+    pub protagonist: String,
+    /// Environment steps of the best-response training (default: 4 × the run's steps per
+    /// model).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Seed of the best-response training (default: the run's seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// `windarena report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
@@ -240,7 +262,16 @@ pub struct PaperArgs {
     /// Small budget: the same pipeline in a few minutes.
     #[arg(long)]
     pub quick: bool,
-    /// Independent training replicates per method.
+    /// Independent training replicates per method (run in sequence, each in
+    /// `OUT/replicate-<k>`; with 1, the runs go straight into OUT).
     #[arg(long, default_value_t = 1)]
     pub seeds: usize,
+    /// Run seed: replicate 0 trains with it, replicate k ≥ 1 with the k-th SplitMix64 output
+    /// seeded by it.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Steps of each best-response adversary (default: 4 × the steps per model; 0 skips the
+    /// best responses).
+    #[arg(long)]
+    pub exploit_steps: Option<u64>,
 }

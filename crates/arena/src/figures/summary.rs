@@ -1,6 +1,7 @@
 //! The paper's Figure 4: six panels against the generation n, one line per method.
 
 use super::{init_fonts, FONT};
+use crate::stats::{t_interval, Interval};
 use crate::train::gauntlet::Gauntlet;
 use anyhow::{Context, Result};
 use plotters::prelude::*;
@@ -52,18 +53,61 @@ pub fn series(g: &Gauntlet) -> [Vec<f64>; 6] {
     out
 }
 
+/// The six series of one method over its seed replicates (one gauntlet per replicate): per
+/// panel and generation the mean over the seeds with its Student-t 95 % interval.
+pub fn series_over_seeds(gs: &[&Gauntlet]) -> [Vec<Interval>; 6] {
+    let per: Vec<[Vec<f64>; 6]> = gs.iter().map(|g| series(g)).collect();
+    let gens = per.iter().map(|s| s[0].len()).min().unwrap_or(0);
+    std::array::from_fn(|k| {
+        (0..gens)
+            .map(|n| {
+                let x: Vec<f64> = per
+                    .iter()
+                    .map(|s| s[k][n])
+                    .filter(|v| !v.is_nan())
+                    .collect();
+                t_interval(&x, crate::replicates::LEVEL)
+            })
+            .collect()
+    })
+}
+
 /// Draw Figure 4 for `runs` (name, gauntlet) to `path`.
 pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
+    let data: Vec<(String, [Vec<Interval>; 6])> = runs
+        .iter()
+        .map(|(n, g)| {
+            let s = series(g).map(|v| {
+                v.into_iter()
+                    .map(|mean| Interval {
+                        mean,
+                        lo: f64::NAN,
+                        hi: f64::NAN,
+                    })
+                    .collect()
+            });
+            (n.clone(), s)
+        })
+        .collect();
+    draw_summary_intervals(
+        &data,
+        "Power gain G by generation (mean over five inflows)",
+        path,
+    )
+}
+
+/// Draw Figure 4 with error bars: per method (name) and panel one value per generation, its
+/// interval drawn where it has one.
+pub fn draw_summary_intervals(
+    data: &[(String, [Vec<Interval>; 6])],
+    title: &str,
+    path: &Path,
+) -> Result<()> {
     init_fonts();
-    let data: Vec<(String, [Vec<f64>; 6])> =
-        runs.iter().map(|(n, g)| (n.clone(), series(g))).collect();
     let gens = data.iter().map(|d| d.1[0].len()).max().unwrap_or(0).max(1);
     let root = BitMapBackend::new(path, (1500, 900)).into_drawing_area();
     root.fill(&WHITE)?;
-    let root = root.titled(
-        "Power gain G by generation (mean over five inflows)",
-        (FONT, 24),
-    )?;
+    let root = root.titled(title, (FONT, 24))?;
     let colors = [
         RGBColor(200, 30, 30),
         RGBColor(30, 90, 200),
@@ -73,18 +117,24 @@ pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
     for (k, cell) in root.split_evenly((2, 3)).iter().enumerate() {
         let vals = data
             .iter()
-            .flat_map(|d| d.1[k].iter())
-            .filter(|v| v.is_finite());
-        let (lo, hi) = vals.fold((0.0f64, 0.0f64), |(a, b), v| {
-            (a.min(100.0 * v), b.max(100.0 * v))
-        });
-        let pad = 0.1 * (hi - lo).max(1.0);
+            .flat_map(|d| d.1[k].iter().map(|i| 100.0 * i.mean));
+        let bounds = data
+            .iter()
+            .flat_map(|d| d.1[k].iter().flat_map(|i| [100.0 * i.lo, 100.0 * i.hi]));
+        let (lo, hi, clipped) = super::gain_axis_range(vals, bounds);
         let mut chart = ChartBuilder::on(cell)
-            .caption(PANELS[k], (FONT, 18))
+            .caption(
+                if clipped {
+                    format!("{} (bars clipped)", PANELS[k])
+                } else {
+                    PANELS[k].to_string()
+                },
+                (FONT, 18),
+            )
             .margin(10)
             .x_label_area_size(36)
             .y_label_area_size(55)
-            .build_cartesian_2d(-0.3..(gens as f64 - 0.7), (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d(-0.3..(gens as f64 - 0.7), lo..hi)?;
         chart
             .configure_mesh()
             .x_labels(gens.min(12))
@@ -101,12 +151,32 @@ pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
         )))?;
         for (m, (name, d)) in data.iter().enumerate() {
             let c = colors[m % colors.len()];
+            // Methods side by side within a generation, so their error bars do not overlap.
+            let dx = 0.06 * (m as f64 - 0.5 * (data.len() as f64 - 1.0));
             let pts: Vec<(f64, f64)> = d[k]
                 .iter()
                 .enumerate()
-                .filter(|(_, v)| v.is_finite())
-                .map(|(n, v)| (n as f64, 100.0 * v))
+                .filter(|(_, v)| v.mean.is_finite())
+                .map(|(n, v)| (n as f64 + dx, 100.0 * v.mean))
                 .collect();
+            for (n, v) in d[k].iter().enumerate() {
+                if v.lo.is_finite() && v.hi.is_finite() {
+                    let (x, l, h) = (n as f64 + dx, 100.0 * v.lo, 100.0 * v.hi);
+                    let (lc, hc) = (l.max(lo), h.min(hi));
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        vec![(x, lc), (x, hc)],
+                        c.stroke_width(1),
+                    )))?;
+                    for (y, inside) in [(lc, l >= lo), (hc, h <= hi)] {
+                        if inside {
+                            chart.draw_series(std::iter::once(PathElement::new(
+                                vec![(x - 0.04, y), (x + 0.04, y)],
+                                c.stroke_width(1),
+                            )))?;
+                        }
+                    }
+                }
+            }
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
                 .label(name.clone())
@@ -168,8 +238,18 @@ mod tests {
             let over_prot = (0..4).map(|k| g.mean(k, n + 2)).sum::<f64>() / 4.0;
             assert!((s[5][n] - over_prot).abs() < 1e-15);
         }
-        let path = std::env::temp_dir().join(format!("summary-{}.png", std::process::id()));
+        // Over seeds: the mean of the two replicates' series, with a t interval.
         let h = gauntlet(4, -0.05);
+        let over = series_over_seeds(&[&g, &h]);
+        let (sg, sh) = (series(&g), series(&h));
+        for k in 0..6 {
+            for n in 0..4 {
+                let i = over[k][n];
+                assert!((i.mean - 0.5 * (sg[k][n] + sh[k][n])).abs() < 1e-15);
+                assert_eq!(i, t_interval(&[sg[k][n], sh[k][n]], 0.95));
+            }
+        }
+        let path = std::env::temp_dir().join(format!("summary-{}.png", std::process::id()));
         draw_summary(&[("a".into(), &g), ("b".into(), &h)], &path).unwrap();
         assert_eq!(&std::fs::read(&path).unwrap()[1..4], b"PNG");
     }
