@@ -5,6 +5,7 @@ pub mod compare;
 pub mod exploit;
 pub mod frozen;
 pub mod gauntlet;
+pub mod nash;
 pub mod paradigm;
 
 pub use frozen::Frozen;
