@@ -14,6 +14,7 @@
 use crate::config::ConfigError;
 use crate::observation::{Reading, Signal, N_SIGNALS};
 use crate::policy::Policy;
+use rand::distributions::WeightedIndex;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -435,21 +436,64 @@ impl<P: Policy> ErrorModel for PolicyAdversary<P> {
     }
 }
 
-/// A pool of error models with a uniform draw per episode (Synthetic Self-Play's opponent,
-/// DESIGN §1 "Arms Race / SSP"). The draw uses the stream the environment passes to
-/// [`ErrorModel::reset`], so it is derived from the env seed.
+/// A pool of error models with one drawn per episode: uniformly (Synthetic Self-Play's
+/// opponent, DESIGN §1 "Arms Race / SSP") or by given weights (the Nash-weighted zoo, whose
+/// weights are a meta-game's equilibrium mixture). The draw uses the stream the environment
+/// passes to [`ErrorModel::reset`], so it is derived from the env seed; a model of weight 0 is
+/// never drawn.
 pub struct Zoo {
     models: Vec<Box<dyn ErrorModel>>,
+    weights: Option<(Vec<f64>, WeightedIndex<f64>)>,
     current: usize,
 }
 
 impl Zoo {
-    /// A pool; it must not be empty.
+    /// A pool with a uniform draw; it must not be empty.
     pub fn new(models: Vec<Box<dyn ErrorModel>>) -> Result<Self, ConfigError> {
         if models.is_empty() {
             return Err(ConfigError::new("zoo", "needs at least one error model"));
         }
-        Ok(Self { models, current: 0 })
+        Ok(Self {
+            models,
+            weights: None,
+            current: 0,
+        })
+    }
+
+    /// A pool drawn by `weights` (one per model, finite, ≥ 0, not all 0; normalised here).
+    pub fn weighted(
+        models: Vec<Box<dyn ErrorModel>>,
+        weights: Vec<f64>,
+    ) -> Result<Self, ConfigError> {
+        let mut zoo = Self::new(models)?;
+        if weights.len() != zoo.models.len() {
+            return Err(ConfigError::new(
+                "zoo.weights",
+                format!(
+                    "needs one weight per model ({}), got {}",
+                    zoo.models.len(),
+                    weights.len()
+                ),
+            ));
+        }
+        if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+            return Err(ConfigError::new(
+                "zoo.weights",
+                format!("weights must be finite and ≥ 0, got {w}"),
+            ));
+        }
+        let total: f64 = weights.iter().sum();
+        if total <= 0.0 {
+            return Err(ConfigError::new(
+                "zoo.weights",
+                "at least one weight must be positive",
+            ));
+        }
+        let weights: Vec<f64> = weights.iter().map(|w| w / total).collect();
+        let index = WeightedIndex::new(&weights)
+            .map_err(|e| ConfigError::new("zoo.weights", e.to_string()))?;
+        zoo.weights = Some((weights, index));
+        Ok(zoo)
     }
 
     /// Index of this episode's model.
@@ -466,6 +510,14 @@ impl Zoo {
     pub fn is_empty(&self) -> bool {
         self.models.is_empty()
     }
+
+    /// The probability of drawing each model (uniform unless built by [`Zoo::weighted`]).
+    pub fn probabilities(&self) -> Vec<f64> {
+        match &self.weights {
+            Some((w, _)) => w.clone(),
+            None => vec![1.0 / self.models.len() as f64; self.models.len()],
+        }
+    }
 }
 
 impl ErrorModel for Zoo {
@@ -473,7 +525,10 @@ impl ErrorModel for Zoo {
         self.models[self.current].name()
     }
     fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
-        self.current = rng.gen_range(0..self.models.len());
+        self.current = match &self.weights {
+            Some((_, index)) => index.sample(rng),
+            None => rng.gen_range(0..self.models.len()),
+        };
         self.models[self.current].reset(n_turbines, rng);
     }
     fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
@@ -570,5 +625,59 @@ mod tests {
         let mut s = vec![[0.0; 4]; 2];
         m.corrupt(&truth(), &mut s, &mut rng);
         assert_eq!(s[0], [6.9, 270.0, 0.0, 371e3]);
+    }
+
+    #[test]
+    fn a_weighted_zoo_draws_by_its_weights_and_never_a_zero_weight() {
+        let models = || -> Vec<Box<dyn ErrorModel>> {
+            vec![
+                Box::new(Clean::new()),
+                Box::new(Procedural::paper()),
+                Box::new(Adversarial::paper()),
+            ]
+        };
+        let mut zoo = Zoo::weighted(models(), vec![3.0, 0.0, 1.0]).unwrap();
+        assert_eq!(zoo.probabilities(), vec![0.75, 0.0, 0.25]);
+        let mut rng = EnvRng::seed_from_u64(5);
+        let mut counts = [0usize; 3];
+        let mut draws = vec![];
+        for _ in 0..20_000 {
+            zoo.reset(2, &mut rng);
+            counts[zoo.current()] += 1;
+            draws.push(zoo.current());
+        }
+        assert_eq!(counts[1], 0, "weight 0 is never drawn");
+        let share = counts[0] as f64 / 20_000.0;
+        assert!((share - 0.75).abs() < 0.015, "{counts:?}");
+        // The same seed gives the same draws.
+        let mut zoo = Zoo::weighted(models(), vec![3.0, 0.0, 1.0]).unwrap();
+        let mut rng = EnvRng::seed_from_u64(5);
+        let again: Vec<usize> = (0..20_000)
+            .map(|_| {
+                zoo.reset(2, &mut rng);
+                zoo.current()
+            })
+            .collect();
+        assert_eq!(draws, again);
+        assert_eq!(
+            Zoo::new(models()).unwrap().probabilities(),
+            vec![1.0 / 3.0; 3]
+        );
+    }
+
+    #[test]
+    fn bad_zoo_weights_are_rejected_naming_the_key() {
+        let models = || -> Vec<Box<dyn ErrorModel>> {
+            vec![Box::new(Clean::new()), Box::new(Procedural::paper())]
+        };
+        for w in [
+            vec![1.0],
+            vec![0.0, 0.0],
+            vec![1.0, -0.5],
+            vec![f64::NAN, 1.0],
+        ] {
+            let e = Zoo::weighted(models(), w.clone()).err().expect("rejected");
+            assert_eq!(e.key, "zoo.weights", "{w:?}: {e}");
+        }
     }
 }

@@ -330,9 +330,9 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
     }
 }
 
-/// The protagonist learns against a pool of error models, one drawn uniformly per episode
+/// The protagonist learns against a pool of error models, one drawn per episode: uniformly
 /// (Synthetic Self-Play: procedural noise plus frozen adversaries as
-/// [`crate::PolicyAdversary`]).
+/// [`crate::PolicyAdversary`]) or by weights (the Nash-weighted zoo).
 pub type AgainstZoo = FarmEnv<Zoo>;
 
 impl AgainstZoo {
@@ -344,5 +344,16 @@ impl AgainstZoo {
         models: Vec<Box<dyn ErrorModel>>,
     ) -> Result<Self, ConfigError> {
         FarmEnv::new(turbine, layout, config, Zoo::new(models)?)
+    }
+
+    /// The zoo environment with a draw by `weights`, one per model (see [`Zoo::weighted`]).
+    pub fn against_weighted_zoo(
+        turbine: Turbine,
+        layout: Layout,
+        config: EnvConfig,
+        models: Vec<Box<dyn ErrorModel>>,
+        weights: Vec<f64>,
+    ) -> Result<Self, ConfigError> {
+        FarmEnv::new(turbine, layout, config, Zoo::weighted(models, weights)?)
     }
 }
