@@ -25,7 +25,8 @@ pub enum Command {
     Optimize(OptimizeArgs),
     /// Time-domain DWM simulation of the farm and its zero-yaw baseline; CSV and pictures.
     Simulate(SimulateArgs),
-    /// Co-train protagonists and adversaries (Arms Race, Synthetic Self-Play or Self-Play).
+    /// Co-train protagonists and adversaries (Arms Race, Synthetic Self-Play, Self-Play or the
+    /// Nash-weighted zoo).
     Train(TrainArgs),
     /// Every protagonist of a run against every environment of it (five standard inflows).
     Gauntlet(GauntletArgs),

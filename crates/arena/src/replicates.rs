@@ -8,8 +8,8 @@
 //! <replicate_seed(S, k)>` gives the same models as inside the K-replicate run. Evaluation
 //! inflows and noise seeds are the gauntlet's, the same for every replicate.
 //!
-//! Replicates run one after another, the three methods of a replicate side by side (as `paper`
-//! trains them): three concurrent trainings already keep both cores busy, so more replicates
+//! Replicates run one after another, the four methods of a replicate side by side (as `paper`
+//! trains them): four concurrent trainings already keep both cores busy, so more replicates
 //! at once would not be faster on this machine.
 //!
 //! Statistics (`docs/decisions.md`): per protagonist role (each method's selected protagonist,
@@ -57,7 +57,7 @@ pub fn replicate_dir(out: &Path, k: usize, count: usize) -> PathBuf {
 /// One replicate's run directories, each with its training wall time (s) if known.
 pub type ReplicateRuns = Vec<(PathBuf, Option<f64>)>;
 
-/// Train `count` replicates of the three methods into [`replicate_dir`]s, one replicate after
+/// Train `count` replicates of the four methods into [`replicate_dir`]s, one replicate after
 /// another, the methods of one replicate concurrently (`commands::paper::train_concurrently`,
 /// as `paper` does), with `base` as the config and seeds from [`replicate_seed`]`(base.seed,
 /// k)`; returns per replicate the run directories with their training wall times.

@@ -71,7 +71,7 @@ fn paper_quick_writes_every_output_consistently() {
     let exploit_steps = manifest["exploit_steps"].as_u64().unwrap();
     assert_eq!(exploit_steps, 2 * 12_288);
     let summary = read_csv(&out.join("summary.csv"));
-    for method in ["arms-race", "ssp", "self-play"] {
+    for method in ["arms-race", "ssp", "self-play", "nash"] {
         let dir = out.join(method);
         assert!(dir.join("gauntlet.png").is_file() && dir.join("manifest.json").is_file());
         let cells = read_csv(&dir.join("gauntlet.csv"));
@@ -112,8 +112,8 @@ fn paper_quick_writes_every_output_consistently() {
     let cmp = read_csv(&out.join("comparison/comparison.csv"));
     let br = read_csv(&out.join("comparison/best_response.csv"));
     let heads = read_csv(&out.join("replicates.csv"));
-    assert_eq!(heads.len(), 5, "3 methods, P0, PyWake");
-    assert_eq!(br.len(), 5);
+    assert_eq!(heads.len(), 6, "4 methods, P0, PyWake");
+    assert_eq!(br.len(), 6);
     let f = |s: &str| -> f64 { s.parse().unwrap() };
     for (h, b) in heads.iter().zip(&br) {
         assert_eq!(h["replicate"], "0");
@@ -149,8 +149,19 @@ fn paper_quick_writes_every_output_consistently() {
         assert!(f(&s["se_gain"]) >= 0.0);
     }
     let sums = read_csv(&out.join("replicates_summary.csv"));
-    assert_eq!(sums.len(), 5 * 5, "5 roles × 5 metrics");
+    assert_eq!(sums.len(), 6 * 5, "6 roles × 5 metrics");
     assert!(sums.iter().all(|s| s["seeds"] == "1" || s["seeds"] == "0"));
+    // The Nash zoo's meta-games: one per protagonist after P0, each mixture a distribution.
+    for n in 1..3 {
+        let m: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("nash/meta/P{n}.json"))).unwrap(),
+        )
+        .unwrap();
+        let w = m["environment_mixture"].as_array().unwrap();
+        assert_eq!(w.len(), n + 1);
+        let sum: f64 = w.iter().map(|v| v.as_f64().unwrap()).sum();
+        assert!((sum - 1.0).abs() < 1e-12, "{m}");
+    }
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     for needle in [
         "## Physics stage",
@@ -160,6 +171,8 @@ fn paper_quick_writes_every_output_consistently() {
         "## Headline over 1 seed",
         "worst case in the zoo",
         "best response",
+        "### nash",
+        "Nash mixture",
     ] {
         assert!(md.contains(needle), "summary.md lacks {needle}");
     }

@@ -1,6 +1,7 @@
 //! Seed replicates (issue 6 item 1): replicate k trained alone with its seed (`windarena train
 //! --seed`, one method at a time) gives the same models, bit for bit, as inside a K-replicate
-//! run (the three methods side by side, SSP's generation 0 copied from Arms Race), and
+//! run (the four methods side by side, SSP's and the Nash zoo's generation 0 copied from Arms
+//! Race), and
 //! different replicates give different models.
 
 use arena::replicates::{replicate_seed, train_replicates};
@@ -38,7 +39,7 @@ fn a_replicate_run_alone_equals_the_same_replicate_inside_the_k_run() {
     let runs = train_replicates(&base, 2, &root.join("k2")).unwrap();
     assert_eq!(runs.len(), 2);
     assert_eq!(runs[1][0].0, root.join("k2/replicate-1/arms-race"));
-    for method in ["arms-race", "ssp", "self-play"] {
+    for method in ["arms-race", "ssp", "self-play", "nash"] {
         let inside = root.join("k2/replicate-1").join(method);
         let alone = root.join("alone").join(method);
         let seed = replicate_seed(11, 1).to_string();

@@ -1,6 +1,6 @@
 //! A `train` killed with SIGKILL mid-run and started again finishes with the same models as an
 //! uninterrupted run (training is deterministic for a seed, so an interrupted model is simply
-//! trained again); a corrupt or truncated model is reported, never loaded.
+//! trained again; the Nash zoo's meta-game records too); a corrupt or truncated model is reported, never loaded.
 
 use std::path::Path;
 use std::process::Command;
@@ -62,7 +62,7 @@ fn fnv(bytes: &[u8]) -> u64 {
 #[test]
 fn sigkill_mid_run_then_restart_gives_the_uninterrupted_models() {
     let root = std::env::temp_dir().join(format!("windarena-resume-{}", std::process::id()));
-    for method in ["arms-race", "self-play"] {
+    for method in ["arms-race", "self-play", "nash"] {
         let (full, killed) = (
             root.join(format!("{method}-full")),
             root.join(format!("{method}-killed")),
@@ -96,6 +96,12 @@ fn sigkill_mid_run_then_restart_gives_the_uninterrupted_models() {
             weights(&killed),
             "{method}: resumed models differ"
         );
+        if method == "nash" {
+            for f in ["meta/P1.json", "meta/cells.csv"] {
+                let read = |d: &Path| std::fs::read_to_string(d.join(f)).unwrap();
+                assert_eq!(read(&full), read(&killed), "nash: resumed {f} differs");
+            }
+        }
     }
     // A truncated model is detected and named, by train (resume) and by gauntlet.
     let dir = root.join("arms-race-full");

@@ -13,7 +13,7 @@ fn windarena(args: &[&str]) -> std::process::Output {
 #[test]
 fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     let root = std::env::temp_dir().join(format!("windarena-train-{}", std::process::id()));
-    for method in ["arms-race", "ssp", "self-play"] {
+    for method in ["arms-race", "ssp", "self-play", "nash"] {
         let dir = root.join(method);
         let d = dir.to_str().unwrap();
         let args = [
@@ -88,8 +88,8 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     }
     let csv = std::fs::read_to_string(dir.join("gauntlet.csv")).unwrap();
     assert_eq!(csv.lines().count(), 17);
-    // The comparison of the three runs: 3 best protagonists + P0 + PyWake, worst cases finite.
-    let dirs: Vec<String> = ["arms-race", "ssp", "self-play"]
+    // The comparison of the four runs: 4 best protagonists + P0 + PyWake, worst cases finite.
+    let dirs: Vec<String> = ["arms-race", "ssp", "self-play", "nash"]
         .iter()
         .map(|m| root.join(m).to_str().unwrap().to_string())
         .collect();
@@ -105,7 +105,7 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         String::from_utf8_lossy(&out.stderr)
     );
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(rows.len(), 5);
+    assert_eq!(rows.len(), 6);
     assert!(rows
         .iter()
         .all(|r| r["worst_case"].as_f64().unwrap().is_finite()));
@@ -122,6 +122,10 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     let md = std::fs::read_to_string(root.join("report.md")).unwrap();
     assert!(
         md.contains("### arms-race") && md.contains("### self-play") && md.contains("worst case")
+    );
+    assert!(
+        md.contains("### nash") && md.contains("Nash mixture"),
+        "{md}"
     );
     assert!(root.join("summary.png").is_file() && root.join("summary.csv").is_file());
     let out = windarena(&["gauntlet", root.join("nothing").to_str().unwrap()]);

@@ -150,7 +150,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     });
     let k_seeds = args.seeds;
     eprintln!(
-        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each Arms Race, SSP and Self-Play concurrently, {generations} generations × {steps} steps per model"
+        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each Arms Race, SSP, Self-Play and the Nash zoo concurrently, {generations} generations × {steps} steps per model"
     );
     let base = RunConfig {
         generations,
@@ -158,7 +158,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         seed: args.seed,
         ..RunConfig::default()
     };
-    let methods = [Method::ArmsRace, Method::Ssp, Method::SelfPlay];
+    let methods = Method::ALL;
     let t_train = Instant::now();
     let all_runs = train_replicates(&base, k_seeds, out)?;
     let train_wall = t_train.elapsed().as_secs_f64();
@@ -223,7 +223,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); best-response adversaries {exploit_steps} steps each. Within a replicate the three methods trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others'); SSP's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); best-response adversaries {exploit_steps} steps each. Within a replicate the four methods trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others'); SSP's and the Nash zoo's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
     if k_seeds == 1 {
         md.push_str(&reports[0].markdown);
         md.push_str("\n\n");
@@ -237,7 +237,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         "replicate_seeds": seeds, "exploit_steps": exploit_steps,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "self-play", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "self-play", "nash", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
@@ -251,12 +251,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     Ok(())
 }
 
-/// Train the three paradigms into `out/<method>` at once. Self-Play steps one environment on
+/// Train the four paradigms into `out/<method>` at once. Self-Play steps one environment on
 /// one core and every PPO update runs on the caller's thread, so one run alone leaves a core
 /// idle much of the time; side by side they keep both busy. Results do not depend on this
-/// (every run is deterministic whatever the scheduling). Arms Race and SSP share generation 0
-/// (P0 on procedural noise, A0 against P0: same seeds, same environments), so Arms Race trains
-/// it first and SSP starts from a copy. Returns each run's directory and wall time. `base`
+/// (every run is deterministic whatever the scheduling). Arms Race, SSP and the Nash zoo share
+/// generation 0 (P0 on procedural noise, A0 against P0: same seeds, same environments), so
+/// Arms Race trains it first and the other two start from a copy. Returns each run's directory
+/// and wall time, in [`Method::ALL`]'s order. `base`
 /// gives everything but the method (budget, seed, rollout); `replicates` calls this once per
 /// seed replicate.
 pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, Option<f64>)>> {
@@ -275,31 +276,38 @@ pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, 
         h.join()
             .map_err(|_| anyhow::anyhow!("the {} training thread panicked", m.name()))?
     };
-    let (ar, ssp, sp) = std::thread::scope(|s| -> Result<(f64, f64, f64)> {
+    let (ar, ssp, sp, nash) = std::thread::scope(|s| -> Result<(f64, f64, f64, f64)> {
         let sp = s.spawn(|| timed(cfg(Method::SelfPlay)));
         let t0 = Instant::now();
         let first = RunConfig {
             generations: generations.min(1),
             ..cfg(Method::ArmsRace)
         };
-        let shared = train_run(&first, &dir(Method::ArmsRace))
-            .and_then(|_| copy_generation_zero(&dir(Method::ArmsRace), &dir(Method::Ssp)));
-        let ssp = match shared {
-            Ok(()) => Some(s.spawn(|| timed(cfg(Method::Ssp)))),
+        let shared = train_run(&first, &dir(Method::ArmsRace)).and_then(|_| {
+            copy_generation_zero(&dir(Method::ArmsRace), &dir(Method::Ssp))?;
+            copy_generation_zero(&dir(Method::ArmsRace), &dir(Method::Nash))
+        });
+        let (ssp, nash) = match shared {
+            Ok(()) => (
+                s.spawn(|| timed(cfg(Method::Ssp))),
+                s.spawn(|| timed(cfg(Method::Nash))),
+            ),
             Err(e) => {
                 let _ = joined(sp, Method::SelfPlay);
                 return Err(e);
             }
         };
         let ar = timed(cfg(Method::ArmsRace)).map(|_| t0.elapsed().as_secs_f64());
-        let ssp = joined(ssp.expect("spawned"), Method::Ssp);
+        let ssp = joined(ssp, Method::Ssp);
+        let nash = joined(nash, Method::Nash);
         let sp = joined(sp, Method::SelfPlay);
-        Ok((ar?, ssp?, sp?))
+        Ok((ar?, ssp?, sp?, nash?))
     })?;
     Ok(vec![
         (dir(Method::ArmsRace), Some(ar)),
         (dir(Method::Ssp), Some(ssp)),
         (dir(Method::SelfPlay), Some(sp)),
+        (dir(Method::Nash), Some(nash)),
     ])
 }
 

@@ -114,6 +114,9 @@ pub fn report_runs(
             writeln!(md, " {:+.1} % |", 100.0 * worst)?;
         }
         writeln!(md)?;
+        if let Some(table) = crate::train::meta_game::mixtures_markdown(dir)? {
+            writeln!(md, "{table}")?;
+        }
         gauntlets.push((dir.clone(), g));
     }
     let named: Vec<(String, &Gauntlet)> = gauntlets.iter().map(|(d, g)| (name(d), g)).collect();

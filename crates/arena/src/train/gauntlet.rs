@@ -165,22 +165,46 @@ pub fn evaluate_on(
     agents: &[(String, Agent)],
     opponents: &[(String, Opponent)],
 ) -> Result<Gauntlet> {
-    let tasks: Vec<(usize, usize, usize)> = (0..agents.len())
-        .flat_map(|r| (0..opponents.len()).flat_map(move |c| (0..5).map(move |k| (r, c, k))))
-        .collect();
-    let results: Vec<Result<f64>> = tasks
-        .par_iter()
-        .map(|&(r, c, k)| episode_gain_on(layout, &agents[r].1, &opponents[c].1, k))
+    let cells: Vec<(usize, usize)> = (0..agents.len())
+        .flat_map(|r| (0..opponents.len()).map(move |c| (r, c)))
         .collect();
     let mut gains = vec![vec![[0.0; 5]; opponents.len()]; agents.len()];
-    for (&(r, c, k), g) in tasks.iter().zip(results) {
-        gains[r][c][k] = g?;
+    for (&(r, c), g) in cells
+        .iter()
+        .zip(evaluate_cells(layout, agents, opponents, &cells)?)
+    {
+        gains[r][c] = g;
     }
     Ok(Gauntlet {
         rows: agents.iter().map(|a| a.0.clone()).collect(),
         cols: opponents.iter().map(|o| o.0.clone()).collect(),
         gains,
     })
+}
+
+/// The five per-inflow gains of the given (agent, opponent) cells on the farm `layout`, all
+/// cells and inflows in parallel (the result does not depend on the thread count).
+pub fn evaluate_cells(
+    layout: &Layout,
+    agents: &[(String, Agent)],
+    opponents: &[(String, Opponent)],
+    cells: &[(usize, usize)],
+) -> Result<Vec<[f64; 5]>> {
+    let tasks: Vec<(usize, usize)> = (0..cells.len())
+        .flat_map(|i| (0..5).map(move |k| (i, k)))
+        .collect();
+    let results: Vec<Result<f64>> = tasks
+        .par_iter()
+        .map(|&(i, k)| {
+            let (r, c) = cells[i];
+            episode_gain_on(layout, &agents[r].1, &opponents[c].1, k)
+        })
+        .collect();
+    let mut gains = vec![[0.0; 5]; cells.len()];
+    for (&(i, k), g) in tasks.iter().zip(results) {
+        gains[i][k] = g?;
+    }
+    Ok(gains)
 }
 
 /// The gauntlet of a run directory: its protagonists P0 … plus PyWake and Greedy, against

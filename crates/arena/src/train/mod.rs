@@ -5,6 +5,7 @@ pub mod compare;
 pub mod exploit;
 pub mod frozen;
 pub mod gauntlet;
+pub mod meta_game;
 pub mod nash;
 pub mod paradigm;
 

@@ -4,7 +4,10 @@
 //! Generation n trains a protagonist P_n, then an adversary A_n against P_n frozen:
 //! - P_0 learns against procedural noise;
 //! - Arms Race: P_{n+1} learns against A_n only;
-//! - SSP: P_{n+1} learns against a uniform per-episode draw from {procedural, A_0 … A_n}.
+//! - SSP: P_{n+1} learns against a uniform per-episode draw from {procedural, A_0 … A_n};
+//! - Nash-weighted zoo: the same pool, drawn per episode by the environments' Nash mixture of
+//!   the meta-game P_0 … P_n × {procedural, A_0 … A_n} on the gauntlet cells
+//!   ([`super::meta_game`]; A_n still trains against P_n alone, as in SSP).
 //!
 //! Every run starts from scratch. Models go to `DIR/models/{P,A}{n}.{safetensors,json}`,
 //! and `DIR/manifest.json` lists what is done; a rerun skips finished models (resume at
@@ -34,17 +37,30 @@ pub enum Method {
     ArmsRace,
     /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode.
     Ssp,
+    /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode by the environments'
+    /// Nash mixture of the zero-sum meta-game P_0 … P_n × {procedural, A_0 … A_n} (payoff:
+    /// the gauntlet's mean power gain); a PSRO-style Nash-weighted zoo.
+    Nash,
     /// Both learn concurrently on one env (2048-step rollouts); a snapshot of both every
     /// `steps` is one generation, warm-started across generations.
     SelfPlay,
 }
 
 impl Method {
+    /// Every paradigm, in the order `paper` runs them (and the figures colour them).
+    pub const ALL: [Method; 4] = [
+        Method::ArmsRace,
+        Method::Ssp,
+        Method::SelfPlay,
+        Method::Nash,
+    ];
+
     /// Name as on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Method::ArmsRace => "arms-race",
             Method::Ssp => "ssp",
+            Method::Nash => "nash",
             Method::SelfPlay => "self-play",
         }
     }
@@ -295,10 +311,21 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                         )?
                     }
                     Method::SelfPlay => unreachable!("self-play is trained by self_play()"),
-                    Method::Ssp => {
+                    Method::Ssp | Method::Nash => {
                         let advs = (0..n)
                             .map(|k| load(&model_stem(dir, 'A', k)))
                             .collect::<Result<Vec<Frozen>>>()?;
+                        // The Nash zoo's draw; SSP keeps its uniform draw (and random stream).
+                        let weights = if cfg.method == Method::Nash {
+                            let game = super::meta_game::solve_for_generation(dir, &layout, n)?;
+                            progress::log(format!(
+                                "  nash P{n}: {}",
+                                super::meta_game::describe(&game)
+                            ));
+                            Some(game.environment_mixture)
+                        } else {
+                            None
+                        };
                         train_policy(
                             || {
                                 let mut pool: Vec<Box<dyn ErrorModel>> =
@@ -310,12 +337,13 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                                         format!("A{k}"),
                                     )));
                                 }
-                                Ok(AgainstZoo::against_zoo(
-                                    turbine.clone(),
-                                    layout.clone(),
-                                    env_cfg(seed),
-                                    pool,
-                                )?)
+                                let (t, l, c) = (turbine.clone(), layout.clone(), env_cfg(seed));
+                                Ok(match &weights {
+                                    None => AgainstZoo::against_zoo(t, l, c, pool)?,
+                                    Some(w) => {
+                                        AgainstZoo::against_weighted_zoo(t, l, c, pool, w.clone())?
+                                    }
+                                })
                             },
                             cfg,
                             seed,

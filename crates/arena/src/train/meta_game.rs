@@ -1,0 +1,274 @@
+//! The meta-game of the Nash-weighted zoo ([`super::Method::Nash`], PSRO-style).
+//!
+//! Before protagonist P_n (n ≥ 1) trains, the run's protagonists P_0 … P_{n−1} (rows, they
+//! maximise) play its environments {procedural, A_0 … A_{n−1}} (columns, they minimise); the
+//! payoff is the gauntlet cell, the protagonist's mean power gain over the five standard
+//! inflows ([`super::gauntlet`], the same farm, episodes and seeds, so a meta-game cell equals
+//! the run's gauntlet cell bit for bit). The game is solved exactly ([`super::nash`]) and P_n
+//! trains against the environments drawn per episode by the column player's Nash mixture.
+//!
+//! Files in the run directory:
+//! - `meta/cells.csv`: every cell evaluated so far with the five per-inflow gains, keyed by the
+//!   players' names and a hash of each model's files, so no cell is computed twice (a model
+//!   trained again after a deletion gets a new hash and its cells are evaluated again);
+//! - `meta/P{n}.json`: the meta-game solved to train P_n: rows, columns, payoff matrix, both
+//!   mixtures, value and exploitability of the solution;
+//! - `meta/mixtures.csv`: every generation's mixtures in long form
+//!   (`protagonist,side,player,weight,value`).
+
+use super::frozen::load;
+use super::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
+use super::nash::{solve, Equilibrium};
+use super::paradigm::model_stem;
+use anyhow::{Context, Result};
+use physics::Layout;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The meta-game solved before training protagonist P_n, as written to `meta/P{n}.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MetaGame {
+    /// n: the protagonist trained against this game's environment mixture.
+    pub generation: usize,
+    /// Rows: P_0 … P_{n−1}.
+    pub protagonists: Vec<String>,
+    /// Columns: procedural, A_0 … A_{n−1}.
+    pub environments: Vec<String>,
+    /// Mean power gain of each row against each column (fractions).
+    pub payoff: Vec<Vec<f64>>,
+    /// The protagonists' Nash mixture (rows).
+    pub protagonist_mixture: Vec<f64>,
+    /// The environments' Nash mixture (columns): P_n's per-episode draw.
+    pub environment_mixture: Vec<f64>,
+    /// The game's value at the equilibrium.
+    pub value: f64,
+    /// max_i (A y)_i − min_j (xᵀ A)_j of the returned mixtures (0 up to rounding).
+    pub exploitability: f64,
+}
+
+/// Key of a cached cell: (protagonist, its hash, environment, its hash).
+type CellKey = (String, String, String, String);
+
+/// Hex FNV-1a 64 of a model's sidecar and tensor files; "-" for the procedural environment.
+fn fingerprint(stem: &Path) -> Result<String> {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for ext in ["json", "safetensors"] {
+        let path = stem.with_extension(ext);
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        for b in bytes {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    Ok(format!("{h:016x}"))
+}
+
+fn cells_path(dir: &Path) -> PathBuf {
+    dir.join("meta").join("cells.csv")
+}
+
+const CELLS_HEADER: &str =
+    "protagonist,protagonist_hash,environment,environment_hash,gain_0,gain_1,gain_2,gain_3,gain_4";
+
+/// The cached cells; a missing file is an empty cache, an unreadable line is skipped with a
+/// warning (the cell is evaluated again: cells are deterministic).
+fn read_cells(dir: &Path) -> BTreeMap<CellKey, [f64; 5]> {
+    let mut cells = BTreeMap::new();
+    let Ok(text) = std::fs::read_to_string(cells_path(dir)) else {
+        return cells;
+    };
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let gains: Option<Vec<f64>> = (f.len() == 9)
+            .then(|| f[4..].iter().map(|v| v.parse().ok()).collect())
+            .flatten();
+        match gains {
+            Some(g) => {
+                let key = (f[0].into(), f[1].into(), f[2].into(), f[3].into());
+                cells.insert(key, [g[0], g[1], g[2], g[3], g[4]]);
+            }
+            None => eprintln!(
+                "warning: {} line {}: not a cell, ignored",
+                cells_path(dir).display(),
+                i + 1
+            ),
+        }
+    }
+    cells
+}
+
+/// Write the cache atomically (a kill mid-write leaves the old file).
+fn write_cells(dir: &Path, cells: &BTreeMap<CellKey, [f64; 5]>) -> Result<()> {
+    let mut s = format!("{CELLS_HEADER}\n");
+    for ((p, ph, e, eh), g) in cells {
+        // `{}` of an f64 is the shortest string that parses back to the same bits.
+        writeln!(
+            s,
+            "{p},{ph},{e},{eh},{},{},{},{},{}",
+            g[0], g[1], g[2], g[3], g[4]
+        )?;
+    }
+    write_atomic(&cells_path(dir), &s)
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// The gauntlet restricted to P_0 … P_{n−1} × {procedural, A_0 … A_{n−1}} of the run in
+/// `dir` on its farm `layout`, each cell from the cache or evaluated (and then cached).
+pub fn meta_gauntlet(dir: &Path, layout: &Layout, n: usize) -> Result<Gauntlet> {
+    anyhow::ensure!(n >= 1, "the meta-game needs at least one generation");
+    std::fs::create_dir_all(dir.join("meta"))
+        .with_context(|| format!("cannot create {}", dir.join("meta").display()))?;
+    let mut agents = vec![];
+    let mut opponents = vec![("procedural".to_string(), Opponent::Procedural)];
+    let mut hashes = (vec![], vec!["-".to_string()]);
+    for k in 0..n {
+        let (p, a) = (model_stem(dir, 'P', k), model_stem(dir, 'A', k));
+        agents.push((format!("P{k}"), Agent::Net(Box::new(load(&p)?))));
+        hashes.0.push(fingerprint(&p)?);
+        opponents.push((format!("A{k}"), Opponent::Adversary(Box::new(load(&a)?))));
+        hashes.1.push(fingerprint(&a)?);
+    }
+    let key = |r: usize, c: usize| -> CellKey {
+        (
+            agents[r].0.clone(),
+            hashes.0[r].clone(),
+            opponents[c].0.clone(),
+            hashes.1[c].clone(),
+        )
+    };
+    let mut cache = read_cells(dir);
+    let missing: Vec<(usize, usize)> = (0..agents.len())
+        .flat_map(|r| (0..opponents.len()).map(move |c| (r, c)))
+        .filter(|&(r, c)| !cache.contains_key(&key(r, c)))
+        .collect();
+    if !missing.is_empty() {
+        crate::progress::log(format!(
+            "  nash meta-game for P{n}: evaluating {} new cells ({} cached)",
+            missing.len(),
+            agents.len() * opponents.len() - missing.len()
+        ));
+        let gains = evaluate_cells(layout, &agents, &opponents, &missing)?;
+        for (&(r, c), g) in missing.iter().zip(gains) {
+            cache.insert(key(r, c), g);
+        }
+        write_cells(dir, &cache)?;
+    }
+    Ok(Gauntlet {
+        rows: agents.iter().map(|a| a.0.clone()).collect(),
+        cols: opponents.iter().map(|o| o.0.clone()).collect(),
+        gains: (0..agents.len())
+            .map(|r| (0..opponents.len()).map(|c| cache[&key(r, c)]).collect())
+            .collect(),
+    })
+}
+
+/// Solve the meta-game for P_n of the run in `dir` on its farm `layout`, record it
+/// (`meta/P{n}.json`, `meta/mixtures.csv`) and return it; its `environment_mixture` is the
+/// draw over [procedural, A_0 … A_{n−1}].
+pub fn solve_for_generation(dir: &Path, layout: &Layout, n: usize) -> Result<MetaGame> {
+    let g = meta_gauntlet(dir, layout, n)?;
+    let payoff: Vec<Vec<f64>> = (0..g.rows.len())
+        .map(|r| (0..g.cols.len()).map(|c| g.mean(r, c)).collect())
+        .collect();
+    let eq: Equilibrium = solve(&payoff).map_err(|e| anyhow::anyhow!("meta-game for P{n}: {e}"))?;
+    let game = MetaGame {
+        generation: n,
+        exploitability: eq.exploitability(&payoff),
+        protagonists: g.rows,
+        environments: g.cols,
+        payoff,
+        protagonist_mixture: eq.row,
+        environment_mixture: eq.col,
+        value: eq.value,
+    };
+    write_atomic(
+        &dir.join("meta").join(format!("P{n}.json")),
+        &serde_json::to_string_pretty(&game)?,
+    )?;
+    let games = read_games(dir)?;
+    let mut csv = String::from("protagonist,side,player,weight,value\n");
+    for m in &games {
+        for (side, names, w) in [
+            ("environment", &m.environments, &m.environment_mixture),
+            ("protagonist", &m.protagonists, &m.protagonist_mixture),
+        ] {
+            for (name, w) in names.iter().zip(w) {
+                writeln!(csv, "P{},{side},{name},{w},{}", m.generation, m.value)?;
+            }
+        }
+    }
+    write_atomic(&dir.join("meta").join("mixtures.csv"), &csv)?;
+    Ok(game)
+}
+
+/// The recorded meta-games of a run (`meta/P1.json`, `meta/P2.json`, … while they exist).
+pub fn read_games(dir: &Path) -> Result<Vec<MetaGame>> {
+    let mut games = vec![];
+    for n in 1.. {
+        let path = dir.join("meta").join(format!("P{n}.json"));
+        if !path.is_file() {
+            break;
+        }
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        games.push(
+            serde_json::from_str(&text)
+                .with_context(|| format!("{} is not a meta-game record", path.display()))?,
+        );
+    }
+    Ok(games)
+}
+
+/// One line for the training log: the environment mixture's support and the value.
+pub fn describe(m: &MetaGame) -> String {
+    let support: Vec<String> = m
+        .environments
+        .iter()
+        .zip(&m.environment_mixture)
+        .filter(|(_, &w)| w > 0.0)
+        .map(|(e, w)| format!("{e} {:.2}", w))
+        .collect();
+    format!(
+        "Nash mixture {} (value {:+.1} %)",
+        support.join(", "),
+        100.0 * m.value
+    )
+}
+
+/// The Markdown table of a run's environment mixtures (one row per trained protagonist), or
+/// `None` when the run recorded no meta-game.
+pub fn mixtures_markdown(dir: &Path) -> Result<Option<String>> {
+    let games = read_games(dir)?;
+    let Some(last) = games.last() else {
+        return Ok(None);
+    };
+    let mut md = String::from("Nash mixture of the environments each protagonist trained against (meta-game of the earlier protagonists × environments, `meta/`):\n\n| protagonist |");
+    for e in &last.environments {
+        write!(md, " {e} |")?;
+    }
+    writeln!(
+        md,
+        " value of the meta-game |\n|---|{}---|",
+        "---|".repeat(last.environments.len())
+    )?;
+    for m in &games {
+        write!(md, "| P{} |", m.generation)?;
+        for k in 0..last.environments.len() {
+            match m.environment_mixture.get(k) {
+                Some(w) => write!(md, " {:.0} % |", 100.0 * w)?,
+                None => md.push_str(" |"),
+            }
+        }
+        writeln!(md, " {:+.1} % |", 100.0 * m.value)?;
+    }
+    Ok(Some(md))
+}
