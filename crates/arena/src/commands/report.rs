@@ -8,6 +8,7 @@ use crate::train::compare::{compare_gauntlets, Comparison};
 use crate::train::exploit;
 use crate::train::gauntlet::{run_gauntlet, Gauntlet};
 use crate::train::paradigm::model_stem;
+use crate::train::Method;
 use crate::usage;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
@@ -29,7 +30,8 @@ pub fn run(args: &ReportArgs) -> Result<()> {
             .filter(|p| is_run(p))
             .map(|p| (p, None))
             .collect();
-        v.sort_by(|a, b| a.0.cmp(&b.0));
+        // Methods in `paper`'s order (so each keeps its colour in the figures), then by name.
+        v.sort_by_key(|(d, _)| (method_rank(d), d.clone()));
         v
     };
     if runs.is_empty() {
@@ -54,6 +56,16 @@ pub struct Report {
     pub gauntlets: Vec<(PathBuf, Gauntlet)>,
     /// The cross-method comparison, with the best responses stored or trained.
     pub comparison: Comparison,
+}
+
+/// Position of a run's method (from its manifest) in [`Method::ALL`]; unknown runs last.
+fn method_rank(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("manifest.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|m| serde_json::from_value::<Method>(m["config"]["method"].clone()).ok())
+        .and_then(|m| Method::ALL.iter().position(|&k| k == m))
+        .unwrap_or(Method::ALL.len())
 }
 
 /// Evaluate `runs` (directory, training wall time if known) and write their figures under

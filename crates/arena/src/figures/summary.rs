@@ -72,6 +72,26 @@ pub fn series_over_seeds(gs: &[&Gauntlet]) -> [Vec<Interval>; 6] {
     })
 }
 
+/// The marker of method `m` (circle, triangle, square, diamond, repeating) as a polygon in
+/// pixels around (`dx`, 0).
+fn marker(m: usize, dx: i32) -> Vec<(i32, i32)> {
+    let at = |pts: &[(i32, i32)]| pts.iter().map(|&(x, y)| (x + dx, y)).collect();
+    match m % 4 {
+        0 => at(&(0..12)
+            .map(|i| {
+                let a = std::f64::consts::TAU * f64::from(i) / 12.0;
+                (
+                    (4.0 * a.cos()).round() as i32,
+                    (4.0 * a.sin()).round() as i32,
+                )
+            })
+            .collect::<Vec<_>>()),
+        1 => at(&[(0, -5), (5, 4), (-5, 4)]),
+        2 => at(&[(-4, -4), (4, -4), (4, 4), (-4, 4)]),
+        _ => at(&[(0, -5), (5, 0), (0, 5), (-5, 0)]),
+    }
+}
+
 /// Draw Figure 4 for `runs` (name, gauntlet) to `path`.
 pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
     let data: Vec<(String, [Vec<Interval>; 6])> = runs
@@ -150,7 +170,14 @@ pub fn draw_summary_intervals(
             BLACK.mix(0.4),
         )))?;
         for (m, (name, d)) in data.iter().enumerate() {
-            let c = colors[m % colors.len()];
+            // A run named after a method keeps that method's colour and marker in every figure;
+            // the marker shapes also keep coinciding lines apart (every P_0 is the same model,
+            // and a pure Nash mixture repeats an Arms Race step).
+            let style = crate::train::Method::ALL
+                .iter()
+                .position(|k| k.name() == name)
+                .unwrap_or(m);
+            let c = colors[style % colors.len()];
             // Methods side by side within a generation, so their error bars do not overlap.
             let dx = 0.06 * (m as f64 - 0.5 * (data.len() as f64 - 1.0));
             let pts: Vec<(f64, f64)> = d[k]
@@ -181,9 +208,14 @@ pub fn draw_summary_intervals(
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
                 .label(name.clone())
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (18, 0)], c.stroke_width(2))
+                        + Polygon::new(marker(style, 9), c.filled())
                 });
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
+            chart.draw_series(
+                pts.iter()
+                    .map(|&p| EmptyElement::at(p) + Polygon::new(marker(style, 0), c.filled())),
+            )?;
         }
         if k == 0 {
             chart
