@@ -272,3 +272,74 @@ pub fn mixtures_markdown(dir: &Path) -> Result<Option<String>> {
     }
     Ok(Some(md))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_cells_round_trip_bit_for_bit_and_bad_lines_are_skipped() {
+        let dir = std::env::temp_dir().join(format!("windarena-meta-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("meta")).unwrap();
+        let mut cells = BTreeMap::new();
+        let g = [
+            0.1 + 0.2,
+            -1.0 / 3.0,
+            5e-324,
+            -0.0,
+            0.123_456_789_012_345_68,
+        ];
+        cells.insert(("P0".into(), "ab".into(), "A1".into(), "cd".into()), g);
+        cells.insert(
+            ("P1".into(), "ef".into(), "procedural".into(), "-".into()),
+            [1.0; 5],
+        );
+        write_cells(&dir, &cells).unwrap();
+        let back = read_cells(&dir);
+        assert_eq!(back.len(), 2);
+        let bits = |v: &[f64; 5]| v.map(f64::to_bits);
+        for (k, v) in &cells {
+            assert_eq!(bits(&back[k]), bits(v), "{k:?}");
+        }
+        let mut text = std::fs::read_to_string(cells_path(&dir)).unwrap();
+        text.push_str("P2,xx,A0,yy,0.1,not-a-number,0,0,0\ntruncated,line\n");
+        std::fs::write(cells_path(&dir), text).unwrap();
+        assert_eq!(read_cells(&dir).len(), 2, "bad lines are ignored");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn the_mixture_table_has_a_row_per_generation() {
+        let dir = std::env::temp_dir().join(format!("windarena-mix-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("meta")).unwrap();
+        assert_eq!(mixtures_markdown(&dir).unwrap(), None);
+        for n in 1..3 {
+            let m = MetaGame {
+                generation: n,
+                protagonists: (0..n).map(|k| format!("P{k}")).collect(),
+                environments: std::iter::once("procedural".to_string())
+                    .chain((0..n).map(|k| format!("A{k}")))
+                    .collect(),
+                payoff: vec![vec![0.0; n + 1]; n],
+                protagonist_mixture: vec![1.0 / n as f64; n],
+                environment_mixture: (0..=n).map(|k| if k == n { 1.0 } else { 0.0 }).collect(),
+                value: -0.25,
+                exploitability: 0.0,
+            };
+            std::fs::write(
+                dir.join("meta").join(format!("P{n}.json")),
+                serde_json::to_string(&m).unwrap(),
+            )
+            .unwrap();
+            assert!(describe(&m).contains(&format!("A{} 1.00", n - 1)));
+        }
+        let md = mixtures_markdown(&dir).unwrap().unwrap();
+        assert!(
+            md.contains("| protagonist | procedural | A0 | A1 |"),
+            "{md}"
+        );
+        assert!(md.contains("| P1 | 0 % | 100 % | | -25.0 % |"), "{md}");
+        assert!(md.contains("| P2 | 0 % | 0 % | 100 % | -25.0 % |"), "{md}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
