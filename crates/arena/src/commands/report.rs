@@ -126,9 +126,7 @@ pub fn report_runs(
             writeln!(md, " {:+.1} % |", 100.0 * worst)?;
         }
         writeln!(md)?;
-        if let Some(table) = crate::train::meta_game::mixtures_markdown(dir)? {
-            writeln!(md, "{table}")?;
-        }
+        md.push_str(&crate::train::meta_game::report_markdown(dir, &g)?);
         gauntlets.push((dir.clone(), g));
     }
     let named: Vec<(String, &Gauntlet)> = gauntlets.iter().map(|(d, g)| (name(d), g)).collect();

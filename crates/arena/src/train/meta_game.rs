@@ -273,6 +273,68 @@ pub fn mixtures_markdown(dir: &Path) -> Result<Option<String>> {
     Ok(Some(md))
 }
 
+/// The zero-sum meta-game of a whole run, solved from its gauntlet: the trained protagonists
+/// P_0 … (rows) against procedural noise and the run's adversaries A_0 … (columns). Its value
+/// is what the run's protagonists guarantee as a mixture against any mixture of those
+/// environments, a population-level summary for any method. `None` without an adversary.
+pub fn population_game(g: &Gauntlet) -> Result<Option<MetaGame>> {
+    let is_model = |name: &str, kind: char| {
+        name.starts_with(kind) && name.len() > 1 && name[1..].bytes().all(|b| b.is_ascii_digit())
+    };
+    let rows: Vec<usize> = (0..g.rows.len())
+        .filter(|&r| is_model(&g.rows[r], 'P'))
+        .collect();
+    let cols: Vec<usize> = (0..g.cols.len())
+        .filter(|&c| g.cols[c] == "procedural" || is_model(&g.cols[c], 'A'))
+        .collect();
+    if rows.is_empty() || !cols.iter().any(|&c| is_model(&g.cols[c], 'A')) {
+        return Ok(None);
+    }
+    let payoff: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|&r| cols.iter().map(|&c| g.mean(r, c)).collect())
+        .collect();
+    let eq = solve(&payoff).map_err(|e| anyhow::anyhow!("population meta-game: {e}"))?;
+    Ok(Some(MetaGame {
+        generation: rows.len(),
+        exploitability: eq.exploitability(&payoff),
+        protagonists: rows.iter().map(|&r| g.rows[r].clone()).collect(),
+        environments: cols.iter().map(|&c| g.cols[c].clone()).collect(),
+        payoff,
+        protagonist_mixture: eq.row,
+        environment_mixture: eq.col,
+        value: eq.value,
+    }))
+}
+
+/// The Nash part of a run's report: the mixtures the Nash zoo trained against (if it is one)
+/// and the population meta-game of its gauntlet `g` (for every method). Empty when neither.
+pub fn report_markdown(dir: &Path, g: &Gauntlet) -> Result<String> {
+    let mut md = mixtures_markdown(dir)?.map_or_else(String::new, |t| {
+        t + "
+"
+    });
+    if let Some(m) = population_game(g)? {
+        let support = |names: &[String], w: &[f64]| -> String {
+            let v: Vec<String> = names
+                .iter()
+                .zip(w)
+                .filter(|(_, &w)| w > 0.0)
+                .map(|(n, w)| format!("{n} {:.0} %", 100.0 * w))
+                .collect();
+            v.join(", ")
+        };
+        writeln!(
+            md,
+            "Meta-game of the whole run (its protagonists × procedural and its adversaries, solved exactly): value {:+.1} %; the protagonists' Nash mixture {}; the environments' {}.\n",
+            100.0 * m.value,
+            support(&m.protagonists, &m.protagonist_mixture),
+            support(&m.environments, &m.environment_mixture)
+        )?;
+    }
+    Ok(md)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -341,5 +403,39 @@ mod tests {
         assert!(md.contains("| P1 | 0 % | 100 % | | -25.0 % |"), "{md}");
         assert!(md.contains("| P2 | 0 % | 0 % | 100 % | -25.0 % |"), "{md}");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn the_population_game_is_the_gauntlet_without_experts_and_clean() {
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        // Rows P0, P1, PyWake; columns clean, procedural, A0: P0 vs procedural/A0 is
+        // matching pennies against P1 (value 0), the experts and clean are left out.
+        let cell = |v: f64| [v; 5];
+        let g = Gauntlet {
+            rows: names(&["P0", "P1", "PyWake"]),
+            cols: names(&["clean", "procedural", "A0"]),
+            gains: vec![
+                vec![cell(0.9), cell(0.1), cell(-0.1)],
+                vec![cell(0.9), cell(-0.1), cell(0.1)],
+                vec![cell(0.9), cell(0.5), cell(0.5)],
+            ],
+        };
+        let m = population_game(&g).unwrap().unwrap();
+        assert_eq!(m.protagonists, names(&["P0", "P1"]));
+        assert_eq!(m.environments, names(&["procedural", "A0"]));
+        assert!(m.value.abs() < 1e-12 && m.exploitability.abs() < 1e-12);
+        assert!((m.environment_mixture[0] - 0.5).abs() < 1e-12);
+        let dir = std::env::temp_dir().join(format!("windarena-pop-{}", std::process::id()));
+        let md = report_markdown(&dir, &g).unwrap();
+        assert!(
+            md.contains("value +0.0 %") && md.contains("P0 50 %, P1 50 %"),
+            "{md}"
+        );
+        let no_adv = Gauntlet {
+            cols: names(&["clean", "procedural"]),
+            gains: vec![vec![cell(0.1), cell(0.2)]; 3],
+            ..g
+        };
+        assert_eq!(population_game(&no_adv).unwrap(), None);
     }
 }
