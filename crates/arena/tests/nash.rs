@@ -180,3 +180,36 @@ fn nash_zoo_records_solves_caches_and_resumes() {
 
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// On a 3 × 3 farm the meta-game plays on the run's farm (a 9-turbine network would not even
+/// run on the paper's two turbines).
+#[test]
+fn nash_zoo_plays_its_meta_game_on_the_runs_farm() {
+    let dir = std::env::temp_dir().join(format!("windarena-nash-3x3-{}", std::process::id()));
+    let args = [
+        "train",
+        "--method",
+        "nash",
+        "--farm",
+        "3x3",
+        "--generations",
+        "2",
+        "--steps",
+        "128",
+        "--n-envs",
+        "2",
+        "--n-steps",
+        "64",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    windarena(&args, None);
+    let m = json(&dir.join("meta/P1.json"));
+    let payoff = m["payoff"][0].as_array().unwrap();
+    assert_eq!(payoff.len(), 2, "{m}");
+    assert!(
+        payoff.iter().all(|v| v.as_f64().unwrap().is_finite()),
+        "{m}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
