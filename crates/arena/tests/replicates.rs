@@ -1,8 +1,7 @@
 //! Seed replicates (issue 6 item 1): replicate k trained alone with its seed (`windarena train
 //! --seed`, one method at a time) gives the same models, bit for bit, as inside a K-replicate
 //! run (the four methods side by side, SSP's and the Nash zoo's generation 0 copied from Arms
-//! Race), and
-//! different replicates give different models.
+//! Race), and different replicates give different models.
 
 use arena::replicates::{replicate_seed, train_replicates};
 use arena::train::RunConfig;
