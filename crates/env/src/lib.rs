@@ -61,4 +61,4 @@ pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, TwoPlayerFarmEnv, TwoPlayerStep,
 };
-pub use vec_env::{VecEnv, VecStep};
+pub use vec_env::{step_with_reset, VecEnv, VecStep};

@@ -24,6 +24,28 @@ pub struct VecStep {
     pub info: StepInfo,
 }
 
+/// Step one environment, and reset it (continuing its random streams) when the step ended
+/// its episode: the copy's part of a vector step with same-step autoreset.
+pub fn step_with_reset<E: Environment + ?Sized>(
+    e: &mut E,
+    action: &[f32],
+) -> Result<VecStep, EnvError> {
+    let r = e.step(action)?;
+    let (obs, final_obs) = if r.terminated || r.truncated {
+        (e.reset(None)?.0, Some(r.obs))
+    } else {
+        (r.obs, None)
+    };
+    Ok(VecStep {
+        obs,
+        reward: r.reward,
+        terminated: r.terminated,
+        truncated: r.truncated,
+        final_obs,
+        info: r.info,
+    })
+}
+
 /// N environments of the same kind, stepped in parallel with rayon.
 pub struct VecEnv<E> {
     envs: Vec<E>,
@@ -95,22 +117,7 @@ impl<E: Environment> VecEnv<E> {
         self.envs
             .par_iter_mut()
             .zip(actions.par_chunks(a))
-            .map(|(e, act)| {
-                let r = e.step(act)?;
-                let (obs, final_obs) = if r.terminated || r.truncated {
-                    (e.reset(None)?.0, Some(r.obs))
-                } else {
-                    (r.obs, None)
-                };
-                Ok(VecStep {
-                    obs,
-                    reward: r.reward,
-                    terminated: r.terminated,
-                    truncated: r.truncated,
-                    final_obs,
-                    info: r.info,
-                })
-            })
+            .map(|(e, act)| step_with_reset(e, act))
             .collect()
     }
 

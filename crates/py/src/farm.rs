@@ -6,8 +6,8 @@ use crate::info::{env_error, info_dict};
 use crate::render::flow_rgb;
 use crate::setup::{env_config, error_model, layout, turbine, value_error};
 use env::{
-    Adversarial, EnvConfig, ErrorModel, Expert, FarmEnv, Greedy, PyWakeExpert, StepInfo,
-    TwoPlayerFarmEnv,
+    Adversarial, EnvConfig, ErrorModel, Expert, FarmEnv, Greedy, PyWakeExpert, TwoPlayerFarmEnv,
+    VecStep,
 };
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
@@ -310,16 +310,6 @@ impl NativeArenaEnv {
     }
 }
 
-/// What one copy of the vector produced in a step.
-struct CopyStep {
-    obs: Vec<f32>,
-    reward: f64,
-    terminated: bool,
-    truncated: bool,
-    final_obs: Option<Vec<f32>>,
-    info: StepInfo,
-}
-
 /// N farm environments stepped in parallel on Rust threads (rayon), with same-step autoreset
 /// (as `env::VecEnv`): a copy whose episode ends is reset at once and its last observation
 /// returned as the final observation.
@@ -411,7 +401,7 @@ impl NativeVecFarmEnv {
     )> {
         let shape = actions.shape().to_vec();
         let a = actions.as_slice()?.to_vec();
-        let steps = py.detach(|| -> PyResult<Vec<CopyStep>> {
+        let steps = py.detach(|| -> PyResult<Vec<VecStep>> {
             let mut envs = lock(&self.envs)?;
             if shape != [envs.len(), self.action_len] {
                 return Err(value_error(format!(
@@ -422,22 +412,7 @@ impl NativeVecFarmEnv {
             }
             envs.par_iter_mut()
                 .zip(a.par_chunks(self.action_len))
-                .map(|(e, act)| {
-                    let r = e.step(act)?;
-                    let (obs, final_obs) = if r.terminated || r.truncated {
-                        (e.reset(None)?.0, Some(r.obs))
-                    } else {
-                        (r.obs, None)
-                    };
-                    Ok(CopyStep {
-                        obs,
-                        reward: r.reward,
-                        terminated: r.terminated,
-                        truncated: r.truncated,
-                        final_obs,
-                        info: r.info,
-                    })
-                })
+                .map(|(e, act)| env::step_with_reset(e, act))
                 .collect::<Result<_, _>>()
                 .map_err(env_error)
         })?;
@@ -450,7 +425,7 @@ impl NativeVecFarmEnv {
                 fin[k * self.obs_len..(k + 1) * self.obs_len].copy_from_slice(f);
             }
         }
-        let col = |f: fn(&CopyStep) -> f64| -> Vec<f64> { steps.iter().map(f).collect() };
+        let col = |f: fn(&VecStep) -> f64| -> Vec<f64> { steps.iter().map(f).collect() };
         let info = PyDict::new(py);
         info.set_item(
             "step",
