@@ -1,14 +1,9 @@
 //! The command-line contract (DESIGN §3): outputs, CSV columns, and bad input rejected with
 //! one line naming the argument and exit code 2.
 
-use std::process::Command;
+mod common;
 
-fn windarena(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use common::windarena;
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("windarena-cli-{}", std::process::id()));

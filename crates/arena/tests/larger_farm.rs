@@ -2,14 +2,9 @@
 //! records the layout in the manifest, and the gauntlet evaluates on that farm; bad layout
 //! specifications are refused naming the argument.
 
-use std::process::Command;
+mod common;
 
-fn windarena(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use common::windarena;
 
 #[test]
 fn a_3x3_farm_trains_and_runs_the_gauntlet() {

@@ -3,10 +3,12 @@
 //! run (the four methods side by side, SSP's and the Nash zoo's generation 0 copied from Arms
 //! Race), and different replicates give different models.
 
+mod common;
+
 use arena::replicates::{replicate_seed, train_replicates};
 use arena::train::RunConfig;
+use common::{ok, train_tiny};
 use std::path::Path;
-use std::process::Command;
 
 fn models(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<_> = std::fs::read_dir(dir.join("models"))
@@ -42,31 +44,7 @@ fn a_replicate_run_alone_equals_the_same_replicate_inside_the_k_run() {
         let inside = root.join("k2/replicate-1").join(method);
         let alone = root.join("alone").join(method);
         let seed = replicate_seed(11, 1).to_string();
-        let out = Command::new(env!("CARGO_BIN_EXE_windarena"))
-            .args([
-                "train",
-                "--method",
-                method,
-                "--generations",
-                "2",
-                "--steps",
-                "1024",
-                "--n-envs",
-                "2",
-                "--n-steps",
-                "512",
-                "--seed",
-                &seed,
-                "--out",
-                alone.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        ok(&train_tiny(method, &seed, &alone));
         let (a, b) = (models(&inside), models(&alone));
         assert!(a.len() >= 4, "{method}: {} models", a.len());
         assert_eq!(

@@ -1,14 +1,9 @@
 //! Co-training and the gauntlet end to end on a tiny budget (one rollout per model): models and
 //! manifest are written, a rerun resumes without retraining, and the gauntlet is well formed.
 
-use std::process::Command;
+mod common;
 
-fn windarena(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use common::windarena;
 
 #[test]
 fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
@@ -95,10 +90,7 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         .collect();
     let mut args = vec!["compare".to_string(), "--json".into()];
     args.extend(dirs);
-    let out = Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(&args)
-        .output()
-        .unwrap();
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(
         out.status.success(),
         "{}",
