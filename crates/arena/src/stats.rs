@@ -16,6 +16,8 @@
 //! assert!((ci.lo - 1.036757).abs() < 1e-6 && (ci.hi - 4.963243).abs() < 1e-6);
 //! ```
 
+use physics::steady::ln_gamma;
+
 /// Arithmetic mean; NaN for an empty sample.
 pub fn mean(x: &[f64]) -> f64 {
     if x.is_empty() {
@@ -49,33 +51,6 @@ impl Interval {
     pub fn half_width(&self) -> f64 {
         0.5 * (self.hi - self.lo)
     }
-}
-
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms; relative error below 1e-15).
-fn ln_gamma(x: f64) -> f64 {
-    const G: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Reflection: Γ(x)Γ(1−x) = π / sin(πx).
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let t = x + 7.5;
-    let s = G[1..]
-        .iter()
-        .enumerate()
-        .fold(G[0], |s, (i, g)| s + g / (x + 1.0 + i as f64));
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + s.ln()
 }
 
 /// Continued fraction of the incomplete beta function (modified Lentz).

@@ -41,7 +41,7 @@ pub use deficit::{
 };
 pub use deflection::{JimenezDeflection, NoDeflection, WakeDeflection};
 pub use farm::{SteadyFarm, SteadyResult};
-pub use gamma::gamma;
+pub use gamma::{gamma, ln_gamma};
 pub use model::SteadyWakeModel;
 pub use optimize::{OptimizedPower, SerialRefine, YawOptimum};
 pub use superposition::{LinearSum, SqrMaxSum, SquaredSum, Superposition};
