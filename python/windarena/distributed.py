@@ -60,12 +60,13 @@ def _materialise(name: str, files: Tuple[bytes, bytes]) -> str:
     return stem
 
 
-def _episode(agent: Tuple[str, object], opponent: Tuple[str, object], k: int) -> float:
-    """One gauntlet episode; a player is ``(spec, None)`` or ``(name, model files)``."""
+def _episode(agent: Tuple[str, object], opponent: Tuple[str, object], k: int, layout) -> float:
+    """One gauntlet episode on the run's farm ``layout`` (``[(x, y)]``); a player is
+    ``(spec, None)`` or ``(name, model files)``."""
     specs = []
     for name, files in (agent, opponent):
         specs.append(name if files is None else _materialise(name, files))
-    return _native.episode_gain(specs[0], specs[1], k)
+    return _native.episode_gain(specs[0], specs[1], k, layout)
 
 
 def ray_gauntlet(
@@ -85,6 +86,7 @@ def ray_gauntlet(
     if not ray.is_initialized():
         ray.init(address=address)
     rows, cols = _native.gauntlet_plan(os.fspath(run_dir))
+    layout = _native.run_layout(os.fspath(run_dir))
 
     def player(name: str, spec: str):
         if spec in _BUILTIN:
@@ -95,7 +97,7 @@ def ray_gauntlet(
     opponents = [ray.put(player(n, s)) for n, s in cols]
     task = ray.remote(num_cpus=num_cpus_per_task)(_episode)
     refs = {
-        (r, c, k): task.remote(agents[r], opponents[c], k)
+        (r, c, k): task.remote(agents[r], opponents[c], k, layout)
         for r in range(len(rows))
         for c in range(len(cols))
         for k in range(5)

@@ -6,6 +6,7 @@ use crate::setup::{load_policy, value_error};
 use arena::train::gauntlet::Gauntlet;
 use arena::train::gauntlet::{episode_gain as arena_episode_gain, run_gauntlet, Agent, Opponent};
 use arena::train::paradigm::model_stem;
+use arena::train::run_layout as arena_run_layout;
 use arena::train::Frozen;
 use env::STANDARD_INFLOWS;
 use pyo3::prelude::*;
@@ -64,10 +65,33 @@ fn frozen(spec: &str) -> PyResult<Box<Frozen>> {
     Ok(Box::new(Frozen(load_policy(Path::new(spec))?)))
 }
 
-/// The power gain G of protagonist `agent` against `opponent` (specs as in
-/// [`gauntlet_plan`]) at standard inflow `k` (0–4), exactly as one gauntlet episode.
+/// The farm of run `run_dir` as its manifest records it: `[(x, y)]` in metres.
 #[pyfunction]
-pub fn episode_gain(py: Python<'_>, agent: &str, opponent: &str, k: usize) -> PyResult<f64> {
+pub fn run_layout(run_dir: PathBuf) -> PyResult<Vec<(f64, f64)>> {
+    let l = arena_run_layout(&run_dir).map_err(value_error)?;
+    Ok(l.x().iter().copied().zip(l.y().iter().copied()).collect())
+}
+
+/// The power gain G of protagonist `agent` against `opponent` (specs as in
+/// [`gauntlet_plan`]) at standard inflow `k` (0–4) on the farm `layout` (`[(x, y)]` in m, as
+/// [`run_layout`] gives; the paper's two turbines when omitted), exactly as one gauntlet
+/// episode.
+#[pyfunction]
+#[pyo3(signature = (agent, opponent, k, layout = None))]
+pub fn episode_gain(
+    py: Python<'_>,
+    agent: &str,
+    opponent: &str,
+    k: usize,
+    layout: Option<Vec<(f64, f64)>>,
+) -> PyResult<f64> {
+    let layout = match layout {
+        None => physics::Layout::paper(physics::Turbine::v80().diameter()),
+        Some(pts) => {
+            let (x, y) = pts.into_iter().unzip();
+            physics::Layout::new(x, y).map_err(|e| value_error(format!("layout: {e}")))?
+        }
+    };
     if k >= STANDARD_INFLOWS.len() {
         return Err(value_error(format!(
             "inflow index {k}: there are {} standard inflows",
@@ -84,7 +108,7 @@ pub fn episode_gain(py: Python<'_>, agent: &str, opponent: &str, k: usize) -> Py
         "procedural" => Opponent::Procedural,
         s => Opponent::Adversary(frozen(s)?),
     };
-    py.detach(|| arena_episode_gain(&a, &o, k))
+    py.detach(|| arena_episode_gain(&layout, &a, &o, k))
         .map_err(value_error)
 }
 

@@ -6,7 +6,7 @@
 
 use super::exploit::{load_result, ExploitResult};
 use super::frozen::load;
-use super::gauntlet::{evaluate_on, run_gauntlet, Agent, Gauntlet, Opponent};
+use super::gauntlet::{evaluate, run_gauntlet, Agent, Gauntlet, Opponent};
 use super::paradigm::{model_stem, run_layout};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -175,7 +175,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
             Opponent::Adversary(Box::new(load(&stem)?)),
         ));
     }
-    let matrix = evaluate_on(&layout, &agents, &opponents)?;
+    let matrix = evaluate(&layout, &agents, &opponents)?;
     let mut c = Comparison {
         best_response: vec![None; matrix.rows.len()],
         matrix,

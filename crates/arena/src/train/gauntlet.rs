@@ -117,19 +117,9 @@ fn play<E: Environment>(env: &mut E, layout: &Layout, agent: &Agent, seed: u64) 
     Ok(trace.power_gain())
 }
 
-/// G of `agent` against `opponent` at standard inflow `k` on the paper's farm (the noise
+/// G of `agent` against `opponent` at standard inflow `k` on the farm `layout` (the noise
 /// seed is `k`, the same for every cell, so that cells differ only in who plays).
-pub fn episode_gain(agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
-    episode_gain_on(&Layout::paper(80.0), agent, opponent, k)
-}
-
-/// [`episode_gain`] on the farm `layout`.
-pub fn episode_gain_on(
-    layout: &Layout,
-    agent: &Agent,
-    opponent: &Opponent,
-    k: usize,
-) -> Result<f64> {
+pub fn episode_gain(layout: &Layout, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
     let turbine = Turbine::v80();
     let cfg = config_for(STANDARD_INFLOWS[k], k as u64);
     let seed = k as u64;
@@ -154,13 +144,8 @@ pub fn episode_gain_on(
     }
 }
 
-/// Evaluate `agents` × `opponents` on the paper's farm, all cells and inflows in parallel.
-pub fn evaluate(agents: &[(String, Agent)], opponents: &[(String, Opponent)]) -> Result<Gauntlet> {
-    evaluate_on(&Layout::paper(80.0), agents, opponents)
-}
-
-/// [`evaluate`] on the farm `layout`.
-pub fn evaluate_on(
+/// Evaluate `agents` × `opponents` on the farm `layout`, all cells and inflows in parallel.
+pub fn evaluate(
     layout: &Layout,
     agents: &[(String, Agent)],
     opponents: &[(String, Opponent)],
@@ -197,7 +182,7 @@ pub fn evaluate_cells(
         .par_iter()
         .map(|&(i, k)| {
             let (r, c) = cells[i];
-            episode_gain_on(layout, &agents[r].1, &opponents[c].1, k)
+            episode_gain(layout, &agents[r].1, &opponents[c].1, k)
         })
         .collect();
     let mut gains = vec![[0.0; 5]; cells.len()];
@@ -236,5 +221,5 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     );
     agents.push(("PyWake".into(), Agent::PyWake));
     agents.push(("Greedy".into(), Agent::Greedy));
-    evaluate_on(&layout, &agents, &opponents)
+    evaluate(&layout, &agents, &opponents)
 }
