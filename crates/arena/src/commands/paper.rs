@@ -297,7 +297,9 @@ pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, 
                 return Err(e);
             }
         };
-        let ar = timed(cfg(Method::ArmsRace)).map(|_| t0.elapsed().as_secs_f64());
+        // Arms Race's time counts its generation 0, trained above.
+        let ar = train_run(&cfg(Method::ArmsRace), &dir(Method::ArmsRace))
+            .map(|_| t0.elapsed().as_secs_f64());
         let ssp = joined(ssp, Method::Ssp);
         let nash = joined(nash, Method::Nash);
         let sp = joined(sp, Method::SelfPlay);
