@@ -62,25 +62,32 @@ pub type ReplicateRuns = Vec<(PathBuf, Option<f64>)>;
 /// as `paper` does), with `base` as the config and seeds from [`replicate_seed`]`(base.seed,
 /// k)`; returns per replicate the run directories with their training wall times.
 pub fn train_replicates(base: &RunConfig, count: usize, out: &Path) -> Result<Vec<ReplicateRuns>> {
-    let mut all = vec![];
-    for k in 0..count {
-        let seed = replicate_seed(base.seed, k);
-        crate::progress::log(format!(
-            "replicate {}/{count} (seed {seed}): arms-race, ssp, self-play, {} generations × {} steps per model",
-            k + 1,
-            base.generations,
-            base.steps
-        ));
-        let cfg = RunConfig {
-            seed,
-            ..base.clone()
-        };
-        all.push(crate::commands::paper::train_concurrently(
-            &replicate_dir(out, k, count),
-            &cfg,
-        )?);
-    }
-    Ok(all)
+    (0..count)
+        .map(|k| train_replicate(base, k, count, out))
+        .collect()
+}
+
+/// Train replicate `k` of `count` (the four methods concurrently) into its
+/// [`replicate_dir`], seeded by [`replicate_seed`]`(base.seed, k)`; finished generations are
+/// reused, so an interrupted replicate resumes.
+pub fn train_replicate(
+    base: &RunConfig,
+    k: usize,
+    count: usize,
+    out: &Path,
+) -> Result<ReplicateRuns> {
+    let seed = replicate_seed(base.seed, k);
+    crate::progress::log(format!(
+        "replicate {}/{count} (seed {seed}): arms-race, ssp, self-play, nash, {} generations × {} steps per model",
+        k + 1,
+        base.generations,
+        base.steps
+    ));
+    let cfg = RunConfig {
+        seed,
+        ..base.clone()
+    };
+    crate::commands::paper::train_concurrently(&replicate_dir(out, k, count), &cfg)
 }
 
 /// The metrics of one protagonist in one replicate's comparison (gains as fractions).

@@ -1,17 +1,19 @@
 //! `windarena paper`: the paper end to end.
 //!
 //! Stages: physics (the paper's Figure 2, the yaw sweeps of both wake models, the expert's
-//! setpoints); co-training by Arms Race, Synthetic Self-Play and Self-Play, `--seeds K`
-//! replicates of each in sequence (`replicates`); per replicate the gauntlets (Figure 3),
-//! Figure 4, a best-response adversary against each method's selected protagonist and P0
-//! (`train::exploit`) and the comparison (Figure 5, Figure 6); then the headline numbers over
+//! setpoints); `--seeds K` replicates in sequence (`replicates`), each co-training Arms Race,
+//! Synthetic Self-Play, Self-Play and the Nash zoo side by side and then reported: the
+//! gauntlets (Figure 3), Figure 4, best-response adversaries against each method's selected
+//! protagonist and P0, trained concurrently (`train::exploit`), and the comparison (Figure 5,
+//! Figure 6). Rerun on the same `--out`, finished models and best responses are reused, so
+//! an interrupted paper run resumes. Then the headline numbers over
 //! the seeds with 95 % intervals and the significance of the ranking (`summary.md`,
 //! `replicates*.csv`, `significance.csv`, `headline.png`).
 
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
-use crate::replicates::{headline, replicate_dir, replicate_seed, train_replicates, Replicates};
+use crate::replicates::{headline, replicate_dir, replicate_seed, train_replicate, Replicates};
 use crate::train::exploit::BUDGET_FACTOR;
 use crate::train::{train_run, Method, RunConfig};
 use crate::usage;
@@ -150,7 +152,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     });
     let k_seeds = args.seeds;
     eprintln!(
-        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each Arms Race, SSP, Self-Play and the Nash zoo concurrently, {generations} generations × {steps} steps per model"
+        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each Arms Race, SSP, Self-Play and the Nash zoo concurrently, {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])"
     );
     let base = RunConfig {
         generations,
@@ -159,17 +161,26 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         ..RunConfig::default()
     };
     let methods = Method::ALL;
-    let t_train = Instant::now();
-    let all_runs = train_replicates(&base, k_seeds, out)?;
-    let train_wall = t_train.elapsed().as_secs_f64();
-    eprintln!(
-        "[5/5] gauntlets, best responses ({exploit_steps} steps each) and comparison of {k_seeds} replicate(s)"
-    );
+    // Each replicate is trained and then reported (gauntlets, best responses, comparison)
+    // before the next starts, so that finished replicates are complete on disk and each
+    // replicate's wall time is that of a one-seed paper run.
     let mut reports = vec![];
-    for (k, runs) in all_runs.iter().enumerate() {
+    let mut timings = vec![];
+    let (mut train_wall, mut report_wall) = (0.0, 0.0);
+    for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
-        eprintln!("replicate {}/{k_seeds}: {}", k + 1, dir.display());
-        let r = super::report::report_runs(&dir, runs, Some(exploit_steps))?;
+        let resumed = has_models(&dir);
+        let t_train = Instant::now();
+        let runs = train_replicate(&base, k, k_seeds, out)?;
+        let train_k = t_train.elapsed().as_secs_f64();
+        eprintln!(
+            "[5/5] replicate {}/{k_seeds}: gauntlets, best responses ({exploit_steps} steps each) and comparison in {}",
+            k + 1,
+            dir.display()
+        );
+        let t_report = Instant::now();
+        let r = super::report::report_runs(&dir, &runs, Some(exploit_steps))?;
+        let report_k = t_report.elapsed().as_secs_f64();
         if k_seeds > 1 {
             std::fs::write(
                 dir.join("report.md"),
@@ -180,6 +191,12 @@ pub fn run(args: &PaperArgs) -> Result<()> {
                 ),
             )?;
         }
+        train_wall += train_k;
+        report_wall += report_k;
+        timings.push(json!({
+            "replicate": k, "seed": replicate_seed(args.seed, k), "train_wall_s": train_k,
+            "report_wall_s": report_k, "resumed": resumed,
+        }));
         reports.push(r);
     }
     let seeds: Vec<u64> = (0..k_seeds).map(|k| replicate_seed(args.seed, k)).collect();
@@ -223,7 +240,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); best-response adversaries {exploit_steps} steps each. Within a replicate the four methods trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others'); SSP's and the Nash zoo's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); best-response adversaries {exploit_steps} steps each. Within a replicate the four methods trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others') and {report_wall:.0} s for the gauntlets, best responses and comparisons; SSP's and the Nash zoo's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
     if k_seeds == 1 {
         md.push_str(&reports[0].markdown);
         md.push_str("\n\n");
@@ -237,7 +254,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         "replicate_seeds": seeds, "exploit_steps": exploit_steps,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "self-play", "nash", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "arms-race", "ssp", "self-play", "nash", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
@@ -311,6 +328,14 @@ pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, 
         (dir(Method::SelfPlay), Some(sp)),
         (dir(Method::Nash), Some(nash)),
     ])
+}
+
+/// Whether a replicate directory already holds trained models (this run resumes it, so its
+/// wall time is not that of a whole replicate).
+fn has_models(dir: &Path) -> bool {
+    Method::ALL.iter().any(|m| {
+        std::fs::read_dir(dir.join(m.name()).join("models")).is_ok_and(|mut d| d.next().is_some())
+    })
 }
 
 /// Copy generation 0's finished models (P0, A0) of `from` into `to`, unless `to` has them.

@@ -165,25 +165,53 @@ pub fn report_runs(
 }
 
 /// Train (or reuse) the best responses of the comparison's protagonists, `steps` each, seeded
-/// by each run's seed. A protagonist whose weights, index and seed equal one already done (the
-/// P0 that Arms Race and SSP share) gets a copy of that result instead of a second training.
+/// by each run's seed, side by side (each is one PPO learner; together they keep both cores
+/// busy, and every result is the same as trained alone). A protagonist whose weights, index
+/// and seed equal one already listed (the P0 that Arms Race, SSP and the Nash zoo share) gets
+/// a copy of that result instead of a second training.
 pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
     let targets = c.exploit_targets();
-    let mut done: Vec<(String, usize, u64, PathBuf)> = vec![];
-    for (k, (row, dir, n)) in targets.iter().enumerate() {
-        eprintln!(
-            "best response {}/{}: {} (P{n} of {})",
-            k + 1,
-            targets.len(),
-            c.matrix.rows[*row],
-            dir.display()
-        );
+    // (hash, index, seed) of each target, and the first target with the same key.
+    let mut keys = vec![];
+    for (_, dir, n) in &targets {
         let seed = exploit::run_config(dir)?.seed;
         let hash = exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?;
-        if let Some((.., src)) = done
-            .iter()
-            .find(|d| d.0 == hash && d.1 == *n && d.2 == seed && &d.3 != dir)
-        {
+        keys.push((hash, *n, seed));
+    }
+    let owner: Vec<usize> = keys
+        .iter()
+        .map(|k| keys.iter().position(|o| o == k).unwrap_or(0))
+        .collect();
+    let trained: Vec<(usize, Result<exploit::ExploitResult>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..targets.len())
+            .filter(|&k| owner[k] == k)
+            .map(|k| {
+                let (row, dir, n) = &targets[k];
+                eprintln!(
+                    "best response to {} (P{n} of {})",
+                    c.matrix.rows[*row],
+                    dir.display()
+                );
+                let seed = keys[k].2;
+                (k, s.spawn(move || exploit::exploit(dir, *n, steps, seed)))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|(k, h)| {
+                let r = h
+                    .join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a best-response thread panicked")));
+                (k, r)
+            })
+            .collect()
+    });
+    for (k, r) in trained {
+        c.best_response[targets[k].0] = Some(r?);
+    }
+    for (k, (row, dir, n)) in targets.iter().enumerate() {
+        let src = &targets[owner[k]].1;
+        if owner[k] != k && src != dir {
             std::fs::create_dir_all(dir.join("exploit"))?;
             for f in [
                 format!("BR-P{n}.json"),
@@ -193,9 +221,10 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
                 std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
             }
         }
-        c.best_response[*row] = Some(exploit::exploit(dir, *n, steps, seed)?);
+        if owner[k] != k {
+            c.best_response[*row] = c.best_response[targets[owner[k]].0].clone();
+        }
         exploit::write_table(dir)?;
-        done.push((hash, *n, seed, dir.clone()));
     }
     Ok(())
 }
