@@ -275,4 +275,8 @@ pub struct PaperArgs {
     /// best responses).
     #[arg(long)]
     pub exploit_steps: Option<u64>,
+    /// Methods to train and compare, comma-separated (default all four; the paper's three:
+    /// `arms-race,ssp,self-play`).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = crate::train::Method::ALL)]
+    pub methods: Vec<crate::train::Method>,
 }

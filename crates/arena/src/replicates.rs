@@ -20,7 +20,7 @@
 
 use crate::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
 use crate::train::compare::Comparison;
-use crate::train::RunConfig;
+use crate::train::{Method, RunConfig};
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -63,23 +63,29 @@ pub type ReplicateRuns = Vec<(PathBuf, Option<f64>)>;
 /// k)`; returns per replicate the run directories with their training wall times.
 pub fn train_replicates(base: &RunConfig, count: usize, out: &Path) -> Result<Vec<ReplicateRuns>> {
     (0..count)
-        .map(|k| train_replicate(base, k, count, out))
+        .map(|k| train_replicate(base, &Method::ALL, k, count, out))
         .collect()
 }
 
-/// Train replicate `k` of `count` (the four methods concurrently) into its
+/// Train replicate `k` of `count` (the `methods` concurrently) into its
 /// [`replicate_dir`], seeded by [`replicate_seed`]`(base.seed, k)`; finished generations are
 /// reused, so an interrupted replicate resumes.
 pub fn train_replicate(
     base: &RunConfig,
+    methods: &[Method],
     k: usize,
     count: usize,
     out: &Path,
 ) -> Result<ReplicateRuns> {
     let seed = replicate_seed(base.seed, k);
     crate::progress::log(format!(
-        "replicate {}/{count} (seed {seed}): arms-race, ssp, self-play, nash, {} generations × {} steps per model",
+        "replicate {}/{count} (seed {seed}): {}, {} generations × {} steps per model",
         k + 1,
+        methods
+            .iter()
+            .map(|m| m.name())
+            .collect::<Vec<_>>()
+            .join(", "),
         base.generations,
         base.steps
     ));
@@ -87,7 +93,7 @@ pub fn train_replicate(
         seed,
         ..base.clone()
     };
-    crate::commands::paper::train_concurrently(&replicate_dir(out, k, count), &cfg)
+    crate::commands::paper::train_concurrently(&replicate_dir(out, k, count), &cfg, methods)
 }
 
 /// The metrics of one protagonist in one replicate's comparison (gains as fractions).

@@ -177,3 +177,70 @@ fn paper_quick_writes_every_output_consistently() {
         assert!(md.contains(needle), "summary.md lacks {needle}");
     }
 }
+
+#[test]
+fn paper_quick_trains_only_the_methods_asked_for() {
+    let out = std::env::temp_dir().join(format!("windarena-paper-m-{}", std::process::id()));
+    let run = Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args([
+            "paper",
+            "--quick",
+            "--methods",
+            "ssp,self-play",
+            "--exploit-steps",
+            "0",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // SSP trains its own generation 0 when Arms Race is not there to share it.
+    for m in ["ssp", "self-play"] {
+        assert!(out.join(m).join("models").join("P0.safetensors").is_file());
+        assert!(out.join(m).join("gauntlet.csv").is_file());
+    }
+    for m in ["arms-race", "nash"] {
+        assert!(!out.join(m).exists(), "{m} was not asked for");
+    }
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["methods"], serde_json::json!(["ssp", "self-play"]));
+    assert_eq!(manifest["exploit_steps"], 0);
+    assert!(
+        !out.join("ssp").join("exploit").exists(),
+        "no best responses with 0 steps"
+    );
+    let roles: Vec<String> = read_csv(&out.join("replicates.csv"))
+        .iter()
+        .map(|r| r["protagonist"].clone())
+        .collect();
+    assert!(roles.iter().any(|r| r.contains("ssp")), "{roles:?}");
+    assert!(roles.iter().any(|r| r.contains("self-play")), "{roles:?}");
+    assert!(
+        !roles
+            .iter()
+            .any(|r| r.contains("arms-race") || r.contains("nash")),
+        "{roles:?}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+
+    let bad = Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args([
+            "paper",
+            "--quick",
+            "--methods",
+            "ssp,evolution",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--methods"));
+    assert!(!out.exists(), "a bad argument writes nothing");
+}

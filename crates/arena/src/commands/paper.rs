@@ -151,8 +151,14 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         BUDGET_FACTOR * steps
     });
     let k_seeds = args.seeds;
+    let methods = dedup_methods(&args.methods);
+    let names = methods
+        .iter()
+        .map(|m| m.name())
+        .collect::<Vec<_>>()
+        .join(", ");
     eprintln!(
-        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each Arms Race, SSP, Self-Play and the Nash zoo concurrently, {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])"
+        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each {names} concurrently, {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])"
     );
     let base = RunConfig {
         generations,
@@ -160,7 +166,6 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         seed: args.seed,
         ..RunConfig::default()
     };
-    let methods = Method::ALL;
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
@@ -171,7 +176,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         let dir = replicate_dir(out, k, k_seeds);
         let resumed = has_models(&dir);
         let t_train = Instant::now();
-        let runs = train_replicate(&base, k, k_seeds, out)?;
+        let runs = train_replicate(&base, &methods, k, k_seeds, out)?;
         let train_k = t_train.elapsed().as_secs_f64();
         eprintln!(
             "[5/5] replicate {}/{k_seeds}: gauntlets, best responses ({exploit_steps} steps each) and comparison in {}",
@@ -240,7 +245,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         )?;
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
-    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); best-response adversaries {exploit_steps} steps each. Within a replicate the four methods trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others') and {report_wall:.0} s for the gauntlets, best responses and comparisons; SSP's and the Nash zoo's generation 0 is Arms Race's (the same seeds and procedural environment make them identical), trained once.\n")?;
+    writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); {}. Within a replicate the methods ({names}) trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others') and {report_wall:.0} s for the gauntlets, best responses and comparisons. Arms Race, SSP and the Nash zoo share generation 0 (the same seeds and procedural environment make it identical), trained once by the first of them and copied.\n", if exploit_steps > 0 { format!("best-response adversaries {exploit_steps} steps each") } else { "no best responses (`--exploit-steps 0`)".into() })?;
     if k_seeds == 1 {
         md.push_str(&reports[0].markdown);
         md.push_str("\n\n");
@@ -254,7 +259,8 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         "replicate_seeds": seeds, "exploit_steps": exploit_steps,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "stages": ["physics", "arms-race", "ssp", "self-play", "nash", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": timings, "wall_s": t_start.elapsed().as_secs_f64(),
+        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
@@ -268,16 +274,20 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     Ok(())
 }
 
-/// Train the four paradigms into `out/<method>` at once. Self-Play steps one environment on
-/// one core and every PPO update runs on the caller's thread, so one run alone leaves a core
-/// idle much of the time; side by side they keep both busy. Results do not depend on this
+/// Train the paradigms `methods` into `out/<method>` at once. Self-Play steps one environment
+/// on one core and every PPO update runs on the caller's thread, so one run alone leaves a
+/// core idle much of the time; side by side they keep both busy. Results do not depend on this
 /// (every run is deterministic whatever the scheduling). Arms Race, SSP and the Nash zoo share
-/// generation 0 (P0 on procedural noise, A0 against P0: same seeds, same environments), so
-/// Arms Race trains it first and the other two start from a copy. Returns each run's directory
-/// and wall time, in [`Method::ALL`]'s order. `base`
-/// gives everything but the method (budget, seed, rollout); `replicates` calls this once per
-/// seed replicate.
-pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, Option<f64>)>> {
+/// generation 0 (P0 on procedural noise, A0 against P0: same seeds, same environments), so the
+/// first of them in `methods` trains it first and the others start from a copy. Returns each
+/// run's directory and wall time, in `methods`' order. `base` gives everything but the method
+/// (budget, seed, rollout); `replicates` calls this once per seed replicate.
+pub fn train_concurrently(
+    out: &Path,
+    base: &RunConfig,
+    methods: &[Method],
+) -> Result<Vec<(PathBuf, Option<f64>)>> {
+    anyhow::ensure!(!methods.is_empty(), "--methods: give at least one method");
     let generations = base.generations;
     let cfg = |method| RunConfig {
         method,
@@ -293,41 +303,63 @@ pub fn train_concurrently(out: &Path, base: &RunConfig) -> Result<Vec<(PathBuf, 
         h.join()
             .map_err(|_| anyhow::anyhow!("the {} training thread panicked", m.name()))?
     };
-    let (ar, ssp, sp, nash) = std::thread::scope(|s| -> Result<(f64, f64, f64, f64)> {
-        let sp = s.spawn(|| timed(cfg(Method::SelfPlay)));
-        let t0 = Instant::now();
-        let first = RunConfig {
-            generations: generations.min(1),
-            ..cfg(Method::ArmsRace)
-        };
-        let shared = train_run(&first, &dir(Method::ArmsRace)).and_then(|_| {
-            copy_generation_zero(&dir(Method::ArmsRace), &dir(Method::Ssp))?;
-            copy_generation_zero(&dir(Method::ArmsRace), &dir(Method::Nash))
-        });
-        let (ssp, nash) = match shared {
-            Ok(()) => (
-                s.spawn(|| timed(cfg(Method::Ssp))),
-                s.spawn(|| timed(cfg(Method::Nash))),
-            ),
-            Err(e) => {
-                let _ = joined(sp, Method::SelfPlay);
-                return Err(e);
+    // The methods sharing generation 0, and the first of them, which trains it.
+    let zoo: Vec<Method> = methods
+        .iter()
+        .copied()
+        .filter(|&m| m != Method::SelfPlay)
+        .collect();
+    let walls = std::thread::scope(|s| -> Result<Vec<(Method, f64)>> {
+        let mut handles = vec![];
+        if methods.contains(&Method::SelfPlay) {
+            handles.push((Method::SelfPlay, s.spawn(|| timed(cfg(Method::SelfPlay)))));
+        }
+        let mut walls = vec![];
+        if let Some((&first, rest)) = zoo.split_first() {
+            let t0 = Instant::now();
+            let gen0 = RunConfig {
+                generations: generations.min(1),
+                ..cfg(first)
+            };
+            let shared = train_run(&gen0, &dir(first)).and_then(|_| {
+                rest.iter()
+                    .try_for_each(|&m| copy_generation_zero(&dir(first), &dir(m)))
+            });
+            if shared.is_ok() {
+                for &m in rest {
+                    handles.push((m, s.spawn(move || timed(cfg(m)))));
+                }
             }
-        };
-        // Arms Race's time counts its generation 0, trained above.
-        let ar = train_run(&cfg(Method::ArmsRace), &dir(Method::ArmsRace))
-            .map(|_| t0.elapsed().as_secs_f64());
-        let ssp = joined(ssp, Method::Ssp);
-        let nash = joined(nash, Method::Nash);
-        let sp = joined(sp, Method::SelfPlay);
-        Ok((ar?, ssp?, sp?, nash?))
+            // The first method's time counts its generation 0, trained above.
+            let own = shared
+                .and_then(|_| train_run(&cfg(first), &dir(first)))
+                .map(|_| t0.elapsed().as_secs_f64());
+            let others: Vec<_> = handles.drain(..).map(|(m, h)| (m, joined(h, m))).collect();
+            walls.push((first, own?));
+            for (m, w) in others {
+                walls.push((m, w?));
+            }
+        }
+        for (m, h) in handles {
+            walls.push((m, joined(h, m)?));
+        }
+        Ok(walls)
     })?;
-    Ok(vec![
-        (dir(Method::ArmsRace), Some(ar)),
-        (dir(Method::Ssp), Some(ssp)),
-        (dir(Method::SelfPlay), Some(sp)),
-        (dir(Method::Nash), Some(nash)),
-    ])
+    Ok(methods
+        .iter()
+        .map(|&m| (dir(m), walls.iter().find(|w| w.0 == m).map(|w| w.1)))
+        .collect())
+}
+
+/// `methods` without repeats, in the order given.
+fn dedup_methods(methods: &[Method]) -> Vec<Method> {
+    let mut v: Vec<Method> = vec![];
+    for &m in methods {
+        if !v.contains(&m) {
+            v.push(m);
+        }
+    }
+    v
 }
 
 /// Whether a replicate directory already holds trained models (this run resumes it, so its
