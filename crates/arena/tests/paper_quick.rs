@@ -162,6 +162,37 @@ fn paper_quick_writes_every_output_consistently() {
         let sum: f64 = w.iter().map(|v| v.as_f64().unwrap()).sum();
         assert!((sum - 1.0).abs() < 1e-12, "{m}");
     }
+    // The best responses trained side by side equal one trained alone: Self-Play's, again
+    // with `windarena exploit` in a copy of the run without its stored result.
+    let sp = out.join("self-play");
+    let alone = out.join("self-play-alone");
+    std::fs::create_dir_all(alone.join("models")).unwrap();
+    std::fs::copy(sp.join("manifest.json"), alone.join("manifest.json")).unwrap();
+    for e in std::fs::read_dir(sp.join("models")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), alone.join("models").join(e.file_name())).unwrap();
+    }
+    let row = &read_csv(&sp.join("exploit.csv"))[0];
+    let p = &row["protagonist"];
+    let run = Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(["exploit", alone.to_str().unwrap(), "--protagonist", p])
+        .args(["--steps", &exploit_steps.to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let br = |d: &std::path::Path| {
+        std::fs::read(d.join("exploit").join(format!("BR-{p}.safetensors"))).unwrap()
+    };
+    assert!(br(&sp) == br(&alone), "BR-{p} differs when trained alone");
+    assert_eq!(
+        row["mean_gain"],
+        read_csv(&alone.join("exploit.csv"))[0]["mean_gain"]
+    );
+
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     for needle in [
         "## Physics stage",
