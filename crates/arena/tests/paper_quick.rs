@@ -258,6 +258,46 @@ fn paper_quick_trains_only_the_methods_asked_for() {
             .any(|r| r.contains("arms-race") || r.contains("nash")),
         "{roles:?}"
     );
+    assert_eq!(manifest["replicates"][0]["uninterrupted"], true);
+
+    // A rerun on the same directory reuses every model: it adds a session to timing.json that
+    // trained nothing and leaves the replicate's totals and results as they were.
+    let train_s = manifest["replicates"][0]["train_wall_s"].clone();
+    let before = std::fs::read_to_string(out.join("replicates.csv")).unwrap();
+    let rerun = Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args([
+            "paper",
+            "--quick",
+            "--methods",
+            "ssp,self-play",
+            "--exploit-steps",
+            "0",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        rerun.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
+    );
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
+    let sessions = timing["sessions"].as_array().unwrap();
+    assert_eq!(sessions.len(), 2, "{timing}");
+    assert_eq!(sessions[0]["reused_all"], false);
+    assert_eq!(sessions[1]["reused_all"], true);
+    assert_eq!(sessions[1]["resumed"], true);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["replicates"][0]["train_wall_s"], train_s);
+    assert_eq!(manifest["replicates"][0]["uninterrupted"], true);
+    assert_eq!(
+        before,
+        std::fs::read_to_string(out.join("replicates.csv")).unwrap()
+    );
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("Wall time per replicate"), "{md}");
     std::fs::remove_dir_all(&out).ok();
 
     let bad = Command::new(env!("CARGO_BIN_EXE_windarena"))

@@ -10,6 +10,8 @@
 //! the seeds with 95 % intervals and the significance of the ranking (`summary.md`,
 //! `replicates*.csv`, `significance.csv`, `headline.png`).
 
+mod timing;
+
 use crate::cli::PaperArgs;
 use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
@@ -174,7 +176,8 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let (mut train_wall, mut report_wall) = (0.0, 0.0);
     for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
-        let resumed = has_models(&dir);
+        let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+        let files_before = timing::trained_files(&dir, &method_names);
         let t_train = Instant::now();
         let runs = train_replicate(&base, &methods, k, k_seeds, out)?;
         let train_k = t_train.elapsed().as_secs_f64();
@@ -198,9 +201,19 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         }
         train_wall += train_k;
         report_wall += report_k;
+        let t = timing::record(
+            &dir,
+            timing::Session {
+                train_wall_s: train_k,
+                report_wall_s: report_k,
+                resumed: files_before > 0,
+                reused_all: timing::trained_files(&dir, &method_names) == files_before,
+            },
+        )?;
         timings.push(json!({
-            "replicate": k, "seed": replicate_seed(args.seed, k), "train_wall_s": train_k,
-            "report_wall_s": report_k, "resumed": resumed,
+            "replicate": k, "seed": replicate_seed(args.seed, k),
+            "train_wall_s": t.train_wall_s(), "report_wall_s": t.report_wall_s(),
+            "uninterrupted": t.uninterrupted(), "sessions": t.sessions,
         }));
         reports.push(r);
     }
@@ -246,6 +259,25 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
     writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); {}. Within a replicate the methods ({names}) trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others') and {report_wall:.0} s for the gauntlets, best responses and comparisons. Arms Race, SSP and the Nash zoo share generation 0 (the same seeds and procedural environment make it identical), trained once by the first of them and copied.\n", if exploit_steps > 0 { format!("best-response adversaries {exploit_steps} steps each") } else { "no best responses (`--exploit-steps 0`)".into() })?;
+    writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
+    writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
+    writeln!(md, "|---|---|---|---|---|")?;
+    for t in &timings {
+        writeln!(
+            md,
+            "| {} | {} | {:.0} | {:.0} | {} |",
+            t["replicate"],
+            t["seed"],
+            t["train_wall_s"].as_f64().unwrap_or(f64::NAN),
+            t["report_wall_s"].as_f64().unwrap_or(f64::NAN),
+            if t["uninterrupted"] == true {
+                "yes"
+            } else {
+                "no"
+            }
+        )?;
+    }
+    md.push('\n');
     if k_seeds == 1 {
         md.push_str(&reports[0].markdown);
         md.push_str("\n\n");
@@ -360,14 +392,6 @@ fn dedup_methods(methods: &[Method]) -> Vec<Method> {
         }
     }
     v
-}
-
-/// Whether a replicate directory already holds trained models (this run resumes it, so its
-/// wall time is not that of a whole replicate).
-fn has_models(dir: &Path) -> bool {
-    Method::ALL.iter().any(|m| {
-        std::fs::read_dir(dir.join(m.name()).join("models")).is_ok_and(|mut d| d.next().is_some())
-    })
 }
 
 /// Copy generation 0's finished models (P0, A0) of `from` into `to`, unless `to` has them.
