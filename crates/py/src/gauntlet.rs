@@ -4,8 +4,9 @@
 
 use crate::setup::{load_policy, value_error};
 use arena::train::gauntlet::Gauntlet;
-use arena::train::gauntlet::{episode_gain as arena_episode_gain, run_gauntlet, Agent, Opponent};
-use arena::train::paradigm::model_stem;
+use arena::train::gauntlet::{
+    episode_gain as arena_episode_gain, run_gauntlet, run_models, Agent, Opponent,
+};
 use arena::train::run_layout as arena_run_layout;
 use arena::train::Frozen;
 use env::STANDARD_INFLOWS;
@@ -29,35 +30,16 @@ pub fn gauntlet(py: Python<'_>, run_dir: PathBuf) -> PyResult<Matrix> {
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 pub fn gauntlet_plan(run_dir: PathBuf) -> PyResult<(Vec<(String, String)>, Vec<(String, String)>)> {
-    let stem = |p: PathBuf| p.to_string_lossy().into_owned();
-    let mut rows = vec![];
+    let stem = |(name, p): (String, PathBuf)| (name, p.to_string_lossy().into_owned());
+    let (protagonists, adversaries) = run_models(&run_dir).map_err(value_error)?;
+    let mut rows: Vec<_> = protagonists.into_iter().map(stem).collect();
+    rows.push(("PyWake".into(), "pywake".into()));
+    rows.push(("Greedy".into(), "greedy".into()));
     let mut cols = vec![
         ("clean".to_string(), "clean".to_string()),
         ("procedural".to_string(), "procedural".to_string()),
     ];
-    for n in 0.. {
-        let p = model_stem(&run_dir, 'P', n);
-        if !p.with_extension("json").is_file() {
-            break;
-        }
-        rows.push((format!("P{n}"), stem(p)));
-        let a = model_stem(&run_dir, 'A', n);
-        if a.with_extension("json").is_file() {
-            cols.push((format!("A{n}"), stem(a)));
-        }
-    }
-    if rows.is_empty() {
-        return Err(value_error(format!(
-            "{} holds no trained models (expected {}): run `windarena train --out {}` first",
-            run_dir.display(),
-            model_stem(&run_dir, 'P', 0)
-                .with_extension("json")
-                .display(),
-            run_dir.display()
-        )));
-    }
-    rows.push(("PyWake".into(), "pywake".into()));
-    rows.push(("Greedy".into(), "greedy".into()));
+    cols.extend(adversaries.into_iter().map(stem));
     Ok((rows, cols))
 }
 

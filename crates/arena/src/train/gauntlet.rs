@@ -13,7 +13,7 @@ use env::{
 use physics::{Layout, Turbine};
 use rayon::prelude::*;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Who plays the protagonist.
 #[derive(Clone)]
@@ -196,30 +196,49 @@ pub fn evaluate_cells(
 /// clean, procedural and its adversaries A0 …, on the run's farm.
 pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     let layout = run_layout(dir)?;
+    let (protagonists, adversaries) = run_models(dir)?;
     let mut agents = vec![];
+    for (name, stem) in protagonists {
+        agents.push((name, Agent::Net(Box::new(load(&stem)?))));
+    }
     let mut opponents = vec![
         ("clean".to_string(), Opponent::Clean),
         ("procedural".to_string(), Opponent::Procedural),
     ];
+    for (name, stem) in adversaries {
+        opponents.push((name, Opponent::Adversary(Box::new(load(&stem)?))));
+    }
+    agents.push(("PyWake".into(), Agent::PyWake));
+    agents.push(("Greedy".into(), Agent::Greedy));
+    evaluate(&layout, &agents, &opponents)
+}
+
+/// Models by name (`P3`, `A3`) and file stem.
+pub type NamedModels = Vec<(String, PathBuf)>;
+
+/// A run's trained models in gauntlet order, as (name, file stem): the protagonists
+/// `P0, P1, …` (up to the first missing one) and the adversaries `A<n>` beside them; an error
+/// naming the directory when it holds none. The gauntlet's rows and columns besides these are
+/// PyWake and Greedy, clean and procedural.
+pub fn run_models(dir: &Path) -> Result<(NamedModels, NamedModels)> {
+    let (mut protagonists, mut adversaries) = (vec![], vec![]);
     for n in 0.. {
         let p = model_stem(dir, 'P', n);
         if !p.with_extension("json").is_file() {
             break;
         }
-        agents.push((format!("P{n}"), Agent::Net(Box::new(load(&p)?))));
+        protagonists.push((format!("P{n}"), p));
         let a = model_stem(dir, 'A', n);
         if a.with_extension("json").is_file() {
-            opponents.push((format!("A{n}"), Opponent::Adversary(Box::new(load(&a)?))));
+            adversaries.push((format!("A{n}"), a));
         }
     }
     anyhow::ensure!(
-        !agents.is_empty(),
+        !protagonists.is_empty(),
         "{} holds no trained models (expected {}): run `windarena train --out {}` first",
         dir.display(),
         model_stem(dir, 'P', 0).with_extension("json").display(),
         dir.display()
     );
-    agents.push(("PyWake".into(), Agent::PyWake));
-    agents.push(("Greedy".into(), Agent::Greedy));
-    evaluate(&layout, &agents, &opponents)
+    Ok((protagonists, adversaries))
 }
