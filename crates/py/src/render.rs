@@ -27,13 +27,7 @@ pub fn flow_rgb(farm: &DwmFarm, mpp: f64) -> (usize, usize, Vec<u8>) {
     let nx = (((x1 - x0) / mpp) as usize).clamp(50, 2000);
     let ny = (((y1 - y0) / mpp) as usize).clamp(30, 2000);
     let field = FlowField::sample(farm, (x0, x1), (y0, y1), nx, ny);
-    let u_max = field.u.iter().cloned().fold(f64::MIN, f64::max);
-    let u_min = field
-        .u
-        .iter()
-        .cloned()
-        .fold(f64::MAX, f64::min)
-        .min(u_max - 1e-9);
+    let (u_min, u_max) = field.u_range();
     let mut px = vec![0u8; nx * ny * 3];
     for row in 0..ny {
         let iy = ny - 1 - row;

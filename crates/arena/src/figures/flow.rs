@@ -20,13 +20,7 @@ pub fn draw_flow_field(field: &FlowField, title: &str, path: &Path) -> Result<()
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE)?;
     let (main, bar) = root.split_horizontally(plot_w + 120);
-    let u_max = field.u.iter().cloned().fold(f64::MIN, f64::max);
-    let u_min = field
-        .u
-        .iter()
-        .cloned()
-        .fold(f64::MAX, f64::min)
-        .min(u_max - 1e-9);
+    let (u_min, u_max) = field.u_range();
     let scale = |u: f64| (u - u_min) / (u_max - u_min);
 
     let mut chart = ChartBuilder::on(&main)

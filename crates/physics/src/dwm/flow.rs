@@ -23,6 +23,19 @@ pub struct FlowField {
 }
 
 impl FlowField {
+    /// The smallest and largest sampled u (m/s), the smallest kept below the largest so that
+    /// a colour scale over them never divides by zero (a field without wakes is uniform).
+    pub fn u_range(&self) -> (f64, f64) {
+        let u_max = self.u.iter().cloned().fold(f64::MIN, f64::max);
+        let u_min = self
+            .u
+            .iter()
+            .cloned()
+            .fold(f64::MAX, f64::min)
+            .min(u_max - 1e-9);
+        (u_min, u_max)
+    }
+
     /// Sample `farm` on an `nx` × `ny` grid spanning `[x0, x1] × [y0, y1]` (m, wind frame).
     /// All wakes are summed. The farm itself is left untouched (sampling marches particle
     /// profiles lazily, so it works on a copy). Build the farm with `all_wakes = true` to see
@@ -116,5 +129,28 @@ mod tests {
                 "u {u} at ({x}, {y})"
             );
         }
+    }
+
+    #[test]
+    fn u_range_spans_the_field_and_is_never_empty() {
+        let farm = DwmFarm::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            6.5,
+            270.0,
+            DwmConfig::default(),
+        )
+        .unwrap();
+        // Upstream of every rotor the field is uniform: the range stays open.
+        let f = FlowField::sample(&farm, (-400.0, -200.0), (-50.0, 50.0), 5, 3);
+        let (lo, hi) = f.u_range();
+        assert_eq!(hi, 6.5);
+        assert!(lo < hi && hi - lo < 1e-8);
+        let mut farm = farm;
+        farm.run(400.0);
+        let f = FlowField::sample(&farm, (-100.0, 900.0), (-200.0, 200.0), 21, 11);
+        let (lo, hi) = f.u_range();
+        assert!(f.u.iter().all(|&u| lo <= u && u <= hi));
+        assert!(f.u.contains(&lo) && f.u.contains(&hi));
     }
 }
