@@ -209,22 +209,19 @@ fn paper_quick_writes_every_output_consistently() {
     }
 }
 
+/// `paper --quick --methods ssp,self-play --exploit-steps 0 --out OUT`.
+fn paper_ssp_and_self_play(out: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(["paper", "--quick", "--methods", "ssp,self-play"])
+        .args(["--exploit-steps", "0", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn paper_quick_trains_only_the_methods_asked_for() {
     let out = std::env::temp_dir().join(format!("windarena-paper-m-{}", std::process::id()));
-    let run = Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args([
-            "paper",
-            "--quick",
-            "--methods",
-            "ssp,self-play",
-            "--exploit-steps",
-            "0",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let run = paper_ssp_and_self_play(&out);
     assert!(
         run.status.success(),
         "{}",
@@ -264,18 +261,7 @@ fn paper_quick_trains_only_the_methods_asked_for() {
     // trained nothing and leaves the replicate's totals and results as they were.
     let train_s = manifest["replicates"][0]["train_wall_s"].clone();
     let before = std::fs::read_to_string(out.join("replicates.csv")).unwrap();
-    let rerun = Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args([
-            "paper",
-            "--quick",
-            "--methods",
-            "ssp,self-play",
-            "--exploit-steps",
-            "0",
-        ])
-        .args(["--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let rerun = paper_ssp_and_self_play(&out);
     assert!(
         rerun.status.success(),
         "{}",
