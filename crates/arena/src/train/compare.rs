@@ -119,7 +119,7 @@ impl Comparison {
 }
 
 /// Compare the runs in `dirs` (each a `windarena train` directory; its gauntlet is computed
-/// when `gauntlet.csv` is not there yet, and written).
+/// afresh and written to its `gauntlet.csv`).
 pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
     anyhow::ensure!(!dirs.is_empty(), "give at least one run directory");
     let mut runs = vec![];
