@@ -3,8 +3,10 @@
 //! SE ≥ 0, Greedy's gain is 0; the headline rows are the comparison's worst cases and the best
 //! responses stored in the runs).
 
+mod common;
+
+use common::{ok, windarena};
 use std::collections::HashMap;
-use std::process::Command;
 
 fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -23,15 +25,12 @@ fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
 #[test]
 fn paper_quick_writes_every_output_consistently() {
     let out = std::env::temp_dir().join(format!("windarena-paper-{}", std::process::id()));
-    let run = Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(["paper", "--quick", "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    ok(&windarena(&[
+        "paper",
+        "--quick",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
     for f in [
         "summary.md",
         "manifest.json",
@@ -174,16 +173,15 @@ fn paper_quick_writes_every_output_consistently() {
     }
     let row = &read_csv(&sp.join("exploit.csv"))[0];
     let p = &row["protagonist"];
-    let run = Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(["exploit", alone.to_str().unwrap(), "--protagonist", p])
-        .args(["--steps", &exploit_steps.to_string()])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let steps = exploit_steps.to_string();
+    ok(&windarena(&[
+        "exploit",
+        alone.to_str().unwrap(),
+        "--protagonist",
+        p,
+        "--steps",
+        &steps,
+    ]));
     let br = |d: &std::path::Path| {
         std::fs::read(d.join("exploit").join(format!("BR-{p}.safetensors"))).unwrap()
     };
@@ -211,22 +209,22 @@ fn paper_quick_writes_every_output_consistently() {
 
 /// `paper --quick --methods ssp,self-play --exploit-steps 0 --out OUT`.
 fn paper_ssp_and_self_play(out: &std::path::Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args(["paper", "--quick", "--methods", "ssp,self-play"])
-        .args(["--exploit-steps", "0", "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap()
+    windarena(&[
+        "paper",
+        "--quick",
+        "--methods",
+        "ssp,self-play",
+        "--exploit-steps",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ])
 }
 
 #[test]
 fn paper_quick_trains_only_the_methods_asked_for() {
     let out = std::env::temp_dir().join(format!("windarena-paper-m-{}", std::process::id()));
-    let run = paper_ssp_and_self_play(&out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    ok(&paper_ssp_and_self_play(&out));
     // SSP trains its own generation 0 when Arms Race is not there to share it.
     for m in ["ssp", "self-play"] {
         assert!(out.join(m).join("models").join("P0.safetensors").is_file());
@@ -261,12 +259,7 @@ fn paper_quick_trains_only_the_methods_asked_for() {
     // trained nothing and leaves the replicate's totals and results as they were.
     let train_s = manifest["replicates"][0]["train_wall_s"].clone();
     let before = std::fs::read_to_string(out.join("replicates.csv")).unwrap();
-    let rerun = paper_ssp_and_self_play(&out);
-    assert!(
-        rerun.status.success(),
-        "{}",
-        String::from_utf8_lossy(&rerun.stderr)
-    );
+    ok(&paper_ssp_and_self_play(&out));
     let timing: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
     let sessions = timing["sessions"].as_array().unwrap();
@@ -286,17 +279,14 @@ fn paper_quick_trains_only_the_methods_asked_for() {
     assert!(md.contains("Wall time per replicate"), "{md}");
     std::fs::remove_dir_all(&out).ok();
 
-    let bad = Command::new(env!("CARGO_BIN_EXE_windarena"))
-        .args([
-            "paper",
-            "--quick",
-            "--methods",
-            "ssp,evolution",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let bad = windarena(&[
+        "paper",
+        "--quick",
+        "--methods",
+        "ssp,evolution",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--methods"));
     assert!(!out.exists(), "a bad argument writes nothing");
