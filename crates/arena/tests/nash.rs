@@ -4,6 +4,8 @@
 //! gets its cells evaluated again, a resumed run gives the same models and records, and the
 //! thread count changes nothing.
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
@@ -24,24 +26,8 @@ fn windarena(args: &[&str], threads: Option<usize>) -> std::process::Output {
 }
 
 fn train(dir: &Path, threads: Option<usize>) -> String {
-    let d = dir.to_str().unwrap();
-    let args = [
-        "train",
-        "--method",
-        "nash",
-        "--generations",
-        "3",
-        "--steps",
-        "1024",
-        "--n-envs",
-        "2",
-        "--n-steps",
-        "512",
-        "--seed",
-        "5",
-        "--out",
-        d,
-    ];
+    let args = common::train_args("nash", 3, 1024, "5", dir);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
     String::from_utf8_lossy(&windarena(&args, threads).stderr).into_owned()
 }
 

@@ -2,31 +2,14 @@
 //! uninterrupted run (training is deterministic for a seed, so an interrupted model is simply
 //! trained again; the Nash zoo's meta-game records too); a corrupt or truncated model is reported, never loaded.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 fn train_args(method: &str, out: &Path) -> Vec<String> {
-    [
-        "train",
-        "--method",
-        method,
-        "--generations",
-        "2",
-        "--steps",
-        "4096",
-        "--n-envs",
-        "2",
-        "--n-steps",
-        "512",
-        "--seed",
-        "11",
-        "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([out.to_str().unwrap().to_string()])
-    .collect()
+    common::train_args(method, 2, 4096, "11", out)
 }
 
 fn run(args: &[String]) -> std::process::Output {

@@ -3,37 +3,14 @@
 
 mod common;
 
-use common::windarena;
+use common::{ok, train_tiny, windarena};
 
 #[test]
 fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     let root = std::env::temp_dir().join(format!("windarena-train-{}", std::process::id()));
     for method in ["arms-race", "ssp", "self-play", "nash"] {
         let dir = root.join(method);
-        let d = dir.to_str().unwrap();
-        let args = [
-            "train",
-            "--method",
-            method,
-            "--generations",
-            "2",
-            "--steps",
-            "1024",
-            "--n-envs",
-            "2",
-            "--n-steps",
-            "512",
-            "--seed",
-            "7",
-            "--out",
-            d,
-        ];
-        let out = windarena(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        ok(&train_tiny(method, "7", &dir));
         for m in ["P0", "A0", "P1", "A1"] {
             for ext in ["json", "safetensors"] {
                 assert!(
@@ -52,8 +29,8 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
             .unwrap()
             .modified()
             .unwrap();
-        let out = windarena(&args);
-        assert!(out.status.success());
+        let out = train_tiny(method, "7", &dir);
+        ok(&out);
         assert!(!String::from_utf8_lossy(&out.stderr).contains("protagonist P"));
         let after = std::fs::metadata(dir.join("models/P1.safetensors"))
             .unwrap()

@@ -21,17 +21,24 @@ pub fn ok(out: &Output) {
     );
 }
 
-/// `windarena train` of `method` on a tiny budget (2 generations, one 2 × 512 rollout per
-/// model) with run seed `seed` into `dir`.
-pub fn train_tiny(method: &str, seed: &str, dir: &Path) -> Output {
-    windarena(&[
+/// The arguments of `windarena train` of `method` for `generations` generations of `steps`
+/// steps per model, in 2 environments × 512-step rollouts, with run seed `seed`, into `out`.
+pub fn train_args(
+    method: &str,
+    generations: u32,
+    steps: u32,
+    seed: &str,
+    out: &Path,
+) -> Vec<String> {
+    let (generations, steps) = (generations.to_string(), steps.to_string());
+    [
         "train",
         "--method",
         method,
         "--generations",
-        "2",
+        &generations,
         "--steps",
-        "1024",
+        &steps,
         "--n-envs",
         "2",
         "--n-steps",
@@ -39,6 +46,15 @@ pub fn train_tiny(method: &str, seed: &str, dir: &Path) -> Output {
         "--seed",
         seed,
         "--out",
-        dir.to_str().expect("a UTF-8 path"),
-    ])
+        out.to_str().expect("a UTF-8 path"),
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// `windarena train` of `method` on a tiny budget (2 generations, one 2 × 512 rollout per
+/// model) with run seed `seed` into `dir`.
+pub fn train_tiny(method: &str, seed: &str, dir: &Path) -> Output {
+    let args = train_args(method, 2, 1024, seed, dir);
+    windarena(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
