@@ -23,18 +23,24 @@ const LANCZOS_COEFFS: [f64; 9] = [
     1.505_632_735_149_311_6e-7,
 ];
 
+/// The Lanczos approximation's pieces for x ≥ 0.5: (x − 1, t = x − 1 + g + ½, the series),
+/// shared by [`gamma`] and [`ln_gamma`].
+fn lanczos(x: f64) -> (f64, f64, f64) {
+    let x = x - 1.0;
+    let mut a = LANCZOS_COEFFS[0];
+    for (i, c) in LANCZOS_COEFFS.iter().enumerate().skip(1) {
+        a += c / (x + i as f64);
+    }
+    (x, x + LANCZOS_G + 0.5, a)
+}
+
 /// ln Γ(x) for x > 0: the same series in log form, which does not overflow for large x
 /// (the Student-t quantiles of `windarena`'s statistics need it at many degrees of freedom).
 pub fn ln_gamma(x: f64) -> f64 {
     if x < 0.5 {
         (PI / (PI * x).sin()).ln() - ln_gamma(1.0 - x)
     } else {
-        let x = x - 1.0;
-        let mut a = LANCZOS_COEFFS[0];
-        for (i, c) in LANCZOS_COEFFS.iter().enumerate().skip(1) {
-            a += c / (x + i as f64);
-        }
-        let t = x + LANCZOS_G + 0.5;
+        let (x, t, a) = lanczos(x);
         0.5 * (2.0 * PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
     }
 }
@@ -44,12 +50,7 @@ pub fn gamma(x: f64) -> f64 {
     if x < 0.5 {
         PI / ((PI * x).sin() * gamma(1.0 - x))
     } else {
-        let x = x - 1.0;
-        let mut a = LANCZOS_COEFFS[0];
-        for (i, c) in LANCZOS_COEFFS.iter().enumerate().skip(1) {
-            a += c / (x + i as f64);
-        }
-        let t = x + LANCZOS_G + 0.5;
+        let (x, t, a) = lanczos(x);
         (2.0 * PI).sqrt() * t.powf(x + 0.5) * (-t).exp() * a
     }
 }
