@@ -209,21 +209,27 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
     for (k, r) in trained {
         c.best_response[targets[k].0] = Some(r?);
     }
+    let mut dirs: Vec<&PathBuf> = vec![];
     for (k, (row, dir, n)) in targets.iter().enumerate() {
-        let src = &targets[owner[k]].1;
-        if owner[k] != k && src != dir {
-            std::fs::create_dir_all(dir.join("exploit"))?;
-            for f in [
-                format!("BR-P{n}.json"),
-                format!("BR-P{n}.safetensors"),
-                format!("P{n}.json"),
-            ] {
-                std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
-            }
-        }
+        let (o_row, src, _) = &targets[owner[k]];
         if owner[k] != k {
-            c.best_response[*row] = c.best_response[targets[owner[k]].0].clone();
+            if src != dir {
+                std::fs::create_dir_all(dir.join("exploit"))?;
+                for f in [
+                    format!("BR-P{n}.json"),
+                    format!("BR-P{n}.safetensors"),
+                    format!("P{n}.json"),
+                ] {
+                    std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
+                }
+            }
+            c.best_response[*row] = c.best_response[*o_row].clone();
         }
+        if !dirs.contains(&dir) {
+            dirs.push(dir);
+        }
+    }
+    for dir in dirs {
         exploit::write_table(dir)?;
     }
     Ok(())

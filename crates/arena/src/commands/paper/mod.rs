@@ -154,11 +154,8 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     });
     let k_seeds = args.seeds;
     let methods = dedup_methods(&args.methods);
-    let names = methods
-        .iter()
-        .map(|m| m.name())
-        .collect::<Vec<_>>()
-        .join(", ");
+    let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+    let names = method_names.join(", ");
     eprintln!(
         "[4/5] co-training: {k_seeds} replicate(s) in sequence, each {names} concurrently, {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])"
     );
@@ -176,7 +173,6 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let (mut train_wall, mut report_wall) = (0.0, 0.0);
     for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
-        let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
         let files_before = timing::trained_files(&dir, &method_names);
         let t_train = Instant::now();
         let runs = train_replicate(&base, &methods, k, k_seeds, out)?;
@@ -201,7 +197,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         }
         train_wall += train_k;
         report_wall += report_k;
-        let t = timing::record(
+        timings.push(timing::record(
             &dir,
             timing::Session {
                 train_wall_s: train_k,
@@ -209,12 +205,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
                 resumed: files_before > 0,
                 reused_all: timing::trained_files(&dir, &method_names) == files_before,
             },
-        )?;
-        timings.push(json!({
-            "replicate": k, "seed": replicate_seed(args.seed, k),
-            "train_wall_s": t.train_wall_s(), "report_wall_s": t.report_wall_s(),
-            "uninterrupted": t.uninterrupted(), "sessions": t.sessions,
-        }));
+        )?);
         reports.push(r);
     }
     let seeds: Vec<u64> = (0..k_seeds).map(|k| replicate_seed(args.seed, k)).collect();
@@ -262,19 +253,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
     writeln!(md, "|---|---|---|---|---|")?;
-    for t in &timings {
+    for (k, (t, seed)) in timings.iter().zip(&seeds).enumerate() {
         writeln!(
             md,
-            "| {} | {} | {:.0} | {:.0} | {} |",
-            t["replicate"],
-            t["seed"],
-            t["train_wall_s"].as_f64().unwrap_or(f64::NAN),
-            t["report_wall_s"].as_f64().unwrap_or(f64::NAN),
-            if t["uninterrupted"] == true {
-                "yes"
-            } else {
-                "no"
-            }
+            "| {k} | {seed} | {:.0} | {:.0} | {} |",
+            t.train_wall_s(),
+            t.report_wall_s(),
+            if t.uninterrupted() { "yes" } else { "no" }
         )?;
     }
     md.push('\n');
@@ -286,13 +271,25 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
     md.push_str(&reps.markdown());
     std::fs::write(out.join("summary.md"), &md)?;
+    let replicate_timings: Vec<_> = timings
+        .iter()
+        .zip(&seeds)
+        .enumerate()
+        .map(|(k, (t, seed))| {
+            json!({
+                "replicate": k, "seed": seed, "train_wall_s": t.train_wall_s(),
+                "report_wall_s": t.report_wall_s(), "uninterrupted": t.uninterrupted(),
+                "sessions": t.sessions,
+            })
+        })
+        .collect();
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds, "seed": args.seed,
         "replicate_seeds": seeds, "exploit_steps": exploit_steps,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "methods": methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
-        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": timings, "wall_s": t_start.elapsed().as_secs_f64(),
+        "methods": method_names,
+        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
