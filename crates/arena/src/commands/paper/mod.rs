@@ -173,10 +173,11 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let (mut train_wall, mut report_wall) = (0.0, 0.0);
     for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
-        let files_before = timing::trained_files(&dir, &method_names);
+        let clock = timing::Clock::start(&dir, &method_names);
         let t_train = Instant::now();
         let runs = train_replicate(&base, &methods, k, k_seeds, out)?;
         let train_k = t_train.elapsed().as_secs_f64();
+        clock.reporting();
         eprintln!(
             "[5/5] replicate {}/{k_seeds}: gauntlets, best responses ({exploit_steps} steps each) and comparison in {}",
             k + 1,
@@ -197,15 +198,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         }
         train_wall += train_k;
         report_wall += report_k;
-        timings.push(timing::record(
-            &dir,
-            timing::Session {
-                train_wall_s: train_k,
-                report_wall_s: report_k,
-                resumed: files_before > 0,
-                reused_all: timing::trained_files(&dir, &method_names) == files_before,
-            },
-        )?);
+        timings.push(clock.finish()?);
         reports.push(r);
     }
     let seeds: Vec<u64> = (0..k_seeds).map(|k| replicate_seed(args.seed, k)).collect();
