@@ -174,18 +174,14 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
         let clock = timing::Clock::start(&dir, &method_names);
-        let t_train = Instant::now();
         let runs = train_replicate(&base, &methods, k, k_seeds, out)?;
-        let train_k = t_train.elapsed().as_secs_f64();
         clock.reporting();
         eprintln!(
             "[5/5] replicate {}/{k_seeds}: gauntlets, best responses ({exploit_steps} steps each) and comparison in {}",
             k + 1,
             dir.display()
         );
-        let t_report = Instant::now();
         let r = super::report::report_runs(&dir, &runs, Some(exploit_steps))?;
-        let report_k = t_report.elapsed().as_secs_f64();
         if k_seeds > 1 {
             std::fs::write(
                 dir.join("report.md"),
@@ -196,9 +192,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
                 ),
             )?;
         }
-        train_wall += train_k;
-        report_wall += report_k;
-        timings.push(clock.finish()?);
+        let t = clock.finish()?;
+        // This invocation's session is the last one the clock appended.
+        if let Some(now) = t.sessions.last() {
+            train_wall += now.train_wall_s;
+            report_wall += now.report_wall_s;
+        }
+        timings.push(t);
         reports.push(r);
     }
     let seeds: Vec<u64> = (0..k_seeds).map(|k| replicate_seed(args.seed, k)).collect();

@@ -108,12 +108,11 @@ struct Live {
 impl Live {
     fn session(&self, finished: bool) -> Session {
         let now = Instant::now();
-        let names: Vec<&str> = self.methods.iter().map(String::as_str).collect();
         Session {
             train_wall_s: (self.report_started.unwrap_or(now) - self.started).as_secs_f64(),
             report_wall_s: self.report_started.map_or(0.0, |r| (now - r).as_secs_f64()),
             resumed: self.files_before > 0,
-            reused_all: trained_files(&self.dir, &names) == self.files_before,
+            reused_all: trained_files(&self.dir, &self.methods) == self.files_before,
             finished,
             note: None,
         }
@@ -207,10 +206,10 @@ impl Drop for Clock {
 /// Files under the replicate's run directories that training and best responses write
 /// (`<method>/models/*`, `<method>/exploit/*`): compared before and after a session to tell
 /// whether it trained anything.
-fn trained_files(dir: &Path, methods: &[&str]) -> usize {
+fn trained_files<S: AsRef<str>>(dir: &Path, methods: &[S]) -> usize {
     methods
         .iter()
-        .flat_map(|m| ["models", "exploit"].map(|sub| dir.join(m).join(sub)))
+        .flat_map(|m| ["models", "exploit"].map(|sub| dir.join(m.as_ref()).join(sub)))
         .filter_map(|d| std::fs::read_dir(d).ok())
         .map(|d| d.count())
         .sum()
