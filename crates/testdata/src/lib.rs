@@ -1,18 +1,15 @@
-//! The Python original's reference data (`shared/reference/data/`, README there), for the
-//! workspace's tests. `shared/` sits beside the repository, in development and in CI.
+//! The Python original's reference data (`crates/testdata/data/`, its README says what produced
+//! each file, with which versions), for the workspace's tests. Everything lives in the
+//! repository: a clone needs nothing beside it.
 
 use std::collections::HashMap;
 
-/// Path of a file in `shared/reference/data/`; `shared/` sits beside the repository.
+/// Path of a file in this crate's `data/` folder.
 pub fn data_path(name: &str) -> String {
-    // This crate lives at crates/testdata, so shared/ is three levels up.
-    let path = format!(
-        "{}/../../../shared/reference/data/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    );
+    let path = format!("{}/data/{name}", env!("CARGO_MANIFEST_DIR"));
     assert!(
         std::path::Path::new(&path).is_file(),
-        "reference file {path} is missing: clone the repository with `shared/` beside it"
+        "reference file {path} is missing from the repository"
     );
     path
 }
