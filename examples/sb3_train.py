@@ -4,11 +4,12 @@
     python examples/sb3_train.py --steps 20480 [--n-envs 1] [--noise procedural] [--out runs/sb3] [--eval]
     python examples/sb3_train.py --n-envs 6 --rust-vec    # 6 copies stepped on Rust threads
 
-The set-up of the Python original's timing (shared/reference/timings.md: SB3 PPO, 1 env,
-n_steps 512, batch 64, 5.3 env steps/s) with the paper's PPO settings (DESIGN §1: 2 x 128
-tanh MLPs, lr 3e-4, 10 epochs, gamma 0.99, GAE 0.95, clip 0.2, entropy 0.01) on windarena's
-environment (paper defaults, procedural noise). Prints env steps/s including updates, then
-evaluates the trained policy deterministically on the five standard inflows (power gain G).
+The set-up of the Python original's timing (docs/performance.md#the-python-original: SB3
+PPO, 1 env, n_steps 512, batch 64, 5.3 env steps/s) with the paper's PPO settings
+(docs/decisions.md#ppo: 2 x 128 tanh MLPs, lr 3e-4, 10 epochs, gamma 0.99, GAE 0.95, clip 0.2,
+entropy 0.01) on windarena's environment (paper defaults, procedural noise). Prints env
+steps/s including updates, then evaluates the trained policy deterministically on the five
+standard inflows (power gain G).
 """
 
 import argparse

@@ -1,4 +1,5 @@
-//! windarena's experiments, evaluation, reports and command line (DESIGN §2 `arena`).
+//! windarena's experiments, evaluation, reports and command line (`arena` in
+//! docs/architecture.md#crates).
 
 pub mod cli;
 pub mod commands;

@@ -1,6 +1,6 @@
-//! Throughput measurements of the environment for `windarena bench` (DESIGN §4:
-//! `env_step_us`, and vectorised throughput). All on the paper's 2-turbine farm with
-//! procedural noise and the paper's inflow ranges, seed 0; timings are medians of batches.
+//! Throughput measurements of the environment for `windarena bench` (docs/performance.md#targets:
+//! `env_step_us`, and vectorised throughput). All on the paper's 2-turbine farm with procedural
+//! noise and the paper's inflow ranges, seed 0; timings are medians of batches.
 
 use crate::error_models::Procedural;
 use crate::farm_env::{EnvConfig, FarmEnv};

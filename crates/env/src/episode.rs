@@ -1,11 +1,11 @@
-//! Running whole episodes and scoring them (DESIGN §1 "evaluation"): the five standard
+//! Running whole episodes and scoring them (docs/decisions.md#evaluation): the five standard
 //! inflows, and the power gain G = mean(P_agent)/mean(P_base) − 1 over an episode's steps.
 
 use crate::experts::Expert;
 use crate::farm_env::{EnvError, Environment, StepInfo};
 use crate::policy::Policy;
 
-/// The five standard evaluation inflows (ws m/s, wd °), DESIGN §1.
+/// The five standard evaluation inflows (ws m/s, wd °), docs/decisions.md#evaluation.
 pub const STANDARD_INFLOWS: [(f64, f64); 5] = [
     (6.1, 267.5),
     (6.3, 272.5),

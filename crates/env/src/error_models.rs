@@ -1,15 +1,17 @@
-//! Sensor error models (DESIGN §1 "sensing", "procedural noise", "yaw sensor", "adversary";
-//! the paper's Table 1 for the bounds).
+//! Sensor error models (docs/decisions.md#the-defaults-the-paper-as-intended: "sensing",
+//! "procedural noise", "yaw sensor", "adversary"; the paper's Table 1 for the bounds).
 //!
 //! An [`ErrorModel`] sits between the true readings of an agent step and what the sensors
 //! report. It corrupts each reading once, when it is taken ([`ErrorModel::corrupt`]); the
 //! environment keeps the sensed readings in its history, so the past is never re-noised
-//! (unlike WindGym, framework-spec D4/D20).
+//! (unlike WindGym, docs/decisions.md#d4-one-bias-per-observation-entry,
+//! docs/decisions.md#d20-the-current-bias-rewrites-the-history).
 //!
 //! For every model the yaw sensor is confounded with the wind-direction error of the same
 //! turbine: γ̂ = γ + ε_γ − ε_θ, with ε_θ the full wd error of that reading (the yaw is measured
-//! relative to the sensed wind direction; DESIGN §1 "yaw sensor", not WindGym's bias-only D5).
-//! Sensed wind directions are wrapped into [0°, 360°).
+//! relative to the sensed wind direction; docs/decisions.md#yaw-sensor, not WindGym's bias-only
+//! docs/decisions.md#d5-yaw-confounded-by-the-bias-only). Sensed wind directions are wrapped into
+//! [0°, 360°).
 
 use crate::config::ConfigError;
 use crate::observation::{Reading, Signal, N_SIGNALS};
@@ -35,7 +37,8 @@ pub struct SignalError {
 }
 
 /// Error bounds of all four signals and the adversary's settings; the defaults are the paper's
-/// Table 1 (DESIGN §1): ws σ 0.5 m/s b 4 m/s; wd σ 2° b 10°; yaw b 20°; power b 0.5 MW.
+/// Table 1 (docs/decisions.md#procedural-noise): ws σ 0.5 m/s b 4 m/s; wd σ 2° b 10°; yaw b 20°;
+/// power b 0.5 MW.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ErrorConfig {
@@ -221,8 +224,9 @@ impl ErrorModel for Clean {
     }
 }
 
-/// The paper's procedural noise x̂ = x + N(0, σ) + β (DESIGN §1): per sensor (turbine × signal)
-/// one bias β ~ U[−b, b] drawn at reset, plus white noise N(0, σ) drawn for every reading.
+/// The paper's procedural noise x̂ = x + N(0, σ) + β (docs/decisions.md#procedural-noise): per
+/// sensor (turbine × signal) one bias β ~ U[−b, b] drawn at reset, plus white noise N(0, σ) drawn
+/// for every reading.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Procedural {
     sigma: Reading,
@@ -290,10 +294,11 @@ impl ErrorModel for Procedural {
     }
 }
 
-/// The adversary's error state (DESIGN §1 "adversary"): one error per turbine × signal, zero at
-/// reset, moved by the action Δε ∈ [−1, 1] (one per turbine × signal, in the order
-/// `[T0 ws, T0 wd, T0 yaw, T0 power, T1 ws, …]`) by Δε·f·b per step (f = 0.1) and clipped to
-/// ±b. Every live signal acts, power included (not WindGym's dead power dimension, D3).
+/// The adversary's error state (docs/decisions.md#adversary): one error per turbine × signal, zero
+/// at reset, moved by the action Δε ∈ [−1, 1] (one per turbine × signal, in the order
+/// `[T0 ws, T0 wd, T0 yaw, T0 power, T1 ws, …]`) by Δε·f·b per step (f = 0.1) and clipped to ±b.
+/// Every live signal acts, power included (not WindGym's dead power dimension,
+/// docs/decisions.md#d3-the-power-error-is-never-applied).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Adversarial {
     bound: Reading,
@@ -390,8 +395,8 @@ impl ErrorModel for Adversarial {
 
 /// An [`Adversarial`] error state driven by a frozen adversary [`Policy`]: at every step of
 /// the episode the policy sees the clean observation and its action moves the error state
-/// before that step's reading is corrupted (DESIGN §1: "sees the true state, acts on the
-/// reading of the same step"; the sequential order of [`crate::two_player`]).
+/// before that step's reading is corrupted (docs/decisions.md#adversary: "sees the true state, acts
+/// on the reading of the same step"; the sequential order of [`crate::two_player`]).
 pub struct PolicyAdversary<P> {
     errors: Adversarial,
     policy: P,
@@ -437,10 +442,10 @@ impl<P: Policy> ErrorModel for PolicyAdversary<P> {
 }
 
 /// A pool of error models with one drawn per episode: uniformly (Synthetic Self-Play's
-/// opponent, DESIGN §1 "Arms Race / SSP") or by given weights (the Nash-weighted zoo, whose
-/// weights are a meta-game's equilibrium mixture). The draw uses the stream the environment
-/// passes to [`ErrorModel::reset`], so it is derived from the env seed; a model of weight 0 is
-/// never drawn.
+/// opponent, docs/decisions.md#arms-race-and-ssp) or by given weights (the Nash-weighted zoo, whose
+/// weights are a meta-game's equilibrium mixture). The draw uses the stream the environment passes
+/// to [`ErrorModel::reset`], so it is derived from the env seed; a model of weight 0 is never
+/// drawn.
 pub struct Zoo {
     models: Vec<Box<dyn ErrorModel>>,
     weights: Option<(Vec<f64>, WeightedIndex<f64>)>,

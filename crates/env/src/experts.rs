@@ -1,6 +1,6 @@
-//! Expert protagonists (DESIGN §1 "PyWake expert"; framework-spec §4): hand-made controllers
-//! that read the step's sensed readings and the true yaw of their own actuators from the
-//! [`StepInfo`] and return an action.
+//! Expert protagonists (docs/decisions.md#pywake-expert): hand-made controllers that read the
+//! step's sensed readings and the true yaw of their own actuators from the [`StepInfo`] and return
+//! an action.
 //!
 //! Both realise a yaw setpoint the same way WindGym's "yaw" action method does: move toward it
 //! at the full rate, a = clip((γ* − γ)/Δγ_max, −1, 1), with γ the true current yaw misalignment
@@ -57,14 +57,14 @@ impl Expert for Greedy {
 /// Relative wake deficit below which a turbine counts as free-stream (front row).
 const FRONT_ROW_DEFICIT: f64 = 0.01;
 
-/// The PyWake-style expert (DESIGN §1): every agent step it estimates the free-stream inflow
-/// from the *sensed* readings of the front-row turbines — those not waked by any other turbine
-/// for the sensed wind direction (steady-state deficit under 1 % at zero yaw) — with the
-/// arithmetic mean for ws and the circular mean for wd, optimises the yaw setpoints with the
-/// steady-state model (Blondel–Cathelain 2020 + Crespo-Hernández + Jimenez, linear sum,
-/// TI 0.07) and serial refine (±45°, 6 passes × 7 candidates), and turns toward them relative
-/// to the true wind direction at the full rate. Unlike WindGym it does not average the waked
-/// downstream speeds into its estimate (framework-spec D16).
+/// The PyWake-style expert (docs/decisions.md#pywake-expert): every agent step it estimates the
+/// free-stream inflow from the *sensed* readings of the front-row turbines — those not waked by any
+/// other turbine for the sensed wind direction (steady-state deficit under 1 % at zero yaw) — with
+/// the arithmetic mean for ws and the circular mean for wd, optimises the yaw setpoints with the
+/// steady-state model (Blondel–Cathelain 2020 + Crespo-Hernández + Jimenez, linear sum, TI 0.07)
+/// and serial refine (±45°, 6 passes × 7 candidates), and turns toward them relative to the true
+/// wind direction at the full rate. Unlike WindGym it does not average the waked downstream speeds
+/// into its estimate (docs/decisions.md#d16-the-pywake-agents-inflow-estimate).
 pub struct PyWakeExpert {
     farm: SteadyFarm,
     optimizer: SerialRefine,

@@ -1,5 +1,6 @@
-//! The farm-control environment with Gymnasium semantics (DESIGN §1 "time", "warm-up",
-//! "episode", "observation", "reward"; STYLE: Gymnasium's nouns).
+//! The farm-control environment with Gymnasium semantics
+//! (docs/decisions.md#the-defaults-the-paper-as-intended: "time and yaw rate", "warm-up",
+//! "episode length", "observation", "reward"; STYLE: Gymnasium's nouns).
 //!
 //! One [`FarmEnv`] is a [`TwinFarm`] (the protagonist's DWM farm and its zero-yaw baseline),
 //! the sensors of every turbine behind an [`ErrorModel`], and two histories of readings: the
@@ -18,7 +19,7 @@
 //!   episode is `truncated` and the next call must be a reset.
 //!
 //! Step `k` of an episode is the state after `k` actions (step 0: right after reset), as in
-//! the reference CSVs and `windarena simulate --csv` (DESIGN §3).
+//! the reference CSVs and `windarena simulate --csv` (docs/decisions.md#simulate-csv-columns).
 
 use crate::config::ConfigError;
 use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
@@ -59,8 +60,9 @@ impl InflowConfig {
     }
 }
 
-/// Configuration of a [`FarmEnv`]; the defaults are the paper's (DESIGN §1). TOML-friendly:
-/// every table and key is optional and unknown keys are rejected.
+/// Configuration of a [`FarmEnv`]; the defaults are the paper's
+/// (docs/decisions.md#the-defaults-the-paper-as-intended). TOML-friendly: every table and key is
+/// optional and unknown keys are rejected.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
@@ -68,9 +70,10 @@ pub struct EnvConfig {
     pub twin: TwinConfig,
     /// Inflow ranges.
     pub inflow: InflowConfig,
-    /// Agent steps per episode before truncation (DESIGN §1: 200).
+    /// Agent steps per episode before truncation (docs/decisions.md#episode-length: 200).
     pub episode_steps: usize,
-    /// Previous agent steps observed per signal, besides the current one (DESIGN §1: 10).
+    /// Previous agent steps observed per signal, besides the current one
+    /// (docs/decisions.md#observation: 10).
     pub history: usize,
     /// Observation scaling ranges.
     pub scale: ObservationScale,

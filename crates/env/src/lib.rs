@@ -1,8 +1,7 @@
-//! The farm-control environment of windarena (DESIGN §2 `env`): a DWM farm controlled by the
-//! protagonist and its zero-yaw baseline twin in the same inflow, the power-gain reward,
-//! sensors and their error models, the two-player protagonist/adversary step, expert agents
-//! and vectorised environments. It knows no neural network: policies enter through
-//! [`Policy`].
+//! The farm-control environment of windarena (`env` in docs/architecture.md#crates): a DWM farm
+//! controlled by the protagonist and its zero-yaw baseline twin in the same inflow, the power-gain
+//! reward, sensors and their error models, the two-player protagonist/adversary step, expert agents
+//! and vectorised environments. It knows no neural network: policies enter through [`Policy`].
 //!
 //! The path of one agent step: action → [`TwinFarm`] (both farms, 2 DWM steps) → true
 //! readings → [`ErrorModel`] (corrupts each reading once) → [`History`] → observation

@@ -1,4 +1,4 @@
-//! Sensors and the observation vector (DESIGN §1 "observation", "sensing").
+//! Sensors and the observation vector (docs/decisions.md#observation, docs/decisions.md#sensing).
 //!
 //! Each turbine has four sensors ([`Signal`]): wind speed, wind direction, yaw and power. A
 //! *reading* ([`Reading`]) is one agent step's mean of each (what the sensor reports for the
@@ -19,7 +19,7 @@
 //! current last. Each entry is scaled to [−1, 1] by [`ObservationScale`] (paper: ws/15 − 1,
 //! wd/180 − 1, yaw/45, P/1e6 − 1) and clipped.
 //!
-//! WindGym orders each group as `[m9, m9, m1, …, m8, m0]` (framework-spec §1.5, D6);
+//! WindGym orders each group as `[m9, m9, m1, …, m8, m0]` (docs/decisions.md#d6-history-order);
 //! [`windgym_order`] maps our vector to that layout so the two can be compared.
 
 use crate::config::ConfigError;
@@ -74,7 +74,7 @@ impl Signal {
     }
 }
 
-/// The physical range of each signal that maps to [−1, 1] (framework-spec §1.5).
+/// The physical range of each signal that maps to [−1, 1] (docs/decisions.md#observation).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObservationScale {
@@ -128,7 +128,8 @@ impl ObservationScale {
         }
     }
 
-    /// 2(x − lo)/(hi − lo) − 1, clipped to [−1, 1] and rounded to f32 (framework-spec §1.5).
+    /// 2(x − lo)/(hi − lo) − 1, clipped to [−1, 1] and rounded to f32
+    /// (docs/decisions.md#observation).
     pub fn scale(&self, signal: Signal, x: f64) -> f32 {
         let [lo, hi] = self.range(signal);
         (2.0 * (x - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0) as f32
@@ -159,8 +160,9 @@ pub fn observation_index(history: usize, turbine: usize, signal: Signal, age: us
 
 /// Re-order our observation (chronological groups, `history` = 10) into WindGym's layout, whose
 /// group for each (turbine, signal) is `[m9, m9, m1, …, m8, m0]` with `m9` the newest of its
-/// 10-entry deque (framework-spec §1.5): WindGym's slot 0 and 1 hold age 0, slot k + 1 (k = 1…8)
-/// age 9 − k, slot 10 age 9. Our oldest entry (age 10) has no place in WindGym's vector.
+/// 10-entry deque (docs/decisions.md#d6-history-order): WindGym's slot 0 and 1 hold age 0, slot
+/// k + 1 (k = 1…8) age 9 − k, slot 10 age 9. Our oldest entry (age 10) has no place in WindGym's
+/// vector.
 ///
 /// # Panics
 /// If `obs` is not an observation with a history of 10 for `n_turbines`.

@@ -1,10 +1,10 @@
-//! The one thing the environment asks of a policy (DESIGN §2: "defines the small traits a policy
-//! must satisfy; knows no neural network").
+//! The one thing the environment asks of a policy (docs/architecture.md#crates: "defines the small
+//! traits a policy must satisfy; knows no neural network").
 
 /// A deterministic map from an observation to an action, e.g. a frozen PPO actor's mean.
 ///
 /// `&mut self` lets an implementation keep scratch buffers; it must not make the action depend
-/// on anything but `obs` (frozen opponents are deterministic, DESIGN §1 "evaluation").
+/// on anything but `obs` (frozen opponents are deterministic, docs/decisions.md#evaluation).
 pub trait Policy: Send {
     /// Write the action for `obs` into `action` (its length is the action dimension).
     fn act(&mut self, obs: &[f32], action: &mut [f32]);

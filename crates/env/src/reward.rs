@@ -1,5 +1,5 @@
-//! The power-gain reward (DESIGN §1 "reward"; framework-spec §2): the ratio of the farm's
-//! and the baseline's mean power over the last few agent steps, minus one.
+//! The power-gain reward (docs/decisions.md#reward): the ratio of the farm's and the baseline's
+//! mean power over the last few agent steps, minus one.
 
 use std::collections::VecDeque;
 

@@ -1,26 +1,30 @@
-//! The controlled farm and its baseline, stepped in lock-step (DESIGN §1 "time", "warm-up",
-//! "reward"): one agent step is `dt_env / dt_sim` DWM steps of both farms; the baseline farm
-//! has the same inflow and stays at zero yaw, so the reward measures what control gained.
+//! The controlled farm and its baseline, stepped in lock-step
+//! (docs/decisions.md#the-defaults-the-paper-as-intended: "time and yaw rate", "warm-up",
+//! "reward"): one agent step is `dt_env / dt_sim` DWM steps of both farms; the baseline farm has
+//! the same inflow and stays at zero yaw, so the reward measures what control gained.
 
 use crate::reward::RewardWindow;
 use physics::dwm::{DwmConfig, DwmError, DwmFarm, TurbineState};
 use physics::{Layout, Turbine};
 use serde::{Deserialize, Serialize};
 
-/// Timing of the game (DESIGN §1 "time"): DWM step, agent step, warm-up lengths.
+/// Timing of the game (docs/decisions.md#time-and-yaw-rate): DWM step, agent step, warm-up lengths.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TwinConfig {
     /// The DWM simulator settings (dt 5 s, 1° yaw per DWM step, ±90°).
     pub dwm: DwmConfig,
-    /// Agent step (s); a whole multiple of the DWM step (DESIGN §1: 10 s).
+    /// Agent step (s); a whole multiple of the DWM step
+    /// (docs/decisions.md#time-and-yaw-rate: 10 s).
     pub dt_env_s: f64,
-    /// Spin-up length in flow-throughs of the farm before any measurement (DESIGN §1: 2).
+    /// Spin-up length in flow-throughs of the farm before any measurement
+    /// (docs/decisions.md#warm-up: 2).
     pub spin_up_flow_throughs: f64,
     /// Uncontrolled agent steps after spin-up, so that every history slot and every
-    /// reward-window entry holds a real measurement (DESIGN §1: 11 = current + 10 previous).
+    /// reward-window entry holds a real measurement (docs/decisions.md#warm-up: 11 = current + 10
+    /// previous).
     pub warm_up_steps: usize,
-    /// Reward window length in agent steps (DESIGN §1: 10).
+    /// Reward window length in agent steps (docs/decisions.md#reward: 10).
     pub reward_window: usize,
     /// Stop simulating the baseline farm once it is stationary: its inflow is constant and
     /// it never yaws, so when its powers have repeated bit for bit for longer than its
@@ -153,7 +157,7 @@ impl TwinFarm {
     }
 
     /// Spin-up: ⌈flow-throughs · L / ws⌉ seconds with L the farm's streamwise length (D for
-    /// a single turbine), as WindGym's `t_developed` (DESIGN §1 "warm-up").
+    /// a single turbine), as WindGym's `t_developed` (docs/decisions.md#warm-up).
     pub fn spin_up_s(&self) -> f64 {
         let x = self.agent.rotor_positions().iter().map(|r| r[0]);
         let len = x.clone().fold(f64::MIN, f64::max) - x.fold(f64::MAX, f64::min);
@@ -183,7 +187,8 @@ impl TwinFarm {
     }
 
     /// One agent step: each turbine may turn by `yaw_change_deg` in total, at the actuator
-    /// rate per DWM sub-step (physics-spec §1.10); the baseline farm steps alongside.
+    /// rate per DWM sub-step (docs/physics.md#dwm-yaw-actuator-and-sensing); the baseline farm
+    /// steps alongside.
     pub fn step(&mut self, yaw_change_deg: &[f64]) -> TwinStep {
         self.advance(yaw_change_deg, true)
     }

@@ -1,14 +1,14 @@
-//! The two-player game (DESIGN §1 "adversary", "reward"; issue 4 item 3): a protagonist steers
-//! yaw, an adversary moves the sensor-error state; rewards r and −r.
+//! The two-player game (docs/decisions.md#adversary, docs/decisions.md#reward; issue 4 item 3): a
+//! protagonist steers yaw, an adversary moves the sensor-error state; rewards r and −r.
 //!
 //! # Timing
 //!
-//! DESIGN §1: the adversary "sees the true state, acts on the reading of the same step". At
-//! each step t the true reading is taken and the clean observation O_t built; the adversary
-//! moves the error state from O_t; the reading is corrupted by the new state into the sensed
-//! observation Ô_t; the protagonist acts on Ô_t; both farms advance to t + 1. The error state
-//! is zero at reset and the adversary's first move corrupts step 0's reading. This *sequential*
-//! order is what [`AgainstAdversary`] (a frozen adversary, the protagonist learns),
+//! docs/decisions.md#adversary: the adversary "sees the true state, acts on the reading of the same
+//! step". At each step t the true reading is taken and the clean observation O_t built; the
+//! adversary moves the error state from O_t; the reading is corrupted by the new state into the
+//! sensed observation Ô_t; the protagonist acts on Ô_t; both farms advance to t + 1. The error
+//! state is zero at reset and the adversary's first move corrupts step 0's reading. This
+//! *sequential* order is what [`AgainstAdversary`] (a frozen adversary, the protagonist learns),
 //! [`AgainstProtagonist`] (a frozen protagonist, the adversary learns), [`AgainstZoo`] (frozen
 //! adversaries as [`crate::PolicyAdversary`]) and the split calls
 //! [`TwoPlayerFarmEnv::reset_sequential`], [`TwoPlayerFarmEnv::sense`],
@@ -19,8 +19,9 @@
 //! O_t and Ô_t; it advances the farms with the protagonist's, moves the error state with the
 //! adversary's and senses reading t + 1 with it, returning O_{t+1} and Ô_{t+1}. The adversary's
 //! move thus reaches the protagonist one reading later than in the sequential order — the
-//! one-step delay WindGym's self-play also has (framework-spec 3.8, D12), inherent to
-//! simultaneous moves. Its reset observation is clean (no adversary move before step 0).
+//! one-step delay WindGym's self-play also has (docs/decisions.md#two-player-step,
+//! docs/decisions.md#d12-self-play-budget-and-semantics), inherent to simultaneous moves. Its reset
+//! observation is clean (no adversary move before step 0).
 
 use crate::config::ConfigError;
 use crate::error_models::{Adversarial, ErrorModel, PolicyAdversary, Zoo};

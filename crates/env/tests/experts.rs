@@ -1,6 +1,6 @@
 //! Expert agents in the environment: the PyWake expert gains power at the five standard
-//! inflows (DESIGN §1); Greedy is the baseline exactly; under adversarial errors the PyWake
-//! expert can be pushed to the baseline but not below.
+//! inflows (docs/decisions.md#evaluation); Greedy is the baseline exactly; under adversarial errors
+//! the PyWake expert can be pushed to the baseline but not below.
 
 mod common;
 

@@ -403,7 +403,8 @@ fn a_snapshot_restores_the_environment_exactly() {
 #[test]
 fn a_procedural_bias_belongs_to_the_sensor_not_to_the_observation_entry() {
     // Power has no white noise: every history entry of a power sensor carries the same
-    // episodic bias (WindGym draws one per entry, framework-spec D4).
+    // episodic bias (WindGym draws one per entry,
+    // docs/decisions.md#d4-one-bias-per-observation-entry).
     let mut e = procedural_env(short(3));
     for seed in 0..4 {
         let (obs, info) = e.reset(Some(seed)).unwrap();

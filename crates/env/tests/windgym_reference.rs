@@ -1,6 +1,6 @@
-//! The environment against the Python original (`shared/reference/data/windgym_*_ws6.5_wd270*`):
-//! the same actions at the same fixed inflow give the same powers of both farms, the same
-//! reward series and — re-ordered to WindGym's history layout — the same clean observation.
+//! The environment against the Python original (`crates/testdata/data/windgym_*_ws6.5_wd270*`): the
+//! same actions at the same fixed inflow give the same powers of both farms, the same reward series
+//! and — re-ordered to WindGym's history layout — the same clean observation.
 
 mod common;
 

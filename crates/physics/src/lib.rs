@@ -4,8 +4,8 @@
 //!
 //! Everything is in SI units (m, s, m/s, W) and radians; degrees appear only where the
 //! field's conventions put them (meteorological wind direction at the API boundary).
-//! The equations and constants come from `shared/reference/physics-spec.md`; each is cited
-//! by section where it is used.
+//! The equations and constants are those of `docs/physics.md`; each is cited by its heading
+//! where it is used.
 
 pub mod dwm;
 pub mod layout;

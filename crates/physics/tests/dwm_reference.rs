@@ -48,7 +48,8 @@ fn steady_yaw_sweep_matches_within_half_a_percent() {
 
 #[test]
 fn steady_sweep_optimum_is_22_degrees() {
-    // README §4: DWM optimum at wd 270, ws 6.5 is ±22° (+49.8 %), symmetric in ±yaw.
+    // docs/physics.md#reference-runs-of-the-python-original: DWM optimum at wd 270, ws 6.5 is ±22°
+    // (+49.8 %), symmetric in ±yaw.
     let farm_power = |yaw: f64| {
         let mut f = paper_farm(6.5, 270.0);
         f.set_yaw_deg(&[yaw, 0.0]);
@@ -129,7 +130,8 @@ fn zero_action_episode_matches_step_by_step() {
 fn yaw_ramp_episode_matches_step_by_step_including_wake_arrival() {
     replay("windgym_yaw20_ws6.5_wd270.csv");
     // The downstream power starts to change 1–3 agent steps after the ramp begins and settles
-    // by step 21–22 (README §4): check the shape, not only the tolerance.
+    // by step 21–22 (docs/physics.md#reference-runs-of-the-python-original): check the shape, not
+    // only the tolerance.
     let rows = read_rows("windgym_yaw20_ws6.5_wd270.csv");
     let mut agent = paper_farm(6.5, 270.0);
     agent.run(175.0 + 100.0);

@@ -1,5 +1,6 @@
-//! Reference tests of the steady-state wake model and yaw optimiser against the Python
-//! original's outputs (`shared/reference/data/`, README §4) and physics-spec §3 C2–C4.
+//! Reference tests of the steady-state wake model and yaw optimiser against the Python original's
+//! outputs (`crates/testdata/data/`, docs/physics.md#reference-runs-of-the-python-original) and the
+//! checkpoints C2–C4 (docs/physics.md#checkpoints).
 
 use physics::steady::{Inflow, SerialRefine, SteadyFarm, SteadyWakeModel};
 use physics::{Layout, Turbine};
@@ -52,7 +53,8 @@ fn yaw_sweep_matches_pywake_at_every_row() {
 
 #[test]
 fn yaw_sweep_optimum_and_gain_per_wind_speed() {
-    // Reference README §4 (PyWake only): optimum on the 1° grid at wd 270, total at it, gain.
+    // docs/physics.md#reference-runs-of-the-python-original (steady-state sweep): optimum on the 1°
+    // grid at wd 270, total at it, gain.
     let mut farm = paper_farm();
     for (ws, opt_deg, p_opt, p0, gain) in [
         (6.0, 20.0, 364_829.28, 324_677.62, 0.1237),
@@ -120,7 +122,7 @@ fn agent_setpoints_match_for_all_nine_cases() {
 
 #[test]
 fn checkpoint_c2_aligned_at_7d() {
-    // physics-spec §3 C2: ws 6.5, TI 0.07, γ1 = 0, wd 270.
+    // docs/physics.md#c2-steady-state-aligned: ws 6.5, TI 0.07, γ1 = 0, wd 270.
     let mut farm = paper_farm();
     let total = farm
         .evaluate(&Inflow::new(6.5, 270.0), &[0.0, 0.0])
@@ -147,7 +149,7 @@ fn checkpoint_c2_aligned_at_7d() {
 
 #[test]
 fn checkpoint_c3_yawed_and_misaligned() {
-    // physics-spec §3 C3.
+    // docs/physics.md#c3-steady-state-yawed.
     let mut farm = paper_farm();
     let total = farm
         .evaluate(&Inflow::new(6.5, 270.001), &[20.0, 0.0])
@@ -183,13 +185,14 @@ fn checkpoint_c3_yawed_and_misaligned() {
         farm.ws_eff()
     );
     assert!((total - 631_150.0).abs() < 5.0, "{total}");
-    // physics-spec §2.6: at wd 273 with γ1 ≥ 10° the wake misses WT2's rotor, so no added TI.
+    // docs/physics.md#steady-state-crespo-hernandez-added-turbulence: at wd 273 with γ1 ≥ 10° the
+    // wake misses WT2's rotor, so no added TI.
     assert_eq!(farm.ti_eff()[1], 0.07);
 }
 
 #[test]
 fn checkpoint_c4_optimum_table() {
-    // physics-spec §3 C4 (the nine cases, independent of the CSV above).
+    // docs/physics.md#c4-serial-refine-optima (the nine cases, independent of the CSV above).
     let mut farm = paper_farm();
     let opt = SerialRefine::default();
     for (ws, wd, yaw0, p_opt, p0) in [

@@ -1,8 +1,9 @@
-//! Micro-benchmarks of the learner, for `windarena bench --json` (DESIGN §4).
+//! Micro-benchmarks of the learner, for `windarena bench --json` (docs/performance.md#targets).
 //!
 //! - [`ppo_update_us`]: one minibatch-64 PPO update of both nets (actor 88→128→128→2, critic
-//!   88→128→128→1, tanh), loss + backward + global grad-norm clip + Adam — the set-up of
-//!   reference/timings.md, plus the grad-norm clip (the reference table has none).
+//!   88→128→128→1, tanh), loss + backward + global grad-norm clip + Adam — the set-up of the
+//!   comparison in docs/decisions.md#hand-written-mlp-on-matrixmultiply, plus the grad-norm
+//!   clip (that table has none).
 //! - [`inference_us`]: batch-1 deterministic action + value of the same nets.
 //! - [`pendulum_ppo_env_steps_per_s`]: whole-learner throughput (rollout + updates) on Pendulum
 //!   with 6 envs × 512 steps and the protagonist's settings.
@@ -29,7 +30,7 @@ pub const BENCH_ACT: usize = 2;
 /// Minibatch size.
 pub const BENCH_BATCH: usize = 64;
 
-/// The learner's benchmark figures (JSON keys as in DESIGN §4).
+/// The learner's benchmark figures (JSON keys as in docs/decisions.md#benchmark-json-keys).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RlBench {
     /// One PPO minibatch-64 update of both nets, µs.
@@ -117,8 +118,8 @@ pub fn inference_us() -> f64 {
 /// Env steps per second of PPO on any environment: `n_envs` envs from `make_env`, rollouts of
 /// `n_steps` per env, the protagonist's settings (2×128 nets, 10 epochs of minibatch 64,
 /// ent 0.01); `updates` updates (rollout + update) timed after one warm-up update. The envs are
-/// stepped through rayon like any [`crate::VecEnv`]. This is `ppo_env_steps_per_s` of DESIGN §4
-/// when given the wind env with 6 × 512.
+/// stepped through rayon like any [`crate::VecEnv`]. This is `ppo_env_steps_per_s` of
+/// docs/decisions.md#benchmark-json-keys when given the wind env with 6 × 512.
 pub fn ppo_env_steps_per_s<E: Env>(
     make_env: impl Fn() -> E,
     n_envs: usize,

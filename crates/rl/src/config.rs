@@ -4,7 +4,8 @@ use crate::error::{config_err, Result};
 use serde::{Deserialize, Serialize};
 
 /// Every PPO hyper-parameter. Defaults are SB3 2.x `PPO("MlpPolicy")` except the network width,
-/// which follows windarena's DESIGN §1 (actor and critic 2×128 tanh, as WindGym's protagonist).
+/// which follows windarena's docs/decisions.md#ppo (actor and critic 2×128 tanh, as WindGym's
+/// protagonist).
 ///
 /// Serialises to JSON/TOML field by field; missing fields take the defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -1,9 +1,9 @@
 //! A vectorisable rational approximation of `tanh` for f32.
 //!
 //! Profiles of a hand-written PPO with libm's `tanhf` spent 63 % of the update in it
-//! (reference/timings.md). This is the [13/6] odd/even rational fit used by Eigen
-//! (`generic_fast_tanh_float`), clamped to ±7.905 where `tanh` rounds to ±1 in f32. It is a
-//! branch-free polynomial + one division, so a loop over a slice compiles to SIMD code.
+//! (docs/decisions.md#hand-written-mlp-on-matrixmultiply). This is the [13/6] odd/even rational fit
+//! used by Eigen (`generic_fast_tanh_float`), clamped to ±7.905 where `tanh` rounds to ±1 in f32.
+//! It is a branch-free polynomial + one division, so a loop over a slice compiles to SIMD code.
 //! Maximum absolute error against f64 `tanh` is below 1e-6 (tested over [−20, 20]).
 
 /// Clamp bound: for |x| ≥ this, f32 `tanh(x)` is within one ulp of ±1.

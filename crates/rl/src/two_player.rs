@@ -3,9 +3,9 @@
 //!
 //! [`SelfPlayTrainer`] runs two [`PpoLearner`]s concurrently on a shared rollout: at every step
 //! both act (sampling), the environment steps once, each learner records its own reward and
-//! value; after `n_steps` both compute GAE and update independently (DESIGN §1 Self-Play; zero-sum
-//! when the environment gives the adversary −r). A player can be frozen, then it acts with its
-//! deterministic mean action and does not update (Arms-Race style training against a fixed
+//! value; after `n_steps` both compute GAE and update independently (docs/decisions.md#self-play;
+//! zero-sum when the environment gives the adversary −r). A player can be frozen, then it acts with
+//! its deterministic mean action and does not update (Arms-Race style training against a fixed
 //! opponent).
 
 use crate::config::PpoConfig;

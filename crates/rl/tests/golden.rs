@@ -1,5 +1,5 @@
-//! The golden-value PPO/Adam test of reference/timings.md: a deterministic set-up on which
-//! PyTorch, candle, burn and a hand-written version agree to 1e-6.
+//! The golden-value PPO/Adam test (docs/decisions.md#hand-written-mlp-on-matrixmultiply): a
+//! deterministic set-up on which PyTorch, candle, burn and a hand-written version agree to 1e-6.
 
 use rl::{BoxSpace, Minibatch, PpoConfig, PpoLearner};
 

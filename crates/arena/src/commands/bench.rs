@@ -1,4 +1,4 @@
-//! `windarena bench`: throughput figures (DESIGN §4), measured in this process.
+//! `windarena bench`: throughput figures (docs/performance.md#targets), measured in this process.
 
 use crate::cli::BenchArgs;
 use crate::learn::WindEnv;

@@ -1,5 +1,6 @@
 //! A trained network acting as a frozen player of the game: deterministic (the mean action,
-//! clipped to the action box), as DESIGN §1 has frozen opponents and evaluations act.
+//! clipped to the action box), as frozen opponents and evaluations act
+//! (docs/decisions.md#evaluation).
 
 use rl::FrozenPolicy;
 

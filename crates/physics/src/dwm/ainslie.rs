@@ -1,23 +1,26 @@
-//! The Ainslie eddy-viscosity wake deficit as jDWM 0.8 computes it (physics-spec §1.7).
+//! The Ainslie eddy-viscosity wake deficit as jDWM 0.8 computes it
+//! (docs/physics.md#dwm-ainslie-deficit).
 //!
 //! A profile is the normalised axial velocity U(r) and radial velocity V(r) on the fixed radial
 //! grid r = 0…3 R (51 nodes), marched downstream lazily: only when it is queried at a travel
-//! distance beyond the one reached so far (§1.7.2). All lengths are in rotor radii and all
-//! velocities are normalised by the profile's `u_scale`.
+//! distance beyond the one reached so far (docs/physics.md#lazy-marching). All lengths are in
+//! rotor radii and all velocities are normalised by the profile's `u_scale`.
 
-/// Number of radial nodes (physics-spec §1.1: n_r = 51).
+/// Number of radial nodes (docs/physics.md#dwm-configuration: n_r = 51).
 pub const NR: usize = 51;
-/// Outer edge of the radial grid in rotor radii (physics-spec §1.1: r_max = 3 R).
+/// Outer edge of the radial grid in rotor radii (docs/physics.md#dwm-configuration: r_max = 3 R).
 pub const R_MAX: f64 = 3.0;
 /// Radial spacing in rotor radii (0.06 R).
 pub const DR: f64 = R_MAX / (NR as f64 - 1.0);
-/// Marching step in rotor radii (physics-spec §1.1: dx = 0.1 R).
+/// Marching step in rotor radii (docs/physics.md#dwm-configuration: dx = 0.1 R).
 pub const DX: f64 = 0.1;
-/// Madsen eddy-viscosity constant for the ambient-turbulence term (physics-spec §1.7.3).
+/// Madsen eddy-viscosity constant for the ambient-turbulence term
+/// (docs/physics.md#madsen-eddy-viscosity).
 pub(crate) const K1: f64 = 0.07;
-/// Madsen eddy-viscosity constant for the wake-shear term (physics-spec §1.7.3).
+/// Madsen eddy-viscosity constant for the wake-shear term (docs/physics.md#madsen-eddy-viscosity).
 pub(crate) const K2: f64 = 0.008;
-/// Induction clip of the Madsen boundary condition (physics-spec §1.7.1).
+/// Induction clip of the Madsen boundary condition
+/// (docs/physics.md#profile-creation-madsen-boundary-condition).
 const A_CLIP: f64 = 0.47;
 
 /// Node radii r_i (R), as numpy's `linspace(0, 3, 51)`.
@@ -81,7 +84,8 @@ pub struct AinslieProfile {
     /// min_r U(r) of the current profile (kept up to date; the Hill vortex needs it).
     pub min_u: f64,
     /// True while the profile carries no deficit at all (U ≡ 1, V ≡ 0): it then never changes
-    /// and marching it can be skipped (turbines below cut-in shed no wake, §1.3).
+    /// and marching it can be skipped (turbines below cut-in shed no wake,
+    /// docs/physics.md#power-thrust-and-the-yaw-model).
     pub trivial: bool,
 }
 
@@ -98,8 +102,8 @@ impl AinslieProfile {
         }
     }
 
-    /// The Madsen boundary condition (physics-spec §1.7.1) from the radial induction `a` on the
-    /// radial grid, at distance 0.
+    /// The Madsen boundary condition (docs/physics.md#profile-creation-madsen-boundary-condition)
+    /// from the radial induction `a` on the radial grid, at distance 0.
     pub fn madsen(a: &[f64; NR], ti: f64) -> Self {
         let mut a_c = [0.0; NR];
         for i in 0..NR {
@@ -154,7 +158,7 @@ impl AinslieProfile {
     }
 
     /// Evolve lazily to travel distance `xq` (R): full steps of 0.1 R while x + 0.1 < xq, then
-    /// one partial step onto xq (physics-spec §1.7.2). Never marches backwards.
+    /// one partial step onto xq (docs/physics.md#lazy-marching). Never marches backwards.
     pub fn evolve_to(&mut self, xq: f64) {
         if self.trivial {
             if xq > self.x {
@@ -170,7 +174,7 @@ impl AinslieProfile {
         }
     }
 
-    /// One implicit march of size `dx` (R) (physics-spec §1.7.2).
+    /// One implicit march of size `dx` (R) (docs/physics.md#lazy-marching).
     fn step(&mut self, dx: f64) {
         let x_new = self.x + dx;
         let nu = eddy_viscosity(x_new, &self.u, self.min_u, self.ti);
@@ -223,7 +227,8 @@ impl AinslieProfile {
     }
 
     /// Normalised deficit at radial distance `rho` (R) from the wake centre:
-    /// (1 − U(ρ), V(ρ)), linear in ρ and held beyond 3 R (physics-spec §1.7.4).
+    /// (1 − U(ρ), V(ρ)), linear in ρ and held beyond 3 R
+    /// (docs/physics.md#deficit-vector-and-yaw-projection).
     #[inline]
     pub fn deficit_at(&self, rho: f64) -> (f64, f64) {
         if self.trivial {
@@ -241,7 +246,7 @@ impl AinslieProfile {
     }
 }
 
-/// Madsen eddy viscosity (physics-spec §1.7.3), x in rotor radii, scalar in r:
+/// Madsen eddy viscosity (docs/physics.md#madsen-eddy-viscosity), x in rotor radii, scalar in r:
 /// ν = F2(x)·k2·W(U)·(1 − min U) + F1(x)·k1·TI.
 fn eddy_viscosity(x: f64, u: &[f64; NR], min_u: f64, ti: f64) -> f64 {
     let (f1, f2) = madsen_filters(x);
@@ -249,7 +254,7 @@ fn eddy_viscosity(x: f64, u: &[f64; NR], min_u: f64, ti: f64) -> f64 {
 }
 
 /// Madsen's filter functions F1 (ambient term) and F2 (shear term), x in R
-/// (physics-spec §1.7.3).
+/// (docs/physics.md#madsen-eddy-viscosity).
 #[inline]
 pub(crate) fn madsen_filters(x: f64) -> (f64, f64) {
     let f1 = if x < 4.0 { x / 4.0 } else { 1.0 };
@@ -266,7 +271,7 @@ pub(crate) fn madsen_filters(x: f64) -> (f64, f64) {
 }
 
 /// Wake width W (R): the largest annulus mid-radius whose cumulative share of the total
-/// deficit is below 95 % (physics-spec §1.7.3); 0 when there is no deficit.
+/// deficit is below 95 % (docs/physics.md#madsen-eddy-viscosity); 0 when there is no deficit.
 fn wake_width(u: &[f64; NR]) -> f64 {
     // Annulus k spans [r_{k-1}, r_k]; its deficit uses U at the outer node. π cancels.
     let mut deficits = [0.0; NR];
@@ -320,7 +325,7 @@ mod tests {
 
     #[test]
     fn boundary_condition_matches_c5() {
-        // physics-spec §1.7.1 / C5: min U0 = 0.354650 at r ≈ 0.36 R, U0(0) = 1.
+        // docs/physics.md#c5-ainslie-deficit: min U0 = 0.354650 at r ≈ 0.36 R, U0(0) = 1.
         let p = profile_at_ct(0.8045);
         assert!((p.min_u - 0.354650).abs() < 2e-6, "{}", p.min_u);
         assert!((p.u[0] - 1.0).abs() < 1e-12);
@@ -330,7 +335,8 @@ mod tests {
 
     #[test]
     fn centreline_deficit_matches_c5() {
-        // physics-spec §3 C5: uniform dx = 0.1 R, TI 0, on-axis 1 − U at 1, 2, 4, 7 D.
+        // docs/physics.md#c5-ainslie-deficit: uniform dx = 0.1 R, TI 0, on-axis 1 − U at 1, 2,
+        // 4, 7 D.
         let mut p = profile_at_ct(0.8045);
         for (xd, expect) in [
             (1.0, 0.09429),

@@ -194,7 +194,8 @@ impl LaneBlock {
                 self.u[i][l] = if keep[l] { old } else { new };
             }
         }
-        // Radial velocity from continuity, cumulative trapezoid of g (§1.7.2 step 3).
+        // Radial velocity from continuity, cumulative trapezoid of g (step 3 of
+        // docs/physics.md#lazy-marching).
         let mut cum = [0.0; LANES];
         let v_all = &mut self.v;
         for j in 1..NR {

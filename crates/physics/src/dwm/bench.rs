@@ -1,4 +1,5 @@
-//! Throughput measurements of the DWM simulator for `windarena bench` (DESIGN §4).
+//! Throughput measurements of the DWM simulator for `windarena bench`
+//! (docs/performance.md#targets).
 //! Timings are medians over several batches, measured on a farm that has been spun up so
 //! that its wakes are fully developed (the steady working regime).
 

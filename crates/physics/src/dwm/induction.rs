@@ -1,6 +1,6 @@
 //! Radial axial-induction profile a(r) behind a rotor, DYNAMIKS' `InductionMatch`
-//! (physics-spec §1.3): tip and root losses shape the profile, scaled so that its area mean
-//! equals the rotor-average induction from CT.
+//! (docs/physics.md#radial-induction-profile): tip and root losses shape the profile, scaled so
+//! that its area mean equals the rotor-average induction from CT.
 
 use super::ainslie::{node_radius, NR};
 
@@ -11,13 +11,13 @@ pub struct InductionProfile {
     shape: [f64; NR],
 }
 
-/// Blade count (physics-spec §1.3: B = 3).
+/// Blade count (docs/physics.md#radial-induction-profile: B = 3).
 const BLADES: f64 = 3.0;
-/// Tip-speed ratio hard-coded in DYNAMIKS (physics-spec §1.3: λ = 7).
+/// Tip-speed ratio hard-coded in DYNAMIKS (docs/physics.md#radial-induction-profile: λ = 7).
 const TSR: f64 = 7.0;
-/// Root-loss width δ (physics-spec §1.3).
+/// Root-loss width δ (docs/physics.md#radial-induction-profile).
 const ROOT_DELTA: f64 = 0.1;
-/// Root-loss constant root_a (physics-spec §1.3).
+/// Root-loss constant root_a (docs/physics.md#radial-induction-profile).
 const ROOT_A: f64 = 1.256;
 
 impl InductionProfile {
@@ -31,7 +31,7 @@ impl InductionProfile {
     /// `root_a`.
     pub fn new(blades: f64, tsr: f64, delta: f64, root_a: f64) -> Self {
         let f = |x: f64| loss_factor(x, blades, tsr, delta, root_a);
-        // â = a_mean / (2 ∫₀¹ F_tip F_root x dx) (physics-spec §1.3).
+        // â = a_mean / (2 ∫₀¹ F_tip F_root x dx) (docs/physics.md#radial-induction-profile).
         let integral = loss_integral(&f);
         let mut shape = [0.0; NR];
         for (i, s) in shape.iter_mut().enumerate() {
@@ -51,7 +51,7 @@ impl InductionProfile {
     }
 }
 
-/// F_tip(x)·F_root(x) at x = r/R (physics-spec §1.3).
+/// F_tip(x)·F_root(x) at x = r/R (docs/physics.md#radial-induction-profile).
 fn loss_factor(x: f64, blades: f64, tsr: f64, delta: f64, root_a: f64) -> f64 {
     let f_tip = std::f64::consts::FRAC_2_PI
         * (-(blades / 2.0) * (1.0 + tsr * tsr).sqrt() * (1.0 - x))
@@ -110,8 +110,9 @@ mod tests {
 
     #[test]
     fn integral_and_scaling_match_spec() {
-        // physics-spec §1.3: ∫₀¹ F_tip F_root x dx = 0.4364591 for λ = 7, B = 3;
-        // §1.7.1: â = 0.322838 at a_mean = 0.281811.
+        // docs/physics.md#radial-induction-profile: ∫₀¹ F_tip F_root x dx = 0.4364591 for
+        // λ = 7, B = 3; docs/physics.md#profile-creation-madsen-boundary-condition:
+        // â = 0.322838 at a_mean = 0.281811.
         let integral = loss_integral(&|x| loss_factor(x, BLADES, TSR, ROOT_DELTA, ROOT_A));
         assert!((integral - 0.4364591).abs() < 1e-7, "{integral}");
         let a_hat = 0.281811 / (2.0 * integral);

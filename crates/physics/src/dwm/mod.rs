@@ -1,13 +1,19 @@
-//! The Dynamic Wake Meandering simulator (physics-spec §1): DYNAMIKS 0.0.7 with the jDWM
-//! Ainslie deficit and Hill-vortex particle motion, as WindGym runs it.
+//! The Dynamic Wake Meandering simulator (docs/physics.md#dwm-configuration): DYNAMIKS 0.0.7
+//! with the jDWM Ainslie deficit and Hill-vortex particle motion, as WindGym runs it.
 //!
-//! - [`ainslie`]: the eddy-viscosity deficit profile each particle carries (§1.7);
+//! - [`ainslie`]: the eddy-viscosity deficit profile each particle carries
+//!   (docs/physics.md#dwm-ainslie-deficit);
 //! - [`ainslie_batch`]: the same marching for many profiles at once, lane-parallel;
-//! - [`induction`]: the radial induction a(r) that starts a profile (§1.3);
-//! - [`particles`]: one turbine's particle train and its wake deficit at a point (§1.4–1.8);
-//! - [`pchip`]: the wake-centre interpolation between particles (§1.8);
-//! - [`rotor`]: the CGI-7 rotor-average nodes (§1.3);
-//! - [`farm`]: the farm that wires them in the order of §1.12;
+//! - [`induction`]: the radial induction a(r) that starts a profile
+//!   (docs/physics.md#radial-induction-profile);
+//! - [`particles`]: one turbine's particle train and its wake deficit at a point
+//!   (docs/physics.md#dwm-particles-and-the-ring-buffer to
+//!   docs/physics.md#dwm-wake-of-one-turbine-at-a-point-set);
+//! - [`pchip`]: the wake-centre interpolation between particles
+//!   (docs/physics.md#wake-centre-by-pchip);
+//! - [`rotor`]: the CGI-7 rotor-average nodes (docs/physics.md#rotor-average-cgi-7);
+//! - [`farm`]: the farm that wires them in the order of
+//!   docs/physics.md#dwm-order-of-operations-in-one-step;
 //! - [`flow`]: hub-height flow-field sampling for pictures.
 
 pub mod ainslie;

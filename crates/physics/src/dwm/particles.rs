@@ -1,4 +1,5 @@
-//! The particle train of one turbine (physics-spec §1.4–1.8): a ring buffer of wake particles
+//! The particle train of one turbine (docs/physics.md#dwm-particles-and-the-ring-buffer to
+//! docs/physics.md#dwm-wake-of-one-turbine-at-a-point-set): a ring buffer of wake particles
 //! emitted at the rotor, each carrying its own Ainslie profile, and the evaluation of that
 //! turbine's wake deficit at points of one downstream position.
 
@@ -37,7 +38,7 @@ pub struct ParticleTrain {
 
 impl ParticleTrain {
     /// `n` slots spaced `spacing` (m) downstream of `rotor`, all moving at `u0`; only slot 0
-    /// (the boundary) is active (physics-spec §1.4).
+    /// (the boundary) is active (docs/physics.md#dwm-particles-and-the-ring-buffer).
     pub fn new(n: usize, rotor: [f64; 3], spacing: f64, u0: f64) -> Self {
         let pos = (0..n)
             .map(|p| [rotor[0] + p as f64 * spacing, rotor[1], rotor[2]])
@@ -70,7 +71,8 @@ impl ParticleTrain {
         self.pos.is_empty()
     }
 
-    /// Rebuild the ordered, x-monotone list of active particles (physics-spec §1.8 step 1a–c).
+    /// Rebuild the ordered, x-monotone list of active particles (steps 1–2 of
+    /// docs/physics.md#particle-selection).
     /// Call after positions change and before [`ParticleTrain::deficit_at`].
     pub fn refresh_order(&mut self) {
         self.order.clear();
@@ -93,10 +95,11 @@ impl ParticleTrain {
 
     /// Freeze the particles that cannot influence a turbine at x ≤ `limit` any more: those
     /// older than the second ordered particle beyond `limit` (the deficit at x uses the
-    /// ordered particles up to the second one past x, §1.8), or every emitted particle when
-    /// `limit` is `None` (no turbine downstream). Particles only move downstream, so a frozen
-    /// particle never matters again; observables are bit-identical to simulating all of them.
-    /// Call right after [`ParticleTrain::refresh_order`].
+    /// ordered particles up to the second one past x, docs/physics.md#particle-selection), or
+    /// every emitted particle when `limit` is `None` (no turbine downstream). Particles only
+    /// move downstream, so a frozen particle never matters again; observables are
+    /// bit-identical to simulating all of them. Call right after
+    /// [`ParticleTrain::refresh_order`].
     pub fn freeze_beyond(&mut self, limit: Option<f64>) {
         let n = self.len();
         let cut_age = match limit {
@@ -130,7 +133,8 @@ impl ParticleTrain {
     }
 
     /// Where `xq` falls in the ordered particles: `(j, k)` with the pair
-    /// `order[j] ≤ xq < order[j + 1]` and k = searchsorted_left(order_x, xq) (§1.8 step 1d);
+    /// `order[j] ≤ xq < order[j + 1]` and k = searchsorted_left(order_x, xq) (step 3 of
+    /// docs/physics.md#particle-selection);
     /// `None` upstream of the rotor or beyond the last particle.
     fn bracket(&self, xq: f64) -> Option<(usize, usize)> {
         let m = self.order.len();
@@ -153,8 +157,10 @@ impl ParticleTrain {
     }
 
     /// Add this train's wake deficit vectors (m/s, wind frame) at the points `(y, z)` (m) of
-    /// the plane x = `xq` to `out` (physics-spec §1.7.4, §1.8). The two particles bracketing
-    /// `xq` are evolved to their own travel distances (that is the lazy part of §1.7.2).
+    /// the plane x = `xq` to `out` (docs/physics.md#deficit-vector-and-yaw-projection,
+    /// docs/physics.md#dwm-wake-of-one-turbine-at-a-point-set). The two particles bracketing
+    /// `xq` are evolved to their own travel distances (that is the lazy part of
+    /// docs/physics.md#lazy-marching).
     /// `wd_now` is the current wind direction (rad) for the yaw projection.
     pub fn deficit_at(
         &mut self,
@@ -174,7 +180,8 @@ impl ParticleTrain {
         if self.profile[pa].trivial && self.profile[pb].trivial {
             return;
         }
-        // Wake centre at xq: PCHIP through the selected particles (§1.8 step 3).
+        // Wake centre at xq: PCHIP through the selected particles
+        // (docs/physics.md#wake-centre-by-pchip).
         let mut sx = [0.0; 4];
         let mut sy = [0.0; 4];
         let mut sz = [0.0; 4];
@@ -198,7 +205,8 @@ impl ParticleTrain {
             }
             let rel_x = (self.pos[p][0] - self.origin[p][0]) / radius;
             self.profile[p].evolve_to(rel_x);
-            // Yaw projection (physics-spec §1.7.4), only for emitted, yawed particles.
+            // Yaw projection (docs/physics.md#deficit-vector-and-yaw-projection), only for
+            // emitted, yawed particles.
             let b = if self.emitted[p] {
                 -(self.yaw_abs[p] - wd_now)
             } else {

@@ -1,6 +1,6 @@
 //! Piecewise-cubic Hermite interpolation (Fritsch–Carlson, SciPy's `pchip_interpolate`
 //! derivative rules) through at most four points: the wake-centre path between the particles
-//! around a query point (physics-spec §1.8 step 3).
+//! around a query point (docs/physics.md#wake-centre-by-pchip).
 
 /// Interpolate y(x) through the points `(xs[k], ys[k])` (xs strictly increasing, 2 ≤ n ≤ 4)
 /// at `xq`. Outside the points the end cubics are extended, as SciPy does.

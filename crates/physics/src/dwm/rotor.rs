@@ -1,6 +1,6 @@
-//! CGI-7 rotor-average nodes (physics-spec §1.3; PyWake `CGIRotorAvg(7)`): the rotor-average
-//! velocity of a turbine is the weighted sum of the flow at these seven points of its rotor
-//! disc. The nodes lie in the wind-frame (y, z) plane and are not rotated with yaw.
+//! CGI-7 rotor-average nodes (docs/physics.md#rotor-average-cgi-7; PyWake `CGIRotorAvg(7)`): the
+//! rotor-average velocity of a turbine is the weighted sum of the flow at these seven points of
+//! its rotor disc. The nodes lie in the wind-frame (y, z) plane and are not rotated with yaw.
 
 /// Node offsets in rotor radii (lateral y, vertical z) and weights.
 pub const CGI7: [(f64, f64, f64); 7] = {

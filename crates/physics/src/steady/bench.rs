@@ -1,4 +1,5 @@
-//! Timing helpers for `windarena bench` (DESIGN §4 keys `steady_farm_us` and `optimize_us`).
+//! Timing helpers for `windarena bench` (keys `steady_farm_us` and `optimize_us`,
+//! docs/decisions.md#benchmark-json-keys).
 //!
 //! Both use the paper's case (two V80s 7 D apart, ws 6.5 m/s, wd 270°, TI 0.07) and return the
 //! median over several batches of the mean time per call, in microseconds, measured with

@@ -3,15 +3,15 @@
 use super::{Inflow, SteadyError, SteadyWakeModel, WakeOffset, WakeSource};
 use crate::Layout;
 
-/// A [`SteadyWakeModel`] bound to a layout, with every buffer it needs allocated once, so
-/// that [`evaluate`](Self::evaluate) does not allocate: the yaw optimiser calls it 85 times
-/// per decision (physics-spec §2.7).
+/// A [`SteadyWakeModel`] bound to a layout, with every buffer it needs allocated once, so that
+/// [`evaluate`](Self::evaluate) does not allocate: the yaw optimiser calls it 75 times per decision
+/// (docs/physics.md#steady-state-serial-refine-yaw-optimiser).
 ///
-/// The algorithm is PyWake's PropagateDownwind (physics-spec §2.2): turbines are visited in
-/// order of downwind position for the wind direction; each gets WS_eff = WS − ⊕ deficits and
-/// TI_eff = ⊕(TI, added TIs) from the turbines already visited, then its yawed CT, and then
-/// sheds its wake (deflected, rotor-centre deficit and added TI) onto every turbine after it.
-/// Distances follow PyWake's `site/distance.py` convention: with ϑ = 90° − wd and
+/// The algorithm is PyWake's PropagateDownwind (docs/physics.md#steady-state-the-wind-farm-model):
+/// turbines are visited in order of downwind position for the wind direction; each gets
+/// WS_eff = WS − ⊕ deficits and TI_eff = ⊕(TI, added TIs) from the turbines already visited, then
+/// its yawed CT, and then sheds its wake (deflected, rotor-centre deficit and added TI) onto every
+/// turbine after it. Distances follow PyWake's `site/distance.py` convention: with ϑ = 90° − wd and
 /// Δ = destination − source, dw = −cos ϑ·Δx − sin ϑ·Δy and hcw = sin ϑ·Δx − cos ϑ·Δy
 /// (+hcw is to the left looking downstream).
 ///
@@ -103,8 +103,8 @@ impl SteadyFarm {
         &self.layout
     }
 
-    /// Evaluate the farm for `inflow` with yaw misalignments `yaw_deg` (degrees, one per
-    /// turbine, γ > 0 deflects the wake to the right looking downstream, physics-spec §0).
+    /// Evaluate the farm for `inflow` with yaw misalignments `yaw_deg` (degrees, one per turbine;
+    /// γ > 0 deflects the wake to the right looking downstream, docs/physics.md#conventions).
     /// Returns the farm power (W); the per-turbine values are then in [`ws_eff`](Self::ws_eff),
     /// [`ti_eff`](Self::ti_eff), [`ct`](Self::ct) and [`power`](Self::power).
     pub fn evaluate(&mut self, inflow: &Inflow, yaw_deg: &[f64]) -> Result<f64, SteadyError> {
@@ -181,7 +181,8 @@ impl SteadyFarm {
         }
     }
 
-    /// Pairwise wind-frame offsets and the downwind order for `wd_deg` (physics-spec §2.2).
+    /// Pairwise wind-frame offsets and the downwind order for `wd_deg`
+    /// (docs/physics.md#steady-state-the-wind-farm-model).
     fn set_geometry(&mut self, wd_deg: f64) {
         if self.geometry_wd == wd_deg {
             return;
@@ -209,7 +210,8 @@ impl SteadyFarm {
         self.geometry_wd = wd_deg;
     }
 
-    /// PropagateDownwind (physics-spec §2.2) with the current `yaw_rad`.
+    /// PropagateDownwind (docs/physics.md#steady-state-the-wind-farm-model) with the current
+    /// `yaw_rad`.
     fn propagate(&mut self, inflow: &Inflow) -> f64 {
         self.set_geometry(inflow.wd_deg);
         let n = self.len();

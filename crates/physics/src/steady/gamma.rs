@@ -1,5 +1,5 @@
-//! The gamma function Γ(x) for x > 0, needed by the super-Gaussian deficit's normalisation
-//! Γ(2/n) (physics-spec §2.3).
+//! The gamma function Γ(x) for x > 0, needed by the super-Gaussian deficit's normalisation Γ(2/n)
+//! (docs/physics.md#steady-state-super-gaussian-deficit).
 //!
 //! Lanczos approximation with g = 7 and nine coefficients (relative error ≈ 1e-15 for
 //! x > 0.5), and Euler's reflection formula Γ(x) = π / (sin(πx) Γ(1 − x)) below 0.5, where
@@ -66,7 +66,7 @@ mod tests {
         assert!((gamma(0.5) - std::f64::consts::PI.sqrt()).abs() < 1e-14);
         // Γ(1/3) = 2.678938534707747…
         assert!((gamma(1.0 / 3.0) - 2.678_938_534_707_747_6).abs() < 1e-13);
-        // physics-spec §3 C2: Γ(2/n) at n = 2.436639.
+        // docs/physics.md#c2-steady-state-aligned: Γ(2/n) at n = 2.436639.
         assert!((gamma(2.0 / 2.436_639) - 1.141_651).abs() < 2e-6);
     }
 }

@@ -1,11 +1,12 @@
-//! Steady-state engineering wake model and yaw optimiser (physics-spec §2): the model WindGym's
-//! PyWake agent uses to choose yaw setpoints, re-implemented from the spec.
+//! Steady-state engineering wake model and yaw optimiser
+//! (docs/physics.md#steady-state-the-wind-farm-model): the model WindGym's PyWake agent uses to
+//! choose yaw setpoints, re-implemented from its description there.
 //!
-//! The model is composed the way PyWake composes it: a [`WakeDeficit`], a [`WakeDeflection`],
-//! an [`AddedTurbulence`] model and two [`Superposition`]s, each a small trait object with one
-//! job, held by a [`SteadyWakeModel`]. A [`SteadyFarm`] wires them over a [`Layout`] with
-//! PropagateDownwind (physics-spec §2.2) and reuses its buffers between evaluations.
-//! [`SerialRefine`] is the agent's yaw optimiser (physics-spec §2.7).
+//! The model is composed the way PyWake composes it: a [`WakeDeficit`], a [`WakeDeflection`], an
+//! [`AddedTurbulence`] model and two [`Superposition`]s, each a small trait object with one job,
+//! held by a [`SteadyWakeModel`]. A [`SteadyFarm`] wires them over a [`Layout`] with
+//! PropagateDownwind and reuses its buffers between evaluations. [`SerialRefine`] is the agent's
+//! yaw optimiser (docs/physics.md#steady-state-serial-refine-yaw-optimiser).
 //!
 //! ```
 //! use physics::{Layout, Turbine};
@@ -15,9 +16,9 @@
 //! let mut farm = model.farm(Layout::paper(80.0));
 //! let inflow = Inflow::new(6.5, 270.0); // TI 0.07, the agent's default
 //! let aligned = farm.evaluate(&inflow, &[0.0, 0.0]).unwrap();
-//! assert!((aligned - 433_854.26).abs() < 1.0); // physics-spec §3 C2
+//! assert!((aligned - 433_854.26).abs() < 1.0); // docs/physics.md#c2-steady-state-aligned
 //! let best = SerialRefine::default().optimize(&mut farm, &inflow).unwrap();
-//! assert!((best.yaw_deg[0] - 20.625).abs() < 1e-9); // physics-spec §3 C4
+//! assert!((best.yaw_deg[0] - 20.625).abs() < 1e-9); // docs/physics.md#c4-serial-refine-optima
 //! ```
 //!
 //! Units: m, m/s, W; the wind direction is meteorological (deg, 270 = from the west) and yaw is
@@ -47,8 +48,8 @@ pub use optimize::{OptimizedPower, SerialRefine, YawOptimum};
 pub use superposition::{LinearSum, SqrMaxSum, SquaredSum, Superposition};
 pub use turbulence::{AddedTurbulence, CrespoHernandez, NoAddedTurbulence};
 
-/// What the wake models need to know about the turbine shedding a wake, as the farm has
-/// computed it when the wake is shed (physics-spec §2.2).
+/// What the wake models need to know about the turbine shedding a wake, as the farm has computed it
+/// when the wake is shed (docs/physics.md#steady-state-the-wind-farm-model).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WakeSource {
     /// Rotor diameter D (m).
@@ -61,7 +62,7 @@ pub struct WakeSource {
     pub ti_ambient: f64,
     /// Effective turbulence intensity at the source.
     pub ti_eff: f64,
-    /// Yawed thrust coefficient CT(WS_eff, γ) (physics-spec §2.1).
+    /// Yawed thrust coefficient CT(WS_eff, γ) (docs/physics.md#steady-state-the-v80-turbine).
     pub ct: f64,
     /// Yaw misalignment γ (rad); γ > 0 deflects the wake towards −hcw.
     pub yaw: f64,
@@ -69,7 +70,7 @@ pub struct WakeSource {
 
 /// Position of a destination relative to a source in the wind frame (m): `dw` downwind,
 /// `hcw` horizontal crosswind (+ to the left looking downstream), `dh` vertical
-/// (physics-spec §2.2).
+/// (docs/physics.md#steady-state-the-wind-farm-model).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WakeOffset {
     /// Downwind distance (m).
@@ -92,7 +93,8 @@ pub struct Inflow {
 }
 
 impl Inflow {
-    /// The TI WindGym's PyWake agent optimises with (physics-spec §2.7: the env's 0.07).
+    /// The TI WindGym's PyWake agent optimises with
+    /// (docs/physics.md#steady-state-serial-refine-yaw-optimiser: the env's 0.07).
     pub const PYWAKE_AGENT_TI: f64 = 0.07;
 
     /// Inflow with the PyWake agent's TI of 0.07.

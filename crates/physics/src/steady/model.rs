@@ -8,10 +8,10 @@ use super::{Inflow, SteadyError, SteadyFarm, SteadyResult};
 use crate::{Layout, Turbine};
 use std::sync::Arc;
 
-/// An engineering wake model in PyWake's style: a deficit, a deflection, an added-turbulence
-/// model and two superpositions (deficits, turbulence), each a small trait object with one job.
-/// The model only holds the parts; [`SteadyFarm`] wires them over a layout
-/// (PropagateDownwind, physics-spec §2.2).
+/// An engineering wake model in PyWake's style: a deficit, a deflection, an added-turbulence model
+/// and two superpositions (deficits, turbulence), each a small trait object with one job. The model
+/// only holds the parts; [`SteadyFarm`] wires them over a layout (PropagateDownwind,
+/// docs/physics.md#steady-state-the-wind-farm-model).
 ///
 /// Cloning is cheap (the parts are shared behind `Arc`).
 #[derive(Debug, Clone)]
@@ -39,10 +39,10 @@ impl SteadyWakeModel {
         }
     }
 
-    /// The model WindGym's PyWake agent builds (physics-spec §2.2): `Blondel_Cathelain_2020`
-    /// (super-Gaussian deficit on effective ws and TI, linear sum) with `CrespoHernandez`
-    /// turbulence (`SqrMaxSum`) and `JimenezWakeDeflection`; rotor-centre deficits, no
-    /// blockage. Pair it with [`Inflow::new`], whose TI defaults to the agent's 0.07.
+    /// The model WindGym's PyWake agent builds (docs/physics.md#steady-state-the-wind-farm-model):
+    /// `Blondel_Cathelain_2020` (super-Gaussian deficit on effective ws and TI, linear sum) with
+    /// `CrespoHernandez` turbulence (`SqrMaxSum`) and `JimenezWakeDeflection`; rotor-centre
+    /// deficits, no blockage. Pair it with [`Inflow::new`], whose TI defaults to the agent's 0.07.
     pub fn pywake_default(turbine: Turbine) -> Self {
         Self::new(turbine, BlondelSuperGaussian2020::default())
             .with_deflection(JimenezDeflection::default())

@@ -1,9 +1,11 @@
-//! Serial-refine yaw optimisation, as WindGym's `PyWakeAgent` does it (physics-spec §2.7).
+//! Serial-refine yaw optimisation, as WindGym's `PyWakeAgent` does it
+//! (docs/physics.md#steady-state-serial-refine-yaw-optimiser).
 
 use super::{Inflow, SteadyError, SteadyFarm};
 
-/// WindGym's `PyWakeAgent` defaults (physics-spec §2.7): yaw_max 45°, 6 passes, 7 candidates,
-/// and a +0.001° wind-direction nudge that breaks the ±γ symmetry at exact alignment.
+/// WindGym's `PyWakeAgent` defaults (docs/physics.md#steady-state-serial-refine-yaw-optimiser):
+/// yaw_max 45°, 6 passes, 7 candidates, and a +0.001° wind-direction nudge that breaks the ±γ
+/// symmetry at exact alignment.
 const YAW_MAX_DEG: f64 = 45.0;
 /// See [`YAW_MAX_DEG`].
 const PASSES: usize = 6;
@@ -12,8 +14,8 @@ const CANDIDATES: usize = 7;
 /// See [`YAW_MAX_DEG`].
 const WD_TIE_BREAK_DEG: f64 = 0.001;
 
-/// Serial-refine (coordinate-wise, shrinking-window) search for the yaw setpoints that maximise
-/// the steady-state farm power (physics-spec §2.7):
+/// Serial-refine (coordinate-wise, shrinking-window) search for the yaw setpoints that maximise the
+/// steady-state farm power (docs/physics.md#steady-state-serial-refine-yaw-optimiser):
 ///
 /// 1. evaluate at wd + `wd_tie_break_deg`, starting from γ = 0 everywhere;
 /// 2. visit turbines upstream first, by x·cos ϑ' + y·sin ϑ' with ϑ' = (270° − wd) mod 360°;
@@ -39,7 +41,7 @@ pub struct SerialRefine {
 }
 
 impl Default for SerialRefine {
-    /// WindGym's `PyWakeAgent` settings (physics-spec §2.7).
+    /// WindGym's `PyWakeAgent` settings (docs/physics.md#steady-state-serial-refine-yaw-optimiser).
     fn default() -> Self {
         Self {
             yaw_max_deg: YAW_MAX_DEG,
@@ -59,7 +61,7 @@ pub struct OptimizedPower {
     /// Farm power with every turbine aligned (W) at the requested wind direction.
     pub power_zero_yaw: f64,
     /// The maximised objective: farm power at the setpoints at wd + tie-break (W), the value
-    /// physics-spec §3 C4 tabulates.
+    /// docs/physics.md#c4-serial-refine-optima tabulates.
     pub objective: f64,
     /// Number of farm evaluations made.
     pub evaluations: usize,
@@ -139,7 +141,8 @@ impl SerialRefine {
             ..*inflow
         };
 
-        // Upstream-first order (physics-spec §2.7 step 3).
+        // Upstream-first order (step 2 of
+        // docs/physics.md#steady-state-serial-refine-yaw-optimiser).
         let (s, c) = (270.0 - nudged.wd_deg)
             .rem_euclid(360.0)
             .to_radians()
@@ -152,7 +155,7 @@ impl SerialRefine {
         }
         farm.opt_order = order;
 
-        // Steps 2 and 4 of physics-spec §2.7.
+        // Steps 1 and 3 of docs/physics.md#steady-state-serial-refine-yaw-optimiser.
         farm.opt_yaw_deg.fill(0.0);
         let mut p_cur = farm.evaluate_opt_yaw(&nudged);
         let mut evaluations = 1;
@@ -189,7 +192,8 @@ impl SerialRefine {
             }
         }
 
-        // Final clip (physics-spec §2.7 step 5); re-evaluate only if it changed anything.
+        // Final clip (step 4 of docs/physics.md#steady-state-serial-refine-yaw-optimiser);
+        // re-evaluate only if it changed anything.
         let mut clipped = false;
         for v in farm.opt_yaw_deg.iter_mut() {
             let w = v.clamp(-self.yaw_max_deg, self.yaw_max_deg);

@@ -1,5 +1,6 @@
-//! Superposition models: how the contributions of several upstream wakes combine at one
-//! turbine (physics-spec §2.2, §2.4).
+//! Superposition models: how the contributions of several upstream wakes combine at one turbine
+//! (docs/physics.md#steady-state-the-wind-farm-model,
+//! docs/physics.md#steady-state-superposition-and-rotor-averaging).
 //!
 //! The farm calls a deficit superposition with the deficits (m/s) and subtracts the result
 //! from the free stream, and a turbulence superposition with the ambient TI first followed by
@@ -13,7 +14,7 @@ pub trait Superposition: Send + Sync + std::fmt::Debug {
 }
 
 /// Plain sum: the total deficit is Σ deficits (PyWake `LinearSum`, the default of
-/// `Blondel_Cathelain_2020`, physics-spec §2.2 and §2.4).
+/// `Blondel_Cathelain_2020`, docs/physics.md#steady-state-superposition-and-rotor-averaging).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LinearSum;
 
@@ -24,7 +25,7 @@ impl Superposition for LinearSum {
 }
 
 /// Root of the sum of squares, √Σ vᵢ² (PyWake `SquaredSum`, used by its NOJ model,
-/// physics-spec §2.9).
+/// docs/physics.md#steady-state-other-models).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SquaredSum;
 
@@ -34,8 +35,9 @@ impl Superposition for SquaredSum {
     }
 }
 
-/// √(v₀² + maxᵢ₌₁ vᵢ²): the first part (the ambient TI) combined in quadrature with the
-/// strongest of the rest (PyWake `SqrMaxSum`, CrespoHernandez's default, physics-spec §2.2).
+/// √(v₀² + maxᵢ₌₁ vᵢ²): the first part (the ambient TI) combined in quadrature with the strongest
+/// of the rest (PyWake `SqrMaxSum`, CrespoHernandez's default,
+/// docs/physics.md#steady-state-the-wind-farm-model).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SqrMaxSum;
 

@@ -1,17 +1,19 @@
 //! Bastankhah & Porté-Agel (2014) Gaussian deficit, with constant or Niayifar TI-dependent wake
-//! expansion (physics-spec §2.9). Not used by WindGym; an alternative deficit for studies.
+//! expansion (docs/physics.md#steady-state-other-models). Not used by WindGym; an alternative
+//! deficit for studies.
 
 use super::{DeficitSample, WakeDeficit};
 use crate::steady::{WakeOffset, WakeSource};
 use crate::turbine::ct2a_madsen;
 
-/// PyWake's default constant expansion rate k (physics-spec §2.9).
+/// PyWake's default constant expansion rate k (docs/physics.md#steady-state-other-models).
 const K_DEFAULT: f64 = 0.032_455_5;
-/// Niayifar & Porté-Agel: k = 0.38·TI_eff + 0.004 (physics-spec §2.9).
+/// Niayifar & Porté-Agel: k = 0.38·TI_eff + 0.004 (docs/physics.md#steady-state-other-models).
 const NIAYIFAR_A: f64 = 0.38;
 /// See [`NIAYIFAR_A`].
 const NIAYIFAR_B: f64 = 0.004;
-/// CT is capped here inside β, which sets the initial width ε = 0.2·√β (physics-spec §2.9).
+/// CT is capped here inside β, which sets the initial width ε = 0.2·√β
+/// (docs/physics.md#steady-state-other-models).
 const CT_LIM: f64 = 0.899;
 
 /// How the Gaussian wake widens with distance: σ = k·dw + ε·D.
@@ -29,7 +31,7 @@ pub enum WakeExpansion {
 }
 
 /// Gaussian deficit: deficit = WS_ref·min(1, 2·a(CT·D²/(8σ²)))·exp(−cw²/(2σ²)), with a Madsen's
-/// CT→induction polynomial and σ = k·dw + 0.2·√β·D (physics-spec §2.9).
+/// CT→induction polynomial and σ = k·dw + 0.2·√β·D (docs/physics.md#steady-state-other-models).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BastankhahGaussian {
     /// Wake expansion law.
@@ -41,7 +43,7 @@ pub struct BastankhahGaussian {
 }
 
 impl Default for BastankhahGaussian {
-    /// Constant k = 0.0324555 on free-stream speeds (physics-spec §2.9).
+    /// Constant k = 0.0324555 on free-stream speeds (docs/physics.md#steady-state-other-models).
     fn default() -> Self {
         Self {
             expansion: WakeExpansion::Constant(K_DEFAULT),
@@ -53,7 +55,8 @@ impl Default for BastankhahGaussian {
 
 impl BastankhahGaussian {
     /// Niayifar & Porté-Agel's variant, k = 0.38·TI_eff + 0.004, on effective speed and TI.
-    /// (The spec does not list PyWake's effective-ws/TI defaults for it; these are assumed.)
+    /// (PyWake's effective-ws/TI defaults for it were not checked, see
+    /// docs/physics.md#steady-state-other-models; these are assumed.)
     pub fn niayifar() -> Self {
         Self {
             expansion: WakeExpansion::TurbulenceDependent {

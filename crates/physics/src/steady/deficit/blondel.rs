@@ -1,49 +1,57 @@
-//! Blondel & Cathelain (2020) super-Gaussian wake deficit (physics-spec §2.3), the deficit of
-//! PyWake's `Blondel_Cathelain_2020` literature model that WindGym's PyWake agent uses.
+//! Blondel & Cathelain (2020) super-Gaussian wake deficit
+//! (docs/physics.md#steady-state-super-gaussian-deficit), the deficit of PyWake's
+//! `Blondel_Cathelain_2020` literature model that WindGym's PyWake agent uses.
 
 use super::{DeficitSample, WakeDeficit};
 use crate::steady::gamma::gamma;
 use crate::steady::{WakeOffset, WakeSource};
 
-/// Wake-width growth with TI: σ̃ = (a_s·TI + b_s)·x̃ + c_s·√β (physics-spec §2.3).
+/// Wake-width growth with TI: σ̃ = (a_s·TI + b_s)·x̃ + c_s·√β
+/// (docs/physics.md#steady-state-super-gaussian-deficit).
 const A_S: f64 = 0.17;
 /// See [`A_S`].
 const B_S: f64 = 0.005;
 /// See [`A_S`].
 const C_S: f64 = 0.2;
-/// Super-Gaussian order n = a_f·exp(b_f·x̃) + c_f (physics-spec §2.3).
+/// Super-Gaussian order n = a_f·exp(b_f·x̃) + c_f
+/// (docs/physics.md#steady-state-super-gaussian-deficit).
 const A_F: f64 = 3.11;
 /// See [`A_F`].
 const B_F: f64 = -0.68;
 /// See [`A_F`].
 const C_F: f64 = 2.41;
-/// CT is capped here inside β only (physics-spec §2.3, `ctlim`).
+/// CT is capped here inside β only (docs/physics.md#steady-state-super-gaussian-deficit, `ctlim`).
 const CT_LIM: f64 = 0.999;
-/// Points with dw below this (m) are upstream and see no deficit (physics-spec §2.3).
+/// Points with dw below this (m) are upstream and see no deficit
+/// (docs/physics.md#steady-state-super-gaussian-deficit).
 const UPSTREAM_DW: f64 = -1e-10;
 
 /// Super-Gaussian deficit whose shape goes from top-hat near the rotor (n ≈ 5.5) to Gaussian far
 /// downstream (n → 2.41), with a centreline value fixed by momentum conservation.
 ///
 /// deficit = WS_ref·C·exp(−r̃ⁿ/(2σ̃²)), with x̃ = dw/D, r̃ = cw/D and
-/// C = 2^{2/n−1} − √(2^{4/n−2} − n·CT/(16·Γ(2/n)·σ̃^{4/n})) (physics-spec §2.3).
+/// C = 2^{2/n−1} − √(2^{4/n−2} − n·CT/(16·Γ(2/n)·σ̃^{4/n}))
+/// (docs/physics.md#steady-state-super-gaussian-deficit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BlondelSuperGaussian2020 {
-    /// Scale the deficit with the source's effective (waked) speed instead of the free stream.
-    /// True in PyWake's `Blondel_Cathelain_2020` wrapper (physics-spec §2.2).
+    /// Scale the deficit with the source's effective (waked) speed instead of the free stream. True
+    /// in PyWake's `Blondel_Cathelain_2020` wrapper
+    /// (docs/physics.md#steady-state-the-wind-farm-model).
     pub use_effective_ws: bool,
-    /// Grow the wake with the source's effective TI instead of the ambient TI. True in the
-    /// wrapper (physics-spec §2.2).
+    /// Grow the wake with the source's effective TI instead of the ambient TI. True in the wrapper
+    /// (docs/physics.md#steady-state-the-wind-farm-model).
     pub use_effective_ti: bool,
-    /// Report the wake radius 2σ̃ in rotor diameters, as PyWake 2.6.12 does, rather than in
-    /// metres (2σ̃·D). The Crespo overlap factor then sees a tiny radius and acts as a top-hat of
-    /// the destination rotor's radius around the wake centre (physics-spec §2.6 quirk). True by
-    /// default, to reproduce WindGym's PyWake agent; it matters only for ≥ 3 turbines.
+    /// Report the wake radius 2σ̃ in rotor diameters, as PyWake 2.6.12 does, rather than in metres
+    /// (2σ̃·D). The Crespo overlap factor then sees a tiny radius and acts as a top-hat of the
+    /// destination rotor's radius around the wake centre (the quirk of
+    /// docs/physics.md#steady-state-crespo-hernandez-added-turbulence). True by default, to
+    /// reproduce WindGym's PyWake agent; it matters only for ≥ 3 turbines.
     pub wake_radius_in_diameters: bool,
 }
 
 impl Default for BlondelSuperGaussian2020 {
-    /// The configuration of PyWake's `Blondel_Cathelain_2020` wrapper (physics-spec §2.2).
+    /// The configuration of PyWake's `Blondel_Cathelain_2020` wrapper
+    /// (docs/physics.md#steady-state-the-wind-farm-model).
     fn default() -> Self {
         Self {
             use_effective_ws: true,
@@ -113,7 +121,7 @@ mod tests {
 
     #[test]
     fn checkpoint_c2_centreline() {
-        // physics-spec §3 C2: 7 D, CT 0.8045, TI 0.07.
+        // docs/physics.md#c2-steady-state-aligned: 7 D, CT 0.8045, TI 0.07.
         let (c, sigma, n) = BlondelSuperGaussian2020::centreline(0.8045, 0.07, 7.0);
         assert!((sigma - 0.373708).abs() < 1e-6, "σ̃ {sigma}");
         assert!((n - 2.436639).abs() < 1e-6, "n {n}");
@@ -122,7 +130,7 @@ mod tests {
 
     #[test]
     fn checkpoint_c3_centreline() {
-        // physics-spec §3 C3: γ1 = 20°, CT 0.710045 → σ̃ 0.357344, C 0.366400.
+        // docs/physics.md#c3-steady-state-yawed: γ1 = 20°, CT 0.710045 → σ̃ 0.357344, C 0.366400.
         let (c, sigma, _) = BlondelSuperGaussian2020::centreline(0.710045, 0.07, 7.0);
         assert!((sigma - 0.357344).abs() < 1e-6, "σ̃ {sigma}");
         assert!((c - 0.366400).abs() < 1e-6, "C {c}");

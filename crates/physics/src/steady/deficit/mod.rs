@@ -17,13 +17,15 @@ use super::{WakeOffset, WakeSource};
 pub struct DeficitSample {
     /// Velocity deficit (m/s), ≥ 0; subtracted from the free stream by the superposition.
     pub deficit: f64,
-    /// Wake radius handed to the added-turbulence model, in the units that model's overlap
-    /// factor receives (see [`BlondelSuperGaussian2020::wake_radius_in_diameters`] for the
-    /// PyWake quirk, physics-spec §2.3 and §2.6).
+    /// Wake radius handed to the added-turbulence model, in the units that model's overlap factor
+    /// receives (see [`BlondelSuperGaussian2020::wake_radius_in_diameters`] for the PyWake quirk,
+    /// docs/physics.md#steady-state-super-gaussian-deficit and
+    /// docs/physics.md#steady-state-crespo-hernandez-added-turbulence).
     pub wake_radius: f64,
 }
 
-/// A steady-state wake deficit model (PyWake's `WakeDeficitModel`, physics-spec §2.3).
+/// A steady-state wake deficit model (PyWake's `WakeDeficitModel`,
+/// docs/physics.md#steady-state-super-gaussian-deficit).
 pub trait WakeDeficit: Send + Sync + std::fmt::Debug {
     /// Deficit of `source`'s wake at `at` (wind frame, m, the crosswind offsets already
     /// deflected), and the wake radius there. Points upstream of the source get no deficit.

@@ -1,22 +1,25 @@
-//! Jiménez et al. (2010) wake deflection as PyWake integrates it (physics-spec §2.5).
+//! Jiménez et al. (2010) wake deflection as PyWake integrates it
+//! (docs/physics.md#steady-state-jimenez-deflection).
 
 use super::WakeDeflection;
 use crate::steady::{WakeOffset, WakeSource};
 
-/// Wake expansion coefficient β_J of the deflection rate (physics-spec §2.5).
+/// Wake expansion coefficient β_J of the deflection rate
+/// (docs/physics.md#steady-state-jimenez-deflection).
 const BETA_J: f64 = 0.1;
-/// Number of trapezoid points between the rotor and the destination (physics-spec §2.5).
+/// Number of trapezoid points between the rotor and the destination
+/// (docs/physics.md#steady-state-jimenez-deflection).
 const N_POINTS: usize = 20;
 /// The points are s_k = dw·(10^{SPAN·k/(N−1)} − 1)/(10^{SPAN} − 1), clustering near the rotor
-/// (physics-spec §2.5).
+/// (docs/physics.md#steady-state-jimenez-deflection).
 const LOG_SPAN: f64 = 1.1;
 
 /// Jiménez deflection: the wake leaves the rotor at the skew angle
 /// α₀ = cos²θ·sinθ·CT/2 (θ the yaw misalignment, CT the yawed thrust coefficient) and
 /// straightens as it grows, α(s) = α₀/(1 + β_J·s/D)². The lateral offset δ(dw) = ∫₀^dw tan α ds is
 /// taken with PyWake's 20-point log-spaced trapezoid, not in closed form, so it reproduces
-/// PyWake's numbers (physics-spec §2.5). For γ > 0 the wake moves to −hcw (to the right looking
-/// downstream).
+/// PyWake's numbers (docs/physics.md#steady-state-jimenez-deflection). For γ > 0 the wake moves
+/// to −hcw (to the right looking downstream).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JimenezDeflection {
     /// β_J, the expansion coefficient.
@@ -26,7 +29,7 @@ pub struct JimenezDeflection {
 }
 
 impl Default for JimenezDeflection {
-    /// β_J = 0.1 with 20 log-spaced points (physics-spec §2.5).
+    /// β_J = 0.1 with 20 log-spaced points (docs/physics.md#steady-state-jimenez-deflection).
     fn default() -> Self {
         Self::new(BETA_J, N_POINTS)
     }
@@ -69,8 +72,8 @@ impl JimenezDeflection {
 
 impl WakeDeflection for JimenezDeflection {
     fn deflect(&self, source: &WakeSource, at: &WakeOffset) -> WakeOffset {
-        // Without tilt: θ = arcsin|sin γ| and the direction ψ = atan2(0, sin γ), so the shift
-        // is all in hcw with the sign of sin γ (physics-spec §2.5).
+        // Without tilt: θ = arcsin|sin γ| and the direction ψ = atan2(0, sin γ), so the shift is
+        // all in hcw with the sign of sin γ (docs/physics.md#steady-state-jimenez-deflection).
         let sin_yaw = source.yaw.sin();
         if sin_yaw == 0.0 || at.dw == 0.0 {
             return *at;
@@ -93,8 +96,8 @@ mod tests {
 
     #[test]
     fn reference_offsets_at_7d() {
-        // physics-spec §2.5 [REF]: δ(560 m) at ws 6.5 for γ = 10, 20, 25, 30°; C3 gives
-        // δ = 35.405 m at 20°.
+        // docs/physics.md#steady-state-jimenez-deflection (reference values): δ(560 m) at ws 6.5
+        // for γ = 10, 20, 25, 30°; docs/physics.md#c3-steady-state-yawed gives δ = 35.405 m at 20°.
         let t = Turbine::v80();
         let j = JimenezDeflection::default();
         let c3 = j.offset(
@@ -107,10 +110,10 @@ mod tests {
         for (deg, want) in [(10.0, 21.67), (20.0, 35.41), (25.0, 37.86), (30.0, 37.34)] {
             let g = f64::to_radians(deg);
             let got = j.offset(560.0, 80.0, t.ct(6.5, g), g);
-            // 10° and 20° agree to the printed digits. At 25° and 30° the spec's values (and its
-            // closed-form ones, 37.76 and 37.24 m, against 37.769 and 37.278 m recomputed from
-            // its own C1 CTs) sit 0.01–0.04 m low; the yaw-sweep reference test, whose WS_eff
-            // depends on δ, passes at all angles, so allow 0.05 m there.
+            // 10° and 20° agree to the printed digits. At 25° and 30° the reference values (and the
+            // closed-form ones, 37.76 and 37.24 m, against 37.769 and 37.278 m recomputed from the
+            // C1 CTs) sit 0.01–0.04 m low; the yaw-sweep reference test, whose WS_eff depends on δ,
+            // passes at all angles, so allow 0.05 m there.
             let tol = if deg <= 20.0 { 0.006 } else { 0.05 };
             assert!((got - want).abs() < tol, "γ {deg}: δ {got} vs {want}");
         }

@@ -1,12 +1,13 @@
 //! Crespo & Hernández (1996) wake-added turbulence with PyWake's area-overlap factor
-//! (physics-spec §2.6).
+//! (docs/physics.md#steady-state-crespo-hernandez-added-turbulence).
 
 use super::AddedTurbulence;
 use crate::steady::{WakeOffset, WakeSource};
 use crate::turbine::ct2a_madsen;
 use std::f64::consts::PI;
 
-/// TI_add = C0·a^C1·TI^C2·(dw/D)^C3 (physics-spec §2.6).
+/// TI_add = C0·a^C1·TI^C2·(dw/D)^C3
+/// (docs/physics.md#steady-state-crespo-hernandez-added-turbulence).
 const C0: f64 = 0.73;
 /// See [`C0`].
 const C1: f64 = 0.8325;
@@ -14,14 +15,15 @@ const C1: f64 = 0.8325;
 const C2: f64 = -0.0325;
 /// See [`C0`].
 const C3: f64 = -0.32;
-/// Floor on the induction a and on dw (m) before the powers (physics-spec §2.6).
+/// Floor on the induction a and on dw (m) before the powers
+/// (docs/physics.md#steady-state-crespo-hernandez-added-turbulence).
 const FLOOR: f64 = 1e-10;
 
 /// Crespo–Hernández added turbulence: TI_add = 0.73·a^0.8325·TI^−0.0325·(dw/D)^−0.32, with a the
-/// source's induction (Madsen's polynomial of its yawed CT) and TI the *ambient* TI at the
-/// source, multiplied by the fraction of the destination rotor covered by the wake
-/// ([`overlap_fraction`] with the deficit model's wake radius and the deflected centre
-/// distance, physics-spec §2.6).
+/// source's induction (Madsen's polynomial of its yawed CT) and TI the *ambient* TI at the source,
+/// multiplied by the fraction of the destination rotor covered by the wake ([`overlap_fraction`]
+/// with the deficit model's wake radius and the deflected centre distance,
+/// docs/physics.md#steady-state-crespo-hernandez-added-turbulence).
 ///
 /// With the default super-Gaussian deficit the wake radius arrives in rotor diameters (≈ 0.5–0.85)
 /// and is compared with the rotor radius in metres, so the factor is a top-hat of radius ≈ D/2
@@ -52,10 +54,11 @@ impl AddedTurbulence for CrespoHernandez {
     }
 }
 
-/// Fraction of a rotor disc (radius `rotor_radius`) covered by a wake disc (radius
-/// `wake_radius`) whose centre is `distance` away, as PyWake's area-overlap factor computes it
-/// (physics-spec §2.6): 1 when one disc lies inside the other (even if the wake is the smaller:
-/// the "full wake" case), the lens area over the rotor area when they cut, 0 when apart.
+/// Fraction of a rotor disc (radius `rotor_radius`) covered by a wake disc (radius `wake_radius`)
+/// whose centre is `distance` away, as PyWake's area-overlap factor computes it
+/// (docs/physics.md#steady-state-crespo-hernandez-added-turbulence): 1 when one disc lies inside
+/// the other (even if the wake is the smaller: the "full wake" case), the lens area over the rotor
+/// area when they cut, 0 when apart.
 pub fn overlap_fraction(wake_radius: f64, rotor_radius: f64, distance: f64) -> f64 {
     let (r_max, r_min) = if wake_radius < rotor_radius {
         (rotor_radius, wake_radius)
@@ -85,7 +88,8 @@ mod tests {
 
     #[test]
     fn checkpoint_c2_added_ti() {
-        // physics-spec §3 C2: TI_add at 7 D behind an aligned V80 at 6.5 m/s ≈ 0.1488.
+        // docs/physics.md#c2-steady-state-aligned: TI_add at 7 D behind an aligned V80 at
+        // 6.5 m/s ≈ 0.1488.
         let src = WakeSource {
             diameter: 80.0,
             ws_ambient: 6.5,
@@ -108,7 +112,8 @@ mod tests {
 
     #[test]
     fn overlap_quirk_is_a_top_hat_of_the_rotor_radius() {
-        // physics-spec §2.6: a dimensionless wake radius ≈ 0.75 against a 40 m rotor radius.
+        // docs/physics.md#steady-state-crespo-hernandez-added-turbulence: a dimensionless wake
+        // radius ≈ 0.75 against a 40 m rotor radius.
         let rw = 0.75;
         assert_eq!(overlap_fraction(rw, 40.0, 0.0), 1.0);
         assert_eq!(overlap_fraction(rw, 40.0, 39.2), 1.0);

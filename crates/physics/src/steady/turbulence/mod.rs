@@ -1,8 +1,10 @@
 //! Wake-added turbulence models: how much turbulence a source's wake adds at a destination.
 //!
-//! The added intensities from all upstream sources are combined with the ambient TI by the
-//! farm's turbulence [`Superposition`](super::Superposition) (physics-spec §2.2, §2.6). The
-//! effective TI matters because the deficit model grows waked turbines' wakes with it.
+//! The added intensities from all upstream sources are combined with the ambient TI by the farm's
+//! turbulence [`Superposition`](super::Superposition)
+//! (docs/physics.md#steady-state-the-wind-farm-model,
+//! docs/physics.md#steady-state-crespo-hernandez-added-turbulence). The effective TI matters
+//! because the deficit model grows waked turbines' wakes with it.
 
 mod crespo;
 
@@ -10,7 +12,8 @@ pub use crespo::{overlap_fraction, CrespoHernandez};
 
 use super::{WakeOffset, WakeSource};
 
-/// A wake-added turbulence model (PyWake's `TurbulenceModel`, physics-spec §2.6).
+/// A wake-added turbulence model (PyWake's `TurbulenceModel`,
+/// docs/physics.md#steady-state-crespo-hernandez-added-turbulence).
 pub trait AddedTurbulence: Send + Sync + std::fmt::Debug {
     /// Added turbulence intensity (≥ 0) from `source`'s wake at `at` (offsets already
     /// deflected), given the deficit model's `wake_radius` there and the destination rotor
