@@ -49,3 +49,42 @@ def test_ray_seed_replicates_equal_local_runs(tmp_path, ray_local):
                 assert remote[name] == mine[name], name
     # different seeds, different models
     assert _models(tmp_path / "ray" / "arms-race-seed0") != _models(tmp_path / "ray" / "arms-race-seed1")
+
+
+TOY = """
+name = "Toy100"
+diameter_m = 100.0
+hub_height_m = 90.0
+ws_m_s = [3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 25.0]
+power_w = [0.0, 120000.0, 600000.0, 1400000.0, 2500000.0, 3000000.0, 3000000.0]
+ct = [0.85, 0.84, 0.82, 0.80, 0.75, 0.60, 0.08]
+"""
+
+
+def test_a_run_on_a_custom_turbine_is_evaluated_on_it(cli, tmp_path):
+    toy = tmp_path / "toy.toml"
+    toy.write_text(TOY)
+    ps, _ = windarena.train(tmp_path / "py", method="arms-race", seed=5, turbine=toy, **TINY)
+    subprocess.run(
+        [cli, "train", "--method", "arms-race", "--generations", "1", "--steps", "1024",
+         "--seed", "5", "--n-envs", "2", "--n-steps", "256", "--turbine", str(toy),
+         "--out", str(tmp_path / "cli")],
+        check=True, capture_output=True,
+    )
+    py_models, cli_models = _models(tmp_path / "py"), _models(tmp_path / "cli")
+    for name in py_models:
+        if name.endswith(".safetensors"):
+            assert py_models[name] == cli_models[name], name
+    run = str(tmp_path / "py")
+    layout, turbine = windarena._native.run_layout(run), windarena._native.run_turbine(run)
+    assert layout == [(0.0, 0.0), (700.0, 0.0)]  # the paper's 7 D, of a 100 m rotor
+    assert 'name = "Toy100"' in turbine
+    g = windarena.gauntlet(run)
+    for agent in ["pywake", ps[0]]:
+        row = "PyWake" if agent == "pywake" else "P0"
+        cell = windarena._native.episode_gain(agent, "clean", 2, layout, turbine)
+        assert cell == g.cell(row, "clean")[2]
+        assert cell != windarena._native.episode_gain(agent, "clean", 2)  # not the V80 farm
+    with pytest.raises(ValueError, match="manifest.json"):
+        (tmp_path / "cli" / "manifest.json").write_text("{ not json")
+        windarena.gauntlet(tmp_path / "cli")

@@ -27,7 +27,7 @@ FARM_ENV_ID = "windarena/FarmEnv-v0"
 if FARM_ENV_ID not in _gym.registry:
     _gym.register(id=FARM_ENV_ID, entry_point="windarena.envs:FarmEnv")
 
-#: The five standard evaluation inflows ``(ws m/s, wd deg)`` (DESIGN §1).
+#: The five standard evaluation inflows ``(ws m/s, wd deg)`` (docs/decisions.md#evaluation).
 STANDARD_INFLOWS = tuple(standard_inflows())
 
 __all__ = [

@@ -23,7 +23,8 @@ class FarmEnv(gym.Env):
     current and 10 previous agent-step means, scaled to [-1, 1]. The reward is the power gain
     over a zero-yaw baseline farm in the same inflow, mean over the last 10 agent steps:
     r = mean(P_farm) / mean(P_baseline) - 1. Episodes are truncated after ``episode_steps``
-    (200) steps and never terminated. All defaults are the paper's (DESIGN §1).
+    (200) steps and never terminated. All defaults are the paper's
+    (docs/decisions.md#the-defaults-the-paper-as-intended).
 
     Args:
         config: ``None`` (the paper's defaults), a dict, TOML text, or the path of a TOML

@@ -13,7 +13,7 @@ from . import _native
 
 @dataclass
 class Gauntlet:
-    """The evaluation matrix of a run (DESIGN §1 "evaluation").
+    """The evaluation matrix of a run (docs/decisions.md#evaluation).
 
     ``gains[r, c, k]`` is the power gain G = mean(P_agent)/mean(P_base) - 1 of protagonist
     ``rows[r]`` against environment ``cols[c]`` at standard inflow k (200 agent steps,

@@ -1,4 +1,4 @@
-//! Command-line definitions of the `windarena` binary (DESIGN §3).
+//! Command-line definitions of the `windarena` binary (docs/decisions.md#command-line-contract).
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -36,7 +36,7 @@ pub enum Command {
     Exploit(ExploitArgs),
     /// Figures and report.md of trained runs (one run directory or a folder of them).
     Report(ReportArgs),
-    /// Throughput figures (DESIGN §4), as one JSON object with --json.
+    /// Throughput figures (docs/performance.md#targets), as one JSON object with --json.
     Bench(BenchArgs),
     /// The paper end to end (with --quick: a small budget, a few minutes).
     Paper(PaperArgs),
@@ -51,9 +51,12 @@ pub struct FarmArgs {
     /// Wind direction (degrees, meteorological, in [0, 360)).
     #[arg(long, default_value_t = 270.0, allow_negative_numbers = true)]
     pub wd: f64,
-    /// Layout: `paper` (2 turbines 7 D apart), `NXxNY` (a grid at 7 D × 5 D, e.g. `3x3`),
-    /// `NXxNY@SXxSY` (a grid with its spacings in D), or a CSV file with columns x,y in metres.
-    #[arg(long, default_value = "paper")]
+    /// The farm's layout (also `--farm`): `paper` (2 turbines 7 D apart), `NXxNY` (a grid at
+    /// 7 D × 5 D, e.g. `3x3`), `NXxNY@SXxSY` (a grid with its spacings in D), or a CSV file with
+    /// columns x,y in metres. A DWM step's time and memory grow about as N² for N turbines in a
+    /// row (each turbine's wake holds particles along the farm's length); a farm that cannot fit
+    /// in memory is refused before anything is allocated.
+    #[arg(long, visible_alias = "farm", default_value = "paper")]
     pub layout: String,
     /// Turbine description (TOML or CSV, see the README); the Vestas V80 by default.
     #[arg(long)]
@@ -68,8 +71,9 @@ pub struct SteadyArgs {
     /// Ambient turbulence intensity of the steady model.
     #[arg(long, default_value_t = 0.07, allow_negative_numbers = true)]
     pub ti: f64,
-    /// Yaw misalignment per turbine (degrees, comma-separated); zeros by default.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    /// Yaw misalignment per turbine (degrees, comma-separated, e.g. `--yaw -20,0`); zeros by
+    /// default.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub yaw: Option<Vec<f64>>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -105,9 +109,10 @@ pub struct SimulateArgs {
     /// every step from the sensed inflow).
     #[arg(long, value_enum, default_value_t = AgentKind::Target)]
     pub agent: AgentKind,
-    /// Yaw target per turbine for `--agent target` (degrees, comma-separated), approached from
-    /// zero at the full yaw rate (2° per agent step); zeros by default.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    /// Yaw target per turbine for `--agent target` (degrees, comma-separated, e.g.
+    /// `--yaw-target -20,0`), approached from zero at the full yaw rate (2° per agent step);
+    /// zeros by default.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub yaw_target: Option<Vec<f64>>,
     /// Sensor errors: `clean` or `procedural` (paper Table 1: white noise plus an episodic
     /// bias per sensor).
@@ -178,12 +183,18 @@ pub struct TrainArgs {
     /// Rollout length per environment.
     #[arg(long, default_value_t = 512)]
     pub n_steps: usize,
-    /// The farm: `paper` (two turbines 7 D apart), a grid `NXxNY` at 7 D × 5 D (`3x3`), a grid
-    /// with its spacings in D (`4x2@6x4`), or a CSV with columns `x,y` (m). Recorded in the
-    /// run's manifest, which the gauntlet and comparison read.
+    /// The farm's layout (also `--farm`): `paper` (two turbines 7 D apart), a grid `NXxNY` at
+    /// 7 D × 5 D (`3x3`), a grid with its spacings in D (`4x2@6x4`), or a CSV with columns
+    /// `x,y` (m). Recorded in the run's manifest, which the gauntlet and comparison read.
     #[arg(long, visible_alias = "farm", default_value = "paper")]
     pub layout: String,
-    /// Run directory (models, manifest); an existing one is resumed.
+    /// Turbine description (TOML or CSV, see the README); the Vestas V80 by default. Its
+    /// table is recorded in the run's manifest, and every command that evaluates the run
+    /// (gauntlet, compare, exploit, report) uses it.
+    #[arg(long)]
+    pub turbine: Option<PathBuf>,
+    /// Run directory (models, manifest). An existing one is resumed, with the same settings
+    /// only (`--generations` may grow, which extends the run).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -243,7 +254,7 @@ pub struct ReportArgs {
 /// `windarena bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Print one JSON object (the DESIGN §4 keys).
+    /// Print one JSON object (the keys of docs/decisions.md#benchmark-json-keys).
     #[arg(long)]
     pub json: bool,
     /// Fewer repetitions (a rough figure in seconds).

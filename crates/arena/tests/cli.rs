@@ -1,5 +1,5 @@
-//! The command-line contract (DESIGN §3): outputs, CSV columns, and bad input rejected with
-//! one line naming the argument and exit code 2.
+//! The command-line contract (docs/decisions.md#command-line-contract): outputs, CSV columns, and
+//! bad input rejected with one line naming the argument and exit code 2.
 
 mod common;
 
@@ -164,4 +164,89 @@ fn simulate_runs_the_experts_under_noise_and_draws_the_time_series() {
     );
     let out = windarena(&["simulate", "--agent", "greedy", "--yaw-target", "5,0"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn negative_values_parse_with_or_without_equals() {
+    // The same episode, however the negative list is written.
+    let mut csvs = vec![];
+    for (k, args) in [vec!["--yaw-target", "-20,0"], vec!["--yaw-target=-20,0"]]
+        .into_iter()
+        .enumerate()
+    {
+        let csv = tmp(&format!("negative-{k}.csv"));
+        let mut a = vec!["simulate", "--steps", "12", "--csv", csv.to_str().unwrap()];
+        a.extend(args);
+        common::ok(&windarena(&a));
+        csvs.push(std::fs::read_to_string(&csv).unwrap());
+    }
+    assert_eq!(csvs[0], csvs[1]);
+    let last = csvs[0].lines().last().unwrap();
+    let yaw0: f64 = last.split(',').nth(4).unwrap().parse().unwrap();
+    assert_eq!(
+        yaw0, -20.0,
+        "the upstream turbine reached the target: {last}"
+    );
+    for yaw in [vec!["--yaw", "-20,0"], vec!["--yaw=-20,0"]] {
+        let mut a = vec!["steady", "--json"];
+        a.extend(yaw);
+        let out = windarena(&a);
+        common::ok(&out);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let p0 = v["turbines"][0]["power_w"].as_f64().unwrap();
+        assert!((p0 - 301_224.36).abs() < 0.01, "{v}");
+    }
+}
+
+#[test]
+fn farm_spellings_are_the_same_everywhere() {
+    for cmd in ["steady", "optimize"] {
+        let json = |flag: &str| -> serde_json::Value {
+            let out = windarena(&[cmd, flag, "3x1", "--json"]);
+            common::ok(&out);
+            let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            v.as_object_mut().unwrap().remove("time_us"); // optimize's own timing
+            v
+        };
+        let a = json("--layout");
+        assert_eq!(
+            a["turbines"].as_array().map_or(3, Vec::len),
+            3,
+            "{cmd}: {a}"
+        );
+        assert_eq!(a, json("--farm"), "{cmd}");
+    }
+    for cmd in ["steady", "optimize", "simulate", "train"] {
+        let out = windarena(&[cmd, "--help"]);
+        let help = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            help.contains("--layout") && help.contains("farm"),
+            "{cmd}: {help}"
+        );
+    }
+}
+
+#[test]
+fn a_farm_too_large_for_memory_is_refused_at_once() {
+    let out_dir = tmp("huge-run");
+    for args in [
+        vec!["simulate", "--layout", "200x200", "--steps", "1"],
+        vec!["simulate", "--farm", "200x200", "--steps", "1"],
+        vec![
+            "train",
+            "--layout",
+            "200x200",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+    ] {
+        let out = windarena(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        for needle in ["--layout 200x200", "40000 turbines", "memory available"] {
+            assert!(err.contains(needle), "{args:?}: `{needle}` not in {err}");
+        }
+    }
+    assert!(!out_dir.exists(), "nothing written");
 }

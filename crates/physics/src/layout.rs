@@ -23,6 +23,9 @@ pub enum LayoutError {
     /// A layout file could not be read or parsed.
     #[error("layout file {path}: {message}")]
     File { path: String, message: String },
+    /// A layout description ([`Layout::from_spec`]) is none of the known forms.
+    #[error("{message}")]
+    Spec { message: String },
 }
 
 /// Turbine positions (m) in the ground frame: x to the east, y to the north.
@@ -48,24 +51,42 @@ impl Layout {
         if x.is_empty() {
             return Err(LayoutError::Empty);
         }
-        for i in 0..x.len() {
-            if !x[i].is_finite() || !y[i].is_finite() {
-                return Err(LayoutError::NonFinite {
-                    index: i,
-                    x: x[i],
-                    y: y[i],
-                });
-            }
-            for j in 0..i {
+        // The first non-finite position, and among the finite ones before it the coincident
+        // pair (a < b) with the smallest b, then a: what a check of each turbine against all
+        // earlier ones in index order reports first. A sweep along x finds the pairs in
+        // O(N log N), so that a farm of many thousand turbines is checked at once.
+        let bad = (0..x.len()).find(|&i| !x[i].is_finite() || !y[i].is_finite());
+        let finite = bad.unwrap_or(x.len());
+        let mut order: Vec<usize> = (0..finite).collect();
+        order.sort_by(|&i, &j| x[i].total_cmp(&x[j]));
+        let mut first: Option<(usize, usize)> = None;
+        for (k, &i) in order.iter().enumerate() {
+            for &j in order[k + 1..]
+                .iter()
+                .take_while(|&&j| x[j] - x[i] < MIN_SEPARATION_M)
+            {
                 if (x[i] - x[j]).hypot(y[i] - y[j]) < MIN_SEPARATION_M {
-                    return Err(LayoutError::Coincident {
-                        a: j,
-                        b: i,
-                        x: x[i],
-                        y: y[i],
-                    });
+                    let pair = (i.min(j), i.max(j));
+                    if first.is_none_or(|(a, b)| (pair.1, pair.0) < (b, a)) {
+                        first = Some(pair);
+                    }
                 }
             }
+        }
+        if let Some((a, b)) = first {
+            return Err(LayoutError::Coincident {
+                a,
+                b,
+                x: x[b],
+                y: y[b],
+            });
+        }
+        if let Some(i) = bad {
+            return Err(LayoutError::NonFinite {
+                index: i,
+                x: x[i],
+                y: y[i],
+            });
         }
         Ok(Self { x, y })
     }
@@ -93,6 +114,54 @@ impl Layout {
     /// The paper's farm: two turbines 7 D apart in a west–east row.
     pub fn paper(diameter: f64) -> Self {
         Self::row(2, 7.0 * diameter).expect("two distinct points")
+    }
+
+    /// A layout from its description, for turbines of rotor diameter `d` (m): `paper` (two
+    /// turbines 7 D apart), `NXxNY` (a grid at 7 D × 5 D, e.g. `3x3`), `NXxNY@SXxSY` (a grid
+    /// with its spacings in D, e.g. `4x2@6x4`), or the path of a CSV file ([`Layout::load_csv`]).
+    /// The one parser of the command line and the Python bindings.
+    pub fn from_spec(spec: &str, d: f64) -> Result<Self, LayoutError> {
+        let bad = |message: String| LayoutError::Spec { message };
+        if spec == "paper" {
+            return Ok(Self::paper(d));
+        }
+        let (grid, spacing) = match spec.split_once('@') {
+            Some((g, s)) => (g, Some(s)),
+            None => (spec, None),
+        };
+        if let Some((a, b)) = grid.split_once('x') {
+            if let (Ok(nx), Ok(ny)) = (a.parse::<usize>(), b.parse::<usize>()) {
+                if nx == 0 || ny == 0 {
+                    return Err(bad(format!(
+                        "{spec}: a grid needs at least one turbine per side"
+                    )));
+                }
+                let (sx, sy) = match spacing {
+                    None => (7.0, 5.0),
+                    Some(s) => match s
+                        .split_once('x')
+                        .map(|(x, y)| (x.parse::<f64>(), y.parse::<f64>()))
+                    {
+                        Some((Ok(x), Ok(y)))
+                            if x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 =>
+                        {
+                            (x, y)
+                        }
+                        _ => return Err(bad(format!(
+                            "{spec}: the spacings after `@` must be two positive numbers of rotor diameters, like `@7x5`"
+                        ))),
+                    },
+                };
+                return Self::grid(nx, ny, sx * d, sy * d);
+            }
+        }
+        let path = Path::new(spec);
+        if !path.is_file() {
+            return Err(bad(format!(
+                "`{spec}` is neither `paper`, a grid like `3x3` or `3x3@7x5`, nor a CSV file"
+            )));
+        }
+        Self::load_csv(path)
     }
 
     /// Read a CSV with columns `x,y` (m), one turbine per row.
@@ -143,7 +212,8 @@ impl Layout {
         &self.y
     }
 
-    /// Centre of the bounding box (m), the rotation centre DYNAMIKS uses (physics-spec §1.2).
+    /// Centre of the bounding box (m), the rotation centre DYNAMIKS uses
+    /// (docs/physics.md#dwm-frames-and-inflow).
     pub fn bbox_centre(&self) -> (f64, f64) {
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for i in 0..self.len() {
@@ -157,7 +227,8 @@ impl Layout {
 
     /// Positions in a wind-aligned frame for meteorological wind direction `wd_deg`: the wind
     /// blows along +x and +y is to the left looking downstream. Rotation by θ = wd − 270°
-    /// about the bounding-box centre (physics-spec §1.2); the identity for wd = 270.
+    /// about the bounding-box centre (docs/physics.md#dwm-frames-and-inflow); the identity for
+    /// wd = 270.
     pub fn wind_frame(&self, wd_deg: f64) -> (Vec<f64>, Vec<f64>) {
         let (ce, cn) = self.bbox_centre();
         let th = (wd_deg - 270.0).to_radians();
@@ -177,6 +248,46 @@ impl Layout {
 mod tests {
     use super::*;
 
+    /// The check as first written: each turbine against all earlier ones, in index order.
+    fn quadratic_check(x: &[f64], y: &[f64]) -> Result<(), LayoutError> {
+        for i in 0..x.len() {
+            if !x[i].is_finite() || !y[i].is_finite() {
+                return Err(LayoutError::NonFinite {
+                    index: i,
+                    x: x[i],
+                    y: y[i],
+                });
+            }
+            for j in 0..i {
+                if (x[i] - x[j]).hypot(y[i] - y[j]) < MIN_SEPARATION_M {
+                    return Err(LayoutError::Coincident {
+                        a: j,
+                        b: i,
+                        x: x[i],
+                        y: y[i],
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn sweep_reports_what_the_pairwise_check_reports(
+            pts in proptest::collection::vec((0u8..12, 0u8..12, 0u8..40), 1..30)
+        ) {
+            // Coordinates on a 0.7 m lattice, so that close pairs are common; a few NaNs.
+            let x: Vec<f64> = pts.iter().map(|p| if p.2 == 0 { f64::NAN } else { p.0 as f64 * 0.7 }).collect();
+            let y: Vec<f64> = pts.iter().map(|p| p.1 as f64 * 0.7).collect();
+            let expected = quadratic_check(&x, &y);
+            let got = Layout::new(x, y).map(|_| ());
+            // NaN fields never compare equal: compare the variants' indices.
+            proptest::prop_assert_eq!(format!("{:?}", got.err().map(|e| e.to_string())),
+                format!("{:?}", expected.err().map(|e| e.to_string())));
+        }
+    }
+
     #[test]
     fn coincident_turbines_are_rejected() {
         let e = Layout::new(vec![0.0, 100.0, 0.2], vec![0.0, 0.0, 0.0]).unwrap_err();
@@ -194,7 +305,8 @@ mod tests {
 
     #[test]
     fn wind_frame_matches_spec_at_273() {
-        // physics-spec §1.2: for wd = 273, WT2 sits at y = +14.65 m and WT1 at −14.65 m.
+        // docs/physics.md#dwm-frames-and-inflow: for wd = 273, WT2 sits at y = +14.65 m and WT1
+        // at −14.65 m.
         let l = Layout::paper(80.0);
         let (_, y) = l.wind_frame(273.0);
         assert!((y[0] + 14.654).abs() < 0.01, "{y:?}");

@@ -1,14 +1,15 @@
 //! Wind turbines: power and thrust curves with the yaw model both wake models use.
 //!
-//! The default is the Vestas V80 of PyWake's Horns Rev 1 example (physics-spec §2.1): D = 80 m,
-//! hub height 70 m, rated 2 MW, tabulated power and CT from 3 to 25 m/s, linear interpolation with
-//! the end values held (`np.interp` clamping, physics-spec §1.3). Yaw enters only through the
-//! rotor-normal speed (PyWake's `SimpleYawModel`, physics-spec §2.1):
+//! The default is the Vestas V80 of PyWake's Horns Rev 1 example
+//! (docs/physics.md#steady-state-the-v80-turbine): D = 80 m, hub height 70 m, rated 2 MW,
+//! tabulated power and CT from 3 to 25 m/s, linear interpolation with the end values held
+//! (`np.interp` clamping, docs/physics.md#power-thrust-and-the-yaw-model). Yaw enters only
+//! through the rotor-normal speed (PyWake's `SimpleYawModel`, same sections):
 //! P(U, γ) = P_tab(U cos γ) and CT(U, γ) = CT_tab(U cos γ)·cos²γ.
 //!
 //! Users can describe their own turbine in a small TOML or CSV file ([`Turbine::load`]).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Errors building or loading a [`Turbine`].
@@ -30,7 +31,12 @@ pub enum TurbineError {
 }
 
 /// A horizontal-axis wind turbine described by tabulated power and thrust curves.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// It serialises as the TOML file form of [`Turbine::load`] (the table itself), and
+/// deserialising checks the table as [`Turbine::new`] does, so a run directory can record its
+/// turbine and read it back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "TurbineFile", try_from = "TurbineFile")]
 pub struct Turbine {
     name: String,
     diameter: f64,
@@ -41,7 +47,7 @@ pub struct Turbine {
     rated_power: f64,
 }
 
-/// V80 table (physics-spec §2.1): wind speed (m/s), power (kW), CT.
+/// V80 table (docs/physics.md#steady-state-the-v80-turbine): wind speed (m/s), power (kW), CT.
 const V80_TABLE: [(f64, f64, f64); 23] = [
     (3.0, 0.0, 0.000),
     (4.0, 66.6, 0.818),
@@ -69,7 +75,7 @@ const V80_TABLE: [(f64, f64, f64); 23] = [
 ];
 
 /// On-disk description of a turbine (TOML): scalar fields plus the three table columns.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TurbineFile {
     name: String,
@@ -78,6 +84,33 @@ struct TurbineFile {
     ws_m_s: Vec<f64>,
     power_w: Vec<f64>,
     ct: Vec<f64>,
+}
+
+impl From<Turbine> for TurbineFile {
+    fn from(t: Turbine) -> Self {
+        Self {
+            name: t.name,
+            diameter_m: t.diameter,
+            hub_height_m: t.hub_height,
+            ws_m_s: t.ws,
+            power_w: t.power,
+            ct: t.ct,
+        }
+    }
+}
+
+impl TryFrom<TurbineFile> for Turbine {
+    type Error = TurbineError;
+    fn try_from(f: TurbineFile) -> Result<Self, TurbineError> {
+        Self::new(
+            f.name,
+            f.diameter_m,
+            f.hub_height_m,
+            f.ws_m_s,
+            f.power_w,
+            f.ct,
+        )
+    }
 }
 
 impl Turbine {
@@ -134,7 +167,8 @@ impl Turbine {
         })
     }
 
-    /// The Vestas V80 of PyWake's Horns Rev 1 example (physics-spec §2.1).
+    /// The Vestas V80 of PyWake's Horns Rev 1 example
+    /// (docs/physics.md#steady-state-the-v80-turbine).
     pub fn v80() -> Self {
         let ws = V80_TABLE.iter().map(|r| r.0).collect();
         let power = V80_TABLE.iter().map(|r| r.1 * 1e3).collect();
@@ -185,14 +219,13 @@ impl Turbine {
             path: "<toml>".into(),
             message: e.to_string(),
         })?;
-        Self::new(
-            f.name,
-            f.diameter_m,
-            f.hub_height_m,
-            f.ws_m_s,
-            f.power_w,
-            f.ct,
-        )
+        f.try_into()
+    }
+
+    /// The TOML form described in [`Turbine::load`]; [`Turbine::from_toml_str`] reads it back
+    /// to an equal turbine.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(&TurbineFile::from(self.clone())).expect("a turbine table is valid TOML")
     }
 
     /// Parse the CSV form described in [`Turbine::load`].
@@ -292,8 +325,9 @@ impl Turbine {
     }
 }
 
-/// Rotor-average axial induction from CT, Madsen's polynomial (physics-spec §1.3, PyWake
-/// `ct2a_madsen`): a = CT·(0.2460 + CT·(0.0586 + CT·0.0883)).
+/// Rotor-average axial induction from CT, Madsen's polynomial
+/// (docs/physics.md#power-thrust-and-the-yaw-model, PyWake `ct2a_madsen`):
+/// a = CT·(0.2460 + CT·(0.0586 + CT·0.0883)).
 pub fn ct2a_madsen(ct: f64) -> f64 {
     ct * (0.2460 + ct * (0.0586 + ct * 0.0883))
 }
@@ -322,7 +356,7 @@ mod tests {
 
     #[test]
     fn v80_checkpoint_c1() {
-        // physics-spec §3 C1.
+        // docs/physics.md#c1-v80-power-and-thrust.
         let t = Turbine::v80();
         assert!((t.power(6.5, 0.0) - 371_000.0).abs() < 1e-6);
         assert!((t.ct(6.5, 0.0) - 0.8045).abs() < 1e-12);
@@ -362,6 +396,17 @@ ct = [0.8, 0.8, 0.1]
     }
 
     #[test]
+    fn serialised_turbine_reads_back_equal_and_is_checked() {
+        let t = Turbine::v80();
+        let back = Turbine::from_toml_str(&t.to_toml_string()).unwrap();
+        assert_eq!(back, t);
+        let mut toml = t.to_toml_string();
+        toml = toml.replace("diameter_m = 80.0", "diameter_m = -80.0");
+        let e = Turbine::from_toml_str(&toml).unwrap_err();
+        assert!(e.to_string().contains("diameter"), "{e}");
+    }
+
+    #[test]
     fn invalid_tables_are_rejected_with_reason() {
         let e = Turbine::new(
             "X",
@@ -389,7 +434,8 @@ ct = [0.8, 0.8, 0.1]
 
     #[test]
     fn ct2a_matches_spec() {
-        // physics-spec §1.7.1: a_mean = 0.281811 at CT 0.8045.
+        // a_mean = 0.281811 at CT 0.8045
+        // (docs/physics.md#profile-creation-madsen-boundary-condition).
         assert!((ct2a_madsen(0.8045) - 0.281811).abs() < 1e-6);
     }
 }

@@ -7,8 +7,7 @@ use arena::train::gauntlet::Gauntlet;
 use arena::train::gauntlet::{
     episode_gain as arena_episode_gain, run_gauntlet, run_models, Agent, Opponent,
 };
-use arena::train::run_layout as arena_run_layout;
-use arena::train::Frozen;
+use arena::train::{run_farm, Frozen, RunFarm};
 use env::STANDARD_INFLOWS;
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
@@ -50,30 +49,44 @@ fn frozen(spec: &str) -> PyResult<Box<Frozen>> {
 /// The farm of run `run_dir` as its manifest records it: `[(x, y)]` in metres.
 #[pyfunction]
 pub fn run_layout(run_dir: PathBuf) -> PyResult<Vec<(f64, f64)>> {
-    let l = arena_run_layout(&run_dir).map_err(value_error)?;
+    let l = run_farm(&run_dir).map_err(value_error)?.layout;
     Ok(l.x().iter().copied().zip(l.y().iter().copied()).collect())
 }
 
-/// The power gain G of protagonist `agent` against `opponent` (specs as in
-/// [`gauntlet_plan`]) at standard inflow `k` (0–4) on the farm `layout` (`[(x, y)]` in m, as
-/// [`run_layout`] gives; the paper's two turbines when omitted), exactly as one gauntlet
-/// episode.
+/// The turbine of run `run_dir` as its manifest records it, as the TOML text of a turbine
+/// file (what [`episode_gain`] takes).
 #[pyfunction]
-#[pyo3(signature = (agent, opponent, k, layout = None))]
+pub fn run_turbine(run_dir: PathBuf) -> PyResult<String> {
+    Ok(run_farm(&run_dir).map_err(value_error)?.turbine.to_toml_string())
+}
+
+/// The power gain G of protagonist `agent` against `opponent` (specs as in
+/// [`gauntlet_plan`]) at standard inflow `k` (0–4) on the farm of `layout` (`[(x, y)]` in m,
+/// as [`run_layout`] gives) and `turbine` (TOML text, as [`run_turbine`] gives), exactly as
+/// one gauntlet episode; the paper's two V80s when they are omitted.
+#[pyfunction]
+#[pyo3(signature = (agent, opponent, k, layout = None, turbine = None))]
 pub fn episode_gain(
     py: Python<'_>,
     agent: &str,
     opponent: &str,
     k: usize,
     layout: Option<Vec<(f64, f64)>>,
+    turbine: Option<String>,
 ) -> PyResult<f64> {
+    let turbine = match turbine {
+        None => physics::Turbine::v80(),
+        Some(t) => physics::Turbine::from_toml_str(&t)
+            .map_err(|e| value_error(format!("turbine: {e}")))?,
+    };
     let layout = match layout {
-        None => physics::Layout::paper(physics::Turbine::v80().diameter()),
+        None => physics::Layout::paper(turbine.diameter()),
         Some(pts) => {
             let (x, y) = pts.into_iter().unzip();
             physics::Layout::new(x, y).map_err(|e| value_error(format!("layout: {e}")))?
         }
     };
+    let farm = RunFarm { turbine, layout };
     if k >= STANDARD_INFLOWS.len() {
         return Err(value_error(format!(
             "inflow index {k}: there are {} standard inflows",
@@ -90,7 +103,7 @@ pub fn episode_gain(
         "procedural" => Opponent::Procedural,
         s => Opponent::Adversary(frozen(s)?),
     };
-    py.detach(|| arena_episode_gain(&layout, &a, &o, k))
+    py.detach(|| arena_episode_gain(&farm, &a, &o, k))
         .map_err(value_error)
 }
 

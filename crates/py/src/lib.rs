@@ -1,9 +1,9 @@
-//! Python bindings of windarena (DESIGN §2 `py`): the native module `windarena._native`
-//! behind the Python package in `python/windarena`, which adds the Gymnasium, PettingZoo and
-//! Ray layers. Everything here is a thin skin over the Rust crates: the same configuration
-//! (TOML keys), the same episodes (bit-identical to `windarena simulate`), the same messages
-//! (Rust errors arrive as `ValueError`/`RuntimeError` with their text). The GIL is released
-//! while the physics runs.
+//! Python bindings of windarena (`py` in docs/architecture.md#crates): the native module
+//! `windarena._native` behind the Python package in `python/windarena`, which adds the Gymnasium,
+//! PettingZoo and Ray layers. Everything here is a thin skin over the Rust crates: the same
+//! configuration (TOML keys), the same episodes (bit-identical to `windarena simulate`), the same
+//! messages (Rust errors arrive as `ValueError`/`RuntimeError` with their text). The GIL is
+//! released while the physics runs.
 
 mod farm;
 mod gauntlet;
@@ -35,6 +35,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gauntlet::gauntlet_plan, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::episode_gain, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::run_layout, m)?)?;
+    m.add_function(wrap_pyfunction!(gauntlet::run_turbine, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::gauntlet_csv, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::standard_inflows, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;

@@ -184,29 +184,15 @@ pub fn fspath(s: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
     Err(PyTypeError::new_err("expected a path (str or os.PathLike)"))
 }
 
-/// The layout: None or `"paper"` (two turbines 7 D apart), `"NXxNY"` (a 7 D × 5 D grid), a
-/// CSV file with columns `x,y` (m), or a sequence of (x, y) positions in metres.
+/// The layout: None or `"paper"` (two turbines 7 D apart), `"NXxNY"` (a 7 D × 5 D grid),
+/// `"NXxNY@SXxSY"` (spacings in D), a CSV file with columns `x,y` (m), or a sequence of (x, y)
+/// positions in metres.
 pub fn layout(spec: Option<&Bound<'_, PyAny>>, d: f64) -> PyResult<Layout> {
     let Some(spec) = spec.filter(|s| !s.is_none()) else {
         return Ok(Layout::paper(d));
     };
     if let Ok(s) = spec.extract::<String>() {
-        if s == "paper" {
-            return Ok(Layout::paper(d));
-        }
-        if let Some((a, b)) = s.split_once('x') {
-            if let (Ok(nx), Ok(ny)) = (a.parse::<usize>(), b.parse::<usize>()) {
-                return Layout::grid(nx, ny, 7.0 * d, 5.0 * d)
-                    .map_err(|e| value_error(format!("layout {s}: {e}")));
-            }
-        }
-        let p = Path::new(&s);
-        if !p.is_file() {
-            return Err(value_error(format!(
-                "layout: `{s}` is neither `paper`, a grid like `3x3`, nor a CSV file"
-            )));
-        }
-        return Layout::load_csv(p).map_err(|e| value_error(format!("layout: {e}")));
+        return Layout::from_spec(&s, d).map_err(|e| value_error(format!("layout {s}: {e}")));
     }
     if spec.hasattr("__fspath__")? {
         let p = fspath(spec)?;

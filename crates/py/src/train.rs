@@ -3,15 +3,17 @@
 //! (`windarena.distributed.ray_train`). Every run is deterministic given its seed.
 
 use crate::setup::value_error;
-use arena::train::{train_run, Method, RunConfig};
+use arena::train::{train_run, FarmLayout, Method, RunConfig};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
-/// Train `method` (`arms-race`, `ssp`, `self-play`) for `generations` × `steps` environment
-/// steps per model with run seed `seed` into `out` (`out/models/{P,A}{n}`); rerunning resumes
-/// after the last finished model. Returns the protagonist and adversary checkpoint stems.
+/// Train `method` (`arms-race`, `ssp`, `self-play`, `nash`) for `generations` × `steps`
+/// environment steps per model with run seed `seed` into `out` (`out/models/{P,A}{n}`) on the
+/// farm of `layout` and `turbine` (as `FarmEnv` takes them; the paper's two V80s by default);
+/// rerunning with the same settings resumes after the last finished model. Returns the
+/// protagonist and adversary checkpoint stems.
 #[pyfunction]
-#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512))]
+#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512, layout=None, turbine=None))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of a Python function
 pub fn train(
     py: Python<'_>,
@@ -22,17 +24,22 @@ pub fn train(
     seed: u64,
     n_envs: usize,
     n_steps: usize,
+    layout: Option<&Bound<'_, PyAny>>,
+    turbine: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(Vec<String>, Vec<String>)> {
     let method = match method {
         "arms-race" => Method::ArmsRace,
         "ssp" => Method::Ssp,
         "self-play" => Method::SelfPlay,
+        "nash" => Method::Nash,
         m => {
             return Err(value_error(format!(
-                "method `{m}`: use arms-race, ssp or self-play"
+                "method `{m}`: use arms-race, ssp, self-play or nash"
             )))
         }
     };
+    let turbine = crate::setup::turbine(turbine)?;
+    let layout = crate::setup::layout(layout, turbine.diameter())?;
     if generations == 0 {
         return Err(value_error("generations must be at least 1"));
     }
@@ -43,6 +50,8 @@ pub fn train(
         seed,
         n_envs,
         n_steps,
+        layout: FarmLayout::from_layout(&layout),
+        turbine,
         ..RunConfig::default()
     };
     let s = py.detach(|| train_run(&cfg, &out)).map_err(value_error)?;

@@ -28,13 +28,7 @@ pub fn resolve(args: &FarmArgs) -> Result<Farm> {
             args.wd
         );
     }
-    let turbine = match &args.turbine {
-        None => Turbine::v80(),
-        Some(p) => match Turbine::load(p) {
-            Ok(t) => t,
-            Err(e) => usage!("--turbine: {e}"),
-        },
-    };
+    let turbine = load_turbine(&args.turbine)?;
     let layout = parse_layout(&args.layout, turbine.diameter())?;
     Ok(Farm {
         turbine,
@@ -44,49 +38,22 @@ pub fn resolve(args: &FarmArgs) -> Result<Farm> {
     })
 }
 
-/// `paper`, `NXxNY` (a grid at 7 D × 5 D), `NXxNY@SXxSY` (spacings in D) or a CSV path.
+/// `--turbine`: the file's turbine, or the Vestas V80 when none is given.
+pub fn load_turbine(path: &Option<std::path::PathBuf>) -> Result<Turbine> {
+    match path {
+        None => Ok(Turbine::v80()),
+        Some(p) => match Turbine::load(p) {
+            Ok(t) => Ok(t),
+            Err(e) => usage!("--turbine: {e}"),
+        },
+    }
+}
+
+/// `--layout`: [`Layout::from_spec`], its errors naming the flag.
 pub fn parse_layout(spec: &str, d: f64) -> Result<Layout> {
-    if spec == "paper" {
-        return Ok(Layout::paper(d));
-    }
-    let (grid, spacing) = match spec.split_once('@') {
-        Some((g, s)) => (g, Some(s)),
-        None => (spec, None),
-    };
-    if let Some((a, b)) = grid.split_once('x') {
-        if let (Ok(nx), Ok(ny)) = (a.parse::<usize>(), b.parse::<usize>()) {
-            if nx == 0 || ny == 0 {
-                usage!("--layout {spec}: a grid needs at least one turbine per side");
-            }
-            let (sx, sy) = match spacing {
-                None => (7.0, 5.0),
-                Some(s) => match s
-                    .split_once('x')
-                    .map(|(x, y)| (x.parse::<f64>(), y.parse::<f64>()))
-                {
-                    Some((Ok(x), Ok(y))) if x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 => {
-                        (x, y)
-                    }
-                    _ => usage!(
-                        "--layout {spec}: the spacings after `@` must be two positive numbers of rotor diameters, like `@7x5`"
-                    ),
-                },
-            };
-            return match Layout::grid(nx, ny, sx * d, sy * d) {
-                Ok(l) => Ok(l),
-                Err(e) => usage!("--layout {spec}: {e}"),
-            };
-        }
-    }
-    let path = std::path::Path::new(spec);
-    if !path.is_file() {
-        usage!(
-            "--layout: `{spec}` is neither `paper`, a grid like `3x3` or `3x3@7x5`, nor a CSV file"
-        );
-    }
-    match Layout::load_csv(path) {
+    match Layout::from_spec(spec, d) {
         Ok(l) => Ok(l),
-        Err(e) => usage!("--layout: {e}"),
+        Err(e) => usage!("--layout {spec}: {e}"),
     }
 }
 
@@ -110,6 +77,62 @@ pub fn per_turbine(name: &str, v: &Option<Vec<f64>>, n: usize, limit: f64) -> Re
         usage!("--{name}: turbine {i} has {x}°, outside ±{limit}°");
     }
     Ok(v.clone())
+}
+
+/// Refuse, naming `--layout`, a farm whose DWM state cannot fit in the memory available now:
+/// `farms` DWM farms (an environment holds two: the controlled one and its baseline) at any
+/// wind direction in `wd_range` (degrees), estimated before anything is allocated
+/// ([`physics::dwm::DwmFarm::estimated_bytes`]). Without a readable `/proc/meminfo` nothing is
+/// checked.
+pub fn check_memory(
+    spec: &str,
+    turbine: &Turbine,
+    layout: &Layout,
+    wd_range: [f64; 2],
+    dwm: &physics::dwm::DwmConfig,
+    farms: u64,
+) -> Result<()> {
+    let Some(limit) = available_memory() else {
+        return Ok(());
+    };
+    let mut per_farm = 0u64;
+    for k in 0..=6 {
+        let wd = wd_range[0] + (wd_range[1] - wd_range[0]) * k as f64 / 6.0;
+        match physics::dwm::DwmFarm::estimated_bytes(turbine, layout, wd, dwm) {
+            Ok(b) => per_farm = per_farm.max(b),
+            Err(e) => usage!("{e}"),
+        }
+    }
+    let need = per_farm.saturating_mul(farms);
+    if need > limit {
+        usage!(
+            "--layout {spec}: {} turbines need about {} of DWM state ({farms} farms × {}), more than the {} of memory available; choose a smaller farm",
+            layout.len(),
+            bytes(need),
+            bytes(per_farm),
+            bytes(limit)
+        );
+    }
+    Ok(())
+}
+
+/// `MemAvailable` of `/proc/meminfo` in bytes.
+fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// A byte count for people: `1.5 GiB`.
+fn bytes(b: u64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let (mut v, mut u) = (b as f64, 0);
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    format!("{v:.1} {}", UNITS[u])
 }
 
 /// Check a turbulence intensity.

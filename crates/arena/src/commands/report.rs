@@ -174,7 +174,7 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
     // (hash, index, seed) of each target, and the first target with the same key.
     let mut keys = vec![];
     for (_, dir, n) in &targets {
-        let seed = exploit::run_config(dir)?.seed;
+        let seed = crate::train::run_config(dir)?.seed;
         let hash = exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?;
         keys.push((hash, *n, seed));
     }

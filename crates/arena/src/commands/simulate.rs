@@ -1,8 +1,9 @@
 //! `windarena simulate`: one episode of the farm environment with a chosen controller and
 //! sensor-error model: the DWM farm and its zero-yaw baseline in time, reset and warm-up as
-//! DESIGN §1, the CSV columns of DESIGN §3, and the paper's pictures.
+//! docs/decisions.md#warm-up, the CSV columns of docs/decisions.md#simulate-csv-columns, and the
+//! paper's pictures.
 
-use super::farm::{check_ti, per_turbine, resolve};
+use super::farm::{check_memory, check_ti, per_turbine, resolve};
 use crate::cli::{AgentKind, NoiseKind, SimulateArgs};
 use crate::figures::flow::draw_flow_field;
 use crate::figures::timeseries::draw_episode;
@@ -41,6 +42,15 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     config.twin.dwm.dt_s = args.dt;
     config.twin.dwm.ti = args.ti;
     config.twin.dwm.all_wakes = args.flow_png.is_some();
+    // The controlled farm and its baseline.
+    check_memory(
+        &args.farm.layout,
+        &farm.turbine,
+        &farm.layout,
+        [farm.wd, farm.wd],
+        &config.twin.dwm,
+        2,
+    )?;
     let errors = config.errors.clone();
     let model: Box<dyn ErrorModel> = match args.noise {
         NoiseKind::Clean => Box::new(Clean::new()),
@@ -155,7 +165,8 @@ fn noise_name(n: NoiseKind) -> &'static str {
     }
 }
 
-/// One row per agent step (DESIGN §3): true values at the last DWM sub-step.
+/// One row per agent step (docs/decisions.md#simulate-csv-columns): true values at the last DWM
+/// sub-step.
 fn write_csv(path: &std::path::Path, trace: &EpisodeTrace) -> Result<()> {
     let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
     let n = trace.steps[0].last.len();

@@ -21,7 +21,18 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
-    let layout = super::farm::parse_layout(&args.layout, physics::Turbine::v80().diameter())?;
+    let turbine = super::farm::load_turbine(&args.turbine)?;
+    let layout = super::farm::parse_layout(&args.layout, turbine.diameter())?;
+    let env = env::EnvConfig::default();
+    // Every environment copy holds the controlled farm and its baseline.
+    super::farm::check_memory(
+        &args.layout,
+        &turbine,
+        &layout,
+        env.inflow.wd,
+        &env.twin.dwm,
+        2 * args.n_envs as u64,
+    )?;
     let cfg = RunConfig {
         method: args.method,
         generations: args.generations,
@@ -30,7 +41,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         n_envs: args.n_envs,
         n_steps: args.n_steps,
         layout: FarmLayout::from_layout(&layout),
-        ..RunConfig::default()
+        turbine,
+        env,
     };
     let t0 = std::time::Instant::now();
     let s = train_run(&cfg, &args.out)?;

@@ -86,7 +86,7 @@ pub fn draw_flow_field(field: &FlowField, title: &str, path: &Path) -> Result<()
         .disable_mesh()
         .disable_x_axis()
         .y_desc("u (m/s)")
-        .y_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| super::tick_label(*v, 1))
         .label_style((FONT, 16))
         .axis_desc_style((FONT, 18))
         .draw()?;

@@ -54,8 +54,25 @@ pub fn gain_axis_range(
     ((lo - pad).max(-100.0 - pad), hi + pad, clipped)
 }
 
+/// A tick label with `decimals` digits after the point, never `-0.0`, and a trailing space
+/// that keeps a left axis' label clear of its tick mark.
+pub fn tick_label(v: f64, decimals: usize) -> String {
+    let scale = 10f64.powi(decimals as i32);
+    // Adding +0.0 turns a rounded −0 into +0.
+    let r = (v * scale).round() / scale + 0.0;
+    format!("{r:.decimals$} ")
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn tick_labels_have_no_negative_zero() {
+        assert_eq!(super::tick_label(-0.01, 1), "0.0 ");
+        assert_eq!(super::tick_label(-1e-17, 1), "0.0 ");
+        assert_eq!(super::tick_label(-0.26, 1), "-0.3 ");
+        assert_eq!(super::tick_label(6.0, 1), "6.0 ");
+    }
+
     #[test]
     fn gain_axis_range_holds_the_data_and_clips_wide_intervals() {
         let (lo, hi, clipped) = super::gain_axis_range([-20.0, 10.0], [-25.0, 15.0]);

@@ -51,7 +51,9 @@ pub fn draw_time_series(
             .chain(s.truth.iter().flat_map(|v| [v - s.band, v + s.band]))
             .filter(|v| v.is_finite());
         let (lo, hi) = vals.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-        let pad = 0.08 * (hi - lo).max(1e-6);
+        // A signal that barely moves (the upstream wd, an unyawed turbine) still gets an axis
+        // at least one display unit tall, so that its tick labels differ.
+        let pad = (0.08 * (hi - lo)).max(0.5 - 0.5 * (hi - lo)).max(0.0);
         let caption = if r == 0 {
             format!("turbine {c}")
         } else {
@@ -65,6 +67,7 @@ pub fn draw_time_series(
             .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))?;
         let mut mesh = chart.configure_mesh();
         mesh.y_desc(s.label.as_str())
+            .y_label_formatter(&|v| super::tick_label(*v, 1))
             .label_style((FONT, 14))
             .axis_desc_style((FONT, 16))
             .light_line_style(RGBColor(240, 240, 240));

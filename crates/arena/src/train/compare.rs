@@ -1,13 +1,14 @@
-//! The cross-method comparison (DESIGN §1 "Selection"; the paper's §4.2 and Figure 5): per
-//! run, the best protagonist (highest mean gain over that run's adversaries) and the most
-//! formidable adversary (lowest mean gain over that run's trained protagonists); then those
-//! protagonists, the procedurally trained P0 and the PyWake expert against those adversaries
-//! plus clean and procedural. Each protagonist's worst case is its row minimum.
+//! The cross-method comparison (docs/decisions.md#selection-for-the-cross-comparison; the paper's
+//! §4.2 and Figure 5): per run, the best protagonist (highest mean gain over that run's
+//! adversaries) and the most formidable adversary (lowest mean gain over that run's trained
+//! protagonists); then those protagonists, the procedurally trained P0 and the PyWake expert
+//! against those adversaries plus clean and procedural. Each protagonist's worst case is its row
+//! minimum.
 
 use super::exploit::{load_result, ExploitResult};
 use super::frozen::load;
 use super::gauntlet::{evaluate, run_gauntlet, Agent, Gauntlet, Opponent};
-use super::paradigm::{model_stem, run_layout};
+use super::paradigm::{model_stem, run_farm};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -142,11 +143,11 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         );
         selections.push(select(&run, dir, g)?);
     }
-    let layout = run_layout(&runs[0].0)?;
+    let farm = run_farm(&runs[0].0)?;
     for (dir, _) in &runs[1..] {
         anyhow::ensure!(
-            run_layout(dir)? == layout,
-            "{} and {} were trained on different farms; compare runs of one layout",
+            run_farm(dir)? == farm,
+            "{} and {} were trained on different farms (layout or turbine); compare runs of one farm",
             runs[0].0.display(),
             dir.display()
         );
@@ -175,7 +176,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
             Opponent::Adversary(Box::new(load(&stem)?)),
         ));
     }
-    let matrix = evaluate(&layout, &agents, &opponents)?;
+    let matrix = evaluate(&farm, &agents, &opponents)?;
     let mut c = Comparison {
         best_response: vec![None; matrix.rows.len()],
         matrix,
@@ -193,9 +194,8 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
 /// Writes `behaviour_procedural.png` and `behaviour_robust.png` into `out`.
 pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
     use env::{run_policy, AgainstAdversary, EnvConfig, InflowConfig, STANDARD_INFLOWS};
-    use physics::Turbine;
     let g = &c.matrix;
-    let layout = run_layout(&c.selections[0].dir)?;
+    let farm = run_farm(&c.selections[0].dir)?;
     let k = c.selections.len();
     let robust = (0..k)
         .max_by(|&a, &b| c.worst_case(a).total_cmp(&c.worst_case(b)))
@@ -228,8 +228,12 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
             ..EnvConfig::default()
         };
         let errors = cfg.errors.clone();
-        let mut env =
-            AgainstAdversary::new(Turbine::v80(), layout.clone(), cfg, adversary.clone())?;
+        let mut env = AgainstAdversary::new(
+            farm.turbine.clone(),
+            farm.layout.clone(),
+            cfg,
+            adversary.clone(),
+        )?;
         let trace = run_policy(&mut env, Some(2), &mut load(&stem)?)?;
         let title = format!(
             "{} under {}: ws {ws} m/s, wd {wd}°, power gain {:+.1} %",

@@ -1,16 +1,15 @@
-//! The gauntlet (DESIGN §1 "evaluation"): every protagonist of a run, plus the PyWake expert
-//! and Greedy, against every environment of the run (clean, procedural, each adversary), on
-//! the five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and
-//! standard error (ddof 1) of the power gain G over the five inflows.
+//! The gauntlet (docs/decisions.md#evaluation): every protagonist of a run, plus the PyWake expert
+//! and Greedy, against every environment of the run (clean, procedural, each adversary), on the
+//! five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and standard
+//! error (ddof 1) of the power gain G over the five inflows.
 
 use super::frozen::{load, Frozen};
-use super::paradigm::{model_stem, run_layout};
+use super::paradigm::{model_stem, run_farm, RunFarm};
 use anyhow::Result;
 use env::{
     run_expert, run_policy, AgainstAdversary, Clean, EnvConfig, Environment, FarmEnv, Greedy,
     InflowConfig, Procedural, PyWakeExpert, STANDARD_INFLOWS,
 };
-use physics::{Layout, Turbine};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -103,50 +102,48 @@ fn config_for(inflow: (f64, f64), seed: u64) -> EnvConfig {
     }
 }
 
-fn play<E: Environment>(env: &mut E, layout: &Layout, agent: &Agent, seed: u64) -> Result<f64> {
-    let (turbine, layout) = (Turbine::v80(), layout.clone());
+fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -> Result<f64> {
     let trace = match agent {
         Agent::Net(f) => run_policy(env, Some(seed), &mut (**f).clone())?,
         Agent::PyWake => run_expert(
             env,
             Some(seed),
-            &mut PyWakeExpert::new(turbine, layout, 2.0),
+            &mut PyWakeExpert::new(farm.turbine.clone(), farm.layout.clone(), 2.0),
         )?,
-        Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(layout.len(), 2.0))?,
+        Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(farm.layout.len(), 2.0))?,
     };
     Ok(trace.power_gain())
 }
 
-/// G of `agent` against `opponent` at standard inflow `k` on the farm `layout` (the noise
-/// seed is `k`, the same for every cell, so that cells differ only in who plays).
-pub fn episode_gain(layout: &Layout, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
-    let turbine = Turbine::v80();
+/// G of `agent` against `opponent` at standard inflow `k` on `farm` (the noise seed is `k`,
+/// the same for every cell, so that cells differ only in who plays).
+pub fn episode_gain(farm: &RunFarm, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
     let cfg = config_for(STANDARD_INFLOWS[k], k as u64);
     let seed = k as u64;
-    let l = layout.clone();
+    let (t, l) = (farm.turbine.clone(), farm.layout.clone());
     match opponent {
         Opponent::Clean => play(
-            &mut FarmEnv::new(turbine, l, cfg, Clean::new())?,
-            layout,
+            &mut FarmEnv::new(t, l, cfg, Clean::new())?,
+            farm,
             agent,
             seed,
         ),
         Opponent::Procedural => {
             let p = Procedural::new(&cfg.errors)?;
-            play(&mut FarmEnv::new(turbine, l, cfg, p)?, layout, agent, seed)
+            play(&mut FarmEnv::new(t, l, cfg, p)?, farm, agent, seed)
         }
         Opponent::Adversary(a) => play(
-            &mut AgainstAdversary::new(turbine, l, cfg, (**a).clone())?,
-            layout,
+            &mut AgainstAdversary::new(t, l, cfg, (**a).clone())?,
+            farm,
             agent,
             seed,
         ),
     }
 }
 
-/// Evaluate `agents` × `opponents` on the farm `layout`, all cells and inflows in parallel.
+/// Evaluate `agents` × `opponents` on `farm`, all cells and inflows in parallel.
 pub fn evaluate(
-    layout: &Layout,
+    farm: &RunFarm,
     agents: &[(String, Agent)],
     opponents: &[(String, Opponent)],
 ) -> Result<Gauntlet> {
@@ -156,7 +153,7 @@ pub fn evaluate(
     let mut gains = vec![vec![[0.0; 5]; opponents.len()]; agents.len()];
     for (&(r, c), g) in cells
         .iter()
-        .zip(evaluate_cells(layout, agents, opponents, &cells)?)
+        .zip(evaluate_cells(farm, agents, opponents, &cells)?)
     {
         gains[r][c] = g;
     }
@@ -167,10 +164,10 @@ pub fn evaluate(
     })
 }
 
-/// The five per-inflow gains of the given (agent, opponent) cells on the farm `layout`, all
-/// cells and inflows in parallel (the result does not depend on the thread count).
+/// The five per-inflow gains of the given (agent, opponent) cells on `farm`, all cells and
+/// inflows in parallel (the result does not depend on the thread count).
 pub fn evaluate_cells(
-    layout: &Layout,
+    farm: &RunFarm,
     agents: &[(String, Agent)],
     opponents: &[(String, Opponent)],
     cells: &[(usize, usize)],
@@ -182,7 +179,7 @@ pub fn evaluate_cells(
         .par_iter()
         .map(|&(i, k)| {
             let (r, c) = cells[i];
-            episode_gain(layout, &agents[r].1, &opponents[c].1, k)
+            episode_gain(farm, &agents[r].1, &opponents[c].1, k)
         })
         .collect();
     let mut gains = vec![[0.0; 5]; cells.len()];
@@ -193,9 +190,9 @@ pub fn evaluate_cells(
 }
 
 /// The gauntlet of a run directory: its protagonists P0 … plus PyWake and Greedy, against
-/// clean, procedural and its adversaries A0 …, on the run's farm.
+/// clean, procedural and its adversaries A0 …, on the run's farm (turbine and layout).
 pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
-    let layout = run_layout(dir)?;
+    let farm = run_farm(dir)?;
     let (protagonists, adversaries) = run_models(dir)?;
     let mut agents = vec![];
     for (name, stem) in protagonists {
@@ -210,7 +207,7 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     }
     agents.push(("PyWake".into(), Agent::PyWake));
     agents.push(("Greedy".into(), Agent::Greedy));
-    evaluate(&layout, &agents, &opponents)
+    evaluate(&farm, &agents, &opponents)
 }
 
 /// Models by name (`P3`, `A3`) and file stem.

@@ -19,9 +19,8 @@
 use super::frozen::load;
 use super::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
 use super::nash::{solve, Equilibrium};
-use super::paradigm::model_stem;
+use super::paradigm::{model_stem, RunFarm};
 use anyhow::{Context, Result};
-use physics::Layout;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -122,8 +121,8 @@ fn write_atomic(path: &Path, text: &str) -> Result<()> {
 }
 
 /// The gauntlet restricted to P_0 … P_{n−1} × {procedural, A_0 … A_{n−1}} of the run in
-/// `dir` on its farm `layout`, each cell from the cache or evaluated (and then cached).
-pub fn meta_gauntlet(dir: &Path, layout: &Layout, n: usize) -> Result<Gauntlet> {
+/// `dir` on its `farm`, each cell from the cache or evaluated (and then cached).
+pub fn meta_gauntlet(dir: &Path, farm: &RunFarm, n: usize) -> Result<Gauntlet> {
     anyhow::ensure!(n >= 1, "the meta-game needs at least one generation");
     std::fs::create_dir_all(dir.join("meta"))
         .with_context(|| format!("cannot create {}", dir.join("meta").display()))?;
@@ -156,7 +155,7 @@ pub fn meta_gauntlet(dir: &Path, layout: &Layout, n: usize) -> Result<Gauntlet> 
             missing.len(),
             agents.len() * opponents.len() - missing.len()
         ));
-        let gains = evaluate_cells(layout, &agents, &opponents, &missing)?;
+        let gains = evaluate_cells(farm, &agents, &opponents, &missing)?;
         for (&(r, c), g) in missing.iter().zip(gains) {
             cache.insert(key(r, c), g);
         }
@@ -171,11 +170,11 @@ pub fn meta_gauntlet(dir: &Path, layout: &Layout, n: usize) -> Result<Gauntlet> 
     })
 }
 
-/// Solve the meta-game for P_n of the run in `dir` on its farm `layout`, record it
+/// Solve the meta-game for P_n of the run in `dir` on its `farm`, record it
 /// (`meta/P{n}.json`, `meta/mixtures.csv`) and return it; its `environment_mixture` is the
 /// draw over [procedural, A_0 … A_{n−1}].
-pub fn solve_for_generation(dir: &Path, layout: &Layout, n: usize) -> Result<MetaGame> {
-    let g = meta_gauntlet(dir, layout, n)?;
+pub fn solve_for_generation(dir: &Path, farm: &RunFarm, n: usize) -> Result<MetaGame> {
+    let g = meta_gauntlet(dir, farm, n)?;
     let payoff: Vec<Vec<f64>> = (0..g.rows.len())
         .map(|r| (0..g.cols.len()).map(|c| g.mean(r, c)).collect())
         .collect();

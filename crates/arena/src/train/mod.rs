@@ -1,4 +1,4 @@
-//! Co-training of protagonists and adversaries (DESIGN §1 "Arms Race / SSP"), and the
+//! Co-training of protagonists and adversaries (docs/decisions.md#arms-race-and-ssp), and the
 //! gauntlet that scores every protagonist of a run against every environment of it.
 
 pub mod compare;
@@ -10,4 +10,7 @@ pub mod nash;
 pub mod paradigm;
 
 pub use frozen::Frozen;
-pub use paradigm::{run_layout, train_run, FarmLayout, Method, RunConfig, RunSummary};
+pub use paradigm::{
+    read_run_config, run_config, run_farm, train_run, FarmLayout, Method, RunConfig, RunFarm,
+    RunSummary,
+};

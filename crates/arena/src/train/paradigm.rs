@@ -1,5 +1,6 @@
-//! Arms Race and Synthetic Self-Play (DESIGN §1; framework-spec §5.2, as the paper intends:
-//! the adversary's actions reach its training environment, unlike WindGym's D1).
+//! Arms Race and Synthetic Self-Play (docs/decisions.md#arms-race-and-ssp, as the paper intends:
+//! the adversary's actions reach its training environment, unlike WindGym's
+//! docs/decisions.md#d1-adversary-actions-never-reach-training).
 //!
 //! Generation n trains a protagonist P_n, then an adversary A_n against P_n frozen:
 //! - P_0 learns against procedural noise;
@@ -97,20 +98,62 @@ impl FarmLayout {
     }
 }
 
-/// The layout recorded in the manifest of run `dir` (the paper's two turbines for a run
-/// directory without one, or from before layouts were recorded).
-pub fn run_layout(dir: &Path) -> Result<Layout> {
+/// The farm a run plays on: its turbine and its layout, as its manifest records them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFarm {
+    /// The turbine every position holds.
+    pub turbine: Turbine,
+    /// Ground-frame positions.
+    pub layout: Layout,
+}
+
+impl Default for RunFarm {
+    /// The paper's: two V80s 7 D apart.
+    fn default() -> Self {
+        Self {
+            turbine: Turbine::v80(),
+            layout: Layout::paper(Turbine::v80().diameter()),
+        }
+    }
+}
+
+/// The training settings recorded in `dir/manifest.json`; `None` when the directory has no
+/// manifest. A manifest that does not parse, or has no valid `config`, is an error naming the
+/// file (and is never overwritten).
+pub fn read_run_config(dir: &Path) -> Result<Option<RunConfig>> {
     let path = dir.join("manifest.json");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        return FarmLayout::default().layout();
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
     };
     let m: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{} is not valid JSON", path.display()))?;
-    match m.get("config").and_then(|c| c.get("layout")) {
-        None => FarmLayout::default().layout(),
-        Some(l) => serde_json::from_value::<FarmLayout>(l.clone())
-            .with_context(|| format!("{}: config.layout is malformed", path.display()))?
-            .layout(),
+    let config = m
+        .get("config")
+        .with_context(|| format!("{}: no `config` in it", path.display()))?;
+    serde_json::from_value(config.clone())
+        .map(Some)
+        .with_context(|| format!("{}: `config` is malformed", path.display()))
+}
+
+/// The training settings of the run in `dir`: an error naming the directory when it has no
+/// manifest.
+pub fn run_config(dir: &Path) -> Result<RunConfig> {
+    read_run_config(dir)?.with_context(|| {
+        format!(
+            "{} is not a run directory (no manifest.json)",
+            dir.display()
+        )
+    })
+}
+
+/// The farm of run `dir` as its manifest records it (the paper's two V80s for a directory
+/// without a manifest; a manifest from before turbines were recorded means the V80).
+pub fn run_farm(dir: &Path) -> Result<RunFarm> {
+    match read_run_config(dir)? {
+        None => Ok(RunFarm::default()),
+        Some(cfg) => cfg.farm(),
     }
 }
 
@@ -134,6 +177,19 @@ pub struct RunConfig {
     /// The farm (the paper's two turbines unless set).
     #[serde(default)]
     pub layout: FarmLayout,
+    /// The turbine at every position (the Vestas V80 unless set); recorded as its table.
+    #[serde(default = "Turbine::v80")]
+    pub turbine: Turbine,
+}
+
+impl RunConfig {
+    /// The run's turbine and checked layout.
+    pub fn farm(&self) -> Result<RunFarm> {
+        Ok(RunFarm {
+            turbine: self.turbine.clone(),
+            layout: self.layout.layout()?,
+        })
+    }
 }
 
 impl Default for RunConfig {
@@ -147,6 +203,7 @@ impl Default for RunConfig {
             n_steps: 512,
             env: EnvConfig::default(),
             layout: FarmLayout::default(),
+            turbine: Turbine::v80(),
         }
     }
 }
@@ -246,13 +303,12 @@ pub(crate) fn train_policy<E: Environment + 'static>(
 
 /// Train (or resume) a whole run into `dir`.
 pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
-    std::fs::create_dir_all(dir.join("models"))
-        .with_context(|| format!("cannot create {}", dir.display()))?;
+    let farm = cfg.farm()?;
+    let (turbine, layout) = (&farm.turbine, &farm.layout);
+    start_run(cfg, dir)?;
     if cfg.method == Method::SelfPlay {
         return self_play(cfg, dir);
     }
-    let turbine = Turbine::v80();
-    let layout = cfg.layout.layout()?;
     let env_cfg = |seed: u64| EnvConfig {
         seed,
         ..cfg.env.clone()
@@ -317,7 +373,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                             .collect::<Result<Vec<Frozen>>>()?;
                         // The Nash zoo's draw; SSP keeps its uniform draw (and random stream).
                         let weights = if cfg.method == Method::Nash {
-                            let game = super::meta_game::solve_for_generation(dir, &layout, n)?;
+                            let game = super::meta_game::solve_for_generation(dir, &farm, n)?;
                             progress::log(format!(
                                 "  nash P{n}: {}",
                                 super::meta_game::describe(&game)
@@ -392,7 +448,88 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     Ok(summary)
 }
 
-/// Rollout length of Self-Play (DESIGN §1: one env × 2048 steps).
+/// Check that `dir` can hold the run `cfg` and record it there before anything is trained.
+///
+/// A directory with a manifest is resumed only with the same settings (`generations` may
+/// grow: that extends the run); otherwise the error names every key that differs and nothing
+/// is written. A new directory gets a manifest naming no models yet, so that every model ever
+/// saved in it is covered by a recorded configuration.
+fn start_run(cfg: &RunConfig, dir: &Path) -> Result<()> {
+    match read_run_config(dir)? {
+        Some(old) => {
+            let diff = config_differences(&old, cfg)?;
+            if !diff.is_empty() {
+                let path = dir.join("manifest.json");
+                return Err(anyhow::Error::new(crate::error::UsageError(format!(
+                    "{} was trained with other settings ({}); resume it with the same ones or choose another --out",
+                    path.display(),
+                    diff.join("; ")
+                ))));
+            }
+            if cfg.generations < old.generations {
+                return Err(anyhow::Error::new(crate::error::UsageError(format!(
+                    "--generations {} is fewer than the {} of {}: a run can be extended, not shortened",
+                    cfg.generations,
+                    old.generations,
+                    dir.join("manifest.json").display()
+                ))));
+            }
+            std::fs::create_dir_all(dir.join("models"))
+                .with_context(|| format!("cannot create {}", dir.display()))
+        }
+        None => {
+            std::fs::create_dir_all(dir.join("models"))
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            let empty = RunSummary {
+                protagonists: vec![],
+                adversaries: vec![],
+            };
+            write_manifest(cfg, dir, &empty, 0.0)
+        }
+    }
+}
+
+/// The settings in which `new` differs from the recorded `old`, as `key: old → new` (dotted
+/// keys for nested settings; the turbine and the layout as one key each); `generations` is
+/// left out. Exact: serde_json parses floats with round-trip precision (`float_roundtrip`).
+fn config_differences(old: &RunConfig, new: &RunConfig) -> Result<Vec<String>> {
+    fn walk(key: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+        use serde_json::Value::Object;
+        match (a, b) {
+            (Object(x), Object(y)) if key != "turbine" && key != "layout" => {
+                let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let sub = if key.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{key}.{k}")
+                    };
+                    let null = serde_json::Value::Null;
+                    walk(
+                        &sub,
+                        x.get(k).unwrap_or(&null),
+                        y.get(k).unwrap_or(&null),
+                        out,
+                    );
+                }
+            }
+            _ if a == b => {}
+            _ if key == "turbine" || key == "layout" => {
+                out.push(format!("{key}: the run's differs from the one given"))
+            }
+            _ => out.push(format!("{key}: {a} → {b}")),
+        }
+    }
+    let (mut a, b) = (serde_json::to_value(old)?, serde_json::to_value(new)?);
+    a["generations"] = b["generations"].clone();
+    let mut out = vec![];
+    walk("", &a, &b, &mut out);
+    Ok(out)
+}
+
+/// Rollout length of Self-Play (docs/decisions.md#self-play: one env × 2048 steps).
 const SELF_PLAY_STEPS: usize = 2048;
 
 /// Self-Play: two learners on one shared game, snapshot both every `cfg.steps`; the trainer's
@@ -400,8 +537,7 @@ const SELF_PLAY_STEPS: usize = 2048;
 fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     use crate::learn::WindGame;
     use rl::SelfPlayTrainer;
-    let turbine = Turbine::v80();
-    let layout = cfg.layout.layout()?;
+    let RunFarm { turbine, layout } = cfg.farm()?;
     let seed = derive_seed(cfg.seed, 'S', 0);
     let game = || -> Result<Vec<WindGame>> {
         let env = EnvConfig {

@@ -1,6 +1,7 @@
 //! The time-domain wind farm: DYNAMIKS' `DWMFlowSimulation` as WindGym configures it
-//! (physics-spec §1): particles emitted at each rotor, moved by Hill-vortex self-induction,
-//! carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the summed wakes.
+//! (docs/physics.md#dwm-configuration): particles emitted at each rotor, moved by Hill-vortex
+//! self-induction, carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the
+//! summed wakes.
 
 use super::ainslie::AinslieProfile;
 use super::ainslie_batch::{schedule, LaneBlock, LANES};
@@ -10,25 +11,29 @@ use super::rotor::CGI7;
 use crate::{ct2a_madsen, Layout, Turbine};
 use serde::{Deserialize, Serialize};
 
-/// Settings of the DWM simulator; the defaults are WindGym's (physics-spec §1.1).
+/// Settings of the DWM simulator; the defaults are WindGym's (docs/physics.md#dwm-configuration).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DwmConfig {
     /// Time step (s). WindGym's training scripts use 5 s.
     pub dt_s: f64,
-    /// Particle spacing in rotor diameters (physics-spec §1.4: 0.2 D).
+    /// Particle spacing in rotor diameters (docs/physics.md#dwm-particles-and-the-ring-buffer:
+    /// 0.2 D).
     pub particle_spacing_d: f64,
     /// Ambient turbulence intensity seen by the Ainslie eddy viscosity (WindGym: 0).
     pub ti: f64,
-    /// Hill-vortex self-induction factor (physics-spec §1.6: 0.4).
+    /// Hill-vortex self-induction factor (docs/physics.md#hill-vortex-self-induction: 0.4).
     pub hill_vortex_factor: f64,
-    /// Low-pass cut-off divisor: f_c = U / (divisor · D) (physics-spec §1.6: `CutOffFrq(4)`).
+    /// Low-pass cut-off divisor: f_c = U / (divisor · D)
+    /// (docs/physics.md#base-velocity-and-the-cut-off-filter: `CutOffFrq(4)`).
     pub cutoff_divisor: f64,
-    /// Particles per turbine; `None` sizes the train from the farm length (physics-spec §1.4).
+    /// Particles per turbine; `None` sizes the train from the farm length
+    /// (docs/physics.md#dwm-particles-and-the-ring-buffer).
     pub particles_per_turbine: Option<usize>,
-    /// Yaw actuator rate (degrees per time step; physics-spec §1.10: 1° per sim step).
+    /// Yaw actuator rate (degrees per time step; docs/physics.md#dwm-yaw-actuator-and-sensing:
+    /// 1° per sim step).
     pub yaw_rate_deg_per_step: f64,
-    /// Yaw limit (degrees, symmetric; physics-spec §1.10: ±90°).
+    /// Yaw limit (degrees, symmetric; docs/physics.md#dwm-yaw-actuator-and-sensing: ±90°).
     pub yaw_limit_deg: f64,
     /// Simulate every wake particle, even those that can no longer reach a turbine. Off by
     /// default: turbine observables are bit-identical either way, and skipping the far wake
@@ -94,7 +99,7 @@ pub struct TurbineState {
 /// let mut farm = DwmFarm::new(Turbine::v80(), Layout::paper(80.0), 6.5, 270.0, DwmConfig::default()).unwrap();
 /// farm.run(300.0);
 /// assert!((farm.power(0) - 371_000.0).abs() < 1.0); // upstream turbine in free stream
-/// assert_eq!(farm.power(1), 0.0); // fully waked: below cut-in (physics-spec §3 C6)
+/// assert_eq!(farm.power(1), 0.0); // fully waked: below cut-in (docs/physics.md#c6-full-dwm)
 /// ```
 #[derive(Debug, Clone)]
 pub struct DwmFarm {
@@ -112,7 +117,8 @@ pub struct DwmFarm {
     /// Rotor-average velocity with wakes (wind frame).
     rotor_vel: Vec<[f64; 3]>,
     induction: InductionProfile,
-    /// Low-pass coefficient α of the particle base velocity (physics-spec §1.6).
+    /// Low-pass coefficient α of the particle base velocity
+    /// (docs/physics.md#base-velocity-and-the-cut-off-filter).
     alpha: f64,
     spacing: f64,
     /// Per turbine: the x (wind frame) up to which its wake must stay exact, `None` when no
@@ -124,6 +130,26 @@ pub struct DwmFarm {
     block: Box<LaneBlock>,
     /// Scratch: per-node deficit accumulator.
     nodes: [(f64, f64); 7],
+}
+
+/// Particles per turbine: the configured count, or enough to cover 1.2 × the streamwise
+/// extent of the wind-frame positions `xw` at `spacing` (m), at least 10.
+fn particle_count(xw: &[f64], spacing: f64, c: &DwmConfig) -> Result<usize, DwmError> {
+    match c.particles_per_turbine {
+        Some(n) if n >= 2 => Ok(n),
+        Some(n) => Err(invalid(
+            "particles_per_turbine",
+            format!("need at least 2, got {n}"),
+        )),
+        None => {
+            if !(spacing.is_finite() && spacing > 0.0) {
+                return Err(invalid("particle_spacing_d", "must be > 0"));
+            }
+            let x0 = xw.iter().cloned().fold(f64::INFINITY, f64::min);
+            let x1 = xw.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            Ok((((1.2 * (x1 - x0)) / spacing).ceil() as usize).max(10))
+        }
+    }
 }
 
 impl DwmFarm {
@@ -162,7 +188,8 @@ impl DwmFarm {
             return Err(invalid("yaw_limit_deg", "must be in (0, 90]"));
         }
         let d = turbine.diameter();
-        // Temporal filter (physics-spec §1.6): f_c = U/(4 D), α from ω = 2π f_c dt.
+        // Temporal filter (docs/physics.md#base-velocity-and-the-cut-off-filter): f_c = U/(4 D),
+        // α from ω = 2π f_c dt.
         let fc = ws / (c.cutoff_divisor * d);
         if fc > 0.5 / c.dt_s {
             return Err(invalid(
@@ -178,20 +205,7 @@ impl DwmFarm {
         let h = turbine.hub_height();
         let rotor: Vec<[f64; 3]> = xw.iter().zip(&yw).map(|(&x, &y)| [x, y, h]).collect();
         let spacing = c.particle_spacing_d * d;
-        let n_particles = match c.particles_per_turbine {
-            Some(n) if n >= 2 => n,
-            Some(n) => {
-                return Err(invalid(
-                    "particles_per_turbine",
-                    format!("need at least 2, got {n}"),
-                ))
-            }
-            None => {
-                let x0 = xw.iter().cloned().fold(f64::INFINITY, f64::min);
-                let x1 = xw.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-                (((1.2 * (x1 - x0)) / spacing).ceil() as usize).max(10)
-            }
-        };
+        let n_particles = particle_count(&xw, spacing, c)?;
         let u0 = ws.max(1.0);
         let trains = rotor
             .iter()
@@ -227,6 +241,37 @@ impl DwmFarm {
             t.refresh_order();
         }
         Ok(farm)
+    }
+
+    /// The memory (bytes) a farm of `turbine`s at `layout`, seen from `wd_deg`, would hold
+    /// under `config`, estimated without allocating it: turbines × particles per turbine × one
+    /// particle's state (its Ainslie profile dominates), plus the per-turbine state. Particles
+    /// per turbine grow with the farm's streamwise length, so a row of N turbines costs about
+    /// N² (time per step too). Lets a caller refuse a farm that cannot fit before building it.
+    pub fn estimated_bytes(
+        turbine: &Turbine,
+        layout: &Layout,
+        wd_deg: f64,
+        config: &DwmConfig,
+    ) -> Result<u64, DwmError> {
+        let (xw, _) = layout.wind_frame(wd_deg);
+        let spacing = config.particle_spacing_d * turbine.diameter();
+        let n_particles = particle_count(&xw, spacing, config)? as u64;
+        // The slots of one `ParticleTrain`: profile, pos, vel, origin, yaw_abs, u_scale, the
+        // three flags and the two scratch orders.
+        let per_particle = (std::mem::size_of::<AinslieProfile>()
+            + 3 * std::mem::size_of::<[f64; 3]>()
+            + 3 * std::mem::size_of::<f64>()
+            + 3 * std::mem::size_of::<bool>()
+            + std::mem::size_of::<usize>()) as u64;
+        let per_turbine = (std::mem::size_of::<ParticleTrain>()
+            + 3 * std::mem::size_of::<[f64; 3]>()
+            + std::mem::size_of::<f64>()) as u64;
+        let n = layout.len() as u64;
+        Ok(
+            n.saturating_mul(n_particles.saturating_mul(per_particle) + per_turbine)
+                + std::mem::size_of::<LaneBlock>() as u64,
+        )
     }
 
     /// Number of turbines.
@@ -282,7 +327,8 @@ impl DwmFarm {
 
     /// Turn each turbine by up to the actuator rate toward its share of `budget_deg`, then
     /// spend what was used: Δ = clip(budget, ±rate), γ ← clip(γ + Δ, ±limit), budget −= Δ
-    /// (physics-spec §1.10, WindGym's "yaw" action). Call once per DWM step, before [`step`].
+    /// (docs/physics.md#dwm-yaw-actuator-and-sensing, WindGym's "yaw" action). Call once per DWM
+    /// step, before [`step`].
     ///
     /// [`step`]: DwmFarm::step
     pub fn apply_yaw_budget(&mut self, budget_deg: &mut [f64]) {
@@ -311,7 +357,7 @@ impl DwmFarm {
 
     /// Change the wind direction (degrees): the wind frame turns with it, particles keep their
     /// ground positions, and the yaw misalignments change so that the rotors keep their
-    /// absolute orientation (physics-spec §4, "if wd ever varies").
+    /// absolute orientation (docs/physics.md#dwm-frames-and-inflow, "changing wind direction").
     pub fn set_wind_direction(&mut self, wd_deg: f64) {
         let delta = wd_deg - self.wd_deg;
         if delta == 0.0 {
@@ -379,12 +425,13 @@ impl DwmFarm {
         }
     }
 
-    /// Advance one time step (physics-spec §1.12): emission, particle motion, sensors.
+    /// Advance one time step (docs/physics.md#dwm-order-of-operations-in-one-step): emission,
+    /// particle motion, sensors.
     pub fn step(&mut self) {
         let dt = self.config.dt_s;
         self.time = ((self.time + dt) * 1e6).round() / 1e6;
         let n = self.n_turbines();
-        // 1. Emission (§1.5).
+        // 1. Emission (docs/physics.md#dwm-emission).
         let mut emit_list: Vec<usize> = Vec::new();
         for i in 0..n {
             let t = &self.trains[i];
@@ -416,9 +463,9 @@ impl DwmFarm {
                 self.reset_boundary(i, b);
             }
         }
-        // 2. Motion (§1.6): filtered site velocity plus Hill-vortex self-induction, which
-        // needs every live emitted particle's profile at its pre-move distance. Those
-        // marches are independent, so they run lane-parallel in blocks.
+        // 2. Motion (docs/physics.md#dwm-particle-motion): filtered site velocity plus Hill-vortex
+        // self-induction, which needs every live emitted particle's profile at its pre-move
+        // distance. Those marches are independent, so they run lane-parallel in blocks.
         self.march_live_particles();
         let (alpha, u_site) = (self.alpha, self.ws);
         let hv = self.config.hill_vortex_factor;
@@ -453,7 +500,8 @@ impl DwmFarm {
         for (t, &reach) in self.trains.iter_mut().zip(&self.wake_reach) {
             t.freeze_beyond(reach);
         }
-        // 3. Sensors with wakes at the new positions (§1.12 step 2c). Every live particle is
+        // 3. Sensors with wakes at the new positions (step 4 of
+        // docs/physics.md#dwm-order-of-operations-in-one-step). Every live particle is
         // marched to its new distance first, in one block: the sensors need the particles
         // bracketing each rotor there, and the next step's motion needs all of them there
         // (its pre-move distance), so this is the same work done once in full lanes rather
@@ -509,7 +557,8 @@ impl DwmFarm {
     }
 
     /// Build a fresh Ainslie profile for the boundary slot `b` of turbine `i` from its current
-    /// sensors (physics-spec §1.5 step 2d, §1.7.1).
+    /// sensors (docs/physics.md#dwm-emission step 2.4,
+    /// docs/physics.md#profile-creation-madsen-boundary-condition).
     fn reset_boundary(&mut self, i: usize, b: usize) {
         let u = self.rotor_vel[i][0];
         let yaw = self.yaw[i];
@@ -548,7 +597,9 @@ impl DwmFarm {
             .collect()
     }
 
-    /// Recompute every turbine's rotor-average velocity with wakes (physics-spec §1.3, §1.8):
+    /// Recompute every turbine's rotor-average velocity with wakes
+    /// (docs/physics.md#rotor-average-cgi-7,
+    /// docs/physics.md#dwm-wake-of-one-turbine-at-a-point-set):
     /// CGI-7 nodes, linear sum of all other turbines' deficit vectors.
     fn update_sensors(&mut self) {
         let n = self.n_turbines();
@@ -675,7 +726,8 @@ mod tests {
 
     #[test]
     fn particle_count_and_filter_match_spec() {
-        // physics-spec §1.4: P = 42 for 7 D; §3 C7: α = 0.460712 at dt 5, 0.119666 at dt 1.
+        // docs/physics.md#dwm-particles-and-the-ring-buffer: P = 42 for 7 D;
+        // docs/physics.md#c7-low-pass-filter: α = 0.460712 at dt 5, 0.119666 at dt 1.
         let f = paper_farm(6.5, 270.0, 5.0);
         assert_eq!(f.particles_per_turbine(), 42);
         assert!((f.alpha - 0.460712).abs() < 1e-6);
@@ -685,7 +737,7 @@ mod tests {
 
     #[test]
     fn aligned_steady_state_matches_c6() {
-        // physics-spec §3 C6: dt 5, γ = 0: u2 = 2.87645 m/s, P1 = 371 kW, P2 = 0.
+        // docs/physics.md#c6-full-dwm: dt 5, γ = 0: u2 = 2.87645 m/s, P1 = 371 kW, P2 = 0.
         let mut f = paper_farm(6.5, 270.0, 5.0);
         f.run(400.0);
         let u2 = f.rotor_velocity(1)[0];
@@ -696,7 +748,7 @@ mod tests {
 
     #[test]
     fn yawed_steady_state_matches_c6() {
-        // physics-spec §3 C6: dt 5, γ = 20°: u2 = 5.73756 m/s.
+        // docs/physics.md#c6-full-dwm: dt 5, γ = 20°: u2 = 5.73756 m/s.
         let mut f = paper_farm(6.5, 270.0, 5.0);
         f.set_yaw_deg(&[20.0, 0.0]);
         f.run(600.0);
@@ -706,7 +758,7 @@ mod tests {
 
     #[test]
     fn wake_arrives_at_the_spec_time() {
-        // physics-spec §3 C6: at dt 5 the aligned wake reaches WT2 at t = 120 s.
+        // docs/physics.md#c6-full-dwm: at dt 5 the aligned wake reaches WT2 at t = 120 s.
         let mut f = paper_farm(6.5, 270.0, 5.0);
         let mut arrival = None;
         for _ in 0..40 {

@@ -17,7 +17,7 @@ use crate::figures::flow::draw_flow_field;
 use crate::figures::sweep::{draw_yaw_sweep, Curve};
 use crate::replicates::{headline, replicate_dir, replicate_seed, train_replicate, Replicates};
 use crate::train::exploit::BUDGET_FACTOR;
-use crate::train::{train_run, Method, RunConfig};
+use crate::train::{read_run_config, train_run, Method, RunConfig};
 use crate::usage;
 use anyhow::{Context, Result};
 use physics::dwm::{DwmConfig, DwmFarm, FlowField};
@@ -343,7 +343,15 @@ pub fn train_concurrently(
                 generations: generations.min(1),
                 ..cfg(first)
             };
-            let shared = train_run(&gen0, &dir(first)).and_then(|_| {
+            // A run that records more generations has finished its generation 0 (its full
+            // training starts only after it), and a run is never shortened.
+            let recorded = read_run_config(&dir(first))?.map_or(0, |c| c.generations);
+            let shared = if recorded > gen0.generations {
+                Ok(())
+            } else {
+                train_run(&gen0, &dir(first)).map(|_| ())
+            };
+            let shared = shared.and_then(|_| {
                 rest.iter()
                     .try_for_each(|&m| copy_generation_zero(&dir(first), &dir(m)))
             });
