@@ -14,10 +14,12 @@ def local(run_dir):
 
 
 def test_gauntlet_shape_and_names(local):
-    assert local.rows == ["P0", "P1", "PyWake", "Greedy"]
+    assert local.rows == ["P0", "P1", "PyWake", "sensor-blind", "Greedy"]
     assert local.cols == ["clean", "procedural", "A0"]
-    assert local.gains.shape == (4, 3, 5)
-    np.testing.assert_array_equal(local.gains[3], 0.0)  # Greedy is the baseline
+    assert local.gains.shape == (5, 3, 5)
+    np.testing.assert_array_equal(local.gains[4], 0.0)  # Greedy is the baseline
+    # The sensor-blind plan reads no sensor: the same gains in every environment.
+    np.testing.assert_array_equal(local.gains[3], local.gains[3][[0, 0, 0]])
     assert local.mean[2, 0] > 0.3  # the PyWake expert gains in clean conditions
 
 

@@ -92,7 +92,7 @@ def ray_gauntlet(
     turbine = _native.run_turbine(os.fspath(run_dir))
 
     def player(name: str, spec: str):
-        if spec in _BUILTIN:
+        if spec in _BUILTIN or spec.startswith("blind:"):
             return (spec, None)
         return (name, _read_model(spec))
 

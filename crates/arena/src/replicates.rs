@@ -109,28 +109,32 @@ pub struct Headline {
     pub procedural: f64,
     /// Worst case in the zoo: row minimum of the comparison matrix.
     pub zoo_worst: f64,
+    /// Worst case among the scripted attacks.
+    pub scripted_worst: f64,
     /// Gain against its own best response (NaN without one).
     pub best_response: f64,
-    /// The lower of the two: the best estimate of the true worst case.
+    /// Worst case found: the lowest of the three, the best estimate of the true worst case.
     pub worst: f64,
 }
 
 /// Metric names in the CSVs, in the order of [`Headline::metrics`].
-pub const METRICS: [&str; 5] = [
+pub const METRICS: [&str; 6] = [
     "clean",
     "procedural",
     "zoo_worst_case",
+    "scripted_worst_case",
     "best_response",
     "worst_case",
 ];
 
 impl Headline {
     /// The metrics in the order of [`METRICS`].
-    pub fn metrics(&self) -> [f64; 5] {
+    pub fn metrics(&self) -> [f64; 6] {
         [
             self.clean,
             self.procedural,
             self.zoo_worst,
+            self.scripted_worst,
             self.best_response,
             self.worst,
         ]
@@ -152,15 +156,15 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
             } else {
                 (g.rows[r].clone(), g.rows[r].clone())
             };
-            let (zoo, br) = (c.worst_case(r), c.best_response_gain(r));
             Headline {
                 role,
                 model,
                 clean: g.mean(r, 0),
                 procedural: g.mean(r, 1),
-                zoo_worst: zoo,
-                best_response: br,
-                worst: if br.is_nan() { zoo } else { zoo.min(br) },
+                zoo_worst: c.worst_case(r),
+                scripted_worst: c.scripted_worst_case(r),
+                best_response: c.best_response_gain(r),
+                worst: c.worst_case_found(r),
             }
         })
         .collect()
@@ -233,12 +237,13 @@ impl Replicates {
         out
     }
 
-    /// The trained roles (methods and P0; PyWake does not learn) ranked by the mean of
-    /// `metric`, best first, and the paired t-test of every pair, Holm-adjusted.
+    /// The trained roles (methods and P0; neither PyWake nor the sensor-blind plan learns)
+    /// ranked by the mean of `metric`, best first, and the paired t-test of every pair,
+    /// Holm-adjusted.
     pub fn ranking(&self, metric: usize) -> (Vec<(String, f64)>, Vec<Pair>) {
         let roles = self.roles();
         let mut ranked: Vec<(usize, f64)> = (0..roles.len())
-            .filter(|&i| roles[i] != "PyWake")
+            .filter(|&i| roles[i] != "PyWake" && roles[i] != crate::train::gauntlet::BLIND)
             .map(|i| (i, crate::stats::mean(&self.values(i, metric))))
             .filter(|(_, m)| !m.is_nan())
             .collect();
@@ -334,7 +339,7 @@ impl Replicates {
                 v.to_string()
             }
         };
-        for m in [2, 4] {
+        for m in [2, 5] {
             for p in self.ranking(m).1 {
                 let _ = writeln!(
                     s,
@@ -384,7 +389,7 @@ impl Replicates {
         } else {
             let _ = writeln!(md, "{k} independent replicates (training seeds {}; the same five evaluation inflows). Each cell: mean over the seeds [Student-t 95 % confidence interval, t quantile with K − 1 = {} degree{} of freedom]. Per-seed values: `replicates.csv`; means, standard deviations, t and bootstrap intervals: `replicates_summary.csv`; figure: `headline.png`.\n", seeds.join(", "), k - 1, if k == 2 { "" } else { "s" });
         }
-        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural | worst case in the zoo | best response | worst case (zoo or best response) |\n|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural | worst case in the zoo | worst scripted attack | best response | worst case found |\n|---|---|---|---|---|---|---|---|");
         let sums = self.summaries();
         for (i, role) in self.roles().iter().enumerate() {
             let models: Vec<String> = self.rows.iter().map(|r| r[i].model.clone()).collect();
@@ -395,9 +400,21 @@ impl Replicates {
             md.push('\n');
         }
         md.push('\n');
+        let (floor, (ceiling, whose)) = self.bounds();
+        if floor.is_finite() {
+            let _ = writeln!(
+                md,
+                "The game's bounds: the **floor** is the sensor-blind plan's {} (a fixed yaw plan chosen on training inflows; it reads no sensor, so no adversary changes it), the **clean ceiling** {} ({whose}). A protagonist that reads its sensors is safe only if its worst case found stays above the floor (`pareto.png`).\n",
+                pct(floor),
+                pct(ceiling)
+            );
+        }
         for (m, what) in [
             (2, "worst case in the zoo"),
-            (4, "worst case with the best response"),
+            (
+                5,
+                "worst case found (zoo, scripted attacks and best response)",
+            ),
         ] {
             let (ranked, pairs) = self.ranking(m);
             let order: Vec<String> = ranked
@@ -438,12 +455,68 @@ impl Replicates {
         md
     }
 
-    /// Write the CSVs and `headline.png` into `out`.
+    /// The game's bounds over the seeds: the floor (the sensor-blind plan's mean gain, which
+    /// no sensor error changes; NaN without that role) and the clean ceiling (the best mean
+    /// clean gain of any role, and whose).
+    pub fn bounds(&self) -> (f64, (f64, String)) {
+        let sums = self.summaries();
+        let m = METRICS.len();
+        let roles = self.roles();
+        let floor = roles
+            .iter()
+            .position(|r| r == crate::train::gauntlet::BLIND)
+            .map_or(f64::NAN, |i| sums[i * m].t.mean);
+        let ceiling = (0..roles.len())
+            .map(|i| (sums[i * m].t.mean, roles[i].clone()))
+            .fold((f64::NEG_INFINITY, String::new()), |a, b| {
+                if b.0 > a.0 {
+                    b
+                } else {
+                    a
+                }
+            });
+        (floor, ceiling)
+    }
+
+    /// Write the CSVs, `headline.png` and `pareto.png` (clean gain against worst case found,
+    /// with the floor and the ceiling) into `out`.
     pub fn write(&self, out: &Path) -> Result<()> {
         std::fs::write(out.join("replicates.csv"), self.per_seed_csv())?;
         std::fs::write(out.join("replicates_summary.csv"), self.summary_csv())?;
         std::fs::write(out.join("significance.csv"), self.significance_csv())?;
-        crate::figures::headline::draw_headline(self, &out.join("headline.png"))
+        crate::figures::headline::draw_headline(self, &out.join("headline.png"))?;
+        let sums = self.summaries();
+        let m = METRICS.len();
+        let worst = METRICS.len() - 1;
+        let points: Vec<crate::figures::pareto::ParetoPoint> = self
+            .roles()
+            .iter()
+            .enumerate()
+            .map(|(i, role)| {
+                let (c, w) = (&sums[i * m].t, &sums[i * m + worst].t);
+                crate::figures::pareto::ParetoPoint {
+                    label: role.clone(),
+                    clean: [c.mean, c.lo, c.hi],
+                    worst: [w.mean, w.lo, w.hi],
+                }
+            })
+            .collect();
+        let (floor, (ceiling, _)) = self.bounds();
+        let k = self.rows.len();
+        crate::figures::pareto::draw_pareto(
+            &points,
+            floor,
+            ceiling,
+            &format!(
+                "Clean gain and worst case found, {}",
+                if k == 1 {
+                    "one seed".to_string()
+                } else {
+                    format!("mean and 95 % t-interval over {k} seeds")
+                }
+            ),
+            &out.join("pareto.png"),
+        )
     }
 }
 
@@ -486,6 +559,7 @@ mod tests {
             clean: 0.3,
             procedural: 0.1,
             zoo_worst: w,
+            scripted_worst: w,
             best_response: w - 0.1,
             worst: w - 0.1,
         };
@@ -550,7 +624,7 @@ mod tests {
         let csv = r.per_seed_csv();
         assert_eq!(csv.lines().count(), 1 + 2 * 4);
         assert!(
-            csv.lines().any(|l| l == "1,1,PyWake,P1,0.3,0.1,0,,0"),
+            csv.lines().any(|l| l == "1,1,PyWake,P1,0.3,0.1,0,0,,0"),
             "{csv}"
         );
     }

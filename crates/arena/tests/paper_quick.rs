@@ -109,30 +109,62 @@ fn paper_quick_writes_every_output_consistently() {
     // Headline rows: the comparison's worst cases (row minima of comparison.csv) and the best
     // responses stored in the run directories, one seed.
     let cmp = read_csv(&out.join("comparison/comparison.csv"));
+    let attacks = read_csv(&out.join("comparison/attacks.csv"));
     let br = read_csv(&out.join("comparison/best_response.csv"));
     let heads = read_csv(&out.join("replicates.csv"));
-    assert_eq!(heads.len(), 6, "4 methods, P0, PyWake");
-    assert_eq!(br.len(), 6);
+    assert_eq!(
+        heads.len(),
+        7,
+        "4 methods, P0, PyWake, the sensor-blind plan"
+    );
+    assert_eq!(br.len(), 7);
     let f = |s: &str| -> f64 { s.parse().unwrap() };
+    let min_of = |rows: &[std::collections::HashMap<String, String>], who: &str| {
+        rows.iter()
+            .filter(|c| c["protagonist"] == who)
+            .map(|c| f(&c["mean_gain"]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert_eq!(
+        attacks.len(),
+        7 * 10,
+        "every controller against 8 pushes, the axis crossing and the power mask"
+    );
+    // The sensor-blind plan reads no sensor: the same gain in every environment and attack.
+    let blind: Vec<f64> = cmp
+        .iter()
+        .chain(&attacks)
+        .filter(|c| c["protagonist"] == "sensor-blind")
+        .map(|c| f(&c["mean_gain"]))
+        .collect();
+    assert_eq!(blind.len(), 6 + 10);
+    assert!(blind.iter().all(|&g| g == blind[0]), "{blind:?}");
+    assert!(blind[0] > 0.2, "the plan steers the wake: {}", blind[0]);
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("**floor**"), "summary.md states the bounds");
+    assert!(out.join("pareto.png").is_file() && out.join("comparison/attacks.png").is_file());
     for (h, b) in heads.iter().zip(&br) {
         assert_eq!(h["replicate"], "0");
-        let row_min = cmp
-            .iter()
-            .filter(|c| c["protagonist"] == b["protagonist"])
-            .map(|c| f(&c["mean_gain"]))
-            .fold(f64::INFINITY, f64::min);
+        let row_min = min_of(&cmp, &b["protagonist"]);
+        let scripted = min_of(&attacks, &b["protagonist"]);
         assert_eq!(f(&h["zoo_worst_case"]), row_min, "{h:?}");
         assert_eq!(f(&b["zoo_worst_case"]), row_min, "{b:?}");
-        if h["protagonist"] == "PyWake" {
-            assert_eq!(h["best_response"], "", "no best response for the expert");
-            assert_eq!(f(&h["worst_case"]), row_min);
+        assert_eq!(f(&h["scripted_worst_case"]), scripted, "{h:?}");
+        assert_eq!(f(&b["scripted_worst_case"]), scripted, "{b:?}");
+        assert_eq!(f(&b["worst_case_found"]), f(&h["worst_case"]));
+        if h["protagonist"] == "PyWake" || h["protagonist"] == "sensor-blind" {
+            assert_eq!(
+                h["best_response"], "",
+                "no best response for a non-network yet"
+            );
+            assert_eq!(f(&h["worst_case"]), row_min.min(scripted));
             continue;
         }
         let g = f(&h["best_response"]);
         assert!(g.is_finite() && g > -1.0 && g < 1.0, "{h:?}");
         assert_eq!(g, f(&b["best_response_gain"]));
         assert_eq!(f(&b["best_response_steps"]), exploit_steps as f64);
-        assert_eq!(f(&h["worst_case"]), row_min.min(g));
+        assert_eq!(f(&h["worst_case"]), row_min.min(scripted).min(g));
         // The same number in the run's exploit.csv, for the model the role stands for.
         let dir = if h["protagonist"] == "procedural P0" {
             "arms-race"
@@ -148,7 +180,7 @@ fn paper_quick_writes_every_output_consistently() {
         assert!(f(&s["se_gain"]) >= 0.0);
     }
     let sums = read_csv(&out.join("replicates_summary.csv"));
-    assert_eq!(sums.len(), 6 * 5, "6 roles × 5 metrics");
+    assert_eq!(sums.len(), 7 * 6, "7 roles × 6 metrics");
     assert!(sums.iter().all(|s| s["seeds"] == "1" || s["seeds"] == "0"));
     // The Nash zoo's meta-games: one per protagonist after P0, each mixture a distribution.
     for n in 1..3 {

@@ -46,8 +46,8 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         String::from_utf8_lossy(&out.stderr)
     );
     let cells: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
-    // (P0, P1, PyWake, Greedy) × (clean, procedural, A0, A1).
-    assert_eq!(cells.len(), 16);
+    // (P0, P1, PyWake, sensor-blind, Greedy) × (clean, procedural, A0, A1).
+    assert_eq!(cells.len(), 20);
     for c in &cells {
         let (m, se) = (c["mean"].as_f64().unwrap(), c["se"].as_f64().unwrap());
         assert!(m.is_finite() && se.is_finite() && se >= 0.0, "{c}");
@@ -58,9 +58,18 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
             assert!(m > 0.1, "the clean expert gains: {c}");
         }
     }
+    let blind: Vec<f64> = cells
+        .iter()
+        .filter(|c| c["protagonist"] == "sensor-blind")
+        .map(|c| c["mean"].as_f64().unwrap())
+        .collect();
+    assert!(blind.len() == 4 && blind.iter().all(|&g| g == blind[0]) && blind[0] > 0.2);
     let csv = std::fs::read_to_string(dir.join("gauntlet.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 17);
-    // The comparison of the four runs: 4 best protagonists + P0 + PyWake, worst cases finite.
+    assert_eq!(csv.lines().count(), 21);
+    // The plan is stored beside the run and reused.
+    assert!(dir.join("blind_plan.json").is_file());
+    // The comparison of the four runs: 4 best protagonists + P0 + PyWake + the sensor-blind
+    // plan, worst cases finite, the worst case found never above the zoo's.
     let dirs: Vec<String> = ["arms-race", "ssp", "self-play", "nash"]
         .iter()
         .map(|m| root.join(m).to_str().unwrap().to_string())
@@ -74,11 +83,21 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         String::from_utf8_lossy(&out.stderr)
     );
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(rows.len(), 6);
-    assert!(rows
-        .iter()
-        .all(|r| r["worst_case"].as_f64().unwrap().is_finite()));
-    for f in ["comparison.csv", "comparison.png", "comparison.md"] {
+    assert_eq!(rows.len(), 7);
+    for r in &rows {
+        let (zoo, found) = (
+            r["worst_case"].as_f64().unwrap(),
+            r["worst_case_found"].as_f64().unwrap(),
+        );
+        assert!(zoo.is_finite() && found <= zoo, "{r}");
+    }
+    for f in [
+        "comparison.csv",
+        "comparison.png",
+        "comparison.md",
+        "attacks.csv",
+        "attacks.png",
+    ] {
         assert!(root.join("comparison").join(f).is_file(), "{f}");
     }
     // The report of the folder of runs: report.md, Figure 4 and the comparison.

@@ -54,6 +54,156 @@ impl Expert for Greedy {
     }
 }
 
+/// The sensor-blind reference controller: a fixed yaw plan, one target misalignment per turbine
+/// (deg), reached at the full rate and held. It reads nothing an adversary can touch: only where
+/// its own actuators point (the true yaw of [`StepInfo::last`], which only its own commands
+/// change), never a sensed reading. So its gain is the same under clean sensors, procedural
+/// noise and any adversary, bit for bit: the floor that a controller which reads its sensors
+/// must beat. [`FixedPlan::optimise`] chooses the plan for an inflow distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixedPlan {
+    targets: Vec<f64>,
+    max_change_deg: f64,
+}
+
+/// What [`FixedPlan::optimise`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSearch {
+    /// The best plan: target yaw misalignment per turbine (deg).
+    pub targets: Vec<f64>,
+    /// Its mean steady-state power gain over the search inflows.
+    pub mean_gain: f64,
+    /// The inflows (ws m/s, wd deg) the plans were scored on, drawn from the distribution.
+    pub inflows: Vec<(f64, f64)>,
+    /// Plans scored.
+    pub evaluations: usize,
+}
+
+impl FixedPlan {
+    /// Hold `targets` (deg, one per turbine); a full action turns `max_change_deg` per step.
+    pub fn new(targets: Vec<f64>, max_change_deg: f64) -> Self {
+        Self {
+            targets,
+            max_change_deg,
+        }
+    }
+
+    /// The plan (deg per turbine).
+    pub fn targets(&self) -> &[f64] {
+        &self.targets
+    }
+
+    /// The fixed plan with the highest mean power gain over `draws` inflows drawn from
+    /// `config.inflow` (the training distribution, never the evaluation inflows) with `seed`.
+    /// A plan is scored by the DWM farm (`config.twin.dwm`) at steady state: yaws set, run for
+    /// two passages of the flow through the farm plus two minutes, farm power against the
+    /// unyawed farm's, averaged over the draws (the blind plan's gain in an episode is this
+    /// less its ramp). Coordinate search over the turbines that have another downstream (a
+    /// last-row turbine's yaw only loses power), in index order, two sweeps: a 4° grid over
+    /// ±`limit_deg`, then ±2° and ±1° around the best. Deterministic for a seed, whatever the
+    /// thread count (the draws run in parallel, their mean is taken in a fixed order).
+    pub fn optimise(
+        turbine: &Turbine,
+        layout: &Layout,
+        config: &crate::EnvConfig,
+        draws: usize,
+        seed: u64,
+        limit_deg: f64,
+    ) -> Result<PlanSearch, crate::EnvError> {
+        use physics::dwm::DwmFarm;
+        use rand::{Rng, SeedableRng};
+        use rayon::prelude::*;
+        let mut rng = crate::EnvRng::seed_from_u64(seed);
+        let [ws_lo, ws_hi] = config.inflow.ws;
+        let [wd_lo, wd_hi] = config.inflow.wd;
+        let inflows: Vec<(f64, f64)> = (0..draws.max(1))
+            .map(|_| {
+                let ws = ws_lo + (ws_hi - ws_lo) * rng.gen::<f64>();
+                let wd = wd_lo + (wd_hi - wd_lo) * rng.gen::<f64>();
+                (ws, wd)
+            })
+            .collect();
+        let n = layout.len();
+        let (xw, _) = layout.wind_frame(0.5 * (wd_lo + wd_hi));
+        let extent = xw.iter().cloned().fold(f64::MIN, f64::max)
+            - xw.iter().cloned().fold(f64::MAX, f64::min);
+        let settle = |ws: f64| 2.0 * (extent + 2.0 * turbine.diameter()) / ws + 120.0;
+        let steady_power = |plan: &[f64], ws: f64, wd: f64| -> Result<f64, crate::EnvError> {
+            let mut f = DwmFarm::new(
+                turbine.clone(),
+                layout.clone(),
+                ws,
+                wd,
+                config.twin.dwm.clone(),
+            )
+            .map_err(|e| crate::ConfigError::new("twin.dwm", e.to_string()))?;
+            f.set_yaw_deg(plan);
+            f.run(settle(ws));
+            Ok(f.farm_power())
+        };
+        let zeros = vec![0.0; n];
+        let base = inflows
+            .par_iter()
+            .map(|&(ws, wd)| steady_power(&zeros, ws, wd))
+            .collect::<Result<Vec<f64>, _>>()?;
+        let score = |plan: &[f64]| -> Result<f64, crate::EnvError> {
+            let gains = inflows
+                .par_iter()
+                .zip(&base)
+                .map(|(&(ws, wd), &p0)| Ok(steady_power(plan, ws, wd)? / p0.max(1.0) - 1.0))
+                .collect::<Result<Vec<f64>, crate::EnvError>>()?;
+            Ok(gains.iter().sum::<f64>() / gains.len() as f64)
+        };
+        let steerable: Vec<usize> = (0..n)
+            .filter(|&i| xw.iter().any(|&x| x > xw[i] + 1.0))
+            .collect();
+        let mut best = zeros.clone();
+        let mut best_gain = score(&best)?;
+        let mut evaluations = 1;
+        let coarse = (limit_deg / 4.0).floor() as i64;
+        for sweep in 0..2 {
+            for &i in &steerable {
+                let offsets: Vec<f64> = if sweep == 0 {
+                    (-coarse..=coarse).map(|k| 4.0 * k as f64).collect()
+                } else {
+                    vec![-2.0, 2.0, -1.0, 1.0]
+                };
+                let centre = best[i];
+                for d in offsets {
+                    let c = if sweep == 0 { d } else { centre + d };
+                    if c == best[i] || c.abs() > limit_deg {
+                        continue;
+                    }
+                    let mut plan = best.clone();
+                    plan[i] = c;
+                    let g = score(&plan)?;
+                    evaluations += 1;
+                    // Strict improvement: ties keep the plan found first.
+                    if g > best_gain {
+                        best_gain = g;
+                        best = plan;
+                    }
+                }
+            }
+        }
+        Ok(PlanSearch {
+            targets: best,
+            mean_gain: best_gain,
+            inflows,
+            evaluations,
+        })
+    }
+}
+
+impl Expert for FixedPlan {
+    fn name(&self) -> &str {
+        "blind"
+    }
+    fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
+        track(&self.targets, info, self.max_change_deg, action);
+    }
+}
+
 /// Relative wake deficit below which a turbine counts as free-stream (front row).
 const FRONT_ROW_DEFICIT: f64 = 0.01;
 

@@ -27,6 +27,7 @@
 //! assert!(env.step(&action).is_err()); // the episode is over: reset first
 //! ```
 
+pub mod attacks;
 pub mod bench;
 pub mod config;
 pub mod episode;
@@ -41,13 +42,14 @@ pub mod twin;
 pub mod two_player;
 pub mod vec_env;
 
+pub use attacks::{AttackKind, ScriptedAttack};
 pub use config::ConfigError;
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{
     Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, PolicyAdversary, Procedural, SignalError,
     Zoo,
 };
-pub use experts::{Expert, Greedy, PyWakeExpert};
+pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
 pub use farm_env::{EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult};
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,

@@ -5,7 +5,8 @@
 use crate::setup::{load_policy, value_error};
 use arena::train::gauntlet::Gauntlet;
 use arena::train::gauntlet::{
-    episode_gain as arena_episode_gain, run_gauntlet, run_models, Agent, Opponent,
+    blind_plan, episode_gain as arena_episode_gain, run_gauntlet, run_models, Agent, Opponent,
+    BLIND,
 };
 use arena::train::{run_farm, Frozen, RunFarm};
 use env::STANDARD_INFLOWS;
@@ -24,8 +25,9 @@ pub fn gauntlet(py: Python<'_>, run_dir: PathBuf) -> PyResult<Matrix> {
 }
 
 /// The players of a run's gauntlet, in the order of `windarena gauntlet`: rows
-/// `[(name, spec)]` (P0 …, PyWake, Greedy) and columns (clean, procedural, A0 …). A spec is
-/// `pywake`, `greedy`, `clean`, `procedural` or a model's checkpoint stem.
+/// `[(name, spec)]` (P0 …, PyWake, sensor-blind, Greedy) and columns (clean, procedural,
+/// A0 …). A spec is `pywake`, `greedy`, `blind:<deg>,<deg>,…` (the sensor-blind plan's
+/// targets), `clean`, `procedural` or a model's checkpoint stem.
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 pub fn gauntlet_plan(run_dir: PathBuf) -> PyResult<(Vec<(String, String)>, Vec<(String, String)>)> {
@@ -33,6 +35,10 @@ pub fn gauntlet_plan(run_dir: PathBuf) -> PyResult<(Vec<(String, String)>, Vec<(
     let (protagonists, adversaries) = run_models(&run_dir).map_err(value_error)?;
     let mut rows: Vec<_> = protagonists.into_iter().map(stem).collect();
     rows.push(("PyWake".into(), "pywake".into()));
+    let farm = run_farm(&run_dir).map_err(value_error)?;
+    let plan = blind_plan(&run_dir, &farm).map_err(value_error)?;
+    let targets: Vec<String> = plan.targets.iter().map(|t| format!("{t:?}")).collect();
+    rows.push((BLIND.into(), format!("blind:{}", targets.join(","))));
     rows.push(("Greedy".into(), "greedy".into()));
     let mut cols = vec![
         ("clean".to_string(), "clean".to_string()),
@@ -57,7 +63,10 @@ pub fn run_layout(run_dir: PathBuf) -> PyResult<Vec<(f64, f64)>> {
 /// file (what [`episode_gain`] takes).
 #[pyfunction]
 pub fn run_turbine(run_dir: PathBuf) -> PyResult<String> {
-    Ok(run_farm(&run_dir).map_err(value_error)?.turbine.to_toml_string())
+    Ok(run_farm(&run_dir)
+        .map_err(value_error)?
+        .turbine
+        .to_toml_string())
 }
 
 /// The power gain G of protagonist `agent` against `opponent` (specs as in
@@ -76,8 +85,9 @@ pub fn episode_gain(
 ) -> PyResult<f64> {
     let turbine = match turbine {
         None => physics::Turbine::v80(),
-        Some(t) => physics::Turbine::from_toml_str(&t)
-            .map_err(|e| value_error(format!("turbine: {e}")))?,
+        Some(t) => {
+            physics::Turbine::from_toml_str(&t).map_err(|e| value_error(format!("turbine: {e}")))?
+        }
     };
     let layout = match layout {
         None => physics::Layout::paper(turbine.diameter()),
@@ -96,6 +106,13 @@ pub fn episode_gain(
     let a = match agent {
         "pywake" => Agent::PyWake,
         "greedy" => Agent::Greedy,
+        s if s.starts_with("blind:") => Agent::Blind(
+            s["blind:".len()..]
+                .split(',')
+                .map(|t| t.trim().parse::<f64>())
+                .collect::<Result<Vec<f64>, _>>()
+                .map_err(|e| value_error(format!("agent `{s}`: {e}")))?,
+        ),
         s => Agent::Net(frozen(s)?),
     };
     let o = match opponent {

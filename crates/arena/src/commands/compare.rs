@@ -25,7 +25,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     write_outputs(&c, &out)?;
     if args.json {
         let rows: Vec<_> = (0..c.matrix.rows.len())
-            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "worst_case": c.worst_case(r), "best_response": c.best_response[r].as_ref().map(|b| b.mean_gain)}))
+            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "clean": c.matrix.mean(r, 0), "worst_case": c.worst_case(r), "scripted_worst_case": c.scripted_worst_case(r), "best_response": c.best_response[r].as_ref().map(|b| b.mean_gain), "worst_case_found": c.worst_case_found(r)}))
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
@@ -34,10 +34,15 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
-/// Write comparison.csv (long form), comparison.png (heatmap), comparison.md and the two
-/// behaviour figures into `out`.
+/// Write comparison.csv (long form), comparison.png (heatmap), attacks.csv and attacks.png (the
+/// scripted attacks), best_response.csv, comparison.md and the two behaviour figures into `out`.
 pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.csv"), c.matrix.to_csv())?;
+    std::fs::write(out.join("attacks.csv"), c.attacks.to_csv())?;
+    c.attacks.draw(
+        "Scripted attacks: power gain, mean ± SE over 5 inflows",
+        &out.join("attacks.png"),
+    )?;
     let g = &c.matrix;
     let (nr, nc) = (g.rows.len(), g.cols.len());
     let mut cols = g.cols.clone();
@@ -70,23 +75,26 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `best_response.csv`: per protagonist of the comparison its worst case in the zoo beside its
-/// gain against its own best-response adversary (empty where none is stored).
+/// `best_response.csv`: per protagonist of the comparison its worst case in the zoo and among
+/// the scripted attacks beside its gain against its own best-response adversary (empty where
+/// none is stored), and the worst case found, the lowest of them.
 pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
     let mut s = String::from(
-        "protagonist,zoo_worst_case,best_response_gain,best_response_se,best_response_steps\n",
+        "protagonist,zoo_worst_case,scripted_worst_case,best_response_gain,best_response_se,best_response_steps,worst_case_found\n",
     );
     for (r, row) in c.matrix.rows.iter().enumerate() {
+        let (zoo, scripted, wcf) = (
+            c.worst_case(r),
+            c.scripted_worst_case(r),
+            c.worst_case_found(r),
+        );
         match &c.best_response[r] {
             Some(b) => writeln!(
                 s,
-                "{row},{},{},{},{}",
-                c.worst_case(r),
-                b.mean_gain,
-                b.se_gain,
-                b.steps
+                "{row},{zoo},{scripted},{},{},{},{wcf}",
+                b.mean_gain, b.se_gain, b.steps
             )?,
-            None => writeln!(s, "{row},{},,,", c.worst_case(r))?,
+            None => writeln!(s, "{row},{zoo},{scripted},,,,{wcf}")?,
         }
     }
     std::fs::write(out.join("best_response.csv"), s)?;
@@ -137,6 +145,45 @@ pub fn markdown(c: &Comparison) -> String {
             None => writeln!(md, " – |"),
         };
     }
-    md.push_str("\nWorst case in the zoo: the row minimum over the columns. Best response: the gain against an adversary trained from scratch against that protagonist alone (`windarena exploit`); its true worst case within the error bounds is at most the lower of the two.\n");
+    md.push_str("\nWorst case in the zoo: the row minimum over the columns. Best response: the gain against an adversary trained from scratch against that protagonist alone (`windarena exploit`).\n\n");
+    md.push_str("Scripted attacks (`attacks.csv`): each signal's error driven to +b or −b at the full rate on every turbine, the wind-direction error that mirrors the sensed direction across the wind axis, and the power mask that shows each turbine's clean-optimum power.\n\n| protagonist |");
+    let a = &c.attacks;
+    for col in &a.cols {
+        let _ = write!(md, " {col} |");
+    }
+    md.push_str(" worst attack |\n|---|");
+    md.push_str(&"---|".repeat(a.cols.len() + 1));
+    md.push('\n');
+    for (r, row) in a.rows.iter().enumerate() {
+        let _ = write!(md, "| {row} |");
+        for col in 0..a.cols.len() {
+            let _ = write!(md, " {:+.1} % |", 100.0 * a.mean(r, col));
+        }
+        let _ = writeln!(md, " **{:+.1} %** |", 100.0 * c.scripted_worst_case(r));
+    }
+    let (ceiling, whose) = c.ceiling();
+    let _ = writeln!(
+        md,
+        "\nThe game's bounds on this farm: the **floor** is the sensor-blind plan's {:+.1} % (a fixed yaw plan chosen on inflows drawn from the training distribution; it reads no sensor, so no error changes it), the **clean ceiling** the best clean gain here, {:+.1} % ({whose}). A controller that reads its sensors is safe only if its worst case found is above the floor.\n",
+        100.0 * c.floor(),
+        100.0 * ceiling
+    );
+    md.push_str("| protagonist | clean | worst case in the zoo | worst scripted attack | best response | **worst case found** | vs floor |\n|---|---|---|---|---|---|---|\n");
+    for (r, row) in g.rows.iter().enumerate() {
+        let br = c.best_response[r].as_ref().map_or("–".to_string(), |b| {
+            format!("{:+.1} %", 100.0 * b.mean_gain)
+        });
+        let wcf = c.worst_case_found(r);
+        let _ = writeln!(
+            md,
+            "| {row} | {:+.1} % | {:+.1} % | {:+.1} % | {br} | **{:+.1} %** | {:+.1} points |",
+            100.0 * g.mean(r, 0),
+            100.0 * c.worst_case(r),
+            100.0 * c.scripted_worst_case(r),
+            100.0 * wcf,
+            100.0 * (wcf - c.floor())
+        );
+    }
+    md.push_str("\nWorst case found: the minimum over clean, procedural, the adversaries above, the scripted attacks and the protagonist's own best response. A search, not a guarantee: the true worst case within the error bounds can only be lower.\n");
     md
 }

@@ -15,9 +15,10 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
     let roles = r.roles();
     let k = r.rows.len();
     let sums = r.summaries();
-    let series: [(usize, &str, RGBColor, f64); 2] = [
-        (2, "worst case in the zoo", RGBColor(30, 90, 200), -0.17),
-        (3, "own best response", RGBColor(200, 30, 30), 0.17),
+    let series: [(usize, &str, RGBColor, f64); 3] = [
+        (2, "worst case in the zoo", RGBColor(30, 90, 200), -0.26),
+        (3, "worst scripted attack", RGBColor(120, 60, 170), 0.0),
+        (4, "own best response", RGBColor(200, 30, 30), 0.26),
     ];
     // Value range over every dot and mean, widened for the intervals (clipped if far wider).
     let (mut vals, mut bounds) = (vec![], vec![]);
@@ -32,10 +33,10 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
     let root = BitMapBackend::new(path, (1200, 650)).into_drawing_area();
     root.fill(&WHITE)?;
     let title = if k == 1 {
-        "Worst-case power gain: zoo vs best response (one seed)".to_string()
+        "Worst-case power gain: zoo, scripted attacks and best response (one seed)".to_string()
     } else {
         format!(
-            "Worst-case power gain: zoo vs best response, mean and 95 % t-interval over {k} seeds{}",
+            "Worst-case power gain: zoo, scripted attacks and best response, mean and 95 % t-interval over {k} seeds{}",
             if clipped { " (bars clipped)" } else { "" }
         )
     };
@@ -68,7 +69,7 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
         vec![(0.0, 0.0), (n as f64, 0.0)],
         BLACK.mix(0.5),
     )))?;
-    for (m, label, color, dx) in series {
+    for (row, (m, label, color, dx)) in series.into_iter().enumerate() {
         let mut first = true;
         for i in 0..n {
             let s = &sums[i * METRICS.len() + m];
@@ -78,7 +79,7 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
             let x = i as f64 + 0.5 + dx;
             // The mean as a bar from zero, the seeds as dots, the interval as an error bar.
             let bar = chart.draw_series(std::iter::once(Rectangle::new(
-                [(x - 0.12, 0.0), (x + 0.12, 100.0 * s.t.mean)],
+                [(x - 0.1, 0.0), (x + 0.1, 100.0 * s.t.mean)],
                 color.mix(0.35).filled(),
             )))?;
             if first {
@@ -110,11 +111,12 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
                     }
                 }
             }
-            // The mean's value along the bottom of the frame, under its bar.
+            // The mean's value along the bottom of the frame, under its bar, one line per
+            // series so that neighbours do not overlap.
             chart.draw_series(std::iter::once(Text::new(
                 format!("{:+.1} %", 100.0 * s.t.mean),
-                (x - 0.1, lo + 0.04 * (hi - lo)),
-                (FONT, 14).into_font().color(&color),
+                (x - 0.12, lo + (0.03 + 0.035 * row as f64) * (hi - lo)),
+                (FONT, 13).into_font().color(&color),
             )))?;
         }
     }

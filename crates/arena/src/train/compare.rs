@@ -7,7 +7,7 @@
 
 use super::exploit::{load_result, ExploitResult};
 use super::frozen::load;
-use super::gauntlet::{evaluate, run_gauntlet, Agent, Gauntlet, Opponent};
+use super::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
 use super::paradigm::{model_stem, run_farm};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -82,15 +82,64 @@ pub fn select(run: &str, dir: &Path, g: &Gauntlet) -> Result<Selection> {
 pub struct Comparison {
     /// One per run, in the order given.
     pub selections: Vec<Selection>,
-    /// Rows: each run's best protagonist, P0 (procedural, of the first run), PyWake.
-    /// Columns: clean, procedural, each run's most formidable adversary.
+    /// Rows: each run's best protagonist, P0 (procedural, of the first run), PyWake, the
+    /// sensor-blind plan. Columns: clean, procedural, each run's most formidable adversary.
     pub matrix: Gauntlet,
+    /// The same rows against every scripted attack ([`env::attacks`]).
+    pub attacks: Gauntlet,
     /// Per row of `matrix`, the gain against a best-response adversary trained against that
     /// protagonist (`windarena exploit`), where one is stored; never for PyWake.
     pub best_response: Vec<Option<ExploitResult>>,
 }
 
+/// The row minimum of the means of `g`.
+fn row_min(g: &Gauntlet, r: usize) -> f64 {
+    (0..g.cols.len())
+        .map(|c| g.mean(r, c))
+        .fold(f64::INFINITY, f64::min)
+}
+
 impl Comparison {
+    /// Worst case among the scripted attacks of row `r`.
+    pub fn scripted_worst_case(&self, r: usize) -> f64 {
+        row_min(&self.attacks, r)
+    }
+
+    /// Worst case found (WCF) of row `r`: the minimum over clean, procedural, the zoo's
+    /// adversaries, the scripted attacks and its own best response (where one is stored).
+    pub fn worst_case_found(&self, r: usize) -> f64 {
+        let w = self.worst_case(r).min(self.scripted_worst_case(r));
+        match &self.best_response[r] {
+            Some(b) => w.min(b.mean_gain),
+            None => w,
+        }
+    }
+
+    /// The game's floor: the sensor-blind plan's gain, which no sensor error changes.
+    pub fn floor(&self) -> f64 {
+        let r = self.blind_row();
+        self.matrix.mean(r, 0)
+    }
+
+    /// The clean ceiling: the best clean gain of any controller in the comparison, and whose.
+    pub fn ceiling(&self) -> (f64, &str) {
+        (0..self.matrix.rows.len())
+            .map(|r| (self.matrix.mean(r, 0), self.matrix.rows[r].as_str()))
+            .fold(
+                (f64::NEG_INFINITY, ""),
+                |a, b| if b.0 > a.0 { b } else { a },
+            )
+    }
+
+    /// The row of the sensor-blind plan.
+    pub fn blind_row(&self) -> usize {
+        self.matrix
+            .rows
+            .iter()
+            .position(|r| r == BLIND)
+            .expect("the comparison has the sensor-blind row")
+    }
+
     /// Worst case in the zoo: the row minimum over all environments of row `r`.
     pub fn worst_case(&self, r: usize) -> f64 {
         (0..self.matrix.cols.len())
@@ -165,6 +214,8 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         Agent::Net(Box::new(load(&model_stem(&selections[0].dir, 'P', 0))?)),
     ));
     agents.push(("PyWake".to_string(), Agent::PyWake));
+    let plan = blind_plan(&selections[0].dir, &farm)?;
+    agents.push((BLIND.to_string(), Agent::Blind(plan.targets)));
     let mut opponents = vec![
         ("clean".to_string(), Opponent::Clean),
         ("procedural".to_string(), Opponent::Procedural),
@@ -177,9 +228,17 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         ));
     }
     let matrix = evaluate(&farm, &agents, &opponents)?;
+    let cfg = super::paradigm::run_config(&selections[0].dir)?;
+    let axis = 0.5 * (cfg.env.inflow.wd[0] + cfg.env.inflow.wd[1]);
+    let scripted: Vec<(String, Opponent)> = env::AttackKind::all(&cfg.env.errors, axis)?
+        .into_iter()
+        .map(|k| (k.name(), Opponent::Scripted(k)))
+        .collect();
+    let attacks = evaluate(&farm, &agents, &scripted)?;
     let mut c = Comparison {
         best_response: vec![None; matrix.rows.len()],
         matrix,
+        attacks,
         selections,
     };
     for (r, dir, n) in c.exploit_targets() {

@@ -7,8 +7,8 @@ use super::frozen::{load, Frozen};
 use super::paradigm::{model_stem, run_farm, RunFarm};
 use anyhow::Result;
 use env::{
-    run_expert, run_policy, AgainstAdversary, Clean, EnvConfig, Environment, FarmEnv, Greedy,
-    InflowConfig, Procedural, PyWakeExpert, STANDARD_INFLOWS,
+    run_expert, run_policy, AgainstAdversary, AttackKind, Clean, EnvConfig, Environment, FarmEnv,
+    FixedPlan, Greedy, InflowConfig, Procedural, PyWakeExpert, ScriptedAttack, STANDARD_INFLOWS,
 };
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -21,6 +21,8 @@ pub enum Agent {
     Net(Box<Frozen>),
     /// The PyWake-style expert.
     PyWake,
+    /// The sensor-blind reference: a fixed yaw plan (deg per turbine), see [`blind_plan`].
+    Blind(Vec<f64>),
     /// Zero offsets.
     Greedy,
 }
@@ -34,6 +36,8 @@ pub enum Opponent {
     Procedural,
     /// A trained adversary.
     Adversary(Box<Frozen>),
+    /// A scripted attack ([`env::attacks`]).
+    Scripted(AttackKind),
 }
 
 /// The matrix: rows are protagonists, columns environments.
@@ -110,6 +114,7 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
             Some(seed),
             &mut PyWakeExpert::new(farm.turbine.clone(), farm.layout.clone(), 2.0),
         )?,
+        Agent::Blind(plan) => run_expert(env, Some(seed), &mut FixedPlan::new(plan.clone(), 2.0))?,
         Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(farm.layout.len(), 2.0))?,
     };
     Ok(trace.power_gain())
@@ -138,6 +143,10 @@ pub fn episode_gain(farm: &RunFarm, agent: &Agent, opponent: &Opponent, k: usize
             agent,
             seed,
         ),
+        Opponent::Scripted(kind) => {
+            let attack = ScriptedAttack::new(*kind, &cfg.errors, &t, &l)?;
+            play(&mut FarmEnv::new(t, l, cfg, attack)?, farm, agent, seed)
+        }
     }
 }
 
@@ -189,10 +198,12 @@ pub fn evaluate_cells(
     Ok(gains)
 }
 
-/// The gauntlet of a run directory: its protagonists P0 … plus PyWake and Greedy, against
-/// clean, procedural and its adversaries A0 …, on the run's farm (turbine and layout).
+/// The gauntlet of a run directory: its protagonists P0 … plus PyWake, the sensor-blind plan
+/// and Greedy, against clean, procedural and its adversaries A0 …, on the run's farm (turbine
+/// and layout).
 pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     let farm = run_farm(dir)?;
+    let plan = blind_plan(dir, &farm)?;
     let (protagonists, adversaries) = run_models(dir)?;
     let mut agents = vec![];
     for (name, stem) in protagonists {
@@ -206,8 +217,88 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
         opponents.push((name, Opponent::Adversary(Box::new(load(&stem)?))));
     }
     agents.push(("PyWake".into(), Agent::PyWake));
+    agents.push((BLIND.into(), Agent::Blind(plan.targets)));
     agents.push(("Greedy".into(), Agent::Greedy));
     evaluate(&farm, &agents, &opponents)
+}
+
+/// The row name of the sensor-blind reference controller.
+pub const BLIND: &str = "sensor-blind";
+
+/// Inflows drawn from the training distribution to choose the sensor-blind plan.
+const PLAN_DRAWS: usize = 16;
+/// Seed of those draws (fixed: the plan is a property of the farm and the distribution).
+const PLAN_SEED: u64 = 0x5EED_B11D;
+/// Largest target misalignment the plan search tries (deg).
+const PLAN_LIMIT_DEG: f64 = 30.0;
+
+/// The sensor-blind plan of a run's farm, as stored in `DIR/blind_plan.json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BlindPlan {
+    /// Target yaw misalignment per turbine (deg).
+    pub targets: Vec<f64>,
+    /// Its mean gain over the search inflows.
+    pub mean_gain: f64,
+    /// The search inflows (ws m/s, wd deg), drawn from `inflow`.
+    pub inflows: Vec<(f64, f64)>,
+    /// What the plan was chosen for: the farm and the training inflow distribution.
+    pub turbine: physics::Turbine,
+    /// Turbine positions (x, y) in m.
+    pub layout: Vec<(f64, f64)>,
+    /// The training distribution's ranges.
+    pub inflow: InflowConfig,
+}
+
+/// The sensor-blind reference plan for the run in `dir` (a fixed yaw plan optimised on inflows
+/// drawn from the run's training distribution, [`FixedPlan::optimise`]): read from
+/// `DIR/blind_plan.json` when it was chosen for the same farm and distribution, else searched
+/// (a few seconds for two turbines) and written there.
+pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
+    let env = super::paradigm::read_run_config(dir)?
+        .map(|c| c.env)
+        .unwrap_or_default();
+    let path = dir.join("blind_plan.json");
+    let layout: Vec<(f64, f64)> = farm
+        .layout
+        .x()
+        .iter()
+        .copied()
+        .zip(farm.layout.y().iter().copied())
+        .collect();
+    let stored: Option<BlindPlan> = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    if let Some(p) = stored {
+        if p.turbine == farm.turbine && p.layout == layout && p.inflow == env.inflow {
+            return Ok(p);
+        }
+    }
+    crate::progress::log(format!(
+        "sensor-blind plan for {}: searching on {PLAN_DRAWS} training inflows",
+        dir.display()
+    ));
+    let s = FixedPlan::optimise(
+        &farm.turbine,
+        &farm.layout,
+        &env,
+        PLAN_DRAWS,
+        PLAN_SEED,
+        PLAN_LIMIT_DEG,
+    )?;
+    let plan = BlindPlan {
+        targets: s.targets,
+        mean_gain: s.mean_gain,
+        inflows: s.inflows,
+        turbine: farm.turbine.clone(),
+        layout,
+        inflow: env.inflow,
+    };
+    if dir.is_dir() {
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, serde_json::to_string_pretty(&plan)?)?;
+        std::fs::rename(&tmp, &path)?;
+    }
+    Ok(plan)
 }
 
 /// Models by name (`P3`, `A3`) and file stem.

@@ -1,0 +1,151 @@
+//! Clean gain against worst case found, one point per controller (`pareto.png`): where each
+//! controller sits between the game's floor (the sensor-blind plan, which no sensor error moves)
+//! and its clean ceiling. Up and to the right is better; below the floor line is unsafe.
+
+use super::{init_fonts, tick_label, FONT};
+use anyhow::{Context, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One controller: its mean clean gain and mean worst case found (fractions), each with an
+/// interval over the seeds (NaN where there is none, e.g. one seed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParetoPoint {
+    /// The controller's name.
+    pub label: String,
+    /// Clean gain: mean, interval low, interval high.
+    pub clean: [f64; 3],
+    /// Worst case found: mean, interval low, interval high.
+    pub worst: [f64; 3],
+}
+
+/// Draw the points with their intervals, the floor (horizontal: the worst case of a sensor-blind
+/// controller) and the clean ceiling (vertical: the best clean gain), to `path`.
+pub fn draw_pareto(
+    points: &[ParetoPoint],
+    floor: f64,
+    ceiling: f64,
+    title: &str,
+    path: &Path,
+) -> Result<()> {
+    init_fonts();
+    anyhow::ensure!(!points.is_empty(), "nothing to draw");
+    let pct = |v: f64| 100.0 * v;
+    let finite = |v: &f64| v.is_finite();
+    let xs: Vec<f64> = points
+        .iter()
+        .flat_map(|p| p.clean)
+        .chain([ceiling, 0.0])
+        .filter(finite)
+        .map(pct)
+        .collect();
+    let ys: Vec<f64> = points
+        .iter()
+        .flat_map(|p| p.worst)
+        .chain([floor, 0.0])
+        .filter(finite)
+        .map(pct)
+        .collect();
+    let range = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        let pad = 0.08 * (hi - lo).max(10.0);
+        ((lo - pad).max(-100.0 - pad), hi + pad)
+    };
+    let ((x0, x1), (y0, y1)) = (range(&xs), range(&ys));
+    let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc("clean gain G (%)")
+        .y_desc("worst case found (%)")
+        .x_label_formatter(&|v| tick_label(*v, 0))
+        .y_label_formatter(&|v| tick_label(*v, 0))
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()?;
+    let grey = RGBColor(90, 90, 90);
+    if floor.is_finite() {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, pct(floor)), (x1, pct(floor))],
+                10,
+                6,
+                RGBColor(0, 130, 60).stroke_width(2),
+            ))?
+            .label(format!("floor: sensor-blind plan ({:+.1} %)", pct(floor)))
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 22, y)],
+                    RGBColor(0, 130, 60).stroke_width(2),
+                )
+            });
+    }
+    if ceiling.is_finite() {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(pct(ceiling), y0), (pct(ceiling), y1)],
+                10,
+                6,
+                RGBColor(30, 90, 200).stroke_width(2),
+            ))?
+            .label(format!("clean ceiling ({:+.1} %)", pct(ceiling)))
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 22, y)],
+                    RGBColor(30, 90, 200).stroke_width(2),
+                )
+            });
+    }
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(x0, 0.0), (x1, 0.0)],
+        BLACK.mix(0.4),
+    )))?;
+    for p in points {
+        let (x, y) = (pct(p.clean[0]), pct(p.worst[0]));
+        if !(x.is_finite() && y.is_finite()) {
+            continue;
+        }
+        let bars = [
+            ((pct(p.clean[1]), y), (pct(p.clean[2]), y)),
+            ((x, pct(p.worst[1])), (x, pct(p.worst[2]))),
+        ];
+        for (a, b) in bars {
+            if a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite() {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![a, b],
+                    grey.stroke_width(2),
+                )))?;
+            }
+        }
+        let color = if y >= pct(floor) {
+            RGBColor(0, 130, 60)
+        } else {
+            RGBColor(200, 30, 30)
+        };
+        chart.draw_series(std::iter::once(Circle::new((x, y), 6, color.filled())))?;
+        chart.draw_series(std::iter::once(Text::new(
+            p.label.clone(),
+            (x + 0.01 * (x1 - x0), y + 0.015 * (y1 - y0)),
+            (FONT, 15).into_font(),
+        )))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, 15))
+        .draw()?;
+    root.present()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
