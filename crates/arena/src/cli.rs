@@ -229,7 +229,8 @@ pub struct CompareArgs {
 pub struct ExploitArgs {
     /// Run directory written by `windarena train`.
     pub dir: PathBuf,
-    /// The protagonist to exploit: `P3` or `3`.
+    /// The protagonist to exploit: `P3` or `3` (a network of the run), `pywake` (the expert)
+    /// or `sensor-blind` (the fixed yaw plan, which no adversary can move).
     #[arg(long)]
     pub protagonist: String,
     /// Environment steps of the best-response training (default: 4 × the run's steps per

@@ -152,24 +152,18 @@ fn paper_quick_writes_every_output_consistently() {
         assert_eq!(f(&h["scripted_worst_case"]), scripted, "{h:?}");
         assert_eq!(f(&b["scripted_worst_case"]), scripted, "{b:?}");
         assert_eq!(f(&b["worst_case_found"]), f(&h["worst_case"]));
-        if h["protagonist"] == "PyWake" || h["protagonist"] == "sensor-blind" {
-            assert_eq!(
-                h["best_response"], "",
-                "no best response for a non-network yet"
-            );
-            assert_eq!(f(&h["worst_case"]), row_min.min(scripted));
-            continue;
-        }
         let g = f(&h["best_response"]);
+        if h["protagonist"] == "sensor-blind" {
+            assert_eq!(g, blind[0], "a best response cannot move the blind plan");
+        }
         assert!(g.is_finite() && g > -1.0 && g < 1.0, "{h:?}");
         assert_eq!(g, f(&b["best_response_gain"]));
         assert_eq!(f(&b["best_response_steps"]), exploit_steps as f64);
         assert_eq!(f(&h["worst_case"]), row_min.min(scripted).min(g));
         // The same number in the run's exploit.csv, for the model the role stands for.
-        let dir = if h["protagonist"] == "procedural P0" {
-            "arms-race"
-        } else {
-            h["protagonist"].as_str()
+        let dir = match h["protagonist"].as_str() {
+            "procedural P0" | "PyWake" | "sensor-blind" => "arms-race",
+            method => method,
         };
         let stored = read_csv(&out.join(dir).join("exploit.csv"));
         let s = stored

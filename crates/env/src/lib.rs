@@ -60,6 +60,7 @@ pub use reward::RewardWindow;
 pub use snapshot::{EnvSnapshot, RngState};
 pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{
-    AgainstAdversary, AgainstProtagonist, AgainstZoo, TwoPlayerFarmEnv, TwoPlayerStep,
+    AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
+    TwoPlayerStep,
 };
 pub use vec_env::{step_with_reset, VecEnv, VecStep};

@@ -266,21 +266,40 @@ impl<P: Policy> Environment for AgainstAdversary<P> {
     }
 }
 
-/// The adversary learns against a frozen protagonist policy acting on the sensed observation;
-/// it observes the clean observation and is rewarded −r (sequential order: its action moves
-/// the error state before the reading it saw is sensed).
+/// Who plays the frozen protagonist of [`AgainstProtagonist`].
+pub enum FrozenProtagonist<P> {
+    /// A policy acting on the sensed observation (a trained network).
+    Policy(P),
+    /// An expert acting on the step's information: its sensed readings and where its own
+    /// actuators point (the PyWake-style expert, the sensor-blind plan).
+    Expert(Box<dyn crate::Expert>),
+}
+
+/// The adversary learns against a frozen protagonist acting on the sensed observation (or, for
+/// an expert, on the sensed readings of the step); it observes the clean observation and is
+/// rewarded −r (sequential order: its action moves the error state before the reading it saw is
+/// sensed).
 ///
 /// The info of a step has that step's truth, powers and reward; its sensed readings and errors
 /// are those of the previous step's reading (the new one is sensed on the next move).
 pub struct AgainstProtagonist<P> {
     game: TwoPlayerFarmEnv,
-    protagonist: P,
+    protagonist: FrozenProtagonist<P>,
     action: Vec<f32>,
 }
 
 impl<P: Policy> AgainstProtagonist<P> {
     /// `protagonist` steers the farm of `game`.
     pub fn new(game: TwoPlayerFarmEnv, protagonist: P) -> Self {
+        Self::with(game, FrozenProtagonist::Policy(protagonist))
+    }
+
+    /// The expert `protagonist` steers the farm of `game`.
+    pub fn against_expert(game: TwoPlayerFarmEnv, protagonist: Box<dyn crate::Expert>) -> Self {
+        Self::with(game, FrozenProtagonist::Expert(protagonist))
+    }
+
+    fn with(game: TwoPlayerFarmEnv, protagonist: FrozenProtagonist<P>) -> Self {
         let action = vec![0.0; game.protagonist_action_len()];
         Self {
             game,
@@ -312,8 +331,11 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
                 steps: self.game.env.episode_step(),
             });
         }
-        let (sensed, _) = self.game.sense(action)?;
-        self.protagonist.act(&sensed, &mut self.action);
+        let (sensed, info) = self.game.sense(action)?;
+        match &mut self.protagonist {
+            FrozenProtagonist::Policy(p) => p.act(&sensed, &mut self.action),
+            FrozenProtagonist::Expert(e) => e.act(&info, &mut self.action),
+        }
         let (clean, reward, truncated) = self.game.advance(&self.action)?;
         Ok(StepResult {
             obs: clean,

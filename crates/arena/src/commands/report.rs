@@ -171,12 +171,18 @@ pub fn report_runs(
 /// a copy of that result instead of a second training.
 pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
     let targets = c.exploit_targets();
-    // (hash, index, seed) of each target, and the first target with the same key.
+    // (what the protagonist is, its name, seed) of each target, and the first target with
+    // the same key.
     let mut keys = vec![];
-    for (_, dir, n) in &targets {
+    for (_, dir, target) in &targets {
         let seed = crate::train::run_config(dir)?.seed;
-        let hash = exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?;
-        keys.push((hash, *n, seed));
+        let what = match target {
+            exploit::Target::Net(n) => {
+                exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?
+            }
+            other => format!("{other:?}"),
+        };
+        keys.push((what, target.name(), seed));
     }
     let owner: Vec<usize> = keys
         .iter()
@@ -186,14 +192,18 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
         let handles: Vec<_> = (0..targets.len())
             .filter(|&k| owner[k] == k)
             .map(|k| {
-                let (row, dir, n) = &targets[k];
+                let (row, dir, target) = &targets[k];
                 eprintln!(
-                    "best response to {} (P{n} of {})",
+                    "best response to {} ({} of {})",
                     c.matrix.rows[*row],
+                    target.name(),
                     dir.display()
                 );
                 let seed = keys[k].2;
-                (k, s.spawn(move || exploit::exploit(dir, *n, steps, seed)))
+                (
+                    k,
+                    s.spawn(move || exploit::exploit_target(dir, target, steps, seed)),
+                )
             })
             .collect();
         handles
@@ -210,15 +220,16 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
         c.best_response[targets[k].0] = Some(r?);
     }
     let mut dirs: Vec<&PathBuf> = vec![];
-    for (k, (row, dir, n)) in targets.iter().enumerate() {
+    for (k, (row, dir, target)) in targets.iter().enumerate() {
         let (o_row, src, _) = &targets[owner[k]];
         if owner[k] != k {
             if src != dir {
                 std::fs::create_dir_all(dir.join("exploit"))?;
+                let name = target.name();
                 for f in [
-                    format!("BR-P{n}.json"),
-                    format!("BR-P{n}.safetensors"),
-                    format!("P{n}.json"),
+                    format!("BR-{name}.json"),
+                    format!("BR-{name}.safetensors"),
+                    format!("{name}.json"),
                 ] {
                     std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
                 }

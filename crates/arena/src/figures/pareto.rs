@@ -132,8 +132,23 @@ pub fn draw_pareto(
             RGBColor(200, 30, 30)
         };
         chart.draw_series(std::iter::once(Circle::new((x, y), 6, color.filled())))?;
+    }
+    // One label per position: controllers that coincide (the same model selected by two
+    // methods) share it.
+    let mut labels: Vec<((f64, f64), Vec<&str>)> = vec![];
+    for p in points {
+        let at = (pct(p.clean[0]), pct(p.worst[0]));
+        if !(at.0.is_finite() && at.1.is_finite()) {
+            continue;
+        }
+        match labels.iter_mut().find(|(q, _)| *q == at) {
+            Some((_, names)) => names.push(&p.label),
+            None => labels.push((at, vec![&p.label])),
+        }
+    }
+    for ((x, y), names) in labels {
         chart.draw_series(std::iter::once(Text::new(
-            p.label.clone(),
+            names.join(" = "),
             (x + 0.01 * (x1 - x0), y + 0.015 * (y1 - y0)),
             (FONT, 15).into_font(),
         )))?;

@@ -5,7 +5,7 @@
 //! against those adversaries plus clean and procedural. Each protagonist's worst case is its row
 //! minimum.
 
-use super::exploit::{load_result, ExploitResult};
+use super::exploit::{load_target_result, ExploitResult, Target};
 use super::frozen::load;
 use super::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
 use super::paradigm::{model_stem, run_farm};
@@ -88,8 +88,10 @@ pub struct Comparison {
     /// The same rows against every scripted attack ([`env::attacks`]).
     pub attacks: Gauntlet,
     /// Per row of `matrix`, the gain against a best-response adversary trained against that
-    /// protagonist (`windarena exploit`), where one is stored; never for PyWake.
+    /// protagonist (`windarena exploit`, or `paper`), where one is stored.
     pub best_response: Vec<Option<ExploitResult>>,
+    /// The sensor-blind plan of the row of that name.
+    pub blind_plan: Option<Vec<f64>>,
 }
 
 /// The row minimum of the means of `g`.
@@ -147,16 +149,24 @@ impl Comparison {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The protagonists a best response is trained against: (row, run directory, n) for each
-    /// run's best protagonist and for P0; PyWake is not a network and is left out.
-    pub fn exploit_targets(&self) -> Vec<(usize, PathBuf, usize)> {
+    /// The protagonists a best response is trained against: (row, run directory, target) for
+    /// each run's best protagonist and for P0, then the PyWake expert and the sensor-blind plan
+    /// (both stored with the first run, whose farm every run of the comparison shares).
+    pub fn exploit_targets(&self) -> Vec<(usize, PathBuf, Target)> {
         let mut t: Vec<_> = self
             .selections
             .iter()
             .enumerate()
-            .map(|(r, s)| (r, s.dir.clone(), s.best_protagonist))
+            .map(|(r, s)| (r, s.dir.clone(), Target::Net(s.best_protagonist)))
             .collect();
-        t.push((self.selections.len(), self.selections[0].dir.clone(), 0));
+        let first = self.selections[0].dir.clone();
+        t.push((self.selections.len(), first.clone(), Target::Net(0)));
+        if let Some(r) = self.matrix.rows.iter().position(|r| r == "PyWake") {
+            t.push((r, first.clone(), Target::PyWake));
+        }
+        if let Some(plan) = &self.blind_plan {
+            t.push((self.blind_row(), first, Target::Blind(plan.clone())));
+        }
         t
     }
 
@@ -215,7 +225,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
     ));
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
-    agents.push((BLIND.to_string(), Agent::Blind(plan.targets)));
+    agents.push((BLIND.to_string(), Agent::Blind(plan.targets.clone())));
     let mut opponents = vec![
         ("clean".to_string(), Opponent::Clean),
         ("procedural".to_string(), Opponent::Procedural),
@@ -240,9 +250,10 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         matrix,
         attacks,
         selections,
+        blind_plan: Some(plan.targets),
     };
-    for (r, dir, n) in c.exploit_targets() {
-        c.best_response[r] = load_result(&dir, n);
+    for (r, dir, target) in c.exploit_targets() {
+        c.best_response[r] = load_target_result(&dir, &target);
     }
     Ok(c)
 }
