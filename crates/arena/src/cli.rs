@@ -162,6 +162,26 @@ pub enum NoiseKind {
     Procedural,
 }
 
+/// When an adversary's sensor errors start (`errors.start`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ErrorsStart {
+    /// At zero at every reset: the adversary's first move corrupts step 0's reading (the
+    /// paper's threat model).
+    Zero,
+    /// The adversary also moves on the warm-up readings, so its errors can be at their bounds
+    /// when the protagonist first acts (the persistent attacker). Self-Play cannot train in it.
+    Adversary,
+}
+
+impl From<ErrorsStart> for env::ErrorStart {
+    fn from(s: ErrorsStart) -> Self {
+        match s {
+            ErrorsStart::Zero => env::ErrorStart::Zero,
+            ErrorsStart::Adversary => env::ErrorStart::Adversary,
+        }
+    }
+}
+
 /// `windarena train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -193,6 +213,10 @@ pub struct TrainArgs {
     /// (gauntlet, compare, exploit, report) uses it.
     #[arg(long)]
     pub turbine: Option<PathBuf>,
+    /// The threat model: when an adversary's errors start. Recorded in the manifest; the
+    /// run's gauntlet, comparison and best responses use it.
+    #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
+    pub errors_start: ErrorsStart,
     /// Run directory (models, manifest). An existing one is resumed, with the same settings
     /// only (`--generations` may grow, which extends the run).
     #[arg(long)]
@@ -291,4 +315,8 @@ pub struct PaperArgs {
     /// `arms-race,ssp,self-play`).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = crate::train::Method::ALL)]
     pub methods: Vec<crate::train::Method>,
+    /// The threat model of every run: when an adversary's errors start (`adversary`: the
+    /// persistent attacker; Self-Play cannot train in it, so leave it out of `--methods`).
+    #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
+    pub errors_start: ErrorsStart,
 }

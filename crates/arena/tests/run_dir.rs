@@ -174,3 +174,64 @@ fn a_run_on_a_custom_turbine_is_trained_and_evaluated_on_it() {
         );
     }
 }
+
+#[test]
+fn the_persistent_attacker_runs_through_training_and_evaluation() {
+    let dir = root("persistent");
+    let mut args = train_args("arms-race", 1, 1024, "4", &dir);
+    args.extend(["--errors-start".into(), "adversary".into()]);
+    ok(&windarena(
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    let farm = run_farm(&dir).unwrap();
+    assert_eq!(farm.errors.start, env::ErrorStart::Adversary);
+    // The run's gauntlet plays A0 as a persistent attacker: its cells are the episodes under
+    // that threat model, not the paper's.
+    let out = windarena(&["gauntlet", dir.to_str().unwrap(), "--json"]);
+    ok(&out);
+    let cells: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    let cell = cells
+        .iter()
+        .find(|c| c["protagonist"] == "P0" && c["environment"] == "A0")
+        .unwrap()["mean"]
+        .as_f64()
+        .unwrap();
+    let p0 = Agent::Net(Box::new(load(&dir.join("models/P0")).unwrap()));
+    let a0 = Opponent::Adversary(Box::new(load(&dir.join("models/A0")).unwrap()));
+    let mean = |f: &RunFarm| {
+        (0..5)
+            .map(|k| episode_gain(f, &p0, &a0, k).unwrap())
+            .sum::<f64>()
+            / 5.0
+    };
+    assert_eq!(cell, mean(&farm));
+    let paper_threat = RunFarm {
+        errors: env::ErrorConfig::default(),
+        ..farm.clone()
+    };
+    assert_ne!(
+        cell,
+        mean(&paper_threat),
+        "the threat model changes the episodes"
+    );
+    // Self-Play's simultaneous game cannot train in it: refused before anything is written.
+    let sp = root("persistent-sp");
+    let mut args = train_args("self-play", 1, 2048, "4", &sp);
+    args.extend(["--errors-start".into(), "adversary".into()]);
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--errors-start"));
+    assert!(!sp.exists());
+    let paper = root("persistent-paper");
+    let out = windarena(&[
+        "paper",
+        "--quick",
+        "--errors-start",
+        "adversary",
+        "--out",
+        paper.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--methods"));
+    assert!(!paper.exists());
+}

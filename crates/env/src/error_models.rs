@@ -54,6 +54,22 @@ pub struct ErrorConfig {
     pub adversary_step_fraction: f64,
     /// The signals the adversary may corrupt (paper: all four).
     pub adversary_signals: Vec<String>,
+    /// When an adversary's errors start: `zero` (the paper: zero at reset, the adversary acts
+    /// from step 0, so the first readings are nearly true) or `adversary` (the persistent
+    /// attacker: it also acts on every warm-up reading, so its errors can be at ±b when the
+    /// protagonist first acts).
+    pub start: ErrorStart,
+}
+
+/// When an adversary's error state starts to move; see [`ErrorConfig::start`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ErrorStart {
+    /// Zero at reset; the adversary's first move corrupts step 0's reading (the paper).
+    #[default]
+    Zero,
+    /// The adversary moves on every warm-up reading too (the persistent attacker).
+    Adversary,
 }
 
 impl Default for ErrorConfig {
@@ -77,6 +93,7 @@ impl Default for ErrorConfig {
             },
             adversary_step_fraction: 0.1,
             adversary_signals: Signal::ALL.iter().map(|s| s.name().to_string()).collect(),
+            start: ErrorStart::Zero,
         }
     }
 }

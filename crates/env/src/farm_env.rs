@@ -22,7 +22,7 @@
 //! the reference CSVs and `windarena simulate --csv` (docs/decisions.md#simulate-csv-columns).
 
 use crate::config::ConfigError;
-use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
+use crate::error_models::{EnvRng, ErrorConfig, ErrorModel, ErrorStart};
 use crate::observation::{observation_len, History, ObservationScale, Reading};
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinConfig, TwinError, TwinFarm, TwinStep};
@@ -286,6 +286,10 @@ pub struct FarmEnv<M: ErrorModel = Box<dyn ErrorModel>> {
     episode_start: (RngState, RngState),
     /// The protagonist's actions since the reset (for snapshots).
     log: Vec<Vec<f32>>,
+    /// With the persistent attacker (`errors.start = "adversary"`): the warm-up readings, each
+    /// sensed in turn like an episode's, and the index of the next one to take.
+    warm: Vec<TwinStep>,
+    warm_next: usize,
 }
 
 /// Stream numbers of the ChaCha generator, one per consumer, all from the same seed.
@@ -353,6 +357,8 @@ impl<M: ErrorModel> FarmEnv<M> {
                 RngState::of(&EnvRng::seed_from_u64(0)),
             ),
             log: Vec::new(),
+            warm: Vec::new(),
+            warm_next: 0,
             config,
         };
         env.seed(env.config.seed);
@@ -425,8 +431,18 @@ impl<M: ErrorModel> FarmEnv<M> {
     /// Start an episode (see the module docs); `Some(seed)` reseeds every stream first.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
         self.reset_unsensed(seed)?;
-        self.sense_pending();
+        // With the persistent attacker every warm-up reading is sensed here in turn, the
+        // error model seeing each first (a frozen adversary moves on it).
+        while self.is_pending() {
+            self.sense_pending();
+        }
         Ok((self.obs.clone(), self.current_info()))
+    }
+
+    /// Whether the pending reading is a warm-up reading before step 0's (only with the
+    /// persistent attacker, `errors.start = "adversary"`).
+    pub fn in_warm_up(&self) -> bool {
+        self.phase == Phase::Sensing && self.warm_next < self.warm.len()
     }
 
     /// Whether the episode has reached its length (the next call must be a reset).
@@ -494,11 +510,15 @@ impl<M: ErrorModel> FarmEnv<M> {
         }
     }
 
-    /// Restore `snapshot` by replaying its episode, calling `before_sense(self, k)` before
-    /// reading k (0 = the reset's) is sensed (the two-player game moves its error state there).
+    /// Restore `snapshot` by replaying its episode: `senses` readings sensed in order (warm-up
+    /// readings with the persistent attacker first, then step 0's, …), each protagonist action
+    /// applied once its step's reading is sensed, calling `before_sense(self, k)` before reading
+    /// k is sensed (the two-player game moves its error state there). `None` counts the
+    /// readings of a snapshot whose warm-up was sensed whole at its reset.
     pub fn replay(
         &mut self,
         snapshot: &EnvSnapshot,
+        senses: Option<usize>,
         mut before_sense: impl FnMut(&mut Self, usize),
     ) -> Result<(), EnvError> {
         let n = snapshot.actions.len();
@@ -518,16 +538,26 @@ impl<M: ErrorModel> FarmEnv<M> {
             self.t = 0;
             return Ok(());
         }
+        let senses = senses
+            .unwrap_or(self.lazy_warm_up_readings() + if snapshot.phase == 1 { n + 1 } else { n });
         self.reset_unsensed(None)?;
-        for k in 0..=n {
-            if k == n && snapshot.phase == 2 {
-                break;
+        for k in 0..senses {
+            if self.phase != Phase::Sensing {
+                return Err(EnvError::Snapshot(format!(
+                    "{senses} sensed readings for {n} actions"
+                )));
             }
             before_sense(self, k);
             self.sense_pending();
-            if k < n {
-                self.advance(&snapshot.actions[k])?;
+            if self.phase == Phase::Acting && self.t < n {
+                self.advance(&snapshot.actions[self.t])?;
             }
+        }
+        if self.t != n {
+            return Err(EnvError::Snapshot(format!(
+                "{n} actions but only {} could be replayed from {senses} sensed readings",
+                self.t
+            )));
         }
         Ok(())
     }
@@ -561,13 +591,24 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.truth_hist.clear();
         self.sensed_hist.clear();
         let mut warm = twin.warm_up();
-        let last = warm.pop().expect("validated: warm-up has steps");
-        for s in &warm {
-            self.take_truth(s);
-            self.take_sensed(false);
+        if self.config.errors.start == ErrorStart::Adversary {
+            // The persistent attacker: the readings are sensed one by one, each after the
+            // error model has seen it (see `sense_pending`).
+            self.take_truth(&warm[0]);
+            self.last = Some(warm[0].clone());
+            self.warm = warm;
+            self.warm_next = 1;
+        } else {
+            let last = warm.pop().expect("validated: warm-up has steps");
+            for s in &warm {
+                self.take_truth(s);
+                self.take_sensed(false);
+            }
+            self.take_truth(&last);
+            self.last = Some(last);
+            self.warm.clear();
+            self.warm_next = 0;
         }
-        self.take_truth(&last);
-        self.last = Some(last);
         self.twin = Some(twin);
         self.t = 0;
         self.phase = Phase::Sensing;
@@ -597,7 +638,25 @@ impl<M: ErrorModel> FarmEnv<M> {
     pub(crate) fn sense_pending(&mut self) {
         assert_eq!(self.phase, Phase::Sensing, "a reading is pending");
         self.take_sensed(true);
-        self.phase = Phase::Acting;
+        if self.warm_next < self.warm.len() {
+            // The next warm-up reading (the last is step 0's) is now pending.
+            let s = self.warm[self.warm_next].clone();
+            self.warm_next += 1;
+            self.take_truth(&s);
+            self.last = Some(s);
+        } else {
+            self.phase = Phase::Acting;
+        }
+    }
+
+    /// Readings sensed before step 0's by `reset`: the warm-up readings with the persistent
+    /// attacker (the twin farm's warm-up less one), none otherwise.
+    fn lazy_warm_up_readings(&self) -> usize {
+        if self.config.errors.start == ErrorStart::Adversary {
+            self.config.twin.warm_up_steps.saturating_sub(1)
+        } else {
+            0
+        }
     }
 
     /// Whether a reading is waiting to be sensed.
@@ -680,7 +739,7 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
                 "a two-player snapshot: restore it into a TwoPlayerFarmEnv".into(),
             ));
         }
-        self.replay(snapshot, |_, _| {})
+        self.replay(snapshot, None, |_, _| {})
     }
 }
 

@@ -46,8 +46,8 @@ pub use attacks::{AttackKind, ScriptedAttack};
 pub use config::ConfigError;
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{
-    Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, PolicyAdversary, Procedural, SignalError,
-    Zoo,
+    Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, PolicyAdversary, Procedural,
+    SignalError, Zoo,
 };
 pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
 pub use farm_env::{EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult};

@@ -111,6 +111,12 @@ impl TwoPlayerFarmEnv {
     /// Simultaneous form: start an episode; returns [protagonist (sensed), adversary (clean)]
     /// observations, equal because the errors start at zero.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<([Vec<f32>; 2], StepInfo), EnvError> {
+        if self.env.config().errors.start == crate::ErrorStart::Adversary {
+            return Err(EnvError::Config(ConfigError::new(
+                "errors.start",
+                "`adversary` (the persistent attacker) needs the adversary's warm-up moves, which the simultaneous game (Self-Play) has no turn for; use the sequential game (reset_sequential, sense, advance) or `zero`",
+            )));
+        }
         self.env.reset_unsensed(seed)?;
         self.log.clear();
         self.move_errors(&vec![0.0; self.adversary_action_len()]);
@@ -145,7 +151,10 @@ impl TwoPlayerFarmEnv {
     }
 
     /// Sequential form: start an episode and return step 0's clean observation (the
-    /// adversary's); its reading waits for [`TwoPlayerFarmEnv::sense`].
+    /// adversary's); its reading waits for [`TwoPlayerFarmEnv::sense`]. With the persistent
+    /// attacker (`errors.start = "adversary"`) it is the first warm-up reading's instead, and the
+    /// adversary senses every warm-up reading in turn ([`TwoPlayerFarmEnv::in_warm_up`]) before
+    /// step 0's.
     pub fn reset_sequential(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
         self.env.reset_unsensed(seed)?;
         self.log.clear();
@@ -167,6 +176,12 @@ impl TwoPlayerFarmEnv {
         self.move_errors(adversary);
         self.env.sense_pending();
         Ok((self.env.observation().to_vec(), self.env.current_info()))
+    }
+
+    /// Whether the pending reading is a warm-up reading (the persistent attacker's moves before
+    /// step 0; the protagonist does not act on them).
+    pub fn in_warm_up(&self) -> bool {
+        self.env.in_warm_up()
     }
 
     /// Sequential form, the protagonist's move: turn, advance and take the next reading;
@@ -192,13 +207,20 @@ impl TwoPlayerFarmEnv {
     /// Restore a snapshot of [`TwoPlayerFarmEnv::snapshot`] by replaying the episode.
     pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
         let n = snapshot.actions.len();
+        let warm = if self.env.config().errors.start == crate::ErrorStart::Adversary {
+            self.env.config().twin.warm_up_steps.saturating_sub(1)
+        } else {
+            0
+        };
         let sensed = match snapshot.phase {
             0 => 0,
-            1 => n + 1,
-            _ => n,
+            1 => warm + n + 1,
+            _ => warm + n,
         };
         let adv = &snapshot.adversary_actions;
-        if adv.len() != sensed {
+        // A snapshot inside the persistent attacker's warm-up has fewer.
+        let in_warm_up = snapshot.phase == 2 && n == 0 && adv.len() <= warm;
+        if adv.len() != sensed && !in_warm_up {
             return Err(EnvError::Snapshot(format!(
                 "{} adversary actions for {sensed} sensed readings",
                 adv.len()
@@ -211,8 +233,9 @@ impl TwoPlayerFarmEnv {
                 a.len()
             )));
         }
-        self.env
-            .replay(snapshot, |env, k| env.model_mut().apply_action(&adv[k]))?;
+        self.env.replay(snapshot, Some(adv.len()), |env, k| {
+            env.model_mut().apply_action(&adv[k])
+        })?;
         self.log = adv.clone();
         Ok(())
     }
@@ -332,6 +355,17 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
             });
         }
         let (sensed, info) = self.game.sense(action)?;
+        if self.game.env.is_pending() {
+            // The persistent attacker's move on a warm-up reading: the farm is not yet
+            // controlled, so there is no reward; the next reading is its input.
+            return Ok(StepResult {
+                obs: self.game.env.clean_observation().to_vec(),
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+                info,
+            });
+        }
         match &mut self.protagonist {
             FrozenProtagonist::Policy(p) => p.act(&sensed, &mut self.action),
             FrozenProtagonist::Expert(e) => e.act(&info, &mut self.action),

@@ -69,12 +69,21 @@ pub fn run_turbine(run_dir: PathBuf) -> PyResult<String> {
         .to_toml_string())
 }
 
+/// The error settings of run `run_dir` (bounds, adversary rate, `start`) as JSON, what
+/// [`episode_gain`] takes.
+#[pyfunction]
+pub fn run_errors(run_dir: PathBuf) -> PyResult<String> {
+    let e = run_farm(&run_dir).map_err(value_error)?.errors;
+    serde_json::to_string(&e).map_err(value_error)
+}
+
 /// The power gain G of protagonist `agent` against `opponent` (specs as in
 /// [`gauntlet_plan`]) at standard inflow `k` (0–4) on the farm of `layout` (`[(x, y)]` in m,
-/// as [`run_layout`] gives) and `turbine` (TOML text, as [`run_turbine`] gives), exactly as
-/// one gauntlet episode; the paper's two V80s when they are omitted.
+/// as [`run_layout`] gives), `turbine` (TOML text, as [`run_turbine`] gives) and `errors` (the
+/// run's error settings and threat model as JSON, as [`run_errors`] gives), exactly as one
+/// gauntlet episode; the paper's two V80s and error model when they are omitted.
 #[pyfunction]
-#[pyo3(signature = (agent, opponent, k, layout = None, turbine = None))]
+#[pyo3(signature = (agent, opponent, k, layout = None, turbine = None, errors = None))]
 pub fn episode_gain(
     py: Python<'_>,
     agent: &str,
@@ -82,6 +91,7 @@ pub fn episode_gain(
     k: usize,
     layout: Option<Vec<(f64, f64)>>,
     turbine: Option<String>,
+    errors: Option<String>,
 ) -> PyResult<f64> {
     let turbine = match turbine {
         None => physics::Turbine::v80(),
@@ -96,7 +106,15 @@ pub fn episode_gain(
             physics::Layout::new(x, y).map_err(|e| value_error(format!("layout: {e}")))?
         }
     };
-    let farm = RunFarm { turbine, layout };
+    let errors = match errors {
+        None => env::ErrorConfig::default(),
+        Some(e) => serde_json::from_str(&e).map_err(|e| value_error(format!("errors: {e}")))?,
+    };
+    let farm = RunFarm {
+        turbine,
+        layout,
+        errors,
+    };
     if k >= STANDARD_INFLOWS.len() {
         return Err(value_error(format!(
             "inflow index {k}: there are {} standard inflows",

@@ -23,7 +23,13 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     }
     let turbine = super::farm::load_turbine(&args.turbine)?;
     let layout = super::farm::parse_layout(&args.layout, turbine.diameter())?;
-    let env = env::EnvConfig::default();
+    let mut env = env::EnvConfig::default();
+    env.errors.start = args.errors_start.into();
+    if args.method == crate::train::Method::SelfPlay
+        && env.errors.start == env::ErrorStart::Adversary
+    {
+        usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; train arms-race, ssp or nash in it");
+    }
     // Every environment copy holds the controlled farm and its baseline.
     super::farm::check_memory(
         &args.layout,

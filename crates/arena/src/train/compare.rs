@@ -1,9 +1,10 @@
 //! The cross-method comparison (docs/decisions.md#selection-for-the-cross-comparison; the paper's
 //! §4.2 and Figure 5): per run, the best protagonist (highest mean gain over that run's
 //! adversaries) and the most formidable adversary (lowest mean gain over that run's trained
-//! protagonists); then those protagonists, the procedurally trained P0 and the PyWake expert
-//! against those adversaries plus clean and procedural. Each protagonist's worst case is its row
-//! minimum.
+//! protagonists); then those protagonists, the procedurally trained P0, the PyWake expert and the
+//! sensor-blind plan against those adversaries plus clean and procedural (the zoo), and against
+//! every scripted attack. Each protagonist's worst case in the zoo is its row minimum; its worst
+//! case found is the lowest of that, its worst scripted attack and its own best response.
 
 use super::exploit::{load_target_result, ExploitResult, Target};
 use super::frozen::load;
@@ -295,6 +296,7 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
         let cfg = EnvConfig {
             inflow: InflowConfig::fixed(ws, wd),
             seed: 2,
+            errors: farm.errors.clone(),
             ..EnvConfig::default()
         };
         let errors = cfg.errors.clone();

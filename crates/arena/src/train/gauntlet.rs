@@ -98,10 +98,11 @@ impl Gauntlet {
     }
 }
 
-fn config_for(inflow: (f64, f64), seed: u64) -> EnvConfig {
+fn config_for(inflow: (f64, f64), seed: u64, farm: &RunFarm) -> EnvConfig {
     EnvConfig {
         inflow: InflowConfig::fixed(inflow.0, inflow.1),
         seed,
+        errors: farm.errors.clone(),
         ..EnvConfig::default()
     }
 }
@@ -120,10 +121,11 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
     Ok(trace.power_gain())
 }
 
-/// G of `agent` against `opponent` at standard inflow `k` on `farm` (the noise seed is `k`,
-/// the same for every cell, so that cells differ only in who plays).
+/// G of `agent` against `opponent` at standard inflow `k` on `farm`, under its error bounds and
+/// threat model (the noise seed is `k`, the same for every cell, so that cells differ only in
+/// who plays).
 pub fn episode_gain(farm: &RunFarm, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
-    let cfg = config_for(STANDARD_INFLOWS[k], k as u64);
+    let cfg = config_for(STANDARD_INFLOWS[k], k as u64, farm);
     let seed = k as u64;
     let (t, l) = (farm.turbine.clone(), farm.layout.clone());
     match opponent {

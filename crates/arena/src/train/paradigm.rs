@@ -98,21 +98,25 @@ impl FarmLayout {
     }
 }
 
-/// The farm a run plays on: its turbine and its layout, as its manifest records them.
+/// The game a run is played and evaluated in, as its manifest records it: its turbine and
+/// layout, and its sensor-error bounds with the threat model (`errors.start`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunFarm {
     /// The turbine every position holds.
     pub turbine: Turbine,
     /// Ground-frame positions.
     pub layout: Layout,
+    /// Sensor-error bounds, the adversary's rate and when its errors start.
+    pub errors: env::ErrorConfig,
 }
 
 impl Default for RunFarm {
-    /// The paper's: two V80s 7 D apart.
+    /// The paper's: two V80s 7 D apart, the paper's error bounds, errors starting at zero.
     fn default() -> Self {
         Self {
             turbine: Turbine::v80(),
             layout: Layout::paper(Turbine::v80().diameter()),
+            errors: env::ErrorConfig::default(),
         }
     }
 }
@@ -183,11 +187,12 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
-    /// The run's turbine and checked layout.
+    /// The run's turbine, checked layout and error model settings.
     pub fn farm(&self) -> Result<RunFarm> {
         Ok(RunFarm {
             turbine: self.turbine.clone(),
             layout: self.layout.layout()?,
+            errors: self.env.errors.clone(),
         })
     }
 }
@@ -537,7 +542,9 @@ const SELF_PLAY_STEPS: usize = 2048;
 fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     use crate::learn::WindGame;
     use rl::SelfPlayTrainer;
-    let RunFarm { turbine, layout } = cfg.farm()?;
+    let RunFarm {
+        turbine, layout, ..
+    } = cfg.farm()?;
     let seed = derive_seed(cfg.seed, 'S', 0);
     let game = || -> Result<Vec<WindGame>> {
         let env = EnvConfig {

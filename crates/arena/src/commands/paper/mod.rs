@@ -34,6 +34,11 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     if args.seeds == 0 {
         usage!("--seeds must be at least 1");
     }
+    if args.errors_start == crate::cli::ErrorsStart::Adversary
+        && args.methods.contains(&Method::SelfPlay)
+    {
+        usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; give --methods without self-play (e.g. arms-race,ssp,nash)");
+    }
     let rollout = (RunConfig::default().n_envs * RunConfig::default().n_steps) as u64;
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
@@ -159,12 +164,13 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     eprintln!(
         "[4/5] co-training: {k_seeds} replicate(s) in sequence, each {names} concurrently, {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])"
     );
-    let base = RunConfig {
+    let mut base = RunConfig {
         generations,
         steps,
         seed: args.seed,
         ..RunConfig::default()
     };
+    base.env.errors.start = args.errors_start.into();
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.

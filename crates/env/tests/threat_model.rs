@@ -1,0 +1,128 @@
+//! The two threat models (`errors.start`): with `zero` (the paper) an adversary's errors start at
+//! zero and its first move corrupts step 0's reading, so the protagonist's first observation is
+//! nearly true; with `adversary` (the persistent attacker) it also moves on every warm-up
+//! reading, so the first observation can carry a full-bound error, and a learning adversary gets
+//! those moves as steps of its own episode.
+
+use env::{
+    AgainstAdversary, AgainstProtagonist, AttackKind, ConstantPolicy, EnvConfig, Environment,
+    ErrorStart, FarmEnv, InflowConfig, ScriptedAttack, Signal, TwoPlayerFarmEnv,
+};
+use physics::{Layout, Turbine};
+
+fn config(start: ErrorStart) -> EnvConfig {
+    let mut c = EnvConfig {
+        inflow: InflowConfig::fixed(6.5, 270.0),
+        episode_steps: 20,
+        ..EnvConfig::default()
+    };
+    c.errors.start = start;
+    c
+}
+
+fn farm() -> (Turbine, Layout) {
+    (Turbine::v80(), Layout::paper(80.0))
+}
+
+#[test]
+fn the_persistent_attacker_is_at_its_bound_when_control_starts() {
+    let (t, l) = farm();
+    let b = EnvConfig::default().errors;
+    for (start, expect) in [(ErrorStart::Zero, 0.1), (ErrorStart::Adversary, 1.0)] {
+        // A frozen adversary pushing every error up at the full rate.
+        let mut env = AgainstAdversary::new(
+            t.clone(),
+            l.clone(),
+            config(start),
+            ConstantPolicy(vec![1.0; 8]),
+        )
+        .unwrap();
+        let (_, info) = env.reset(Some(0)).unwrap();
+        let ws = info.errors[0][Signal::Ws as usize];
+        assert!(
+            (ws - expect * b.ws.bias).abs() < 1e-9,
+            "{start:?}: ws error {ws}"
+        );
+        // The same for a scripted attack.
+        let cfg = config(start);
+        let attack = ScriptedAttack::new(
+            AttackKind::Push {
+                signal: Signal::Power,
+                positive: false,
+            },
+            &cfg.errors,
+            &t,
+            &l,
+        )
+        .unwrap();
+        let mut env = FarmEnv::new(t.clone(), l.clone(), cfg, attack).unwrap();
+        let (_, info) = env.reset(Some(0)).unwrap();
+        let p = info.errors[1][Signal::Power as usize];
+        assert!(
+            (p + expect * b.power.bias).abs() < 1e-6,
+            "{start:?}: power error {p}"
+        );
+    }
+}
+
+#[test]
+fn a_learning_adversary_moves_on_the_warm_up_readings() {
+    let (t, l) = farm();
+    let warm = EnvConfig::default().twin.warm_up_steps - 1;
+    let lengths: Vec<(usize, f64)> = [ErrorStart::Zero, ErrorStart::Adversary]
+        .into_iter()
+        .map(|start| {
+            let game = TwoPlayerFarmEnv::new(t.clone(), l.clone(), config(start)).unwrap();
+            let mut env = AgainstProtagonist::new(game, ConstantPolicy(vec![1.0, 0.0]));
+            env.reset(Some(3)).unwrap();
+            let (mut steps, mut warm_reward) = (0, 0.0);
+            loop {
+                let r = env.step(&[1.0; 8]).unwrap();
+                steps += 1;
+                if steps <= warm {
+                    warm_reward += r.reward.abs();
+                }
+                if r.truncated {
+                    break;
+                }
+            }
+            (steps, warm_reward)
+        })
+        .collect();
+    assert_eq!(lengths[0].0, 20);
+    assert_eq!(
+        lengths[1].0,
+        20 + warm,
+        "the warm-up readings are the adversary's steps"
+    );
+    assert_eq!(lengths[1].1, 0.0, "no reward before the farm is controlled");
+    // The simultaneous game has no turn for warm-up moves: refused, naming the key.
+    let mut game = TwoPlayerFarmEnv::new(t, l, config(ErrorStart::Adversary)).unwrap();
+    let e = game.reset(Some(0)).unwrap_err();
+    assert!(e.to_string().contains("errors.start"), "{e}");
+}
+
+#[test]
+fn a_snapshot_inside_the_warm_up_restores_exactly() {
+    let (t, l) = farm();
+    let make = || {
+        let game =
+            TwoPlayerFarmEnv::new(t.clone(), l.clone(), config(ErrorStart::Adversary)).unwrap();
+        AgainstProtagonist::new(game, ConstantPolicy(vec![0.5, 0.0]))
+    };
+    for cut in [3, 10, 14] {
+        let mut a = make();
+        a.reset(Some(9)).unwrap();
+        let act = |k: usize| [if k % 3 == 0 { 1.0 } else { -0.5 }; 8];
+        for k in 0..cut {
+            a.step(&act(k)).unwrap();
+        }
+        let mut b = make();
+        b.restore(&a.snapshot()).unwrap();
+        for k in cut..cut + 5 {
+            let (ra, rb) = (a.step(&act(k)).unwrap(), b.step(&act(k)).unwrap());
+            assert_eq!(ra.obs, rb.obs, "cut {cut}, step {k}");
+            assert_eq!(ra.reward.to_bits(), rb.reward.to_bits());
+        }
+    }
+}
