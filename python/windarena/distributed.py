@@ -61,15 +61,15 @@ def _materialise(name: str, files: Tuple[bytes, bytes]) -> str:
 
 
 def _episode(
-    agent: Tuple[str, object], opponent: Tuple[str, object], k: int, layout, turbine: str, errors: str
+    agent: Tuple[str, object], opponent: Tuple[str, object], k: int, layout, turbine: str, env: str
 ) -> float:
     """One gauntlet episode on the run's farm: ``layout`` (``[(x, y)]``), ``turbine`` (its
-    TOML text) and ``errors`` (its error settings, JSON); a player is ``(spec, None)`` or
+    TOML text) and ``env`` (its environment settings, JSON); a player is ``(spec, None)`` or
     ``(name, model files)``."""
     specs = []
     for name, files in (agent, opponent):
         specs.append(name if files is None else _materialise(name, files))
-    return _native.episode_gain(specs[0], specs[1], k, layout, turbine, errors)
+    return _native.episode_gain(specs[0], specs[1], k, layout, turbine, env)
 
 
 def ray_gauntlet(
@@ -91,7 +91,7 @@ def ray_gauntlet(
     rows, cols = _native.gauntlet_plan(os.fspath(run_dir))
     layout = _native.run_layout(os.fspath(run_dir))
     turbine = _native.run_turbine(os.fspath(run_dir))
-    errors = _native.run_errors(os.fspath(run_dir))
+    env = _native.run_env(os.fspath(run_dir))
 
     def player(name: str, spec: str):
         if spec in _BUILTIN or spec.startswith("blind:"):
@@ -102,7 +102,7 @@ def ray_gauntlet(
     opponents = [ray.put(player(n, s)) for n, s in cols]
     task = ray.remote(num_cpus=num_cpus_per_task)(_episode)
     refs = {
-        (r, c, k): task.remote(agents[r], opponents[c], k, layout, turbine, errors)
+        (r, c, k): task.remote(agents[r], opponents[c], k, layout, turbine, env)
         for r in range(len(rows))
         for c in range(len(cols))
         for k in range(5)

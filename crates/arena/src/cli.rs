@@ -217,6 +217,10 @@ pub struct TrainArgs {
     /// run's gauntlet, comparison and best responses use it.
     #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
     pub errors_start: ErrorsStart,
+    /// Proprioception: the observation also holds where each turbine's own actuator points
+    /// (its yaw, which no sensor error touches). Recorded in the manifest.
+    #[arg(long)]
+    pub proprioception: bool,
     /// Run directory (models, manifest). An existing one is resumed, with the same settings
     /// only (`--generations` may grow, which extends the run).
     #[arg(long)]
@@ -319,4 +323,8 @@ pub struct PaperArgs {
     /// persistent attacker; Self-Play cannot train in it, so leave it out of `--methods`).
     #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
     pub errors_start: ErrorsStart,
+    /// Proprioception for every protagonist: the observation also holds each turbine's own
+    /// actuator yaw (the paper's observation has none).
+    #[arg(long)]
+    pub proprioception: bool,
 }

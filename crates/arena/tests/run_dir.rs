@@ -184,7 +184,7 @@ fn the_persistent_attacker_runs_through_training_and_evaluation() {
         &args.iter().map(String::as_str).collect::<Vec<_>>(),
     ));
     let farm = run_farm(&dir).unwrap();
-    assert_eq!(farm.errors.start, env::ErrorStart::Adversary);
+    assert_eq!(farm.env.errors.start, env::ErrorStart::Adversary);
     // The run's gauntlet plays A0 as a persistent attacker: its cells are the episodes under
     // that threat model, not the paper's.
     let out = windarena(&["gauntlet", dir.to_str().unwrap(), "--json"]);
@@ -206,7 +206,7 @@ fn the_persistent_attacker_runs_through_training_and_evaluation() {
     };
     assert_eq!(cell, mean(&farm));
     let paper_threat = RunFarm {
-        errors: env::ErrorConfig::default(),
+        env: env::EnvConfig::default(),
         ..farm.clone()
     };
     assert_ne!(

@@ -23,7 +23,7 @@
 
 use crate::config::ConfigError;
 use crate::error_models::{EnvRng, ErrorConfig, ErrorModel, ErrorStart};
-use crate::observation::{observation_len, History, ObservationScale, Reading};
+use crate::observation::{observation_len, History, ObservationScale, Reading, Signal};
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinConfig, TwinError, TwinFarm, TwinStep};
 use physics::dwm::{DwmError, TurbineState};
@@ -79,6 +79,11 @@ pub struct EnvConfig {
     pub scale: ObservationScale,
     /// Sensor error bounds (paper Table 1), used by the procedural and adversarial models.
     pub errors: ErrorConfig,
+    /// Proprioception: append to the observation where each turbine's own actuator points (its
+    /// yaw misalignment at the end of the step, what the controller's own commands made it),
+    /// one value per turbine scaled like the yaw signal. No sensor error touches it: a
+    /// controller remembers what it ordered. Off in the paper.
+    pub proprioception: bool,
     /// Seed of the environment's random streams until a `reset(Some(seed))`.
     pub seed: u64,
 }
@@ -92,12 +97,19 @@ impl Default for EnvConfig {
             history: 10,
             scale: ObservationScale::default(),
             errors: ErrorConfig::default(),
+            proprioception: false,
             seed: 0,
         }
     }
 }
 
 impl EnvConfig {
+    /// The observation's length for `n_turbines`: the sensed history (4 signals × (history + 1)
+    /// per turbine), plus one own-yaw value per turbine with proprioception.
+    pub fn observation_len(&self, n_turbines: usize) -> usize {
+        observation_len(n_turbines, self.history) + if self.proprioception { n_turbines } else { 0 }
+    }
+
     /// Check every setting that does not need the farm, naming the key of the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         for (key, [lo, hi], min) in [
@@ -333,7 +345,7 @@ impl<M: ErrorModel> FarmEnv<M> {
         let n = layout.len();
         let sub_steps = (config.twin.dt_env_s / config.twin.dwm.dt_s).round();
         let max_change_deg = config.twin.dwm.yaw_rate_deg_per_step * sub_steps;
-        let len = observation_len(n, config.history);
+        let len = config.observation_len(n);
         let mut env = Self {
             truth_hist: History::new(n, config.history),
             sensed_hist: History::new(n, config.history),
@@ -670,8 +682,18 @@ impl<M: ErrorModel> FarmEnv<M> {
             *r = [t.ws_mean, t.wd_mean, t.yaw_mean, t.power_mean];
         }
         self.truth_hist.push(&self.truth);
+        let base = observation_len(self.n_turbines(), self.config.history);
         self.truth_hist
-            .write_observation(&self.config.scale, &mut self.clean_obs);
+            .write_observation(&self.config.scale, &mut self.clean_obs[..base]);
+        if self.config.proprioception {
+            // Where each actuator points at the end of the step: the same in the clean and
+            // the sensed observation (no sensor is involved).
+            for (k, t) in s.turbines.iter().enumerate() {
+                let v = self.config.scale.scale(Signal::Yaw, t.last.yaw_deg);
+                self.clean_obs[base + k] = v;
+                self.obs[base + k] = v;
+            }
+        }
     }
 
     /// Corrupt the latest true reading once (after letting the model see the clean
@@ -683,8 +705,9 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.model
             .corrupt(&self.truth, &mut self.sensed, &mut self.rng_noise);
         self.sensed_hist.push(&self.sensed);
+        let base = observation_len(self.n_turbines(), self.config.history);
         self.sensed_hist
-            .write_observation(&self.config.scale, &mut self.obs);
+            .write_observation(&self.config.scale, &mut self.obs[..base]);
     }
 
     /// The information of the latest step (its sensed fields are those of the latest sensed
@@ -719,7 +742,7 @@ impl<M: ErrorModel> FarmEnv<M> {
 
 impl<M: ErrorModel> Environment for FarmEnv<M> {
     fn observation_len(&self) -> usize {
-        observation_len(self.n_turbines(), self.config.history)
+        self.config.observation_len(self.n_turbines())
     }
     fn action_len(&self) -> usize {
         self.n_turbines()

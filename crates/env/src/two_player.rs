@@ -26,7 +26,6 @@
 use crate::config::ConfigError;
 use crate::error_models::{Adversarial, ErrorModel, PolicyAdversary, Zoo};
 use crate::farm_env::{EnvConfig, EnvError, Environment, FarmEnv, StepInfo, StepResult};
-use crate::observation::observation_len;
 use crate::policy::Policy;
 use crate::snapshot::EnvSnapshot;
 use physics::{Layout, Turbine};
@@ -72,7 +71,7 @@ impl TwoPlayerFarmEnv {
 
     /// Observation length of either player (88 for 2 turbines).
     pub fn observation_len(&self) -> usize {
-        observation_len(self.env.n_turbines(), self.env.config().history)
+        self.env.config().observation_len(self.env.n_turbines())
     }
 
     /// Protagonist action length: one per turbine.

@@ -126,3 +126,28 @@ fn a_snapshot_inside_the_warm_up_restores_exactly() {
         }
     }
 }
+
+#[test]
+fn proprioception_shows_the_true_yaw_whatever_the_sensors_say() {
+    let (t, l) = farm();
+    let mut cfg = config(ErrorStart::Adversary);
+    cfg.proprioception = true;
+    let base = env::observation_len(2, cfg.history);
+    assert_eq!(cfg.observation_len(2), base + 2);
+    // An adversary pushing the yaw (and wd) errors to their bounds.
+    let mut env = AgainstAdversary::new(t, l, cfg.clone(), ConstantPolicy(vec![1.0; 8])).unwrap();
+    let (obs, info) = env.reset(Some(1)).unwrap();
+    assert_eq!(obs.len(), base + 2);
+    assert!(
+        info.errors[0][Signal::Yaw as usize].abs() > 5.0,
+        "the yaw sensor lies"
+    );
+    for _ in 0..5 {
+        let r = env.step(&[1.0, -0.5]).unwrap();
+        for k in 0..2 {
+            let own = cfg.scale.scale(Signal::Yaw, r.info.last[k].yaw_deg);
+            assert_eq!(r.obs[base + k], own, "turbine {k}: its own yaw, unaffected");
+            assert_eq!(r.info.clean_obs[base + k], own);
+        }
+    }
+}

@@ -69,21 +69,21 @@ pub fn run_turbine(run_dir: PathBuf) -> PyResult<String> {
         .to_toml_string())
 }
 
-/// The error settings of run `run_dir` (bounds, adversary rate, `start`) as JSON, what
-/// [`episode_gain`] takes.
+/// The environment settings of run `run_dir` (error bounds and threat model, observation) as
+/// JSON, what [`episode_gain`] takes.
 #[pyfunction]
-pub fn run_errors(run_dir: PathBuf) -> PyResult<String> {
-    let e = run_farm(&run_dir).map_err(value_error)?.errors;
+pub fn run_env(run_dir: PathBuf) -> PyResult<String> {
+    let e = run_farm(&run_dir).map_err(value_error)?.env;
     serde_json::to_string(&e).map_err(value_error)
 }
 
 /// The power gain G of protagonist `agent` against `opponent` (specs as in
 /// [`gauntlet_plan`]) at standard inflow `k` (0–4) on the farm of `layout` (`[(x, y)]` in m,
-/// as [`run_layout`] gives), `turbine` (TOML text, as [`run_turbine`] gives) and `errors` (the
-/// run's error settings and threat model as JSON, as [`run_errors`] gives), exactly as one
-/// gauntlet episode; the paper's two V80s and error model when they are omitted.
+/// as [`run_layout`] gives), `turbine` (TOML text, as [`run_turbine`] gives) and `env` (the
+/// run's environment settings as JSON, as [`run_env`] gives: error bounds, threat model,
+/// observation), exactly as one gauntlet episode; the paper's when they are omitted.
 #[pyfunction]
-#[pyo3(signature = (agent, opponent, k, layout = None, turbine = None, errors = None))]
+#[pyo3(signature = (agent, opponent, k, layout = None, turbine = None, env = None))]
 pub fn episode_gain(
     py: Python<'_>,
     agent: &str,
@@ -91,7 +91,7 @@ pub fn episode_gain(
     k: usize,
     layout: Option<Vec<(f64, f64)>>,
     turbine: Option<String>,
-    errors: Option<String>,
+    env: Option<String>,
 ) -> PyResult<f64> {
     let turbine = match turbine {
         None => physics::Turbine::v80(),
@@ -106,14 +106,14 @@ pub fn episode_gain(
             physics::Layout::new(x, y).map_err(|e| value_error(format!("layout: {e}")))?
         }
     };
-    let errors = match errors {
-        None => env::ErrorConfig::default(),
-        Some(e) => serde_json::from_str(&e).map_err(|e| value_error(format!("errors: {e}")))?,
+    let env = match env {
+        None => env::EnvConfig::default(),
+        Some(e) => serde_json::from_str(&e).map_err(|e| value_error(format!("env: {e}")))?,
     };
     let farm = RunFarm {
         turbine,
         layout,
-        errors,
+        env,
     };
     if k >= STANDARD_INFLOWS.len() {
         return Err(value_error(format!(

@@ -244,7 +244,7 @@ pub fn error_model(
         PyTypeError::new_err("noise must be `clean`, `procedural` or an adversary checkpoint path")
     })?;
     let policy = load_policy(&path)?;
-    let obs = BoxSpace::uniform(observation_len(n_turbines, config.history), -1.0, 1.0);
+    let obs = BoxSpace::uniform(config.observation_len(n_turbines), -1.0, 1.0);
     let act = BoxSpace::uniform(Adversarial::action_len(n_turbines), -1.0, 1.0);
     policy.expect_spaces(&obs, &act).map_err(|e| {
         value_error(format!(

@@ -25,6 +25,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let layout = super::farm::parse_layout(&args.layout, turbine.diameter())?;
     let mut env = env::EnvConfig::default();
     env.errors.start = args.errors_start.into();
+    env.proprioception = args.proprioception;
     if args.method == crate::train::Method::SelfPlay
         && env.errors.start == env::ErrorStart::Adversary
     {

@@ -296,8 +296,7 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
         let cfg = EnvConfig {
             inflow: InflowConfig::fixed(ws, wd),
             seed: 2,
-            errors: farm.errors.clone(),
-            ..EnvConfig::default()
+            ..farm.env.clone()
         };
         let errors = cfg.errors.clone();
         let mut env = AgainstAdversary::new(

@@ -102,8 +102,7 @@ fn config_for(inflow: (f64, f64), seed: u64, farm: &RunFarm) -> EnvConfig {
     EnvConfig {
         inflow: InflowConfig::fixed(inflow.0, inflow.1),
         seed,
-        errors: farm.errors.clone(),
-        ..EnvConfig::default()
+        ..farm.env.clone()
     }
 }
 

@@ -99,15 +99,16 @@ impl FarmLayout {
 }
 
 /// The game a run is played and evaluated in, as its manifest records it: its turbine and
-/// layout, and its sensor-error bounds with the threat model (`errors.start`).
+/// layout, and its environment settings (sensor-error bounds and threat model, observation,
+/// training inflow distribution).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunFarm {
     /// The turbine every position holds.
     pub turbine: Turbine,
     /// Ground-frame positions.
     pub layout: Layout,
-    /// Sensor-error bounds, the adversary's rate and when its errors start.
-    pub errors: env::ErrorConfig,
+    /// The run's environment settings; evaluations replace its inflow by the standard ones.
+    pub env: EnvConfig,
 }
 
 impl Default for RunFarm {
@@ -116,7 +117,7 @@ impl Default for RunFarm {
         Self {
             turbine: Turbine::v80(),
             layout: Layout::paper(Turbine::v80().diameter()),
-            errors: env::ErrorConfig::default(),
+            env: EnvConfig::default(),
         }
     }
 }
@@ -192,7 +193,7 @@ impl RunConfig {
         Ok(RunFarm {
             turbine: self.turbine.clone(),
             layout: self.layout.layout()?,
-            errors: self.env.errors.clone(),
+            env: self.env.clone(),
         })
     }
 }

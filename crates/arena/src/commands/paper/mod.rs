@@ -171,6 +171,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         ..RunConfig::default()
     };
     base.env.errors.start = args.errors_start.into();
+    base.env.proprioception = args.proprioception;
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
