@@ -30,6 +30,8 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
         }
     }
     let (lo, hi, clipped) = super::gain_axis_range(vals, bounds);
+    // Headroom above the highest bar for the legend (upper right).
+    let hi = hi + 0.2 * (hi - lo);
     let root = BitMapBackend::new(path, (1200, 650)).into_drawing_area();
     root.fill(&WHITE)?;
     let title = if k == 1 {

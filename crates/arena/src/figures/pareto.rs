@@ -73,37 +73,30 @@ pub fn draw_pareto(
         .light_line_style(RGBColor(238, 238, 238))
         .draw()?;
     let grey = RGBColor(90, 90, 90);
-    if floor.is_finite() {
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(x0, pct(floor)), (x1, pct(floor))],
-                10,
-                6,
-                RGBColor(0, 130, 60).stroke_width(2),
-            ))?
-            .label(format!("floor: sensor-blind plan ({:+.1} %)", pct(floor)))
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 22, y)],
-                    RGBColor(0, 130, 60).stroke_width(2),
-                )
-            });
-    }
-    if ceiling.is_finite() {
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(pct(ceiling), y0), (pct(ceiling), y1)],
-                10,
-                6,
-                RGBColor(30, 90, 200).stroke_width(2),
-            ))?
-            .label(format!("clean ceiling ({:+.1} %)", pct(ceiling)))
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 22, y)],
-                    RGBColor(30, 90, 200).stroke_width(2),
-                )
-            });
+    // The bounds as dashed lines across the frame, each with its legend entry.
+    let bounds = [
+        (
+            floor,
+            [(x0, pct(floor)), (x1, pct(floor))],
+            RGBColor(0, 130, 60),
+            format!("floor: sensor-blind plan ({:+.1} %)", pct(floor)),
+        ),
+        (
+            ceiling,
+            [(pct(ceiling), y0), (pct(ceiling), y1)],
+            RGBColor(30, 90, 200),
+            format!("clean ceiling ({:+.1} %)", pct(ceiling)),
+        ),
+    ];
+    for (value, line, color, label) in bounds {
+        if value.is_finite() {
+            chart
+                .draw_series(DashedLineSeries::new(line, 10, 6, color.stroke_width(2)))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2))
+                });
+        }
     }
     chart.draw_series(std::iter::once(PathElement::new(
         vec![(x0, 0.0), (x1, 0.0)],
