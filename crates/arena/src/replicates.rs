@@ -13,7 +13,7 @@
 //! at once would not be faster on this machine.
 //!
 //! Statistics (`docs/decisions.md`): per protagonist role (each method's selected protagonist,
-//! P0, PyWake) the mean and Student-t 95 % interval over seeds, with the percentile bootstrap
+//! P0, PyWake, the sensor-blind plan) the mean and Student-t 95 % interval over seeds, with the percentile bootstrap
 //! beside it; the ranking of the methods by worst-case gain is tested pairwise by paired
 //! t-tests over the seeds (a replicate's methods share its seed, its P0 and the comparison's
 //! adversaries), Holm-adjusted.
@@ -99,7 +99,8 @@ pub fn train_replicate(
 /// The metrics of one protagonist in one replicate's comparison (gains as fractions).
 #[derive(Debug, Clone)]
 pub struct Headline {
-    /// Role: the method's name (its selected protagonist), `procedural P0` or `PyWake`.
+    /// Role: the method's name (its selected protagonist), `procedural P0`, `PyWake` or
+    /// `sensor-blind`.
     pub role: String,
     /// The model behind the role in this replicate (e.g. `P5`).
     pub model: String,

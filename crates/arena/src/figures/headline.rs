@@ -1,7 +1,7 @@
 //! The headline figure over seed replicates: per protagonist role (each method's selected
-//! protagonist, P0, PyWake) its worst case in the zoo beside its gain against its own best
-//! response — every seed as a dot, the mean as a bar end, the Student-t 95 % interval as an
-//! error bar.
+//! protagonist, P0, PyWake, the sensor-blind plan) its worst case in the zoo, its worst scripted
+//! attack and its gain against its own best response — every seed as a dot, the mean as a bar
+//! end, the Student-t 95 % interval as an error bar.
 
 use super::{init_fonts, FONT};
 use crate::replicates::{Replicates, METRICS};

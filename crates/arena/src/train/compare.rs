@@ -207,7 +207,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
     for (dir, _) in &runs[1..] {
         anyhow::ensure!(
             run_farm(dir)? == farm,
-            "{} and {} were trained on different farms (layout or turbine); compare runs of one farm",
+            "{} and {} were trained in different games (layout, turbine, error bounds, threat model or observation); compare runs of one",
             runs[0].0.display(),
             dir.display()
         );
@@ -260,7 +260,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
 }
 
 /// The paper's Figure 6: the procedurally trained P0 and the most robust protagonist (highest
-/// worst case among the methods' best), each under the most formidable adversary of the
+/// worst case found among the methods' best), each under the most formidable adversary of the
 /// comparison (lowest mean over the protagonists), at the standard inflow (6.5 m/s, 270°).
 /// Writes `behaviour_procedural.png` and `behaviour_robust.png` into `out`.
 pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
@@ -269,7 +269,7 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
     let farm = run_farm(&c.selections[0].dir)?;
     let k = c.selections.len();
     let robust = (0..k)
-        .max_by(|&a, &b| c.worst_case(a).total_cmp(&c.worst_case(b)))
+        .max_by(|&a, &b| c.worst_case_found(a).total_cmp(&c.worst_case_found(b)))
         .expect("at least one run");
     let adv_col = (2..g.cols.len())
         .min_by(|&a, &b| {

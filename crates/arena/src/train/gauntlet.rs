@@ -1,5 +1,5 @@
-//! The gauntlet (docs/decisions.md#evaluation): every protagonist of a run, plus the PyWake expert
-//! and Greedy, against every environment of the run (clean, procedural, each adversary), on the
+//! The gauntlet (docs/decisions.md#evaluation): every protagonist of a run, plus the PyWake expert,
+//! the sensor-blind plan and Greedy, against every environment of the run (clean, procedural, each adversary), on the
 //! five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and standard
 //! error (ddof 1) of the power gain G over the five inflows.
 
@@ -248,6 +248,8 @@ pub struct BlindPlan {
     pub layout: Vec<(f64, f64)>,
     /// The training distribution's ranges.
     pub inflow: InflowConfig,
+    /// The DWM settings the plans were scored with.
+    pub dwm: physics::dwm::DwmConfig,
 }
 
 /// The sensor-blind reference plan for the run in `dir` (a fixed yaw plan optimised on inflows
@@ -270,7 +272,11 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
     if let Some(p) = stored {
-        if p.turbine == farm.turbine && p.layout == layout && p.inflow == env.inflow {
+        if p.turbine == farm.turbine
+            && p.layout == layout
+            && p.inflow == env.inflow
+            && p.dwm == env.twin.dwm
+        {
             return Ok(p);
         }
     }
@@ -293,6 +299,7 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
         turbine: farm.turbine.clone(),
         layout,
         inflow: env.inflow,
+        dwm: env.twin.dwm,
     };
     if dir.is_dir() {
         let tmp = path.with_extension("json.tmp");
