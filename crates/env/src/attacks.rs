@@ -155,13 +155,14 @@ impl ScriptedAttack {
                         .expect("a farm has turbines");
                     let inflow = Inflow::new(front[ws].max(0.1), front[wd].rem_euclid(360.0));
                     let mut yaw = vec![0.0; truth.len()];
-                    let powers = match opt.optimize_into(farm, &inflow, &mut yaw) {
-                        Ok(_) => match farm.evaluate(&inflow, &yaw) {
-                            Ok(_) => farm.power().to_vec(),
-                            Err(_) => truth.iter().map(|r| r[Signal::Power as usize]).collect(),
-                        },
-                        Err(_) => truth.iter().map(|r| r[Signal::Power as usize]).collect(),
-                    };
+                    // Where the model cannot be evaluated, the mask shows the truth.
+                    let powers = opt
+                        .optimize_into(farm, &inflow, &mut yaw)
+                        .and_then(|_| farm.evaluate(&inflow, &yaw))
+                        .map(|_| farm.power().to_vec())
+                        .unwrap_or_else(|_| {
+                            truth.iter().map(|r| r[Signal::Power as usize]).collect()
+                        });
                     *optimum = Some(powers);
                 }
                 let p = Signal::Power as usize;

@@ -663,7 +663,7 @@ impl<M: ErrorModel> FarmEnv<M> {
 
     /// Readings sensed before step 0's by `reset`: the warm-up readings with the persistent
     /// attacker (the twin farm's warm-up less one), none otherwise.
-    fn lazy_warm_up_readings(&self) -> usize {
+    pub(crate) fn lazy_warm_up_readings(&self) -> usize {
         if self.config.errors.start == ErrorStart::Adversary {
             self.config.twin.warm_up_steps.saturating_sub(1)
         } else {

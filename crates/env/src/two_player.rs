@@ -206,11 +206,7 @@ impl TwoPlayerFarmEnv {
     /// Restore a snapshot of [`TwoPlayerFarmEnv::snapshot`] by replaying the episode.
     pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
         let n = snapshot.actions.len();
-        let warm = if self.env.config().errors.start == crate::ErrorStart::Adversary {
-            self.env.config().twin.warm_up_steps.saturating_sub(1)
-        } else {
-            0
-        };
+        let warm = self.env.lazy_warm_up_readings();
         let sensed = match snapshot.phase {
             0 => 0,
             1 => warm + n + 1,
