@@ -8,6 +8,7 @@ pub mod figures;
 pub mod learn;
 pub mod progress;
 pub mod replicates;
+pub mod run_dir;
 pub mod stats;
 pub mod train;
 

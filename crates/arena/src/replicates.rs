@@ -38,10 +38,7 @@ pub fn replicate_seed(run_seed: u64, k: usize) -> u64 {
     if k == 0 {
         return run_seed;
     }
-    let mut z = run_seed.wrapping_add((k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    rl::seed::mix(run_seed.wrapping_add((k as u64).wrapping_mul(rl::seed::GOLDEN)))
 }
 
 /// Directory of replicate `k` of `count` under `out`: `out` itself for a single replicate,

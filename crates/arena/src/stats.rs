@@ -170,23 +170,6 @@ pub fn t_interval(x: &[f64], level: f64) -> Interval {
     }
 }
 
-/// SplitMix64: the bootstrap's deterministic stream.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform index below `n` (Lemire's multiply-shift).
-    fn below(&mut self, n: usize) -> usize {
-        ((self.next() as u128 * n as u128) >> 64) as usize
-    }
-}
-
 /// Quantile of sorted values by linear interpolation (type 7, as numpy's default).
 fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
     let h = q * (sorted.len() - 1) as f64;
@@ -212,7 +195,7 @@ pub fn bootstrap_interval(x: &[f64], level: f64, resamples: usize, seed: u64) ->
             hi: f64::NAN,
         };
     }
-    let mut rng = SplitMix64(seed);
+    let mut rng = rl::seed::SplitMix64(seed);
     let mut means: Vec<f64> = (0..resamples)
         .map(|_| (0..n).map(|_| x[rng.below(n)]).sum::<f64>() / n as f64)
         .collect();

@@ -20,7 +20,7 @@ fn run(args: &[String]) -> std::process::Output {
 }
 
 /// Each model's name and a hash of its weights file.
-fn weights(dir: &Path) -> Vec<(String, u64)> {
+fn weights(dir: &Path) -> Vec<(String, String)> {
     let mut v: Vec<_> = std::fs::read_dir(dir.join("models"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -28,18 +28,12 @@ fn weights(dir: &Path) -> Vec<(String, u64)> {
         .map(|p| {
             (
                 p.file_name().unwrap().to_string_lossy().into_owned(),
-                fnv(&std::fs::read(&p).unwrap()),
+                rl::files::content_hash([&std::fs::read(&p).unwrap()[..]]),
             )
         })
         .collect();
     v.sort();
     v
-}
-
-fn fnv(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
-    })
 }
 
 #[test]

@@ -31,11 +31,7 @@ impl EpisodeTrace {
         let (p, b) = self.steps[1..].iter().fold((0.0, 0.0), |(p, b), s| {
             (p + s.farm_power, b + s.base_farm_power)
         });
-        if b > 0.0 {
-            p / b - 1.0
-        } else {
-            0.0
-        }
+        crate::reward::gain(p, b)
     }
 
     /// Sum of the rewards of the controlled steps.

@@ -41,11 +41,17 @@ impl RewardWindow {
         }
         let f = self.farm.iter().sum::<f64>() / n;
         let b = self.base.iter().sum::<f64>() / n;
-        if b > 0.0 {
-            f / b - 1.0
-        } else {
-            0.0
-        }
+        gain(f, b)
+    }
+}
+
+/// The power gain of a farm over its baseline, `farm / base − 1` (both means, or both sums, of
+/// the same steps: a ratio of means, not a mean of ratios); 0 if the baseline made nothing.
+pub fn gain(farm: f64, base: f64) -> f64 {
+    if base > 0.0 {
+        farm / base - 1.0
+    } else {
+        0.0
     }
 }
 

@@ -2,9 +2,7 @@
 //! text or a dict, plus keyword overrides), the layout, the turbine and the sensor-error
 //! model. Every error is a `ValueError` (or `FileNotFoundError`) with the Rust message.
 
-use env::{
-    observation_len, Adversarial, Clean, EnvConfig, ErrorModel, PolicyAdversary, Procedural,
-};
+use env::{Adversarial, Clean, EnvConfig, ErrorModel, PolicyAdversary, Procedural};
 use physics::{Layout, Turbine};
 use pyo3::exceptions::{PyFileNotFoundError, PyTypeError, PyValueError};
 use pyo3::prelude::*;

@@ -28,7 +28,6 @@ use rand_chacha::ChaCha8Rng;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Value of the sidecar's `format` field.
@@ -169,15 +168,6 @@ pub fn checkpoint_paths(path: &Path) -> (PathBuf, PathBuf) {
     )
 }
 
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RlError + '_ {
     move |source| RlError::Io {
         path: path.to_path_buf(),
@@ -192,17 +182,9 @@ fn corrupt(path: &Path, reason: impl Into<String>) -> RlError {
     }
 }
 
-/// Write `bytes` to `path` atomically: temp file in the same directory, fsync, rename.
+/// [`crate::files::write_atomic`], its error naming `path`.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(bytes).map_err(io_err(&tmp))?;
-        f.sync_all().map_err(io_err(&tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    crate::files::write_atomic(path, bytes).map_err(io_err(path))
 }
 
 /// A tensor to be written.
@@ -368,7 +350,7 @@ pub(crate) fn write_checkpoint(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default(),
         tensors_bytes: bytes.len() as u64,
-        tensors_fnv1a64: format!("{:016x}", fnv1a64(&bytes)),
+        tensors_fnv1a64: crate::files::content_hash([&bytes[..]]),
     };
     if let Some(dir) = json_path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
@@ -418,7 +400,7 @@ impl Checkpoint {
                 ),
             ));
         }
-        let h = format!("{:016x}", fnv1a64(&bytes));
+        let h = crate::files::content_hash([&bytes[..]]);
         if h != meta.tensors_fnv1a64 {
             return Err(corrupt(
                 &st_path,

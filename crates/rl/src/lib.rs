@@ -12,6 +12,8 @@
 //! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`].
 //! - [`TwoPlayerEnv`], [`SelfPlayTrainer`]: two learners on one shared rollout (Self-Play).
 //! - [`checkpoint`]: safetensors + JSON, atomic, exact resume; [`FrozenPolicy`] for inference.
+//! - [`files`] (atomic writes, the content hash) and [`seed`] (SplitMix64 seed derivation): the
+//!   one home of each for every crate above.
 //! - [`mod@bench`]: the micro-benchmarks behind `windarena bench`.
 //!
 //! ## Example
@@ -50,12 +52,14 @@ pub mod checkpoint;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod files;
 pub mod frozen;
 pub mod gae;
 pub mod init;
 pub mod mlp;
 pub mod policy;
 pub mod ppo;
+pub mod seed;
 pub mod simd;
 pub mod tanh;
 pub mod tasks;

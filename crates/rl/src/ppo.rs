@@ -18,7 +18,7 @@ use crate::config::PpoConfig;
 use crate::env::BoxSpace;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
-use crate::policy::{clip_to_box, sample, HALF_LOG_2PI};
+use crate::policy::{clip_to_box, entropy, log_prob, sample};
 use crate::simd::sum_sq;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -579,11 +579,7 @@ impl PpoLearner {
             let mean = &means[i * ad..(i + 1) * ad];
             let act = &mb.actions[i * ad..(i + 1) * ad];
             // log π(a|s) = Σ_j −½ z_j² − log σ_j − ½ log 2π,  z = (a − μ)/σ
-            let mut logp = 0.0f32;
-            for j in 0..ad {
-                let z = (act[j] - mean[j]) * (-self.log_std[j]).exp();
-                logp += -0.5 * z * z - self.log_std[j] - HALF_LOG_2PI;
-            }
+            let logp = log_prob(mean, &self.log_std, act);
             // ρ = π(a|s) / π_old(a|s)
             let log_ratio = logp - mb.old_log_probs[i];
             let ratio = log_ratio.exp();
@@ -614,7 +610,7 @@ impl PpoLearner {
             d_value[i] = cfg.vf_coef * 2.0 * err * inv_b;
         }
         // Entropy bonus −ent_coef · mean(H), H = Σ_j (½ + ½ log 2π + log σ_j): ∂/∂log σ_j = −ent_coef
-        let entropy: f32 = self.log_std.iter().map(|&l| 0.5 + HALF_LOG_2PI + l).sum();
+        let entropy = entropy(&self.log_std);
         for g in self.log_std_grad.iter_mut() {
             *g -= cfg.ent_coef;
         }

@@ -302,9 +302,7 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
         dwm: env.twin.dwm,
     };
     if dir.is_dir() {
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(&plan)?)?;
-        std::fs::rename(&tmp, &path)?;
+        crate::run_dir::write_atomic(&path, serde_json::to_string_pretty(&plan)?)?;
     }
     Ok(plan)
 }

@@ -20,6 +20,7 @@ use super::frozen::load;
 use super::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
 use super::nash::{solve, Equilibrium};
 use super::paradigm::{model_stem, RunFarm};
+use crate::run_dir::write_atomic;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -50,19 +51,16 @@ pub struct MetaGame {
 /// Key of a cached cell: (protagonist, its hash, environment, its hash).
 type CellKey = (String, String, String, String);
 
-/// Hex FNV-1a 64 of a model's sidecar and tensor files; "-" for the procedural environment.
+/// The content hash of a model's sidecar and tensor files together; "-" for the procedural
+/// environment.
 fn fingerprint(stem: &Path) -> Result<String> {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for ext in ["json", "safetensors"] {
+    let files = ["json", "safetensors"].map(|ext| {
         let path = stem.with_extension(ext);
-        let bytes =
-            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        for b in bytes {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x100_0000_01b3);
-        }
-    }
-    Ok(format!("{h:016x}"))
+        std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))
+    });
+    let [a, b] = files;
+    let (a, b) = (a?, b?);
+    Ok(rl::files::content_hash([&a[..], &b[..]]))
 }
 
 fn cells_path(dir: &Path) -> PathBuf {
@@ -110,14 +108,7 @@ fn write_cells(dir: &Path, cells: &BTreeMap<CellKey, [f64; 5]>) -> Result<()> {
             g[0], g[1], g[2], g[3], g[4]
         )?;
     }
-    write_atomic(&cells_path(dir), &s)
-}
-
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    write_atomic(&cells_path(dir), s)
 }
 
 /// The gauntlet restricted to P_0 … P_{n−1} × {procedural, A_0 … A_{n−1}} of the run in

@@ -249,10 +249,7 @@ fn finished(stem: &Path) -> Result<bool> {
 
 /// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
 pub fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
-    let mut z = seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    rl::seed::mix(seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(rl::seed::GOLDEN))
 }
 
 /// Environment steps one model's training takes: `steps` rounded up to whole rollouts.
@@ -664,8 +661,8 @@ fn write_manifest(cfg: &RunConfig, dir: &Path, s: &RunSummary, wall_s: f64) -> R
         "config": cfg, "protagonists": names(&s.protagonists), "adversaries": names(&s.adversaries),
         "wall_s_this_invocation": wall_s,
     });
-    let tmp = dir.join("manifest.json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(&m)?)?;
-    std::fs::rename(&tmp, dir.join("manifest.json"))?;
-    Ok(())
+    crate::run_dir::write_atomic(
+        &dir.join("manifest.json"),
+        serde_json::to_string_pretty(&m)?,
+    )
 }

@@ -411,11 +411,9 @@ fn copy_generation_zero(from: &Path, to: &Path) -> Result<()> {
                 models.join(format!("{stem}.{ext}")),
             );
             if src.is_file() && !dst.is_file() {
-                let tmp = dst.with_extension(format!("{ext}.tmp"));
-                std::fs::copy(&src, &tmp).with_context(|| {
-                    format!("cannot copy {} to {}", src.display(), tmp.display())
-                })?;
-                std::fs::rename(&tmp, &dst)?;
+                let bytes = std::fs::read(&src)
+                    .with_context(|| format!("cannot read {}", src.display()))?;
+                crate::run_dir::write_atomic(&dst, bytes)?;
             }
         }
     }

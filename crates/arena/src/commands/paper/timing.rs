@@ -87,11 +87,8 @@ pub fn load(dir: &Path) -> ReplicateTiming {
 /// mid-write never leaves a truncated record (which would lose the earlier sessions).
 fn store(dir: &Path, t: &ReplicateTiming) -> Result<()> {
     let p = path(dir);
-    let tmp = dir.join("timing.json.tmp");
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    std::fs::write(&tmp, serde_json::to_string_pretty(t)?)
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, &p).with_context(|| format!("cannot write {}", p.display()))
+    crate::run_dir::write_atomic(&p, serde_json::to_string_pretty(t)?)
 }
 
 /// The running session of one replicate, as [`Clock`] sees it.
