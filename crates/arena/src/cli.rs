@@ -186,8 +186,8 @@ impl From<ErrorsStart> for env::ErrorStart {
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// Paradigm.
-    #[arg(long, value_enum, default_value_t = crate::train::Method::ArmsRace)]
-    pub method: crate::train::Method,
+    #[arg(long, value_enum, default_value_t = eval::Method::ArmsRace)]
+    pub method: eval::Method,
     /// Generations (one protagonist and one adversary each).
     #[arg(long, default_value_t = 10)]
     pub generations: usize,
@@ -317,8 +317,8 @@ pub struct PaperArgs {
     pub exploit_steps: Option<u64>,
     /// Methods to train and compare, comma-separated (default all four; the paper's three:
     /// `arms-race,ssp,self-play`).
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = crate::train::Method::ALL)]
-    pub methods: Vec<crate::train::Method>,
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = eval::Method::ALL)]
+    pub methods: Vec<eval::Method>,
     /// The threat model of every run: when an adversary's errors start (`adversary`: the
     /// persistent attacker; Self-Play cannot train in it, so leave it out of `--methods`).
     #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]

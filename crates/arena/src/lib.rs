@@ -1,16 +1,12 @@
-//! windarena's experiments, evaluation, reports and command line (`arena` in
-//! docs/architecture.md#crates).
+//! windarena's command line (`arena` in docs/architecture.md#crates): the clap interface and
+//! one module per command, wiring the libraries below (`train`, `eval`, `figures`), plus the
+//! seed replicates and the `paper` pipeline.
 
 pub mod cli;
 pub mod commands;
-pub mod error;
-pub mod figures;
-pub mod learn;
-pub mod progress;
 pub mod replicates;
-pub mod run_dir;
-pub mod stats;
-pub mod train;
+
+pub use eval::{error, usage};
 
 use anyhow::Result;
 use cli::{Cli, Command};

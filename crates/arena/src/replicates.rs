@@ -18,15 +18,14 @@
 //! t-tests over the seeds (a replicate's methods share its seed, its P0 and the comparison's
 //! adversaries), Holm-adjusted.
 
-use crate::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
-use crate::train::compare::Comparison;
-use crate::train::{Method, RunConfig};
 use anyhow::Result;
+use eval::compare::Comparison;
+pub use eval::stats::LEVEL;
+use eval::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
+use eval::{Method, RunConfig};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Confidence level of every interval.
-pub const LEVEL: f64 = 0.95;
 /// Resamples of the percentile bootstrap.
 pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
 /// Seed of the bootstrap's stream (fixed: the same data give the same interval).
@@ -55,7 +54,7 @@ pub fn replicate_dir(out: &Path, k: usize, count: usize) -> PathBuf {
 pub type ReplicateRuns = Vec<(PathBuf, Option<f64>)>;
 
 /// Train `count` replicates of the four methods into [`replicate_dir`]s, one replicate after
-/// another, the methods of one replicate concurrently (`commands::paper::train_concurrently`,
+/// another, the methods of one replicate concurrently (`train::train_concurrently`,
 /// as `paper` does), with `base` as the config and seeds from [`replicate_seed`]`(base.seed,
 /// k)`; returns per replicate the run directories with their training wall times.
 pub fn train_replicates(base: &RunConfig, count: usize, out: &Path) -> Result<Vec<ReplicateRuns>> {
@@ -75,7 +74,7 @@ pub fn train_replicate(
     out: &Path,
 ) -> Result<ReplicateRuns> {
     let seed = replicate_seed(base.seed, k);
-    crate::progress::log(format!(
+    eval::progress::log(format!(
         "replicate {}/{count} (seed {seed}): {}, {} generations × {} steps per model",
         k + 1,
         methods
@@ -90,7 +89,7 @@ pub fn train_replicate(
         seed,
         ..base.clone()
     };
-    crate::commands::paper::train_concurrently(&replicate_dir(out, k, count), &cfg, methods)
+    train::train_concurrently(&replicate_dir(out, k, count), &cfg, methods)
 }
 
 /// The metrics of one protagonist in one replicate's comparison (gains as fractions).
@@ -241,8 +240,8 @@ impl Replicates {
     pub fn ranking(&self, metric: usize) -> (Vec<(String, f64)>, Vec<Pair>) {
         let roles = self.roles();
         let mut ranked: Vec<(usize, f64)> = (0..roles.len())
-            .filter(|&i| roles[i] != "PyWake" && roles[i] != crate::train::gauntlet::BLIND)
-            .map(|i| (i, crate::stats::mean(&self.values(i, metric))))
+            .filter(|&i| roles[i] != "PyWake" && roles[i] != eval::gauntlet::BLIND)
+            .map(|i| (i, eval::stats::mean(&self.values(i, metric))))
             .filter(|(_, m)| !m.is_nan())
             .collect();
         ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -462,7 +461,7 @@ impl Replicates {
         let roles = self.roles();
         let floor = roles
             .iter()
-            .position(|r| r == crate::train::gauntlet::BLIND)
+            .position(|r| r == eval::gauntlet::BLIND)
             .map_or(f64::NAN, |i| sums[i * m].t.mean);
         let ceiling = (0..roles.len())
             .map(|i| (sums[i * m].t.mean, roles[i].clone()))
@@ -482,17 +481,34 @@ impl Replicates {
         std::fs::write(out.join("replicates.csv"), self.per_seed_csv())?;
         std::fs::write(out.join("replicates_summary.csv"), self.summary_csv())?;
         std::fs::write(out.join("significance.csv"), self.significance_csv())?;
-        crate::figures::headline::draw_headline(self, &out.join("headline.png"))?;
         let sums = self.summaries();
         let m = METRICS.len();
+        // headline.png: the zoo, scripted and best-response metrics (2, 3, 4) of every role.
+        let cells: Vec<[figures::headline::Cell; 3]> = (0..sums.len() / m)
+            .map(|i| {
+                std::array::from_fn(|j| {
+                    let s = &sums[i * m + 2 + j];
+                    figures::headline::Cell {
+                        values: s.values.clone(),
+                        bar: s.t.into(),
+                    }
+                })
+            })
+            .collect();
+        figures::headline::draw_headline(
+            &self.roles(),
+            self.rows.len(),
+            &cells,
+            &out.join("headline.png"),
+        )?;
         let worst = METRICS.len() - 1;
-        let points: Vec<crate::figures::pareto::ParetoPoint> = self
+        let points: Vec<figures::pareto::ParetoPoint> = self
             .roles()
             .iter()
             .enumerate()
             .map(|(i, role)| {
                 let (c, w) = (&sums[i * m].t, &sums[i * m + worst].t);
-                crate::figures::pareto::ParetoPoint {
+                figures::pareto::ParetoPoint {
                     label: role.clone(),
                     clean: [c.mean, c.lo, c.hi],
                     worst: [w.mean, w.lo, w.hi],
@@ -501,7 +517,7 @@ impl Replicates {
             .collect();
         let (floor, (ceiling, _)) = self.bounds();
         let k = self.rows.len();
-        crate::figures::pareto::draw_pareto(
+        figures::pareto::draw_pareto(
             &points,
             floor,
             ceiling,
@@ -527,7 +543,7 @@ mod tests {
         // Every model seed of 50 replicates (P, A, S, B kinds × 20 generations) and the env
         // copies seeded from them (seed + i, i < 6) are distinct: no two replicates share a
         // random stream.
-        use crate::train::paradigm::derive_seed;
+        use eval::run_dir::derive_seed;
         for run_seed in [0u64, 1, 42, u64::MAX] {
             assert_eq!(replicate_seed(run_seed, 0), run_seed);
             let mut seen = std::collections::HashSet::new();

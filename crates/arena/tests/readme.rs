@@ -87,3 +87,32 @@ fn every_documented_command_parses() {
         "only {checked} commands found: is the extraction broken?"
     );
 }
+
+/// Every repository path the README and docs/ name in a code span (`crates/…`, `docs/…`,
+/// `tools/…`, `python/…`, `examples/…`) exists, so that "where to change what" stays true
+/// when code moves. A `:line` or `#anchor` suffix is ignored; spans with `*`, `<` or `{` are
+/// patterns, not paths.
+#[test]
+fn every_documented_path_exists() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut missing = vec![];
+    for (file, text) in documents() {
+        for span in text.split('`').skip(1).step_by(2) {
+            let path = span.split([':', '#', ' ']).next().unwrap_or("");
+            let named = ["crates/", "docs/", "tools/", "python/", "examples/"]
+                .iter()
+                .any(|p| path.starts_with(p));
+            if !named || path.contains(['*', '<', '{', '…']) {
+                continue;
+            }
+            if !root.join(path).exists() {
+                missing.push(format!("{file}: `{span}`"));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "paths that do not exist:\n{}",
+        missing.join("\n")
+    );
+}

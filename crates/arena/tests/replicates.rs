@@ -6,8 +6,8 @@
 mod common;
 
 use arena::replicates::{replicate_seed, train_replicates};
-use arena::train::RunConfig;
 use common::{ok, train_tiny};
+use eval::RunConfig;
 use std::path::Path;
 
 fn models(dir: &Path) -> Vec<(String, Vec<u8>)> {

@@ -5,10 +5,10 @@
 
 mod common;
 
-use arena::train::frozen::load;
-use arena::train::gauntlet::{episode_gain, Agent, Opponent};
-use arena::train::{run_farm, RunFarm};
 use common::{ok, train_args, windarena};
+use eval::frozen::load;
+use eval::gauntlet::{episode_gain, Agent, Opponent};
+use eval::{run_farm, RunFarm};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

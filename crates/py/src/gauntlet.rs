@@ -3,13 +3,13 @@
 //! episodes can be spread over processes or machines (`windarena.distributed`, Ray).
 
 use crate::setup::{load_policy, value_error};
-use arena::train::gauntlet::Gauntlet;
-use arena::train::gauntlet::{
+use env::STANDARD_INFLOWS;
+use eval::gauntlet::Gauntlet;
+use eval::gauntlet::{
     blind_plan, episode_gain as arena_episode_gain, run_gauntlet, run_models, Agent, Opponent,
     BLIND,
 };
-use arena::train::{run_farm, Frozen, RunFarm};
-use env::STANDARD_INFLOWS;
+use eval::{run_farm, Frozen, RunFarm};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 

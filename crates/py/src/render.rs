@@ -2,7 +2,7 @@
 //! framed and coloured as `windarena simulate --flow-png` (viridis over the streamwise
 //! velocity, rotors as black segments turned by their yaw), without axes or text.
 
-use arena::figures::colormap::viridis;
+use figures::colormap::viridis;
 use physics::dwm::{DwmFarm, FlowField};
 
 /// `(height, width, row-major RGB bytes)` of the flow field of `farm`, `mpp` metres per pixel;

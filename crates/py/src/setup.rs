@@ -253,7 +253,7 @@ pub fn error_model(
     let errors = Adversarial::new(&config.errors).map_err(value_error)?;
     Ok(Box::new(PolicyAdversary::new(
         errors,
-        arena::train::Frozen(policy),
+        eval::Frozen(policy),
         "adversary",
     )))
 }

@@ -3,7 +3,8 @@
 //! (`windarena.distributed.ray_train`). Every run is deterministic given its seed.
 
 use crate::setup::value_error;
-use arena::train::{train_run, FarmLayout, Method, RunConfig};
+use ::train::train_run;
+use eval::{FarmLayout, Method, RunConfig};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 

@@ -41,9 +41,6 @@ pub fn tanh_fast(x: f32) -> f32 {
     p / q
 }
 
-/// Apply [`tanh_fast`] to every element of `xs` in place (vectorised, AVX2 when available).
-pub use crate::simd::tanh_inplace;
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,9 +1,9 @@
 //! `windarena bench`: throughput figures (docs/performance.md#targets), measured in this process.
 
 use crate::cli::BenchArgs;
-use crate::learn::WindEnv;
 use anyhow::Result;
 use env::{EnvConfig, FarmEnv, Procedural};
+use eval::learn::WindEnv;
 use physics::dwm::bench::dwm_step_us;
 use physics::dwm::{DwmConfig, DwmFarm};
 use physics::steady::bench::{optimize_us, steady_farm_us};

@@ -1,9 +1,9 @@
 //! `windarena compare DIR…`: the cross-method comparison (the paper's Figure 5 and headline).
 
 use crate::cli::CompareArgs;
-use crate::train::compare::{compare, Comparison};
 use crate::usage;
 use anyhow::{Context, Result};
+use eval::compare::{compare, Comparison};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -61,7 +61,7 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
             se[r].push(b.map_or(f64::NAN, |b| b.se_gain));
         }
     }
-    crate::figures::heatmap::draw_heatmap(
+    figures::heatmap::draw_heatmap(
         &g.rows,
         &cols,
         &mean,
@@ -71,7 +71,7 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     )?;
     write_best_response_csv(c, out)?;
     std::fs::write(out.join("comparison.md"), markdown(c))?;
-    crate::train::compare::draw_behaviour(c, out)?;
+    eval::compare::draw_behaviour(c, out)?;
     Ok(())
 }
 

@@ -1,9 +1,9 @@
 //! `windarena gauntlet DIR`: the evaluation matrix of a run, written to `DIR/gauntlet.csv`.
 
 use crate::cli::GauntletArgs;
-use crate::train::gauntlet::run_gauntlet;
 use crate::usage;
 use anyhow::{Context, Result};
+use eval::gauntlet::run_gauntlet;
 
 /// Run the command.
 pub fn run(args: &GauntletArgs) -> Result<()> {

@@ -4,13 +4,13 @@
 //! code after training.
 
 use crate::cli::ReportArgs;
-use crate::train::compare::{compare_gauntlets, Comparison};
-use crate::train::exploit;
-use crate::train::gauntlet::{run_gauntlet, Gauntlet};
-use crate::train::paradigm::model_stem;
-use crate::train::Method;
 use crate::usage;
 use anyhow::{Context, Result};
+use eval::compare::{compare_gauntlets, Comparison};
+use eval::exploit;
+use eval::gauntlet::{run_gauntlet, Gauntlet};
+use eval::run_dir::model_stem;
+use eval::Method;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -126,15 +126,15 @@ pub fn report_runs(
             writeln!(md, " {:+.1} % |", 100.0 * worst)?;
         }
         writeln!(md)?;
-        md.push_str(&crate::train::meta_game::report_markdown(dir, &g)?);
+        md.push_str(&train::meta_game::report_markdown(dir, &g)?);
         gauntlets.push((dir.clone(), g));
     }
     let named: Vec<(String, &Gauntlet)> = gauntlets.iter().map(|(d, g)| (name(d), g)).collect();
-    crate::figures::summary::draw_summary(&named, &out.join("summary.png"))?;
+    eval::summary::draw_summary(&named, &out.join("summary.png"))?;
     // The figure's data: method, generation, then the six panels' values.
     let mut csv = String::from("method,generation,p_vs_a,p_clean,p_procedural,pywake_vs_a,p_mean_over_adversaries,all_p_vs_a\n");
     for (name, g) in &named {
-        let s = crate::figures::summary::series(g);
+        let s = eval::summary::series(g);
         for n in 0..s[0].len() {
             write!(csv, "{name},{n}")?;
             for panel in &s {
@@ -175,7 +175,7 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
     // the same key.
     let mut keys = vec![];
     for (_, dir, target) in &targets {
-        let seed = crate::train::run_config(dir)?.seed;
+        let seed = eval::run_config(dir)?.seed;
         let what = match target {
             exploit::Target::Net(n) => {
                 exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?

@@ -5,14 +5,14 @@
 
 use super::farm::{check_memory, check_ti, per_turbine, resolve};
 use crate::cli::{AgentKind, NoiseKind, SimulateArgs};
-use crate::figures::flow::draw_flow_field;
-use crate::figures::timeseries::draw_episode;
 use crate::usage;
 use anyhow::{Context, Result};
 use env::{
     run_episode, Clean, EnvConfig, EpisodeTrace, ErrorModel, Expert, FarmEnv, Greedy, InflowConfig,
     Procedural, PyWakeExpert,
 };
+use figures::flow::draw_flow_field;
+use figures::timeseries::draw_episode;
 use physics::dwm::FlowField;
 use serde_json::json;
 use std::io::Write;

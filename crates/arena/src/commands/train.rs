@@ -1,9 +1,10 @@
 //! `windarena train`: one co-training run into a run directory.
 
 use crate::cli::TrainArgs;
-use crate::train::{train_run, FarmLayout, RunConfig};
 use crate::usage;
 use anyhow::Result;
+use eval::{FarmLayout, RunConfig};
+use train::train_run;
 
 /// Run the command.
 pub fn run(args: &TrainArgs) -> Result<()> {
@@ -26,9 +27,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let mut env = env::EnvConfig::default();
     env.errors.start = args.errors_start.into();
     env.proprioception = args.proprioception;
-    if args.method == crate::train::Method::SelfPlay
-        && env.errors.start == env::ErrorStart::Adversary
-    {
+    if args.method == eval::Method::SelfPlay && env.errors.start == env::ErrorStart::Adversary {
         usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; train arms-race, ssp or nash in it");
     }
     // Every environment copy holds the controlled farm and its baseline.

@@ -88,7 +88,7 @@ pub fn load(dir: &Path) -> ReplicateTiming {
 fn store(dir: &Path, t: &ReplicateTiming) -> Result<()> {
     let p = path(dir);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    crate::run_dir::write_atomic(&p, serde_json::to_string_pretty(t)?)
+    eval::run_dir::write_atomic(&p, serde_json::to_string_pretty(t)?)
 }
 
 /// The running session of one replicate, as [`Clock`] sees it.

@@ -16,12 +16,12 @@
 //! - `meta/mixtures.csv`: every generation's mixtures in long form
 //!   (`protagonist,side,player,weight,value`).
 
-use super::frozen::load;
-use super::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
-use super::nash::{solve, Equilibrium};
-use super::paradigm::{model_stem, RunFarm};
-use crate::run_dir::write_atomic;
 use anyhow::{Context, Result};
+use eval::frozen::load;
+use eval::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
+use eval::nash::{solve, Equilibrium};
+use eval::run_dir::write_atomic;
+use eval::run_dir::{model_stem, RunFarm};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -141,7 +141,7 @@ pub fn meta_gauntlet(dir: &Path, farm: &RunFarm, n: usize) -> Result<Gauntlet> {
         .filter(|&(r, c)| !cache.contains_key(&key(r, c)))
         .collect();
     if !missing.is_empty() {
-        crate::progress::log(format!(
+        eval::progress::log(format!(
             "  nash meta-game for P{n}: evaluating {} new cells ({} cached)",
             missing.len(),
             agents.len() * opponents.len() - missing.len()

@@ -22,7 +22,7 @@
 //! the same one for the same matrix (no randomness).
 //!
 //! ```
-//! use arena::train::nash::solve;
+//! use eval::nash::solve;
 //! // Matching pennies: both players mix 50/50, value 0.
 //! let eq = solve(&[vec![1.0, -1.0], vec![-1.0, 1.0]]).unwrap();
 //! assert!((eq.row[0] - 0.5).abs() < 1e-12 && (eq.col[0] - 0.5).abs() < 1e-12);

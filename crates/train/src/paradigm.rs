@@ -8,211 +8,27 @@
 //! - SSP: P_{n+1} learns against a uniform per-episode draw from {procedural, A_0 … A_n};
 //! - Nash-weighted zoo: the same pool, drawn per episode by the environments' Nash mixture of
 //!   the meta-game P_0 … P_n × {procedural, A_0 … A_n} on the gauntlet cells
-//!   ([`super::meta_game`]; A_n still trains against P_n alone, as in SSP).
+//!   ([`crate::meta_game`]; A_n still trains against P_n alone, as in SSP).
 //!
 //! Every run starts from scratch. Models go to `DIR/models/{P,A}{n}.{safetensors,json}`,
 //! and `DIR/manifest.json` lists what is done; a rerun skips finished models (resume at
 //! model granularity).
 
-use super::frozen::{load, Frozen};
-use crate::learn::WindEnv;
-use crate::progress;
 use anyhow::{Context, Result};
 use env::{
-    Adversarial, AgainstAdversary, AgainstProtagonist, AgainstZoo, EnvConfig, Environment,
-    ErrorModel, FarmEnv, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
+    Adversarial, AgainstAdversary, AgainstProtagonist, AgainstZoo, EnvConfig, ErrorModel, FarmEnv,
+    PolicyAdversary, Procedural, TwoPlayerFarmEnv,
 };
-use indicatif::ProgressBar;
-use physics::{Layout, Turbine};
-use rl::{PpoConfig, PpoLearner, PpoTrainer};
-use serde::{Deserialize, Serialize};
+use eval::frozen::{load, Frozen};
+use eval::learn::train_policy;
+use eval::progress;
+use eval::run_dir::{
+    derive_seed, model_stem, model_steps, read_run_config, Method, RunConfig, RunFarm,
+};
+use rl::PpoConfig;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// The co-training paradigm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// P_{n+1} against A_n only.
-    ArmsRace,
-    /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode.
-    Ssp,
-    /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode by the environments'
-    /// Nash mixture of the zero-sum meta-game P_0 … P_n × {procedural, A_0 … A_n} (payoff:
-    /// the gauntlet's mean power gain); a PSRO-style Nash-weighted zoo.
-    Nash,
-    /// Both learn concurrently on one env (2048-step rollouts); a snapshot of both every
-    /// `steps` is one generation, warm-started across generations.
-    SelfPlay,
-}
-
-impl Method {
-    /// Every paradigm, in the order `paper` runs them (and the figures colour them).
-    pub const ALL: [Method; 4] = [
-        Method::ArmsRace,
-        Method::Ssp,
-        Method::SelfPlay,
-        Method::Nash,
-    ];
-
-    /// Name as on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::ArmsRace => "arms-race",
-            Method::Ssp => "ssp",
-            Method::Nash => "nash",
-            Method::SelfPlay => "self-play",
-        }
-    }
-}
-
-/// The farm a run plays on: ground-frame turbine coordinates (m). The default is the paper's
-/// two turbines 7 D apart; any layout works (observation and action sizes follow it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FarmLayout {
-    /// Easting of each turbine (m).
-    pub x_m: Vec<f64>,
-    /// Northing of each turbine (m).
-    pub y_m: Vec<f64>,
-}
-
-impl Default for FarmLayout {
-    fn default() -> Self {
-        Self::from_layout(&Layout::paper(Turbine::v80().diameter()))
-    }
-}
-
-impl FarmLayout {
-    /// The coordinates of `layout`.
-    pub fn from_layout(layout: &Layout) -> Self {
-        Self {
-            x_m: layout.x().to_vec(),
-            y_m: layout.y().to_vec(),
-        }
-    }
-    /// The layout, checked (distinct, finite positions).
-    pub fn layout(&self) -> Result<Layout> {
-        Layout::new(self.x_m.clone(), self.y_m.clone())
-            .map_err(|e| anyhow::anyhow!("the run's layout is invalid: {e}"))
-    }
-}
-
-/// The game a run is played and evaluated in, as its manifest records it: its turbine and
-/// layout, and its environment settings (sensor-error bounds and threat model, observation,
-/// training inflow distribution).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunFarm {
-    /// The turbine every position holds.
-    pub turbine: Turbine,
-    /// Ground-frame positions.
-    pub layout: Layout,
-    /// The run's environment settings; evaluations replace its inflow by the standard ones.
-    pub env: EnvConfig,
-}
-
-impl Default for RunFarm {
-    /// The paper's: two V80s 7 D apart, the paper's error bounds, errors starting at zero.
-    fn default() -> Self {
-        Self {
-            turbine: Turbine::v80(),
-            layout: Layout::paper(Turbine::v80().diameter()),
-            env: EnvConfig::default(),
-        }
-    }
-}
-
-/// The training settings recorded in `dir/manifest.json`; `None` when the directory has no
-/// manifest. A manifest that does not parse, or has no valid `config`, is an error naming the
-/// file (and is never overwritten).
-pub fn read_run_config(dir: &Path) -> Result<Option<RunConfig>> {
-    let path = dir.join("manifest.json");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
-    };
-    let m: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not valid JSON", path.display()))?;
-    let config = m
-        .get("config")
-        .with_context(|| format!("{}: no `config` in it", path.display()))?;
-    serde_json::from_value(config.clone())
-        .map(Some)
-        .with_context(|| format!("{}: `config` is malformed", path.display()))
-}
-
-/// The training settings of the run in `dir`: an error naming the directory when it has no
-/// manifest.
-pub fn run_config(dir: &Path) -> Result<RunConfig> {
-    read_run_config(dir)?.with_context(|| {
-        format!(
-            "{} is not a run directory (no manifest.json)",
-            dir.display()
-        )
-    })
-}
-
-/// The farm of run `dir` as its manifest records it (the paper's two V80s for a directory
-/// without a manifest; a manifest from before turbines were recorded means the V80).
-pub fn run_farm(dir: &Path) -> Result<RunFarm> {
-    match read_run_config(dir)? {
-        None => Ok(RunFarm::default()),
-        Some(cfg) => cfg.farm(),
-    }
-}
-
-/// One training run's settings; the defaults are the paper's.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RunConfig {
-    /// Paradigm.
-    pub method: Method,
-    /// Generations (a protagonist and an adversary each).
-    pub generations: usize,
-    /// Environment steps per training run (paper: 250 000).
-    pub steps: u64,
-    /// Run seed; every model's seed derives from it.
-    pub seed: u64,
-    /// Parallel environments (paper: 6).
-    pub n_envs: usize,
-    /// Rollout length per environment (paper: 512).
-    pub n_steps: usize,
-    /// The game.
-    pub env: EnvConfig,
-    /// The farm (the paper's two turbines unless set).
-    #[serde(default)]
-    pub layout: FarmLayout,
-    /// The turbine at every position (the Vestas V80 unless set); recorded as its table.
-    #[serde(default = "Turbine::v80")]
-    pub turbine: Turbine,
-}
-
-impl RunConfig {
-    /// The run's turbine, checked layout and error model settings.
-    pub fn farm(&self) -> Result<RunFarm> {
-        Ok(RunFarm {
-            turbine: self.turbine.clone(),
-            layout: self.layout.layout()?,
-            env: self.env.clone(),
-        })
-    }
-}
-
-impl Default for RunConfig {
-    fn default() -> Self {
-        Self {
-            method: Method::ArmsRace,
-            generations: 10,
-            steps: 250_000,
-            seed: 0,
-            n_envs: 6,
-            n_steps: 512,
-            env: EnvConfig::default(),
-            layout: FarmLayout::default(),
-            turbine: Turbine::v80(),
-        }
-    }
-}
 
 /// What a finished run produced.
 #[derive(Debug, Clone)]
@@ -221,11 +37,6 @@ pub struct RunSummary {
     pub protagonists: Vec<PathBuf>,
     /// Adversary checkpoints, A_0 first.
     pub adversaries: Vec<PathBuf>,
-}
-
-/// Stem of model `kind` (`P` or `A`) of generation `n`.
-pub fn model_stem(dir: &Path, kind: char, n: usize) -> PathBuf {
-    dir.join("models").join(format!("{kind}{n}"))
 }
 
 fn exists(stem: &Path) -> bool {
@@ -245,63 +56,6 @@ fn finished(stem: &Path) -> Result<bool> {
             stem.display()
         ),
     }
-}
-
-/// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
-pub fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
-    rl::seed::mix(seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(rl::seed::GOLDEN))
-}
-
-/// Environment steps one model's training takes: `steps` rounded up to whole rollouts.
-pub(crate) fn model_steps(cfg: &RunConfig) -> u64 {
-    let rollout = (cfg.n_steps * cfg.n_envs).max(1) as u64;
-    cfg.steps.div_ceil(rollout).max(1) * rollout
-}
-
-/// Train one policy with PPO on `n_envs` copies of `make()`; advance `bar` per update and log
-/// a line per few updates.
-pub(crate) fn train_policy<E: Environment + 'static>(
-    make: impl Fn() -> Result<E>,
-    cfg: &RunConfig,
-    seed: u64,
-    ent_coef: f32,
-    label: &str,
-    bar: &ProgressBar,
-) -> Result<PpoLearner> {
-    bar.set_message(format!("{label} of {} gens", cfg.generations));
-    let label = format!("{} {label}", cfg.method.name());
-    let ppo = PpoConfig {
-        n_steps: cfg.n_steps,
-        ent_coef,
-        seed,
-        ..PpoConfig::default()
-    };
-    let envs = (0..cfg.n_envs)
-        .map(|_| make().map(WindEnv::new))
-        .collect::<Result<Vec<_>>>()?;
-    let mut trainer = PpoTrainer::new(ppo, envs).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
-    let t0 = Instant::now();
-    let mut k = 0;
-    let per_update = (cfg.n_steps * cfg.n_envs) as u64;
-    trainer
-        .train(cfg.steps, |log| {
-            k += 1;
-            bar.inc(per_update);
-            if k % 10 == 1 {
-                progress::log(format!(
-                    "  {label}: update {k}, {:.0} steps/s, mean episode return {}",
-                    log.steps_per_s,
-                    log.mean_episode_return
-                        .map_or("–".into(), |r| format!("{r:.2}"))
-                ));
-            }
-        })
-        .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
-    progress::log(format!(
-        "  {label}: done in {:.1} s",
-        t0.elapsed().as_secs_f64()
-    ));
-    Ok(trainer.learner)
 }
 
 /// Train (or resume) a whole run into `dir`.
@@ -463,14 +217,14 @@ fn start_run(cfg: &RunConfig, dir: &Path) -> Result<()> {
             let diff = config_differences(&old, cfg)?;
             if !diff.is_empty() {
                 let path = dir.join("manifest.json");
-                return Err(anyhow::Error::new(crate::error::UsageError(format!(
+                return Err(anyhow::Error::new(eval::error::UsageError(format!(
                     "{} was trained with other settings ({}); resume it with the same ones or choose another --out",
                     path.display(),
                     diff.join("; ")
                 ))));
             }
             if cfg.generations < old.generations {
-                return Err(anyhow::Error::new(crate::error::UsageError(format!(
+                return Err(anyhow::Error::new(eval::error::UsageError(format!(
                     "--generations {} is fewer than the {} of {}: a run can be extended, not shortened",
                     cfg.generations,
                     old.generations,
@@ -538,7 +292,7 @@ const SELF_PLAY_STEPS: usize = 2048;
 /// Self-Play: two learners on one shared game, snapshot both every `cfg.steps`; the trainer's
 /// state is checkpointed after each generation, so a rerun continues from the last one.
 fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
-    use crate::learn::WindGame;
+    use eval::learn::WindGame;
     use rl::SelfPlayTrainer;
     let RunFarm {
         turbine, layout, ..
@@ -631,7 +385,7 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
 
 /// Save both Self-Play learners as generation `n`'s protagonist and adversary.
 fn save_pair(
-    trainer: &rl::SelfPlayTrainer<crate::learn::WindGame>,
+    trainer: &rl::SelfPlayTrainer<eval::learn::WindGame>,
     p: &Path,
     a: &Path,
     n: usize,
@@ -661,7 +415,7 @@ fn write_manifest(cfg: &RunConfig, dir: &Path, s: &RunSummary, wall_s: f64) -> R
         "config": cfg, "protagonists": names(&s.protagonists), "adversaries": names(&s.adversaries),
         "wall_s_this_invocation": wall_s,
     });
-    crate::run_dir::write_atomic(
+    eval::run_dir::write_atomic(
         &dir.join("manifest.json"),
         serde_json::to_string_pretty(&m)?,
     )

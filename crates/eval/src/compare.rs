@@ -6,10 +6,10 @@
 //! every scripted attack. Each protagonist's worst case in the zoo is its row minimum; its worst
 //! case found is the lowest of that, its worst scripted attack and its own best response.
 
-use super::exploit::{load_target_result, ExploitResult, Target};
-use super::frozen::load;
-use super::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
-use super::paradigm::{model_stem, run_farm};
+use crate::exploit::{load_target_result, ExploitResult, Target};
+use crate::frozen::load;
+use crate::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
+use crate::run_dir::{model_stem, run_farm};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -239,7 +239,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         ));
     }
     let matrix = evaluate(&farm, &agents, &opponents)?;
-    let cfg = super::paradigm::run_config(&selections[0].dir)?;
+    let cfg = crate::run_dir::run_config(&selections[0].dir)?;
     let axis = 0.5 * (cfg.env.inflow.wd[0] + cfg.env.inflow.wd[1]);
     let scripted: Vec<(String, Opponent)> = env::AttackKind::all(&cfg.env.errors, axis)?
         .into_iter()
@@ -312,7 +312,7 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
             g.cols[adv_col],
             100.0 * trace.power_gain()
         );
-        crate::figures::timeseries::draw_episode(
+        figures::timeseries::draw_episode(
             &trace,
             Some(&errors),
             &title,

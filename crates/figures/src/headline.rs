@@ -3,30 +3,36 @@
 //! attack and its gain against its own best response — every seed as a dot, the mean as a bar
 //! end, the Student-t 95 % interval as an error bar.
 
-use super::{init_fonts, FONT};
-use crate::replicates::{Replicates, METRICS};
+use super::{init_fonts, Bar, FONT};
 use anyhow::{Context, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Draw `headline.png`.
-pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
+/// One role's value of one series over the seeds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    /// Per seed (NaN: none).
+    pub values: Vec<f64>,
+    /// Their mean and interval.
+    pub bar: Bar,
+}
+
+/// Draw `headline.png`: per role (in order) its three cells (worst case in the zoo, worst
+/// scripted attack, own best response), over `k` seeds.
+pub fn draw_headline(roles: &[String], k: usize, cells: &[[Cell; 3]], path: &Path) -> Result<()> {
     init_fonts();
-    let roles = r.roles();
-    let k = r.rows.len();
-    let sums = r.summaries();
     let series: [(usize, &str, RGBColor, f64); 3] = [
-        (2, "worst case in the zoo", RGBColor(30, 90, 200), -0.26),
-        (3, "worst scripted attack", RGBColor(120, 60, 170), 0.0),
-        (4, "own best response", RGBColor(200, 30, 30), 0.26),
+        (0, "worst case in the zoo", RGBColor(30, 90, 200), -0.26),
+        (1, "worst scripted attack", RGBColor(120, 60, 170), 0.0),
+        (2, "own best response", RGBColor(200, 30, 30), 0.26),
     ];
     // Value range over every dot and mean, widened for the intervals (clipped if far wider).
     let (mut vals, mut bounds) = (vec![], vec![]);
-    for i in 0..roles.len() {
+    for role in &cells[..roles.len()] {
         for (m, ..) in series {
-            let s = &sums[i * METRICS.len() + m];
-            vals.extend(s.values.iter().chain([&s.t.mean]).map(|v| 100.0 * v));
-            bounds.extend([100.0 * s.t.lo, 100.0 * s.t.hi]);
+            let s = &role[m];
+            vals.extend(s.values.iter().chain([&s.bar.mean]).map(|v| 100.0 * v));
+            bounds.extend([100.0 * s.bar.lo, 100.0 * s.bar.hi]);
         }
     }
     let (lo, hi, clipped) = super::gain_axis_range(vals, bounds);
@@ -43,7 +49,7 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
         )
     };
     let n = roles.len();
-    let names = roles.clone();
+    let names = roles.to_vec();
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 22))
         .margin(20)
@@ -73,15 +79,15 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
     )))?;
     for (row, (m, label, color, dx)) in series.into_iter().enumerate() {
         let mut first = true;
-        for i in 0..n {
-            let s = &sums[i * METRICS.len() + m];
-            if s.t.mean.is_nan() {
+        for (i, role) in cells[..n].iter().enumerate() {
+            let s = &role[m];
+            if s.bar.mean.is_nan() {
                 continue;
             }
             let x = i as f64 + 0.5 + dx;
             // The mean as a bar from zero, the seeds as dots, the interval as an error bar.
             let bar = chart.draw_series(std::iter::once(Rectangle::new(
-                [(x - 0.1, 0.0), (x + 0.1, 100.0 * s.t.mean)],
+                [(x - 0.1, 0.0), (x + 0.1, 100.0 * s.bar.mean)],
                 color.mix(0.35).filled(),
             )))?;
             if first {
@@ -96,8 +102,8 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
                     Circle::new((x + jitter, 100.0 * v), 4, color.filled())
                 },
             ))?;
-            if s.t.lo.is_finite() {
-                let (l, h) = (100.0 * s.t.lo, 100.0 * s.t.hi);
+            if s.bar.lo.is_finite() {
+                let (l, h) = (100.0 * s.bar.lo, 100.0 * s.bar.hi);
                 let (lc, hc) = (l.max(lo), h.min(hi));
                 chart.draw_series(std::iter::once(PathElement::new(
                     vec![(x, lc), (x, hc)],
@@ -116,7 +122,7 @@ pub fn draw_headline(r: &Replicates, path: &Path) -> Result<()> {
             // The mean's value along the bottom of the frame, under its bar, one line per
             // series so that neighbours do not overlap.
             chart.draw_series(std::iter::once(Text::new(
-                format!("{:+.1} %", 100.0 * s.t.mean),
+                format!("{:+.1} %", 100.0 * s.bar.mean),
                 (x - 0.12, lo + (0.03 + 0.035 * row as f64) * (hi - lo)),
                 (FONT, 13).into_font().color(&color),
             )))?;

@@ -1,8 +1,15 @@
-//! The bridge between the wind-farm game (`env`) and the generic learner (`rl`): any
-//! [`env::Environment`] is an [`rl::Env`] with observations and actions in [−1, 1].
+//! How a policy of a run is learned: the bridge between the wind-farm game (`env`) and the
+//! generic learner (`rl`) — any [`env::Environment`] is an [`rl::Env`] with observations and
+//! actions in [−1, 1] — and [`train_policy`], the one PPO training every model goes through
+//! (the paradigms' protagonists and adversaries, and the best responses).
 
+use crate::progress;
+use crate::run_dir::RunConfig;
+use anyhow::Result;
 use env::Environment;
-use rl::{BoxSpace, Env, Step};
+use indicatif::ProgressBar;
+use rl::{BoxSpace, Env, PpoConfig, PpoLearner, PpoTrainer, Step};
+use std::time::Instant;
 
 /// An [`env::Environment`] seen by the PPO learner.
 pub struct WindEnv<E: Environment> {
@@ -131,4 +138,50 @@ impl rl::TwoPlayerEnv for WindGame {
         let snap = env::EnvSnapshot::from_bytes(state)?;
         self.inner.restore(&snap).map_err(|e| e.to_string())
     }
+}
+
+/// Train one policy with PPO on `n_envs` copies of `make()`; advance `bar` per update and log
+/// a line per few updates.
+pub fn train_policy<E: Environment + 'static>(
+    make: impl Fn() -> Result<E>,
+    cfg: &RunConfig,
+    seed: u64,
+    ent_coef: f32,
+    label: &str,
+    bar: &ProgressBar,
+) -> Result<PpoLearner> {
+    bar.set_message(format!("{label} of {} gens", cfg.generations));
+    let label = format!("{} {label}", cfg.method.name());
+    let ppo = PpoConfig {
+        n_steps: cfg.n_steps,
+        ent_coef,
+        seed,
+        ..PpoConfig::default()
+    };
+    let envs = (0..cfg.n_envs)
+        .map(|_| make().map(WindEnv::new))
+        .collect::<Result<Vec<_>>>()?;
+    let mut trainer = PpoTrainer::new(ppo, envs).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    let t0 = Instant::now();
+    let mut k = 0;
+    let per_update = (cfg.n_steps * cfg.n_envs) as u64;
+    trainer
+        .train(cfg.steps, |log| {
+            k += 1;
+            bar.inc(per_update);
+            if k % 10 == 1 {
+                progress::log(format!(
+                    "  {label}: update {k}, {:.0} steps/s, mean episode return {}",
+                    log.steps_per_s,
+                    log.mean_episode_return
+                        .map_or("–".into(), |r| format!("{r:.2}"))
+                ));
+            }
+        })
+        .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+    progress::log(format!(
+        "  {label}: done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    ));
+    Ok(trainer.learner)
 }

@@ -8,13 +8,16 @@
 //! reported beside it (`docs/decisions.md`).
 //!
 //! ```
-//! use arena::stats::{mean, t_interval};
+//! use eval::stats::{mean, t_interval};
 //! let x = [1.0, 2.0, 3.0, 4.0, 5.0];
 //! let ci = t_interval(&x, 0.95);
 //! assert_eq!(mean(&x), 3.0);
 //! // 3 ± t(0.975; 4) · s/√5 = 3 ± 2.776445 · 0.707107
 //! assert!((ci.lo - 1.036757).abs() < 1e-6 && (ci.hi - 4.963243).abs() < 1e-6);
 //! ```
+
+/// Confidence level of every interval windarena reports.
+pub const LEVEL: f64 = 0.95;
 
 use physics::steady::ln_gamma;
 

@@ -3,8 +3,8 @@
 //! five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and standard
 //! error (ddof 1) of the power gain G over the five inflows.
 
-use super::frozen::{load, Frozen};
-use super::paradigm::{model_stem, run_farm, RunFarm};
+use crate::frozen::{load, Frozen};
+use crate::run_dir::{model_stem, run_farm, RunFarm};
 use anyhow::Result;
 use env::{
     run_expert, run_policy, AgainstAdversary, AttackKind, Clean, EnvConfig, Environment, FarmEnv,
@@ -75,7 +75,7 @@ impl Gauntlet {
         let se: Vec<Vec<f64>> = (0..nr)
             .map(|r| (0..nc).map(|c| self.se(r, c)).collect())
             .collect();
-        crate::figures::heatmap::draw_heatmap(&self.rows, &self.cols, &mean, &se, title, path)
+        figures::heatmap::draw_heatmap(&self.rows, &self.cols, &mean, &se, title, path)
     }
 
     /// The long CSV: one row per cell with mean, SE and the five per-inflow gains.
@@ -257,7 +257,7 @@ pub struct BlindPlan {
 /// `DIR/blind_plan.json` when it was chosen for the same farm and distribution, else searched
 /// (a few seconds for two turbines) and written there.
 pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
-    let env = super::paradigm::read_run_config(dir)?
+    let env = crate::run_dir::read_run_config(dir)?
         .map(|c| c.env)
         .unwrap_or_default();
     let path = dir.join("blind_plan.json");

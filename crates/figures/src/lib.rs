@@ -12,10 +12,21 @@ pub mod timeseries;
 
 use std::sync::Once;
 
+/// A value and its interval (NaN bounds: no error bar).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bar {
+    /// The value (the mean).
+    pub mean: f64,
+    /// Lower end of its interval.
+    pub lo: f64,
+    /// Upper end of its interval.
+    pub hi: f64,
+}
+
 /// The font family every figure uses.
 pub const FONT: &str = "sans-serif";
 
-static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
 /// Register the vendored font with plotters (idempotent).
 pub fn init_fonts() {
