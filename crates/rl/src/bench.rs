@@ -13,12 +13,12 @@
 //! neighbours. Times are wall-clock; compare figures measured in one run.
 
 use crate::config::PpoConfig;
-use crate::env::{BoxSpace, Env};
 use crate::error::Result;
 use crate::frozen::FrozenPolicy;
 use crate::ppo::{Minibatch, PpoLearner};
 use crate::tasks::Pendulum;
 use crate::trainer::PpoTrainer;
+use crate::vec_env::{BoxSpace, Env};
 use serde::Serialize;
 use std::hint::black_box;
 use std::time::Instant;

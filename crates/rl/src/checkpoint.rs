@@ -16,13 +16,11 @@
 //! is an error, never a half-loaded learner.
 
 use crate::config::PpoConfig;
-use crate::env::{BoxSpace, Env, VecEnv, VecEnvSnapshot};
 use crate::error::{Result, RlError};
 use crate::frozen::FrozenPolicy;
 use crate::mlp::Mlp;
 use crate::ppo::PpoLearner;
-use crate::trainer::{EpisodeWindow, PpoTrainer};
-use crate::two_player::{SelfPlayTrainer, TwoPlayerEnv, TwoPlayerSnapshot, VecTwoPlayerEnv};
+use crate::vec_env::BoxSpace;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
@@ -175,7 +173,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RlError + '_ {
     }
 }
 
-fn corrupt(path: &Path, reason: impl Into<String>) -> RlError {
+pub(crate) fn corrupt(path: &Path, reason: impl Into<String>) -> RlError {
     RlError::CorruptCheckpoint {
         path: path.to_path_buf(),
         reason: reason.into(),
@@ -183,7 +181,7 @@ fn corrupt(path: &Path, reason: impl Into<String>) -> RlError {
 }
 
 /// [`crate::files::write_atomic`], its error naming `path`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     crate::files::write_atomic(path, bytes).map_err(io_err(path))
 }
 
@@ -194,7 +192,7 @@ pub(crate) struct OwnedTensor {
     data: Vec<u8>,
 }
 
-fn f64_tensor(xs: Vec<f64>) -> OwnedTensor {
+pub(crate) fn f64_tensor(xs: Vec<f64>) -> OwnedTensor {
     OwnedTensor {
         dtype: Dtype::F64,
         shape: vec![xs.len()],
@@ -204,7 +202,7 @@ fn f64_tensor(xs: Vec<f64>) -> OwnedTensor {
 
 /// Each environment's opaque state as a byte tensor `vec_env.env.{i}.state`, and the episode
 /// lengths so far, of a vectorised env's snapshot.
-fn insert_env_states(set: &mut TensorSet, states: Vec<Vec<u8>>, ep_lens: &[u64]) {
+pub(crate) fn insert_env_states(set: &mut TensorSet, states: Vec<Vec<u8>>, ep_lens: &[u64]) {
     set.insert(
         "vec_env.ep_lens".into(),
         f64_tensor(ep_lens.iter().map(|&x| x as f64).collect()),
@@ -221,7 +219,7 @@ fn insert_env_states(set: &mut TensorSet, states: Vec<Vec<u8>>, ep_lens: &[u64])
     }
 }
 
-fn f32_tensor(shape: Vec<usize>, xs: impl IntoIterator<Item = f32>) -> OwnedTensor {
+pub(crate) fn f32_tensor(shape: Vec<usize>, xs: impl IntoIterator<Item = f32>) -> OwnedTensor {
     OwnedTensor {
         dtype: Dtype::F32,
         shape,
@@ -234,7 +232,7 @@ fn f32_tensor(shape: Vec<usize>, xs: impl IntoIterator<Item = f32>) -> OwnedTens
 pub(crate) struct TensorSet(BTreeMap<String, OwnedTensor>);
 
 impl TensorSet {
-    fn insert(&mut self, name: String, t: OwnedTensor) {
+    pub(crate) fn insert(&mut self, name: String, t: OwnedTensor) {
         self.0.insert(name, t);
     }
     fn serialize(&self) -> Vec<u8> {
@@ -364,7 +362,7 @@ pub(crate) fn write_checkpoint(
 pub struct Checkpoint {
     /// The sidecar.
     pub meta: CheckpointMeta,
-    path: PathBuf,
+    pub(crate) path: PathBuf,
     bytes: Vec<u8>,
 }
 
@@ -419,15 +417,15 @@ impl Checkpoint {
         })
     }
 
-    fn tensors(&self) -> SafeTensors<'_> {
+    pub(crate) fn tensors(&self) -> SafeTensors<'_> {
         SafeTensors::deserialize(&self.bytes).expect("verified in read")
     }
 
-    fn st_path(&self) -> PathBuf {
+    pub(crate) fn st_path(&self) -> PathBuf {
         checkpoint_paths(&self.path).1
     }
 
-    fn get(
+    pub(crate) fn get(
         &self,
         st: &SafeTensors<'_>,
         name: &str,
@@ -450,14 +448,24 @@ impl Checkpoint {
         Ok(t.data().to_vec())
     }
 
-    fn get_f32(&self, st: &SafeTensors<'_>, name: &str, shape: &[usize]) -> Result<Vec<f32>> {
+    pub(crate) fn get_f32(
+        &self,
+        st: &SafeTensors<'_>,
+        name: &str,
+        shape: &[usize],
+    ) -> Result<Vec<f32>> {
         let d = self.get(st, name, Dtype::F32, shape)?;
         Ok(d.chunks_exact(4)
             .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
             .collect())
     }
 
-    fn get_f64(&self, st: &SafeTensors<'_>, name: &str, shape: &[usize]) -> Result<Vec<f64>> {
+    pub(crate) fn get_f64(
+        &self,
+        st: &SafeTensors<'_>,
+        name: &str,
+        shape: &[usize],
+    ) -> Result<Vec<f64>> {
         let d = self.get(st, name, Dtype::F64, shape)?;
         Ok(d.chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
@@ -488,7 +496,7 @@ impl Checkpoint {
         Ok(flat)
     }
 
-    fn learner_meta(&self, index: usize) -> Result<&LearnerMeta> {
+    pub(crate) fn learner_meta(&self, index: usize) -> Result<&LearnerMeta> {
         self.meta
             .learners
             .get(index)
@@ -573,106 +581,9 @@ impl Checkpoint {
         let l = self.learner(index)?;
         Ok(FrozenPolicy::from_learner(&l))
     }
-
-    pub(crate) fn trainer_state(
-        &self,
-        n_envs: usize,
-    ) -> Result<(TrainerMeta, Option<VecEnvSnapshot>, EpisodeWindow)> {
-        let t = self
-            .meta
-            .trainer
-            .clone()
-            .ok_or_else(|| RlError::CheckpointMismatch {
-                path: self.path.clone(),
-                what: "kind",
-                expected: "a trainer checkpoint".into(),
-                found: self.meta.kind.clone(),
-            })?;
-        if t.n_envs != n_envs {
-            return Err(RlError::CheckpointMismatch {
-                path: self.path.clone(),
-                what: "number of environments",
-                expected: n_envs.to_string(),
-                found: t.n_envs.to_string(),
-            });
-        }
-        let st = self.tensors();
-        let wr = self.get_f64(
-            &st,
-            "trainer.window_returns",
-            &[st.tensor("trainer.window_returns")
-                .map(|x| x.shape()[0])
-                .unwrap_or(0)],
-        )?;
-        let wl = self.get_f64(&st, "trainer.window_lengths", &[wr.len()])?;
-        let window = EpisodeWindow {
-            returns: wr.into(),
-            lengths: wl.into(),
-        };
-        if !t.env_states_saved {
-            return Ok((t, None, window));
-        }
-        let od = self.learner_meta(0)?.observation_space.dim();
-        let obs = self.get_f32(&st, "vec_env.obs", &[n_envs, od])?;
-        let ep_returns = self.get_f64(&st, "vec_env.ep_returns", &[n_envs])?;
-        let ep_lens = self
-            .get_f64(&st, "vec_env.ep_lens", &[n_envs])?
-            .into_iter()
-            .map(|x| x as u64)
-            .collect();
-        let mut env_states = Vec::with_capacity(n_envs);
-        for i in 0..n_envs {
-            let name = format!("vec_env.env.{i}.state");
-            let len = st
-                .tensor(&name)
-                .map(|x| x.shape()[0])
-                .map_err(|_| corrupt(&self.st_path(), format!("missing {name}")))?;
-            env_states.push(self.get(&st, &name, Dtype::U8, &[len])?);
-        }
-        let snap = VecEnvSnapshot {
-            env_states,
-            obs,
-            ep_returns,
-            ep_lens,
-            steps: t.vec_env_steps,
-        };
-        Ok((t, Some(snap), window))
-    }
 }
 
-/// Tensors and metadata describing a vector of environments and the episode window.
-pub(crate) fn trainer_tensors<E: Env>(
-    envs: &VecEnv<E>,
-    window: &EpisodeWindow,
-) -> (TrainerMeta, TensorSet) {
-    let mut set = TensorSet::default();
-    set.insert(
-        "trainer.window_returns".into(),
-        f64_tensor(window.returns.iter().copied().collect()),
-    );
-    set.insert(
-        "trainer.window_lengths".into(),
-        f64_tensor(window.lengths.iter().copied().collect()),
-    );
-    let snap = envs.snapshot();
-    let meta = TrainerMeta {
-        env_states_saved: snap.is_some(),
-        vec_env_steps: envs.steps(),
-        n_envs: envs.num_envs(),
-        training: Vec::new(),
-    };
-    if let Some(s) = snap {
-        set.insert(
-            "vec_env.obs".into(),
-            f32_tensor(vec![envs.num_envs(), envs.observation_space().dim()], s.obs),
-        );
-        set.insert("vec_env.ep_returns".into(), f64_tensor(s.ep_returns));
-        insert_env_states(&mut set, s.env_states, &s.ep_lens);
-    }
-    (meta, set)
-}
-
-fn mismatch(
+pub(crate) fn mismatch(
     path: &Path,
     what: &'static str,
     expected: impl std::fmt::Debug,
@@ -770,176 +681,11 @@ impl FrozenPolicy {
     }
 }
 
-impl<E: Env> PpoTrainer<E> {
-    /// Save learner and environments at stem `path`, between updates. If every environment
-    /// implements [`Env::save_state`], [`PpoTrainer::resume`] continues bit-identically.
-    pub fn save_checkpoint(&self, path: impl AsRef<Path>) -> Result<()> {
-        let extra = trainer_tensors(&self.envs, &self.window);
-        write_checkpoint(
-            path.as_ref(),
-            "trainer",
-            &[(&self.learner, "")],
-            Some(extra),
-        )
-    }
-
-    /// Continue training from a checkpoint written by [`PpoTrainer::save_checkpoint`], with fresh
-    /// environment objects of the same kind (their state is restored from the file if it was
-    /// saved; otherwise they start new episodes). Errors if the spaces or env count differ.
-    pub fn resume(path: impl AsRef<Path>, envs: Vec<E>) -> Result<Self> {
-        let path = path.as_ref();
-        let ck = Checkpoint::read(path)?;
-        let mut learner = ck.learner(0)?;
-        let n = envs.len();
-        let (_, snap, window) = ck.trainer_state(n)?;
-        if let Some(e) = envs.first() {
-            check_spaces(
-                path,
-                ck.learner_meta(0)?,
-                &e.observation_space(),
-                &e.action_space(),
-            )?;
-        }
-        let mut venv = VecEnv::new(envs, learner.config.seed)?;
-        match snap {
-            Some(s) => venv.restore(&s).map_err(|e| corrupt(path, e))?,
-            None => learner
-                .last_episode_starts
-                .iter_mut()
-                .for_each(|s| *s = true),
-        }
-        let mut t = Self::from_vec_env(learner.config.clone(), venv)?;
-        t.learner = learner;
-        t.window = window;
-        Ok(t)
-    }
-}
-
-/// Tensors and metadata of a Self-Play trainer besides its two learners.
-pub(crate) fn self_play_tensors<E: TwoPlayerEnv>(
-    t: &SelfPlayTrainer<E>,
-) -> (TrainerMeta, TensorSet) {
-    let mut set = TensorSet::default();
-    for p in 0..2 {
-        set.insert(
-            format!("trainer.window_returns.{p}"),
-            f64_tensor(t.windows[p].returns.iter().copied().collect()),
-        );
-        set.insert(
-            format!("trainer.window_lengths.{p}"),
-            f64_tensor(t.windows[p].lengths.iter().copied().collect()),
-        );
-    }
-    let snap = t.envs.snapshot();
-    let n = t.envs.num_envs();
-    let meta = TrainerMeta {
-        env_states_saved: snap.is_some(),
-        vec_env_steps: t.envs.steps(),
-        n_envs: n,
-        training: t.training.to_vec(),
-    };
-    if let Some(s) = snap {
-        for p in 0..2 {
-            let od = t.envs.observation_space(p).dim();
-            set.insert(
-                format!("vec_env.obs.{p}"),
-                f32_tensor(vec![n, od], s.obs[p].iter().copied()),
-            );
-            set.insert(
-                format!("vec_env.ep_returns.{p}"),
-                f64_tensor(s.ep_returns[p].clone()),
-            );
-        }
-        insert_env_states(&mut set, s.env_states, &s.ep_lens);
-    }
-    (meta, set)
-}
-
 impl Checkpoint {
-    fn len_of(&self, st: &SafeTensors<'_>, name: &str) -> Result<usize> {
+    /// The length of tensor `name` along its first axis.
+    pub(crate) fn len_of(&self, st: &SafeTensors<'_>, name: &str) -> Result<usize> {
         st.tensor(name)
             .map(|x| x.shape().first().copied().unwrap_or(0))
             .map_err(|_| corrupt(&self.st_path(), format!("missing tensor {name:?}")))
     }
-}
-
-pub(crate) fn resume_self_play<E: TwoPlayerEnv>(
-    path: &Path,
-    envs: Vec<E>,
-) -> Result<SelfPlayTrainer<E>> {
-    let ck = Checkpoint::read(path)?;
-    if ck.meta.kind != "self_play_trainer" {
-        return Err(mismatch(path, "kind", "self_play_trainer", &ck.meta.kind));
-    }
-    let mut learners = [ck.learner(0)?, ck.learner(1)?];
-    let t = ck
-        .meta
-        .trainer
-        .clone()
-        .ok_or_else(|| corrupt(path, "self-play checkpoint without trainer state"))?;
-    let n = envs.len();
-    if t.n_envs != n {
-        return Err(mismatch(path, "number of environments", n, t.n_envs));
-    }
-    if let Some(e) = envs.first() {
-        for p in 0..2 {
-            check_spaces(
-                path,
-                ck.learner_meta(p)?,
-                &e.observation_space(p),
-                &e.action_space(p),
-            )?;
-        }
-    }
-    let st = ck.tensors();
-    let mut windows: [EpisodeWindow; 2] = Default::default();
-    for (p, w) in windows.iter_mut().enumerate() {
-        let name = format!("trainer.window_returns.{p}");
-        let len = ck.len_of(&st, &name)?;
-        w.returns = ck.get_f64(&st, &name, &[len])?.into();
-        w.lengths = ck
-            .get_f64(&st, &format!("trainer.window_lengths.{p}"), &[len])?
-            .into();
-    }
-    let mut venv = VecTwoPlayerEnv::new(envs, learners[0].config.seed)?;
-    if t.env_states_saved {
-        let mut env_states = Vec::with_capacity(n);
-        for i in 0..n {
-            let name = format!("vec_env.env.{i}.state");
-            let len = ck.len_of(&st, &name)?;
-            env_states.push(ck.get(&st, &name, Dtype::U8, &[len])?);
-        }
-        let obs = [0, 1].map(|p| {
-            ck.get_f32(
-                &st,
-                &format!("vec_env.obs.{p}"),
-                &[n, venv.observation_space(p).dim()],
-            )
-        });
-        let rets = [0, 1].map(|p| ck.get_f64(&st, &format!("vec_env.ep_returns.{p}"), &[n]));
-        let [o0, o1] = obs;
-        let [r0, r1] = rets;
-        let snap = TwoPlayerSnapshot {
-            env_states,
-            obs: [o0?, o1?],
-            ep_returns: [r0?, r1?],
-            ep_lens: ck
-                .get_f64(&st, "vec_env.ep_lens", &[n])?
-                .into_iter()
-                .map(|x| x as u64)
-                .collect(),
-            steps: t.vec_env_steps,
-        };
-        venv.restore(&snap).map_err(|e| corrupt(path, e))?;
-    } else {
-        for l in learners.iter_mut() {
-            l.last_episode_starts.iter_mut().for_each(|s| *s = true);
-        }
-    }
-    let mut trainer = SelfPlayTrainer::from_parts(learners, venv);
-    for p in 0..2 {
-        trainer.training[p] = t.training.get(p).copied().unwrap_or(true);
-    }
-    trainer.windows = windows;
-    Ok(trainer)
 }

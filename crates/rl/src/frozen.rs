@@ -3,11 +3,11 @@
 //! This is what other crates evaluate: a trained protagonist or adversary loaded from a
 //! checkpoint and acted deterministically (SB3's `predict(deterministic=True)`), e.g. in a gauntlet.
 
-use crate::env::BoxSpace;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::clip_to_box;
 use crate::ppo::PpoLearner;
+use crate::vec_env::BoxSpace;
 
 /// Actor, critic and log-std of a trained agent, for inference only. `Clone` it per thread.
 #[derive(Clone, Debug)]

@@ -15,11 +15,11 @@
 use crate::adam::{Adam, AdamConfig};
 use crate::buffer::RolloutBuffer;
 use crate::config::PpoConfig;
-use crate::env::BoxSpace;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::{clip_to_box, entropy, log_prob, sample};
 use crate::simd::sum_sq;
+use crate::vec_env::BoxSpace;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

@@ -1,11 +1,18 @@
 //! The single-agent training loop: a [`PpoLearner`] on a [`VecEnv`], rollout after rollout.
 
+use crate::checkpoint::{
+    check_spaces, corrupt, f32_tensor, f64_tensor, insert_env_states, write_checkpoint, Checkpoint,
+    TensorSet, TrainerMeta,
+};
 use crate::config::PpoConfig;
-use crate::env::{Env, VecEnv};
 use crate::error::Result;
+use crate::error::RlError;
 use crate::ppo::{PpoLearner, UpdateStats};
+use crate::vec_env::{Env, VecEnv, VecEnvSnapshot};
+use safetensors::tensor::Dtype;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use std::path::Path;
 use std::time::Instant;
 
 /// Completed episodes kept for the rolling mean return (SB3's `ep_info_buffer` holds 100).
@@ -143,5 +150,152 @@ impl<E: Env> PpoTrainer<E> {
             logs.push(log);
         }
         Ok(logs)
+    }
+}
+
+// Checkpoints of a trainer: its learner plus the vector environment and the episode window
+// (the format is `crate::checkpoint`).
+
+/// Tensors and metadata describing a vector of environments and the episode window.
+pub(crate) fn trainer_tensors<E: Env>(
+    envs: &VecEnv<E>,
+    window: &EpisodeWindow,
+) -> (TrainerMeta, TensorSet) {
+    let mut set = TensorSet::default();
+    set.insert(
+        "trainer.window_returns".into(),
+        f64_tensor(window.returns.iter().copied().collect()),
+    );
+    set.insert(
+        "trainer.window_lengths".into(),
+        f64_tensor(window.lengths.iter().copied().collect()),
+    );
+    let snap = envs.snapshot();
+    let meta = TrainerMeta {
+        env_states_saved: snap.is_some(),
+        vec_env_steps: envs.steps(),
+        n_envs: envs.num_envs(),
+        training: Vec::new(),
+    };
+    if let Some(s) = snap {
+        set.insert(
+            "vec_env.obs".into(),
+            f32_tensor(vec![envs.num_envs(), envs.observation_space().dim()], s.obs),
+        );
+        set.insert("vec_env.ep_returns".into(), f64_tensor(s.ep_returns));
+        insert_env_states(&mut set, s.env_states, &s.ep_lens);
+    }
+    (meta, set)
+}
+
+/// The trainer part of checkpoint `ck` for `n_envs` environments: its metadata, the vector
+/// environment's snapshot (if it was saved) and the episode window.
+fn trainer_state(
+    ck: &Checkpoint,
+    n_envs: usize,
+) -> Result<(TrainerMeta, Option<VecEnvSnapshot>, EpisodeWindow)> {
+    let t = ck
+        .meta
+        .trainer
+        .clone()
+        .ok_or_else(|| RlError::CheckpointMismatch {
+            path: ck.path.clone(),
+            what: "kind",
+            expected: "a trainer checkpoint".into(),
+            found: ck.meta.kind.clone(),
+        })?;
+    if t.n_envs != n_envs {
+        return Err(RlError::CheckpointMismatch {
+            path: ck.path.clone(),
+            what: "number of environments",
+            expected: n_envs.to_string(),
+            found: t.n_envs.to_string(),
+        });
+    }
+    let st = ck.tensors();
+    let wr = ck.get_f64(
+        &st,
+        "trainer.window_returns",
+        &[st.tensor("trainer.window_returns")
+            .map(|x| x.shape()[0])
+            .unwrap_or(0)],
+    )?;
+    let wl = ck.get_f64(&st, "trainer.window_lengths", &[wr.len()])?;
+    let window = EpisodeWindow {
+        returns: wr.into(),
+        lengths: wl.into(),
+    };
+    if !t.env_states_saved {
+        return Ok((t, None, window));
+    }
+    let od = ck.learner_meta(0)?.observation_space.dim();
+    let obs = ck.get_f32(&st, "vec_env.obs", &[n_envs, od])?;
+    let ep_returns = ck.get_f64(&st, "vec_env.ep_returns", &[n_envs])?;
+    let ep_lens = ck
+        .get_f64(&st, "vec_env.ep_lens", &[n_envs])?
+        .into_iter()
+        .map(|x| x as u64)
+        .collect();
+    let mut env_states = Vec::with_capacity(n_envs);
+    for i in 0..n_envs {
+        let name = format!("vec_env.env.{i}.state");
+        let len = st
+            .tensor(&name)
+            .map(|x| x.shape()[0])
+            .map_err(|_| corrupt(&ck.st_path(), format!("missing {name}")))?;
+        env_states.push(ck.get(&st, &name, Dtype::U8, &[len])?);
+    }
+    let snap = VecEnvSnapshot {
+        env_states,
+        obs,
+        ep_returns,
+        ep_lens,
+        steps: t.vec_env_steps,
+    };
+    Ok((t, Some(snap), window))
+}
+
+impl<E: Env> PpoTrainer<E> {
+    /// Save learner and environments at stem `path`, between updates. If every environment
+    /// implements [`Env::save_state`], [`PpoTrainer::resume`] continues bit-identically.
+    pub fn save_checkpoint(&self, path: impl AsRef<Path>) -> Result<()> {
+        let extra = trainer_tensors(&self.envs, &self.window);
+        write_checkpoint(
+            path.as_ref(),
+            "trainer",
+            &[(&self.learner, "")],
+            Some(extra),
+        )
+    }
+
+    /// Continue training from a checkpoint written by [`PpoTrainer::save_checkpoint`], with fresh
+    /// environment objects of the same kind (their state is restored from the file if it was
+    /// saved; otherwise they start new episodes). Errors if the spaces or env count differ.
+    pub fn resume(path: impl AsRef<Path>, envs: Vec<E>) -> Result<Self> {
+        let path = path.as_ref();
+        let ck = Checkpoint::read(path)?;
+        let mut learner = ck.learner(0)?;
+        let n = envs.len();
+        let (_, snap, window) = trainer_state(&ck, n)?;
+        if let Some(e) = envs.first() {
+            check_spaces(
+                path,
+                ck.learner_meta(0)?,
+                &e.observation_space(),
+                &e.action_space(),
+            )?;
+        }
+        let mut venv = VecEnv::new(envs, learner.config.seed)?;
+        match snap {
+            Some(s) => venv.restore(&s).map_err(|e| corrupt(path, e))?,
+            None => learner
+                .last_episode_starts
+                .iter_mut()
+                .for_each(|s| *s = true),
+        }
+        let mut t = Self::from_vec_env(learner.config.clone(), venv)?;
+        t.learner = learner;
+        t.window = window;
+        Ok(t)
     }
 }

@@ -1,22 +1,16 @@
 //! Two agents on one environment (Self-Play): each has its own observation, action and reward;
 //! the episode ends for both at once (PettingZoo's parallel API with two agents).
 //!
-//! [`SelfPlayTrainer`] runs two [`PpoLearner`]s concurrently on a shared rollout: at every step
+//! [`crate::self_play::SelfPlayTrainer`] runs two [`crate::PpoLearner`]s concurrently on a shared rollout: at every step
 //! both act (sampling), the environment steps once, each learner records its own reward and
 //! value; after `n_steps` both compute GAE and update independently (docs/decisions.md#self-play;
 //! zero-sum when the environment gives the adversary −r). A player can be frozen, then it acts with
 //! its deterministic mean action and does not update (Arms-Race style training against a fixed
 //! opponent).
 
-use crate::config::PpoConfig;
-use crate::env::{store_row, BoxSpace};
 use crate::error::{Result, RlError};
-use crate::ppo::{PpoLearner, UpdateStats};
-use crate::trainer::EpisodeWindow;
+use crate::vec_env::{store_row, BoxSpace};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use std::path::Path;
-use std::time::Instant;
 
 /// Rewards and the shared done flags of one two-player step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,7 +103,7 @@ pub struct VecTwoPlayerEnv<E> {
     terminated: Vec<bool>,
     truncated: Vec<bool>,
     steps: u64,
-    episodes: Vec<([f64; 2], u64)>,
+    pub(crate) episodes: Vec<([f64; 2], u64)>,
 }
 
 impl<E: TwoPlayerEnv> VecTwoPlayerEnv<E> {
@@ -304,207 +298,5 @@ impl<E: TwoPlayerEnv> VecTwoPlayerEnv<E> {
         self.steps = snap.steps;
         self.episodes.clear();
         Ok(())
-    }
-}
-
-/// What one Self-Play update did, per player (`None` for a frozen player).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct SelfPlayLog {
-    /// Update statistics of player 0 and player 1.
-    pub stats: [Option<UpdateStats>; 2],
-    /// Mean undiscounted return of each player over the last 100 episodes.
-    pub mean_episode_return: [Option<f64>; 2],
-    /// Episodes finished during this rollout.
-    pub episodes_in_rollout: usize,
-    /// Environment steps per second over rollout + updates (not deterministic).
-    pub steps_per_s: f64,
-}
-
-/// Two PPO learners sharing one rollout and updating independently (concurrent Self-Play).
-pub struct SelfPlayTrainer<E: TwoPlayerEnv> {
-    /// Player 0 and player 1.
-    pub learners: [PpoLearner; 2],
-    /// The environments.
-    pub envs: VecTwoPlayerEnv<E>,
-    pub(crate) training: [bool; 2],
-    pub(crate) windows: [EpisodeWindow; 2],
-    env_actions: [Vec<f32>; 2],
-}
-
-impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
-    /// Two fresh learners (player p on RNG stream p, so equal seeds still give independent
-    /// agents); env `i` is reset with seed `configs[0].seed + i`. Both configs need the same
-    /// `n_steps` (the rollout is shared).
-    pub fn new(configs: [PpoConfig; 2], envs: Vec<E>) -> Result<Self> {
-        if configs[0].n_steps != configs[1].n_steps {
-            return Err(RlError::Config {
-                field: "n_steps",
-                reason: format!(
-                    "both players share one rollout, so n_steps must be equal (got {} and {})",
-                    configs[0].n_steps, configs[1].n_steps
-                ),
-            });
-        }
-        for c in &configs {
-            c.validate(envs.len())?;
-        }
-        let envs = VecTwoPlayerEnv::new(envs, configs[0].seed)?;
-        let n = envs.num_envs();
-        let [c0, c1] = configs;
-        let learners = [
-            PpoLearner::with_stream(
-                c0,
-                envs.observation_space(0).clone(),
-                envs.action_space(0).clone(),
-                n,
-                0,
-            )?,
-            PpoLearner::with_stream(
-                c1,
-                envs.observation_space(1).clone(),
-                envs.action_space(1).clone(),
-                n,
-                1,
-            )?,
-        ];
-        let env_actions = [
-            vec![0.0; n * envs.action_space(0).dim()],
-            vec![0.0; n * envs.action_space(1).dim()],
-        ];
-        Ok(Self {
-            learners,
-            envs,
-            training: [true; 2],
-            windows: Default::default(),
-            env_actions,
-        })
-    }
-
-    /// Freeze (`false`) or unfreeze a player. A frozen player acts with its deterministic mean
-    /// action and is not updated.
-    pub fn set_training(&mut self, player: usize, training: bool) {
-        self.training[player] = training;
-    }
-
-    /// Collect one shared rollout and update every training player; returns the log.
-    pub fn train_one_update(&mut self) -> Result<SelfPlayLog> {
-        let start = Instant::now();
-        let n_steps = self.learners[0].config().n_steps;
-        let n = self.envs.num_envs();
-        let mut episodes = 0;
-        for _ in 0..n_steps {
-            // Both players act on the same state (each from its own observation).
-            for p in 0..2 {
-                let obs = self.envs.observations(p);
-                if self.training[p] {
-                    self.learners[p].act(obs, &mut self.env_actions[p]);
-                } else {
-                    let (od, ad) = (
-                        self.envs.observation_space(p).dim(),
-                        self.envs.action_space(p).dim(),
-                    );
-                    for e in 0..n {
-                        self.learners[p].predict(
-                            &obs[e * od..(e + 1) * od],
-                            &mut self.env_actions[p][e * ad..(e + 1) * ad],
-                        );
-                    }
-                }
-            }
-            self.envs
-                .step([&self.env_actions[0], &self.env_actions[1]])?;
-            // Each training player records its own reward (and bootstraps its own value).
-            for p in 0..2 {
-                if self.training[p] {
-                    self.learners[p].record(
-                        self.envs.rewards(p),
-                        self.envs.terminated(),
-                        self.envs.truncated(),
-                        self.envs.final_observations(p),
-                    );
-                }
-            }
-            for (ret, len) in std::mem::take(&mut self.envs.episodes) {
-                for (window, r) in self.windows.iter_mut().zip(ret) {
-                    window.push(r, len as f64);
-                }
-                episodes += 1;
-            }
-        }
-        // GAE and the update, independently per player.
-        let mut stats = [None, None];
-        for (p, (learner, s)) in self.learners.iter_mut().zip(stats.iter_mut()).enumerate() {
-            if self.training[p] {
-                learner.finish_rollout(self.envs.observations(p));
-                *s = Some(learner.update()?);
-            }
-        }
-        let secs = start.elapsed().as_secs_f64();
-        Ok(SelfPlayLog {
-            stats,
-            mean_episode_return: [self.windows[0].means().0, self.windows[1].means().0],
-            episodes_in_rollout: episodes,
-            steps_per_s: (n_steps * n) as f64 / secs.max(1e-12),
-        })
-    }
-
-    /// Run `updates` rollouts + updates, calling `on_update` after each.
-    pub fn train(
-        &mut self,
-        updates: usize,
-        mut on_update: impl FnMut(&SelfPlayLog),
-    ) -> Result<Vec<SelfPlayLog>> {
-        let mut logs = Vec::with_capacity(updates);
-        for _ in 0..updates {
-            let log = self.train_one_update()?;
-            on_update(&log);
-            logs.push(log);
-        }
-        Ok(logs)
-    }
-
-    /// Whether `player` is being trained (see [`SelfPlayTrainer::set_training`]).
-    pub fn is_training(&self, player: usize) -> bool {
-        self.training[player]
-    }
-
-    /// Save both learners (weights, Adam, RNG, counters; `player0.` / `player1.` prefixes), the
-    /// frozen/training flags and, if the environments support [`TwoPlayerEnv::save_state`], their
-    /// state, at stem `path`, between updates. Load one player for inference with
-    /// [`crate::FrozenPolicy::load_player`], warm-start with [`PpoLearner::load_weights`], or
-    /// continue exactly with [`SelfPlayTrainer::resume`].
-    pub fn save_checkpoint(&self, path: impl AsRef<Path>) -> Result<()> {
-        let extra = crate::checkpoint::self_play_tensors(self);
-        crate::checkpoint::write_checkpoint(
-            path.as_ref(),
-            "self_play_trainer",
-            &[
-                (&self.learners[0], "player0."),
-                (&self.learners[1], "player1."),
-            ],
-            Some(extra),
-        )
-    }
-
-    /// Continue from a [`SelfPlayTrainer::save_checkpoint`] with fresh environment objects of the
-    /// same kind (restored from the file when their state was saved). Errors if spaces or the
-    /// number of environments differ.
-    pub fn resume(path: impl AsRef<Path>, envs: Vec<E>) -> Result<Self> {
-        crate::checkpoint::resume_self_play(path.as_ref(), envs)
-    }
-
-    pub(crate) fn from_parts(learners: [PpoLearner; 2], envs: VecTwoPlayerEnv<E>) -> Self {
-        let n = envs.num_envs();
-        let env_actions = [
-            vec![0.0; n * envs.action_space(0).dim()],
-            vec![0.0; n * envs.action_space(1).dim()],
-        ];
-        Self {
-            learners,
-            envs,
-            training: [true; 2],
-            windows: Default::default(),
-            env_actions,
-        }
     }
 }

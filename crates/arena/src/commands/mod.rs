@@ -1,9 +1,10 @@
-//! One module per subcommand.
+//! One module per subcommand, and `farm_args`: the farm arguments several of them share, turned
+//! into physics inputs.
 
 pub mod bench;
 pub mod compare;
 pub mod exploit;
-pub mod farm;
+pub mod farm_args;
 pub mod gauntlet;
 pub mod optimize;
 pub mod paper;

@@ -1,6 +1,6 @@
 //! `windarena optimize`: PyWake-style yaw setpoints by serial refine.
 
-use super::farm::{check_ti, resolve};
+use super::farm_args::{check_ti, resolve};
 use crate::cli::OptimizeArgs;
 use crate::usage;
 use anyhow::Result;

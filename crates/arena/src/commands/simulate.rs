@@ -3,7 +3,7 @@
 //! docs/decisions.md#warm-up, the CSV columns of docs/decisions.md#simulate-csv-columns, and the
 //! paper's pictures.
 
-use super::farm::{check_memory, check_ti, per_turbine, resolve};
+use super::farm_args::{check_memory, check_ti, per_turbine, resolve};
 use crate::cli::{AgentKind, NoiseKind, SimulateArgs};
 use crate::usage;
 use anyhow::{Context, Result};

@@ -1,6 +1,6 @@
 //! `windarena steady`: steady-state powers at given yaws.
 
-use super::farm::{check_ti, per_turbine, resolve};
+use super::farm_args::{check_ti, per_turbine, resolve};
 use crate::cli::SteadyArgs;
 use crate::usage;
 use anyhow::Result;

@@ -22,8 +22,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
-    let turbine = super::farm::load_turbine(&args.turbine)?;
-    let layout = super::farm::parse_layout(&args.layout, turbine.diameter())?;
+    let turbine = super::farm_args::load_turbine(&args.turbine)?;
+    let layout = super::farm_args::parse_layout(&args.layout, turbine.diameter())?;
     let mut env = env::EnvConfig::default();
     env.errors.start = args.errors_start.into();
     env.proprioception = args.proprioception;
@@ -31,7 +31,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; train arms-race, ssp or nash in it");
     }
     // Every environment copy holds the controlled farm and its baseline.
-    super::farm::check_memory(
+    super::farm_args::check_memory(
         &args.layout,
         &turbine,
         &layout,

@@ -31,7 +31,7 @@ pub mod bench;
 pub mod deficit;
 pub mod deflection;
 mod farm;
-mod gamma;
+mod gamma_function;
 mod model;
 mod optimize;
 pub mod superposition;
@@ -42,7 +42,7 @@ pub use deficit::{
 };
 pub use deflection::{JimenezDeflection, NoDeflection, WakeDeflection};
 pub use farm::{SteadyFarm, SteadyResult};
-pub use gamma::{gamma, ln_gamma};
+pub use gamma_function::{gamma, ln_gamma};
 pub use model::SteadyWakeModel;
 pub use optimize::{OptimizedPower, SerialRefine, YawOptimum};
 pub use superposition::{LinearSum, SqrMaxSum, SquaredSum, Superposition};

@@ -7,8 +7,8 @@
 //! response of the protagonist is `a = b`; of the adversary, the box edge farther from `a`. No
 //! randomness at all: every outcome depends only on the two policies.
 
-use crate::env::BoxSpace;
 use crate::two_player::{TwoPlayerEnv, TwoPlayerStep};
+use crate::vec_env::BoxSpace;
 
 /// Action bound of both players in [`TrackingDuel`].
 pub const DUEL_ACTION_BOUND: f32 = 4.0;

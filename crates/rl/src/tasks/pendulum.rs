@@ -8,7 +8,7 @@
 //! state *before* the step; observation `[cos θ, sin θ, θ̇]`; reset `θ ~ U[−π, π]`, `θ̇ ~ U[−1, 1]`;
 //! truncated after 200 steps (Gymnasium's `TimeLimit`), never terminated. State in f64 like NumPy.
 
-use crate::env::{BoxSpace, Env, Step};
+use crate::vec_env::{BoxSpace, Env, Step};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -3,7 +3,7 @@
 //! `Blondel_Cathelain_2020` literature model that WindGym's PyWake agent uses.
 
 use super::{DeficitSample, WakeDeficit};
-use crate::steady::gamma::gamma;
+use crate::steady::gamma_function::gamma;
 use crate::steady::{WakeOffset, WakeSource};
 
 /// Wake-width growth with TI: σ̃ = (a_s·TI + b_s)·x̃ + c_s·√β
