@@ -66,6 +66,35 @@ pub fn env_step_us(batches: usize, steps_per_batch: usize) -> f64 {
     median(&mut times)
 }
 
+/// Median wall times (µs) of one agent step on the two paths, measured in alternating batches
+/// on two copies of the same env (same seed and actions) so that both see the same load:
+/// `(step, step_into)`. `step` builds the step information (what the gauntlet and Python read);
+/// `step_into` writes the observation into a buffer and builds none (what learners call).
+pub fn env_step_paths_us(batches: usize, steps_per_batch: usize) -> (f64, f64) {
+    use crate::farm_env::Environment;
+    let mut full = paper_env(batches * steps_per_batch + 1);
+    let mut lean = paper_env(batches * steps_per_batch + 1);
+    full.reset(Some(0)).expect("reset");
+    let mut obs = vec![0.0; Environment::observation_len(&lean)];
+    lean.reset_into(Some(0), &mut obs).expect("reset");
+    let (mut t_full, mut t_lean) = (Vec::with_capacity(batches), Vec::with_capacity(batches));
+    let mut k = 0;
+    for _ in 0..batches {
+        let t0 = Instant::now();
+        for j in 0..steps_per_batch {
+            full.step(&action(k + j)).expect("step");
+        }
+        t_full.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
+        let t0 = Instant::now();
+        for j in 0..steps_per_batch {
+            lean.step_into(&action(k + j), &mut obs).expect("step");
+        }
+        t_lean.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
+        k += steps_per_batch;
+    }
+    (median(&mut t_full), median(&mut t_lean))
+}
+
 /// Median wall time (ms) of one reset (inflow draw, spin-up, warm-up of both farms).
 pub fn reset_ms(resets: usize) -> f64 {
     let mut env = paper_env(200);

@@ -228,6 +228,18 @@ pub struct StepInfo {
     pub error_model: String,
 }
 
+/// What [`Environment::step_into`] returns: the step's reward and flags, without the
+/// observation (written into the caller's buffer) or the information.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition {
+    /// As [`StepResult::reward`].
+    pub reward: f64,
+    /// As [`StepResult::terminated`].
+    pub terminated: bool,
+    /// As [`StepResult::truncated`].
+    pub truncated: bool,
+}
+
 /// What [`FarmEnv::step`] returns (Gymnasium's 5-tuple).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepResult {
@@ -254,6 +266,25 @@ pub trait Environment: Send {
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError>;
     /// Advance one agent step.
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError>;
+    /// [`Environment::reset`] writing the first observation into `obs` and building no step
+    /// information (what a learner calls).
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        let (o, _) = self.reset(seed)?;
+        obs.copy_from_slice(&o);
+        Ok(())
+    }
+    /// [`Environment::step`] writing the observation into `obs` and returning only the reward
+    /// and the flags: the step information (a dozen vectors) is built only by `step`, so a
+    /// learner that never reads it does not pay for it.
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
+        let r = self.step(action)?;
+        obs.copy_from_slice(&r.obs);
+        Ok(Transition {
+            reward: r.reward,
+            terminated: r.terminated,
+            truncated: r.truncated,
+        })
+    }
     /// Everything needed to put the environment back exactly where it is (see
     /// [`crate::snapshot`]).
     fn snapshot(&self) -> EnvSnapshot;
@@ -631,6 +662,11 @@ impl<M: ErrorModel> FarmEnv<M> {
     /// reading (the clean observation is then ready; sensing is pending). Returns the reward.
     pub(crate) fn advance(&mut self, action: &[f32]) -> Result<f64, EnvError> {
         self.check_action(action, "protagonist")?;
+        Ok(self.advance_checked(action))
+    }
+
+    /// [`FarmEnv::advance`] for an action [`FarmEnv::check_action`] has passed.
+    pub(crate) fn advance_checked(&mut self, action: &[f32]) -> f64 {
         let change: Vec<f64> = action
             .iter()
             .map(|&a| f64::from(a).clamp(-1.0, 1.0) * self.max_change_deg)
@@ -642,7 +678,7 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.last = Some(s);
         self.t += 1;
         self.phase = Phase::Sensing;
-        Ok(reward)
+        reward
     }
 
     /// Sense the pending reading: the error model sees the clean observation of this step
@@ -752,6 +788,24 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
     }
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
         FarmEnv::step(self, action)
+    }
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.reset_unsensed(seed)?;
+        while self.is_pending() {
+            self.sense_pending();
+        }
+        obs.copy_from_slice(&self.obs);
+        Ok(())
+    }
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
+        let reward = self.advance(action)?;
+        self.sense_pending();
+        obs.copy_from_slice(&self.obs);
+        Ok(Transition {
+            reward,
+            terminated: false,
+            truncated: self.is_over(),
+        })
     }
     fn snapshot(&self) -> EnvSnapshot {
         FarmEnv::snapshot(self)

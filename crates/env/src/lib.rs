@@ -50,7 +50,9 @@ pub use error_models::{
     SignalError, Zoo,
 };
 pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
-pub use farm_env::{EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult};
+pub use farm_env::{
+    EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult, Transition,
+};
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
     N_SIGNALS,

@@ -25,7 +25,9 @@
 
 use crate::config::ConfigError;
 use crate::error_models::{Adversarial, ErrorModel, PolicyAdversary, Zoo};
-use crate::farm_env::{EnvConfig, EnvError, Environment, FarmEnv, StepInfo, StepResult};
+use crate::farm_env::{
+    EnvConfig, EnvError, Environment, FarmEnv, StepInfo, StepResult, Transition,
+};
 use crate::policy::Policy;
 use crate::snapshot::EnvSnapshot;
 use physics::{Layout, Turbine};
@@ -127,6 +129,41 @@ impl TwoPlayerFarmEnv {
         ))
     }
 
+    /// [`TwoPlayerFarmEnv::reset`] writing the two observations into `obs` and building no
+    /// step information (what the Self-Play learner calls).
+    pub fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), EnvError> {
+        if self.env.config().errors.start == crate::ErrorStart::Adversary {
+            return self.reset(seed).map(|_| ());
+        }
+        self.env.reset_unsensed(seed)?;
+        self.log.clear();
+        self.move_errors(&vec![0.0; self.adversary_action_len()]);
+        self.env.sense_pending();
+        let [p, a] = obs;
+        p.copy_from_slice(self.env.observation());
+        a.copy_from_slice(self.env.clean_observation());
+        Ok(())
+    }
+
+    /// [`TwoPlayerFarmEnv::step`] writing the two observations into `obs` and returning the
+    /// rewards and whether the episode is truncated, with no step information built.
+    pub fn step_into(
+        &mut self,
+        protagonist: &[f32],
+        adversary: &[f32],
+        obs: [&mut [f32]; 2],
+    ) -> Result<([f64; 2], bool), EnvError> {
+        self.env.check_action(protagonist, "protagonist")?;
+        self.check_adversary(adversary)?;
+        let reward = self.env.advance_checked(protagonist);
+        self.move_errors(adversary);
+        self.env.sense_pending();
+        let [p, a] = obs;
+        p.copy_from_slice(self.env.observation());
+        a.copy_from_slice(self.env.clean_observation());
+        Ok(([reward, -reward], self.env.is_over()))
+    }
+
     /// Simultaneous form: one step with both players' actions (see the module docs).
     pub fn step(
         &mut self,
@@ -135,7 +172,7 @@ impl TwoPlayerFarmEnv {
     ) -> Result<TwoPlayerStep, EnvError> {
         self.env.check_action(protagonist, "protagonist")?;
         self.check_adversary(adversary)?;
-        let reward = self.env.advance(protagonist)?;
+        let reward = self.env.advance_checked(protagonist);
         self.move_errors(adversary);
         self.env.sense_pending();
         let info = self.env.current_info();
@@ -163,6 +200,13 @@ impl TwoPlayerFarmEnv {
     /// Sequential form, the adversary's move: change the error state and sense the pending
     /// reading; returns the protagonist's observation of this step and the step's info.
     pub fn sense(&mut self, adversary: &[f32]) -> Result<(Vec<f32>, StepInfo), EnvError> {
+        self.sense_only(adversary)?;
+        Ok((self.env.observation().to_vec(), self.env.current_info()))
+    }
+
+    /// [`TwoPlayerFarmEnv::sense`] without building its results (the protagonist's
+    /// observation is then [`FarmEnv::observation`] of [`TwoPlayerFarmEnv::env`]).
+    pub(crate) fn sense_only(&mut self, adversary: &[f32]) -> Result<(), EnvError> {
         if self.env.twin().is_none() {
             return Err(EnvError::NotReset);
         }
@@ -174,7 +218,7 @@ impl TwoPlayerFarmEnv {
         self.check_adversary(adversary)?;
         self.move_errors(adversary);
         self.env.sense_pending();
-        Ok((self.env.observation().to_vec(), self.env.current_info()))
+        Ok(())
     }
 
     /// Whether the pending reading is a warm-up reading (the persistent attacker's moves before
@@ -276,6 +320,12 @@ impl<P: Policy> Environment for AgainstAdversary<P> {
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
         self.env.step(action)
     }
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.env.reset_into(seed, obs)
+    }
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
+        self.env.step_into(action, obs)
+    }
     fn snapshot(&self) -> EnvSnapshot {
         self.env.snapshot()
     }
@@ -372,6 +422,40 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
             terminated: false,
             truncated,
             info: self.game.env.current_info(),
+        })
+    }
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.game.env.reset_unsensed(seed)?;
+        self.game.log.clear();
+        obs.copy_from_slice(self.game.env.clean_observation());
+        Ok(())
+    }
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
+        if self.game.env.is_over() {
+            return Err(EnvError::EpisodeOver {
+                steps: self.game.env.episode_step(),
+            });
+        }
+        self.game.sense_only(action)?;
+        if self.game.env.is_pending() {
+            // A warm-up reading (see `step`): no reward, the next reading is the input.
+            obs.copy_from_slice(self.game.env.clean_observation());
+            return Ok(Transition {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+            });
+        }
+        match &mut self.protagonist {
+            FrozenProtagonist::Policy(p) => p.act(self.game.env.observation(), &mut self.action),
+            FrozenProtagonist::Expert(e) => e.act(&self.game.env.current_info(), &mut self.action),
+        }
+        let reward = self.game.env.advance(&self.action)?;
+        obs.copy_from_slice(self.game.env.clean_observation());
+        Ok(Transition {
+            reward: -reward,
+            terminated: false,
+            truncated: self.game.env.is_over(),
         })
     }
     fn snapshot(&self) -> EnvSnapshot {

@@ -46,20 +46,17 @@ impl<E: Environment> Env for WindEnv<E> {
 
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
         // A validated environment cannot fail to reset: its settings were checked when built.
-        let (o, _) = self
-            .inner
-            .reset(seed)
+        self.inner
+            .reset_into(seed, obs)
             .unwrap_or_else(|e| panic!("reset of a validated wind env failed: {e}"));
-        obs.copy_from_slice(&o);
     }
 
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
         // The learner resets after every truncation, so stepping cannot be out of phase.
         let r = self
             .inner
-            .step(action)
+            .step_into(action, obs)
             .unwrap_or_else(|e| panic!("step of the wind env failed: {e}"));
-        obs.copy_from_slice(&r.obs);
         Step {
             reward: r.reward as f32,
             terminated: r.terminated,
@@ -106,27 +103,20 @@ impl rl::TwoPlayerEnv for WindGame {
     }
 
     fn reset(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) {
-        let (o, _) = self
-            .inner
-            .reset(seed)
+        self.inner
+            .reset_into(seed, obs)
             .unwrap_or_else(|e| panic!("reset of a validated wind game failed: {e}"));
-        let [p, a] = obs;
-        p.copy_from_slice(&o[0]);
-        a.copy_from_slice(&o[1]);
     }
 
     fn step(&mut self, actions: [&[f32]; 2], obs: [&mut [f32]; 2]) -> rl::TwoPlayerStep {
-        let r = self
+        let (rewards, truncated) = self
             .inner
-            .step(actions[0], actions[1])
+            .step_into(actions[0], actions[1], obs)
             .unwrap_or_else(|e| panic!("step of the wind game failed: {e}"));
-        let [p, a] = obs;
-        p.copy_from_slice(&r.protagonist_obs);
-        a.copy_from_slice(&r.adversary_obs);
         rl::TwoPlayerStep {
-            rewards: [r.rewards[0] as f32, r.rewards[1] as f32],
-            terminated: r.terminated,
-            truncated: r.truncated,
+            rewards: [rewards[0] as f32, rewards[1] as f32],
+            terminated: false,
+            truncated,
         }
     }
 

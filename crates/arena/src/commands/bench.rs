@@ -47,7 +47,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     let steady = steady_farm_us();
     let opt = optimize_us();
-    let env_step = env::bench::env_step_us(batches, if args.quick { 50 } else { 200 });
+    let (env_step, env_step_into) =
+        env::bench::env_step_paths_us(batches, if args.quick { 50 } else { 200 });
     let env_reset = env::bench::reset_ms(if args.quick { 3 } else { 7 });
     let vec_env = env::bench::vec_env_steps_per_s(6, if args.quick { 100 } else { 400 });
     let rl = rl::bench::run();
@@ -136,6 +137,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "steady_farm_us": steady,
         "optimize_us": opt,
         "env_step_us": env_step,
+        "env_step_into_us": env_step_into,
         "env_reset_ms": env_reset,
         "vec_env_steps_per_s": vec_env,
         "ppo_update_us": rl.ppo_update_us,
@@ -155,7 +157,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         eprintln!("steady-state farm evaluation (2 turbines): {steady:.2} µs");
         eprintln!("serial-refine optimisation (2 turbines): {opt:.1} µs");
-        eprintln!("env step (2 turbines, both farms, procedural noise): {env_step:.1} µs");
+        eprintln!(
+            "env step (2 turbines, both farms, procedural noise): {env_step:.1} µs with its information, {env_step_into:.1} µs without (a learner's step)"
+        );
         eprintln!(
             "PPO update (minibatch 64, both nets): {:.0} µs",
             rl.ppo_update_us
