@@ -9,7 +9,7 @@
 use crate::exploit::{load_target_result, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
-use crate::run_dir::{model_stem, run_farm};
+use crate::run_dir::{model_stem, run_farm, ModelId};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -33,14 +33,11 @@ pub struct Selection {
 /// Pick the best protagonist and the most formidable adversary of a run from its gauntlet.
 pub fn select(run: &str, dir: &Path, g: &Gauntlet) -> Result<Selection> {
     // Trained models are named P<n> / A<n>; the experts and the fixed environments are not.
-    let is_model = |name: &str, kind: char| {
-        name.starts_with(kind) && name.len() > 1 && name[1..].bytes().all(|b| b.is_ascii_digit())
-    };
     let prot: Vec<usize> = (0..g.rows.len())
-        .filter(|&r| is_model(&g.rows[r], 'P'))
+        .filter(|&r| ModelId::is_protagonist(&g.rows[r]))
         .collect();
     let adv: Vec<usize> = (0..g.cols.len())
-        .filter(|&c| is_model(&g.cols[c], 'A'))
+        .filter(|&c| ModelId::is_adversary(&g.cols[c]))
         .collect();
     anyhow::ensure!(
         !prot.is_empty() && !adv.is_empty(),
@@ -51,8 +48,8 @@ pub fn select(run: &str, dir: &Path, g: &Gauntlet) -> Result<Selection> {
         |r: usize, cs: &[usize]| cs.iter().map(|&c| g.mean(r, c)).sum::<f64>() / cs.len() as f64;
     let col_mean = |c: usize| prot.iter().map(|&r| g.mean(r, c)).sum::<f64>() / prot.len() as f64;
     let index = |name: &str| -> Result<usize> {
-        name[1..]
-            .parse()
+        ModelId::parse(name)
+            .map(ModelId::generation)
             .with_context(|| format!("unexpected model name {name}"))
     };
     let (br, bm) =
@@ -214,7 +211,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
     }
     let mut agents = vec![];
     for s in &selections {
-        let stem = model_stem(&s.dir, 'P', s.best_protagonist);
+        let stem = model_stem(&s.dir, ModelId::P(s.best_protagonist));
         agents.push((
             format!("{} P{}", s.run, s.best_protagonist),
             Agent::Net(Box::new(load(&stem)?)),
@@ -222,7 +219,10 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
     }
     agents.push((
         "procedural P0".to_string(),
-        Agent::Net(Box::new(load(&model_stem(&selections[0].dir, 'P', 0))?)),
+        Agent::Net(Box::new(load(&model_stem(
+            &selections[0].dir,
+            ModelId::P(0),
+        ))?)),
     ));
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
@@ -232,7 +232,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         ("procedural".to_string(), Opponent::Procedural),
     ];
     for s in &selections {
-        let stem = model_stem(&s.dir, 'A', s.formidable_adversary);
+        let stem = model_stem(&s.dir, ModelId::A(s.formidable_adversary));
         opponents.push((
             format!("{} A{}", s.run, s.formidable_adversary),
             Opponent::Adversary(Box::new(load(&stem)?)),
@@ -278,17 +278,23 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
         })
         .expect("at least one adversary");
     let sel_adv = &c.selections[adv_col - 2];
-    let adversary = load(&model_stem(&sel_adv.dir, 'A', sel_adv.formidable_adversary))?;
+    let adversary = load(&model_stem(
+        &sel_adv.dir,
+        ModelId::A(sel_adv.formidable_adversary),
+    ))?;
     let (ws, wd) = STANDARD_INFLOWS[2];
     let players = [
-        ("procedural", k, model_stem(&c.selections[0].dir, 'P', 0)),
+        (
+            "procedural",
+            k,
+            model_stem(&c.selections[0].dir, ModelId::P(0)),
+        ),
         (
             "robust",
             robust,
             model_stem(
                 &c.selections[robust].dir,
-                'P',
-                c.selections[robust].best_protagonist,
+                ModelId::P(c.selections[robust].best_protagonist),
             ),
         ),
     ];

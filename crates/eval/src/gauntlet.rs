@@ -4,7 +4,7 @@
 //! error (ddof 1) of the power gain G over the five inflows.
 
 use crate::frozen::{load, Frozen};
-use crate::run_dir::{model_stem, run_farm, RunFarm};
+use crate::run_dir::{model_stem, run_farm, ModelId, RunFarm};
 use anyhow::Result;
 use env::{
     run_expert, run_policy, AgainstAdversary, AttackKind, Clean, EnvConfig, Environment, FarmEnv,
@@ -317,12 +317,12 @@ pub type NamedModels = Vec<(String, PathBuf)>;
 pub fn run_models(dir: &Path) -> Result<(NamedModels, NamedModels)> {
     let (mut protagonists, mut adversaries) = (vec![], vec![]);
     for n in 0.. {
-        let p = model_stem(dir, 'P', n);
+        let p = model_stem(dir, ModelId::P(n));
         if !p.with_extension("json").is_file() {
             break;
         }
         protagonists.push((format!("P{n}"), p));
-        let a = model_stem(dir, 'A', n);
+        let a = model_stem(dir, ModelId::A(n));
         if a.with_extension("json").is_file() {
             adversaries.push((format!("A{n}"), a));
         }
@@ -331,7 +331,9 @@ pub fn run_models(dir: &Path) -> Result<(NamedModels, NamedModels)> {
         !protagonists.is_empty(),
         "{} holds no trained models (expected {}): run `windarena train --out {}` first",
         dir.display(),
-        model_stem(dir, 'P', 0).with_extension("json").display(),
+        model_stem(dir, ModelId::P(0))
+            .with_extension("json")
+            .display(),
         dir.display()
     );
     Ok((protagonists, adversaries))

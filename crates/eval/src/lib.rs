@@ -16,4 +16,7 @@ pub mod stats;
 pub mod summary;
 
 pub use frozen::Frozen;
-pub use run_dir::{read_run_config, run_config, run_farm, FarmLayout, Method, RunConfig, RunFarm};
+pub use run_dir::{
+    read_run_config, run_config, run_farm, FarmLayout, Method, ModelId, RunConfig, RunFarm,
+    RunManifest,
+};

@@ -106,24 +106,88 @@ impl Default for RunFarm {
     }
 }
 
-/// The training settings recorded in `dir/manifest.json`; `None` when the directory has no
-/// manifest. A manifest that does not parse, or has no valid `config`, is an error naming the
-/// file (and is never overwritten).
+/// What `DIR/manifest.json` of a training run records.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunManifest {
+    /// Always `train`.
+    pub command: String,
+    /// The windarena version that wrote it.
+    pub version: String,
+    /// The run's settings.
+    pub config: RunConfig,
+    /// The finished protagonists, P0 first.
+    pub protagonists: Vec<ModelId>,
+    /// The finished adversaries, A0 first.
+    pub adversaries: Vec<ModelId>,
+    /// Wall time of the invocation that wrote it (s).
+    pub wall_s_this_invocation: f64,
+}
+
+impl RunManifest {
+    /// The manifest of run `config` with these finished models.
+    pub fn new(
+        config: RunConfig,
+        protagonists: Vec<ModelId>,
+        adversaries: Vec<ModelId>,
+        wall_s: f64,
+    ) -> Self {
+        Self {
+            command: "train".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            config,
+            protagonists,
+            adversaries,
+            wall_s_this_invocation: wall_s,
+        }
+    }
+
+    /// The manifest of `dir`; `None` when the directory has none. A manifest that does not
+    /// parse, or has no valid `config`, is an error naming the file (and is never overwritten);
+    /// the other fields read as empty when missing.
+    pub fn read(dir: &Path) -> Result<Option<Self>> {
+        let path = dir.join("manifest.json");
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+        };
+        let m: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not valid JSON", path.display()))?;
+        let config = m
+            .get("config")
+            .with_context(|| format!("{}: no `config` in it", path.display()))?;
+        let config: RunConfig = serde_json::from_value(config.clone())
+            .with_context(|| format!("{}: `config` is malformed", path.display()))?;
+        let field = |k: &str| m.get(k).cloned().unwrap_or(serde_json::Value::Null);
+        let models = |k: &str| -> Result<Vec<ModelId>> {
+            Ok(serde_json::from_value::<Option<Vec<ModelId>>>(field(k))
+                .with_context(|| format!("{}: `{k}` is malformed", path.display()))?
+                .unwrap_or_default())
+        };
+        Ok(Some(Self {
+            command: field("command").as_str().unwrap_or("train").into(),
+            version: field("version").as_str().unwrap_or_default().into(),
+            protagonists: models("protagonists")?,
+            adversaries: models("adversaries")?,
+            wall_s_this_invocation: field("wall_s_this_invocation").as_f64().unwrap_or(0.0),
+            config,
+        }))
+    }
+
+    /// Write it to `dir/manifest.json` atomically (keys sorted, at every level).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let value = serde_json::to_value(self)?;
+        write_atomic(
+            &dir.join("manifest.json"),
+            serde_json::to_string_pretty(&value)?,
+        )
+    }
+}
+
+/// The training settings recorded in `dir/manifest.json` ([`RunManifest::read`]); `None` when
+/// the directory has no manifest.
 pub fn read_run_config(dir: &Path) -> Result<Option<RunConfig>> {
-    let path = dir.join("manifest.json");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
-    };
-    let m: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not valid JSON", path.display()))?;
-    let config = m
-        .get("config")
-        .with_context(|| format!("{}: no `config` in it", path.display()))?;
-    serde_json::from_value(config.clone())
-        .map(Some)
-        .with_context(|| format!("{}: `config` is malformed", path.display()))
+    Ok(RunManifest::read(dir)?.map(|m| m.config))
 }
 
 /// The training settings of the run in `dir`: an error naming the directory when it has no
@@ -198,9 +262,76 @@ impl Default for RunConfig {
     }
 }
 
-/// Stem of model `kind` (`P` or `A`) of generation `n`.
-pub fn model_stem(dir: &Path, kind: char, n: usize) -> PathBuf {
-    dir.join("models").join(format!("{kind}{n}"))
+/// A trained model of a run: protagonist `P(n)` or adversary `A(n)` of generation n, written
+/// `P3`, `A0` in file names, manifests and gauntlet tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum ModelId {
+    /// Protagonist of generation n.
+    P(usize),
+    /// Adversary of generation n.
+    A(usize),
+}
+
+impl ModelId {
+    /// `'P'` or `'A'`.
+    pub fn kind(self) -> char {
+        match self {
+            ModelId::P(_) => 'P',
+            ModelId::A(_) => 'A',
+        }
+    }
+    /// The generation.
+    pub fn generation(self) -> usize {
+        match self {
+            ModelId::P(n) | ModelId::A(n) => n,
+        }
+    }
+    /// The model of `name` if it is one (`P<digits>` or `A<digits>`; the experts, `clean` and
+    /// `procedural` are not).
+    pub fn parse(name: &str) -> Option<Self> {
+        let digits = name
+            .get(1..)
+            .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))?;
+        let n = digits.parse().ok()?;
+        match name.as_bytes()[0] {
+            b'P' => Some(ModelId::P(n)),
+            b'A' => Some(ModelId::A(n)),
+            _ => None,
+        }
+    }
+    /// Whether `name` is a protagonist model.
+    pub fn is_protagonist(name: &str) -> bool {
+        matches!(Self::parse(name), Some(ModelId::P(_)))
+    }
+    /// Whether `name` is an adversary model.
+    pub fn is_adversary(name: &str) -> bool {
+        matches!(Self::parse(name), Some(ModelId::A(_)))
+    }
+}
+
+impl std::fmt::Display for ModelId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}{}", self.kind(), self.generation())
+    }
+}
+
+impl From<ModelId> for String {
+    fn from(m: ModelId) -> Self {
+        m.to_string()
+    }
+}
+
+impl TryFrom<String> for ModelId {
+    type Error = String;
+    fn try_from(s: String) -> std::result::Result<Self, String> {
+        Self::parse(&s).ok_or_else(|| format!("{s:?} is not a model name (P<n> or A<n>)"))
+    }
+}
+
+/// Stem of model `id` in run `dir`: `dir/models/P3` (its `.json` and `.safetensors` beside).
+pub fn model_stem(dir: &Path, id: ModelId) -> PathBuf {
+    dir.join("models").join(id.to_string())
 }
 
 /// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
@@ -212,4 +343,90 @@ pub fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
 pub fn model_steps(cfg: &RunConfig) -> u64 {
     let rollout = (cfg.n_steps * cfg.n_envs).max(1) as u64;
     cfg.steps.div_ceil(rollout).max(1) * rollout
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_ids_parse_only_trained_model_names() {
+        assert_eq!(ModelId::parse("P0"), Some(ModelId::P(0)));
+        assert_eq!(ModelId::parse("A12"), Some(ModelId::A(12)));
+        for name in [
+            "P",
+            "A",
+            "Px",
+            "PyWake",
+            "A-1",
+            "P1a",
+            "clean",
+            "procedural",
+            "",
+            "p3",
+        ] {
+            assert_eq!(ModelId::parse(name), None, "{name}");
+        }
+        for id in [ModelId::P(3), ModelId::A(0)] {
+            assert_eq!(ModelId::parse(&id.to_string()), Some(id));
+            let json = serde_json::to_string(&id).unwrap();
+            assert_eq!(json, format!("\"{id}\""));
+            assert_eq!(serde_json::from_str::<ModelId>(&json).unwrap(), id);
+        }
+        assert!(serde_json::from_str::<ModelId>("\"PyWake\"").is_err());
+        assert!(ModelId::is_protagonist("P4") && !ModelId::is_protagonist("A4"));
+        assert!(ModelId::is_adversary("A4") && !ModelId::is_adversary("sensor-blind"));
+        assert_eq!(
+            model_stem(Path::new("run"), ModelId::A(2)),
+            Path::new("run/models/A2")
+        );
+    }
+
+    #[test]
+    fn a_manifest_reads_back_as_written_with_its_keys_sorted() {
+        let dir = std::env::temp_dir().join(format!("eval-manifest-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let m = RunManifest::new(
+            RunConfig::default(),
+            vec![ModelId::P(0), ModelId::P(1)],
+            vec![ModelId::A(0)],
+            1.5,
+        );
+        m.write(&dir).unwrap();
+        let back = RunManifest::read(&dir).unwrap().unwrap();
+        assert_eq!(back.protagonists, m.protagonists);
+        assert_eq!(back.adversaries, m.adversaries);
+        assert_eq!(back.wall_s_this_invocation, 1.5);
+        assert_eq!(
+            serde_json::to_value(&back.config).unwrap(),
+            serde_json::to_value(&m.config).unwrap()
+        );
+        let text = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
+        let keys: Vec<usize> = [
+            "adversaries",
+            "command",
+            "config",
+            "protagonists",
+            "version",
+        ]
+        .iter()
+        .map(|k| text.find(&format!("\"{k}\"")).unwrap())
+        .collect();
+        assert!(
+            keys.windows(2).all(|w| w[0] < w[1]),
+            "keys not sorted: {text}"
+        );
+        // A manifest naming something that is not a model is refused, naming the file.
+        std::fs::write(
+            dir.join("manifest.json"),
+            text.replace("\"A0\"", "\"PyWake\""),
+        )
+        .unwrap();
+        let err = format!("{:#}", RunManifest::read(&dir).unwrap_err());
+        assert!(
+            err.contains("manifest.json") && err.contains("adversaries"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -21,7 +21,7 @@ use eval::frozen::load;
 use eval::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
 use eval::nash::{solve, Equilibrium};
 use eval::run_dir::write_atomic;
-use eval::run_dir::{model_stem, RunFarm};
+use eval::run_dir::{model_stem, ModelId, RunFarm};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -121,7 +121,10 @@ pub fn meta_gauntlet(dir: &Path, farm: &RunFarm, n: usize) -> Result<Gauntlet> {
     let mut opponents = vec![("procedural".to_string(), Opponent::Procedural)];
     let mut hashes = (vec![], vec!["-".to_string()]);
     for k in 0..n {
-        let (p, a) = (model_stem(dir, 'P', k), model_stem(dir, 'A', k));
+        let (p, a) = (
+            model_stem(dir, ModelId::P(k)),
+            model_stem(dir, ModelId::A(k)),
+        );
         agents.push((format!("P{k}"), Agent::Net(Box::new(load(&p)?))));
         hashes.0.push(fingerprint(&p)?);
         opponents.push((format!("A{k}"), Opponent::Adversary(Box::new(load(&a)?))));
@@ -268,16 +271,13 @@ pub fn mixtures_markdown(dir: &Path) -> Result<Option<String>> {
 /// is what the run's protagonists guarantee as a mixture against any mixture of those
 /// environments, a population-level summary for any method. `None` without an adversary.
 pub fn population_game(g: &Gauntlet) -> Result<Option<MetaGame>> {
-    let is_model = |name: &str, kind: char| {
-        name.starts_with(kind) && name.len() > 1 && name[1..].bytes().all(|b| b.is_ascii_digit())
-    };
     let rows: Vec<usize> = (0..g.rows.len())
-        .filter(|&r| is_model(&g.rows[r], 'P'))
+        .filter(|&r| ModelId::is_protagonist(&g.rows[r]))
         .collect();
     let cols: Vec<usize> = (0..g.cols.len())
-        .filter(|&c| g.cols[c] == "procedural" || is_model(&g.cols[c], 'A'))
+        .filter(|&c| g.cols[c] == "procedural" || ModelId::is_adversary(&g.cols[c]))
         .collect();
-    if rows.is_empty() || !cols.iter().any(|&c| is_model(&g.cols[c], 'A')) {
+    if rows.is_empty() || !cols.iter().any(|&c| ModelId::is_adversary(&g.cols[c])) {
         return Ok(None);
     }
     let payoff: Vec<Vec<f64>> = rows

@@ -23,10 +23,10 @@ use eval::frozen::{load, Frozen};
 use eval::learn::train_policy;
 use eval::progress;
 use eval::run_dir::{
-    derive_seed, model_stem, model_steps, read_run_config, Method, RunConfig, RunFarm,
+    derive_seed, model_stem, model_steps, read_run_config, Method, ModelId, RunConfig, RunFarm,
+    RunManifest,
 };
 use rl::PpoConfig;
-use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -78,7 +78,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     let per_model = model_steps(cfg);
     let bar = progress::run_bar(cfg.method.name(), 2 * cfg.generations as u64 * per_model, 0);
     for n in 0..cfg.generations {
-        let p_stem = model_stem(dir, 'P', n);
+        let p_stem = model_stem(dir, ModelId::P(n));
         if finished(&p_stem)? {
             bar.inc(per_model);
         } else {
@@ -106,7 +106,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
             } else {
                 match cfg.method {
                     Method::ArmsRace => {
-                        let adv = load(&model_stem(dir, 'A', n - 1))?;
+                        let adv = load(&model_stem(dir, ModelId::A(n - 1)))?;
                         train_policy(
                             || {
                                 Ok(AgainstAdversary::new(
@@ -126,7 +126,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                     Method::SelfPlay => unreachable!("self-play is trained by self_play()"),
                     Method::Ssp | Method::Nash => {
                         let advs = (0..n)
-                            .map(|k| load(&model_stem(dir, 'A', k)))
+                            .map(|k| load(&model_stem(dir, ModelId::A(k))))
                             .collect::<Result<Vec<Frozen>>>()?;
                         // The Nash zoo's draw; SSP keeps its uniform draw (and random stream).
                         let weights = if cfg.method == Method::Nash {
@@ -172,7 +172,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                 .map_err(|e| anyhow::anyhow!("cannot save P{n}: {e}"))?;
         }
         summary.protagonists.push(p_stem.clone());
-        let a_stem = model_stem(dir, 'A', n);
+        let a_stem = model_stem(dir, ModelId::A(n));
         if finished(&a_stem)? {
             bar.inc(per_model);
         } else {
@@ -334,16 +334,16 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     let start = (trainer.learners[0].num_timesteps() / per_generation) as usize;
     if start > 0 {
         let (p, a) = (
-            model_stem(dir, 'P', start - 1),
-            model_stem(dir, 'A', start - 1),
+            model_stem(dir, ModelId::P(start - 1)),
+            model_stem(dir, ModelId::A(start - 1)),
         );
         if !finished(&p)? || !finished(&a)? {
             save_pair(&trainer, &p, &a, start - 1)?;
         }
     }
     let mut summary = RunSummary {
-        protagonists: (0..start).map(|n| model_stem(dir, 'P', n)).collect(),
-        adversaries: (0..start).map(|n| model_stem(dir, 'A', n)).collect(),
+        protagonists: (0..start).map(|n| model_stem(dir, ModelId::P(n))).collect(),
+        adversaries: (0..start).map(|n| model_stem(dir, ModelId::A(n))).collect(),
     };
     let t_run = Instant::now();
     let bar = progress::run_bar(
@@ -370,7 +370,10 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                 }
             })
             .map_err(|e| anyhow::anyhow!("self-play generation {n}: {e}"))?;
-        let (p, a) = (model_stem(dir, 'P', n), model_stem(dir, 'A', n));
+        let (p, a) = (
+            model_stem(dir, ModelId::P(n)),
+            model_stem(dir, ModelId::A(n)),
+        );
         trainer
             .save_checkpoint(&state)
             .map_err(|e| anyhow::anyhow!("cannot save the self-play state: {e}"))?;
@@ -400,23 +403,20 @@ fn save_pair(
 }
 
 fn write_manifest(cfg: &RunConfig, dir: &Path, s: &RunSummary, wall_s: f64) -> Result<()> {
-    let names = |v: &[PathBuf]| -> Vec<String> {
+    let ids = |v: &[PathBuf]| -> Result<Vec<ModelId>> {
         v.iter()
             .map(|p| {
-                p.file_name()
-                    .unwrap_or_default()
-                    .to_string_lossy()
-                    .into_owned()
+                let name = p.file_name().unwrap_or_default().to_string_lossy();
+                ModelId::parse(&name)
+                    .with_context(|| format!("{} is not a model of the run", p.display()))
             })
             .collect()
     };
-    let m = json!({
-        "command": "train", "version": env!("CARGO_PKG_VERSION"),
-        "config": cfg, "protagonists": names(&s.protagonists), "adversaries": names(&s.adversaries),
-        "wall_s_this_invocation": wall_s,
-    });
-    eval::run_dir::write_atomic(
-        &dir.join("manifest.json"),
-        serde_json::to_string_pretty(&m)?,
+    RunManifest::new(
+        cfg.clone(),
+        ids(&s.protagonists)?,
+        ids(&s.adversaries)?,
+        wall_s,
     )
+    .write(dir)
 }

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use eval::compare::{compare_gauntlets, Comparison};
 use eval::exploit;
 use eval::gauntlet::{run_gauntlet, Gauntlet};
-use eval::run_dir::model_stem;
+use eval::run_dir::{model_stem, ModelId};
 use eval::Method;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -178,7 +178,7 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
         let seed = eval::run_config(dir)?.seed;
         let what = match target {
             exploit::Target::Net(n) => {
-                exploit::file_hash(&model_stem(dir, 'P', *n).with_extension("safetensors"))?
+                exploit::file_hash(&model_stem(dir, ModelId::P(*n)).with_extension("safetensors"))?
             }
             other => format!("{other:?}"),
         };
