@@ -20,6 +20,7 @@
 
 use anyhow::Result;
 use eval::compare::Comparison;
+use eval::csv_table::CsvTable;
 pub use eval::stats::LEVEL;
 use eval::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
 use eval::{Method, RunConfig};
@@ -272,88 +273,85 @@ impl Replicates {
 
     /// `replicates.csv`: one row per replicate and role with every metric.
     pub fn per_seed_csv(&self) -> String {
-        let mut s = format!("replicate,seed,protagonist,model,{}\n", METRICS.join(","));
+        let mut t = CsvTable::new();
+        t.fields(["replicate", "seed", "protagonist", "model"])
+            .fields(METRICS)
+            .end_row();
         for (k, rows) in self.rows.iter().enumerate() {
             for h in rows {
-                let _ = write!(s, "{k},{},{},{}", self.seeds[k], h.role, h.model);
+                t.field(k)
+                    .field(self.seeds[k])
+                    .field(&h.role)
+                    .field(&h.model);
                 for v in h.metrics() {
-                    let _ = write!(
-                        s,
-                        ",{}",
-                        if v.is_nan() {
-                            String::new()
-                        } else {
-                            v.to_string()
-                        }
-                    );
+                    t.number(v);
                 }
-                s.push('\n');
+                t.end_row();
             }
         }
-        s
+        t.into_string()
     }
 
     /// `replicates_summary.csv`: per role and metric the number of seeds, mean, standard
     /// deviation, t interval and bootstrap interval.
     pub fn summary_csv(&self) -> String {
-        let mut s = String::from(
-            "protagonist,metric,seeds,mean,sd,t_ci_lo,t_ci_hi,bootstrap_ci_lo,bootstrap_ci_hi\n",
-        );
-        let f = |v: f64| {
-            if v.is_nan() {
-                String::new()
-            } else {
-                v.to_string()
-            }
-        };
+        let mut t = CsvTable::new();
+        t.fields([
+            "protagonist",
+            "metric",
+            "seeds",
+            "mean",
+            "sd",
+            "t_ci_lo",
+            "t_ci_hi",
+            "bootstrap_ci_lo",
+            "bootstrap_ci_hi",
+        ])
+        .end_row();
         for m in self.summaries() {
             let x: Vec<f64> = m.values.iter().copied().filter(|v| !v.is_nan()).collect();
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{}",
-                m.role,
-                m.metric,
-                x.len(),
-                f(m.t.mean),
-                f(std_dev(&x)),
-                f(m.t.lo),
-                f(m.t.hi),
-                f(m.bootstrap.lo),
-                f(m.bootstrap.hi)
-            );
+            t.field(&m.role).field(m.metric).field(x.len());
+            for v in [
+                m.t.mean,
+                std_dev(&x),
+                m.t.lo,
+                m.t.hi,
+                m.bootstrap.lo,
+                m.bootstrap.hi,
+            ] {
+                t.number(v);
+            }
+            t.end_row();
         }
-        s
+        t.into_string()
     }
 
     /// `significance.csv`: the pairwise paired t-tests on the zoo worst case and on the worst
     /// case with the best response.
     pub fn significance_csv(&self) -> String {
-        let mut s = String::from("metric,a,b,mean_diff,t,df,p,p_holm,significant\n");
-        let f = |v: f64| {
-            if v.is_nan() {
-                String::new()
-            } else {
-                v.to_string()
-            }
-        };
+        let mut t = CsvTable::new();
+        t.fields([
+            "metric",
+            "a",
+            "b",
+            "mean_diff",
+            "t",
+            "df",
+            "p",
+            "p_holm",
+            "significant",
+        ])
+        .end_row();
         for m in [2, 5] {
             for p in self.ranking(m).1 {
-                let _ = writeln!(
-                    s,
-                    "{},{},{},{},{},{},{},{},{}",
-                    METRICS[m],
-                    p.a,
-                    p.b,
-                    f(p.test.mean_diff),
-                    f(p.test.t),
-                    f(p.test.df),
-                    f(p.test.p),
-                    f(p.p_holm),
-                    p.p_holm < 1.0 - LEVEL
-                );
+                t.field(METRICS[m]).field(&p.a).field(&p.b);
+                for v in [p.test.mean_diff, p.test.t, p.test.df, p.test.p, p.p_holm] {
+                    t.number(v);
+                }
+                t.field(p.p_holm < 1.0 - LEVEL).end_row();
             }
         }
-        s
+        t.into_string()
     }
 
     /// The headline section of `summary.md`: the table with intervals and the significance.

@@ -3,6 +3,7 @@
 //! five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and standard
 //! error (ddof 1) of the power gain G over the five inflows.
 
+use crate::csv_table::CsvTable;
 use crate::frozen::{load, Frozen};
 use crate::run_dir::{model_stem, run_farm, ModelId, RunFarm};
 use anyhow::Result;
@@ -11,7 +12,6 @@ use env::{
     FixedPlan, Greedy, InflowConfig, Procedural, PyWakeExpert, ScriptedAttack, STANDARD_INFLOWS,
 };
 use rayon::prelude::*;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Who plays the protagonist.
@@ -80,22 +80,30 @@ impl Gauntlet {
 
     /// The long CSV: one row per cell with mean, SE and the five per-inflow gains.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("protagonist,environment,mean_gain,se_gain");
-        for (ws, wd) in STANDARD_INFLOWS {
-            let _ = write!(s, ",gain_ws{ws}_wd{wd}");
-        }
-        s.push('\n');
+        let mut t = CsvTable::new();
+        t.fields(["protagonist", "environment", "mean_gain", "se_gain"])
+            .fields(inflow_columns())
+            .end_row();
         for (r, row) in self.rows.iter().enumerate() {
             for (c, col) in self.cols.iter().enumerate() {
-                let _ = write!(s, "{row},{col},{},{}", self.mean(r, c), self.se(r, c));
-                for g in &self.gains[r][c] {
-                    let _ = write!(s, ",{g}");
-                }
-                s.push('\n');
+                t.field(row)
+                    .field(col)
+                    .field(self.mean(r, c))
+                    .field(self.se(r, c))
+                    .fields(self.gains[r][c])
+                    .end_row();
             }
         }
-        s
+        t.into_string()
     }
+}
+
+/// The per-inflow gain columns of every table: `gain_ws6.1_wd267.5`, … in the order of
+/// [`STANDARD_INFLOWS`].
+pub fn inflow_columns() -> impl Iterator<Item = String> {
+    STANDARD_INFLOWS
+        .iter()
+        .map(|(ws, wd)| format!("gain_ws{ws}_wd{wd}"))
 }
 
 fn config_for(inflow: (f64, f64), seed: u64, farm: &RunFarm) -> EnvConfig {

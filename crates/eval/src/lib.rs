@@ -4,6 +4,7 @@
 //! and bounds ([`compare`]), the matrix-game solver ([`nash`]) and the statistics.
 
 pub mod compare;
+pub mod csv_table;
 pub mod error;
 pub mod exploit;
 pub mod frozen;

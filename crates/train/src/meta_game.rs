@@ -17,6 +17,7 @@
 //!   (`protagonist,side,player,weight,value`).
 
 use anyhow::{Context, Result};
+use eval::csv_table::CsvTable;
 use eval::frozen::load;
 use eval::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
 use eval::nash::{solve, Equilibrium};
@@ -99,16 +100,12 @@ fn read_cells(dir: &Path) -> BTreeMap<CellKey, [f64; 5]> {
 
 /// Write the cache atomically (a kill mid-write leaves the old file).
 fn write_cells(dir: &Path, cells: &BTreeMap<CellKey, [f64; 5]>) -> Result<()> {
-    let mut s = format!("{CELLS_HEADER}\n");
+    let mut t = CsvTable::new();
+    t.fields(CELLS_HEADER.split(',')).end_row();
     for ((p, ph, e, eh), g) in cells {
-        // `{}` of an f64 is the shortest string that parses back to the same bits.
-        writeln!(
-            s,
-            "{p},{ph},{e},{eh},{},{},{},{},{}",
-            g[0], g[1], g[2], g[3], g[4]
-        )?;
+        t.fields([p, ph, e, eh]).fields(g).end_row();
     }
-    write_atomic(&cells_path(dir), s)
+    write_atomic(&cells_path(dir), t.into_string())
 }
 
 /// The gauntlet restricted to P_0 … P_{n−1} × {procedural, A_0 … A_{n−1}} of the run in
@@ -188,18 +185,25 @@ pub fn solve_for_generation(dir: &Path, farm: &RunFarm, n: usize) -> Result<Meta
         &serde_json::to_string_pretty(&game)?,
     )?;
     let games = read_games(dir)?;
-    let mut csv = String::from("protagonist,side,player,weight,value\n");
+    let mut t = CsvTable::new();
+    t.fields(["protagonist", "side", "player", "weight", "value"])
+        .end_row();
     for m in &games {
         for (side, names, w) in [
             ("environment", &m.environments, &m.environment_mixture),
             ("protagonist", &m.protagonists, &m.protagonist_mixture),
         ] {
             for (name, w) in names.iter().zip(w) {
-                writeln!(csv, "P{},{side},{name},{w},{}", m.generation, m.value)?;
+                t.field(ModelId::P(m.generation))
+                    .field(side)
+                    .field(name)
+                    .field(w)
+                    .field(m.value)
+                    .end_row();
             }
         }
     }
-    write_atomic(&dir.join("meta").join("mixtures.csv"), &csv)?;
+    write_atomic(&dir.join("meta").join("mixtures.csv"), t.into_string())?;
     Ok(game)
 }
 

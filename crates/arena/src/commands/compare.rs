@@ -4,6 +4,7 @@ use crate::cli::CompareArgs;
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::compare::{compare, Comparison};
+use eval::csv_table::CsvTable;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -79,25 +80,28 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
 /// the scripted attacks beside its gain against its own best-response adversary (empty where
 /// none is stored), and the worst case found, the lowest of them.
 pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
-    let mut s = String::from(
-        "protagonist,zoo_worst_case,scripted_worst_case,best_response_gain,best_response_se,best_response_steps,worst_case_found\n",
-    );
+    let mut t = CsvTable::new();
+    t.fields([
+        "protagonist",
+        "zoo_worst_case",
+        "scripted_worst_case",
+        "best_response_gain",
+        "best_response_se",
+        "best_response_steps",
+        "worst_case_found",
+    ])
+    .end_row();
     for (r, row) in c.matrix.rows.iter().enumerate() {
-        let (zoo, scripted, wcf) = (
-            c.worst_case(r),
-            c.scripted_worst_case(r),
-            c.worst_case_found(r),
-        );
+        t.field(row)
+            .field(c.worst_case(r))
+            .field(c.scripted_worst_case(r));
         match &c.best_response[r] {
-            Some(b) => writeln!(
-                s,
-                "{row},{zoo},{scripted},{},{},{},{wcf}",
-                b.mean_gain, b.se_gain, b.steps
-            )?,
-            None => writeln!(s, "{row},{zoo},{scripted},,,,{wcf}")?,
-        }
+            Some(b) => t.field(b.mean_gain).field(b.se_gain).field(b.steps),
+            None => t.fields(["", "", ""]),
+        };
+        t.field(c.worst_case_found(r)).end_row();
     }
-    std::fs::write(out.join("best_response.csv"), s)?;
+    std::fs::write(out.join("best_response.csv"), t.into_string())?;
     Ok(())
 }
 

@@ -7,6 +7,7 @@ use crate::cli::ReportArgs;
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::compare::{compare_gauntlets, Comparison};
+use eval::csv_table::CsvTable;
 use eval::exploit;
 use eval::gauntlet::{run_gauntlet, Gauntlet};
 use eval::run_dir::{model_stem, ModelId};
@@ -132,18 +133,28 @@ pub fn report_runs(
     let named: Vec<(String, &Gauntlet)> = gauntlets.iter().map(|(d, g)| (name(d), g)).collect();
     eval::summary::draw_summary(&named, &out.join("summary.png"))?;
     // The figure's data: method, generation, then the six panels' values.
-    let mut csv = String::from("method,generation,p_vs_a,p_clean,p_procedural,pywake_vs_a,p_mean_over_adversaries,all_p_vs_a\n");
+    let mut csv = CsvTable::new();
+    csv.fields([
+        "method",
+        "generation",
+        "p_vs_a",
+        "p_clean",
+        "p_procedural",
+        "pywake_vs_a",
+        "p_mean_over_adversaries",
+        "all_p_vs_a",
+    ])
+    .end_row();
     for (name, g) in &named {
         let s = eval::summary::series(g);
         for n in 0..s[0].len() {
-            write!(csv, "{name},{n}")?;
-            for panel in &s {
-                write!(csv, ",{}", panel[n])?;
-            }
-            csv.push('\n');
+            csv.field(name)
+                .field(n)
+                .fields(s.iter().map(|panel| panel[n]));
+            csv.end_row();
         }
     }
-    std::fs::write(out.join("summary.csv"), csv)?;
+    std::fs::write(out.join("summary.csv"), csv.into_string())?;
     writeln!(md, "Figure 4 (`summary.png`, data in `summary.csv`): the six per-generation panels, one line per run.\n")?;
     eprintln!("comparison of {} runs", gauntlets.len());
     let mut comparison = compare_gauntlets(&gauntlets)?;

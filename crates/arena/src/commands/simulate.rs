@@ -11,11 +11,11 @@ use env::{
     run_episode, Clean, EnvConfig, EpisodeTrace, ErrorModel, Expert, FarmEnv, Greedy, InflowConfig,
     Procedural, PyWakeExpert,
 };
+use eval::csv_table::CsvTable;
 use figures::flow::draw_flow_field;
 use figures::timeseries::draw_episode;
 use physics::dwm::FlowField;
 use serde_json::json;
-use std::io::Write;
 use std::time::Instant;
 
 /// Run the command.
@@ -168,29 +168,24 @@ fn noise_name(n: NoiseKind) -> &'static str {
 /// One row per agent step (docs/decisions.md#simulate-csv-columns): true values at the last DWM
 /// sub-step.
 fn write_csv(path: &std::path::Path, trace: &EpisodeTrace) -> Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
     let n = trace.steps[0].last.len();
-    let mut head = vec!["step".to_string(), "time_s".into()];
+    let mut t = CsvTable::new();
+    t.fields(["step", "time_s"]);
     for i in 0..n {
-        for c in ["ws", "wd", "yaw", "power", "base_power"] {
-            head.push(format!("{c}_{i}"));
-        }
+        t.fields(["ws", "wd", "yaw", "power", "base_power"].map(|c| format!("{c}_{i}")));
     }
-    head.extend(["farm_power", "base_farm_power", "reward"].map(String::from));
-    writeln!(w, "{}", head.join(","))?;
+    t.fields(["farm_power", "base_farm_power", "reward"])
+        .end_row();
     for s in &trace.steps {
-        let mut row = format!("{},{}", s.step, s.time_s);
+        t.field(s.step).field(s.time_s);
         let (mut farm, mut base) = (0.0, 0.0);
         for (l, b) in s.last.iter().zip(&s.base_power_last) {
-            row.push_str(&format!(
-                ",{},{},{},{},{}",
-                l.ws, l.wd_deg, l.yaw_deg, l.power, b
-            ));
+            t.fields([l.ws, l.wd_deg, l.yaw_deg, l.power, *b]);
             farm += l.power;
             base += b;
         }
-        writeln!(w, "{row},{farm},{base},{}", s.reward)?;
+        t.fields([farm, base, s.reward]).end_row();
     }
-    w.flush()?;
+    std::fs::write(path, t.into_string())?;
     Ok(())
 }

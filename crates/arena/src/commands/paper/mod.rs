@@ -16,6 +16,7 @@ use crate::cli::PaperArgs;
 use crate::replicates::{headline, replicate_dir, replicate_seed, train_replicate, Replicates};
 use crate::usage;
 use anyhow::{Context, Result};
+use eval::csv_table::CsvTable;
 use eval::exploit::BUDGET_FACTOR;
 use eval::{Method, RunConfig};
 use figures::flow::draw_flow_field;
@@ -55,7 +56,18 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let model = SteadyWakeModel::pywake_default(turbine.clone());
     let mut steady = model.farm(layout.clone());
     let inflow = Inflow::new(ws, wd);
-    let mut sweep_csv = String::from("yaw_upstream_deg,dwm_power_0,dwm_power_1,dwm_farm_power,steady_power_0,steady_power_1,steady_farm_power\n");
+    let mut sweep_csv = CsvTable::new();
+    sweep_csv
+        .fields([
+            "yaw_upstream_deg",
+            "dwm_power_0",
+            "dwm_power_1",
+            "dwm_farm_power",
+            "steady_power_0",
+            "steady_power_1",
+            "steady_farm_power",
+        ])
+        .end_row();
     let (mut dwm_curve, mut steady_curve) = (vec![], vec![]);
     for yaw in (-30..=30).step_by(step) {
         let y = yaw as f64;
@@ -69,19 +81,15 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         f.set_yaw_deg(&[y, 0.0]);
         f.run(400.0);
         let sp = steady.evaluate(&inflow, &[y, 0.0])?;
-        writeln!(
-            sweep_csv,
-            "{y},{},{},{},{},{},{sp}",
-            f.power(0),
-            f.power(1),
-            f.farm_power(),
-            steady.power()[0],
-            steady.power()[1]
-        )?;
+        sweep_csv
+            .field(y)
+            .fields([f.power(0), f.power(1), f.farm_power()])
+            .fields([steady.power()[0], steady.power()[1], sp])
+            .end_row();
         dwm_curve.push((y, f.farm_power()));
         steady_curve.push((y, sp));
     }
-    std::fs::write(out.join("yaw_sweep.csv"), &sweep_csv)?;
+    std::fs::write(out.join("yaw_sweep.csv"), sweep_csv.into_string())?;
     let best = |c: &[(f64, f64)]| {
         c.iter()
             .cloned()
@@ -107,24 +115,29 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     )?;
 
     eprintln!("[2/5] PyWake-style expert setpoints");
-    let mut setpoints =
-        String::from("wd,ws,setpoint_yaw_0,setpoint_yaw_1,power_opt_w,power_zero_yaw_w,gain\n");
+    let mut setpoints = CsvTable::new();
+    setpoints
+        .fields([
+            "wd",
+            "ws",
+            "setpoint_yaw_0",
+            "setpoint_yaw_1",
+            "power_opt_w",
+            "power_zero_yaw_w",
+            "gain",
+        ])
+        .end_row();
     let opt = SerialRefine::default();
     for wd_k in [267.0, 270.0, 273.0] {
         for ws_k in [6.0, 6.5, 7.0] {
             let r = opt.optimize(&mut steady, &Inflow::new(ws_k, wd_k))?;
-            writeln!(
-                setpoints,
-                "{wd_k},{ws_k},{},{},{},{},{}",
-                r.yaw_deg[0],
-                r.yaw_deg[1],
-                r.power,
-                r.power_zero_yaw,
-                r.gain()
-            )?;
+            setpoints
+                .fields([wd_k, ws_k, r.yaw_deg[0], r.yaw_deg[1]])
+                .fields([r.power, r.power_zero_yaw, r.gain()])
+                .end_row();
         }
     }
-    std::fs::write(out.join("expert_setpoints.csv"), &setpoints)?;
+    std::fs::write(out.join("expert_setpoints.csv"), setpoints.into_string())?;
 
     eprintln!("[3/5] Figure 2: DWM flow field behind the yawed upstream turbine");
     let cfg = DwmConfig {
@@ -331,22 +344,27 @@ fn write_summary_over_seeds(
         "p_mean_over_adversaries",
         "all_p_vs_a",
     ];
-    let mut csv = String::from("method,generation,seeds");
+    let mut csv = CsvTable::new();
+    csv.fields(["method", "generation", "seeds"]);
     for p in PANELS {
-        write!(csv, ",{p}_mean,{p}_ci_lo,{p}_ci_hi")?;
+        csv.fields([
+            format!("{p}_mean"),
+            format!("{p}_ci_lo"),
+            format!("{p}_ci_hi"),
+        ]);
     }
-    csv.push('\n');
+    csv.end_row();
     let mut data = vec![];
     for (m, method) in methods.iter().enumerate() {
         let gs: Vec<_> = reports.iter().map(|r| &r.gauntlets[m].1).collect();
         let s = series_over_seeds(&gs);
         for n in 0..s[0].len() {
-            write!(csv, "{},{n},{}", method.name(), gs.len())?;
+            csv.field(method.name()).field(n).field(gs.len());
             for panel in &s {
                 let i = panel[n];
-                write!(csv, ",{},{},{}", i.mean, i.lo, i.hi)?;
+                csv.fields([i.mean, i.lo, i.hi]);
             }
-            csv.push('\n');
+            csv.end_row();
         }
         data.push((
             method.name().to_string(),
@@ -354,7 +372,7 @@ fn write_summary_over_seeds(
             s.map(|p| p.into_iter().map(Into::into).collect()),
         ));
     }
-    std::fs::write(out.join("summary.csv"), csv)?;
+    std::fs::write(out.join("summary.csv"), csv.into_string())?;
     draw_summary_intervals(
         &data,
         &format!(
