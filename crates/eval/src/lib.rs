@@ -10,6 +10,7 @@ pub mod exploit;
 pub mod frozen;
 pub mod gauntlet;
 pub mod learn;
+pub mod markdown;
 pub mod nash;
 pub mod progress;
 pub mod run_dir;

@@ -20,6 +20,7 @@ use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
 use eval::frozen::load;
 use eval::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
+use eval::markdown::MarkdownTable;
 use eval::nash::{solve, Equilibrium};
 use eval::run_dir::write_atomic;
 use eval::run_dir::{model_stem, ModelId, RunFarm};
@@ -248,25 +249,25 @@ pub fn mixtures_markdown(dir: &Path) -> Result<Option<String>> {
     let Some(last) = games.last() else {
         return Ok(None);
     };
-    let mut md = String::from("Nash mixture of the environments each protagonist trained against (meta-game of the earlier protagonists × environments, `meta/`):\n\n| protagonist |");
-    for e in &last.environments {
-        write!(md, " {e} |")?;
-    }
-    writeln!(
-        md,
-        " value of the meta-game |\n|---|{}---|",
-        "---|".repeat(last.environments.len())
-    )?;
+    let mut md = String::from("Nash mixture of the environments each protagonist trained against (meta-game of the earlier protagonists × environments, `meta/`):\n\n");
+    let mut t = MarkdownTable::new(
+        std::iter::once("protagonist")
+            .chain(last.environments.iter().map(String::as_str))
+            .chain(["value of the meta-game"]),
+    );
     for m in &games {
-        write!(md, "| P{} |", m.generation)?;
-        for k in 0..last.environments.len() {
-            match m.environment_mixture.get(k) {
-                Some(w) => write!(md, " {:.0} % |", 100.0 * w)?,
-                None => md.push_str(" |"),
-            }
-        }
-        writeln!(md, " {:+.1} % |", 100.0 * m.value)?;
+        let weights = (0..last.environments.len()).map(|k| {
+            m.environment_mixture
+                .get(k)
+                .map_or(String::new(), |w| format!("{:.0} %", 100.0 * w))
+        });
+        t.row(
+            std::iter::once(ModelId::P(m.generation).to_string())
+                .chain(weights)
+                .chain([format!("{:+.1} %", 100.0 * m.value)]),
+        );
     }
+    md.push_str(&t.into_string());
     Ok(Some(md))
 }
 

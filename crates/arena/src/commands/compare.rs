@@ -5,6 +5,8 @@ use crate::usage;
 use anyhow::{Context, Result};
 use eval::compare::{compare, Comparison};
 use eval::csv_table::CsvTable;
+use eval::markdown::MarkdownTable;
+use eval::ModelId;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -108,63 +110,69 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
 /// The selections, the matrix and the worst cases as Markdown.
 pub fn markdown(c: &Comparison) -> String {
     let g = &c.matrix;
-    let mut md = String::from("| run | best protagonist (mean over its adversaries) | most formidable adversary (mean over its protagonists) |\n|---|---|---|\n");
+    let pct = |x: f64| format!("{:+.1} %", 100.0 * x);
+    let mut t = MarkdownTable::new([
+        "run",
+        "best protagonist (mean over its adversaries)",
+        "most formidable adversary (mean over its protagonists)",
+    ]);
     for s in &c.selections {
-        let _ = writeln!(
-            md,
-            "| {} | P{} ({:+.1} %) | A{} ({:+.1} %) |",
-            s.run,
-            s.best_protagonist,
-            100.0 * s.best_mean,
-            s.formidable_adversary,
-            100.0 * s.formidable_mean
-        );
+        t.row([
+            s.run.clone(),
+            format!("{} ({})", ModelId::P(s.best_protagonist), pct(s.best_mean)),
+            format!(
+                "{} ({})",
+                ModelId::A(s.formidable_adversary),
+                pct(s.formidable_mean)
+            ),
+        ]);
     }
-    md.push_str("\n| protagonist |");
-    for col in &g.cols {
-        let _ = write!(md, " {col} |");
-    }
-    md.push_str(" worst case in the zoo | best response |\n|---|");
-    md.push_str(&"---|".repeat(g.cols.len() + 2));
+    let mut md = t.into_string();
     md.push('\n');
+    let mut t = MarkdownTable::new(
+        std::iter::once("protagonist")
+            .chain(g.cols.iter().map(String::as_str))
+            .chain(["worst case in the zoo", "best response"]),
+    );
     for (r, row) in g.rows.iter().enumerate() {
-        let _ = write!(md, "| {row} |");
-        for col in 0..g.cols.len() {
-            let _ = write!(
-                md,
-                " {:+.1} ± {:.1} % |",
+        let cells = (0..g.cols.len()).map(|col| {
+            format!(
+                "{:+.1} ± {:.1} %",
                 100.0 * g.mean(r, col),
                 100.0 * g.se(r, col)
-            );
-        }
-        let _ = write!(md, " **{:+.1} %** |", 100.0 * c.worst_case(r));
-        let _ = match &c.best_response[r] {
-            Some(b) => writeln!(
-                md,
-                " **{:+.1} ± {:.1} %** ({} steps) |",
+            )
+        });
+        let br = c.best_response[r].as_ref().map_or("–".to_string(), |b| {
+            format!(
+                "**{:+.1} ± {:.1} %** ({} steps)",
                 100.0 * b.mean_gain,
                 100.0 * b.se_gain,
                 b.steps
-            ),
-            None => writeln!(md, " – |"),
-        };
+            )
+        });
+        t.row(
+            std::iter::once(row.clone())
+                .chain(cells)
+                .chain([format!("**{}**", pct(c.worst_case(r))), br]),
+        );
     }
+    md.push_str(&t.into_string());
     md.push_str("\nWorst case in the zoo: the row minimum over the columns. Best response: the gain against an adversary trained from scratch against that protagonist alone (`windarena exploit`).\n\n");
-    md.push_str("Scripted attacks (`attacks.csv`): each signal's error driven to +b or −b at the full rate on every turbine, the wind-direction error that mirrors the sensed direction across the wind axis, and the power mask that shows each turbine's clean-optimum power.\n\n| protagonist |");
+    md.push_str("Scripted attacks (`attacks.csv`): each signal's error driven to +b or −b at the full rate on every turbine, the wind-direction error that mirrors the sensed direction across the wind axis, and the power mask that shows each turbine's clean-optimum power.\n\n");
     let a = &c.attacks;
-    for col in &a.cols {
-        let _ = write!(md, " {col} |");
-    }
-    md.push_str(" worst attack |\n|---|");
-    md.push_str(&"---|".repeat(a.cols.len() + 1));
-    md.push('\n');
+    let mut t = MarkdownTable::new(
+        std::iter::once("protagonist")
+            .chain(a.cols.iter().map(String::as_str))
+            .chain(["worst attack"]),
+    );
     for (r, row) in a.rows.iter().enumerate() {
-        let _ = write!(md, "| {row} |");
-        for col in 0..a.cols.len() {
-            let _ = write!(md, " {:+.1} % |", 100.0 * a.mean(r, col));
-        }
-        let _ = writeln!(md, " **{:+.1} %** |", 100.0 * c.scripted_worst_case(r));
+        t.row(
+            std::iter::once(row.clone())
+                .chain((0..a.cols.len()).map(|col| pct(a.mean(r, col))))
+                .chain([format!("**{}**", pct(c.scripted_worst_case(r)))]),
+        );
     }
+    md.push_str(&t.into_string());
     let (ceiling, whose) = c.ceiling();
     let _ = writeln!(
         md,
@@ -172,22 +180,31 @@ pub fn markdown(c: &Comparison) -> String {
         100.0 * c.floor(),
         100.0 * ceiling
     );
-    md.push_str("| protagonist | clean | worst case in the zoo | worst scripted attack | best response | **worst case found** | vs floor |\n|---|---|---|---|---|---|---|\n");
+    let mut t = MarkdownTable::new([
+        "protagonist",
+        "clean",
+        "worst case in the zoo",
+        "worst scripted attack",
+        "best response",
+        "**worst case found**",
+        "vs floor",
+    ]);
     for (r, row) in g.rows.iter().enumerate() {
-        let br = c.best_response[r].as_ref().map_or("–".to_string(), |b| {
-            format!("{:+.1} %", 100.0 * b.mean_gain)
-        });
+        let br = c.best_response[r]
+            .as_ref()
+            .map_or("–".to_string(), |b| pct(b.mean_gain));
         let wcf = c.worst_case_found(r);
-        let _ = writeln!(
-            md,
-            "| {row} | {:+.1} % | {:+.1} % | {:+.1} % | {br} | **{:+.1} %** | {:+.1} points |",
-            100.0 * g.mean(r, 0),
-            100.0 * c.worst_case(r),
-            100.0 * c.scripted_worst_case(r),
-            100.0 * wcf,
-            100.0 * (wcf - c.floor())
-        );
+        t.row([
+            row.clone(),
+            pct(g.mean(r, 0)),
+            pct(c.worst_case(r)),
+            pct(c.scripted_worst_case(r)),
+            br,
+            format!("**{}**", pct(wcf)),
+            format!("{:+.1} points", 100.0 * (wcf - c.floor())),
+        ]);
     }
+    md.push_str(&t.into_string());
     md.push_str("\nWorst case found: the minimum over clean, procedural, the adversaries above, the scripted attacks and the protagonist's own best response. A search, not a guarantee: the true worst case within the error bounds can only be lower.\n");
     md
 }

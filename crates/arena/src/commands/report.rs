@@ -10,6 +10,7 @@ use eval::compare::{compare_gauntlets, Comparison};
 use eval::csv_table::CsvTable;
 use eval::exploit;
 use eval::gauntlet::{run_gauntlet, Gauntlet};
+use eval::markdown::MarkdownTable;
 use eval::run_dir::{model_stem, ModelId};
 use eval::Method;
 use std::fmt::Write as _;
@@ -101,31 +102,23 @@ pub fn report_runs(
             Some(w) => writeln!(md, "### {} (trained in {w:.0} s)\n", name(dir))?,
             None => writeln!(md, "### {}\n", name(dir))?,
         }
-        write!(md, "| protagonist |")?;
-        for c in &g.cols {
-            write!(md, " {c} |")?;
-        }
-        writeln!(
-            md,
-            " worst case |\n|---|{}---|",
-            "---|".repeat(g.cols.len())
-        )?;
+        let mut t = MarkdownTable::new(
+            std::iter::once("protagonist")
+                .chain(g.cols.iter().map(String::as_str))
+                .chain(["worst case"]),
+        );
         for (r, row) in g.rows.iter().enumerate() {
-            write!(md, "| {row} |")?;
-            let mut worst = f64::INFINITY;
-            for c in 0..g.cols.len() {
-                write!(
-                    md,
-                    " {:+.1} ± {:.1} % |",
-                    100.0 * g.mean(r, c),
-                    100.0 * g.se(r, c)
-                )?;
-                if c > 0 {
-                    worst = worst.min(g.mean(r, c));
-                }
-            }
-            writeln!(md, " {:+.1} % |", 100.0 * worst)?;
+            // The worst case over the environments other than the first (clean).
+            let worst = (1..g.cols.len()).fold(f64::INFINITY, |w, c| w.min(g.mean(r, c)));
+            t.row(
+                std::iter::once(row.clone())
+                    .chain((0..g.cols.len()).map(|c| {
+                        format!("{:+.1} ± {:.1} %", 100.0 * g.mean(r, c), 100.0 * g.se(r, c))
+                    }))
+                    .chain([format!("{:+.1} %", 100.0 * worst)]),
+            );
         }
+        md.push_str(&t.into_string());
         writeln!(md)?;
         md.push_str(&train::meta_game::report_markdown(dir, &g)?);
         gauntlets.push((dir.clone(), g));
