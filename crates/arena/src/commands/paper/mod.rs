@@ -30,8 +30,60 @@ use std::fmt::Write as _;
 
 use std::time::Instant;
 
-/// Run the command.
+/// The physics stage's results that the summary reports.
+struct Physics {
+    /// Farm power against upstream yaw, DWM and the steady model: (yaw °, W).
+    dwm_curve: Vec<(f64, f64)>,
+    steady_curve: Vec<(f64, f64)>,
+    /// The best (yaw, power) of each.
+    dwm_best: (f64, f64),
+    steady_best: (f64, f64),
+}
+
+/// The paper's case: two V80s 7 D apart at 6.5 m/s, 270°.
+const CASE: (f64, f64) = (6.5, 270.0);
+
+/// The training budget of a paper run.
+struct Budget {
+    generations: usize,
+    steps: u64,
+    exploit_steps: u64,
+}
+
+/// What the replicates produced, and the wall time they took.
+struct Replicated {
+    reports: Vec<super::report::Report>,
+    timings: Vec<timing::ReplicateTiming>,
+    seeds: Vec<u64>,
+    reps: Replicates,
+    train_wall: f64,
+    report_wall: f64,
+}
+
+/// Run the command: check the arguments, the physics stage, the replicates (co-training, then
+/// gauntlets, best responses and comparison), the summary and the manifest.
 pub fn run(args: &PaperArgs) -> Result<()> {
+    check(args)?;
+    let t_start = Instant::now();
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("--out: cannot create {}", out.display()))?;
+    let physics = physics_stage(out, args.quick)?;
+    let budget = Budget::of(args);
+    let methods = dedup_methods(&args.methods);
+    let replicated = replicates(args, &budget, &methods, out)?;
+    write_summary(args, &budget, &methods, &physics, &replicated, out)?;
+    write_manifest(args, &budget, &methods, &replicated, t_start, out)?;
+    eprintln!(
+        "done in {:.1} s: {}",
+        t_start.elapsed().as_secs_f64(),
+        out.join("summary.md").display()
+    );
+    Ok(())
+}
+
+/// Refuse arguments that cannot make a paper run, naming the flag.
+fn check(args: &PaperArgs) -> Result<()> {
     if args.seeds == 0 {
         usage!("--seeds must be at least 1");
     }
@@ -44,14 +96,15 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
     }
-    let t_start = Instant::now();
-    let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("--out: cannot create {}", out.display()))?;
+    Ok(())
+}
+
+/// Figure 2, the yaw sweeps of both wake models and the expert's setpoints (stages 1–3).
+fn physics_stage(out: &std::path::Path, quick: bool) -> Result<Physics> {
     let turbine = Turbine::v80();
     let layout = Layout::paper(turbine.diameter());
-    let (ws, wd) = (6.5, 270.0);
-    let step = if args.quick { 2 } else { 1 };
+    let (ws, wd) = CASE;
+    let step = if quick { 2 } else { 1 };
     eprintln!("[1/5] DWM and steady-state yaw sweeps at ws {ws} m/s, wd {wd}°");
     let model = SteadyWakeModel::pywake_default(turbine.clone());
     let mut steady = model.farm(layout.clone());
@@ -96,7 +149,6 @@ pub fn run(args: &PaperArgs) -> Result<()> {
             .fold((0.0, f64::MIN), |a, b| if b.1 >= a.1 { b } else { a })
     };
     let (dwm_best, steady_best) = (best(&dwm_curve), best(&steady_curve));
-    let zero = |c: &[(f64, f64)]| c.iter().find(|p| p.0 == 0.0).map_or(f64::NAN, |p| p.1);
     draw_yaw_sweep(
         &[
             Curve {
@@ -158,20 +210,50 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         &out.join("flow_field.png"),
     )?;
 
-    // Co-training and gauntlets. --quick: 3 generations of 4 rollouts (6 × 512) per model.
-    let (generations, steps) = if args.quick {
-        (3, 12_288)
-    } else {
-        (10, 250_000)
-    };
-    // Best responses: 4 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
-    let exploit_steps = args.exploit_steps.unwrap_or(if args.quick {
-        2 * steps
-    } else {
-        BUDGET_FACTOR * steps
-    });
+    Ok(Physics {
+        dwm_curve,
+        steady_curve,
+        dwm_best,
+        steady_best,
+    })
+}
+
+impl Budget {
+    fn of(args: &PaperArgs) -> Self {
+        // Co-training and gauntlets. --quick: 3 generations of 4 rollouts (6 × 512) per model.
+        let (generations, steps) = if args.quick {
+            (3, 12_288)
+        } else {
+            (10, 250_000)
+        };
+        // Best responses: 4 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
+        let exploit_steps = args.exploit_steps.unwrap_or(if args.quick {
+            2 * steps
+        } else {
+            BUDGET_FACTOR * steps
+        });
+        Self {
+            generations,
+            steps,
+            exploit_steps,
+        }
+    }
+}
+
+/// Train and report the `--seeds` replicates one after another (stages 4–5) and gather their
+/// headline rows.
+fn replicates(
+    args: &PaperArgs,
+    budget: &Budget,
+    methods: &[Method],
+    out: &std::path::Path,
+) -> Result<Replicated> {
+    let Budget {
+        generations,
+        steps,
+        exploit_steps,
+    } = *budget;
     let k_seeds = args.seeds;
-    let methods = dedup_methods(&args.methods);
     let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
     let names = method_names.join(", ");
     eprintln!(
@@ -194,7 +276,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
         let clock = timing::Clock::start(&dir, &method_names);
-        let runs = train_replicate(&base, &methods, k, k_seeds, out)?;
+        let runs = train_replicate(&base, methods, k, k_seeds, out)?;
         clock.reporting();
         eprintln!(
             "[5/5] replicate {}/{k_seeds}: gauntlets, best responses ({exploit_steps} steps each) and comparison in {}",
@@ -228,9 +310,58 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     };
     reps.write(out)?;
     if k_seeds > 1 {
-        write_summary_over_seeds(&reports, &methods, out)?;
+        write_summary_over_seeds(&reports, methods, out)?;
     }
 
+    Ok(Replicated {
+        reports,
+        timings,
+        seeds,
+        reps,
+        train_wall,
+        report_wall,
+    })
+}
+
+/// `summary.md`: the physics stage, the budget and wall times, the replicates' reports and the
+/// headline over the seeds.
+fn write_summary(
+    args: &PaperArgs,
+    budget: &Budget,
+    methods: &[Method],
+    physics: &Physics,
+    replicated: &Replicated,
+    out: &std::path::Path,
+) -> Result<()> {
+    let Budget {
+        generations,
+        steps,
+        exploit_steps,
+    } = *budget;
+    let Physics {
+        dwm_curve,
+        steady_curve,
+        dwm_best,
+        steady_best,
+    } = physics;
+    let (dwm_best, steady_best) = (*dwm_best, *steady_best);
+    let Replicated {
+        reports,
+        timings,
+        seeds,
+        reps,
+        train_wall,
+        report_wall,
+    } = replicated;
+    let (train_wall, report_wall) = (*train_wall, *report_wall);
+    let (ws, wd) = CASE;
+    let k_seeds = args.seeds;
+    let names = methods
+        .iter()
+        .map(|m| m.name())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let zero = |c: &[(f64, f64)]| c.iter().find(|p| p.0 == 0.0).map_or(f64::NAN, |p| p.1);
     let mut md = String::new();
     writeln!(
         md,
@@ -266,7 +397,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
     writeln!(md, "|---|---|---|---|---|")?;
-    for (k, (t, seed)) in timings.iter().zip(&seeds).enumerate() {
+    for (k, (t, seed)) in timings.iter().zip(seeds).enumerate() {
         writeln!(
             md,
             "| {k} | {seed} | {:.0} | {:.0} | {} |",
@@ -284,9 +415,36 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
     md.push_str(&reps.markdown());
     std::fs::write(out.join("summary.md"), &md)?;
+    Ok(())
+}
+
+/// `manifest.json` of the paper run: its settings, seeds, budget and wall times.
+fn write_manifest(
+    args: &PaperArgs,
+    budget: &Budget,
+    methods: &[Method],
+    replicated: &Replicated,
+    t_start: Instant,
+    out: &std::path::Path,
+) -> Result<()> {
+    let Budget {
+        generations,
+        steps,
+        exploit_steps,
+    } = *budget;
+    let Replicated {
+        timings,
+        seeds,
+        train_wall,
+        report_wall,
+        ..
+    } = replicated;
+    let (ws, wd) = CASE;
+    let layout = Layout::paper(Turbine::v80().diameter());
+    let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
     let replicate_timings: Vec<_> = timings
         .iter()
-        .zip(&seeds)
+        .zip(seeds)
         .enumerate()
         .map(|(k, (t, seed))| {
             json!({
@@ -308,11 +466,6 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         out.join("manifest.json"),
         serde_json::to_string_pretty(&manifest)?,
     )?;
-    eprintln!(
-        "done in {:.1} s: {}",
-        t_start.elapsed().as_secs_f64(),
-        out.join("summary.md").display()
-    );
     Ok(())
 }
 
