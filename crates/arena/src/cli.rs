@@ -268,6 +268,10 @@ pub struct ExploitArgs {
     /// Seed of the best-response training (default: the run's seed).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Best responses to train, each from its own seed (replicates 0 … N−1, trained side by
+    /// side; the strongest is the protagonist's best response).
+    #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS, value_parser = clap::value_parser!(usize))]
+    pub replicates: usize,
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
@@ -315,6 +319,10 @@ pub struct PaperArgs {
     /// best responses).
     #[arg(long)]
     pub exploit_steps: Option<u64>,
+    /// Best responses per protagonist, each from its own seed (the strongest counts; the
+    /// spread between them is reported).
+    #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS)]
+    pub exploit_replicates: usize,
     /// Methods to train and compare, comma-separated (default all four; the paper's three:
     /// `arms-race,ssp,self-play`).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = eval::Method::ALL)]

@@ -107,7 +107,7 @@ fn paper_quick_writes_every_output_consistently() {
         }
     }
     // Headline rows: the comparison's worst cases (row minima of comparison.csv) and the best
-    // responses stored in the run directories, one seed.
+    // responses stored in the run directories, one training seed.
     let cmp = read_csv(&out.join("comparison/comparison.csv"));
     let attacks = read_csv(&out.join("comparison/attacks.csv"));
     let br = read_csv(&out.join("comparison/best_response.csv"));
@@ -165,13 +165,39 @@ fn paper_quick_writes_every_output_consistently() {
             "procedural P0" | "PyWake" | "sensor-blind" => "arms-race",
             method => method,
         };
+        // Three best responses per protagonist (replicates 0, 1, 2, each from its own seed):
+        // the strongest is the best response, the weakest is reported beside it.
         let stored = read_csv(&out.join(dir).join("exploit.csv"));
-        let s = stored
+        let mine: Vec<_> = stored
             .iter()
-            .find(|s| s["protagonist"] == h["model"])
-            .unwrap_or_else(|| panic!("{dir}/exploit.csv lacks {}", h["model"]));
-        assert_eq!(f(&s["mean_gain"]), g);
-        assert!(f(&s["se_gain"]) >= 0.0);
+            .filter(|s| s["protagonist"] == h["model"])
+            .collect();
+        let replicates: Vec<&str> = mine.iter().map(|s| s["replicate"].as_str()).collect();
+        assert_eq!(
+            replicates,
+            ["0", "1", "2"],
+            "{dir}/exploit.csv for {}",
+            h["model"]
+        );
+        assert_eq!(f(&b["best_response_replicates"]), 3.0);
+        let gains: Vec<f64> = mine.iter().map(|s| f(&s["mean_gain"])).collect();
+        assert_eq!(gains.iter().copied().fold(f64::INFINITY, f64::min), g);
+        assert_eq!(
+            gains.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            f(&b["best_response_weakest_gain"])
+        );
+        let seeds: Vec<&str> = mine.iter().map(|s| s["seed"].as_str()).collect();
+        assert!(
+            seeds.iter().all(|s| *s == seeds[0]),
+            "one run seed, derived per replicate"
+        );
+        if h["protagonist"] == "sensor-blind" {
+            assert!(
+                gains.iter().all(|&x| x == blind[0]),
+                "no seed moves the blind plan"
+            );
+        }
+        assert!(mine.iter().all(|s| f(&s["se_gain"]) >= 0.0));
     }
     let sums = read_csv(&out.join("replicates_summary.csv"));
     assert_eq!(sums.len(), 7 * 6, "7 roles × 6 metrics");

@@ -6,7 +6,7 @@
 //! every scripted attack. Each protagonist's worst case in the zoo is its row minimum; its worst
 //! case found is the lowest of that, its worst scripted attack and its own best response.
 
-use crate::exploit::{load_target_result, ExploitResult, Target};
+use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
 use crate::run_dir::{model_stem, run_farm, ModelId};
@@ -85,9 +85,9 @@ pub struct Comparison {
     pub matrix: Gauntlet,
     /// The same rows against every scripted attack ([`env::attacks`]).
     pub attacks: Gauntlet,
-    /// Per row of `matrix`, the gain against a best-response adversary trained against that
-    /// protagonist (`windarena exploit`, or `paper`), where one is stored.
-    pub best_response: Vec<Option<ExploitResult>>,
+    /// Per row of `matrix`, the best-response adversaries trained against that protagonist
+    /// (`windarena exploit`, or `paper`) that are stored, one per replicate.
+    pub best_responses: Vec<BestResponses>,
     /// The sensor-blind plan of the row of that name.
     pub blind_plan: Option<Vec<f64>>,
 }
@@ -109,7 +109,7 @@ impl Comparison {
     /// adversaries, the scripted attacks and its own best response (where one is stored).
     pub fn worst_case_found(&self, r: usize) -> f64 {
         let w = self.worst_case(r).min(self.scripted_worst_case(r));
-        match &self.best_response[r] {
+        match self.best_response(r) {
             Some(b) => w.min(b.mean_gain),
             None => w,
         }
@@ -168,11 +168,14 @@ impl Comparison {
         t
     }
 
+    /// Row `r`'s best response: the strongest of its replicates (`None` without one).
+    pub fn best_response(&self, r: usize) -> Option<&ExploitResult> {
+        self.best_responses[r].strongest()
+    }
+
     /// The best-response gain of row `r` (NaN without one).
     pub fn best_response_gain(&self, r: usize) -> f64 {
-        self.best_response[r]
-            .as_ref()
-            .map_or(f64::NAN, |b| b.mean_gain)
+        self.best_response(r).map_or(f64::NAN, |b| b.mean_gain)
     }
 }
 
@@ -247,14 +250,14 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         .collect();
     let attacks = evaluate(&farm, &agents, &scripted)?;
     let mut c = Comparison {
-        best_response: vec![None; matrix.rows.len()],
+        best_responses: vec![BestResponses(vec![]); matrix.rows.len()],
         matrix,
         attacks,
         selections,
         blind_plan: Some(plan.targets),
     };
     for (r, dir, target) in c.exploit_targets() {
-        c.best_response[r] = load_target_result(&dir, &target);
+        c.best_responses[r] = load_best_responses(&dir, &target);
     }
     Ok(c)
 }

@@ -28,7 +28,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     write_outputs(&c, &out)?;
     if args.json {
         let rows: Vec<_> = (0..c.matrix.rows.len())
-            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "clean": c.matrix.mean(r, 0), "worst_case": c.worst_case(r), "scripted_worst_case": c.scripted_worst_case(r), "best_response": c.best_response[r].as_ref().map(|b| b.mean_gain), "worst_case_found": c.worst_case_found(r)}))
+            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "clean": c.matrix.mean(r, 0), "worst_case": c.worst_case(r), "scripted_worst_case": c.scripted_worst_case(r), "best_response": c.best_response(r).map(|b| b.mean_gain), "best_response_replicates": c.best_responses[r].len(), "worst_case_found": c.worst_case_found(r)}))
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
@@ -56,10 +56,10 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
         .map(|r| (0..nc).map(|col| g.se(r, col)).collect())
         .collect();
     // The best responses, each row against its own, as a last column set apart ("–" without).
-    if c.best_response.iter().any(Option::is_some) {
+    if c.best_responses.iter().any(|b| !b.is_empty()) {
         cols.push("own best response".into());
         for r in 0..nr {
-            let b = c.best_response[r].as_ref();
+            let b = c.best_response(r);
             mean[r].push(b.map_or(f64::NAN, |b| b.mean_gain));
             se[r].push(b.map_or(f64::NAN, |b| b.se_gain));
         }
@@ -79,8 +79,9 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
 }
 
 /// `best_response.csv`: per protagonist of the comparison its worst case in the zoo and among
-/// the scripted attacks beside its gain against its own best-response adversary (empty where
-/// none is stored), and the worst case found, the lowest of them.
+/// the scripted attacks beside its gain against its own best-response adversary (the strongest
+/// of its replicates, with how many there are and the highest gain among them; empty where none
+/// is stored), and the worst case found, the lowest of them.
 pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
     let mut t = CsvTable::new();
     t.fields([
@@ -90,6 +91,8 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
         "best_response_gain",
         "best_response_se",
         "best_response_steps",
+        "best_response_replicates",
+        "best_response_weakest_gain",
         "worst_case_found",
     ])
     .end_row();
@@ -97,14 +100,32 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
         t.field(row)
             .field(c.worst_case(r))
             .field(c.scripted_worst_case(r));
-        match &c.best_response[r] {
-            Some(b) => t.field(b.mean_gain).field(b.se_gain).field(b.steps),
-            None => t.fields(["", "", ""]),
+        let all = &c.best_responses[r];
+        match (c.best_response(r), all.range()) {
+            (Some(b), Some((_, hi))) => t
+                .field(b.mean_gain)
+                .field(b.se_gain)
+                .field(b.steps)
+                .field(all.len())
+                .field(hi),
+            _ => t.fields(["", "", "", "0", ""]),
         };
         t.field(c.worst_case_found(r)).end_row();
     }
     std::fs::write(out.join("best_response.csv"), t.into_string())?;
     Ok(())
+}
+
+/// ", strongest of N seeds (up to +x %)" for several best responses, "" for one.
+fn spread(b: &eval::exploit::BestResponses) -> String {
+    match b.range() {
+        Some((_, hi)) if b.len() > 1 => format!(
+            ", strongest of {} seeds; the weakest {:+.1} %",
+            b.len(),
+            100.0 * hi
+        ),
+        _ => String::new(),
+    }
 }
 
 /// The selections, the matrix and the worst cases as Markdown.
@@ -142,12 +163,13 @@ pub fn markdown(c: &Comparison) -> String {
                 100.0 * g.se(r, col)
             )
         });
-        let br = c.best_response[r].as_ref().map_or("–".to_string(), |b| {
+        let br = c.best_response(r).map_or("–".to_string(), |b| {
             format!(
-                "**{:+.1} ± {:.1} %** ({} steps)",
+                "**{:+.1} ± {:.1} %** ({} steps{})",
                 100.0 * b.mean_gain,
                 100.0 * b.se_gain,
-                b.steps
+                b.steps,
+                spread(&c.best_responses[r])
             )
         });
         t.row(
@@ -190,8 +212,8 @@ pub fn markdown(c: &Comparison) -> String {
         "vs floor",
     ]);
     for (r, row) in g.rows.iter().enumerate() {
-        let br = c.best_response[r]
-            .as_ref()
+        let br = c
+            .best_response(r)
             .map_or("–".to_string(), |b| pct(b.mean_gain));
         let wcf = c.worst_case_found(r);
         t.row([

@@ -71,13 +71,13 @@ fn method_rank(dir: &Path) -> usize {
 }
 
 /// Evaluate `runs` (directory, training wall time if known) and write their figures under
-/// `out`. With `exploit_steps` = Some(N > 0), a best-response adversary of N steps is trained
-/// (or reused) against each run's selected protagonist and P0 before the comparison is
-/// written; otherwise only stored best responses are shown.
+/// `out`. With `exploit` = Some(budget of N > 0 steps), that many best-response adversaries
+/// (one per replicate) are trained (or reused) against every protagonist of the comparison
+/// before it is written; otherwise only stored best responses are shown.
 pub fn report_runs(
     out: &Path,
     runs: &[(PathBuf, Option<f64>)],
-    exploit_steps: Option<u64>,
+    exploit: Option<exploit::ExploitBudget>,
 ) -> Result<Report> {
     let name = |d: &Path| {
         d.file_name().map_or_else(
@@ -151,8 +151,8 @@ pub fn report_runs(
     writeln!(md, "Figure 4 (`summary.png`, data in `summary.csv`): the six per-generation panels, one line per run.\n")?;
     eprintln!("comparison of {} runs", gauntlets.len());
     let mut comparison = compare_gauntlets(&gauntlets)?;
-    if let Some(steps) = exploit_steps.filter(|&s| s > 0) {
-        best_responses(&mut comparison, steps)?;
+    if let Some(b) = exploit.filter(|b| b.steps > 0 && b.replicates > 0) {
+        best_responses(&mut comparison, b.steps, b.replicates)?;
     }
     let cmp_dir = out.join("comparison");
     std::fs::create_dir_all(&cmp_dir)?;
@@ -173,7 +173,7 @@ pub fn report_runs(
 /// busy, and every result is the same as trained alone). A protagonist whose weights, index
 /// and seed equal one already listed (the P0 that Arms Race, SSP and the Nash zoo share) gets
 /// a copy of that result instead of a second training.
-pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
+pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Result<()> {
     let targets = c.exploit_targets();
     // (what the protagonist is, its name, seed) of each target, and the first target with
     // the same key.
@@ -192,53 +192,59 @@ pub fn best_responses(c: &mut Comparison, steps: u64) -> Result<()> {
         .iter()
         .map(|k| keys.iter().position(|o| o == k).unwrap_or(0))
         .collect();
+    // Every replicate of every distinct target at once (they share the cores).
     let trained: Vec<(usize, Result<exploit::ExploitResult>)> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..targets.len())
-            .filter(|&k| owner[k] == k)
-            .map(|k| {
-                let (row, dir, target) = &targets[k];
-                eprintln!(
-                    "best response to {} ({} of {})",
-                    c.matrix.rows[*row],
-                    target.name(),
-                    dir.display()
-                );
-                let seed = keys[k].2;
-                (
-                    k,
-                    s.spawn(move || exploit::exploit_target(dir, target, steps, seed)),
-                )
-            })
-            .collect();
+        let mut handles = vec![];
+        for t in (0..targets.len()).filter(|&t| owner[t] == t) {
+            let (row, dir, target) = &targets[t];
+            eprintln!(
+                "best responses to {} ({} of {}): {replicates}",
+                c.matrix.rows[*row],
+                target.name(),
+                dir.display()
+            );
+            let seed = keys[t].2;
+            for k in 0..replicates {
+                handles.push((
+                    t,
+                    s.spawn(move || exploit::exploit_target(dir, target, steps, seed, k)),
+                ));
+            }
+        }
         handles
             .into_iter()
-            .map(|(k, h)| {
+            .map(|(t, h)| {
                 let r = h
                     .join()
                     .unwrap_or_else(|_| Err(anyhow::anyhow!("a best-response thread panicked")));
-                (k, r)
+                (t, r)
             })
             .collect()
     });
-    for (k, r) in trained {
-        c.best_response[targets[k].0] = Some(r?);
+    for t in (0..targets.len()).filter(|&t| owner[t] == t) {
+        c.best_responses[targets[t].0] = exploit::BestResponses(vec![]);
+    }
+    for (t, r) in trained {
+        c.best_responses[targets[t].0].0.push(r?);
     }
     let mut dirs: Vec<&PathBuf> = vec![];
-    for (k, (row, dir, target)) in targets.iter().enumerate() {
-        let (o_row, src, _) = &targets[owner[k]];
-        if owner[k] != k {
+    for (t, (row, dir, target)) in targets.iter().enumerate() {
+        let (o_row, src, _) = &targets[owner[t]];
+        if owner[t] != t {
             if src != dir {
                 std::fs::create_dir_all(dir.join("exploit"))?;
-                let name = target.name();
-                for f in [
-                    format!("BR-{name}.json"),
-                    format!("BR-{name}.safetensors"),
-                    format!("{name}.json"),
-                ] {
-                    std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
+                for k in 0..replicates {
+                    let name = exploit::replicate_name(&target.name(), k);
+                    for f in [
+                        format!("BR-{name}.json"),
+                        format!("BR-{name}.safetensors"),
+                        format!("{name}.json"),
+                    ] {
+                        std::fs::copy(src.join("exploit").join(&f), dir.join("exploit").join(&f))?;
+                    }
                 }
             }
-            c.best_response[*row] = c.best_response[*o_row].clone();
+            c.best_responses[*row] = c.best_responses[*o_row].clone();
         }
         if !dirs.contains(&dir) {
             dirs.push(dir);

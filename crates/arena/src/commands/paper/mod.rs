@@ -283,7 +283,11 @@ fn replicates(
             k + 1,
             dir.display()
         );
-        let r = super::report::report_runs(&dir, &runs, Some(exploit_steps))?;
+        let budget = eval::exploit::ExploitBudget {
+            steps: exploit_steps,
+            replicates: args.exploit_replicates,
+        };
+        let r = super::report::report_runs(&dir, &runs, Some(budget))?;
         if k_seeds > 1 {
             std::fs::write(
                 dir.join("report.md"),
