@@ -130,6 +130,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         None
     };
+    let robustness = super::bench_robustness::measure(updates, eval::exploit::DEFAULT_SEEDS)?;
     let mut out = json!({
         "dwm_step_us": by_turbines["2"],
         "dwm_step_us_by_turbines": Value::Object(by_turbines),
@@ -146,6 +147,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "vec_env_steps_per_s_by_turbines": Value::Object(env_by_turbines),
         "ppo_env_steps_per_s_by_turbines": Value::Object(ppo_by_turbines),
         "pendulum_ppo_env_steps_per_s": rl.pendulum_ppo_env_steps_per_s,
+        "robustness": serde_json::to_value(&robustness)?,
         "threads": rayon::current_num_threads(),
         "machine": machine(),
     });
@@ -166,6 +168,18 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         );
         eprintln!("batch-1 inference: {:.1} µs", rl.inference_us);
         eprintln!("PPO on the wind env, 6 envs × 512: {wind_ppo:.0} env steps/s");
+        let b = &robustness.replicate_min;
+        eprintln!(
+            "robustness evaluation of one paper-budget replicate ({} best responses of 1 M steps per protagonist), modelled: {:.0} min = {:.0} best responses to networks and the blind plan ({:.0} env steps/s) + {:.0} to PyWake ({:.0} env steps/s) + {:.1} evaluation ({:.0} ms per attacked episode)",
+            eval::exploit::DEFAULT_SEEDS,
+            b.total,
+            b.best_responses_networks,
+            robustness.br_env_steps_per_s,
+            b.best_responses_pywake,
+            robustness.br_pywake_env_steps_per_s,
+            b.evaluation,
+            robustness.attack_episode_ms
+        );
         if let Some(t) = train_run {
             eprintln!("one 250 000-step protagonist training run: {t:.1} s");
         }

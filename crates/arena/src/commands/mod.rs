@@ -2,6 +2,7 @@
 //! into physics inputs.
 
 pub mod bench;
+pub mod bench_robustness;
 pub mod compare;
 pub mod exploit;
 pub mod farm_args;
