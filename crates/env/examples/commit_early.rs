@@ -1,0 +1,125 @@
+//! What a controller that reads its sensors can guarantee, probed with two hand-made
+//! controllers on the paper's farm (docs/results.md#what-the-game-allows):
+//!
+//! - the sensor-blind plan (+22°, 0°), which reads nothing;
+//! - *commit early*: it reads the upstream turbine's sensed wind direction once, at step 0,
+//!   picks the wake-steering side from it (−22° if the wind comes from left of the training
+//!   axis 270°, +22° otherwise), then holds that plan and never reads a sensor again.
+//!
+//! Each is played at the five standard inflows, clean and against every scripted attack, under
+//! both threat models (`errors.start = "zero"`, the paper's, and `"adversary"`, the persistent
+//! attacker). Run with `cargo run --release -p windarena-env --example commit_early`.
+
+use env::{
+    run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, Expert, FarmEnv, FixedPlan,
+    InflowConfig, ScriptedAttack, Signal, StepInfo, STANDARD_INFLOWS,
+};
+use physics::{Layout, Turbine};
+
+/// Reads the sensed wind direction at step 0, then holds the plan on that side.
+struct CommitEarly {
+    axis: f64,
+    plan: Option<FixedPlan>,
+}
+
+impl Expert for CommitEarly {
+    fn name(&self) -> &str {
+        "commit-early"
+    }
+    fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
+        if info.step == 0 || self.plan.is_none() {
+            let wd = info.sensed[0][Signal::Wd as usize];
+            let side = if wd < self.axis { -22.0 } else { 22.0 };
+            self.plan = Some(FixedPlan::new(vec![side, 0.0], 2.0));
+        }
+        self.plan.as_mut().expect("chosen").act(info, action);
+    }
+}
+
+/// Makes a fresh controller for each episode.
+type MakeExpert = Box<dyn Fn() -> Box<dyn Expert>>;
+
+/// A boxed expert as an expert.
+struct Boxed(Box<dyn Expert>);
+
+impl Expert for Boxed {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
+        self.0.act(info, action)
+    }
+}
+
+/// Mean G over the standard inflows of `make_expert` against `model` under `start`.
+fn mean_gain(
+    start: ErrorStart,
+    model: &dyn Fn() -> Box<dyn ErrorModel>,
+    make_expert: &dyn Fn() -> Box<dyn Expert>,
+) -> f64 {
+    let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
+    let mut total = 0.0;
+    for (k, &(ws, wd)) in STANDARD_INFLOWS.iter().enumerate() {
+        let mut config = EnvConfig {
+            inflow: InflowConfig::fixed(ws, wd),
+            ..EnvConfig::default()
+        };
+        config.errors.start = start;
+        let mut env =
+            FarmEnv::new(turbine.clone(), layout.clone(), config, model()).expect("a valid env");
+        let mut expert = Boxed(make_expert());
+        let trace = run_expert(&mut env, Some(k as u64), &mut expert).expect("an episode");
+        total += trace.power_gain();
+    }
+    total / STANDARD_INFLOWS.len() as f64
+}
+
+fn main() {
+    let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
+    let errors = EnvConfig::default().errors;
+    let attacks = AttackKind::all(&errors, 270.0).expect("the paper's bounds");
+    let experts: [(&str, MakeExpert); 2] = [
+        (
+            "sensor-blind",
+            Box::new(|| Box::new(FixedPlan::new(vec![22.0, 0.0], 2.0))),
+        ),
+        (
+            "commit-early",
+            Box::new(|| {
+                Box::new(CommitEarly {
+                    axis: 270.0,
+                    plan: None,
+                })
+            }),
+        ),
+    ];
+    println!("| controller | threat model | clean | worst scripted attack (which) |");
+    println!("|---|---|---|---|");
+    for (name, make) in &experts {
+        for start in [ErrorStart::Zero, ErrorStart::Adversary] {
+            let clean = mean_gain(start, &|| Box::new(Clean::new()), make.as_ref());
+            let mut worst = (f64::INFINITY, String::new());
+            for kind in &attacks {
+                let g = mean_gain(
+                    start,
+                    &|| {
+                        Box::new(
+                            ScriptedAttack::new(*kind, &errors, &turbine, &layout)
+                                .expect("a valid attack"),
+                        )
+                    },
+                    make.as_ref(),
+                );
+                if g < worst.0 {
+                    worst = (g, kind.name());
+                }
+            }
+            println!(
+                "| {name} | {start:?} | {:+.1} % | {:+.1} % ({}) |",
+                100.0 * clean,
+                100.0 * worst.0,
+                worst.1
+            );
+        }
+    }
+}
