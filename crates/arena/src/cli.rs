@@ -221,6 +221,10 @@ pub struct TrainArgs {
     /// (its yaw, which no sensor error touches). Recorded in the manifest.
     #[arg(long)]
     pub proprioception: bool,
+    /// Sense once: the protagonist sees only step 0's sensed readings for the whole episode
+    /// (with --proprioception it still knows where it has turned). Recorded in the manifest.
+    #[arg(long)]
+    pub sense_once: bool,
     /// Run directory (models, manifest). An existing one is resumed, with the same settings
     /// only (`--generations` may grow, which extends the run).
     #[arg(long)]
@@ -335,4 +339,7 @@ pub struct PaperArgs {
     /// actuator yaw (the paper's observation has none).
     #[arg(long)]
     pub proprioception: bool,
+    /// Sense once for every protagonist: it sees only step 0's sensed readings.
+    #[arg(long)]
+    pub sense_once: bool,
 }

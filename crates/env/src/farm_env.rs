@@ -84,6 +84,14 @@ pub struct EnvConfig {
     /// one value per turbine scaled like the yaw signal. No sensor error touches it: a
     /// controller remembers what it ordered. Off in the paper.
     pub proprioception: bool,
+    /// Sense once: the sensed part of the observation is the one of step 0 (the reading the
+    /// protagonist first acts on) for the whole episode; later readings are still taken, sensed
+    /// and reported in the step information, but the controller never sees them. With the
+    /// errors starting at zero an adversary has then moved them by at most one step's change
+    /// (docs/results.md#what-the-game-allows); with proprioception the controller still knows
+    /// where it has turned. Off in the paper.
+    #[serde(default)]
+    pub sense_once: bool,
     /// Seed of the environment's random streams until a `reset(Some(seed))`.
     pub seed: u64,
 }
@@ -98,6 +106,7 @@ impl Default for EnvConfig {
             scale: ObservationScale::default(),
             errors: ErrorConfig::default(),
             proprioception: false,
+            sense_once: false,
             seed: 0,
         }
     }
@@ -741,6 +750,10 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.model
             .corrupt(&self.truth, &mut self.sensed, &mut self.rng_noise);
         self.sensed_hist.push(&self.sensed);
+        if self.config.sense_once && self.t > 0 {
+            // The controller keeps step 0's sensed observation (see `EnvConfig::sense_once`).
+            return;
+        }
         let base = observation_len(self.n_turbines(), self.config.history);
         self.sensed_hist
             .write_observation(&self.config.scale, &mut self.obs[..base]);

@@ -151,3 +151,29 @@ fn proprioception_shows_the_true_yaw_whatever_the_sensors_say() {
         }
     }
 }
+
+/// With `sense_once` the protagonist's sensed observation is step 0's for the whole episode:
+/// an adversary pushing every error at the full rate changes the step information's sensed
+/// readings but never what the protagonist sees; proprioception still follows its turning.
+#[test]
+fn sensing_once_keeps_step_zeros_observation() {
+    let (t, l) = farm();
+    let mut c = config(ErrorStart::Zero);
+    c.sense_once = true;
+    c.proprioception = true;
+    let n = l.len();
+    let base = c.observation_len(n) - n;
+    let mut env = AgainstAdversary::new(t, l, c, ConstantPolicy(vec![1.0; 8])).unwrap();
+    let (first, info0) = env.reset(Some(2)).unwrap();
+    let mut last_yaw = first[base..].to_vec();
+    for k in 0..15 {
+        let r = env.step(&[1.0, 0.0]).unwrap();
+        assert_eq!(r.obs[..base], first[..base], "step {k}: the sensed part is step 0's");
+        assert_ne!(r.info.sensed, info0.sensed, "the readings themselves move");
+        assert!(r.obs[base] > last_yaw[0], "step {k}: proprioception follows the turn");
+        last_yaw = r.obs[base..].to_vec();
+        if r.truncated {
+            break;
+        }
+    }
+}

@@ -267,6 +267,7 @@ fn replicates(
     };
     base.env.errors.start = args.errors_start.into();
     base.env.proprioception = args.proprioception;
+    base.env.sense_once = args.sense_once;
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
