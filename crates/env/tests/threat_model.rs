@@ -168,9 +168,16 @@ fn sensing_once_keeps_step_zeros_observation() {
     let mut last_yaw = first[base..].to_vec();
     for k in 0..15 {
         let r = env.step(&[1.0, 0.0]).unwrap();
-        assert_eq!(r.obs[..base], first[..base], "step {k}: the sensed part is step 0's");
+        assert_eq!(
+            r.obs[..base],
+            first[..base],
+            "step {k}: the sensed part is step 0's"
+        );
         assert_ne!(r.info.sensed, info0.sensed, "the readings themselves move");
-        assert!(r.obs[base] > last_yaw[0], "step {k}: proprioception follows the turn");
+        assert!(
+            r.obs[base] > last_yaw[0],
+            "step {k}: proprioception follows the turn"
+        );
         last_yaw = r.obs[base..].to_vec();
         if r.truncated {
             break;
