@@ -2,6 +2,16 @@
 //! method), from gauntlets; drawn by [`figures::summary`].
 
 use crate::gauntlet::Gauntlet;
+
+/// The CSV column of each of [`series`]' six panels (`summary.csv`).
+pub const PANEL_COLUMNS: [&str; 6] = [
+    "p_vs_a",
+    "p_clean",
+    "p_procedural",
+    "pywake_vs_a",
+    "p_mean_over_adversaries",
+    "all_p_vs_a",
+];
 use crate::run_dir::Method;
 use crate::stats::{t_interval, Interval, LEVEL};
 use anyhow::Result;

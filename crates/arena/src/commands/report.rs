@@ -127,17 +127,9 @@ pub fn report_runs(
     eval::summary::draw_summary(&named, &out.join("summary.png"))?;
     // The figure's data: method, generation, then the six panels' values.
     let mut csv = CsvTable::new();
-    csv.fields([
-        "method",
-        "generation",
-        "p_vs_a",
-        "p_clean",
-        "p_procedural",
-        "pywake_vs_a",
-        "p_mean_over_adversaries",
-        "all_p_vs_a",
-    ])
-    .end_row();
+    csv.fields(["method", "generation"])
+        .fields(eval::summary::PANEL_COLUMNS)
+        .end_row();
     for (name, g) in &named {
         let s = eval::summary::series(g);
         for n in 0..s[0].len() {

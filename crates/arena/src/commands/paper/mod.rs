@@ -219,6 +219,11 @@ fn physics_stage(out: &std::path::Path, quick: bool) -> Result<Physics> {
 }
 
 impl Budget {
+    /// (generations, steps per model, steps per best response).
+    fn parts(&self) -> (usize, u64, u64) {
+        (self.generations, self.steps, self.exploit_steps)
+    }
+
     fn of(args: &PaperArgs) -> Self {
         // Co-training and gauntlets. --quick: 3 generations of 4 rollouts (6 × 512) per model.
         let (generations, steps) = if args.quick {
@@ -248,11 +253,7 @@ fn replicates(
     methods: &[Method],
     out: &std::path::Path,
 ) -> Result<Replicated> {
-    let Budget {
-        generations,
-        steps,
-        exploit_steps,
-    } = *budget;
+    let (generations, steps, exploit_steps) = budget.parts();
     let k_seeds = args.seeds;
     let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
     let names = method_names.join(", ");
@@ -338,11 +339,7 @@ fn write_summary(
     replicated: &Replicated,
     out: &std::path::Path,
 ) -> Result<()> {
-    let Budget {
-        generations,
-        steps,
-        exploit_steps,
-    } = *budget;
+    let (generations, steps, exploit_steps) = budget.parts();
     let Physics {
         dwm_curve,
         steady_curve,
@@ -432,11 +429,7 @@ fn write_manifest(
     t_start: Instant,
     out: &std::path::Path,
 ) -> Result<()> {
-    let Budget {
-        generations,
-        steps,
-        exploit_steps,
-    } = *budget;
+    let (generations, steps, exploit_steps) = budget.parts();
     let Replicated {
         timings,
         seeds,
@@ -494,17 +487,9 @@ fn write_summary_over_seeds(
 ) -> Result<()> {
     use eval::summary::{series_over_seeds, style};
     use figures::summary::draw_summary_intervals;
-    const PANELS: [&str; 6] = [
-        "p_vs_a",
-        "p_clean",
-        "p_procedural",
-        "pywake_vs_a",
-        "p_mean_over_adversaries",
-        "all_p_vs_a",
-    ];
     let mut csv = CsvTable::new();
     csv.fields(["method", "generation", "seeds"]);
-    for p in PANELS {
+    for p in eval::summary::PANEL_COLUMNS {
         csv.fields([
             format!("{p}_mean"),
             format!("{p}_ci_lo"),
