@@ -2,8 +2,9 @@
 //! `env_step_us`, and vectorised throughput). All on the paper's 2-turbine farm with procedural
 //! noise and the paper's inflow ranges, seed 0; timings are medians of batches.
 
+use crate::config::EnvConfig;
 use crate::error_models::Procedural;
-use crate::farm_env::{EnvConfig, FarmEnv};
+use crate::farm_env::FarmEnv;
 use crate::vec_env::VecEnv;
 use physics::dwm::bench::median;
 use physics::{Layout, Turbine};
@@ -71,7 +72,7 @@ pub fn env_step_us(batches: usize, steps_per_batch: usize) -> f64 {
 /// `(step, step_into)`. `step` builds the step information (what the gauntlet and Python read);
 /// `step_into` writes the observation into a buffer and builds none (what learners call).
 pub fn env_step_paths_us(batches: usize, steps_per_batch: usize) -> (f64, f64) {
-    use crate::farm_env::Environment;
+    use crate::environment::Environment;
     let mut full = paper_env(batches * steps_per_batch + 1);
     let mut lean = paper_env(batches * steps_per_batch + 1);
     full.reset(Some(0)).expect("reset");

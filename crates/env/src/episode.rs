@@ -1,8 +1,8 @@
 //! Running whole episodes and scoring them (docs/decisions.md#evaluation): the five standard
 //! inflows, and the power gain G = mean(P_agent)/mean(P_base) − 1 over an episode's steps.
 
+use crate::environment::{EnvError, Environment, StepInfo};
 use crate::experts::Expert;
-use crate::farm_env::{EnvError, Environment, StepInfo};
 use crate::policy::Policy;
 
 /// The five standard evaluation inflows (ws m/s, wd °), docs/decisions.md#evaluation.

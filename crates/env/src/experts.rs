@@ -7,7 +7,7 @@
 //! (relative to the true wind direction — the actuator knows where it points) and Δγ_max the
 //! yaw change of a full action (2° per agent step).
 
-use crate::farm_env::StepInfo;
+use crate::environment::StepInfo;
 use crate::observation::Signal;
 use physics::steady::{Inflow, SerialRefine, SteadyFarm, SteadyWakeModel};
 use physics::{Layout, Turbine};

@@ -20,286 +20,21 @@
 //!
 //! Step `k` of an episode is the state after `k` actions (step 0: right after reset), as in
 //! the reference CSVs and `windarena simulate --csv` (docs/decisions.md#simulate-csv-columns).
+//!
+//! (About 680 lines with its unit tests, over the usual 600: reset, warm-up sensing, the step,
+//! snapshot replay and the two-player game's sensing hooks are one state machine over the same
+//! fields, whose invariants are easier to check in one file. Its configuration is in
+//! [`crate::config`], the contract it implements in [`crate::environment`].)
 
-use crate::config::ConfigError;
-use crate::error_models::{EnvRng, ErrorConfig, ErrorModel, ErrorStart};
-use crate::observation::{observation_len, History, ObservationScale, Reading, Signal};
+use crate::config::{ConfigError, EnvConfig};
+use crate::environment::{EnvError, Environment, StepInfo, StepResult, Transition};
+use crate::error_models::{EnvRng, ErrorModel, ErrorStart};
+use crate::observation::{observation_len, History, Reading, Signal};
 use crate::snapshot::{EnvSnapshot, RngState};
-use crate::twin::{TwinConfig, TwinError, TwinFarm, TwinStep};
-use physics::dwm::{DwmError, TurbineState};
+use crate::twin::{TwinError, TwinFarm, TwinStep};
+use physics::dwm::DwmError;
 use physics::{Layout, Turbine};
 use rand::{Rng, SeedableRng};
-use serde::{Deserialize, Serialize};
-
-/// Inflow of each episode: a uniform draw from each range, or a fixed value when lo = hi.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct InflowConfig {
-    /// Free-stream wind speed range [lo, hi] (m/s); paper [6, 7].
-    pub ws: [f64; 2],
-    /// Wind direction range [lo, hi] (deg, meteorological); paper [267, 273].
-    pub wd: [f64; 2],
-}
-
-impl Default for InflowConfig {
-    fn default() -> Self {
-        Self {
-            ws: [6.0, 7.0],
-            wd: [267.0, 273.0],
-        }
-    }
-}
-
-impl InflowConfig {
-    /// A fixed inflow (every episode the same).
-    pub fn fixed(ws: f64, wd: f64) -> Self {
-        Self {
-            ws: [ws, ws],
-            wd: [wd, wd],
-        }
-    }
-}
-
-/// Configuration of a [`FarmEnv`]; the defaults are the paper's
-/// (docs/decisions.md#the-defaults-the-paper-as-intended). TOML-friendly: every table and key is
-/// optional and unknown keys are rejected.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EnvConfig {
-    /// DWM step, agent step, spin-up and warm-up, reward window.
-    pub twin: TwinConfig,
-    /// Inflow ranges.
-    pub inflow: InflowConfig,
-    /// Agent steps per episode before truncation (docs/decisions.md#episode-length: 200).
-    pub episode_steps: usize,
-    /// Previous agent steps observed per signal, besides the current one
-    /// (docs/decisions.md#observation: 10).
-    pub history: usize,
-    /// Observation scaling ranges.
-    pub scale: ObservationScale,
-    /// Sensor error bounds (paper Table 1), used by the procedural and adversarial models.
-    pub errors: ErrorConfig,
-    /// Proprioception: append to the observation where each turbine's own actuator points (its
-    /// yaw misalignment at the end of the step, what the controller's own commands made it),
-    /// one value per turbine scaled like the yaw signal. No sensor error touches it: a
-    /// controller remembers what it ordered. Off in the paper.
-    pub proprioception: bool,
-    /// Sense once: the sensed part of the observation is the one of step 0 (the reading the
-    /// protagonist first acts on) for the whole episode; later readings are still taken, sensed
-    /// and reported in the step information, but the controller never sees them. With the
-    /// errors starting at zero an adversary has then moved them by at most one step's change
-    /// (docs/results.md#what-the-game-allows); with proprioception the controller still knows
-    /// where it has turned. Off in the paper.
-    #[serde(default)]
-    pub sense_once: bool,
-    /// Seed of the environment's random streams until a `reset(Some(seed))`.
-    pub seed: u64,
-}
-
-impl Default for EnvConfig {
-    fn default() -> Self {
-        Self {
-            twin: TwinConfig::default(),
-            inflow: InflowConfig::default(),
-            episode_steps: 200,
-            history: 10,
-            scale: ObservationScale::default(),
-            errors: ErrorConfig::default(),
-            proprioception: false,
-            sense_once: false,
-            seed: 0,
-        }
-    }
-}
-
-impl EnvConfig {
-    /// The observation's length for `n_turbines`: the sensed history (4 signals × (history + 1)
-    /// per turbine), plus one own-yaw value per turbine with proprioception.
-    pub fn observation_len(&self, n_turbines: usize) -> usize {
-        observation_len(n_turbines, self.history) + if self.proprioception { n_turbines } else { 0 }
-    }
-
-    /// Check every setting that does not need the farm, naming the key of the first bad one.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        for (key, [lo, hi], min) in [
-            ("inflow.ws", self.inflow.ws, 0.0),
-            ("inflow.wd", self.inflow.wd, f64::NEG_INFINITY),
-        ] {
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= min) {
-                return Err(ConfigError::new(
-                    key,
-                    format!("must be a finite range [lo, hi] with lo ≤ hi (lo ≥ {min}), got [{lo}, {hi}]"),
-                ));
-            }
-        }
-        if self.episode_steps == 0 {
-            return Err(ConfigError::new(
-                "episode_steps",
-                "must be at least 1 agent step",
-            ));
-        }
-        if self.history == 0 {
-            return Err(ConfigError::new(
-                "history",
-                "must be at least 1 previous step",
-            ));
-        }
-        let need = (self.history + 1).max(self.twin.reward_window);
-        if self.twin.warm_up_steps < need {
-            return Err(ConfigError::new(
-                "twin.warm_up_steps",
-                format!(
-                    "must fill the {} history slots and the {}-step reward window: at least {need}, got {}",
-                    self.history + 1,
-                    self.twin.reward_window,
-                    self.twin.warm_up_steps
-                ),
-            ));
-        }
-        self.scale.validate("scale.")?;
-        self.errors.validate()
-    }
-}
-
-/// Why a call to the environment was refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum EnvError {
-    /// `step` before the first `reset`.
-    #[error("step called before reset")]
-    NotReset,
-    /// `step` after the episode was truncated: call `reset`.
-    #[error("step called after the episode ended (truncated after {steps} steps): call reset")]
-    EpisodeOver {
-        /// Length of the finished episode.
-        steps: usize,
-    },
-    /// An action of the wrong length.
-    #[error("{who} action has {got} entries, expected {expected}")]
-    ActionLength {
-        /// Whose action (`protagonist`, `adversary`).
-        who: &'static str,
-        /// Required length.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
-    /// An action with a NaN or infinite entry.
-    #[error("{who} action has a non-finite entry at {index}")]
-    NonFiniteAction {
-        /// Whose action.
-        who: &'static str,
-        /// Index of the first bad entry.
-        index: usize,
-    },
-    /// The drawn inflow could not be simulated.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// A move out of turn in the sequential two-player game.
-    #[error("out of turn: {0}")]
-    OutOfTurn(&'static str),
-    /// A snapshot does not fit this environment.
-    #[error("cannot restore the snapshot: {0}")]
-    Snapshot(String),
-}
-
-/// Everything one step (or reset) produced besides the observation and the reward.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepInfo {
-    /// Agent steps taken in this episode (0 right after reset).
-    pub step: usize,
-    /// Simulated time of both farms (s).
-    pub time_s: f64,
-    /// This episode's free-stream wind speed (m/s).
-    pub ws: f64,
-    /// This episode's wind direction (deg).
-    pub wd: f64,
-    /// True readings per turbine: the agent-step means `[ws, wd, yaw, power]`.
-    pub truth: Vec<Reading>,
-    /// Sensed readings per turbine (truth + errors, wd wrapped into [0, 360)).
-    pub sensed: Vec<Reading>,
-    /// Sensor errors of this reading per turbine, sensed − truth (yaw includes −ε_θ).
-    pub errors: Vec<Reading>,
-    /// True state of each turbine at the last DWM sub-step (yaw, power, …).
-    pub last: Vec<TurbineState>,
-    /// Baseline power of each turbine, agent-step mean (W).
-    pub base_power: Vec<f64>,
-    /// Baseline power of each turbine at the last DWM sub-step (W).
-    pub base_power_last: Vec<f64>,
-    /// Controlled farm power, agent-step mean (W).
-    pub farm_power: f64,
-    /// Baseline farm power, agent-step mean (W).
-    pub base_farm_power: f64,
-    /// The reward of this step (0 at reset, when both windows hold the same warm-up).
-    pub reward: f64,
-    /// The clean (true) observation of this step, what an adversary sees.
-    pub clean_obs: Vec<f32>,
-    /// Name of the error model of this episode.
-    pub error_model: String,
-}
-
-/// What [`Environment::step_into`] returns: the step's reward and flags, without the
-/// observation (written into the caller's buffer) or the information.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Transition {
-    /// As [`StepResult::reward`].
-    pub reward: f64,
-    /// As [`StepResult::terminated`].
-    pub terminated: bool,
-    /// As [`StepResult::truncated`].
-    pub truncated: bool,
-}
-
-/// What [`FarmEnv::step`] returns (Gymnasium's 5-tuple).
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepResult {
-    /// The observation after the step (sensed, scaled, clipped).
-    pub obs: Vec<f32>,
-    /// r = mean(P_farm)/mean(P_baseline) − 1 over the reward window.
-    pub reward: f64,
-    /// Always false: the farm has no terminal state.
-    pub terminated: bool,
-    /// The episode reached its length.
-    pub truncated: bool,
-    /// Details.
-    pub info: StepInfo,
-}
-
-/// Gymnasium's reset/step contract, for [`FarmEnv`] and the one-player views of the
-/// two-player game; what [`crate::VecEnv`] runs.
-pub trait Environment: Send {
-    /// Length of every observation.
-    fn observation_len(&self) -> usize;
-    /// Length of every action; each entry in [−1, 1] (clipped).
-    fn action_len(&self) -> usize;
-    /// Start an episode; `Some(seed)` reseeds every random stream, `None` continues them.
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError>;
-    /// Advance one agent step.
-    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError>;
-    /// [`Environment::reset`] writing the first observation into `obs` and building no step
-    /// information (what a learner calls).
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
-        let (o, _) = self.reset(seed)?;
-        obs.copy_from_slice(&o);
-        Ok(())
-    }
-    /// [`Environment::step`] writing the observation into `obs` and returning only the reward
-    /// and the flags: the step information (a dozen vectors) is built only by `step`, so a
-    /// learner that never reads it does not pay for it.
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
-        let r = self.step(action)?;
-        obs.copy_from_slice(&r.obs);
-        Ok(Transition {
-            reward: r.reward,
-            terminated: r.terminated,
-            truncated: r.truncated,
-        })
-    }
-    /// Everything needed to put the environment back exactly where it is (see
-    /// [`crate::snapshot`]).
-    fn snapshot(&self) -> EnvSnapshot;
-    /// Put the environment where `snapshot` was taken (replaying the running episode).
-    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError>;
-}
 
 /// Where the environment is within an agent step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -836,7 +571,9 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::InflowConfig;
     use crate::error_models::{Clean, Procedural};
+    use crate::twin::TwinConfig;
 
     fn env(config: EnvConfig) -> FarmEnv<Clean> {
         FarmEnv::new(Turbine::v80(), Layout::paper(80.0), config, Clean::new()).unwrap()

@@ -30,6 +30,7 @@
 pub mod attacks;
 pub mod bench;
 pub mod config;
+pub mod environment;
 pub mod episode;
 pub mod error_models;
 pub mod experts;
@@ -43,16 +44,15 @@ pub mod two_player;
 pub mod vec_env;
 
 pub use attacks::{AttackKind, ScriptedAttack};
-pub use config::ConfigError;
+pub use config::{ConfigError, EnvConfig, InflowConfig};
+pub use environment::{EnvError, Environment, StepInfo, StepResult, Transition};
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{
     Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, PolicyAdversary, Procedural,
     SignalError, Zoo,
 };
 pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
-pub use farm_env::{
-    EnvConfig, EnvError, Environment, FarmEnv, InflowConfig, StepInfo, StepResult, Transition,
-};
+pub use farm_env::FarmEnv;
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
     N_SIGNALS,

@@ -24,10 +24,10 @@
 //! observation is clean (no adversary move before step 0).
 
 use crate::config::ConfigError;
+use crate::config::EnvConfig;
+use crate::environment::{EnvError, Environment, StepInfo, StepResult, Transition};
 use crate::error_models::{Adversarial, ErrorModel, PolicyAdversary, Zoo};
-use crate::farm_env::{
-    EnvConfig, EnvError, Environment, FarmEnv, StepInfo, StepResult, Transition,
-};
+use crate::farm_env::FarmEnv;
 use crate::policy::Policy;
 use crate::snapshot::EnvSnapshot;
 use physics::{Layout, Turbine};

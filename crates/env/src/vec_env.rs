@@ -3,7 +3,7 @@
 //! is reset at once and its final observation handed back for bootstrapping (Gymnasium's
 //! autoreset with `final_observation`, SB3's `terminal_observation`).
 
-use crate::farm_env::{EnvError, Environment, StepInfo};
+use crate::environment::{EnvError, Environment, StepInfo};
 use crate::snapshot::EnvSnapshot;
 use rayon::prelude::*;
 

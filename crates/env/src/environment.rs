@@ -1,0 +1,148 @@
+//! The environment contract: the trait every environment of the game implements
+//! ([`Environment`]), what one step returns ([`StepResult`], and [`Transition`] on the
+//! learner's path), the step's information ([`StepInfo`]) and the errors ([`EnvError`]).
+
+use crate::config::ConfigError;
+use crate::observation::Reading;
+use crate::snapshot::EnvSnapshot;
+use physics::dwm::TurbineState;
+
+/// Why a call to the environment was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EnvError {
+    /// `step` before the first `reset`.
+    #[error("step called before reset")]
+    NotReset,
+    /// `step` after the episode was truncated: call `reset`.
+    #[error("step called after the episode ended (truncated after {steps} steps): call reset")]
+    EpisodeOver {
+        /// Length of the finished episode.
+        steps: usize,
+    },
+    /// An action of the wrong length.
+    #[error("{who} action has {got} entries, expected {expected}")]
+    ActionLength {
+        /// Whose action (`protagonist`, `adversary`).
+        who: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// An action with a NaN or infinite entry.
+    #[error("{who} action has a non-finite entry at {index}")]
+    NonFiniteAction {
+        /// Whose action.
+        who: &'static str,
+        /// Index of the first bad entry.
+        index: usize,
+    },
+    /// The drawn inflow could not be simulated.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A move out of turn in the sequential two-player game.
+    #[error("out of turn: {0}")]
+    OutOfTurn(&'static str),
+    /// A snapshot does not fit this environment.
+    #[error("cannot restore the snapshot: {0}")]
+    Snapshot(String),
+}
+
+/// Everything one step (or reset) produced besides the observation and the reward.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepInfo {
+    /// Agent steps taken in this episode (0 right after reset).
+    pub step: usize,
+    /// Simulated time of both farms (s).
+    pub time_s: f64,
+    /// This episode's free-stream wind speed (m/s).
+    pub ws: f64,
+    /// This episode's wind direction (deg).
+    pub wd: f64,
+    /// True readings per turbine: the agent-step means `[ws, wd, yaw, power]`.
+    pub truth: Vec<Reading>,
+    /// Sensed readings per turbine (truth + errors, wd wrapped into [0, 360)).
+    pub sensed: Vec<Reading>,
+    /// Sensor errors of this reading per turbine, sensed − truth (yaw includes −ε_θ).
+    pub errors: Vec<Reading>,
+    /// True state of each turbine at the last DWM sub-step (yaw, power, …).
+    pub last: Vec<TurbineState>,
+    /// Baseline power of each turbine, agent-step mean (W).
+    pub base_power: Vec<f64>,
+    /// Baseline power of each turbine at the last DWM sub-step (W).
+    pub base_power_last: Vec<f64>,
+    /// Controlled farm power, agent-step mean (W).
+    pub farm_power: f64,
+    /// Baseline farm power, agent-step mean (W).
+    pub base_farm_power: f64,
+    /// The reward of this step (0 at reset, when both windows hold the same warm-up).
+    pub reward: f64,
+    /// The clean (true) observation of this step, what an adversary sees.
+    pub clean_obs: Vec<f32>,
+    /// Name of the error model of this episode.
+    pub error_model: String,
+}
+
+/// What [`Environment::step_into`] returns: the step's reward and flags, without the
+/// observation (written into the caller's buffer) or the information.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition {
+    /// As [`StepResult::reward`].
+    pub reward: f64,
+    /// As [`StepResult::terminated`].
+    pub terminated: bool,
+    /// As [`StepResult::truncated`].
+    pub truncated: bool,
+}
+
+/// What [`FarmEnv::step`](crate::FarmEnv::step) returns (Gymnasium's 5-tuple).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepResult {
+    /// The observation after the step (sensed, scaled, clipped).
+    pub obs: Vec<f32>,
+    /// r = mean(P_farm)/mean(P_baseline) − 1 over the reward window.
+    pub reward: f64,
+    /// Always false: the farm has no terminal state.
+    pub terminated: bool,
+    /// The episode reached its length.
+    pub truncated: bool,
+    /// Details.
+    pub info: StepInfo,
+}
+
+/// Gymnasium's reset/step contract, for [`FarmEnv`](crate::FarmEnv) and the one-player views of the
+/// two-player game; what [`crate::VecEnv`] runs.
+pub trait Environment: Send {
+    /// Length of every observation.
+    fn observation_len(&self) -> usize;
+    /// Length of every action; each entry in [−1, 1] (clipped).
+    fn action_len(&self) -> usize;
+    /// Start an episode; `Some(seed)` reseeds every random stream, `None` continues them.
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError>;
+    /// Advance one agent step.
+    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError>;
+    /// [`Environment::reset`] writing the first observation into `obs` and building no step
+    /// information (what a learner calls).
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        let (o, _) = self.reset(seed)?;
+        obs.copy_from_slice(&o);
+        Ok(())
+    }
+    /// [`Environment::step`] writing the observation into `obs` and returning only the reward
+    /// and the flags: the step information (a dozen vectors) is built only by `step`, so a
+    /// learner that never reads it does not pay for it.
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
+        let r = self.step(action)?;
+        obs.copy_from_slice(&r.obs);
+        Ok(Transition {
+            reward: r.reward,
+            terminated: r.terminated,
+            truncated: r.truncated,
+        })
+    }
+    /// Everything needed to put the environment back exactly where it is (see
+    /// [`crate::snapshot`]).
+    fn snapshot(&self) -> EnvSnapshot;
+    /// Put the environment where `snapshot` was taken (replaying the running episode).
+    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError>;
+}
