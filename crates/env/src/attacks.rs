@@ -17,7 +17,8 @@
 //! observation, [`ErrorModel::observe`]), so it obeys the threat model's start of the errors
 //! exactly as a trained adversary does.
 
-use crate::error_models::{Adversarial, EnvRng, ErrorConfig, ErrorModel};
+use crate::adversary::Adversarial;
+use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
 use crate::observation::{Reading, Signal, N_SIGNALS};
 use crate::ConfigError;
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};

@@ -27,6 +27,7 @@
 //! assert!(env.step(&action).is_err()); // the episode is over: reset first
 //! ```
 
+pub mod adversary;
 pub mod attacks;
 pub mod bench;
 pub mod config;
@@ -42,14 +43,15 @@ pub mod snapshot;
 pub mod twin;
 pub mod two_player;
 pub mod vec_env;
+pub mod zoo;
 
+pub use adversary::{Adversarial, PolicyAdversary};
 pub use attacks::{AttackKind, ScriptedAttack};
 pub use config::{ConfigError, EnvConfig, InflowConfig};
 pub use environment::{EnvError, Environment, StepInfo, StepResult, Transition};
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{
-    Adversarial, Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, PolicyAdversary, Procedural,
-    SignalError, Zoo,
+    Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, Procedural, SignalError,
 };
 pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
 pub use farm_env::FarmEnv;
@@ -66,3 +68,4 @@ pub use two_player::{
     TwoPlayerStep,
 };
 pub use vec_env::{step_with_reset, VecEnv, VecStep};
+pub use zoo::Zoo;

@@ -23,13 +23,15 @@
 //! docs/decisions.md#d12-self-play-budget-and-semantics), inherent to simultaneous moves. Its reset
 //! observation is clean (no adversary move before step 0).
 
+use crate::adversary::{Adversarial, PolicyAdversary};
 use crate::config::ConfigError;
 use crate::config::EnvConfig;
 use crate::environment::{EnvError, Environment, StepInfo, StepResult, Transition};
-use crate::error_models::{Adversarial, ErrorModel, PolicyAdversary, Zoo};
+use crate::error_models::ErrorModel;
 use crate::farm_env::FarmEnv;
 use crate::policy::Policy;
 use crate::snapshot::EnvSnapshot;
+use crate::zoo::Zoo;
 use physics::{Layout, Turbine};
 
 /// What one two-player step produced.
