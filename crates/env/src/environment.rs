@@ -117,27 +117,31 @@ pub trait Environment: Send {
     fn observation_len(&self) -> usize;
     /// Length of every action; each entry in [−1, 1] (clipped).
     fn action_len(&self) -> usize;
-    /// Start an episode; `Some(seed)` reseeds every random stream, `None` continues them.
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError>;
-    /// Advance one agent step.
-    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError>;
-    /// [`Environment::reset`] writing the first observation into `obs` and building no step
-    /// information (what a learner calls).
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
-        let (o, _) = self.reset(seed)?;
-        obs.copy_from_slice(&o);
-        Ok(())
+    /// Start an episode, writing the first observation into `obs`; `Some(seed)` reseeds every
+    /// random stream, `None` continues them. Builds no step information (what a learner calls).
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError>;
+    /// Advance one agent step, writing the observation into `obs` and returning only the reward
+    /// and the flags: the step information (a dozen vectors) is built only when asked for
+    /// ([`Environment::step`], [`Environment::step_info`]), so a learner does not pay for it.
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError>;
+    /// The information of the latest step (its sensed readings, truth, powers, reward).
+    fn step_info(&self) -> StepInfo;
+    /// [`Environment::reset_into`] with the observation and the step information returned.
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
+        let mut obs = vec![0.0; self.observation_len()];
+        self.reset_into(seed, &mut obs)?;
+        Ok((obs, self.step_info()))
     }
-    /// [`Environment::step`] writing the observation into `obs` and returning only the reward
-    /// and the flags: the step information (a dozen vectors) is built only by `step`, so a
-    /// learner that never reads it does not pay for it.
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
-        let r = self.step(action)?;
-        obs.copy_from_slice(&r.obs);
-        Ok(Transition {
-            reward: r.reward,
-            terminated: r.terminated,
-            truncated: r.truncated,
+    /// [`Environment::step_into`] with the observation and the step information returned.
+    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
+        let mut obs = vec![0.0; self.observation_len()];
+        let t = self.step_into(action, &mut obs)?;
+        Ok(StepResult {
+            obs,
+            reward: t.reward,
+            terminated: t.terminated,
+            truncated: t.truncated,
+            info: self.step_info(),
         })
     }
     /// Everything needed to put the environment back exactly where it is (see

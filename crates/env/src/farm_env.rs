@@ -217,13 +217,7 @@ impl<M: ErrorModel> FarmEnv<M> {
 
     /// Start an episode (see the module docs); `Some(seed)` reseeds every stream first.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
-        self.reset_unsensed(seed)?;
-        // With the persistent attacker every warm-up reading is sensed here in turn, the
-        // error model seeing each first (a frozen adversary moves on it).
-        while self.is_pending() {
-            self.sense_pending();
-        }
-        Ok((self.obs.clone(), self.current_info()))
+        Environment::reset(self, seed)
     }
 
     /// Whether the pending reading is a warm-up reading before step 0's (only with the
@@ -264,15 +258,7 @@ impl<M: ErrorModel> FarmEnv<M> {
     /// One agent step with the protagonist's `action` (one entry per turbine, clipped to
     /// [−1, 1]): yaw change 2a° per turbine; the new reading is taken and sensed.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
-        let reward = self.advance(action)?;
-        self.sense_pending();
-        Ok(StepResult {
-            obs: self.obs.clone(),
-            reward,
-            terminated: false,
-            truncated: self.is_over(),
-            info: self.current_info(),
-        })
+        Environment::step(self, action)
     }
 
     /// The snapshot of this environment (protagonist actions only).
@@ -531,14 +517,10 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
     fn action_len(&self) -> usize {
         self.n_turbines()
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
-        FarmEnv::reset(self, seed)
-    }
-    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
-        FarmEnv::step(self, action)
-    }
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         self.reset_unsensed(seed)?;
+        // With the persistent attacker every warm-up reading is sensed here in turn, the
+        // error model seeing each first (a frozen adversary moves on it).
         while self.is_pending() {
             self.sense_pending();
         }
@@ -554,6 +536,9 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
             terminated: false,
             truncated: self.is_over(),
         })
+    }
+    fn step_info(&self) -> StepInfo {
+        self.current_info()
     }
     fn snapshot(&self) -> EnvSnapshot {
         FarmEnv::snapshot(self)

@@ -26,7 +26,7 @@
 use crate::adversary::{Adversarial, PolicyAdversary};
 use crate::config::ConfigError;
 use crate::config::EnvConfig;
-use crate::environment::{EnvError, Environment, StepInfo, StepResult, Transition};
+use crate::environment::{EnvError, Environment, StepInfo, Transition};
 use crate::error_models::ErrorModel;
 use crate::farm_env::FarmEnv;
 use crate::policy::Policy;
@@ -114,28 +114,20 @@ impl TwoPlayerFarmEnv {
     /// Simultaneous form: start an episode; returns [protagonist (sensed), adversary (clean)]
     /// observations, equal because the errors start at zero.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<([Vec<f32>; 2], StepInfo), EnvError> {
-        if self.env.config().errors.start == crate::ErrorStart::Adversary {
-            return Err(EnvError::Config(ConfigError::new(
-                "errors.start",
-                "`adversary` (the persistent attacker) needs the adversary's warm-up moves, which the simultaneous game (Self-Play) has no turn for; use the sequential game (reset_sequential, sense, advance) or `zero`",
-            )));
-        }
-        self.env.reset_unsensed(seed)?;
-        self.log.clear();
-        self.move_errors(&vec![0.0; self.adversary_action_len()]);
-        self.env.sense_pending();
-        let info = self.env.current_info();
-        Ok((
-            [self.env.observation().to_vec(), info.clean_obs.clone()],
-            info,
-        ))
+        let n = self.observation_len();
+        let (mut p, mut a) = (vec![0.0; n], vec![0.0; n]);
+        self.reset_into(seed, [&mut p, &mut a])?;
+        Ok(([p, a], self.env.current_info()))
     }
 
     /// [`TwoPlayerFarmEnv::reset`] writing the two observations into `obs` and building no
     /// step information (what the Self-Play learner calls).
     pub fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), EnvError> {
         if self.env.config().errors.start == crate::ErrorStart::Adversary {
-            return self.reset(seed).map(|_| ());
+            return Err(EnvError::Config(ConfigError::new(
+                "errors.start",
+                "`adversary` (the persistent attacker) needs the adversary's warm-up moves, which the simultaneous game (Self-Play) has no turn for; use the sequential game (reset_sequential, sense, advance) or `zero`",
+            )));
         }
         self.env.reset_unsensed(seed)?;
         self.log.clear();
@@ -172,19 +164,16 @@ impl TwoPlayerFarmEnv {
         protagonist: &[f32],
         adversary: &[f32],
     ) -> Result<TwoPlayerStep, EnvError> {
-        self.env.check_action(protagonist, "protagonist")?;
-        self.check_adversary(adversary)?;
-        let reward = self.env.advance_checked(protagonist);
-        self.move_errors(adversary);
-        self.env.sense_pending();
-        let info = self.env.current_info();
+        let n = self.observation_len();
+        let (mut p, mut a) = (vec![0.0; n], vec![0.0; n]);
+        let (rewards, truncated) = self.step_into(protagonist, adversary, [&mut p, &mut a])?;
         Ok(TwoPlayerStep {
-            protagonist_obs: self.env.observation().to_vec(),
-            adversary_obs: info.clean_obs.clone(),
-            rewards: [reward, -reward],
+            protagonist_obs: p,
+            adversary_obs: a,
+            rewards,
             terminated: false,
-            truncated: self.env.is_over(),
-            info,
+            truncated,
+            info: self.env.current_info(),
         })
     }
 
@@ -194,9 +183,15 @@ impl TwoPlayerFarmEnv {
     /// adversary senses every warm-up reading in turn ([`TwoPlayerFarmEnv::in_warm_up`]) before
     /// step 0's.
     pub fn reset_sequential(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
+        self.start_sequential(seed)?;
+        Ok(self.env.clean_observation().to_vec())
+    }
+
+    /// [`TwoPlayerFarmEnv::reset_sequential`] without returning the observation.
+    pub(crate) fn start_sequential(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.env.reset_unsensed(seed)?;
         self.log.clear();
-        Ok(self.env.clean_observation().to_vec())
+        Ok(())
     }
 
     /// Sequential form, the adversary's move: change the error state and sense the pending
@@ -316,17 +311,14 @@ impl<P: Policy> Environment for AgainstAdversary<P> {
     fn action_len(&self) -> usize {
         self.env.action_len()
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
-        self.env.reset(seed)
-    }
-    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
-        self.env.step(action)
-    }
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         self.env.reset_into(seed, obs)
     }
     fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
         self.env.step_into(action, obs)
+    }
+    fn step_info(&self) -> StepInfo {
+        self.env.current_info()
     }
     fn snapshot(&self) -> EnvSnapshot {
         self.env.snapshot()
@@ -391,44 +383,8 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
     fn action_len(&self) -> usize {
         self.game.adversary_action_len()
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
-        let clean = self.game.reset_sequential(seed)?;
-        Ok((clean, self.game.env.current_info()))
-    }
-    fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
-        if self.game.env.is_over() {
-            return Err(EnvError::EpisodeOver {
-                steps: self.game.env.episode_step(),
-            });
-        }
-        let (sensed, info) = self.game.sense(action)?;
-        if self.game.env.is_pending() {
-            // The persistent attacker's move on a warm-up reading: the farm is not yet
-            // controlled, so there is no reward; the next reading is its input.
-            return Ok(StepResult {
-                obs: self.game.env.clean_observation().to_vec(),
-                reward: 0.0,
-                terminated: false,
-                truncated: false,
-                info,
-            });
-        }
-        match &mut self.protagonist {
-            FrozenProtagonist::Policy(p) => p.act(&sensed, &mut self.action),
-            FrozenProtagonist::Expert(e) => e.act(&info, &mut self.action),
-        }
-        let (clean, reward, truncated) = self.game.advance(&self.action)?;
-        Ok(StepResult {
-            obs: clean,
-            reward: -reward,
-            terminated: false,
-            truncated,
-            info: self.game.env.current_info(),
-        })
-    }
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
-        self.game.env.reset_unsensed(seed)?;
-        self.game.log.clear();
+        self.game.start_sequential(seed)?;
         obs.copy_from_slice(self.game.env.clean_observation());
         Ok(())
     }
@@ -440,7 +396,8 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
         }
         self.game.sense_only(action)?;
         if self.game.env.is_pending() {
-            // A warm-up reading (see `step`): no reward, the next reading is the input.
+            // The persistent attacker's move on a warm-up reading: the farm is not yet
+            // controlled, so there is no reward; the next reading is its input.
             obs.copy_from_slice(self.game.env.clean_observation());
             return Ok(Transition {
                 reward: 0.0,
@@ -459,6 +416,9 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
             terminated: false,
             truncated: self.game.env.is_over(),
         })
+    }
+    fn step_info(&self) -> StepInfo {
+        self.game.env.current_info()
     }
     fn snapshot(&self) -> EnvSnapshot {
         self.game.snapshot()
