@@ -213,18 +213,9 @@ pub struct TrainArgs {
     /// (gauntlet, compare, exploit, report) uses it.
     #[arg(long)]
     pub turbine: Option<PathBuf>,
-    /// The threat model: when an adversary's errors start. Recorded in the manifest; the
-    /// run's gauntlet, comparison and best responses use it.
-    #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
-    pub errors_start: ErrorsStart,
-    /// Proprioception: the observation also holds where each turbine's own actuator points
-    /// (its yaw, which no sensor error touches). Recorded in the manifest.
-    #[arg(long)]
-    pub proprioception: bool,
-    /// Sense once: the protagonist sees only step 0's sensed readings for the whole episode
-    /// (with --proprioception it still knows where it has turned). Recorded in the manifest.
-    #[arg(long)]
-    pub sense_once: bool,
+    /// The threat model and the protagonist's observation.
+    #[command(flatten)]
+    pub game: GameArgs,
     /// Run directory (models, manifest). An existing one is resumed, with the same settings
     /// only (`--generations` may grow, which extends the run).
     #[arg(long)]
@@ -331,15 +322,35 @@ pub struct PaperArgs {
     /// `arms-race,ssp,self-play`).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = eval::Method::ALL)]
     pub methods: Vec<eval::Method>,
-    /// The threat model of every run: when an adversary's errors start (`adversary`: the
-    /// persistent attacker; Self-Play cannot train in it, so leave it out of `--methods`).
+    /// The threat model and the protagonists' observation, for every run.
+    #[command(flatten)]
+    pub game: GameArgs,
+}
+
+/// The game's settings `train` and `paper` take beside the paper's: the threat model and what
+/// the protagonist observes. All are recorded in the manifest, and the run's gauntlet,
+/// comparison and best responses use them.
+#[derive(Debug, Clone, Args)]
+pub struct GameArgs {
+    /// The threat model: when an adversary's errors start (`adversary`: the persistent
+    /// attacker, already at its bounds when control starts; Self-Play cannot train in it).
     #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
     pub errors_start: ErrorsStart,
-    /// Proprioception for every protagonist: the observation also holds each turbine's own
-    /// actuator yaw (the paper's observation has none).
+    /// Proprioception: the observation also holds where each turbine's own actuator points
+    /// (its yaw, which no sensor error touches; the paper's observation has none).
     #[arg(long)]
     pub proprioception: bool,
-    /// Sense once for every protagonist: it sees only step 0's sensed readings.
+    /// Sense once: the protagonist sees only step 0's sensed readings for the whole episode
+    /// (with --proprioception it still knows where it has turned).
     #[arg(long)]
     pub sense_once: bool,
+}
+
+impl GameArgs {
+    /// Set these in `env`.
+    pub fn apply(&self, env: &mut env::EnvConfig) {
+        env.errors.start = self.errors_start.into();
+        env.proprioception = self.proprioception;
+        env.sense_once = self.sense_once;
+    }
 }

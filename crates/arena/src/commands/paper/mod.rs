@@ -87,7 +87,7 @@ fn check(args: &PaperArgs) -> Result<()> {
     if args.seeds == 0 {
         usage!("--seeds must be at least 1");
     }
-    if args.errors_start == crate::cli::ErrorsStart::Adversary
+    if args.game.errors_start == crate::cli::ErrorsStart::Adversary
         && args.methods.contains(&Method::SelfPlay)
     {
         usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; give --methods without self-play (e.g. arms-race,ssp,nash)");
@@ -266,9 +266,7 @@ fn replicates(
         seed: args.seed,
         ..RunConfig::default()
     };
-    base.env.errors.start = args.errors_start.into();
-    base.env.proprioception = args.proprioception;
-    base.env.sense_once = args.sense_once;
+    args.game.apply(&mut base.env);
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
