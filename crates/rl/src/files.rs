@@ -3,12 +3,16 @@
 use std::hash::Hasher;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, fsync, rename.
-/// A reader (or a crash) sees the old file or the new one, never half of one.
+/// A reader (or a crash) sees the old file or the new one, never half of one. Each call has its
+/// own temporary file, so threads writing the same path at once do not collide.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    static CALLS: AtomicU64 = AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, Ordering::Relaxed);
     let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
+    tmp.push(format!(".tmp{}.{call}", std::process::id()));
     let tmp = PathBuf::from(tmp);
     let written = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -53,6 +57,16 @@ mod tests {
         write_atomic(&p, b"one").unwrap();
         write_atomic(&p, b"two").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        // Threads writing the same file at once: it ends whole, as one of them wrote it.
+        std::thread::scope(|s| {
+            for k in 0..8u8 {
+                let p = &p;
+                s.spawn(move || write_atomic(p, &[k; 4096]).unwrap());
+            }
+        });
+        let last = std::fs::read(&p).unwrap();
+        assert!(last.len() == 4096 && last.iter().all(|&b| b == last[0]));
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
         let missing = dir.join("no-such-dir").join("y");
         assert!(write_atomic(&missing, b"z").is_err());

@@ -324,7 +324,13 @@ mod tests {
         assert_eq!(t.sessions.len(), 2);
         assert_eq!(t.sessions[0], first.sessions[0]);
         assert_eq!(load(&dir), t);
-        assert!(!dir.join("timing.json.tmp").exists());
+        // No temporary file is left beside it.
+        let tmp = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("timing.json."))
+            .count();
+        assert_eq!(tmp, 0);
         std::fs::write(path(&dir), "not json").unwrap();
         assert_eq!(load(&dir), ReplicateTiming::default());
         std::fs::remove_dir_all(&dir).ok();
