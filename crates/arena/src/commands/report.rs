@@ -185,24 +185,24 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
         .map(|k| keys.iter().position(|o| o == k).unwrap_or(0))
         .collect();
     // Every replicate of every distinct target at once (they share the cores).
-    let trained: Vec<(usize, Result<exploit::ExploitResult>)> = std::thread::scope(|s| {
-        let mut handles = vec![];
-        for t in (0..targets.len()).filter(|&t| owner[t] == t) {
-            let (row, dir, target) = &targets[t];
-            eprintln!(
-                "best responses to {} ({} of {}): {replicates}",
-                c.matrix.rows[*row],
-                target.name(),
-                dir.display()
-            );
-            let seed = keys[t].2;
-            for k in 0..replicates {
-                handles.push((
-                    t,
-                    s.spawn(move || exploit::exploit_target(dir, target, steps, seed, k)),
-                ));
-            }
-        }
+    let trained: Vec<(usize, Result<exploit::BestResponses>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..targets.len())
+            .filter(|&t| owner[t] == t)
+            .map(|t| {
+                let (row, dir, target) = &targets[t];
+                eprintln!(
+                    "best responses to {} ({} of {}): {replicates}",
+                    c.matrix.rows[*row],
+                    target.name(),
+                    dir.display()
+                );
+                let seed = keys[t].2;
+                let h = s.spawn(move || {
+                    exploit::best_responses_to(dir, target, steps, seed, replicates)
+                });
+                (t, h)
+            })
+            .collect();
         handles
             .into_iter()
             .map(|(t, h)| {
@@ -213,11 +213,8 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
             })
             .collect()
     });
-    for t in (0..targets.len()).filter(|&t| owner[t] == t) {
-        c.best_responses[targets[t].0] = exploit::BestResponses(vec![]);
-    }
     for (t, r) in trained {
-        c.best_responses[targets[t].0].0.push(r?);
+        c.best_responses[targets[t].0] = r?;
     }
     let mut dirs: Vec<&PathBuf> = vec![];
     for (t, (row, dir, target)) in targets.iter().enumerate() {
