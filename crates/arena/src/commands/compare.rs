@@ -116,7 +116,7 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// ", strongest of N seeds (up to +x %)" for several best responses, "" for one.
+/// ", strongest of N seeds; the weakest +x %" for several best responses, "" for one.
 fn spread(b: &eval::exploit::BestResponses) -> String {
     match b.range() {
         Some((_, hi)) if b.len() > 1 => format!(
