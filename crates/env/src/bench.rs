@@ -5,7 +5,7 @@
 use crate::config::EnvConfig;
 use crate::error_models::Procedural;
 use crate::farm_env::FarmEnv;
-use crate::vec_env::VecEnv;
+use gym::{Env as _, VecEnv};
 use physics::dwm::bench::median;
 use physics::{Layout, Turbine};
 use std::time::Instant;
@@ -110,7 +110,8 @@ pub fn reset_ms(resets: usize) -> f64 {
 }
 
 /// Agent steps per second of `n_envs` paper envs (200-step episodes, auto-reset included)
-/// stepped `steps` times in parallel on the current rayon pool.
+/// stepped `steps` times in parallel on the current rayon pool by the learner's runner
+/// ([`gym::VecEnv`], no step information built).
 pub fn vec_env_steps_per_s(n_envs: usize, steps: usize) -> f64 {
     vec_env_steps_per_s_on(Layout::paper(80.0), n_envs, steps)
 }
@@ -118,12 +119,12 @@ pub fn vec_env_steps_per_s(n_envs: usize, steps: usize) -> f64 {
 /// [`vec_env_steps_per_s`] on any layout (procedural noise, the paper's inflow ranges).
 pub fn vec_env_steps_per_s_on(layout: Layout, n_envs: usize, steps: usize) -> f64 {
     let n = layout.len();
-    let mut v = VecEnv::new((0..n_envs).map(|_| env_on(layout.clone(), 200)).collect());
-    v.reset(0).expect("reset");
+    let envs = (0..n_envs).map(|_| env_on(layout.clone(), 200)).collect();
+    let mut v = VecEnv::new(envs, 0).expect("reset");
     let t0 = Instant::now();
     for k in 0..steps {
         let a: Vec<f32> = (0..n_envs).flat_map(|j| action_n(k + 31 * j, n)).collect();
-        v.step(&a).expect("step");
+        v.step([&a]).expect("step");
     }
     (n_envs * steps) as f64 / t0.elapsed().as_secs_f64()
 }

@@ -83,18 +83,6 @@ pub struct StepInfo {
     pub error_model: String,
 }
 
-/// What [`Environment::step_into`] returns: the step's reward and flags, without the
-/// observation (written into the caller's buffer) or the information.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Transition {
-    /// As [`StepResult::reward`].
-    pub reward: f64,
-    /// As [`StepResult::terminated`].
-    pub terminated: bool,
-    /// As [`StepResult::truncated`].
-    pub truncated: bool,
-}
-
 /// What [`FarmEnv::step`](crate::FarmEnv::step) returns (Gymnasium's 5-tuple).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepResult {
@@ -110,29 +98,25 @@ pub struct StepResult {
     pub info: StepInfo,
 }
 
-/// Gymnasium's reset/step contract, for [`FarmEnv`](crate::FarmEnv) and the one-player views of the
-/// two-player game; what [`crate::VecEnv`] runs.
-pub trait Environment: Send {
+/// The game's environments (FarmEnv and the one-player views of the two-player game) on top
+/// of the learner's contract [`gym::Env`]: its `reset_into`/`step_into` are the lean path a
+/// learner calls, building no step information; [`Environment::reset`] and
+/// [`Environment::step`] add the information (a dozen vectors) for those who ask for it (the
+/// Python `info` dict, `simulate --csv`, the experts). What [`gym::VecEnv`] runs.
+pub trait Environment: gym::Env<Error = EnvError> {
     /// Length of every observation.
     fn observation_len(&self) -> usize;
     /// Length of every action; each entry in [−1, 1] (clipped).
     fn action_len(&self) -> usize;
-    /// Start an episode, writing the first observation into `obs`; `Some(seed)` reseeds every
-    /// random stream, `None` continues them. Builds no step information (what a learner calls).
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError>;
-    /// Advance one agent step, writing the observation into `obs` and returning only the reward
-    /// and the flags: the step information (a dozen vectors) is built only when asked for
-    /// ([`Environment::step`], [`Environment::step_info`]), so a learner does not pay for it.
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError>;
     /// The information of the latest step (its sensed readings, truth, powers, reward).
     fn step_info(&self) -> StepInfo;
-    /// [`Environment::reset_into`] with the observation and the step information returned.
+    /// [`gym::Env::reset_into`] with the observation and the step information returned.
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
         let mut obs = vec![0.0; self.observation_len()];
         self.reset_into(seed, &mut obs)?;
         Ok((obs, self.step_info()))
     }
-    /// [`Environment::step_into`] with the observation and the step information returned.
+    /// [`gym::Env::step_into`] with the observation and the step information returned.
     fn step(&mut self, action: &[f32]) -> Result<StepResult, EnvError> {
         let mut obs = vec![0.0; self.observation_len()];
         let t = self.step_into(action, &mut obs)?;
@@ -150,3 +134,26 @@ pub trait Environment: Send {
     /// Put the environment where `snapshot` was taken (replaying the running episode).
     fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError>;
 }
+
+/// The part of a [`gym::Env`] implementation every [`Environment`] shares: the error type,
+/// the unit boxes of observation and action (every entry in [−1, 1]) and the state as
+/// [`EnvSnapshot`] bytes. Used inside `impl gym::Env for …`.
+macro_rules! gym_env_from_environment {
+    () => {
+        type Error = $crate::environment::EnvError;
+        fn observation_space(&self) -> gym::BoxSpace {
+            gym::BoxSpace::uniform($crate::Environment::observation_len(self), -1.0, 1.0)
+        }
+        fn action_space(&self) -> gym::BoxSpace {
+            gym::BoxSpace::uniform($crate::Environment::action_len(self), -1.0, 1.0)
+        }
+        fn save_state(&self) -> Option<Vec<u8>> {
+            Some($crate::Environment::snapshot(self).to_bytes())
+        }
+        fn load_state(&mut self, state: &[u8]) -> Result<(), String> {
+            let snap = $crate::snapshot::EnvSnapshot::from_bytes(state)?;
+            $crate::Environment::restore(self, &snap).map_err(|e| e.to_string())
+        }
+    };
+}
+pub(crate) use gym_env_from_environment;

@@ -27,7 +27,7 @@
 //! [`crate::config`], the contract it implements in [`crate::environment`].)
 
 use crate::config::{ConfigError, EnvConfig};
-use crate::environment::{EnvError, Environment, StepInfo, StepResult, Transition};
+use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo, StepResult};
 use crate::error_models::{EnvRng, ErrorModel, ErrorStart};
 use crate::observation::{observation_len, History, Reading, Signal};
 use crate::snapshot::{EnvSnapshot, RngState};
@@ -517,26 +517,6 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
     fn action_len(&self) -> usize {
         self.n_turbines()
     }
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
-        self.reset_unsensed(seed)?;
-        // With the persistent attacker every warm-up reading is sensed here in turn, the
-        // error model seeing each first (a frozen adversary moves on it).
-        while self.is_pending() {
-            self.sense_pending();
-        }
-        obs.copy_from_slice(&self.obs);
-        Ok(())
-    }
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
-        let reward = self.advance(action)?;
-        self.sense_pending();
-        obs.copy_from_slice(&self.obs);
-        Ok(Transition {
-            reward,
-            terminated: false,
-            truncated: self.is_over(),
-        })
-    }
     fn step_info(&self) -> StepInfo {
         self.current_info()
     }
@@ -550,6 +530,30 @@ impl<M: ErrorModel> Environment for FarmEnv<M> {
             ));
         }
         self.replay(snapshot, None, |_, _| {})
+    }
+}
+
+impl<M: ErrorModel> gym::Env for FarmEnv<M> {
+    gym_env_from_environment!();
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.reset_unsensed(seed)?;
+        // With the persistent attacker every warm-up reading is sensed here in turn, the
+        // error model seeing each first (a frozen adversary moves on it).
+        while self.is_pending() {
+            self.sense_pending();
+        }
+        obs.copy_from_slice(&self.obs);
+        Ok(())
+    }
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<gym::Step, EnvError> {
+        let reward = self.advance(action)?;
+        self.sense_pending();
+        obs.copy_from_slice(&self.obs);
+        Ok(gym::Step {
+            reward,
+            terminated: false,
+            truncated: self.is_over(),
+        })
     }
 }
 

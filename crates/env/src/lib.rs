@@ -42,13 +42,12 @@ pub mod reward;
 pub mod snapshot;
 pub mod twin;
 pub mod two_player;
-pub mod vec_env;
 pub mod zoo;
 
 pub use adversary::{Adversarial, PolicyAdversary};
 pub use attacks::{AttackKind, ScriptedAttack};
 pub use config::{ConfigError, EnvConfig, InflowConfig};
-pub use environment::{EnvError, Environment, StepInfo, StepResult, Transition};
+pub use environment::{EnvError, Environment, StepInfo, StepResult};
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{
     Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, Procedural, SignalError,
@@ -67,5 +66,4 @@ pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
     TwoPlayerStep,
 };
-pub use vec_env::{step_with_reset, VecEnv, VecStep};
 pub use zoo::Zoo;

@@ -26,7 +26,7 @@
 use crate::adversary::{Adversarial, PolicyAdversary};
 use crate::config::ConfigError;
 use crate::config::EnvConfig;
-use crate::environment::{EnvError, Environment, StepInfo, Transition};
+use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo};
 use crate::error_models::ErrorModel;
 use crate::farm_env::FarmEnv;
 use crate::policy::Policy;
@@ -116,46 +116,8 @@ impl TwoPlayerFarmEnv {
     pub fn reset(&mut self, seed: Option<u64>) -> Result<([Vec<f32>; 2], StepInfo), EnvError> {
         let n = self.observation_len();
         let (mut p, mut a) = (vec![0.0; n], vec![0.0; n]);
-        self.reset_into(seed, [&mut p, &mut a])?;
+        gym::TwoPlayerEnv::reset_into(self, seed, [&mut p, &mut a])?;
         Ok(([p, a], self.env.current_info()))
-    }
-
-    /// [`TwoPlayerFarmEnv::reset`] writing the two observations into `obs` and building no
-    /// step information (what the Self-Play learner calls).
-    pub fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), EnvError> {
-        if self.env.config().errors.start == crate::ErrorStart::Adversary {
-            return Err(EnvError::Config(ConfigError::new(
-                "errors.start",
-                "`adversary` (the persistent attacker) needs the adversary's warm-up moves, which the simultaneous game (Self-Play) has no turn for; use the sequential game (reset_sequential, sense, advance) or `zero`",
-            )));
-        }
-        self.env.reset_unsensed(seed)?;
-        self.log.clear();
-        self.move_errors(&vec![0.0; self.adversary_action_len()]);
-        self.env.sense_pending();
-        let [p, a] = obs;
-        p.copy_from_slice(self.env.observation());
-        a.copy_from_slice(self.env.clean_observation());
-        Ok(())
-    }
-
-    /// [`TwoPlayerFarmEnv::step`] writing the two observations into `obs` and returning the
-    /// rewards and whether the episode is truncated, with no step information built.
-    pub fn step_into(
-        &mut self,
-        protagonist: &[f32],
-        adversary: &[f32],
-        obs: [&mut [f32]; 2],
-    ) -> Result<([f64; 2], bool), EnvError> {
-        self.env.check_action(protagonist, "protagonist")?;
-        self.check_adversary(adversary)?;
-        let reward = self.env.advance_checked(protagonist);
-        self.move_errors(adversary);
-        self.env.sense_pending();
-        let [p, a] = obs;
-        p.copy_from_slice(self.env.observation());
-        a.copy_from_slice(self.env.clean_observation());
-        Ok(([reward, -reward], self.env.is_over()))
     }
 
     /// Simultaneous form: one step with both players' actions (see the module docs).
@@ -166,13 +128,13 @@ impl TwoPlayerFarmEnv {
     ) -> Result<TwoPlayerStep, EnvError> {
         let n = self.observation_len();
         let (mut p, mut a) = (vec![0.0; n], vec![0.0; n]);
-        let (rewards, truncated) = self.step_into(protagonist, adversary, [&mut p, &mut a])?;
+        let s = gym::TwoPlayerEnv::step_into(self, [protagonist, adversary], [&mut p, &mut a])?;
         Ok(TwoPlayerStep {
             protagonist_obs: p,
             adversary_obs: a,
-            rewards,
+            rewards: s.rewards,
             terminated: false,
-            truncated,
+            truncated: s.truncated,
             info: self.env.current_info(),
         })
     }
@@ -284,6 +246,71 @@ pub struct AgainstAdversary<P: Policy> {
     env: FarmEnv<PolicyAdversary<P>>,
 }
 
+/// The simultaneous game as the Self-Play learner sees it: player 0 the protagonist (sensed
+/// observation, yaw actions), player 1 the adversary (clean observation, error changes),
+/// rewards r and −r.
+impl gym::TwoPlayerEnv for TwoPlayerFarmEnv {
+    type Error = EnvError;
+    fn observation_space(&self, _player: usize) -> gym::BoxSpace {
+        gym::BoxSpace::uniform(self.observation_len(), -1.0, 1.0)
+    }
+    fn action_space(&self, player: usize) -> gym::BoxSpace {
+        let n = if player == 0 {
+            self.protagonist_action_len()
+        } else {
+            self.adversary_action_len()
+        };
+        gym::BoxSpace::uniform(n, -1.0, 1.0)
+    }
+    /// [`TwoPlayerFarmEnv::reset`] writing the two observations into `obs` and building no
+    /// step information (what the Self-Play learner calls).
+    fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), EnvError> {
+        if self.env.config().errors.start == crate::ErrorStart::Adversary {
+            return Err(EnvError::Config(ConfigError::new(
+                "errors.start",
+                "`adversary` (the persistent attacker) needs the adversary's warm-up moves, which the simultaneous game (Self-Play) has no turn for; use the sequential game (reset_sequential, sense, advance) or `zero`",
+            )));
+        }
+        self.env.reset_unsensed(seed)?;
+        self.log.clear();
+        self.move_errors(&vec![0.0; self.adversary_action_len()]);
+        self.env.sense_pending();
+        let [p, a] = obs;
+        p.copy_from_slice(self.env.observation());
+        a.copy_from_slice(self.env.clean_observation());
+        Ok(())
+    }
+
+    /// [`TwoPlayerFarmEnv::step`] writing the two observations into `obs` and returning the
+    /// rewards and flags, with no step information built.
+    fn step_into(
+        &mut self,
+        [protagonist, adversary]: [&[f32]; 2],
+        obs: [&mut [f32]; 2],
+    ) -> Result<gym::TwoPlayerStep, EnvError> {
+        self.env.check_action(protagonist, "protagonist")?;
+        self.check_adversary(adversary)?;
+        let reward = self.env.advance_checked(protagonist);
+        self.move_errors(adversary);
+        self.env.sense_pending();
+        let [p, a] = obs;
+        p.copy_from_slice(self.env.observation());
+        a.copy_from_slice(self.env.clean_observation());
+        Ok(gym::TwoPlayerStep {
+            rewards: [reward, -reward],
+            terminated: false,
+            truncated: self.env.is_over(),
+        })
+    }
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(self.snapshot().to_bytes())
+    }
+    fn load_state(&mut self, state: &[u8]) -> Result<(), String> {
+        let snap = EnvSnapshot::from_bytes(state)?;
+        self.restore(&snap).map_err(|e| e.to_string())
+    }
+}
+
 impl<P: Policy> AgainstAdversary<P> {
     /// `adversary` plays an error state with the bounds of `config.errors`.
     pub fn new(
@@ -311,12 +338,6 @@ impl<P: Policy> Environment for AgainstAdversary<P> {
     fn action_len(&self) -> usize {
         self.env.action_len()
     }
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
-        self.env.reset_into(seed, obs)
-    }
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
-        self.env.step_into(action, obs)
-    }
     fn step_info(&self) -> StepInfo {
         self.env.current_info()
     }
@@ -325,6 +346,16 @@ impl<P: Policy> Environment for AgainstAdversary<P> {
     }
     fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
         Environment::restore(&mut self.env, snapshot)
+    }
+}
+
+impl<P: Policy> gym::Env for AgainstAdversary<P> {
+    gym_env_from_environment!();
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.env.reset_into(seed, obs)
+    }
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<gym::Step, EnvError> {
+        self.env.step_into(action, obs)
     }
 }
 
@@ -383,12 +414,25 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
     fn action_len(&self) -> usize {
         self.game.adversary_action_len()
     }
+    fn step_info(&self) -> StepInfo {
+        self.game.env.current_info()
+    }
+    fn snapshot(&self) -> EnvSnapshot {
+        self.game.snapshot()
+    }
+    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        self.game.restore(snapshot)
+    }
+}
+
+impl<P: Policy> gym::Env for AgainstProtagonist<P> {
+    gym_env_from_environment!();
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         self.game.start_sequential(seed)?;
         obs.copy_from_slice(self.game.env.clean_observation());
         Ok(())
     }
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Transition, EnvError> {
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<gym::Step, EnvError> {
         if self.game.env.is_over() {
             return Err(EnvError::EpisodeOver {
                 steps: self.game.env.episode_step(),
@@ -399,7 +443,7 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
             // The persistent attacker's move on a warm-up reading: the farm is not yet
             // controlled, so there is no reward; the next reading is its input.
             obs.copy_from_slice(self.game.env.clean_observation());
-            return Ok(Transition {
+            return Ok(gym::Step {
                 reward: 0.0,
                 terminated: false,
                 truncated: false,
@@ -411,20 +455,11 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
         }
         let reward = self.game.env.advance(&self.action)?;
         obs.copy_from_slice(self.game.env.clean_observation());
-        Ok(Transition {
+        Ok(gym::Step {
             reward: -reward,
             terminated: false,
             truncated: self.game.env.is_over(),
         })
-    }
-    fn step_info(&self) -> StepInfo {
-        self.game.env.current_info()
-    }
-    fn snapshot(&self) -> EnvSnapshot {
-        self.game.snapshot()
-    }
-    fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
-        self.game.restore(snapshot)
     }
 }
 

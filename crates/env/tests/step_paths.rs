@@ -8,6 +8,7 @@ use env::{
     AgainstAdversary, AgainstProtagonist, ConstantPolicy, EnvConfig, Environment, ErrorStart,
     FarmEnv, FixedPlan, FnPolicy, InflowConfig, Procedural, TwoPlayerFarmEnv,
 };
+use gym::TwoPlayerEnv as _;
 use physics::{Layout, Turbine};
 
 fn config(start: ErrorStart) -> EnvConfig {
@@ -101,7 +102,7 @@ fn the_simultaneous_game_learner_path_equals_the_full_path() {
     for (p, q) in [(&nan_p, &nan_a), (&vec![0.0; np], &nan_a)] {
         let (ea, eb) = (
             a.step(p, q).unwrap_err().to_string(),
-            b.step_into(p, q, [&mut op, &mut oa])
+            b.step_into([p, q], [&mut op, &mut oa])
                 .unwrap_err()
                 .to_string(),
         );
@@ -110,7 +111,8 @@ fn the_simultaneous_game_learner_path_equals_the_full_path() {
     for k in 0.. {
         let (p, q) = (action(k, np), action(k + 100, na));
         let r = a.step(&p, &q).unwrap();
-        let (rewards, truncated) = b.step_into(&p, &q, [&mut op, &mut oa]).unwrap();
+        let s = b.step_into([&p, &q], [&mut op, &mut oa]).unwrap();
+        let (rewards, truncated) = (s.rewards, s.truncated);
         assert_eq!(
             (&r.protagonist_obs, &r.adversary_obs),
             (&op, &oa),

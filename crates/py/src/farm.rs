@@ -6,8 +6,8 @@ use crate::info::{env_error, info_dict};
 use crate::render::flow_rgb;
 use crate::setup::{env_config, error_model, layout, turbine, value_error};
 use env::{
-    Adversarial, EnvConfig, ErrorModel, Expert, FarmEnv, Greedy, PyWakeExpert, TwoPlayerFarmEnv,
-    VecStep,
+    Adversarial, EnvConfig, EnvError, ErrorModel, Expert, FarmEnv, Greedy, PyWakeExpert, StepInfo,
+    TwoPlayerFarmEnv,
 };
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
@@ -17,7 +17,6 @@ use physics::{Layout, Turbine};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rayon::prelude::*;
 use std::sync::{Mutex, MutexGuard};
 
 /// The farm, its configuration and turbine from the constructor arguments.
@@ -310,14 +309,27 @@ impl NativeArenaEnv {
     }
 }
 
-/// N farm environments stepped in parallel on Rust threads (rayon), with same-step autoreset
-/// (as `env::VecEnv`): a copy whose episode ends is reset at once and its last observation
-/// returned as the final observation.
+/// N farm environments stepped in parallel on Rust threads by the one vectorised runner
+/// (`gym::VecEnv`, as the learners), with same-step autoreset: a copy whose episode ends is
+/// reset at once and its last observation returned as the final observation.
 #[pyclass(module = "windarena._native", name = "VecFarmEnv")]
 pub struct NativeVecFarmEnv {
-    envs: Mutex<Vec<FarmEnv<Box<dyn ErrorModel>>>>,
+    envs: Mutex<gym::VecEnv<FarmEnv<Box<dyn ErrorModel>>>>,
+    n: usize,
     obs_len: usize,
     action_len: usize,
+}
+
+/// A refusal of the runner as a Python exception: the environment's own error keeps its
+/// exception type and message.
+fn gym_error(e: gym::GymError) -> PyErr {
+    match e {
+        gym::GymError::Env { source, .. } => match source.downcast::<EnvError>() {
+            Ok(e) => env_error(*e),
+            Err(other) => PyRuntimeError::new_err(other.to_string()),
+        },
+        e => PyRuntimeError::new_err(e.to_string()),
+    }
 }
 
 #[pymethods]
@@ -344,10 +356,15 @@ impl NativeVecFarmEnv {
                     .map_err(value_error)
             })
             .collect::<PyResult<Vec<_>>>()?;
+        let (obs_len, action_len) = (
+            env::Environment::observation_len(&envs[0]),
+            envs[0].n_turbines(),
+        );
         Ok(Self {
-            obs_len: env::Environment::observation_len(&envs[0]),
-            action_len: envs[0].n_turbines(),
-            envs: Mutex::new(envs),
+            envs: Mutex::new(gym::VecEnv::unstarted(envs).map_err(gym_error)?),
+            n,
+            obs_len,
+            action_len,
         })
     }
 
@@ -359,33 +376,27 @@ impl NativeVecFarmEnv {
         py: Python<'py>,
         seeds: Option<Vec<Option<u64>>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let seeds = seeds.unwrap_or_else(|| vec![None; self.n]);
+        if seeds.len() != self.n {
+            return Err(value_error(format!(
+                "{} seeds for {} environments",
+                seeds.len(),
+                self.n
+            )));
+        }
         let obs = py.detach(|| -> PyResult<Vec<f32>> {
             let mut envs = lock(&self.envs)?;
-            let seeds = seeds.unwrap_or_else(|| vec![None; envs.len()]);
-            if seeds.len() != envs.len() {
-                return Err(value_error(format!(
-                    "{} seeds for {} environments",
-                    seeds.len(),
-                    envs.len()
-                )));
-            }
-            let obs: Vec<Vec<f32>> = envs
-                .par_iter_mut()
-                .zip(seeds)
-                .map(|(e, s)| e.reset(s).map(|(o, _)| o))
-                .collect::<Result<_, _>>()
-                .map_err(env_error)?;
-            Ok(obs.concat())
+            envs.reset_each(&seeds).map_err(gym_error)?;
+            Ok(envs.observations(0).to_vec())
         })?;
-        let n = obs.len() / self.obs_len;
-        PyArray1::from_vec(py, obs).reshape([n, self.obs_len])
+        PyArray1::from_vec(py, obs).reshape([self.n, self.obs_len])
     }
 
     /// Step every copy with its row of `actions` (n, action_len). Returns `(obs, rewards,
     /// terminated, truncated, final_obs, info)`: final_obs holds the last observation of the
     /// copies whose episode ended (zeros elsewhere); info a dict of per-copy arrays (`step`,
-    /// `ws`, `wd`, `farm_power`, `base_farm_power`, `reward`), of the finished episode for
-    /// copies that ended one.
+    /// `ws`, `wd`, `farm_power`, `base_farm_power`), of the finished episode for copies that
+    /// ended one.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &self,
@@ -400,61 +411,62 @@ impl NativeVecFarmEnv {
         Bound<'py, PyDict>,
     )> {
         let shape = actions.shape().to_vec();
-        let a = actions.as_slice()?.to_vec();
-        let steps = py.detach(|| -> PyResult<Vec<VecStep>> {
-            let mut envs = lock(&self.envs)?;
-            if shape != [envs.len(), self.action_len] {
-                return Err(value_error(format!(
-                    "actions have shape {shape:?}, expected [{}, {}]",
-                    envs.len(),
-                    self.action_len
-                )));
-            }
-            envs.par_iter_mut()
-                .zip(a.par_chunks(self.action_len))
-                .map(|(e, act)| env::step_with_reset(e, act))
-                .collect::<Result<_, _>>()
-                .map_err(env_error)
-        })?;
-        let n = steps.len();
-        let mut obs = Vec::with_capacity(n * self.obs_len);
-        let mut fin = vec![0.0f32; n * self.obs_len];
-        for (k, s) in steps.iter().enumerate() {
-            obs.extend_from_slice(&s.obs);
-            if let Some(f) = &s.final_obs {
-                fin[k * self.obs_len..(k + 1) * self.obs_len].copy_from_slice(f);
-            }
+        if shape != [self.n, self.action_len] {
+            return Err(value_error(format!(
+                "actions have shape {shape:?}, expected [{}, {}]",
+                self.n, self.action_len
+            )));
         }
-        let col = |f: fn(&VecStep) -> f64| -> Vec<f64> { steps.iter().map(f).collect() };
+        let a = actions.as_slice()?.to_vec();
+        let od = self.obs_len;
+        type Stepped = (Vec<StepInfo>, Vec<f32>, Vec<bool>, Vec<bool>, Vec<f32>);
+        let (infos, obs, terminated, truncated, fin) = py.detach(|| -> PyResult<Stepped> {
+            let mut envs = lock(&self.envs)?;
+            let infos = envs
+                .step_inspect([&a], env::Environment::step_info)
+                .map_err(gym_error)?;
+            let mut fin = vec![0.0f32; self.n * od];
+            for k in 0..self.n {
+                if let Some(f) = envs.final_observation(0, k) {
+                    fin[k * od..(k + 1) * od].copy_from_slice(f);
+                }
+            }
+            Ok((
+                infos,
+                envs.observations(0).to_vec(),
+                envs.terminated().to_vec(),
+                envs.truncated().to_vec(),
+                fin,
+            ))
+        })?;
+        let col = |f: fn(&StepInfo) -> f64| -> Vec<f64> { infos.iter().map(f).collect() };
         let info = PyDict::new(py);
         info.set_item(
             "step",
-            PyArray1::from_vec(py, steps.iter().map(|s| s.info.step as i64).collect()),
+            PyArray1::from_vec(py, infos.iter().map(|s| s.step as i64).collect()),
         )?;
-        info.set_item("ws", PyArray1::from_vec(py, col(|s| s.info.ws)))?;
-        info.set_item("wd", PyArray1::from_vec(py, col(|s| s.info.wd)))?;
-        info.set_item(
-            "farm_power",
-            PyArray1::from_vec(py, col(|s| s.info.farm_power)),
-        )?;
+        info.set_item("ws", PyArray1::from_vec(py, col(|s| s.ws)))?;
+        info.set_item("wd", PyArray1::from_vec(py, col(|s| s.wd)))?;
+        info.set_item("farm_power", PyArray1::from_vec(py, col(|s| s.farm_power)))?;
         info.set_item(
             "base_farm_power",
-            PyArray1::from_vec(py, col(|s| s.info.base_farm_power)),
+            PyArray1::from_vec(py, col(|s| s.base_farm_power)),
         )?;
         Ok((
-            PyArray1::from_vec(py, obs).reshape([n, self.obs_len])?,
+            PyArray1::from_vec(py, obs).reshape([self.n, od])?,
+            // The step's reward as the environment computed it (f64; the runner keeps f32).
             PyArray1::from_vec(py, col(|s| s.reward)),
-            PyArray1::from_vec(py, steps.iter().map(|s| s.terminated).collect()),
-            PyArray1::from_vec(py, steps.iter().map(|s| s.truncated).collect()),
-            PyArray1::from_vec(py, fin).reshape([n, self.obs_len])?,
+            PyArray1::from_vec(py, terminated),
+            PyArray1::from_vec(py, truncated),
+            PyArray1::from_vec(py, fin).reshape([self.n, od])?,
             info,
         ))
     }
 
     /// Number of copies.
     #[getter]
-    fn num_envs(&self) -> PyResult<usize> {
-        Ok(lock(&self.envs)?.len())
+    fn num_envs(&self) -> usize {
+        self.n
     }
     /// Observation length of each copy.
     #[getter]

@@ -18,7 +18,7 @@ use crate::frozen::FrozenPolicy;
 use crate::ppo::{Minibatch, PpoLearner};
 use crate::tasks::Pendulum;
 use crate::trainer::PpoTrainer;
-use crate::vec_env::{BoxSpace, Env};
+use gym::{BoxSpace, Env};
 use serde::Serialize;
 use std::hint::black_box;
 use std::time::Instant;

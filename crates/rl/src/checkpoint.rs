@@ -20,7 +20,7 @@ use crate::error::{Result, RlError};
 use crate::frozen::FrozenPolicy;
 use crate::mlp::Mlp;
 use crate::ppo::PpoLearner;
-use crate::vec_env::BoxSpace;
+use gym::BoxSpace;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};

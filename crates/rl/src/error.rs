@@ -13,34 +13,10 @@ pub enum RlError {
         /// What is wrong with it, and what would be valid.
         reason: String,
     },
-    /// An environment returned a NaN or infinite observation; training stopped before it was used.
-    #[error(
-        "env {env} returned a non-finite observation at step {step} (component {index} = {value}); \
-         training stopped before it reached the networks"
-    )]
-    NonFiniteObservation {
-        /// Vectorised step index (0-based, counted since the trainer started).
-        step: u64,
-        /// Index of the environment in the vector.
-        env: usize,
-        /// Offending component of the observation.
-        index: usize,
-        /// Its value.
-        value: f32,
-    },
-    /// An environment returned a NaN or infinite reward; training stopped before it was used.
-    #[error(
-        "env {env} returned a non-finite reward {value} at step {step}; training stopped before it \
-         reached the networks"
-    )]
-    NonFiniteReward {
-        /// Vectorised step index (0-based, counted since the trainer started).
-        step: u64,
-        /// Index of the environment in the vector.
-        env: usize,
-        /// The reward.
-        value: f32,
-    },
+    /// The vector of environments refused a step: a non-finite observation or reward (training
+    /// stopped before it reached the networks), a refused reset or step, or unequal spaces.
+    #[error(transparent)]
+    Env(#[from] gym::GymError),
     /// The loss or gradient became non-finite during an update (the weights were left untouched).
     #[error(
         "non-finite loss or gradient in update {update} (epoch {epoch}); weights left unchanged"

@@ -7,7 +7,7 @@ use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::clip_to_box;
 use crate::ppo::PpoLearner;
-use crate::vec_env::BoxSpace;
+use gym::BoxSpace;
 
 /// Actor, critic and log-std of a trained agent, for inference only. `Clone` it per thread.
 #[derive(Clone, Debug)]

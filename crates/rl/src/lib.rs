@@ -9,7 +9,8 @@
 //! - [`policy`]: diagonal Gaussian with a state-independent log-std.
 //! - [`Adam`]: PyTorch's Adam.
 //! - [`RolloutBuffer`], [`compute_gae`]: rollouts and GAE(γ, λ) with truncation bootstrapping.
-//! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`].
+//! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`]
+//!   (`gym`'s runner).
 //! - [`TwoPlayerEnv`], [`SelfPlayTrainer`]: two learners on one shared rollout (Self-Play).
 //! - [`checkpoint`]: safetensors + JSON, atomic, exact resume; [`FrozenPolicy`] for inference.
 //! - [`files`] (atomic writes, the content hash) and [`seed`] (SplitMix64 seed derivation): the
@@ -31,17 +32,19 @@
 //!
 //! ## Plugging in an environment
 //!
-//! Implement [`Env`] (or [`TwoPlayerEnv`] for protagonist + adversary): report the observation
-//! and action [`BoxSpace`]s, write observations into the slice you are given, return a [`Step`]
-//! (reward, `terminated`, `truncated`). Own your RNG and reseed it when `reset` gets
-//! `Some(seed)`; the vector gives env `i` seed `seed + i` once and `None` afterwards. Optionally
+//! Implement [`Env`] (or [`TwoPlayerEnv`] for protagonist + adversary), the contract of the
+//! `gym` crate re-exported here: name your error type, report the observation and action
+//! [`BoxSpace`]s, write observations into the slice `reset_into`/`step_into` are given, return
+//! a [`Step`] (reward, `terminated`, `truncated`). Own your RNG and reseed it when `reset_into`
+//! gets `Some(seed)`; the vector gives env `i` seed `seed + i` once and `None` afterwards. Optionally
 //! implement `save_state`/`load_state` so trainer checkpoints resume bit-identically.
 //! Evaluate a trained agent with [`FrozenPolicy::load`] and [`FrozenPolicy::act`] (deterministic,
 //! clipped mean action).
 //!
 //! Determinism: a run is a pure function of the config (seed included) and the environments;
 //! the number of rayon threads does not matter. Non-finite observations or rewards stop training
-//! with [`RlError::NonFiniteObservation`] / [`RlError::NonFiniteReward`] naming step and env.
+//! with [`gym::GymError::NonFiniteObservation`] / [`gym::GymError::NonFiniteReward`] (inside
+//! [`RlError::Env`]) naming step and env.
 
 #![warn(missing_docs)]
 
@@ -64,8 +67,6 @@ pub mod simd;
 pub mod tanh;
 pub mod tasks;
 pub mod trainer;
-pub mod two_player;
-pub mod vec_env;
 
 pub use adam::{Adam, AdamConfig};
 pub use buffer::RolloutBuffer;
@@ -74,10 +75,11 @@ pub use config::PpoConfig;
 pub use error::{Result, RlError};
 pub use frozen::FrozenPolicy;
 pub use gae::compute_gae;
+pub use gym::{
+    BoxSpace, Env, EpisodeRecord, Step, TwoPlayerEnv, TwoPlayerStep, VecEnv, VecTwoPlayerEnv,
+};
 pub use mlp::{Mlp, MlpWorkspace};
 pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};
 pub use self_play::{SelfPlayLog, SelfPlayTrainer};
 pub use tanh::tanh_fast;
 pub use trainer::{PpoTrainer, UpdateLog};
-pub use two_player::{TwoPlayerEnv, TwoPlayerStep, VecTwoPlayerEnv};
-pub use vec_env::{BoxSpace, Env, EpisodeRecord, Step, VecEnv};

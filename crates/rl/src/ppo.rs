@@ -19,7 +19,7 @@ use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::{clip_to_box, entropy, log_prob, sample};
 use crate::simd::sum_sq;
-use crate::vec_env::BoxSpace;
+use gym::BoxSpace;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

@@ -9,7 +9,7 @@ use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
 use crate::ppo::{PpoLearner, UpdateStats};
 use crate::trainer::EpisodeWindow;
-use crate::two_player::{TwoPlayerEnv, TwoPlayerSnapshot, VecTwoPlayerEnv};
+use gym::{TwoPlayerEnv, VecSnapshot, VecTwoPlayerEnv};
 use safetensors::tensor::Dtype;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -132,9 +132,9 @@ impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
                     );
                 }
             }
-            for (ret, len) in std::mem::take(&mut self.envs.episodes) {
-                for (window, r) in self.windows.iter_mut().zip(ret) {
-                    window.push(r, len as f64);
+            for ep in self.envs.drain_episodes() {
+                for (window, r) in self.windows.iter_mut().zip(ep.episode_return) {
+                    window.push(r, ep.length as f64);
                 }
                 episodes += 1;
             }
@@ -313,7 +313,7 @@ pub(crate) fn resume_self_play<E: TwoPlayerEnv>(
         let rets = [0, 1].map(|p| ck.get_f64(&st, &format!("vec_env.ep_returns.{p}"), &[n]));
         let [o0, o1] = obs;
         let [r0, r1] = rets;
-        let snap = TwoPlayerSnapshot {
+        let snap = VecSnapshot {
             env_states,
             obs: [o0?, o1?],
             ep_returns: [r0?, r1?],

@@ -8,7 +8,7 @@ use crate::config::PpoConfig;
 use crate::error::Result;
 use crate::error::RlError;
 use crate::ppo::{PpoLearner, UpdateStats};
-use crate::vec_env::{Env, VecEnv, VecEnvSnapshot};
+use gym::{Env, VecEnv, VecSnapshot};
 use safetensors::tensor::Dtype;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -90,11 +90,11 @@ impl<E: Env> PpoTrainer<E> {
     pub fn from_vec_env(config: PpoConfig, envs: VecEnv<E>) -> Result<Self> {
         let learner = PpoLearner::new(
             config,
-            envs.observation_space().clone(),
-            envs.action_space().clone(),
+            envs.observation_space(0).clone(),
+            envs.action_space(0).clone(),
             envs.num_envs(),
         )?;
-        let env_actions = vec![0.0; envs.num_envs() * envs.action_space().dim()];
+        let env_actions = vec![0.0; envs.num_envs() * envs.action_space(0).dim()];
         Ok(Self {
             learner,
             envs,
@@ -110,20 +110,20 @@ impl<E: Env> PpoTrainer<E> {
         let mut episodes = 0;
         for _ in 0..n_steps {
             self.learner
-                .act(self.envs.observations(), &mut self.env_actions);
-            self.envs.step(&self.env_actions)?;
+                .act(self.envs.observations(0), &mut self.env_actions);
+            self.envs.step([&self.env_actions])?;
             self.learner.record(
-                self.envs.rewards(),
+                self.envs.rewards(0),
                 self.envs.terminated(),
                 self.envs.truncated(),
-                self.envs.final_observations(),
+                self.envs.final_observations(0),
             );
             for ep in self.envs.drain_episodes() {
-                self.window.push(ep.episode_return, ep.length as f64);
+                self.window.push(ep.episode_return[0], ep.length as f64);
                 episodes += 1;
             }
         }
-        self.learner.finish_rollout(self.envs.observations());
+        self.learner.finish_rollout(self.envs.observations(0));
         let stats = self.learner.update()?;
         let (mean_episode_return, mean_episode_length) = self.window.means();
         let secs = start.elapsed().as_secs_f64();
@@ -180,9 +180,15 @@ pub(crate) fn trainer_tensors<E: Env>(
     if let Some(s) = snap {
         set.insert(
             "vec_env.obs".into(),
-            f32_tensor(vec![envs.num_envs(), envs.observation_space().dim()], s.obs),
+            f32_tensor(
+                vec![envs.num_envs(), envs.observation_space(0).dim()],
+                s.obs[0].iter().copied(),
+            ),
         );
-        set.insert("vec_env.ep_returns".into(), f64_tensor(s.ep_returns));
+        set.insert(
+            "vec_env.ep_returns".into(),
+            f64_tensor(s.ep_returns[0].clone()),
+        );
         insert_env_states(&mut set, s.env_states, &s.ep_lens);
     }
     (meta, set)
@@ -193,7 +199,7 @@ pub(crate) fn trainer_tensors<E: Env>(
 fn trainer_state(
     ck: &Checkpoint,
     n_envs: usize,
-) -> Result<(TrainerMeta, Option<VecEnvSnapshot>, EpisodeWindow)> {
+) -> Result<(TrainerMeta, Option<VecSnapshot<1>>, EpisodeWindow)> {
     let t = ck
         .meta
         .trainer
@@ -245,10 +251,10 @@ fn trainer_state(
             .map_err(|_| corrupt(&ck.st_path(), format!("missing {name}")))?;
         env_states.push(ck.get(&st, &name, Dtype::U8, &[len])?);
     }
-    let snap = VecEnvSnapshot {
+    let snap = VecSnapshot {
         env_states,
-        obs,
-        ep_returns,
+        obs: [obs],
+        ep_returns: [ep_returns],
         ep_lens,
         steps: t.vec_env_steps,
     };

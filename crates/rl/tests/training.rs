@@ -1,5 +1,6 @@
 //! Learning, determinism, bad input and checkpoint/resume tests of the single-agent trainer.
 
+use gym::GymError;
 use rl::tasks::Pendulum;
 use rl::{BoxSpace, Env, FrozenPolicy, PpoConfig, PpoLearner, PpoTrainer, RlError, Step};
 
@@ -32,12 +33,12 @@ fn evaluate(policy: &mut FrozenPolicy, episodes: u64) -> f64 {
     for k in 0..episodes {
         let mut env = Pendulum::new();
         let mut obs = [0.0f32; 3];
-        env.reset(Some(10_000 + k), &mut obs);
+        env.reset_into(Some(10_000 + k), &mut obs).unwrap();
         let mut a = [0.0f32; 1];
         loop {
             policy.act(&obs, &mut a);
-            let s = env.step(&a, &mut obs);
-            total += s.reward as f64;
+            let s = env.step_into(&a, &mut obs).unwrap();
+            total += s.reward as f32 as f64; // the learner's f32 reward, as before
             if s.terminated || s.truncated {
                 break;
             }
@@ -127,26 +128,27 @@ struct Faulty {
 }
 
 impl Env for Faulty {
+    type Error = std::convert::Infallible;
     fn observation_space(&self) -> BoxSpace {
         self.inner.observation_space()
     }
     fn action_space(&self) -> BoxSpace {
         self.inner.action_space()
     }
-    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
-        self.inner.reset(seed, obs)
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), Self::Error> {
+        self.inner.reset_into(seed, obs)
     }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
-        let mut s = self.inner.step(action, obs);
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Step, Self::Error> {
+        let mut s = self.inner.step_into(action, obs)?;
         if self.bad && self.t == self.at {
             if self.obs {
                 obs[2] = f32::NAN;
             } else {
-                s.reward = f32::INFINITY;
+                s.reward = f64::INFINITY;
             }
         }
         self.t += 1;
-        s
+        Ok(s)
     }
 }
 
@@ -167,18 +169,18 @@ fn non_finite_observation_or_reward_stops_training_naming_step_and_env() {
         let msg = err.to_string();
         match (&err, obs) {
             (
-                RlError::NonFiniteObservation {
+                RlError::Env(GymError::NonFiniteObservation {
                     step: 45,
                     env: 1,
                     index: 2,
                     ..
-                },
+                }),
                 true,
             ) => {}
             (
-                RlError::NonFiniteReward {
+                RlError::Env(GymError::NonFiniteReward {
                     step: 45, env: 1, ..
-                },
+                }),
                 false,
             ) => {}
             _ => panic!("unexpected error {err:?}"),
@@ -233,7 +235,7 @@ fn resume_from_checkpoint_continues_bit_identically() {
         assert_eq!(x.stats, y.stats);
         assert_eq!(x.mean_episode_return, y.mean_episode_return);
     }
-    assert_eq!(a.envs.observations(), c.envs.observations());
+    assert_eq!(a.envs.observations(0), c.envs.observations(0));
     std::fs::remove_dir_all(&dir).ok();
 }
 

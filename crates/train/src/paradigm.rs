@@ -292,22 +292,21 @@ const SELF_PLAY_STEPS: usize = 2048;
 /// Self-Play: two learners on one shared game, snapshot both every `cfg.steps`; the trainer's
 /// state is checkpointed after each generation, so a rerun continues from the last one.
 fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
-    use eval::learn::WindGame;
     use rl::SelfPlayTrainer;
     let RunFarm {
         turbine, layout, ..
     } = cfg.farm()?;
     let seed = derive_seed(cfg.seed, 'S', 0);
-    let game = || -> Result<Vec<WindGame>> {
+    let game = || -> Result<Vec<TwoPlayerFarmEnv>> {
         let env = EnvConfig {
             seed,
             ..cfg.env.clone()
         };
-        Ok(vec![WindGame::new(TwoPlayerFarmEnv::new(
+        Ok(vec![TwoPlayerFarmEnv::new(
             turbine.clone(),
             layout.clone(),
             env,
-        )?)])
+        )?])
     };
     // The trainer's checkpoint is written before a generation's models, so it alone says how
     // many generations are done; a generation whose models are missing (a kill in between) is
@@ -388,7 +387,7 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
 
 /// Save both Self-Play learners as generation `n`'s protagonist and adversary.
 fn save_pair(
-    trainer: &rl::SelfPlayTrainer<eval::learn::WindGame>,
+    trainer: &rl::SelfPlayTrainer<TwoPlayerFarmEnv>,
     p: &Path,
     a: &Path,
     n: usize,

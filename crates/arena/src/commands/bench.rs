@@ -3,7 +3,6 @@
 use crate::cli::BenchArgs;
 use anyhow::Result;
 use env::{EnvConfig, FarmEnv, Procedural};
-use eval::learn::WindEnv;
 use physics::dwm::bench::dwm_step_us;
 use physics::dwm::{DwmConfig, DwmFarm};
 use physics::steady::bench::{optimize_us, steady_farm_us};
@@ -55,15 +54,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let updates = if args.quick { 1 } else { 3 };
     let wind_ppo = rl::bench::ppo_env_steps_per_s(
         || {
-            WindEnv::new(
-                FarmEnv::new(
-                    Turbine::v80(),
-                    Layout::paper(d),
-                    EnvConfig::default(),
-                    Procedural::paper(),
-                )
-                .expect("the paper's env is valid"),
+            FarmEnv::new(
+                Turbine::v80(),
+                Layout::paper(d),
+                EnvConfig::default(),
+                Procedural::paper(),
             )
+            .expect("the paper's env is valid")
         },
         6,
         512,
@@ -83,15 +80,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let vec_env = env::bench::vec_env_steps_per_s_on(layout.clone(), 6, steps);
         let ppo = rl::bench::ppo_env_steps_per_s(
             || {
-                WindEnv::new(
-                    FarmEnv::new(
-                        Turbine::v80(),
-                        layout.clone(),
-                        EnvConfig::default(),
-                        Procedural::paper(),
-                    )
-                    .expect("a valid farm"),
+                FarmEnv::new(
+                    Turbine::v80(),
+                    layout.clone(),
+                    EnvConfig::default(),
+                    Procedural::paper(),
                 )
+                .expect("a valid farm")
             },
             6,
             n_steps,
@@ -114,7 +109,6 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     EnvConfig::default(),
                     Procedural::paper(),
                 )
-                .map(WindEnv::new)
             })
             .collect::<Result<Vec<_>, _>>()?;
         let cfg = rl::PpoConfig {

@@ -15,7 +15,6 @@ use env::{
     TwoPlayerFarmEnv,
 };
 use eval::frozen::Frozen;
-use eval::learn::WindEnv;
 use physics::{Layout, Turbine};
 use rl::{BoxSpace, FrozenPolicy, PpoConfig, PpoLearner};
 use serde::Serialize;
@@ -66,17 +65,17 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
             .expect("the paper's game is valid")
     };
     let br_net = rl::bench::ppo_env_steps_per_s(
-        || WindEnv::new(AgainstProtagonist::new(game(), protagonist.clone())),
+        || AgainstProtagonist::new(game(), protagonist.clone()),
         6,
         512,
         updates,
     )?;
     let br_pywake = rl::bench::ppo_env_steps_per_s(
         || {
-            WindEnv::new(AgainstProtagonist::<Frozen>::against_expert(
+            AgainstProtagonist::<Frozen>::against_expert(
                 game(),
                 Box::new(PyWakeExpert::new(turbine.clone(), layout.clone(), 2.0)),
-            ))
+            )
         },
         6,
         512,

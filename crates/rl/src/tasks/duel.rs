@@ -7,8 +7,7 @@
 //! response of the protagonist is `a = b`; of the adversary, the box edge farther from `a`. No
 //! randomness at all: every outcome depends only on the two policies.
 
-use crate::two_player::{TwoPlayerEnv, TwoPlayerStep};
-use crate::vec_env::BoxSpace;
+use gym::{BoxSpace, TwoPlayerEnv, TwoPlayerStep};
 
 /// Action bound of both players in [`TrackingDuel`].
 pub const DUEL_ACTION_BOUND: f32 = 4.0;
@@ -29,26 +28,32 @@ impl TrackingDuel {
 }
 
 impl TwoPlayerEnv for TrackingDuel {
+    type Error = std::convert::Infallible;
     fn observation_space(&self, _player: usize) -> BoxSpace {
         BoxSpace::uniform(1, 1.0, 1.0)
     }
     fn action_space(&self, _player: usize) -> BoxSpace {
         BoxSpace::uniform(1, -DUEL_ACTION_BOUND, DUEL_ACTION_BOUND)
     }
-    fn reset(&mut self, _seed: Option<u64>, obs: [&mut [f32]; 2]) {
+    fn reset_into(&mut self, _seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), Self::Error> {
         self.t = 0;
         obs[0][0] = 1.0;
         obs[1][0] = 1.0;
+        Ok(())
     }
-    fn step(&mut self, actions: [&[f32]; 2], obs: [&mut [f32]; 2]) -> TwoPlayerStep {
+    fn step_into(
+        &mut self,
+        actions: [&[f32]; 2],
+        obs: [&mut [f32]; 2],
+    ) -> Result<TwoPlayerStep, Self::Error> {
         let gap = actions[0][0] - actions[1][0];
         self.t += 1;
         obs[0][0] = 1.0;
         obs[1][0] = 1.0;
-        TwoPlayerStep {
-            rewards: [-gap * gap, gap * gap],
+        Ok(TwoPlayerStep {
+            rewards: [(-gap * gap) as f64, (gap * gap) as f64],
             terminated: false,
             truncated: self.t >= DUEL_EPISODE_STEPS,
-        }
+        })
     }
 }

@@ -8,7 +8,7 @@
 //! state *before* the step; observation `[cos θ, sin θ, θ̇]`; reset `θ ~ U[−π, π]`, `θ̇ ~ U[−1, 1]`;
 //! truncated after 200 steps (Gymnasium's `TimeLimit`), never terminated. State in f64 like NumPy.
 
-use crate::vec_env::{BoxSpace, Env, Step};
+use gym::{BoxSpace, Env, Step};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -77,6 +77,8 @@ impl Pendulum {
 }
 
 impl Env for Pendulum {
+    type Error = std::convert::Infallible;
+
     fn observation_space(&self) -> BoxSpace {
         BoxSpace::new(
             vec![-1.0, -1.0, -MAX_SPEED as f32],
@@ -88,7 +90,7 @@ impl Env for Pendulum {
         BoxSpace::uniform(1, -MAX_TORQUE as f32, MAX_TORQUE as f32)
     }
 
-    fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), Self::Error> {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
@@ -98,9 +100,10 @@ impl Env for Pendulum {
         self.theta_dot = self.rng.gen_range(-1.0..1.0);
         self.t = 0;
         self.write_obs(obs);
+        Ok(())
     }
 
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Step, Self::Error> {
         let u = (action[0] as f64).clamp(-MAX_TORQUE, MAX_TORQUE);
         let (th, thdot) = (self.theta, self.theta_dot);
         let cost = angle_normalize(th).powi(2) + 0.1 * thdot * thdot + 0.001 * u * u;
@@ -110,11 +113,11 @@ impl Env for Pendulum {
         self.theta_dot = new_thdot;
         self.t += 1;
         self.write_obs(obs);
-        Step {
-            reward: -cost as f32,
+        Ok(Step {
+            reward: -cost,
             terminated: false,
             truncated: self.t >= MAX_EPISODE_STEPS,
-        }
+        })
     }
 
     fn save_state(&self) -> Option<Vec<u8>> {
@@ -154,9 +157,9 @@ mod tests {
         let mut p = Pendulum::new();
         p.set_state(0.5, -0.3);
         let mut obs = [0.0f32; 3];
-        let s = p.step(&[1.5], &mut obs);
+        let s = p.step_into(&[1.5], &mut obs).unwrap();
         let cost = 0.25 + 0.1 * 0.09 + 0.001 * 2.25;
-        assert!((s.reward as f64 + cost).abs() < 1e-6);
+        assert!((s.reward + cost).abs() < 1e-6);
         let thdot = -0.3 + (15.0 * 0.5f64.sin() + 3.0 * 1.5) * 0.05;
         let th = 0.5 + thdot * 0.05;
         let (a, b) = p.state();
@@ -164,7 +167,7 @@ mod tests {
         assert_eq!(obs, [th.cos() as f32, th.sin() as f32, thdot as f32]);
         // Torque clipped to ±2; speed clipped to ±8.
         p.set_state(1.0, 7.9);
-        p.step(&[5.0], &mut obs);
+        p.step_into(&[5.0], &mut obs).unwrap();
         assert_eq!(p.state().1, 8.0);
     }
 
@@ -179,28 +182,28 @@ mod tests {
     fn truncates_at_200_and_resets_reproducibly() {
         let mut p = Pendulum::new();
         let mut o1 = [0.0f32; 3];
-        p.reset(Some(5), &mut o1);
+        p.reset_into(Some(5), &mut o1).unwrap();
         let (th, thd) = p.state();
         assert!(
             (-std::f64::consts::PI..std::f64::consts::PI).contains(&th)
                 && (-1.0..1.0).contains(&thd)
         );
         for t in 1..=200 {
-            let s = p.step(&[0.0], &mut [0.0; 3]);
+            let s = p.step_into(&[0.0], &mut [0.0; 3]).unwrap();
             assert!(!s.terminated);
             assert_eq!(s.truncated, t == 200);
         }
         let mut o2 = [0.0f32; 3];
-        p.reset(Some(5), &mut o2);
+        p.reset_into(Some(5), &mut o2).unwrap();
         assert_eq!(o1, o2);
         let snap = p.save_state().unwrap();
         let mut q = Pendulum::new();
         q.load_state(&snap).unwrap();
         let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
-        p.step(&[0.3], &mut a);
-        q.step(&[0.3], &mut b);
-        p.reset(None, &mut a);
-        q.reset(None, &mut b);
+        p.step_into(&[0.3], &mut a).unwrap();
+        q.step_into(&[0.3], &mut b).unwrap();
+        p.reset_into(None, &mut a).unwrap();
+        q.reset_into(None, &mut b).unwrap();
         assert_eq!(a, b);
     }
 }

@@ -1,0 +1,169 @@
+//! The environment contract: [`Env`] for one agent, [`TwoPlayerEnv`] for two acting at once,
+//! and [`Game`], the form of both that the runner ([`crate::VecGame`]) steps.
+//!
+//! Semantics follow Gymnasium: `reset_into` starts an episode and writes the first
+//! observation; `step_into` applies an action and writes the next one. When a step ends the
+//! episode (`terminated || truncated`) the observation written is the *final* one; the runner
+//! then resets. Rewards are f64 here, as the environment computes them; the runner stores them
+//! as the learner's f32. Both traits are `Send` so copies can be stepped on rayon's threads.
+
+use crate::space::BoxSpace;
+
+/// What one step returns besides the observation (Gymnasium's `(obs, reward, terminated,
+/// truncated, info)` minus the parts written into the buffer and the information).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Reward for the transition.
+    pub reward: f64,
+    /// The episode reached a terminal state (no bootstrapping from it).
+    pub terminated: bool,
+    /// The episode was cut short (time limit): PPO bootstraps from the final observation.
+    pub truncated: bool,
+}
+
+/// A single-agent environment with a continuous (box) action space.
+pub trait Env: Send {
+    /// Why a reset or step was refused.
+    type Error: std::error::Error + Send + Sync + 'static;
+    /// The observation space (its dimension is the length of every observation buffer).
+    fn observation_space(&self) -> BoxSpace;
+    /// The action space; actions passed to [`Env::step_into`] are already clipped to it.
+    fn action_space(&self) -> BoxSpace;
+    /// Start a new episode and write its first observation into `obs`. `Some(seed)` reseeds
+    /// the environment's own random streams (Gymnasium's `reset(seed=…)`); `None` continues them.
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), Self::Error>;
+    /// Apply `action`, write the next observation into `obs`, return reward and done flags.
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Step, Self::Error>;
+    /// Serialise the complete internal state (random streams included), for exact resumption
+    /// from a checkpoint. `None` means "not supported": checkpoints can still be written, but a
+    /// resumed run restarts these episodes.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Restore a state produced by [`Env::save_state`].
+    fn load_state(&mut self, _state: &[u8]) -> Result<(), String> {
+        Err("this environment does not support state snapshots".into())
+    }
+}
+
+/// Rewards and the shared done flags of one two-player step.
+pub type TwoPlayerStep = GameStep<2>;
+
+/// An environment with two agents acting simultaneously (player 0, player 1), each with its
+/// own observation, action and reward; the episode ends for both at once. Same conventions as
+/// [`Env`].
+pub trait TwoPlayerEnv: Send {
+    /// Why a reset or step was refused.
+    type Error: std::error::Error + Send + Sync + 'static;
+    /// Observation space of `player` (0 or 1).
+    fn observation_space(&self, player: usize) -> BoxSpace;
+    /// Action space of `player` (0 or 1); actions arrive clipped to it.
+    fn action_space(&self, player: usize) -> BoxSpace;
+    /// Start an episode (`Some(seed)` reseeds the random streams) and write both observations.
+    fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), Self::Error>;
+    /// Apply both actions, write both next observations, return both rewards and the flags.
+    fn step_into(
+        &mut self,
+        actions: [&[f32]; 2],
+        obs: [&mut [f32]; 2],
+    ) -> Result<TwoPlayerStep, Self::Error>;
+    /// As [`Env::save_state`].
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Restore a state produced by [`TwoPlayerEnv::save_state`].
+    fn load_state(&mut self, _state: &[u8]) -> Result<(), String> {
+        Err("this environment does not support state snapshots".into())
+    }
+}
+
+/// One step of a `P`-player game: each player's reward and the shared flags.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GameStep<const P: usize> {
+    /// Reward of each player.
+    pub rewards: [f64; P],
+    /// The episode reached a terminal state.
+    pub terminated: bool,
+    /// The episode was cut short.
+    pub truncated: bool,
+}
+
+/// A game of `P` players acting at once: what [`crate::VecGame`] steps. Every [`Env`] is a
+/// `Game<1>` and every [`TwoPlayerEnv`] a `Game<2>`; implement those, not this.
+pub trait Game<const P: usize>: Send {
+    /// Why a reset or step was refused.
+    type Error: std::error::Error + Send + Sync + 'static;
+    /// Observation space of `player`.
+    fn observation_space(&self, player: usize) -> BoxSpace;
+    /// Action space of `player`.
+    fn action_space(&self, player: usize) -> BoxSpace;
+    /// Start an episode, writing every player's observation.
+    fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; P]) -> Result<(), Self::Error>;
+    /// Apply every player's action, writing every next observation.
+    fn step_into(
+        &mut self,
+        actions: [&[f32]; P],
+        obs: [&mut [f32]; P],
+    ) -> Result<GameStep<P>, Self::Error>;
+    /// As [`Env::save_state`].
+    fn save_state(&self) -> Option<Vec<u8>>;
+    /// As [`Env::load_state`].
+    fn load_state(&mut self, state: &[u8]) -> Result<(), String>;
+}
+
+impl<E: Env> Game<1> for E {
+    type Error = E::Error;
+    fn observation_space(&self, _player: usize) -> BoxSpace {
+        Env::observation_space(self)
+    }
+    fn action_space(&self, _player: usize) -> BoxSpace {
+        Env::action_space(self)
+    }
+    fn reset_into(&mut self, seed: Option<u64>, [obs]: [&mut [f32]; 1]) -> Result<(), E::Error> {
+        Env::reset_into(self, seed, obs)
+    }
+    fn step_into(
+        &mut self,
+        [action]: [&[f32]; 1],
+        [obs]: [&mut [f32]; 1],
+    ) -> Result<GameStep<1>, E::Error> {
+        let s = Env::step_into(self, action, obs)?;
+        Ok(GameStep {
+            rewards: [s.reward],
+            terminated: s.terminated,
+            truncated: s.truncated,
+        })
+    }
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Env::save_state(self)
+    }
+    fn load_state(&mut self, state: &[u8]) -> Result<(), String> {
+        Env::load_state(self, state)
+    }
+}
+
+impl<E: TwoPlayerEnv> Game<2> for E {
+    type Error = E::Error;
+    fn observation_space(&self, player: usize) -> BoxSpace {
+        TwoPlayerEnv::observation_space(self, player)
+    }
+    fn action_space(&self, player: usize) -> BoxSpace {
+        TwoPlayerEnv::action_space(self, player)
+    }
+    fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), E::Error> {
+        TwoPlayerEnv::reset_into(self, seed, obs)
+    }
+    fn step_into(
+        &mut self,
+        actions: [&[f32]; 2],
+        obs: [&mut [f32]; 2],
+    ) -> Result<GameStep<2>, E::Error> {
+        TwoPlayerEnv::step_into(self, actions, obs)
+    }
+    fn save_state(&self) -> Option<Vec<u8>> {
+        TwoPlayerEnv::save_state(self)
+    }
+    fn load_state(&mut self, state: &[u8]) -> Result<(), String> {
+        TwoPlayerEnv::load_state(self, state)
+    }
+}
