@@ -344,13 +344,35 @@ pub struct GameArgs {
     /// (with --proprioception it still knows where it has turned).
     #[arg(long)]
     pub sense_once: bool,
+    /// The wind direction's observation scaling range `LO,HI` in degrees (the paper's
+    /// 0,360 by default). A range around the farm's axis, e.g. 255,285 for the paper's farm
+    /// (the inflows ± the 10° error bound and a margin), lets the network see the few degrees
+    /// that decide which side to steer the wake to; readings outside it are clipped.
+    #[arg(long, value_delimiter = ',', value_name = "LO,HI")]
+    pub wd_range: Option<Vec<f64>>,
 }
 
 impl GameArgs {
-    /// Set these in `env`.
-    pub fn apply(&self, env: &mut env::EnvConfig) {
+    /// Set these in `env`; a setting the environment rejects is a usage error naming the flag,
+    /// before anything is written.
+    pub fn apply(&self, env: &mut env::EnvConfig) -> anyhow::Result<()> {
         env.errors.start = self.errors_start.into();
         env.proprioception = self.proprioception;
         env.sense_once = self.sense_once;
+        if let Some(r) = &self.wd_range {
+            let &[lo, hi] = r.as_slice() else {
+                eval::usage!("--wd-range takes two degrees LO,HI, got {} values", r.len());
+            };
+            env.scale.wd_range = [lo, hi];
+        }
+        if let Err(e) = env.validate() {
+            let flag = if e.key.starts_with("scale.wd") {
+                "--wd-range"
+            } else {
+                "a game flag"
+            };
+            eval::usage!("{flag}: {e}");
+        }
+        Ok(())
     }
 }

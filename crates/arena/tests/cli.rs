@@ -37,6 +37,14 @@ fn bad_input_names_the_argument_and_exits_2() {
             vec!["paper", "--exploit-steps", "5", "--out", &paper_out],
             "--exploit-steps",
         ),
+        (
+            vec!["train", "--wd-range", "285,255", "--out", &paper_out],
+            "--wd-range",
+        ),
+        (
+            vec!["paper", "--wd-range", "255", "--out", &paper_out],
+            "--wd-range",
+        ),
     ] {
         let out = windarena(&args);
         let err = String::from_utf8_lossy(&out.stderr);
@@ -249,4 +257,28 @@ fn a_farm_too_large_for_memory_is_refused_at_once() {
         }
     }
     assert!(!out_dir.exists(), "nothing written");
+}
+
+#[test]
+fn the_wind_direction_range_is_recorded_in_the_run() {
+    let root = tmp("wd-range-run");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.extend(["--wd-range".into(), "255,285".into()]);
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        m["config"]["env"]["scale"]["wd_range"],
+        serde_json::json!([255.0, 285.0])
+    );
+    // The run's network reads 255°–285° scaled observations; the run's config, which the
+    // gauntlet, comparison and best responses build their environments from, says so.
+    let cfg = eval::read_run_config(&root).unwrap().expect("a run");
+    assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
 }

@@ -25,7 +25,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let turbine = super::farm_args::load_turbine(&args.turbine)?;
     let layout = super::farm_args::parse_layout(&args.layout, turbine.diameter())?;
     let mut env = env::EnvConfig::default();
-    args.game.apply(&mut env);
+    args.game.apply(&mut env)?;
     if args.method == eval::Method::SelfPlay && env.errors.start == env::ErrorStart::Adversary {
         usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; train arms-race, ssp or nash in it");
     }

@@ -266,7 +266,7 @@ fn replicates(
         seed: args.seed,
         ..RunConfig::default()
     };
-    args.game.apply(&mut base.env);
+    args.game.apply(&mut base.env)?;
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
