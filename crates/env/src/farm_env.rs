@@ -397,12 +397,15 @@ impl<M: ErrorModel> FarmEnv<M> {
 
     /// [`FarmEnv::advance`] for an action [`FarmEnv::check_action`] has passed.
     pub(crate) fn advance_checked(&mut self, action: &[f32]) -> f64 {
-        let change: Vec<f64> = action
+        // The one clip of the protagonist's action (a learner hands on its samples as drawn);
+        // the snapshot keeps what the actuators were ordered.
+        let clipped: Vec<f32> = action.iter().map(|a| a.clamp(-1.0, 1.0)).collect();
+        let change: Vec<f64> = clipped
             .iter()
-            .map(|&a| f64::from(a).clamp(-1.0, 1.0) * self.max_change_deg)
+            .map(|&a| f64::from(a) * self.max_change_deg)
             .collect();
         let s = self.twin.as_mut().expect("running").step(&change);
-        self.log.push(action.to_vec());
+        self.log.push(clipped);
         self.take_truth(&s);
         let reward = s.reward;
         self.last = Some(s);
@@ -566,6 +569,27 @@ mod tests {
 
     fn env(config: EnvConfig) -> FarmEnv<Clean> {
         FarmEnv::new(Turbine::v80(), Layout::paper(80.0), config, Clean::new()).unwrap()
+    }
+
+    /// The environment is where an action is clipped (a learner hands on its samples): an
+    /// action beyond the box steps, and is recorded, exactly as its clipped value.
+    #[test]
+    fn an_action_beyond_the_box_is_its_clipped_value_bit_for_bit() {
+        let config = EnvConfig {
+            episode_steps: 4,
+            ..EnvConfig::default()
+        };
+        let (mut wide, mut unit) = (env(config.clone()), env(config));
+        let (mut a, mut b) = (vec![0.0; 88], vec![0.0; 88]);
+        gym::Env::reset_into(&mut wide, Some(3), &mut a).unwrap();
+        gym::Env::reset_into(&mut unit, Some(3), &mut b).unwrap();
+        for (far, near) in [([5.0, -3.0], [1.0, -1.0]), ([-1.5, 0.25], [-1.0, 0.25])] {
+            let ra = gym::Env::step_into(&mut wide, &far, &mut a).unwrap();
+            let rb = gym::Env::step_into(&mut unit, &near, &mut b).unwrap();
+            assert_eq!(ra.reward.to_bits(), rb.reward.to_bits());
+            assert_eq!(a, b);
+        }
+        assert_eq!(wide.snapshot(), unit.snapshot());
     }
 
     #[test]

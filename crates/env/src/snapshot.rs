@@ -6,38 +6,7 @@
 //! second). The replayed episode is bit-identical because every part of a step — the DWM, the
 //! error models and frozen policies — is a deterministic function of these.
 
-use crate::error_models::EnvRng;
-use rand::SeedableRng;
-
-/// The position of one ChaCha stream.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RngState {
-    /// The seed.
-    pub seed: [u8; 32],
-    /// The stream number.
-    pub stream: u64,
-    /// The word position in the stream.
-    pub word_pos: u128,
-}
-
-impl RngState {
-    /// Where `rng` is.
-    pub fn of(rng: &EnvRng) -> Self {
-        Self {
-            seed: rng.get_seed(),
-            stream: rng.get_stream(),
-            word_pos: rng.get_word_pos(),
-        }
-    }
-
-    /// A generator at this position.
-    pub fn rng(&self) -> EnvRng {
-        let mut r = EnvRng::from_seed(self.seed);
-        r.set_stream(self.stream);
-        r.set_word_pos(self.word_pos);
-        r
-    }
-}
+pub use gym::RngState;
 
 /// What an environment needs to be put back exactly where it was.
 #[derive(Debug, Clone, PartialEq)]

@@ -108,7 +108,9 @@ impl TwoPlayerFarmEnv {
 
     fn move_errors(&mut self, adversary: &[f32]) {
         self.env.model_mut().apply_action(adversary);
-        self.log.push(adversary.to_vec());
+        // Recorded as the error model took it, clipped to [−1, 1] (replays clip nothing new).
+        self.log
+            .push(adversary.iter().map(|a| a.clamp(-1.0, 1.0)).collect());
     }
 
     /// Simultaneous form: start an episode; returns [protagonist (sensed), adversary (clean)]

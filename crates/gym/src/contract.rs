@@ -5,7 +5,9 @@
 //! observation; `step_into` applies an action and writes the next one. When a step ends the
 //! episode (`terminated || truncated`) the observation written is the *final* one; the runner
 //! then resets. Rewards are f64 here, as the environment computes them; the runner stores them
-//! as the learner's f32. Both traits are `Send` so copies can be stepped on rayon's threads.
+//! as the learner's f32. Actions arrive as the learner sampled them and the environment clips
+//! them to its action box (as Gymnasium's `ClipAction` wrapper would), so they are clipped
+//! once; a deterministic policy's mean is clipped by the policy itself. Both traits are `Send` so copies can be stepped on rayon's threads.
 
 use crate::space::BoxSpace;
 
@@ -27,7 +29,8 @@ pub trait Env: Send {
     type Error: std::error::Error + Send + Sync + 'static;
     /// The observation space (its dimension is the length of every observation buffer).
     fn observation_space(&self) -> BoxSpace;
-    /// The action space; actions passed to [`Env::step_into`] are already clipped to it.
+    /// The action space. Actions passed to [`Env::step_into`] may lie outside it (a Gaussian
+    /// policy's samples): the environment clips them to it, the one place they are clipped.
     fn action_space(&self) -> BoxSpace;
     /// Start a new episode and write its first observation into `obs`. `Some(seed)` reseeds
     /// the environment's own random streams (Gymnasium's `reset(seed=…)`); `None` continues them.
@@ -57,7 +60,7 @@ pub trait TwoPlayerEnv: Send {
     type Error: std::error::Error + Send + Sync + 'static;
     /// Observation space of `player` (0 or 1).
     fn observation_space(&self, player: usize) -> BoxSpace;
-    /// Action space of `player` (0 or 1); actions arrive clipped to it.
+    /// Action space of `player` (0 or 1); the environment clips actions to it, as [`Env`].
     fn action_space(&self, player: usize) -> BoxSpace;
     /// Start an episode (`Some(seed)` reseeds the random streams) and write both observations.
     fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), Self::Error>;

@@ -10,6 +10,7 @@
 //! - [`VecGame`]: the one vectorised runner, N copies stepped with rayon with same-step
 //!   autoreset and final observations for truncation bootstrapping; [`VecEnv`] and
 //!   [`VecTwoPlayerEnv`] are its single-agent and two-player forms.
+//! - [`RngState`]: where a ChaCha8 stream stands, as every snapshot and checkpoint stores it.
 //!
 //! Determinism: each copy owns its random streams (copy i is reset with `seed + i` once), so
 //! results do not depend on the number of threads.
@@ -18,10 +19,12 @@
 
 pub mod contract;
 pub mod error;
+pub mod rng;
 pub mod space;
 pub mod vector;
 
 pub use contract::{Env, Game, GameStep, Step, TwoPlayerEnv, TwoPlayerStep};
 pub use error::GymError;
+pub use rng::RngState;
 pub use space::BoxSpace;
 pub use vector::{EpisodeRecord, VecEnv, VecGame, VecSnapshot, VecTwoPlayerEnv};

@@ -20,9 +20,7 @@ use crate::error::{Result, RlError};
 use crate::frozen::FrozenPolicy;
 use crate::mlp::Mlp;
 use crate::ppo::PpoLearner;
-use gym::BoxSpace;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use gym::{BoxSpace, RngState};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -54,45 +52,6 @@ impl Architecture {
             activation: "tanh".into(),
             distribution: "diag_gaussian_state_independent_log_std".into(),
         }
-    }
-}
-
-/// Exact state of a ChaCha8 RNG.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct RngState {
-    /// 32-byte seed, hex.
-    pub seed: String,
-    /// Stream number.
-    pub stream: u64,
-    /// Word position (decimal string: it is a u128).
-    pub word_pos: String,
-}
-
-impl RngState {
-    fn of(rng: &ChaCha8Rng) -> Self {
-        Self {
-            seed: rng.get_seed().iter().map(|b| format!("{b:02x}")).collect(),
-            stream: rng.get_stream(),
-            word_pos: rng.get_word_pos().to_string(),
-        }
-    }
-    fn restore(&self) -> std::result::Result<ChaCha8Rng, String> {
-        if self.seed.len() != 64 {
-            return Err("rng seed must be 64 hex digits".into());
-        }
-        let mut seed = [0u8; 32];
-        for (i, b) in seed.iter_mut().enumerate() {
-            *b = u8::from_str_radix(&self.seed[2 * i..2 * i + 2], 16)
-                .map_err(|e| format!("rng seed: {e}"))?;
-        }
-        let mut rng = ChaCha8Rng::from_seed(seed);
-        rng.set_stream(self.stream);
-        rng.set_word_pos(
-            self.word_pos
-                .parse::<u128>()
-                .map_err(|e| format!("rng word_pos: {e}"))?,
-        );
-        Ok(rng)
     }
 }
 
@@ -554,7 +513,7 @@ impl Checkpoint {
         let (wa, wc, ls) = read_group("", &l)?;
         let (ma, mc, ms) = read_group("adam.exp_avg.", &l)?;
         let (va, vc, vs) = read_group("adam.exp_avg_sq.", &l)?;
-        let rng = m.rng.restore().map_err(|e| corrupt(&self.path, e))?;
+        let rng = m.rng.rng();
         if m.last_episode_starts.len() != m.n_envs {
             return Err(corrupt(
                 &self.path,

@@ -5,7 +5,7 @@
 
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
-use crate::policy::clip_to_box;
+use crate::policy::deterministic_action;
 use crate::ppo::PpoLearner;
 use gym::BoxSpace;
 
@@ -68,11 +68,11 @@ impl FrozenPolicy {
 
     /// Deterministic action: the Gaussian mean clipped to the action box (batch-1 GEMV path).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        let mean = self.actor.forward(obs, 1, &mut self.ws_actor);
-        clip_to_box(
-            mean,
-            &self.action_space.low,
-            &self.action_space.high,
+        deterministic_action(
+            &self.actor,
+            &mut self.ws_actor,
+            &self.action_space,
+            obs,
             action,
         );
     }

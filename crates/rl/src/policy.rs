@@ -11,6 +11,8 @@
 //! to the action box ([`clip_to_box`]).
 
 use crate::init::standard_normal;
+use crate::mlp::{Mlp, MlpWorkspace};
+use gym::BoxSpace;
 use rand_chacha::ChaCha8Rng;
 
 /// ½ log(2π).
@@ -36,6 +38,20 @@ pub fn sample(mean: &[f32], log_std: &[f32], rng: &mut ChaCha8Rng, action: &mut 
     for ((a, &m), &ls) in action.iter_mut().zip(mean).zip(log_std) {
         *a = m + ls.exp() * standard_normal(rng) as f32;
     }
+}
+
+/// The deterministic action for one observation: the actor's Gaussian mean μ(s) clipped to
+/// the action box (SB3's `predict(deterministic=True)`), on the batch-1 GEMV path; what a
+/// learner's `predict` and a frozen policy's `act` both are.
+pub fn deterministic_action(
+    actor: &Mlp,
+    ws: &mut MlpWorkspace,
+    space: &BoxSpace,
+    obs: &[f32],
+    action: &mut [f32],
+) {
+    let mean = actor.forward(obs, 1, ws);
+    clip_to_box(mean, &space.low, &space.high, action);
 }
 
 /// Clip `action` element-wise to `[low, high]` (what SB3 does before `env.step`).

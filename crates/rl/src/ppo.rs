@@ -5,7 +5,7 @@
 //! implementation details of PPO" in order:
 //!
 //! 1. Rollout ([`PpoLearner::act`], [`PpoLearner::record`]): sample `a ~ N(μ(s), σ²)`, store the
-//!    unclipped `a`, `log π(a|s)` and `V(s)`; step the envs with `clip(a, low, high)`; on
+//!    unclipped `a`, `log π(a|s)` and `V(s)`; step the envs with `a` (each clips it to its box); on
 //!    truncation add `γ V(final_obs)` to the reward.
 //! 2. GAE ([`PpoLearner::finish_rollout`], [`crate::gae`]).
 //! 3. Update ([`PpoLearner::update`]): `n_epochs` passes over shuffled minibatches
@@ -17,7 +17,7 @@ use crate::buffer::RolloutBuffer;
 use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
-use crate::policy::{clip_to_box, entropy, log_prob, sample};
+use crate::policy::{deterministic_action, entropy, log_prob, sample};
 use crate::simd::sum_sq;
 use gym::BoxSpace;
 use rand::{Rng, SeedableRng};
@@ -283,11 +283,11 @@ impl PpoLearner {
     /// Deterministic action for one observation: the Gaussian mean clipped to the action box
     /// (SB3's `predict(deterministic=True)`). Uses the batch-1 GEMV path.
     pub fn predict(&mut self, obs: &[f32], action: &mut [f32]) {
-        let mean = self.actor.forward(obs, 1, &mut self.scratch.ws_actor);
-        clip_to_box(
-            mean,
-            &self.action_space.low,
-            &self.action_space.high,
+        deterministic_action(
+            &self.actor,
+            &mut self.scratch.ws_actor,
+            &self.action_space,
+            obs,
             action,
         );
     }
@@ -308,7 +308,7 @@ impl PpoLearner {
 
     /// Rollout step, first half: for the current observations of all envs (`[n_envs, obs_dim]`)
     /// sample `a ~ N(μ(s), σ²)`, store `s`, `a`, `log π(a|s)` and `V(s)` in the buffer, and write
-    /// `clip(a, low, high)` into `env_actions` for the environments.
+    /// `a` into `env_actions` for the environments, which clip it to their action box.
     pub fn act(&mut self, obs: &[f32], env_actions: &mut [f32]) {
         let (n, od, ad) = (self.n_envs, self.obs_space.dim(), self.action_space.dim());
         assert!(
@@ -336,12 +336,8 @@ impl PpoLearner {
             sample(mean, &self.log_std, &mut self.rng, a);
             self.buffer.log_probs[row + e] = crate::policy::log_prob(mean, &self.log_std, a);
             self.buffer.values[row + e] = values[e];
-            clip_to_box(
-                a,
-                &self.action_space.low,
-                &self.action_space.high,
-                &mut env_actions[e * ad..(e + 1) * ad],
-            );
+            // The environment clips the sample to its box (the gym contract), once.
+            env_actions[e * ad..(e + 1) * ad].copy_from_slice(a);
         }
     }
 

@@ -349,7 +349,7 @@ fn checkpoint_errors_are_clear_and_nothing_half_loads() {
 }
 
 /// SB3's time-limit bootstrap: a truncated step's reward gets `γ V(final_obs)`, a terminated
-/// one does not; the stored action is the unclipped sample, the env gets the clipped one.
+/// one does not; the stored action and the env's are the unclipped sample (the env clips).
 #[test]
 fn truncation_bootstraps_from_the_final_observation_and_termination_does_not() {
     let cfg = PpoConfig {
@@ -368,14 +368,13 @@ fn truncation_bootstraps_from_the_final_observation_and_termination_does_not() {
     let obs = [0.1f32, 0.2, 0.3];
     let mut env_actions = [0.0f32; 3];
     l.act(&obs, &mut env_actions);
-    // σ = e² ≈ 7.4: samples leave [-1, 1] and are clipped for the env only.
+    // σ = e² ≈ 7.4: samples leave [-1, 1]; the env gets them as drawn (it clips them to its
+    // box, the one clip), and the buffer stores them unclipped.
     let stored = &l.buffer().actions[..3];
-    for (a, e) in stored.iter().zip(&env_actions) {
-        assert_eq!(*e, a.clamp(-1.0, 1.0));
-    }
+    assert_eq!(stored, &env_actions[..]);
     assert!(
         stored.iter().any(|a| a.abs() > 1.0),
-        "test needs at least one clipped sample: {stored:?}"
+        "test needs at least one sample outside the box: {stored:?}"
     );
     let final_obs = [7.0f32, 8.0, 9.0];
     l.record(

@@ -46,7 +46,8 @@ impl TwoPlayerEnv for TrackingDuel {
         actions: [&[f32]; 2],
         obs: [&mut [f32]; 2],
     ) -> Result<TwoPlayerStep, Self::Error> {
-        let gap = actions[0][0] - actions[1][0];
+        let clip = |a: f32| a.clamp(-DUEL_ACTION_BOUND, DUEL_ACTION_BOUND);
+        let gap = clip(actions[0][0]) - clip(actions[1][0]);
         self.t += 1;
         obs[0][0] = 1.0;
         obs[1][0] = 1.0;

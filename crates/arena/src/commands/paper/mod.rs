@@ -92,6 +92,9 @@ fn check(args: &PaperArgs) -> Result<()> {
     {
         usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; give --methods without self-play (e.g. arms-race,ssp,nash)");
     }
+    // The game flags are checked before anything is written (they are applied for real when
+    // the replicates are set up).
+    args.game.apply(&mut RunConfig::default().env)?;
     let rollout = (RunConfig::default().n_envs * RunConfig::default().n_steps) as u64;
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
