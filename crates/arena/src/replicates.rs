@@ -17,6 +17,10 @@
 //! beside it; the ranking of the methods by worst-case gain is tested pairwise by paired
 //! t-tests over the seeds (a replicate's methods share its seed, its P0 and the comparison's
 //! adversaries), Holm-adjusted.
+//!
+//! (About 640 lines with its unit tests, over the usual 600: the replicates' table, their
+//! statistics and the ranking tests are one report, written together; the statistics
+//! themselves are `eval::stats`.)
 
 use anyhow::Result;
 use eval::compare::Comparison;

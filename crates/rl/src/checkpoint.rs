@@ -14,6 +14,11 @@
 //! leaves either the old pair or a pair whose checksum does not match, which loading rejects.
 //! Loading checks everything before building anything: a truncated, corrupt or mismatched file
 //! is an error, never a half-loaded learner.
+//!
+//! (About 650 lines, over the usual 600: the format is one contract — every tensor name, the
+//! sidecar's fields and the checks that refuse a file before anything is built — and is easier
+//! to keep consistent read in one place; the trainers' own parts are in `trainer.rs` and
+//! `self_play.rs`.)
 
 use crate::config::PpoConfig;
 use crate::error::{Result, RlError};

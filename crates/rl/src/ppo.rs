@@ -11,6 +11,10 @@
 //! 3. Update ([`PpoLearner::update`]): `n_epochs` passes over shuffled minibatches
 //!    ([`PpoLearner::train_minibatch`]) of the clipped surrogate, value MSE and entropy bonus,
 //!    global gradient-norm clip, Adam.
+//!
+//! (About 680 lines, over the usual 600: the learner is kept in one file so that its rollout
+//! bookkeeping and update read in order against the 37 details above; the policy's formulas
+//! are in `policy.rs`, GAE in `gae.rs`, the buffer in `buffer.rs`.)
 
 use crate::adam::{Adam, AdamConfig};
 use crate::buffer::RolloutBuffer;

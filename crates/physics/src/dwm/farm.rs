@@ -2,6 +2,11 @@
 //! (docs/physics.md#dwm-configuration): particles emitted at each rotor, moved by Hill-vortex
 //! self-induction, carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the
 //! summed wakes.
+//!
+//! (About 770 lines with its unit tests, over the usual 600: the farm's state and the one step
+//! that advances it — emission, particle motion, Ainslie marching, the rotor averages — share
+//! the farm's private arrays, and the order of those operations is the model; the parts that
+//! stand alone already live beside it: `ainslie.rs`, `particles.rs`, `flow.rs`.)
 
 use super::ainslie::AinslieProfile;
 use super::ainslie_batch::{schedule, LaneBlock, LANES};
