@@ -132,8 +132,19 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
 /// threat model (the noise seed is `k`, the same for every cell, so that cells differ only in
 /// who plays).
 pub fn episode_gain(farm: &RunFarm, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
-    let cfg = config_for(STANDARD_INFLOWS[k], k as u64, farm);
-    let seed = k as u64;
+    episode_gain_seeded(farm, agent, opponent, k, k as u64)
+}
+
+/// [`episode_gain`] with another noise seed: the same inflow and players with other random
+/// draws (the procedural model's biases and white noise), to estimate a cell's spread.
+pub fn episode_gain_seeded(
+    farm: &RunFarm,
+    agent: &Agent,
+    opponent: &Opponent,
+    k: usize,
+    seed: u64,
+) -> Result<f64> {
+    let cfg = config_for(STANDARD_INFLOWS[k], seed, farm);
     let (t, l) = (farm.turbine.clone(), farm.layout.clone());
     match opponent {
         Opponent::Clean => play(
