@@ -350,6 +350,13 @@ pub struct GameArgs {
     /// that decide which side to steer the wake to; readings outside it are clipped.
     #[arg(long, value_delimiter = ',', value_name = "LO,HI")]
     pub wd_range: Option<Vec<f64>>,
+    /// The robust observation (docs/results.md#what-the-game-allows): --proprioception and
+    /// --sense-once, with the wind direction scaled over the training inflows' range widened
+    /// by the wind-direction error bound and 2° on each side (255,285 for the paper's
+    /// inflows), unless --wd-range gives one. For steady inflow: a controller that senses once
+    /// cannot follow a wind that turns.
+    #[arg(long)]
+    pub robust_observation: bool,
 }
 
 impl GameArgs {
@@ -357,8 +364,12 @@ impl GameArgs {
     /// before anything is written.
     pub fn apply(&self, env: &mut env::EnvConfig) -> anyhow::Result<()> {
         env.errors.start = self.errors_start.into();
-        env.proprioception = self.proprioception;
-        env.sense_once = self.sense_once;
+        env.proprioception = self.proprioception || self.robust_observation;
+        env.sense_once = self.sense_once || self.robust_observation;
+        if self.robust_observation {
+            let margin = env.errors.wd.bias + 2.0;
+            env.scale.wd_range = [env.inflow.wd[0] - margin, env.inflow.wd[1] + margin];
+        }
         if let Some(r) = &self.wd_range {
             let &[lo, hi] = r.as_slice() else {
                 eval::usage!("--wd-range takes two degrees LO,HI, got {} values", r.len());

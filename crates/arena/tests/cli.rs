@@ -282,3 +282,20 @@ fn the_wind_direction_range_is_recorded_in_the_run() {
     let cfg = eval::read_run_config(&root).unwrap().expect("a run");
     assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
 }
+
+#[test]
+fn the_robust_observation_is_its_three_settings() {
+    let root = tmp("robust-observation-run");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.push("--robust-observation".into());
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cfg = eval::read_run_config(&root).unwrap().expect("a run");
+    assert!(cfg.env.proprioception && cfg.env.sense_once);
+    // The paper's inflows, 267°–273°, widened by the 10° bound and 2°.
+    assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
+}
