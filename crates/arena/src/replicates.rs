@@ -107,7 +107,8 @@ pub struct Headline {
     pub model: String,
     /// Gain in the clean environment.
     pub clean: f64,
-    /// Gain under procedural noise.
+    /// Expected gain under procedural noise (the mean over the comparison's
+    /// `eval::compare::PROCEDURAL_DRAWS` noise draws, as the worst case found takes it).
     pub procedural: f64,
     /// Worst case in the zoo: row minimum of the comparison matrix.
     pub zoo_worst: f64,
@@ -162,7 +163,7 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
                 role,
                 model,
                 clean: g.mean(r, 0),
-                procedural: g.mean(r, 1),
+                procedural: c.procedural_expected(r),
                 zoo_worst: c.worst_case(r),
                 scripted_worst: c.scripted_worst_case(r),
                 best_response: c.best_response_gain(r),
@@ -388,7 +389,7 @@ impl Replicates {
         } else {
             let _ = writeln!(md, "{k} independent replicates (training seeds {}; the same five evaluation inflows). Each cell: mean over the seeds [Student-t 95 % confidence interval, t quantile with K − 1 = {} degree{} of freedom]. Per-seed values: `replicates.csv`; means, standard deviations, t and bootstrap intervals: `replicates_summary.csv`; figure: `headline.png`.\n", seeds.join(", "), k - 1, if k == 2 { "" } else { "s" });
         }
-        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural | worst case in the zoo | worst scripted attack | best response | worst case found |\n|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural (mean of {} draws) | worst case in the zoo | worst scripted attack | best response | worst case found |\n|---|---|---|---|---|---|---|---|", eval::compare::PROCEDURAL_DRAWS);
         let sums = self.summaries();
         for (i, role) in self.roles().iter().enumerate() {
             let models: Vec<String> = self.rows.iter().map(|r| r[i].model.clone()).collect();

@@ -69,7 +69,9 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     // The plan is stored beside the run and reused.
     assert!(dir.join("blind_plan.json").is_file());
     // The comparison of the four runs: 4 best protagonists + P0 + PyWake + the sensor-blind
-    // plan, worst cases finite, the worst case found never above the zoo's.
+    // plan, worst cases finite, the worst case found never above any of its parts (clean, the
+    // expected procedural gain, the scripted attacks), and the blind plan's procedural draws
+    // all its clean gain.
     let dirs: Vec<String> = ["arms-race", "ssp", "self-play", "nash"]
         .iter()
         .map(|m| root.join(m).to_str().unwrap().to_string())
@@ -85,11 +87,16 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(rows.len(), 7);
     for r in &rows {
-        let (zoo, found) = (
-            r["worst_case"].as_f64().unwrap(),
-            r["worst_case_found"].as_f64().unwrap(),
-        );
-        assert!(zoo.is_finite() && found <= zoo, "{r}");
+        let g = |k: &str| r[k].as_f64().unwrap();
+        let found = g("worst_case_found");
+        assert!(g("worst_case").is_finite() && found.is_finite(), "{r}");
+        for part in ["clean", "procedural_expected", "scripted_worst_case"] {
+            assert!(found <= g(part), "{part}: {r}");
+        }
+        if r["protagonist"] == "sensor-blind" {
+            // Twenty equal draws averaged: equal to rounding.
+            assert!((g("procedural_expected") - g("clean")).abs() < 1e-12, "{r}");
+        }
     }
     for f in [
         "comparison.csv",

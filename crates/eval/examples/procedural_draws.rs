@@ -1,13 +1,13 @@
 //! The procedural cell of a gauntlet rests on one noise draw per inflow (seed k at inflow k).
 //! This plays a run's protagonist, the sensor-blind plan and the PyWake expert against the
-//! procedural model with many draws per inflow, to tell a protagonist's expected procedural
-//! gain from the luck of the gauntlet's five draws.
+//! procedural model with many draws per inflow (`eval::gauntlet::procedural_draws`, which the
+//! worst case found takes with 20), to tell a protagonist's expected procedural gain from the
+//! luck of the gauntlet's five draws.
 //!
 //! `cargo run --release -p windarena-eval --example procedural_draws -- RUN_DIR P1 [DRAWS]`
 //! (draw j at inflow k uses noise seed k + 5 j; j = 0 is the gauntlet's own draw).
 
-use eval::gauntlet::{blind_plan, episode_gain_seeded, Agent, Opponent};
-use rayon::prelude::*;
+use eval::gauntlet::{blind_plan, procedural_draws, Agent};
 use std::path::PathBuf;
 
 fn main() -> anyhow::Result<()> {
@@ -31,24 +31,7 @@ fn main() -> anyhow::Result<()> {
     println!(
         "agent | gauntlet's draw | mean over {draws} draws | 95 % of draws' G within | worst draw"
     );
-    for (name, agent) in &agents {
-        // Per draw j: the mean G over the five inflows.
-        let per_draw: Vec<f64> = (0..draws)
-            .into_par_iter()
-            .map(|j| -> anyhow::Result<f64> {
-                let mut g = 0.0;
-                for k in 0..5 {
-                    g += episode_gain_seeded(
-                        &farm,
-                        agent,
-                        &Opponent::Procedural,
-                        k,
-                        k as u64 + 5 * j,
-                    )?;
-                }
-                Ok(g / 5.0)
-            })
-            .collect::<anyhow::Result<_>>()?;
+    for ((name, _), per_draw) in agents.iter().zip(procedural_draws(&farm, &agents, draws)?) {
         let mean = per_draw.iter().sum::<f64>() / draws as f64;
         let mut sorted = per_draw.clone();
         sorted.sort_by(f64::total_cmp);

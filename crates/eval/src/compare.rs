@@ -8,7 +8,9 @@
 
 use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
-use crate::gauntlet::{blind_plan, evaluate, run_gauntlet, Agent, Gauntlet, Opponent, BLIND};
+use crate::gauntlet::{
+    blind_plan, evaluate, procedural_draws, run_gauntlet, Agent, Gauntlet, Opponent, BLIND,
+};
 use crate::run_dir::{model_stem, run_farm, ModelId};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -90,7 +92,17 @@ pub struct Comparison {
     pub best_responses: Vec<BestResponses>,
     /// The sensor-blind plan of the row of that name.
     pub blind_plan: Option<Vec<f64>>,
+    /// Per row of `matrix`, its gain against the procedural model for each of
+    /// [`PROCEDURAL_DRAWS`] noise draws (draw 0 is the matrix's procedural cell).
+    pub procedural: Vec<Vec<f64>>,
 }
+
+/// Noise draws of the procedural model per protagonist in the worst case found. The
+/// procedural column of a gauntlet (the paper's) is one draw per inflow; its biases, up to the
+/// full bounds from step 0, make that one draw a lottery for a controller that commits to
+/// its first readings (docs/results.md#the-robust-observation-over-five-seeds), so the worst case
+/// found takes the procedural model at its expected gain.
+pub const PROCEDURAL_DRAWS: u64 = 20;
 
 /// The row minimum of the means of `g`.
 fn row_min(g: &Gauntlet, r: usize) -> f64 {
@@ -105,10 +117,24 @@ impl Comparison {
         row_min(&self.attacks, r)
     }
 
-    /// Worst case found (WCF) of row `r`: the minimum over clean, procedural, the zoo's
-    /// adversaries, the scripted attacks and its own best response (where one is stored).
+    /// Row `r`'s expected gain against the procedural model: the mean over its
+    /// [`PROCEDURAL_DRAWS`] draws.
+    pub fn procedural_expected(&self, r: usize) -> f64 {
+        let d = &self.procedural[r];
+        d.iter().sum::<f64>() / d.len() as f64
+    }
+
+    /// Worst case found (WCF) of row `r`: the minimum over clean, the procedural model (its
+    /// expected gain), the zoo's adversaries, the scripted attacks and its own best response
+    /// (where one is stored).
     pub fn worst_case_found(&self, r: usize) -> f64 {
-        let w = self.worst_case(r).min(self.scripted_worst_case(r));
+        let adversaries = (0..self.matrix.cols.len())
+            .filter(|&c| self.matrix.cols[c] != "procedural")
+            .map(|c| self.matrix.mean(r, c))
+            .fold(f64::INFINITY, f64::min);
+        let w = adversaries
+            .min(self.procedural_expected(r))
+            .min(self.scripted_worst_case(r));
         match self.best_response(r) {
             Some(b) => w.min(b.mean_gain),
             None => w,
@@ -249,7 +275,9 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         .map(|k| (k.name(), Opponent::Scripted(k)))
         .collect();
     let attacks = evaluate(&farm, &agents, &scripted)?;
+    let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
     let mut c = Comparison {
+        procedural,
         best_responses: vec![BestResponses(vec![]); matrix.rows.len()],
         matrix,
         attacks,

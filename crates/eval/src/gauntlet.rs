@@ -170,6 +170,36 @@ pub fn episode_gain_seeded(
     }
 }
 
+/// Per agent, its gain against the procedural model for each of `draws` noise draws: draw j
+/// plays inflow k with noise seed k + 5 j and is the mean G over the five inflows, so draw 0 is
+/// the gauntlet's own procedural cell. All episodes in parallel (the result does not depend
+/// on the thread count).
+pub fn procedural_draws(
+    farm: &RunFarm,
+    agents: &[(String, Agent)],
+    draws: u64,
+) -> Result<Vec<Vec<f64>>> {
+    let tasks: Vec<(usize, u64, usize)> = (0..agents.len())
+        .flat_map(|r| (0..draws).flat_map(move |j| (0..5).map(move |k| (r, j, k))))
+        .collect();
+    let gains: Vec<f64> = tasks
+        .par_iter()
+        .map(|&(r, j, k)| {
+            episode_gain_seeded(
+                farm,
+                &agents[r].1,
+                &Opponent::Procedural,
+                k,
+                k as u64 + 5 * j,
+            )
+        })
+        .collect::<Result<_>>()?;
+    Ok(gains
+        .chunks(5 * draws as usize)
+        .map(|row| row.chunks(5).map(|g| g.iter().sum::<f64>() / 5.0).collect())
+        .collect())
+}
+
 /// Evaluate `agents` × `opponents` on `farm`, all cells and inflows in parallel.
 pub fn evaluate(
     farm: &RunFarm,
@@ -356,4 +386,30 @@ pub fn run_models(dir: &Path) -> Result<(NamedModels, NamedModels)> {
         dir.display()
     );
     Ok((protagonists, adversaries))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn procedural_draw_zero_is_the_gauntlets_cell_and_the_blind_plan_reads_no_draw() {
+        let farm = RunFarm::default();
+        let agents = [
+            ("PyWake".to_string(), Agent::PyWake),
+            ("blind".to_string(), Agent::Blind(vec![22.0, 0.0])),
+            ("Greedy".to_string(), Agent::Greedy),
+        ];
+        let draws = procedural_draws(&farm, &agents, 2).unwrap();
+        let opponents = [("procedural".to_string(), Opponent::Procedural)];
+        let g = evaluate(&farm, &agents, &opponents).unwrap();
+        for r in 0..3 {
+            assert_eq!(draws[r].len(), 2);
+            assert_eq!(draws[r][0].to_bits(), g.mean(r, 0).to_bits(), "row {r}");
+        }
+        // The expert reads its sensors, so another draw moves it; the plan and Greedy do not.
+        assert_ne!(draws[0][0], draws[0][1]);
+        assert_eq!(draws[1][0].to_bits(), draws[1][1].to_bits());
+        assert_eq!(draws[2], vec![0.0, 0.0]);
+    }
 }

@@ -3,7 +3,7 @@
 use crate::cli::CompareArgs;
 use crate::usage;
 use anyhow::{Context, Result};
-use eval::compare::{compare, Comparison};
+use eval::compare::{compare, Comparison, PROCEDURAL_DRAWS};
 use eval::csv_table::CsvTable;
 use eval::markdown::MarkdownTable;
 use eval::ModelId;
@@ -28,7 +28,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     write_outputs(&c, &out)?;
     if args.json {
         let rows: Vec<_> = (0..c.matrix.rows.len())
-            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "clean": c.matrix.mean(r, 0), "worst_case": c.worst_case(r), "scripted_worst_case": c.scripted_worst_case(r), "best_response": c.best_response(r).map(|b| b.mean_gain), "best_response_replicates": c.best_responses[r].len(), "worst_case_found": c.worst_case_found(r)}))
+            .map(|r| serde_json::json!({"protagonist": c.matrix.rows[r], "clean": c.matrix.mean(r, 0), "worst_case": c.worst_case(r), "procedural_expected": c.procedural_expected(r), "scripted_worst_case": c.scripted_worst_case(r), "best_response": c.best_response(r).map(|b| b.mean_gain), "best_response_replicates": c.best_responses[r].len(), "worst_case_found": c.worst_case_found(r)}))
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
@@ -78,8 +78,9 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `best_response.csv`: per protagonist of the comparison its worst case in the zoo and among
-/// the scripted attacks beside its gain against its own best-response adversary (the strongest
+/// `best_response.csv`: per protagonist of the comparison its worst case in the zoo (with the
+/// gauntlet's one procedural draw), its expected procedural gain, its worst case among the
+/// scripted attacks beside its gain against its own best-response adversary (the strongest
 /// of its replicates, with how many there are and the highest gain among them; empty where none
 /// is stored), and the worst case found, the lowest of them.
 pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
@@ -87,6 +88,7 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
     t.fields([
         "protagonist",
         "zoo_worst_case",
+        "procedural_expected",
         "scripted_worst_case",
         "best_response_gain",
         "best_response_se",
@@ -99,6 +101,7 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
     for (r, row) in c.matrix.rows.iter().enumerate() {
         t.field(row)
             .field(c.worst_case(r))
+            .field(c.procedural_expected(r))
             .field(c.scripted_worst_case(r));
         let all = &c.best_responses[r];
         match (c.best_response(r), all.range()) {
@@ -202,10 +205,12 @@ pub fn markdown(c: &Comparison) -> String {
         100.0 * c.floor(),
         100.0 * ceiling
     );
+    let procedural = format!("procedural, mean of {PROCEDURAL_DRAWS} draws");
     let mut t = MarkdownTable::new([
         "protagonist",
         "clean",
         "worst case in the zoo",
+        procedural.as_str(),
         "worst scripted attack",
         "best response",
         "**worst case found**",
@@ -220,6 +225,7 @@ pub fn markdown(c: &Comparison) -> String {
             row.clone(),
             pct(g.mean(r, 0)),
             pct(c.worst_case(r)),
+            pct(c.procedural_expected(r)),
             pct(c.scripted_worst_case(r)),
             br,
             format!("**{}**", pct(wcf)),
@@ -227,6 +233,6 @@ pub fn markdown(c: &Comparison) -> String {
         ]);
     }
     md.push_str(&t.into_string());
-    md.push_str("\nWorst case found: the minimum over clean, procedural, the adversaries above, the scripted attacks and the protagonist's own best response. A search, not a guarantee: the true worst case within the error bounds can only be lower.\n");
+    md.push_str("\nWorst case found: the minimum over clean, the procedural noise at its expected gain (the mean over its draws; the zoo's procedural column is the gauntlet's one draw per inflow), the adversaries above, the scripted attacks and the protagonist's own best response. A search, not a guarantee: the true worst case within the error bounds can only be lower.\n");
     md
 }

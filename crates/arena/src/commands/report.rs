@@ -150,7 +150,7 @@ pub fn report_runs(
     std::fs::create_dir_all(&cmp_dir)?;
     super::compare::write_outputs(&comparison, &cmp_dir)?;
     writeln!(md, "## Cross-method comparison\n")?;
-    writeln!(md, "Each run's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0, the PyWake expert and the sensor-blind plan, against them, clean, procedural and every scripted attack; worst case in the zoo = row minimum, worst case found = the lowest of that, the worst scripted attack and the own best response (`comparison/`).\n")?;
+    writeln!(md, "Each run's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0, the PyWake expert and the sensor-blind plan, against them, clean, procedural and every scripted attack; worst case in the zoo = row minimum, worst case found = the lowest of clean, the procedural noise's mean over {} draws, the adversaries, the worst scripted attack and the own best response (`comparison/`).\n", eval::compare::PROCEDURAL_DRAWS)?;
     md.push_str(&super::compare::markdown(&comparison));
     writeln!(md, "\nThe paper's headline (worst case): Arms Race +7.9 %, procedural −39 %; compare with it only at the full budget. Figure 6 (`comparison/behaviour_procedural.png`, `comparison/behaviour_robust.png`): P0 and the most robust protagonist under the most formidable adversary.")?;
     Ok(Report {
