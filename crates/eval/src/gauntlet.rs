@@ -403,9 +403,9 @@ mod tests {
         let draws = procedural_draws(&farm, &agents, 2).unwrap();
         let opponents = [("procedural".to_string(), Opponent::Procedural)];
         let g = evaluate(&farm, &agents, &opponents).unwrap();
-        for r in 0..3 {
-            assert_eq!(draws[r].len(), 2);
-            assert_eq!(draws[r][0].to_bits(), g.mean(r, 0).to_bits(), "row {r}");
+        for (r, d) in draws.iter().enumerate() {
+            assert_eq!(d.len(), 2);
+            assert_eq!(d[0].to_bits(), g.mean(r, 0).to_bits(), "row {r}");
         }
         // The expert reads its sensors, so another draw moves it; the plan and Greedy do not.
         assert_ne!(draws[0][0], draws[0][1]);
