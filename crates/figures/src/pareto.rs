@@ -5,6 +5,7 @@
 use super::{init_fonts, tick_label, FONT};
 use anyhow::{Context, Result};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// One controller: its mean clean gain and mean worst case found (fractions), each with an
@@ -139,16 +140,44 @@ pub fn draw_pareto(
             None => labels.push((at, vec![&p.label])),
         }
     }
+    // Label boxes already placed, in data units: (x from, x to, y from, y to).
+    let mut placed: Vec<(f64, f64, f64, f64)> = vec![];
+    // About 7.5 px per character of the 15 px font over a plot about 880 px wide, and a line.
+    let (char_w, line_h) = (7.5 / 880.0 * (x1 - x0), 0.04 * (y1 - y0));
     for ((x, y), names) in labels {
-        chart.draw_series(std::iter::once(Text::new(
-            names.join(" = "),
-            (x + 0.01 * (x1 - x0), y + 0.015 * (y1 - y0)),
-            (FONT, 15).into_font(),
-        )))?;
+        let text = names.join(" = ");
+        // Right of the point in the left half, left of it in the right half, so that a label
+        // never runs off the frame; moved down a line while it would cover another label.
+        let right_half = x > 0.5 * (x0 + x1);
+        let width = char_w * text.chars().count() as f64;
+        let (tx, h, xa, xb) = if right_half {
+            let tx = x - 0.01 * (x1 - x0);
+            (tx, HPos::Right, tx - width, tx)
+        } else {
+            let tx = x + 0.01 * (x1 - x0);
+            (tx, HPos::Left, tx, tx + width)
+        };
+        let mut ty = y + 0.01 * (y1 - y0);
+        for _ in 0..6 {
+            let clash = placed
+                .iter()
+                .any(|&(a, b, c, d)| xa < b && a < xb && ty < d && c < ty + line_h);
+            if !clash {
+                break;
+            }
+            ty -= line_h;
+        }
+        placed.push((xa, xb, ty, ty + line_h));
+        let style = (FONT, 15)
+            .into_font()
+            .into_text_style(&root)
+            .pos(Pos::new(h, VPos::Bottom));
+        chart.draw_series(std::iter::once(Text::new(text, (tx, ty), style)))?;
     }
+    // The upper left stays empty (a worst case is never above the clean gain): the legend.
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperLeft)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font((FONT, 15))

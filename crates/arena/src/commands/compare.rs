@@ -229,7 +229,11 @@ pub fn markdown(c: &Comparison) -> String {
             pct(c.scripted_worst_case(r)),
             br,
             format!("**{}**", pct(wcf)),
-            format!("{:+.1} points", 100.0 * (wcf - c.floor())),
+            // Rounded first, so that a controller at the floor reads "+0.0", never "-0.0".
+            format!(
+                "{:+.1} points",
+                (1000.0 * (wcf - c.floor())).round() / 10.0 + 0.0
+            ),
         ]);
     }
     md.push_str(&t.into_string());
