@@ -3,7 +3,7 @@
 //! ([`PolicyAdversary`]). The error model contract and the bounds are in
 //! [`crate::error_models`].
 
-use crate::config::ConfigError;
+use crate::config_error::ConfigError;
 use crate::error_models::{apply, EnvRng, ErrorConfig, ErrorModel};
 use crate::observation::{Reading, Signal, N_SIGNALS};
 use crate::policy::Policy;

@@ -1,31 +1,12 @@
 //! The environment's configuration ([`EnvConfig`], [`InflowConfig`]; the defaults are the paper's
-//! and `config/paper.toml` spells them out) and the configuration errors shared by every part
-//! of the environment: each names the offending key as it is spelled in the TOML configuration.
+//! and `config/paper.toml` spells them out). Its errors are [`ConfigError`]s, each naming the
+//! offending key as it is spelled in the TOML configuration.
 
+use crate::config_error::ConfigError;
 use crate::error_models::ErrorConfig;
 use crate::observation::{observation_len, ObservationScale};
 use crate::twin::TwinConfig;
 use serde::{Deserialize, Serialize};
-
-/// An invalid setting, with its key (e.g. `errors.ws.bias`) and what is wrong with it.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid `{key}`: {message}")]
-pub struct ConfigError {
-    /// The key as written in the configuration file.
-    pub key: String,
-    /// What is wrong and what would be accepted.
-    pub message: String,
-}
-
-impl ConfigError {
-    /// An error for `key`.
-    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            key: key.into(),
-            message: message.into(),
-        }
-    }
-}
 
 /// Inflow of each episode: a uniform draw from each range, or a fixed value when lo = hi.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

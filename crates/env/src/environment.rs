@@ -2,7 +2,7 @@
 //! ([`Environment`]), what one step returns ([`StepResult`], and [`Transition`] on the
 //! learner's path), the step's information ([`StepInfo`]) and the errors ([`EnvError`]).
 
-use crate::config::ConfigError;
+use crate::config_error::ConfigError;
 use crate::observation::Reading;
 use crate::snapshot::EnvSnapshot;
 use physics::dwm::TurbineState;

@@ -13,7 +13,7 @@
 //! docs/decisions.md#d5-yaw-confounded-by-the-bias-only). Sensed wind directions are wrapped into
 //! [0°, 360°).
 
-use crate::config::ConfigError;
+use crate::config_error::ConfigError;
 use crate::observation::{Reading, Signal, N_SIGNALS};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

@@ -26,7 +26,8 @@
 //! fields, whose invariants are easier to check in one file. Its configuration is in
 //! [`crate::config`], the contract it implements in [`crate::environment`].)
 
-use crate::config::{ConfigError, EnvConfig};
+use crate::config::EnvConfig;
+use crate::config_error::ConfigError;
 use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo, StepResult};
 use crate::error_models::{EnvRng, ErrorModel, ErrorStart};
 use crate::observation::{observation_len, History, Reading, Signal};

@@ -31,6 +31,7 @@ pub mod adversary;
 pub mod attacks;
 pub mod bench;
 pub mod config;
+pub mod config_error;
 pub mod environment;
 pub mod episode;
 pub mod error_models;
@@ -46,7 +47,8 @@ pub mod zoo;
 
 pub use adversary::{Adversarial, PolicyAdversary};
 pub use attacks::{AttackKind, ScriptedAttack};
-pub use config::{ConfigError, EnvConfig, InflowConfig};
+pub use config::{EnvConfig, InflowConfig};
+pub use config_error::ConfigError;
 pub use environment::{EnvError, Environment, StepInfo, StepResult};
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
 pub use error_models::{

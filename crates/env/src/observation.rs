@@ -22,7 +22,7 @@
 //! WindGym orders each group as `[m9, m9, m1, …, m8, m0]` (docs/decisions.md#d6-history-order);
 //! [`windgym_order`] maps our vector to that layout so the two can be compared.
 
-use crate::config::ConfigError;
+use crate::config_error::ConfigError;
 use serde::{Deserialize, Serialize};
 
 /// Number of sensors per turbine.

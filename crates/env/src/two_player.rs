@@ -24,8 +24,8 @@
 //! observation is clean (no adversary move before step 0).
 
 use crate::adversary::{Adversarial, PolicyAdversary};
-use crate::config::ConfigError;
 use crate::config::EnvConfig;
+use crate::config_error::ConfigError;
 use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo};
 use crate::error_models::ErrorModel;
 use crate::farm_env::FarmEnv;

@@ -1,6 +1,6 @@
 //! The zoo: a pool of error models with one drawn per episode, uniformly or by weights.
 
-use crate::config::ConfigError;
+use crate::config_error::ConfigError;
 use crate::error_models::{EnvRng, ErrorModel};
 use crate::observation::Reading;
 use rand::distributions::WeightedIndex;
