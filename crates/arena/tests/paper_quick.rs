@@ -119,11 +119,15 @@ fn paper_quick_writes_every_output_consistently() {
     );
     assert_eq!(br.len(), 7);
     let f = |s: &str| -> f64 { s.parse().unwrap() };
+    let min_of_except =
+        |rows: &[std::collections::HashMap<String, String>], who: &str, except: &str| {
+            rows.iter()
+                .filter(|c| c["protagonist"] == who && c["environment"] != except)
+                .map(|c| f(&c["mean_gain"]))
+                .fold(f64::INFINITY, f64::min)
+        };
     let min_of = |rows: &[std::collections::HashMap<String, String>], who: &str| {
-        rows.iter()
-            .filter(|c| c["protagonist"] == who)
-            .map(|c| f(&c["mean_gain"]))
-            .fold(f64::INFINITY, f64::min)
+        min_of_except(rows, who, "")
     };
     assert_eq!(
         attacks.len(),
@@ -159,7 +163,15 @@ fn paper_quick_writes_every_output_consistently() {
         assert!(g.is_finite() && g > -1.0 && g < 1.0, "{h:?}");
         assert_eq!(g, f(&b["best_response_gain"]));
         assert_eq!(f(&b["best_response_steps"]), exploit_steps as f64);
-        assert_eq!(f(&h["worst_case"]), row_min.min(scripted).min(g));
+        // The worst case found takes the procedural noise at its expected gain, the zoo's
+        // other columns as they are.
+        let adversaries = min_of_except(&cmp, &b["protagonist"], "procedural");
+        let procedural = f(&b["procedural_expected"]);
+        assert!(procedural.is_finite(), "{b:?}");
+        assert_eq!(
+            f(&h["worst_case"]),
+            adversaries.min(procedural).min(scripted).min(g)
+        );
         // The same number in the run's exploit.csv, for the model the role stands for.
         let dir = match h["protagonist"].as_str() {
             "procedural P0" | "PyWake" | "sensor-blind" => "arms-race",

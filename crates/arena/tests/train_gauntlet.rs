@@ -94,8 +94,7 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
             assert!(found <= g(part), "{part}: {r}");
         }
         if r["protagonist"] == "sensor-blind" {
-            // Twenty equal draws averaged: equal to rounding.
-            assert!((g("procedural_expected") - g("clean")).abs() < 1e-12, "{r}");
+            assert_eq!(g("procedural_expected"), g("clean"), "{r}");
         }
     }
     for f in [

@@ -118,10 +118,11 @@ impl Comparison {
     }
 
     /// Row `r`'s expected gain against the procedural model: the mean over its
-    /// [`PROCEDURAL_DRAWS`] draws.
+    /// [`PROCEDURAL_DRAWS`] draws, taken about the first draw so that equal draws (a controller
+    /// that reads no sensor) give exactly that draw.
     pub fn procedural_expected(&self, r: usize) -> f64 {
         let d = &self.procedural[r];
-        d.iter().sum::<f64>() / d.len() as f64
+        d[0] + d.iter().map(|x| x - d[0]).sum::<f64>() / d.len() as f64
     }
 
     /// Worst case found (WCF) of row `r`: the minimum over clean, the procedural model (its
