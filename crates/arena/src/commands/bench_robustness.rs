@@ -6,8 +6,8 @@
 //! the wall time of one 200-step evaluation episode under a scripted attack. Modelled from
 //! them: one paper-budget replicate's robustness evaluation, the best responses (7 targets —
 //! 4 selected protagonists, P0, PyWake, the sensor-blind plan — × replicates × 1 M steps) and
-//! the evaluation episodes (7 rows × (2 + 4 zoo + 10 scripted + replicates) opponents × 5
-//! inflows), which the gauntlet spreads over the cores.
+//! the evaluation episodes (7 rows × (2 + 4 zoo + 10 scripted + replicates + 19 more procedural
+//! draws) opponents × 5 inflows), which the gauntlet spreads over the cores.
 
 use anyhow::Result;
 use env::{
@@ -101,7 +101,8 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
     let r = replicates as f64;
     let networks = 6.0 * r * BR_STEPS / br_net / 60.0;
     let pywake = r * BR_STEPS / br_pywake / 60.0;
-    let cells = 7.0 * (2.0 + 4.0 + 10.0 + r) * 5.0;
+    let draws = (eval::compare::PROCEDURAL_DRAWS - 1) as f64;
+    let cells = 7.0 * (2.0 + 4.0 + 10.0 + r + draws) * 5.0;
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get()) as f64;
     let evaluation = cells * episode_ms / 1e3 / cores / 60.0;
     Ok(Robustness {
