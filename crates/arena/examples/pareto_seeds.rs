@@ -19,7 +19,7 @@ fn main() -> Result<()> {
     let mut points = vec![];
     let mut floor = f64::NAN;
     let mut ceiling = f64::NEG_INFINITY;
-    for g in groups {
+    for (gi, g) in groups.iter().enumerate() {
         let (label, files) = g.split_once('=').context("a group is LABEL=FILE,FILE,…")?;
         let runs: Vec<Vec<serde_json::Value>> = files
             .split(',')
@@ -36,7 +36,7 @@ fn main() -> Result<()> {
             let role = if row == 0 { "protagonist" } else { name };
             // The experts and the plan are drawn once, from the first group.
             let shared = role == "PyWake" || role == "sensor-blind";
-            if shared && !points.is_empty() && label != groups[0].split('=').next().unwrap_or("") {
+            if shared && gi > 0 {
                 continue;
             }
             let interval = |x: &[f64]| {

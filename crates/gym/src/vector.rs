@@ -64,11 +64,17 @@ impl<E: Game<P>, const P: usize> Slot<E, P> {
         self.terminated || self.truncated
     }
 
-    fn reset(&mut self, seed: Option<u64>) {
+    /// Start a new episode of the copy: its reset and fresh episode accumulators.
+    fn start_episode(&mut self, seed: Option<u64>) {
         let obs = self.obs.each_mut().map(|o| o.as_mut_slice());
         self.error = self.env.reset_into(seed, obs).err().map(Into::into);
         self.ep_return = [0.0; P];
         self.ep_len = 0;
+    }
+
+    /// A reset from outside a step: no step has ended an episode.
+    fn reset(&mut self, seed: Option<u64>) {
+        self.start_episode(seed);
         self.finished = None;
         (self.terminated, self.truncated) = (false, false);
     }
@@ -101,15 +107,13 @@ impl<E: Game<P>, const P: usize> Slot<E, P> {
             for (f, o) in self.final_obs.iter_mut().zip(&self.obs) {
                 f.copy_from_slice(o);
             }
-            let record = EpisodeRecord {
+            self.finished = Some(EpisodeRecord {
                 env: index,
                 episode_return: self.ep_return,
                 length: self.ep_len,
-            };
-            let (terminated, truncated) = (self.terminated, self.truncated);
-            self.reset(None);
-            (self.terminated, self.truncated) = (terminated, truncated);
-            self.finished = Some(record);
+            });
+            // The flags stay those of the step that ended the episode.
+            self.start_episode(None);
         }
         Some(seen)
     }
@@ -221,7 +225,7 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
     }
 
     /// Step every copy with each player's actions (`actions[p]` is `[n_envs, action_dim_p]`,
-    /// already clipped to the action box). Errors (naming step and copy) on a refused step or
+    /// as the learner drew them: each environment clips them to its box). Errors (naming step and copy) on a refused step or
     /// a non-finite observation or reward; the offending data is not passed on.
     pub fn step(&mut self, actions: [&[f32]; P]) -> Result<(), GymError> {
         self.run(actions, &|_: &E| ()).map(|_| ())
