@@ -34,6 +34,9 @@ pub enum Command {
     Compare(CompareArgs),
     /// Exploitability: train a fresh adversary against one frozen protagonist of a run.
     Exploit(ExploitArgs),
+    /// The guard: deploy a run's protagonist or the sensor-blind plan, whichever has the higher
+    /// worst case on training inflows (`DIR/guard.json`; compare adds a `guarded` row).
+    Guard(GuardArgs),
     /// Figures and report.md of trained runs (one run directory or a folder of them).
     Report(ReportArgs),
     /// Throughput figures (docs/performance.md#targets), as one JSON object with --json.
@@ -216,6 +219,10 @@ pub struct TrainArgs {
     /// The threat model and the protagonist's observation.
     #[command(flatten)]
     pub game: GameArgs,
+    /// After training, the guard (`windarena guard`): deploy the run's protagonist or the
+    /// sensor-blind plan, whichever has the higher worst case on training inflows.
+    #[arg(long)]
+    pub guard: bool,
     /// Run directory (models, manifest). An existing one is resumed, with the same settings
     /// only (`--generations` may grow, which extends the run).
     #[arg(long)]
@@ -268,6 +275,16 @@ pub struct ExploitArgs {
     #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS, value_parser = clap::value_parser!(usize))]
     pub replicates: usize,
     /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena guard`.
+#[derive(Debug, Args)]
+pub struct GuardArgs {
+    /// Run directory written by `windarena train`.
+    pub dir: PathBuf,
+    /// Print the choice as JSON (the contents of `DIR/guard.json`).
     #[arg(long)]
     pub json: bool,
 }
@@ -325,6 +342,11 @@ pub struct PaperArgs {
     /// The threat model and the protagonists' observation, for every run.
     #[command(flatten)]
     pub game: GameArgs,
+    /// The guard after each run's training (`windarena guard`): the comparison adds a
+    /// `<method> guarded` row, the run's protagonist or the sensor-blind plan, whichever has
+    /// the higher worst case on training inflows.
+    #[arg(long)]
+    pub guard: bool,
 }
 
 /// The game's settings `train` and `paper` take beside the paper's: the threat model and what

@@ -145,7 +145,7 @@ impl Headline {
 }
 
 /// The headline rows of one replicate's comparison: each method's selected protagonist, then
-/// P0 and PyWake.
+/// P0, PyWake, the sensor-blind plan and the guarded rows (whose model is what the guard chose).
 pub fn headline(c: &Comparison) -> Vec<Headline> {
     let g = &c.matrix;
     let k = c.selections.len();
@@ -156,6 +156,8 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
                 (s.run.clone(), format!("P{}", s.best_protagonist))
             } else if r == k {
                 ("procedural P0".into(), "P0".into())
+            } else if let Some((_, _, choice)) = c.guards.iter().find(|(row, _, _)| *row == r) {
+                (g.rows[r].clone(), choice.chosen.clone())
             } else {
                 (g.rows[r].clone(), g.rows[r].clone())
             };

@@ -4,13 +4,17 @@
 //! protagonists); then those protagonists, the procedurally trained P0, the PyWake expert and the
 //! sensor-blind plan against those adversaries plus clean and procedural (the zoo), and against
 //! every scripted attack. Each protagonist's worst case in the zoo is its row minimum; its worst
-//! case found is the lowest of that, its worst scripted attack and its own best response.
+//! case found is the lowest of that, its worst scripted attack and its own best response. A run
+//! with a guard choice ([`crate::guard`]) adds a last row, `<run> guarded`, playing what the
+//! guard deployed.
 
 use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, evaluate, procedural_draws, run_gauntlet, Agent, Gauntlet, Opponent, BLIND,
+    blind_plan, evaluate, procedural_draws, run_gauntlet, scripted_attacks, Agent, Gauntlet,
+    Opponent, BLIND,
 };
+use crate::guard::GuardChoice;
 use crate::run_dir::{model_stem, run_farm, ModelId};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -95,6 +99,9 @@ pub struct Comparison {
     /// Per row of `matrix`, its gain against the procedural model for each of
     /// [`PROCEDURAL_DRAWS`] noise draws (draw 0 is the matrix's procedural cell).
     pub procedural: Vec<Vec<f64>>,
+    /// The guarded rows, after the sensor-blind plan: (row, index of its run in `selections`,
+    /// the run's guard choice), one per run with a `guard.json` ([`crate::guard`]).
+    pub guards: Vec<(usize, usize, GuardChoice)>,
 }
 
 /// Noise draws of the procedural model per protagonist in the worst case found. The
@@ -190,7 +197,14 @@ impl Comparison {
             t.push((r, first.clone(), Target::PyWake));
         }
         if let Some(plan) = &self.blind_plan {
-            t.push((self.blind_row(), first, Target::Blind(plan.clone())));
+            t.push((self.blind_row(), first.clone(), Target::Blind(plan.clone())));
+        }
+        for (r, s, g) in &self.guards {
+            let dir = match g.target() {
+                Target::Net(_) => self.selections[*s].dir.clone(),
+                _ => first.clone(),
+            };
+            t.push((*r, dir, g.target()));
         }
         t
     }
@@ -210,6 +224,10 @@ impl Comparison {
 /// afresh and written to its `gauntlet.csv`).
 pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
     anyhow::ensure!(!dirs.is_empty(), "give at least one run directory");
+    // A stale guard choice is refused before any gauntlet is played.
+    for dir in dirs {
+        crate::guard::read(dir)?;
+    }
     let mut runs = vec![];
     for dir in dirs {
         let g = run_gauntlet(dir)?;
@@ -257,6 +275,13 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
     agents.push((BLIND.to_string(), Agent::Blind(plan.targets.clone())));
+    let mut guards = vec![];
+    for (i, s) in selections.iter().enumerate() {
+        if let Some(g) = crate::guard::read(&s.dir)? {
+            guards.push((agents.len(), i, g.clone()));
+            agents.push((format!("{} guarded", s.run), g.agent(&s.dir)?));
+        }
+    }
     let mut opponents = vec![
         ("clean".to_string(), Opponent::Clean),
         ("procedural".to_string(), Opponent::Procedural),
@@ -269,12 +294,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         ));
     }
     let matrix = evaluate(&farm, &agents, &opponents)?;
-    let cfg = crate::run_dir::run_config(&selections[0].dir)?;
-    let axis = 0.5 * (cfg.env.inflow.wd[0] + cfg.env.inflow.wd[1]);
-    let scripted: Vec<(String, Opponent)> = env::AttackKind::all(&cfg.env.errors, axis)?
-        .into_iter()
-        .map(|k| (k.name(), Opponent::Scripted(k)))
-        .collect();
+    let scripted = scripted_attacks(&farm)?;
     let attacks = evaluate(&farm, &agents, &scripted)?;
     let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
     let mut c = Comparison {
@@ -284,6 +304,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         attacks,
         selections,
         blind_plan: Some(plan.targets),
+        guards,
     };
     for (r, dir, target) in c.exploit_targets() {
         c.best_responses[r] = load_best_responses(&dir, &target);

@@ -144,7 +144,19 @@ pub fn episode_gain_seeded(
     k: usize,
     seed: u64,
 ) -> Result<f64> {
-    let cfg = config_for(STANDARD_INFLOWS[k], seed, farm);
+    episode_gain_at(farm, agent, opponent, STANDARD_INFLOWS[k], seed)
+}
+
+/// G of `agent` against `opponent` in one episode at `inflow` (ws m/s, wd deg), any inflow
+/// (the guard scores controllers on inflows drawn from the training distribution).
+pub fn episode_gain_at(
+    farm: &RunFarm,
+    agent: &Agent,
+    opponent: &Opponent,
+    inflow: (f64, f64),
+    seed: u64,
+) -> Result<f64> {
+    let cfg = config_for(inflow, seed, farm);
     let (t, l) = (farm.turbine.clone(), farm.layout.clone());
     match opponent {
         Opponent::Clean => play(
@@ -168,6 +180,16 @@ pub fn episode_gain_seeded(
             play(&mut FarmEnv::new(t, l, cfg, attack)?, farm, agent, seed)
         }
     }
+}
+
+/// Every scripted attack ([`env::attacks`]) of `farm`'s error bounds as an opponent, the axis
+/// crossing about the middle of its training wind directions.
+pub fn scripted_attacks(farm: &RunFarm) -> Result<Vec<(String, Opponent)>> {
+    let axis = 0.5 * (farm.env.inflow.wd[0] + farm.env.inflow.wd[1]);
+    Ok(AttackKind::all(&farm.env.errors, axis)?
+        .into_iter()
+        .map(|k| (k.name(), Opponent::Scripted(k)))
+        .collect())
 }
 
 /// Per agent, its gain against the procedural model for each of `draws` noise draws: draw j

@@ -7,6 +7,7 @@ pub mod compare;
 pub mod exploit;
 pub mod farm_args;
 pub mod gauntlet;
+pub mod guard;
 pub mod optimize;
 pub mod paper;
 pub mod report;

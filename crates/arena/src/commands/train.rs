@@ -58,5 +58,14 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         args.out.display(),
         t0.elapsed().as_secs_f64()
     );
+    if args.guard {
+        let g = eval::guard::choose(&args.out)?;
+        eprintln!(
+            "the guard deploys {} (worst case {:+.1} % on training inflows): {}",
+            g.chosen,
+            100.0 * g.chosen_score().worst_case,
+            args.out.join(eval::guard::GUARD_FILE).display()
+        );
+    }
     Ok(())
 }

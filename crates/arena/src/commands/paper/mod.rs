@@ -281,6 +281,11 @@ fn replicates(
         let clock = timing::Clock::start(&dir, &method_names);
         let runs = train_replicate(&base, methods, k, k_seeds, out)?;
         clock.reporting();
+        if args.guard {
+            for (run, _) in &runs {
+                eval::guard::choose(run)?;
+            }
+        }
         eprintln!(
             "[5/5] replicate {}/{k_seeds}: gauntlets, best responses ({exploit_steps} steps each) and comparison in {}",
             k + 1,
@@ -455,7 +460,7 @@ fn write_manifest(
         .collect();
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds, "seed": args.seed,
-        "replicate_seeds": seeds, "exploit_steps": exploit_steps,
+        "replicate_seeds": seeds, "exploit_steps": exploit_steps, "guard": args.guard,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
         "methods": method_names,
