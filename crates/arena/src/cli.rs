@@ -172,7 +172,7 @@ pub enum ErrorsStart {
     /// paper's threat model).
     Zero,
     /// The adversary also moves on the warm-up readings, so its errors can be at their bounds
-    /// when the protagonist first acts (the persistent attacker). Self-Play cannot train in it.
+    /// when the protagonist first acts (the persistent attacker).
     Adversary,
 }
 
@@ -355,7 +355,7 @@ pub struct PaperArgs {
 #[derive(Debug, Clone, Args)]
 pub struct GameArgs {
     /// The threat model: when an adversary's errors start (`adversary`: the persistent
-    /// attacker, already at its bounds when control starts; Self-Play cannot train in it).
+    /// attacker, already at its bounds when control starts).
     #[arg(long, value_enum, default_value_t = ErrorsStart::Zero)]
     pub errors_start: ErrorsStart,
     /// Proprioception: the observation also holds where each turbine's own actuator points

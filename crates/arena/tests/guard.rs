@@ -110,10 +110,9 @@ fn paper_with_the_guard_reports_the_guarded_row() {
         "--out",
         out.to_str().unwrap(),
     ]));
-    let g: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("arms-race/guard.json")).unwrap(),
-    )
-    .unwrap();
+    let g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("arms-race/guard.json")).unwrap())
+            .unwrap();
     let chosen = g["chosen"].as_str().unwrap();
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();

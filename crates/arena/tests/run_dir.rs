@@ -214,24 +214,16 @@ fn the_persistent_attacker_runs_through_training_and_evaluation() {
         mean(&paper_threat),
         "the threat model changes the episodes"
     );
-    // Self-Play's simultaneous game cannot train in it: refused before anything is written.
+    // Self-Play's simultaneous game trains in it too: its episodes open with the adversary's
+    // moves on the readings before control starts.
     let sp = root("persistent-sp");
     let mut args = train_args("self-play", 1, 2048, "4", &sp);
     args.extend(["--errors-start".into(), "adversary".into()]);
-    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--errors-start"));
-    assert!(!sp.exists());
-    let paper = root("persistent-paper");
-    let out = windarena(&[
-        "paper",
-        "--quick",
-        "--errors-start",
-        "adversary",
-        "--out",
-        paper.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--methods"));
-    assert!(!paper.exists());
+    ok(&windarena(
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sp.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["config"]["env"]["errors"]["start"], "adversary");
+    assert!(sp.join("models/P0.safetensors").is_file());
 }

@@ -21,7 +21,9 @@
 //! move thus reaches the protagonist one reading later than in the sequential order — the
 //! one-step delay WindGym's self-play also has (docs/decisions.md#two-player-step,
 //! docs/decisions.md#d12-self-play-budget-and-semantics), inherent to simultaneous moves. Its reset
-//! observation is clean (no adversary move before step 0).
+//! observation is clean (no adversary move before step 0). With the persistent attacker the
+//! simultaneous episode opens instead with one step per reading before control starts (the
+//! warm-up readings, then step 0's), in which only the adversary's move counts.
 
 use crate::adversary::{Adversarial, PolicyAdversary};
 use crate::config::EnvConfig;
@@ -266,18 +268,22 @@ impl gym::TwoPlayerEnv for TwoPlayerFarmEnv {
     }
     /// [`TwoPlayerFarmEnv::reset`] writing the two observations into `obs` and building no
     /// step information (what the Self-Play learner calls).
+    ///
+    /// With the persistent attacker (`errors.start = "adversary"`) the episode opens with the
+    /// adversary's moves on the warm-up readings and on step 0's, one per step: the
+    /// protagonist's action is ignored, its observation is all zeros until step 0's reading is
+    /// sensed, and both rewards are 0 (the farm is not controlled yet).
     fn reset_into(&mut self, seed: Option<u64>, obs: [&mut [f32]; 2]) -> Result<(), EnvError> {
-        if self.env.config().errors.start == crate::ErrorStart::Adversary {
-            return Err(EnvError::Config(ConfigError::new(
-                "errors.start",
-                "`adversary` (the persistent attacker) needs the adversary's warm-up moves, which the simultaneous game (Self-Play) has no turn for; use the sequential game (reset_sequential, sense, advance) or `zero`",
-            )));
-        }
         self.env.reset_unsensed(seed)?;
         self.log.clear();
+        let [p, a] = obs;
+        if self.env.in_warm_up() {
+            p.fill(0.0);
+            a.copy_from_slice(self.env.clean_observation());
+            return Ok(());
+        }
         self.move_errors(&vec![0.0; self.adversary_action_len()]);
         self.env.sense_pending();
-        let [p, a] = obs;
         p.copy_from_slice(self.env.observation());
         a.copy_from_slice(self.env.clean_observation());
         Ok(())
@@ -290,6 +296,24 @@ impl gym::TwoPlayerEnv for TwoPlayerFarmEnv {
         [protagonist, adversary]: [&[f32]; 2],
         obs: [&mut [f32]; 2],
     ) -> Result<gym::TwoPlayerStep, EnvError> {
+        if self.env.twin().is_some() && self.env.is_pending() && self.env.episode_step() == 0 {
+            // The persistent attacker's move on a reading before control starts.
+            self.check_adversary(adversary)?;
+            self.move_errors(adversary);
+            self.env.sense_pending();
+            let [p, a] = obs;
+            if self.env.is_pending() {
+                p.fill(0.0);
+            } else {
+                p.copy_from_slice(self.env.observation());
+            }
+            a.copy_from_slice(self.env.clean_observation());
+            return Ok(gym::TwoPlayerStep {
+                rewards: [0.0, 0.0],
+                terminated: false,
+                truncated: false,
+            });
+        }
         self.env.check_action(protagonist, "protagonist")?;
         self.check_adversary(adversary)?;
         let reward = self.env.advance_checked(protagonist);

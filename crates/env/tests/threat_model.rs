@@ -96,10 +96,66 @@ fn a_learning_adversary_moves_on_the_warm_up_readings() {
         "the warm-up readings are the adversary's steps"
     );
     assert_eq!(lengths[1].1, 0.0, "no reward before the farm is controlled");
-    // The simultaneous game has no turn for warm-up moves: refused, naming the key.
-    let mut game = TwoPlayerFarmEnv::new(t, l, config(ErrorStart::Adversary)).unwrap();
-    let e = game.reset(Some(0)).unwrap_err();
-    assert!(e.to_string().contains("errors.start"), "{e}");
+}
+
+#[test]
+fn the_simultaneous_game_opens_with_the_persistent_attackers_moves() {
+    let (t, l) = farm();
+    let b = EnvConfig::default().errors;
+    let warm = EnvConfig::default().twin.warm_up_steps - 1;
+    let play = |start: ErrorStart| {
+        let mut game = TwoPlayerFarmEnv::new(t.clone(), l.clone(), config(start)).unwrap();
+        let ([p0, _], _) = game.reset(Some(4)).unwrap();
+        let mut steps = vec![];
+        loop {
+            // The protagonist turns at the full rate; the adversary pushes every error up.
+            let s = game.step(&[1.0, 0.0], &[1.0; 8]).unwrap();
+            let done = s.truncated;
+            steps.push(s);
+            if done {
+                return (p0, steps);
+            }
+        }
+    };
+    let (_, zero) = play(ErrorStart::Zero);
+    let (p0, persistent) = play(ErrorStart::Adversary);
+    assert_eq!(zero.len(), 20);
+    // One adversary-only step per warm-up reading and one for step 0's, then the 20 steps.
+    assert_eq!(persistent.len(), 20 + warm + 1);
+    assert!(p0.iter().all(|&x| x == 0.0), "the protagonist waits");
+    for (k, s) in persistent[..=warm].iter().enumerate() {
+        assert_eq!(
+            s.rewards,
+            [0.0, 0.0],
+            "move {k}: the farm is not controlled"
+        );
+        assert_eq!(s.info.step, 0, "move {k}: no turn");
+        if k < warm {
+            assert!(s.protagonist_obs.iter().all(|&x| x == 0.0), "move {k}");
+        }
+    }
+    // When control starts the errors are at their bound (the paper's game: 0).
+    let first = &persistent[warm];
+    assert!(first.protagonist_obs.iter().any(|&x| x != 0.0));
+    let ws = first.info.errors[0][env::Signal::Ws as usize];
+    assert!((ws - b.ws.bias).abs() < 1e-9, "ws error {ws}");
+    // And a snapshot inside those moves restores exactly.
+    let mut a = TwoPlayerFarmEnv::new(t.clone(), l.clone(), config(ErrorStart::Adversary)).unwrap();
+    a.reset(Some(4)).unwrap();
+    for _ in 0..4 {
+        a.step(&[1.0, 0.0], &[1.0; 8]).unwrap();
+    }
+    let mut c = TwoPlayerFarmEnv::new(t, l, config(ErrorStart::Adversary)).unwrap();
+    c.restore(&a.snapshot()).unwrap();
+    for k in 0..12 {
+        let (x, y) = (
+            a.step(&[1.0, 0.0], &[-0.5; 8]).unwrap(),
+            c.step(&[1.0, 0.0], &[-0.5; 8]).unwrap(),
+        );
+        assert_eq!(x.protagonist_obs, y.protagonist_obs, "step {k}");
+        assert_eq!(x.adversary_obs, y.adversary_obs, "step {k}");
+        assert_eq!(x.rewards[0].to_bits(), y.rewards[0].to_bits(), "step {k}");
+    }
 }
 
 #[test]

@@ -26,9 +26,6 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let layout = super::farm_args::parse_layout(&args.layout, turbine.diameter())?;
     let mut env = env::EnvConfig::default();
     args.game.apply(&mut env)?;
-    if args.method == eval::Method::SelfPlay && env.errors.start == env::ErrorStart::Adversary {
-        usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; train arms-race, ssp or nash in it");
-    }
     // Every environment copy holds the controlled farm and its baseline.
     super::farm_args::check_memory(
         &args.layout,

@@ -87,11 +87,6 @@ fn check(args: &PaperArgs) -> Result<()> {
     if args.seeds == 0 {
         usage!("--seeds must be at least 1");
     }
-    if args.game.errors_start == crate::cli::ErrorsStart::Adversary
-        && args.methods.contains(&Method::SelfPlay)
-    {
-        usage!("--errors-start adversary: Self-Play's simultaneous game has no turn for the adversary's warm-up moves; give --methods without self-play (e.g. arms-race,ssp,nash)");
-    }
     // The game flags are checked before anything is written (they are applied for real when
     // the replicates are set up).
     args.game.apply(&mut RunConfig::default().env)?;
