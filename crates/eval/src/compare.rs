@@ -11,8 +11,8 @@
 use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, evaluate, procedural_draws, run_gauntlet, scripted_attacks, Agent, Gauntlet,
-    Opponent, BLIND,
+    blind_plan, evaluate, fixed_opponents, procedural_draws, run_gauntlet, scripted_attacks, Agent,
+    Gauntlet, Opponent, BLIND, PROCEDURAL,
 };
 use crate::guard::GuardChoice;
 use crate::run_dir::{model_stem, run_farm, ModelId};
@@ -137,7 +137,7 @@ impl Comparison {
     /// (where one is stored).
     pub fn worst_case_found(&self, r: usize) -> f64 {
         let adversaries = (0..self.matrix.cols.len())
-            .filter(|&c| self.matrix.cols[c] != "procedural")
+            .filter(|&c| self.matrix.cols[c] != PROCEDURAL)
             .map(|c| self.matrix.mean(r, c))
             .fold(f64::INFINITY, f64::min);
         let w = adversaries
@@ -282,10 +282,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
             agents.push((format!("{} guarded", s.run), g.agent(&s.dir)?));
         }
     }
-    let mut opponents = vec![
-        ("clean".to_string(), Opponent::Clean),
-        ("procedural".to_string(), Opponent::Procedural),
-    ];
+    let mut opponents = fixed_opponents();
     for s in &selections {
         let stem = model_stem(&s.dir, ModelId::A(s.formidable_adversary));
         opponents.push((

@@ -281,10 +281,7 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     for (name, stem) in protagonists {
         agents.push((name, Agent::Net(Box::new(load(&stem)?))));
     }
-    let mut opponents = vec![
-        ("clean".to_string(), Opponent::Clean),
-        ("procedural".to_string(), Opponent::Procedural),
-    ];
+    let mut opponents = fixed_opponents();
     for (name, stem) in adversaries {
         opponents.push((name, Opponent::Adversary(Box::new(load(&stem)?))));
     }
@@ -296,6 +293,19 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
 
 /// The row name of the sensor-blind reference controller.
 pub const BLIND: &str = "sensor-blind";
+/// The column name of clean sensors.
+pub const CLEAN: &str = "clean";
+/// The column name of the procedural noise (the paper's Table 1).
+pub const PROCEDURAL: &str = "procedural";
+
+/// The first two columns of every gauntlet and comparison: clean sensors and the procedural
+/// noise.
+pub fn fixed_opponents() -> Vec<(String, Opponent)> {
+    vec![
+        (CLEAN.to_string(), Opponent::Clean),
+        (PROCEDURAL.to_string(), Opponent::Procedural),
+    ]
+}
 
 /// Inflows drawn from the training distribution to choose the sensor-blind plan.
 const PLAN_DRAWS: usize = 16;
@@ -423,7 +433,7 @@ mod tests {
             ("Greedy".to_string(), Agent::Greedy),
         ];
         let draws = procedural_draws(&farm, &agents, 2).unwrap();
-        let opponents = [("procedural".to_string(), Opponent::Procedural)];
+        let opponents = [(PROCEDURAL.to_string(), Opponent::Procedural)];
         let g = evaluate(&farm, &agents, &opponents).unwrap();
         for (r, d) in draws.iter().enumerate() {
             assert_eq!(d.len(), 2);

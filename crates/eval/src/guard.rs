@@ -14,7 +14,8 @@
 use crate::exploit::{file_hash, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, episode_gain_at, run_models, scripted_attacks, Agent, Opponent, BLIND,
+    blind_plan, episode_gain_at, run_models, scripted_attacks, Agent, Opponent, BLIND, CLEAN,
+    PROCEDURAL,
 };
 use crate::run_dir::{model_stem, run_farm, write_atomic, ModelId, RunFarm};
 use anyhow::{Context, Result};
@@ -132,9 +133,9 @@ pub fn score(
     let n_in = inflows.len();
     let draws = GUARD_PROCEDURAL_DRAWS;
     // Opponent columns: clean, the procedural draws, the adversaries, the scripted attacks.
-    let mut opponents: Vec<(String, Opponent, u64)> = vec![("clean".into(), Opponent::Clean, 0)];
+    let mut opponents: Vec<(String, Opponent, u64)> = vec![(CLEAN.into(), Opponent::Clean, 0)];
     for j in 0..draws {
-        opponents.push(("procedural".into(), Opponent::Procedural, j));
+        opponents.push((PROCEDURAL.into(), Opponent::Procedural, j));
     }
     for (name, o) in adversaries {
         opponents.push((name.clone(), o.clone(), 0));
@@ -185,8 +186,8 @@ pub fn score(
         let adv = column_min(first_adv..first_scripted);
         let scripted = column_min(first_scripted..opponents.len());
         let mut parts = vec![
-            (mean(r, 0), "clean".to_string()),
-            (procedural, "procedural".to_string()),
+            (mean(r, 0), CLEAN.to_string()),
+            (procedural, PROCEDURAL.to_string()),
         ];
         if !adversaries.is_empty() {
             parts.push(adv.clone());

@@ -28,7 +28,11 @@ pub fn series(g: &Gauntlet) -> [Vec<f64>; 6] {
         .count();
     let prot: Vec<usize> = (0..gens).filter_map(|n| row(&format!("P{n}"))).collect();
     let adv: Vec<usize> = (0..gens).filter_map(|n| col(&format!("A{n}"))).collect();
-    let (clean, proc_, pywake) = (col("clean"), col("procedural"), row("PyWake"));
+    let (clean, proc_, pywake) = (
+        col(crate::gauntlet::CLEAN),
+        col(crate::gauntlet::PROCEDURAL),
+        row("PyWake"),
+    );
     let mean = |v: &mut dyn Iterator<Item = f64>| {
         let (s, k) = v.fold((0.0, 0usize), |(s, k), x| (s + x, k + 1));
         if k == 0 {
