@@ -6,13 +6,16 @@
 //!   picks the wake-steering side from it (−22° if the wind comes from left of the training
 //!   axis 270°, +22° otherwise), then holds that plan and never reads a sensor again.
 //!
+//! - *commit on the oldest reading*: the same side decision taken on the oldest wind direction
+//!   in step 0's observation (the first warm-up reading, 10 readings back), then held.
+//!
 //! Each is played at the five standard inflows, clean and against every scripted attack, under
 //! both threat models (`errors.start = "zero"`, the paper's, and `"adversary"`, the persistent
 //! attacker). Run with `cargo run --release -p windarena-env --example commit_early`.
 
 use env::{
-    run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, Expert, FarmEnv, FixedPlan,
-    InflowConfig, ScriptedAttack, Signal, StepInfo, STANDARD_INFLOWS,
+    observation_index, run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, Expert,
+    FarmEnv, FixedPlan, InflowConfig, ScriptedAttack, Signal, StepInfo, STANDARD_INFLOWS,
 };
 use physics::{Layout, Turbine};
 
@@ -36,8 +39,8 @@ impl Expert for CommitEarly {
     }
 }
 
-/// Makes a fresh controller for each episode.
-type MakeExpert = Box<dyn Fn() -> Box<dyn Expert>>;
+/// Makes a fresh controller for each episode from step 0's observation and the game's config.
+type MakeExpert = Box<dyn Fn(&[f32], &EnvConfig) -> Box<dyn Expert>>;
 
 /// A boxed expert as an expert.
 struct Boxed(Box<dyn Expert>);
@@ -55,7 +58,7 @@ impl Expert for Boxed {
 fn mean_gain(
     start: ErrorStart,
     model: &dyn Fn() -> Box<dyn ErrorModel>,
-    make_expert: &dyn Fn() -> Box<dyn Expert>,
+    make_expert: &dyn Fn(&[f32], &EnvConfig) -> Box<dyn Expert>,
 ) -> f64 {
     let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
     let mut total = 0.0;
@@ -65,9 +68,11 @@ fn mean_gain(
             ..EnvConfig::default()
         };
         config.errors.start = start;
-        let mut env =
-            FarmEnv::new(turbine.clone(), layout.clone(), config, model()).expect("a valid env");
-        let mut expert = Boxed(make_expert());
+        let mut env = FarmEnv::new(turbine.clone(), layout.clone(), config.clone(), model())
+            .expect("a valid env");
+        // The reset is replayed by `run_expert` with the same seed: the same episode.
+        let (obs, _) = env.reset(Some(k as u64)).expect("a reset");
+        let mut expert = Boxed(make_expert(&obs, &config));
         let trace = run_expert(&mut env, Some(k as u64), &mut expert).expect("an episode");
         total += trace.power_gain();
     }
@@ -78,18 +83,29 @@ fn main() {
     let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
     let errors = EnvConfig::default().errors;
     let attacks = AttackKind::all(&errors, 270.0).expect("the paper's bounds");
-    let experts: [(&str, MakeExpert); 2] = [
+    let experts: [(&str, MakeExpert); 3] = [
         (
             "sensor-blind",
-            Box::new(|| Box::new(FixedPlan::new(vec![22.0, 0.0], 2.0))),
+            Box::new(|_, _| Box::new(FixedPlan::new(vec![22.0, 0.0], 2.0))),
         ),
         (
             "commit-early",
-            Box::new(|| {
+            Box::new(|_, _| {
                 Box::new(CommitEarly {
                     axis: 270.0,
                     plan: None,
                 })
+            }),
+        ),
+        (
+            "commit on the oldest reading",
+            Box::new(|obs, config| {
+                let h = config.history;
+                let wd = config
+                    .scale
+                    .unscale(Signal::Wd, obs[observation_index(h, 0, Signal::Wd, h)]);
+                let side = if wd < 270.0 { -22.0 } else { 22.0 };
+                Box::new(FixedPlan::new(vec![side, 0.0], 2.0))
             }),
         ),
     ];
