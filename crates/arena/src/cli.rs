@@ -174,6 +174,9 @@ pub enum ErrorsStart {
     /// The adversary also moves on the warm-up readings, so its errors can be at their bounds
     /// when the protagonist first acts (the persistent attacker).
     Adversary,
+    /// As `adversary`, and its first move places the errors anywhere within the bounds, so
+    /// they can be at their bounds through the whole history the protagonist sees.
+    Entrenched,
 }
 
 impl From<ErrorsStart> for env::ErrorStart {
@@ -181,6 +184,7 @@ impl From<ErrorsStart> for env::ErrorStart {
         match s {
             ErrorsStart::Zero => env::ErrorStart::Zero,
             ErrorsStart::Adversary => env::ErrorStart::Adversary,
+            ErrorsStart::Entrenched => env::ErrorStart::Entrenched,
         }
     }
 }

@@ -10,8 +10,8 @@
 //!   in step 0's observation (the first warm-up reading, 10 readings back), then held.
 //!
 //! Each is played at the five standard inflows, clean and against every scripted attack, under
-//! both threat models (`errors.start = "zero"`, the paper's, and `"adversary"`, the persistent
-//! attacker). Run with `cargo run --release -p windarena-env --example commit_early`.
+//! the three threat models (`errors.start = "zero"`, the paper's; `"adversary"`, the persistent
+//! attacker; `"entrenched"`, whose errors can be at their bounds through the whole history). Run with `cargo run --release -p windarena-env --example commit_early`.
 
 use env::{
     observation_index, run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, Expert,
@@ -40,7 +40,9 @@ impl Expert for CommitEarly {
 }
 
 /// Makes a fresh controller for each episode from step 0's observation and the game's config.
-type MakeExpert = Box<dyn Fn(&[f32], &EnvConfig) -> Box<dyn Expert>>;
+type MakeExpertFn = dyn Fn(&[f32], &EnvConfig) -> Box<dyn Expert>;
+/// A boxed [`MakeExpertFn`].
+type MakeExpert = Box<MakeExpertFn>;
 
 /// A boxed expert as an expert.
 struct Boxed(Box<dyn Expert>);
@@ -57,8 +59,8 @@ impl Expert for Boxed {
 /// Mean G over the standard inflows of `make_expert` against `model` under `start`.
 fn mean_gain(
     start: ErrorStart,
-    model: &dyn Fn() -> Box<dyn ErrorModel>,
-    make_expert: &dyn Fn(&[f32], &EnvConfig) -> Box<dyn Expert>,
+    model: &dyn Fn(&env::ErrorConfig) -> Box<dyn ErrorModel>,
+    make_expert: &MakeExpertFn,
 ) -> f64 {
     let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
     let mut total = 0.0;
@@ -68,8 +70,13 @@ fn mean_gain(
             ..EnvConfig::default()
         };
         config.errors.start = start;
-        let mut env = FarmEnv::new(turbine.clone(), layout.clone(), config.clone(), model())
-            .expect("a valid env");
+        let mut env = FarmEnv::new(
+            turbine.clone(),
+            layout.clone(),
+            config.clone(),
+            model(&config.errors),
+        )
+        .expect("a valid env");
         // The reset is replayed by `run_expert` with the same seed: the same episode.
         let (obs, _) = env.reset(Some(k as u64)).expect("a reset");
         let mut expert = Boxed(make_expert(&obs, &config));
@@ -112,15 +119,19 @@ fn main() {
     println!("| controller | threat model | clean | worst scripted attack (which) |");
     println!("|---|---|---|---|");
     for (name, make) in &experts {
-        for start in [ErrorStart::Zero, ErrorStart::Adversary] {
-            let clean = mean_gain(start, &|| Box::new(Clean::new()), make.as_ref());
+        for start in [
+            ErrorStart::Zero,
+            ErrorStart::Adversary,
+            ErrorStart::Entrenched,
+        ] {
+            let clean = mean_gain(start, &|_| Box::new(Clean::new()), make.as_ref());
             let mut worst = (f64::INFINITY, String::new());
             for kind in &attacks {
                 let g = mean_gain(
                     start,
-                    &|| {
+                    &|errors| {
                         Box::new(
-                            ScriptedAttack::new(*kind, &errors, &turbine, &layout)
+                            ScriptedAttack::new(*kind, errors, &turbine, &layout)
                                 .expect("a valid attack"),
                         )
                     },

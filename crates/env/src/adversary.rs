@@ -10,13 +10,18 @@ use crate::policy::Policy;
 
 /// The adversary's error state (docs/decisions.md#adversary): one error per turbine × signal, zero
 /// at reset, moved by the action Δε ∈ [−1, 1] (one per turbine × signal, in the order
-/// `[T0 ws, T0 wd, T0 yaw, T0 power, T1 ws, …]`) by Δε·f·b per step (f = 0.1) and clipped to ±b.
+/// `[T0 ws, T0 wd, T0 yaw, T0 power, T1 ws, …]`) by Δε·f·b per step (f = 0.1) and clipped to ±b;
+/// an entrenched attacker's first move after a reset is Δε·b.
 /// Every live signal acts, power included (not WindGym's dead power dimension,
 /// docs/decisions.md#d3-the-power-error-is-never-applied).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Adversarial {
     bound: Reading,
     step: Reading,
+    /// The first move after a reset is free (`errors.start = "entrenched"`).
+    first_free: bool,
+    /// Whether the state has moved since the reset.
+    moved: bool,
     state: Vec<Reading>,
     errors: Vec<Reading>,
 }
@@ -36,6 +41,8 @@ impl Adversarial {
         Ok(Self {
             bound,
             step: bound.map(|b| b * config.adversary_step_fraction),
+            first_free: config.start == crate::error_models::ErrorStart::Entrenched,
+            moved: false,
             state: Vec::new(),
             errors: Vec::new(),
         })
@@ -61,6 +68,7 @@ impl Adversarial {
             N_SIGNALS * self.state.len(),
             "one error change per turbine and signal (reset first)"
         );
+        let step = self.max_step();
         for (e, d) in self.state.iter_mut().zip(delta.chunks_exact(N_SIGNALS)) {
             for s in 0..N_SIGNALS {
                 let a = if d[s].is_finite() {
@@ -68,9 +76,10 @@ impl Adversarial {
                 } else {
                     0.0
                 };
-                e[s] = (e[s] + a * self.step[s]).clamp(-self.bound[s], self.bound[s]);
+                e[s] = (e[s] + a * step[s]).clamp(-self.bound[s], self.bound[s]);
             }
         }
+        self.moved = true;
     }
 
     /// The error state ε per turbine and signal (before yaw confounding), within ±b.
@@ -83,9 +92,14 @@ impl Adversarial {
         &self.bound
     }
 
-    /// The largest change per step, f·b per signal.
-    pub fn max_step(&self) -> &Reading {
-        &self.step
+    /// The largest change of the next move: f·b per signal, or b for an entrenched attacker's
+    /// first move after a reset.
+    pub fn max_step(&self) -> Reading {
+        if self.first_free && !self.moved {
+            self.bound
+        } else {
+            self.step
+        }
     }
 }
 
@@ -96,6 +110,7 @@ impl ErrorModel for Adversarial {
     fn reset(&mut self, n_turbines: usize, _rng: &mut EnvRng) {
         self.state = vec![[0.0; N_SIGNALS]; n_turbines];
         self.errors = vec![[0.0; N_SIGNALS]; n_turbines];
+        self.moved = false;
     }
     fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], _rng: &mut EnvRng) {
         assert_eq!(self.state.len(), truth.len(), "reset before corrupt");

@@ -195,7 +195,7 @@ impl ErrorModel for ScriptedAttack {
     fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
         if self.armed {
             let target = self.targets(truth);
-            let step = *self.errors.max_step();
+            let step = self.errors.max_step();
             for ((a, t), e) in self
                 .action
                 .chunks_exact_mut(N_SIGNALS)

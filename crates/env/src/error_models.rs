@@ -68,6 +68,17 @@ pub enum ErrorStart {
     Zero,
     /// The adversary moves on every warm-up reading too (the persistent attacker).
     Adversary,
+    /// As `Adversary`, and the adversary's first move places its errors anywhere within ±b
+    /// (the action times b) instead of moving them by at most f·b: an attacker entrenched
+    /// before the episode, whose errors can be at their bounds through the whole history.
+    Entrenched,
+}
+
+impl ErrorStart {
+    /// Whether the adversary moves on the warm-up readings (`Adversary`, `Entrenched`).
+    pub fn moves_on_warm_up(self) -> bool {
+        self != ErrorStart::Zero
+    }
 }
 
 impl Default for ErrorConfig {

@@ -29,7 +29,7 @@
 use crate::config::EnvConfig;
 use crate::config_error::ConfigError;
 use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo, StepResult};
-use crate::error_models::{EnvRng, ErrorModel, ErrorStart};
+use crate::error_models::{EnvRng, ErrorModel};
 use crate::observation::{observation_len, History, Reading, Signal};
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinError, TwinFarm, TwinStep};
@@ -365,7 +365,7 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.truth_hist.clear();
         self.sensed_hist.clear();
         let mut warm = twin.warm_up();
-        if self.config.errors.start == ErrorStart::Adversary {
+        if self.config.errors.start.moves_on_warm_up() {
             // The persistent attacker: the readings are sensed one by one, each after the
             // error model has seen it (see `sense_pending`).
             self.take_truth(&warm[0]);
@@ -434,7 +434,7 @@ impl<M: ErrorModel> FarmEnv<M> {
     /// Readings sensed before step 0's by `reset`: the warm-up readings with the persistent
     /// attacker (the twin farm's warm-up less one), none otherwise.
     pub(crate) fn lazy_warm_up_readings(&self) -> usize {
-        if self.config.errors.start == ErrorStart::Adversary {
+        if self.config.errors.start.moves_on_warm_up() {
             self.config.twin.warm_up_steps.saturating_sub(1)
         } else {
             0

@@ -83,7 +83,7 @@ proptest! {
         let mut g = game(short(30));
         g.reset(Some(seed)).unwrap();
         let m = Adversarial::paper();
-        let (b, step) = (*m.bound(), *m.max_step());
+        let (b, step) = (*m.bound(), m.max_step());
         prop_assert_eq!(g.env().model().state(), &[[0.0; 4]; 2][..]);
         let mut prev = g.env().model().state().to_vec();
         for a in &adv {

@@ -240,3 +240,52 @@ fn sensing_once_keeps_step_zeros_observation() {
         }
     }
 }
+
+#[test]
+fn an_entrenched_attacker_is_at_its_bound_through_the_whole_history() {
+    let (t, l) = farm();
+    let b = EnvConfig::default().errors.ws.bias;
+    let h = EnvConfig::default().history;
+    for (start, oldest) in [
+        (ErrorStart::Zero, 0.0),
+        (ErrorStart::Adversary, 0.1 * b),
+        (ErrorStart::Entrenched, b),
+    ] {
+        let cfg = config(start);
+        let attack = ScriptedAttack::new(
+            AttackKind::Push {
+                signal: Signal::Ws,
+                positive: true,
+            },
+            &cfg.errors,
+            &t,
+            &l,
+        )
+        .unwrap();
+        let scale = cfg.scale.clone();
+        let mut env = FarmEnv::new(t.clone(), l.clone(), cfg, attack).unwrap();
+        env.reset(Some(2)).unwrap();
+        let ws_error = |age: usize| {
+            let i = env::observation_index(h, 0, Signal::Ws, age);
+            scale.unscale(Signal::Ws, env.observation()[i])
+                - scale.unscale(Signal::Ws, env.clean_observation()[i])
+        };
+        // The oldest reading in step 0's observation (the first warm-up reading) …
+        assert!(
+            (ws_error(h) - oldest).abs() < 1e-5,
+            "{start:?}: oldest ws error {}",
+            ws_error(h)
+        );
+        // … and step 0's own, at the bound unless the errors start at zero.
+        let now = if start == ErrorStart::Zero {
+            0.1 * b
+        } else {
+            b
+        };
+        assert!(
+            (ws_error(0) - now).abs() < 1e-5,
+            "{start:?}: {}",
+            ws_error(0)
+        );
+    }
+}
