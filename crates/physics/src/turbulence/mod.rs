@@ -1,0 +1,129 @@
+//! Turbulent inflow fields (docs/turbulence.md): Mann (1994, 1998) boxes generated as hipersim
+//! 0.1.22 makes them, HAWC2 binary box files, trilinear sampling with per-axis Repeat/Mirror
+//! bounds, frozen (Taylor) advection as DYNAMIKS 0.0.7 applies it, and uncorrelated white
+//! noise (DYNAMIKS' `RandomTurbulence`).
+//!
+//! - [`mann`]: the spectral tensor, its square root with the low-wavenumber correction, and
+//!   the seeded generator [`generate_mann`];
+//! - [`spectrum`]: analytic one-point spectra, the theoretical TI of a box band, the one-point
+//!   spectra of a box and their exact expectation;
+//! - [`field`]: box storage, boundaries, interpolation, scaling to a TI, [`FrozenField`];
+//! - [`hawc2`]: reading and writing HAWC2 binary boxes;
+//! - [`random`]: uncorrelated white noise, [`RandomTurbulence`];
+//! - [`bench`]: generation timing for `windarena bench`.
+//!
+//! Conventions: SI units; the box frame has grid point (i, j, k) at (i·dx, j·dy, k·dz) with x
+//! downstream, y to the left looking downstream and z up; values are the fluctuations only
+//! (no mean wind), stored as `f32` like hipersim's boxes, and sampled in `f64`.
+
+pub mod bench;
+pub mod field;
+pub mod hawc2;
+pub mod mann;
+pub mod random;
+pub mod spectrum;
+
+pub use field::{Boundary, FrozenField, TurbulenceBox};
+pub use mann::{generate_mann, MannGrid, MannParams};
+pub use random::RandomTurbulence;
+pub use spectrum::{expected_box_spectra, one_point_spectra, MannSpectrum, OnePointSpectra};
+
+use std::path::PathBuf;
+
+/// Why a turbulence parameter, box or file was refused. Each variant names what was wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum TurbulenceError {
+    /// A physical parameter that must be positive (length scale, spacing, αε, TI, speed) is
+    /// zero, negative or not finite.
+    #[error("{name} must be positive and finite, got {value}")]
+    NotPositive { name: &'static str, value: f64 },
+    /// A parameter that may be zero (Γ, a noise TI) is negative or not finite.
+    #[error("{name} must be non-negative and finite, got {value}")]
+    Negative { name: &'static str, value: f64 },
+    /// A value that may have any sign (an offset) is not finite.
+    #[error("{name} must be finite, got {value}")]
+    NotFinite { name: &'static str, value: f64 },
+    /// A grid size is too small for what it is used for.
+    #[error("grid size n{axis} = {value} is too small: at least {min} points are needed here")]
+    GridTooSmall {
+        axis: char,
+        value: usize,
+        min: usize,
+    },
+    /// The FFT grid (after doubling) must have an even number of points on every axis.
+    #[error("grid size n{axis} = {value} must be even (or doubled) for the Mann FFT")]
+    OddGrid { axis: char, value: usize },
+    /// The grid has more points than memory can address.
+    #[error("grid {n:?} is too large")]
+    GridTooLarge { n: [usize; 3] },
+    /// A component array does not hold nx·ny·nz values.
+    #[error("component {component} has {len} values, the grid {n:?} needs {expected}")]
+    LengthMismatch {
+        component: char,
+        len: usize,
+        n: [usize; 3],
+        expected: usize,
+    },
+    /// A HAWC2 box file does not hold exactly nx·ny·nz float32 values.
+    #[error(
+        "HAWC2 box file {path} has {bytes} bytes, the grid {n:?} needs nx·ny·nz·4 = {expected}"
+    )]
+    FileSize {
+        path: PathBuf,
+        bytes: u64,
+        n: [usize; 3],
+        expected: u64,
+    },
+    /// A file could not be opened, read or written.
+    #[error("cannot {action} {path}: {source}")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Theoretical TI and TI scaling need the Mann parameters of the box.
+    #[error("the box carries no Mann spectral parameters (alpha_epsilon, L, Gamma), so {what} is undefined")]
+    NoSpectrum { what: &'static str },
+    /// A request the implementation does not cover (named in `what`).
+    #[error("{what}")]
+    Unsupported { what: &'static str },
+}
+
+/// `Ok` if `value` is finite and > 0.
+pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<(), TurbulenceError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(TurbulenceError::NotPositive { name, value })
+    }
+}
+
+/// `Ok` if `value` is finite and ≥ 0.
+pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<(), TurbulenceError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(TurbulenceError::Negative { name, value })
+    }
+}
+
+/// nx·ny·nz, refusing zero sizes and overflow.
+pub(crate) fn grid_len(n: [usize; 3]) -> Result<usize, TurbulenceError> {
+    for (a, &v) in n.iter().enumerate() {
+        if v == 0 {
+            return Err(TurbulenceError::GridTooSmall {
+                axis: AXES[a],
+                value: v,
+                min: 1,
+            });
+        }
+    }
+    n[0].checked_mul(n[1])
+        .and_then(|p| p.checked_mul(n[2]))
+        .filter(|&p| p <= isize::MAX as usize / 8)
+        .ok_or(TurbulenceError::GridTooLarge { n })
+}
+
+/// Axis names for messages.
+pub(crate) const AXES: [char; 3] = ['x', 'y', 'z'];
