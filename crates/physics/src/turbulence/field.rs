@@ -192,10 +192,9 @@ impl TurbulenceBox {
 fn check_bounds(n: [usize; 3], bounds: [Boundary; 3]) -> Result<(), TurbulenceError> {
     for a in 0..3 {
         if bounds[a] == Boundary::Mirror && n[a] < 2 {
-            return Err(TurbulenceError::GridTooSmall {
+            return Err(TurbulenceError::MirrorTooShort {
                 axis: AXES[a],
-                value: n[a],
-                min: 2,
+                n: n[a],
             });
         }
     }
@@ -411,7 +410,7 @@ mod tests {
             [vec![0.0; 4], vec![0.0; 4], vec![0.0; 4]],
         )
         .unwrap_err();
-        assert!(e.to_string().contains("ny = 1"), "{e}");
+        assert!(e.to_string().contains("axis y need at least 2"), "{e}");
         let e = TurbulenceBox::new(
             [2, 2, 2],
             [1.0, 0.0, 1.0],

@@ -133,8 +133,9 @@ struct Sheared {
     zeta2: f64,
 }
 
-/// Non-dimensional eddy lifetime τ(kL)·(dU/dz)/Γ… as Mann's τ ∝ (kL)^{-2/3}·₂F₁(…)^{-1/2},
-/// by hipersim's rational fit; kL is clamped below at 0.005 by the caller.
+/// Mann's non-dimensional eddy lifetime τ(kL) (the shear distortion is β = Γ·τ), by
+/// hipersim's rational fit of (kL)^{−2/3}·₂F₁(1/3, 17/6; 4/3; −(kL)^{−2})^{−1/2}; the caller
+/// clamps kL below at 0.005.
 pub(crate) fn eddy_lifetime(kl: f64) -> f64 {
     let kl2 = kl * kl;
     (1.0 + kl2).powf(1.0 / 6.0) / kl
@@ -507,16 +508,14 @@ pub fn generate_mann(params: &MannParams) -> Result<TurbulenceBox, TurbulenceErr
     for ik1 in 0..n1r {
         grid.sqrt_tensor_plane(ik1, &mut plane);
         for b in &plane {
-            {
-                let noise: [f64; 6] = std::array::from_fn(|_| rng.sample(StandardNormal));
-                for (row, spec) in b.iter().zip(spectra.iter_mut()) {
-                    let re = row[0] * noise[0] + row[1] * noise[2] + row[2] * noise[4];
-                    let im = row[0] * noise[1] + row[1] * noise[3] + row[2] * noise[5];
-                    spec.push(Complex::new(
-                        (re * FRAC_1_SQRT_2) as f32,
-                        (im * FRAC_1_SQRT_2) as f32,
-                    ));
-                }
+            let noise: [f64; 6] = std::array::from_fn(|_| rng.sample(StandardNormal));
+            for (row, spec) in b.iter().zip(spectra.iter_mut()) {
+                let re = row[0] * noise[0] + row[1] * noise[2] + row[2] * noise[4];
+                let im = row[0] * noise[1] + row[1] * noise[3] + row[2] * noise[5];
+                spec.push(Complex::new(
+                    (re * FRAC_1_SQRT_2) as f32,
+                    (im * FRAC_1_SQRT_2) as f32,
+                ));
             }
         }
     }

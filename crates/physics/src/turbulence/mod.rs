@@ -50,6 +50,9 @@ pub enum TurbulenceError {
         value: usize,
         min: usize,
     },
+    /// Mirror bounds fold between the first and the last point, so they need two.
+    #[error("Mirror bounds on axis {axis} need at least 2 points, the grid has {n}")]
+    MirrorTooShort { axis: char, n: usize },
     /// The FFT grid (after doubling) must have an even number of points on every axis.
     #[error("grid size n{axis} = {value} must be even (or doubled) for the Mann FFT")]
     OddGrid { axis: char, value: usize },

@@ -144,6 +144,11 @@ impl MannSpectrum {
         check_positive("mean wind speed", u)?;
         check_positive("band length lx", lx)?;
         check_positive("band spacing dx", dx)?;
+        if lx < 2.0 * dx {
+            return Err(TurbulenceError::Unsupported {
+                what: "a TI band (lx, dx) with lx < 2·dx holds no wavenumber",
+            });
+        }
         Ok(self.band_variance(lx, dx).sqrt() / u)
     }
 
@@ -291,18 +296,16 @@ pub fn expected_box_spectra(params: &MannParams) -> Result<ExpectedSpectra, Turb
     for m in 1..=m_max {
         grid.sqrt_tensor_plane(m, &mut plane);
         for b in &plane {
-            {
-                let p = |a: usize, c: usize| ae * (0..3).map(|i| b[a][i] * b[c][i]).sum::<f64>();
-                let (uu, vv, ww, uw) = (p(0, 0), p(1, 1), p(2, 2), p(0, 2));
-                mean[0][m - 1] += uu;
-                mean[1][m - 1] += vv;
-                mean[2][m - 1] += ww;
-                mean[3][m - 1] += uw;
-                var[0][m - 1] += uu * uu;
-                var[1][m - 1] += vv * vv;
-                var[2][m - 1] += ww * ww;
-                var[3][m - 1] += 0.5 * (uu * ww + uw * uw);
-            }
+            let p = |a: usize, c: usize| ae * (0..3).map(|i| b[a][i] * b[c][i]).sum::<f64>();
+            let (uu, vv, ww, uw) = (p(0, 0), p(1, 1), p(2, 2), p(0, 2));
+            mean[0][m - 1] += uu;
+            mean[1][m - 1] += vv;
+            mean[2][m - 1] += ww;
+            mean[3][m - 1] += uw;
+            var[0][m - 1] += uu * uu;
+            var[1][m - 1] += vv * vv;
+            var[2][m - 1] += ww * ww;
+            var[3][m - 1] += 0.5 * (uu * ww + uw * uw);
         }
     }
     let k1: Vec<f64> = (1..=m_max).map(|m| m as f64 * dk1).collect();
@@ -430,6 +433,11 @@ mod tests {
         };
         assert!((c.theoretical_ti(8.0, 2048.0, 2.0).unwrap() - 0.1).abs() < 1e-12);
         assert!(a.theoretical_ti(0.0, 2048.0, 2.0).is_err());
+        assert!(a
+            .theoretical_ti(8.0, 3.0, 2.0)
+            .unwrap_err()
+            .to_string()
+            .contains("lx < 2"));
         assert!(a
             .alpha_epsilon_for_ti(-0.1, 8.0, 2048.0, 2.0)
             .unwrap_err()
