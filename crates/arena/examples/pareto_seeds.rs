@@ -1,6 +1,6 @@
 //! `pareto.png` for runs trained one seed at a time: reads the `windarena compare --json`
 //! output of each seed's run, groups the rows by their place in the comparison (the run's
-//! protagonist, procedural P0, PyWake, the sensor-blind plan) and draws each group's mean clean
+//! protagonist, procedural P0, PyWake, the sensor-blind plan, the guarded row) and draws each group's mean clean
 //! gain against its mean worst case found, with Student-t 95 % intervals over the seeds.
 //!
 //! `cargo run --release -p windarena --example pareto_seeds -- OUT.png \
@@ -33,7 +33,14 @@ fn main() -> Result<()> {
                 |k: &str| -> Vec<f64> { runs.iter().filter_map(|r| r[row][k].as_f64()).collect() };
             let name = runs[0][row]["protagonist"].as_str().unwrap_or("?");
             // The run's own protagonist is named after its run; the others are shared names.
-            let role = if row == 0 { "protagonist" } else { name };
+            // So is its guarded row (`<run> guarded`).
+            let role = if row == 0 {
+                "protagonist"
+            } else if name.ends_with(" guarded") {
+                "guarded"
+            } else {
+                name
+            };
             // The experts and the plan are drawn once, from the first group.
             let shared = role == "PyWake" || role == "sensor-blind";
             if shared && gi > 0 {
