@@ -11,6 +11,7 @@
 use super::ainslie::AinslieProfile;
 use super::ainslie_batch::{schedule, LaneBlock, LANES};
 use super::induction::InductionProfile;
+use super::inflow::{low_pass_alpha, TurbulentInflow};
 use super::particles::ParticleTrain;
 use super::rotor::CGI7;
 use crate::{ct2a_madsen, Layout, Turbine};
@@ -135,6 +136,18 @@ pub struct DwmFarm {
     block: Box<LaneBlock>,
     /// Scratch: per-node deficit accumulator.
     nodes: [(f64, f64); 7],
+    /// Turbulent inflow, `None` for the laminar case (uniform ws, no fluctuations).
+    turbulence: Option<Turbulence>,
+}
+
+/// The turbulent inflow a farm samples and what it implies for the model.
+#[derive(Debug, Clone)]
+struct Turbulence {
+    inflow: TurbulentInflow,
+    /// Transport speed U_T (m/s): particle x speed and the filter's cut-off U_T/(d·D).
+    u_t: f64,
+    /// TI of the Madsen eddy viscosity of new profiles (turbulence spec §1.9, §5.1).
+    ainslie_ti: f64,
 }
 
 /// Particles per turbine: the configured count, or enough to cover 1.2 × the streamwise
@@ -196,15 +209,12 @@ impl DwmFarm {
         // Temporal filter (docs/physics.md#base-velocity-and-the-cut-off-filter): f_c = U/(4 D),
         // α from ω = 2π f_c dt.
         let fc = ws / (c.cutoff_divisor * d);
-        if fc > 0.5 / c.dt_s {
+        let Some(alpha) = low_pass_alpha(fc, c.dt_s) else {
             return Err(invalid(
                 "dt_s",
                 format!("low-pass cut-off {fc:.4} Hz exceeds the Nyquist limit 0.5/dt"),
             ));
-        }
-        let om = 2.0 * std::f64::consts::PI * fc * c.dt_s;
-        let co = om.cos();
-        let alpha = co - 1.0 + (co * co - 4.0 * co + 3.0).sqrt();
+        };
 
         let (xw, yw) = layout.wind_frame(wd_deg);
         let h = turbine.hub_height();
@@ -235,17 +245,98 @@ impl DwmFarm {
             jobs: Vec::new(),
             block: Box::new(LaneBlock::new()),
             nodes: [(0.0, 0.0); 7],
+            turbulence: None,
         };
         farm.wake_reach = farm.compute_wake_reach();
         // At t = 0 the sensors see no wakes; slot 0 of each turbine gets its profile from them.
         for i in 0..n {
             let b = farm.trains[i].boundary;
-            farm.reset_boundary(i, b);
+            farm.reset_boundary(i, b, 0.0);
         }
         for t in &mut farm.trains {
             t.refresh_order();
         }
         Ok(farm)
+    }
+
+    /// This farm in turbulent inflow (docs/turbulence.md#the-dwm-coupling): the rotors sense
+    /// mean wind + `inflow` at their CGI nodes, the particles meander with its low-pass
+    /// filtered v and w, and new profiles get the field's TI in the eddy viscosity (the
+    /// field's theoretical TI for a Mann box, the noise TI for white noise; `config.ti` for a
+    /// box without spectral parameters). Call on a new farm, before the first step: the
+    /// initial particle velocities and the first profiles are redone with the field at t = 0.
+    /// The filter cut-off becomes U_T/(cutoff_divisor·D) with the field's transport speed.
+    pub fn with_turbulence(mut self, inflow: impl Into<TurbulentInflow>) -> Result<Self, DwmError> {
+        let inflow = inflow.into();
+        if self.time != 0.0 {
+            return Err(invalid(
+                "turbulence",
+                format!(
+                    "attach before the first step (the farm is at t = {} s)",
+                    self.time
+                ),
+            ));
+        }
+        let u_t = inflow.transport_speed(self.ws);
+        if !(u_t.is_finite() && u_t > 0.0) {
+            return Err(invalid(
+                "turbulence",
+                format!("transport speed must be > 0 m/s, got {u_t}"),
+            ));
+        }
+        let ainslie_ti = inflow.ainslie_ti().unwrap_or(self.config.ti);
+        if !(0.0..1.0).contains(&ainslie_ti) {
+            return Err(invalid(
+                "turbulence",
+                format!("the field's TI must be in [0, 1), got {ainslie_ti}"),
+            ));
+        }
+        let fc = u_t / (self.config.cutoff_divisor * self.turbine.diameter());
+        let Some(alpha) = low_pass_alpha(fc, self.config.dt_s) else {
+            return Err(invalid(
+                "dt_s",
+                format!(
+                    "low-pass cut-off {fc:.4} Hz (U_T {u_t} m/s) exceeds the Nyquist limit 0.5/dt"
+                ),
+            ));
+        };
+        self.alpha = alpha;
+        let mut turb = Turbulence {
+            inflow,
+            u_t,
+            ainslie_ti,
+        };
+        // Every particle starts with the reset velocity at its initial position, t = 0
+        // (turbulence spec §4.4).
+        for t in &mut self.trains {
+            for p in 0..t.len() {
+                let q = t.pos[p];
+                let a = turb.inflow.velocity(q[0], q[1], q[2], 0.0);
+                t.vel[p] = [u_t.max(1.0), a[1], a[2]];
+            }
+        }
+        self.turbulence = Some(turb);
+        // The first profiles from the t = 0 sensors (ambient field, no wakes yet).
+        self.update_sensors(0.0);
+        for i in 0..self.n_turbines() {
+            let b = self.trains[i].boundary;
+            self.reset_boundary(i, b, 0.0);
+        }
+        Ok(self)
+    }
+
+    /// The turbulent inflow, if any.
+    pub fn turbulence(&self) -> Option<&TurbulentInflow> {
+        self.turbulence.as_ref().map(|t| &t.inflow)
+    }
+
+    /// The TI new wake profiles get in the Madsen eddy viscosity: the field's (see
+    /// [`DwmFarm::with_turbulence`]) or `config.ti`.
+    pub fn ainslie_ti(&self) -> f64 {
+        match &self.turbulence {
+            Some(t) => t.ainslie_ti,
+            None => self.config.ti,
+        }
     }
 
     /// The memory (bytes) a farm of `turbine`s at `layout`, seen from `wd_deg`, would hold
@@ -419,7 +510,7 @@ impl DwmFarm {
         for t in &mut self.trains {
             t.refresh_order();
         }
-        self.update_sensors();
+        self.update_sensors(self.time);
     }
 
     /// Run for `seconds` (rounded up to whole steps), as DYNAMIKS' `run`.
@@ -434,6 +525,9 @@ impl DwmFarm {
     /// particle motion, sensors.
     pub fn step(&mut self) {
         let dt = self.config.dt_s;
+        // In turbulence, emission and motion sample the field at the previous time and the
+        // final sensors at the new one (turbulence spec §1.6, §4.6).
+        let t_prev = self.time;
         self.time = ((self.time + dt) * 1e6).round() / 1e6;
         let n = self.n_turbines();
         // 1. Emission (docs/physics.md#dwm-emission).
@@ -462,16 +556,45 @@ impl DwmFarm {
             for t in &mut self.trains {
                 t.refresh_order();
             }
-            self.update_sensors();
+            self.update_sensors(t_prev);
             for &i in &emit_list {
                 let b = self.trains[i].boundary;
-                self.reset_boundary(i, b);
+                self.reset_boundary(i, b, t_prev);
             }
         }
         // 2. Motion (docs/physics.md#dwm-particle-motion): filtered site velocity plus Hill-vortex
         // self-induction, which needs every live emitted particle's profile at its pre-move
         // distance. Those marches are independent, so they run lane-parallel in blocks.
         self.march_live_particles();
+        if self.turbulence.is_some() {
+            self.move_particles_turbulent(t_prev);
+        } else {
+            self.move_particles_laminar();
+        }
+        for (t, &reach) in self.trains.iter_mut().zip(&self.wake_reach) {
+            t.freeze_beyond(reach);
+        }
+        // 3. Sensors with wakes at the new positions (step 4 of
+        // docs/physics.md#dwm-order-of-operations-in-one-step). Every live particle is
+        // marched to its new distance first, in one block: the sensors need the particles
+        // bracketing each rotor there, and the next step's motion needs all of them there
+        // (its pre-move distance), so this is the same work done once in full lanes rather
+        // than twice in part-empty ones. Under a constant wind direction the results are
+        // those of DYNAMIKS' on-demand order bit for bit (a march depends only on the profile
+        // and its target; checked on a 4-turbine, 400-step trace when this was written, and
+        // the reference traces hold to 2e-12). When the direction changes between steps, the rotation
+        // moves the targets after this march, so the march path differs by a partial step:
+        // seen at most 9e-5 m/s and 8 W at a rotor (`set_wind_direction` every 250 s).
+        // In turbulence these are the sensors at t_n (MetmastSite's re-evaluation after
+        // `site.step`, turbulence spec §1.6), which WindGym observes.
+        self.march_live_particles();
+        self.update_sensors(self.time);
+    }
+
+    /// Laminar particle motion (docs/physics.md#dwm-particle-motion): the base velocity is
+    /// filtered toward the uniform (ws, 0, 0), plus Hill-vortex self-induction.
+    fn move_particles_laminar(&mut self) {
+        let dt = self.config.dt_s;
         let (alpha, u_site) = (self.alpha, self.ws);
         let hv = self.config.hill_vortex_factor;
         let wd_now = self.wd_deg.to_radians();
@@ -502,22 +625,49 @@ impl DwmFarm {
             }
             t.refresh_order();
         }
-        for (t, &reach) in self.trains.iter_mut().zip(&self.wake_reach) {
-            t.freeze_beyond(reach);
+    }
+
+    /// Particle motion in turbulence (turbulence spec §4.3–4.5): every particle's base
+    /// velocity is filtered toward (U_T, v′, w′) sampled at its old position at `t_prev`
+    /// (XSpeed.Global: the x speed stays U_T, at least 1 m/s), then it moves by that plus the
+    /// Hill-vortex self-induction. The boundary particle is filtered too (its velocity is what
+    /// it carries when it is emitted) but stays at the rotor.
+    fn move_particles_turbulent(&mut self, t_prev: f64) {
+        let dt = self.config.dt_s;
+        let alpha = self.alpha;
+        let hv = self.config.hill_vortex_factor;
+        let wd_now = self.wd_deg.to_radians();
+        let turb = self.turbulence.as_mut().expect("turbulent inflow");
+        for t in &mut self.trains {
+            let b = t.boundary;
+            for p in 0..t.len() {
+                if t.frozen[p] {
+                    continue;
+                }
+                let old = t.vel[p];
+                let q = t.pos[p];
+                let s = turb.inflow.velocity(q[0], q[1], q[2], t_prev);
+                let v = [
+                    old[0].max(1.0),
+                    (1.0 - alpha) * old[1] + alpha * s[1],
+                    (1.0 - alpha) * old[2] + alpha * s[2],
+                ];
+                t.vel[p] = v;
+                if p == b {
+                    continue;
+                }
+                let mut si = [0.0; 3];
+                if t.emitted[p] && t.active[p] && !t.profile[p].trivial {
+                    let du = t.u_scale[p] * (1.0 - t.profile[p].min_u);
+                    let th_y = t.yaw_abs[p] - wd_now;
+                    si = [-hv * du * th_y.cos(), hv * du * th_y.sin(), 0.0];
+                }
+                for k in 0..3 {
+                    t.pos[p][k] += (v[k] + si[k]) * dt;
+                }
+            }
+            t.refresh_order();
         }
-        // 3. Sensors with wakes at the new positions (step 4 of
-        // docs/physics.md#dwm-order-of-operations-in-one-step). Every live particle is
-        // marched to its new distance first, in one block: the sensors need the particles
-        // bracketing each rotor there, and the next step's motion needs all of them there
-        // (its pre-move distance), so this is the same work done once in full lanes rather
-        // than twice in part-empty ones. Under a constant wind direction the results are
-        // those of DYNAMIKS' on-demand order bit for bit (a march depends only on the profile
-        // and its target; checked on a 4-turbine, 400-step trace when this was written, and
-        // the reference traces hold to 2e-12). When the direction changes between steps, the rotation
-        // moves the targets after this march, so the march path differs by a partial step:
-        // seen at most 9e-5 m/s and 8 W at a rotor (`set_wind_direction` every 250 s).
-        self.march_live_particles();
-        self.update_sensors();
     }
 
     /// March every live emitted particle's profile to its current travel distance.
@@ -564,20 +714,30 @@ impl DwmFarm {
     /// Build a fresh Ainslie profile for the boundary slot `b` of turbine `i` from its current
     /// sensors (docs/physics.md#dwm-emission step 2.4,
     /// docs/physics.md#profile-creation-madsen-boundary-condition).
-    fn reset_boundary(&mut self, i: usize, b: usize) {
+    /// In turbulence the reset velocity is (U_T, v′, w′) at the rotor centre at `t` (s),
+    /// unfiltered (turbulence spec §4.4).
+    fn reset_boundary(&mut self, i: usize, b: usize, t_amb: f64) {
         let u = self.rotor_vel[i][0];
         let yaw = self.yaw[i];
         let ct = self.turbine.ct(u, yaw);
         let a = self.induction.radial(ct2a_madsen(ct));
         let rotor = self.rotor[i];
+        let ti = self.ainslie_ti();
+        let vel = match &mut self.turbulence {
+            Some(turb) => {
+                let s = turb.inflow.velocity(rotor[0], rotor[1], rotor[2], t_amb);
+                [turb.u_t.max(1.0), s[1], s[2]]
+            }
+            None => [self.ws.max(1.0), 0.0, 0.0],
+        };
         let t = &mut self.trains[i];
-        t.profile[b] = AinslieProfile::madsen(&a, self.config.ti);
+        t.profile[b] = AinslieProfile::madsen(&a, ti);
         t.u_scale[b] = u;
         t.active[b] = true;
         t.emitted[b] = false;
         t.origin[b] = rotor;
         t.pos[b] = rotor;
-        t.vel[b] = [self.ws.max(1.0), 0.0, 0.0];
+        t.vel[b] = vel;
         t.frozen[b] = false;
     }
 
@@ -605,8 +765,9 @@ impl DwmFarm {
     /// Recompute every turbine's rotor-average velocity with wakes
     /// (docs/physics.md#rotor-average-cgi-7,
     /// docs/physics.md#dwm-wake-of-one-turbine-at-a-point-set):
-    /// CGI-7 nodes, linear sum of all other turbines' deficit vectors.
-    fn update_sensors(&mut self) {
+    /// CGI-7 nodes, linear sum of all other turbines' deficit vectors. In turbulence each node
+    /// also gets the field's fluctuation at time `t_amb` (s) (turbulence spec §3.1).
+    fn update_sensors(&mut self, t_amb: f64) {
         let n = self.n_turbines();
         let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
@@ -640,10 +801,20 @@ impl DwmFarm {
                 t.deficit_at(r[0], &self.nodes, radius, wd_now, &mut acc);
             }
             let mut vel = [0.0; 3];
-            for (k, node) in CGI7.iter().enumerate() {
-                vel[0] += node.2 * (self.ws - acc[k][0]);
-                vel[1] += node.2 * (-acc[k][1]);
-                vel[2] += node.2 * (-acc[k][2]);
+            if let Some(turb) = &mut self.turbulence {
+                for (k, node) in CGI7.iter().enumerate() {
+                    let (y, z) = self.nodes[k];
+                    let a = turb.inflow.velocity(r[0], y, z, t_amb);
+                    vel[0] += node.2 * (self.ws + a[0] - acc[k][0]);
+                    vel[1] += node.2 * (a[1] - acc[k][1]);
+                    vel[2] += node.2 * (a[2] - acc[k][2]);
+                }
+            } else {
+                for (k, node) in CGI7.iter().enumerate() {
+                    vel[0] += node.2 * (self.ws - acc[k][0]);
+                    vel[1] += node.2 * (-acc[k][1]);
+                    vel[2] += node.2 * (-acc[k][2]);
+                }
             }
             self.rotor_vel[j] = vel;
         }
@@ -678,7 +849,8 @@ impl DwmFarm {
     }
 
     /// The flow velocity (u, v, w) in the wind frame at points of the plane x = `x` (wind
-    /// frame, m), `points` = (y, z). All wakes are summed. This evolves particle profiles
+    /// frame, m), `points` = (y, z). All wakes are summed, plus the turbulent fluctuations at
+    /// the current time if the farm has a field. This evolves particle profiles
     /// lazily, so it is kept off the simulation path: call it on a clone (as
     /// [`DwmFarm::flow_field`] does).
     pub(crate) fn velocity_in_plane(&mut self, x: f64, points: &[(f64, f64)]) -> Vec<[f64; 3]> {
@@ -687,6 +859,17 @@ impl DwmFarm {
         let mut acc = vec![[0.0; 3]; points.len()];
         for t in &mut self.trains {
             t.deficit_at(x, points, radius, wd_now, &mut acc);
+        }
+        if let Some(turb) = &mut self.turbulence {
+            let time = self.time;
+            return acc
+                .iter()
+                .zip(points)
+                .map(|(d, &(y, z))| {
+                    let a = turb.inflow.velocity(x, y, z, time);
+                    [self.ws + a[0] - d[0], a[1] - d[1], a[2] - d[2]]
+                })
+                .collect();
         }
         acc.iter().map(|d| [self.ws - d[0], -d[1], -d[2]]).collect()
     }

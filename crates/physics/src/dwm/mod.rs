@@ -4,6 +4,8 @@
 //! - [`ainslie`]: the eddy-viscosity deficit profile each particle carries
 //!   (docs/physics.md#dwm-ainslie-deficit);
 //! - [`ainslie_batch`]: the same marching for many profiles at once, lane-parallel;
+//! - [`inflow`]: turbulent inflow fields a farm can sample and the particle low-pass filter
+//!   (docs/turbulence.md#the-dwm-coupling);
 //! - [`induction`]: the radial induction a(r) that starts a profile
 //!   (docs/physics.md#radial-induction-profile);
 //! - [`particles`]: one turbine's particle train and its wake deficit at a point
@@ -22,9 +24,11 @@ pub mod bench;
 pub mod farm;
 pub mod flow;
 pub mod induction;
+pub mod inflow;
 pub mod particles;
 pub mod pchip;
 pub mod rotor;
 
 pub use farm::{DwmConfig, DwmError, DwmFarm, TurbineState};
 pub use flow::FlowField;
+pub use inflow::TurbulentInflow;
