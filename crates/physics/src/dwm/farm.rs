@@ -958,3 +958,7 @@ mod tests {
         assert_eq!(arrival, Some(120.0));
     }
 }
+
+#[cfg(test)]
+#[path = "farm_turbulence_tests.rs"]
+mod turbulence_tests;
