@@ -3,15 +3,33 @@
 //! Timings are medians over several batches, measured on a farm that has been spun up so
 //! that its wakes are fully developed (the steady working regime).
 
-use super::{DwmConfig, DwmFarm};
+use super::{DwmConfig, DwmFarm, TurbulentInflow};
 use crate::{Layout, Turbine};
 use std::time::Instant;
 
 /// Median wall time (µs) of one DWM step of a spun-up farm at `layout`, ws 6.5, wd 270,
 /// upstream turbines yawed alternately ±20° so that wakes partially hit their neighbours.
 pub fn dwm_step_us(layout: Layout, batches: usize, steps_per_batch: usize) -> f64 {
-    let mut farm = DwmFarm::new(Turbine::v80(), layout, 6.5, 270.0, DwmConfig::default())
+    let farm = DwmFarm::new(Turbine::v80(), layout, 6.5, 270.0, DwmConfig::default())
         .expect("benchmark farm is valid");
+    time_steps(farm, batches, steps_per_batch)
+}
+
+/// The same as [`dwm_step_us`] with the farm in turbulent `inflow` (advected at 6.5 m/s for a
+/// box; docs/turbulence.md#the-dwm-coupling).
+pub fn dwm_turbulent_step_us(
+    layout: Layout,
+    inflow: TurbulentInflow,
+    batches: usize,
+    steps_per_batch: usize,
+) -> f64 {
+    let farm = DwmFarm::new(Turbine::v80(), layout, 6.5, 270.0, DwmConfig::default())
+        .and_then(|f| f.with_turbulence(inflow))
+        .expect("benchmark farm is valid");
+    time_steps(farm, batches, steps_per_batch)
+}
+
+fn time_steps(mut farm: DwmFarm, batches: usize, steps_per_batch: usize) -> f64 {
     let yaw: Vec<f64> = (0..farm.n_turbines())
         .map(|i| if i % 2 == 0 { 20.0 } else { -10.0 })
         .collect();

@@ -14,7 +14,8 @@ pub enum TurbulentInflow {
     /// A Mann or HAWC2 box advected at its transport speed (DYNAMIKS' `MannTurbulenceField`).
     Frozen(FrozenField),
     /// Uncorrelated white noise (DYNAMIKS' `RandomTurbulence`), advected at the mean wind.
-    Random(RandomTurbulence),
+    /// (Boxed: its stream state is large beside a shared box.)
+    Random(Box<RandomTurbulence>),
 }
 
 impl TurbulentInflow {
@@ -54,7 +55,7 @@ impl From<FrozenField> for TurbulentInflow {
 
 impl From<RandomTurbulence> for TurbulentInflow {
     fn from(r: RandomTurbulence) -> Self {
-        TurbulentInflow::Random(r)
+        TurbulentInflow::Random(Box::new(r))
     }
 }
 
