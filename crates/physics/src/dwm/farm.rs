@@ -3,7 +3,8 @@
 //! self-induction, carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the
 //! summed wakes.
 //!
-//! (About 770 lines with its unit tests, over the usual 600: the farm's state and the one step
+//! (About 960 lines with its unit tests, over the usual 600, the turbulent branches beside the
+//! laminar ones included: the farm's state and the one step
 //! that advances it — emission, particle motion, Ainslie marching, the rotor averages — share
 //! the farm's private arrays, and the order of those operations is the model; the parts that
 //! stand alone already live beside it: `ainslie.rs`, `particles.rs`, `flow.rs`.)
