@@ -125,6 +125,28 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         None
     };
     let robustness = super::bench_robustness::measure(updates, eval::exploit::DEFAULT_SEEDS)?;
+    // Turbulent inflow (docs/turbulence.md#performance): generating a box (with --quick a
+    // 2048 × 64 × 32 box at (4, 8, 8) m, else DYNAMIKS' default 8192 × 64 × 64 at 1 m), one
+    // advected point sample, and the paper farm's DWM step in a Mann box against laminar.
+    let (box_n, box_dx, repeats) = if args.quick {
+        ([2048, 64, 32], [4.0, 8.0, 8.0], 1)
+    } else {
+        ([8192, 64, 64], [1.0, 1.0, 1.0], 3)
+    };
+    let box_ms = physics::turbulence::bench::generate_box_ms(box_n, box_dx, repeats);
+    let sample_ns = physics::turbulence::bench::sample_point_ns(4096, batches);
+    let (laminar_us, mann_us, mann_mb) =
+        physics::dwm::bench::dwm_mann_vs_laminar_us(batches, if args.quick { 20 } else { 60 });
+    let turbulence = json!({
+        "box_points": box_n,
+        "box_spacing_m": box_dx,
+        "box_mb": (3 * 4 * box_n.iter().product::<usize>()) as f64 / 1_048_576.0,
+        "box_generation_ms": box_ms,
+        "sample_point_ns": sample_ns,
+        "dwm_step_us_laminar": laminar_us,
+        "dwm_step_us_mann": mann_us,
+        "dwm_step_mann_box_mb": mann_mb,
+    });
     let mut out = json!({
         "dwm_step_us": by_turbines["2"],
         "dwm_step_us_by_turbines": Value::Object(by_turbines),
@@ -142,6 +164,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "ppo_env_steps_per_s_by_turbines": Value::Object(ppo_by_turbines),
         "pendulum_ppo_env_steps_per_s": rl.pendulum_ppo_env_steps_per_s,
         "robustness": serde_json::to_value(&robustness)?,
+        "turbulence": turbulence,
         "threads": rayon::current_num_threads(),
         "machine": machine(),
     });
@@ -173,6 +196,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             robustness.br_pywake_env_steps_per_s,
             b.evaluation,
             robustness.attack_episode_ms
+        );
+        eprintln!(
+            "Mann box {box_n:?} ({:.0} MB): generated in {box_ms:.0} ms; one advected sample {sample_ns:.0} ns; DWM step of the paper farm {laminar_us:.1} µs laminar, {mann_us:.1} µs in a Mann box ({:.2}×)",
+            turbulence["box_mb"].as_f64().unwrap_or(f64::NAN),
+            mann_us / laminar_us
         );
         if let Some(t) = train_run {
             eprintln!("one 250 000-step protagonist training run: {t:.1} s");

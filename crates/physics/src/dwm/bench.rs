@@ -29,6 +29,37 @@ pub fn dwm_turbulent_step_us(
     time_steps(farm, batches, steps_per_batch)
 }
 
+/// The paper's farm in a Mann box against laminar inflow, interleaved batch by batch so that
+/// both see the same host: the median laminar step (µs), the median step in the box (µs), and
+/// the box's size in MB. The box: 2048 × 64 × 32 points at (4, 8, 8) m with DYNAMIKS' spectral
+/// defaults, scaled to TI 0.07 at 6.5 m/s (docs/turbulence.md#the-dwm-coupling).
+pub fn dwm_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> (f64, f64, f64) {
+    use crate::turbulence::{generate_mann, FrozenField, MannParams};
+    let p = MannParams {
+        n: [2048, 64, 32],
+        spacing: [4.0, 8.0, 8.0],
+        ..MannParams::default()
+    };
+    let mut b = generate_mann(&p).expect("benchmark box parameters are valid");
+    b.scale_to_ti(0.07, 6.5)
+        .expect("a generated box has its spectrum");
+    let mb = (3 * 4 * p.n[0] * p.n[1] * p.n[2]) as f64 / 1_048_576.0;
+    let field = FrozenField::new(std::sync::Arc::new(b), 6.5, [-500.0, -256.0, 0.0])
+        .expect("benchmark field is valid");
+    let d = Turbine::v80().diameter();
+    let (mut lam, mut mann) = (vec![], vec![]);
+    for _ in 0..batches.max(1) {
+        lam.push(dwm_step_us(Layout::paper(d), 1, steps_per_batch));
+        mann.push(dwm_turbulent_step_us(
+            Layout::paper(d),
+            TurbulentInflow::Frozen(field.clone()),
+            1,
+            steps_per_batch,
+        ));
+    }
+    (median(&mut lam), median(&mut mann), mb)
+}
+
 fn time_steps(mut farm: DwmFarm, batches: usize, steps_per_batch: usize) -> f64 {
     let yaw: Vec<f64> = (0..farm.n_turbines())
         .map(|i| if i % 2 == 0 { 20.0 } else { -10.0 })
