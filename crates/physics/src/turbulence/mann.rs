@@ -9,6 +9,10 @@
 //! [`MannParams::seed`], so a box is bit-identical for the same parameters on any machine;
 //! it cannot be hipersim's box of the same seed (numpy's PCG64 stream), only statistically the
 //! same field.
+//!
+//! (About 960 lines with its unit tests, over the usual 600: the tensor, its square root, the
+//! low-wavenumber correction and the synthesis are one chain of formulas whose tests check
+//! them together against hipersim's numbers.)
 
 use super::field::{Boundary, TurbulenceBox};
 use super::spectrum::MannSpectrum;
