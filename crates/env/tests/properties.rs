@@ -100,6 +100,35 @@ proptest! {
     }
 
     #[test]
+    fn an_entrenched_attackers_first_move_is_free_and_the_rest_rate_limited(seed in 0u64..1000, adv in prop::collection::vec(prop::collection::vec(-3.0f32..3.0, 8), 30)) {
+        let mut cfg = short(30);
+        cfg.errors.start = env::ErrorStart::Entrenched;
+        let mut g = game(cfg);
+        g.reset(Some(seed)).unwrap();
+        let m = Adversarial::paper();
+        let (b, step) = (*m.bound(), m.max_step());
+        let mut prev = g.env().model().state().to_vec();
+        prop_assert_eq!(&prev[..], &[[0.0; 4]; 2][..]);
+        for (k, a) in adv.iter().enumerate() {
+            g.step(&[0.0, 0.0], a).unwrap();
+            let now = g.env().model().state().to_vec();
+            for i in 0..2 {
+                for s in 0..N_SIGNALS {
+                    prop_assert!(now[i][s].abs() <= b[s]);
+                    if k == 0 {
+                        // The first move places the error at the action times the bound.
+                        let want = f64::from(a[i * N_SIGNALS + s].clamp(-1.0, 1.0)) * b[s];
+                        prop_assert!((now[i][s] - want).abs() <= 1e-12 * b[s].max(1.0));
+                    } else {
+                        prop_assert!((now[i][s] - prev[i][s]).abs() <= step[s] * (1.0 + 1e-12));
+                    }
+                }
+            }
+            prev = now;
+        }
+    }
+
+    #[test]
     fn zero_errors_give_the_clean_observation(seed in 0u64..1000, prot in actions(2, 10), adv in actions(8, 10)) {
         let cfg = EnvConfig { errors: ErrorConfig::zero(), ..short(10) };
         let mut clean = clean_env(cfg.clone());
