@@ -153,6 +153,19 @@ struct Turbulence {
 
 /// Particles per turbine: the configured count, or enough to cover 1.2 × the streamwise
 /// extent of the wind-frame positions `xw` at `spacing` (m), at least 10.
+/// Hill-vortex self-induction velocity of particle `p` of train `t` (tilt 0):
+/// f·ΔU·(−cos θy, sin θy, 0) for an emitted, active particle with a non-trivial deficit, zero
+/// otherwise; `hv` is f, `wd` the current wind direction (rad).
+fn self_induction(t: &ParticleTrain, p: usize, hv: f64, wd: f64) -> [f64; 3] {
+    if t.emitted[p] && t.active[p] && !t.profile[p].trivial {
+        let du = t.u_scale[p] * (1.0 - t.profile[p].min_u);
+        let th_y = t.yaw_abs[p] - wd;
+        [-hv * du * th_y.cos(), hv * du * th_y.sin(), 0.0]
+    } else {
+        [0.0; 3]
+    }
+}
+
 fn particle_count(xw: &[f64], spacing: f64, c: &DwmConfig) -> Result<usize, DwmError> {
     match c.particles_per_turbine {
         Some(n) if n >= 2 => Ok(n),
@@ -612,13 +625,7 @@ impl DwmFarm {
                     (1.0 - alpha) * old[2],
                 ];
                 v[0] = old[0].max(1.0); // XSpeed.Global keeps the x speed; clip u ≥ 1 m/s
-                let mut si = [0.0; 3];
-                if t.emitted[p] && t.active[p] && !t.profile[p].trivial {
-                    let du = t.u_scale[p] * (1.0 - t.profile[p].min_u);
-                    let th_y = t.yaw_abs[p] - wd_now;
-                    // tilt = 0: v_si = f·ΔU·(−cos θy, sin θy, 0)
-                    si = [-hv * du * th_y.cos(), hv * du * th_y.sin(), 0.0];
-                }
+                let si = self_induction(t, p, hv, wd_now);
                 for k in 0..3 {
                     t.pos[p][k] += (v[k] + si[k]) * dt;
                 }
@@ -657,12 +664,7 @@ impl DwmFarm {
                 if p == b {
                     continue;
                 }
-                let mut si = [0.0; 3];
-                if t.emitted[p] && t.active[p] && !t.profile[p].trivial {
-                    let du = t.u_scale[p] * (1.0 - t.profile[p].min_u);
-                    let th_y = t.yaw_abs[p] - wd_now;
-                    si = [-hv * du * th_y.cos(), hv * du * th_y.sin(), 0.0];
-                }
+                let si = self_induction(t, p, hv, wd_now);
                 for k in 0..3 {
                     t.pos[p][k] += (v[k] + si[k]) * dt;
                 }
