@@ -128,8 +128,7 @@ impl Comparison {
     /// [`PROCEDURAL_DRAWS`] draws, taken about the first draw so that equal draws (a controller
     /// that reads no sensor) give exactly that draw.
     pub fn procedural_expected(&self, r: usize) -> f64 {
-        let d = &self.procedural[r];
-        d[0] + d.iter().map(|x| x - d[0]).sum::<f64>() / d.len() as f64
+        crate::gauntlet::mean_about_first(&self.procedural[r])
     }
 
     /// Worst case found (WCF) of row `r`: the minimum over clean, the procedural model (its
@@ -225,20 +224,33 @@ impl Comparison {
 pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
     anyhow::ensure!(!dirs.is_empty(), "give at least one run directory");
     // A stale guard choice is refused before any gauntlet is played.
-    for dir in dirs {
-        crate::guard::read(dir)?;
-    }
+    let guards = dirs
+        .iter()
+        .map(|d| crate::guard::read(d))
+        .collect::<Result<Vec<_>>>()?;
     let mut runs = vec![];
     for dir in dirs {
         let g = run_gauntlet(dir)?;
         std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
         runs.push((dir.clone(), g));
     }
-    compare_gauntlets(&runs)
+    compare_with_guards(&runs, guards)
 }
 
 /// [`compare`] for runs whose gauntlets are already computed.
 pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
+    let guards = runs
+        .iter()
+        .map(|(d, _)| crate::guard::read(d))
+        .collect::<Result<Vec<_>>>()?;
+    compare_with_guards(runs, guards)
+}
+
+/// The comparison of `runs` with each run's guard choice (`guards[i]` of `runs[i]`).
+fn compare_with_guards(
+    runs: &[(PathBuf, Gauntlet)],
+    guards: Vec<Option<GuardChoice>>,
+) -> Result<Comparison> {
     anyhow::ensure!(!runs.is_empty(), "give at least one run directory");
     let mut selections = vec![];
     for (dir, g) in runs {
@@ -275,11 +287,11 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
     agents.push((BLIND.to_string(), Agent::Blind(plan.targets.clone())));
-    let mut guards = vec![];
-    for (i, s) in selections.iter().enumerate() {
-        if let Some(g) = crate::guard::read(&s.dir)? {
-            guards.push((agents.len(), i, g.clone()));
+    let mut guarded = vec![];
+    for (i, (s, g)) in selections.iter().zip(guards).enumerate() {
+        if let Some(g) = g {
             agents.push((format!("{} guarded", s.run), g.agent(&s.dir)?));
+            guarded.push((agents.len() - 1, i, g));
         }
     }
     let mut opponents = fixed_opponents();
@@ -301,7 +313,7 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
         attacks,
         selections,
         blind_plan: Some(plan.targets),
-        guards,
+        guards: guarded,
     };
     for (r, dir, target) in c.exploit_targets() {
         c.best_responses[r] = load_best_responses(&dir, &target);

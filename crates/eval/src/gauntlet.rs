@@ -192,6 +192,13 @@ pub fn scripted_attacks(farm: &RunFarm) -> Result<Vec<(String, Opponent)>> {
         .collect())
 }
 
+/// The mean of noise draws taken about the first, so that equal draws (a controller that
+/// reads no sensor) give exactly that draw, bit for bit.
+pub fn mean_about_first(draws: &[f64]) -> f64 {
+    let d0 = draws[0];
+    d0 + draws.iter().map(|x| x - d0).sum::<f64>() / draws.len() as f64
+}
+
 /// Per agent, its gain against the procedural model for each of `draws` noise draws: draw j
 /// plays inflow k with noise seed k + 5 j and is the mean G over the five inflows, so draw 0 is
 /// the gauntlet's own procedural cell. All episodes in parallel (the result does not depend

@@ -14,8 +14,8 @@
 use crate::exploit::{file_hash, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, episode_gain_at, run_models, scripted_attacks, Agent, Opponent, BLIND, CLEAN,
-    PROCEDURAL,
+    blind_plan, episode_gain_at, mean_about_first, run_models, scripted_attacks, Agent, Opponent,
+    BLIND, CLEAN, PROCEDURAL,
 };
 use crate::run_dir::{model_stem, run_farm, write_atomic, ModelId, RunFarm};
 use anyhow::{Context, Result};
@@ -165,10 +165,8 @@ pub fn score(
     };
     let mut scores = vec![];
     for (r, (name, hash, _)) in candidates.iter().enumerate() {
-        // The procedural mean is taken about the first draw, so that equal draws (a controller
-        // that reads no sensor) give exactly that draw.
         let d: Vec<f64> = (1..=draws as usize).map(|c| mean(r, c)).collect();
-        let procedural = d[0] + d.iter().map(|x| x - d[0]).sum::<f64>() / d.len() as f64;
+        let procedural = mean_about_first(&d);
         let column_min = |cs: std::ops::Range<usize>| {
             cs.map(|c| (mean(r, c), opponents[c].0.clone())).fold(
                 (f64::INFINITY, String::new()),
