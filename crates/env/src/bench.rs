@@ -128,3 +128,59 @@ pub fn vec_env_steps_per_s_on(layout: Layout, n_envs: usize, steps: usize) -> f6
     }
     (n_envs * steps) as f64 / t0.elapsed().as_secs_f64()
 }
+
+/// The paper's env in Mann turbulence against laminar (docs/turbulence.md#performance):
+/// `(laminar step µs, Mann step µs, box generation ms, box MB, reset ms in the box)`. The box is
+/// the default one for `twin.dwm.turbulence = { kind = "mann", ti = 0.07 }` (sized from the
+/// farm, 2048 × 112 × 32 at 8 m), generated once (timed) and shared by every episode; the two
+/// envs step the same actions in alternating batches so that both see the same host.
+pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> [f64; 5] {
+    use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
+    let steps = batches * steps_per_batch + 1;
+    let mut lam = paper_env(steps);
+    let mut config = EnvConfig {
+        episode_steps: steps,
+        ..EnvConfig::default()
+    };
+    config.twin.dwm.turbulence = TurbulenceConfig {
+        kind: TurbulenceKind::Mann,
+        ..TurbulenceConfig::default()
+    };
+    let d = Turbine::v80().diameter();
+    let layout = Layout::paper(d);
+    let (n, _) = config.twin.dwm.turbulence.grid(
+        d,
+        Turbine::v80().hub_height(),
+        physics::dwm::inflow::farm_span(&layout),
+    );
+    let box_mb = (12 * n.iter().product::<usize>()) as f64 / 1_048_576.0;
+    // In a fresh process, generating the box is most of the first construction (a box
+    // already cached would make this time small).
+    let t0 = Instant::now();
+    let mut mann = FarmEnv::new(Turbine::v80(), layout, config, Procedural::paper())
+        .expect("the Mann configuration is valid");
+    let box_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let t0 = Instant::now();
+    mann.reset(Some(0)).expect("reset");
+    let reset_ms = t0.elapsed().as_secs_f64() * 1e3;
+    lam.reset(Some(0)).expect("reset");
+    let (mut t_lam, mut t_mann) = (Vec::with_capacity(batches), Vec::with_capacity(batches));
+    let mut k = 0;
+    for _ in 0..batches {
+        for (env, times) in [(&mut lam, &mut t_lam), (&mut mann, &mut t_mann)] {
+            let t0 = Instant::now();
+            for j in 0..steps_per_batch {
+                env.step(&action(k + j)).expect("step");
+            }
+            times.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
+        }
+        k += steps_per_batch;
+    }
+    [
+        median(&mut t_lam),
+        median(&mut t_mann),
+        box_ms,
+        box_mb,
+        reset_ms,
+    ]
+}

@@ -93,6 +93,9 @@ fn twin_error(e: TwinError) -> ConfigError {
             "wd" | "wd_deg" => ConfigError::new("inflow.wd", message),
             f => ConfigError::new(format!("twin.dwm.{f}"), message),
         },
+        TwinError::Dwm(DwmError::Turbulence(e)) => {
+            ConfigError::new(format!("twin.dwm.turbulence.{}", e.key), e.message)
+        }
     }
 }
 
@@ -352,12 +355,20 @@ impl<M: ErrorModel> FarmEnv<M> {
         let draw = |rng: &mut EnvRng, [lo, hi]: [f64; 2]| lo + (hi - lo) * rng.gen::<f64>();
         let ws = draw(&mut self.rng_inflow, self.config.inflow.ws);
         let wd = draw(&mut self.rng_inflow, self.config.inflow.wd);
-        let mut twin = TwinFarm::new(
+        // The episode's turbulence realisation; laminar inflow draws nothing, so its stream
+        // (and every laminar result) is what it was before turbulence existed.
+        let realisation = if self.config.twin.dwm.turbulence.is_none() {
+            0
+        } else {
+            self.rng_inflow.gen::<u64>()
+        };
+        let mut twin = TwinFarm::new_draw(
             self.turbine.clone(),
             self.layout.clone(),
             ws,
             wd,
             self.config.twin.clone(),
+            realisation,
         )
         .map_err(twin_error)?;
         self.inflow = (ws, wd);

@@ -111,13 +111,30 @@ pub struct TwinFarm {
 }
 
 impl TwinFarm {
-    /// Build both farms at time 0 (nothing run yet; see [`TwinFarm::warm_up`]).
+    /// Build both farms at time 0 (nothing run yet; see [`TwinFarm::warm_up`]), in
+    /// realisation 0 of the configured turbulence.
     pub fn new(
         turbine: Turbine,
         layout: Layout,
         ws: f64,
         wd_deg: f64,
         config: TwinConfig,
+    ) -> Result<Self, TwinError> {
+        Self::new_draw(turbine, layout, ws, wd_deg, config, 0)
+    }
+
+    /// [`TwinFarm::new`] in realisation `draw` of the configured turbulence
+    /// (`config.dwm.turbulence`, [`DwmFarm::new_draw`]). The baseline is a copy of the
+    /// controlled farm, so both see the same box at the same place (white noise: the same
+    /// stream, which stays the same as long as both farms ask it the same questions), and the
+    /// reward stays a paired comparison.
+    pub fn new_draw(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        wd_deg: f64,
+        config: TwinConfig,
+        draw: u64,
     ) -> Result<Self, TwinError> {
         let ratio = config.dt_env_s / config.dwm.dt_s;
         if !(ratio.is_finite() && ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
@@ -141,7 +158,7 @@ impl TwinFarm {
                 message: "must be ≥ 0".into(),
             });
         }
-        let agent = DwmFarm::new(turbine, layout, ws, wd_deg, config.dwm.clone())?;
+        let agent = DwmFarm::new_draw(turbine, layout, ws, wd_deg, config.dwm.clone(), draw)?;
         let base = agent.clone();
         Ok(Self {
             agent,

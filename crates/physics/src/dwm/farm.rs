@@ -12,9 +12,10 @@
 use super::ainslie::AinslieProfile;
 use super::ainslie_batch::{schedule, LaneBlock, LANES};
 use super::induction::InductionProfile;
-use super::inflow::{low_pass_alpha, TurbulentInflow};
+use super::inflow::{configured_inflow, low_pass_alpha, TurbulentInflow};
 use super::particles::ParticleTrain;
 use super::rotor::CGI7;
+use crate::turbulence::{TurbulenceConfig, TurbulenceConfigError};
 use crate::{ct2a_madsen, Layout, Turbine};
 use serde::{Deserialize, Serialize};
 
@@ -46,6 +47,10 @@ pub struct DwmConfig {
     /// default: turbine observables are bit-identical either way, and skipping the far wake
     /// and the wakes of the last row is much faster. Turn it on for flow-field pictures.
     pub all_wakes: bool,
+    /// The ambient turbulence (docs/turbulence.md#turbulence-in-the-environment); laminar by
+    /// default, and then left out of a serialised configuration.
+    #[serde(skip_serializing_if = "TurbulenceConfig::is_none")]
+    pub turbulence: TurbulenceConfig,
 }
 
 impl Default for DwmConfig {
@@ -60,6 +65,7 @@ impl Default for DwmConfig {
             yaw_rate_deg_per_step: 1.0,
             yaw_limit_deg: 90.0,
             all_wakes: false,
+            turbulence: TurbulenceConfig::default(),
         }
     }
 }
@@ -73,6 +79,9 @@ pub enum DwmError {
         field: &'static str,
         message: String,
     },
+    /// The configured turbulence is invalid or does not fit the farm (names its key).
+    #[error(transparent)]
+    Turbulence(#[from] TurbulenceConfigError),
 }
 
 fn invalid(field: &'static str, message: impl Into<String>) -> DwmError {
@@ -185,9 +194,45 @@ fn particle_count(xw: &[f64], spacing: f64, c: &DwmConfig) -> Result<usize, DwmE
 }
 
 impl DwmFarm {
-    /// A farm of identical `turbine`s at `layout`, in uniform inflow `ws` (m/s) from `wd_deg`
-    /// (meteorological degrees), at zero yaw, at time 0 (no wakes yet).
+    /// A farm of identical `turbine`s at `layout`, in inflow `ws` (m/s) from `wd_deg`
+    /// (meteorological degrees), at zero yaw, at time 0 (no wakes yet): uniform, or with the
+    /// configured turbulence in its realisation 0 ([`DwmFarm::new_draw`]).
     pub fn new(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        wd_deg: f64,
+        config: DwmConfig,
+    ) -> Result<Self, DwmError> {
+        Self::new_draw(turbine, layout, ws, wd_deg, config, 0)
+    }
+
+    /// [`DwmFarm::new`] in realisation `draw` of the configured turbulence
+    /// (`config.turbulence`; where the farm starts in the box, the noise seed): an
+    /// environment draws one per episode. Laminar inflow ignores `draw`.
+    pub fn new_draw(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        wd_deg: f64,
+        config: DwmConfig,
+        draw: u64,
+    ) -> Result<Self, DwmError> {
+        let farm = Self::laminar(turbine, layout, ws, wd_deg, config)?;
+        match configured_inflow(
+            &farm.config.turbulence,
+            &farm.turbine,
+            &farm.layout,
+            ws,
+            draw,
+        )? {
+            Some(inflow) => farm.with_turbulence(inflow),
+            None => Ok(farm),
+        }
+    }
+
+    /// The farm in uniform inflow, whatever `config.turbulence` says.
+    fn laminar(
         turbine: Turbine,
         layout: Layout,
         ws: f64,

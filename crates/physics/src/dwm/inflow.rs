@@ -2,7 +2,11 @@
 //! samples, the TI it hands the Ainslie eddy viscosity, and the first-order low-pass filter
 //! of the particle velocities (DYNAMIKS 0.0.7 `FirstOrderLowPass`).
 
-use crate::turbulence::{FrozenField, RandomTurbulence};
+use crate::turbulence::{
+    shared_hawc2, shared_mann, FrozenField, RandomTurbulence, TurbulenceConfig,
+    TurbulenceConfigError, TurbulenceKind,
+};
+use crate::{Layout, Turbine};
 
 /// The ambient fluctuations a [`DwmFarm`](super::DwmFarm) samples, on top of its mean wind.
 ///
@@ -57,6 +61,94 @@ impl From<RandomTurbulence> for TurbulentInflow {
     fn from(r: RandomTurbulence) -> Self {
         TurbulentInflow::Random(Box::new(r))
     }
+}
+
+/// The largest distance between two turbines of `layout` (m): the lateral extent the farm can
+/// take at any wind direction, so one box grid serves every direction of a run.
+pub fn farm_span(layout: &Layout) -> f64 {
+    let (x, y) = (layout.x(), layout.y());
+    let mut span: f64 = 0.0;
+    for i in 0..x.len() {
+        for j in 0..i {
+            span = span.max((x[i] - x[j]).hypot(y[i] - y[j]));
+        }
+    }
+    span
+}
+
+/// The inflow `config` describes, realisation `draw`, for a farm of `turbine`s at `layout` in
+/// mean wind `ws` (m/s) whose rotor centres are at `rotor` (internal frame); `None` for
+/// laminar inflow (docs/turbulence.md#turbulence-in-the-environment).
+///
+/// A Mann or file box is fetched from the process-wide cache (one per description), checked to
+/// cover the farm, and placed with the draw's x and y offsets, its z origin at the ground; it
+/// moves at `ws` and is scaled to `config.ti` at `ws` (a Mann box by its theoretical TI, as
+/// hipersim's `scale_TI`; a file box by its sample σ_u). White noise gets the draw's seed.
+pub fn configured_inflow(
+    config: &TurbulenceConfig,
+    turbine: &Turbine,
+    layout: &Layout,
+    ws: f64,
+    draw: u64,
+) -> Result<Option<TurbulentInflow>, TurbulenceConfigError> {
+    config.validate()?;
+    let real = config.realisation(draw);
+    let err = |key: &'static str| {
+        move |e: crate::turbulence::TurbulenceError| TurbulenceConfigError {
+            key,
+            message: e.to_string(),
+        }
+    };
+    let (d, hub) = (turbine.diameter(), turbine.hub_height());
+    let span = farm_span(layout);
+    let (boxed, factor) = match config.kind {
+        TurbulenceKind::None => return Ok(None),
+        TurbulenceKind::Random => {
+            let noise = RandomTurbulence::new(config.ti, ws, real.noise_seed).map_err(err("ti"))?;
+            return Ok(Some(noise.into()));
+        }
+        TurbulenceKind::Mann => {
+            let (n, spacing) = config.grid(d, hub, span);
+            config.check_coverage(n, spacing, d, hub, span)?;
+            let boxed = shared_mann(&config.mann_params(n, spacing)).map_err(err("n"))?;
+            let factor = config.ti / boxed.theoretical_ti(ws).map_err(err("ti"))?;
+            (boxed, factor)
+        }
+        TurbulenceKind::File => {
+            let (n, spacing) = config.grid(d, hub, span);
+            config.check_coverage(n, spacing, d, hub, span)?;
+            let base = config
+                .path
+                .as_deref()
+                .expect("validated: a file box has a path");
+            let boxed = shared_hawc2(base, n, spacing).map_err(err("path"))?;
+            let sigma_u = boxed.mean_and_std().1[0];
+            if sigma_u.is_nan() || sigma_u <= 0.0 {
+                return Err(TurbulenceConfigError {
+                    key: "path",
+                    message: format!("the box's u has no variance (σ_u = {sigma_u}), so it cannot be scaled to TI {}", config.ti),
+                });
+            }
+            (boxed, config.ti * ws / sigma_u)
+        }
+    };
+    let extent = boxed.extent();
+    let offset = [
+        real.offset_fraction[0] * extent[0],
+        real.offset_fraction[1] * extent[1],
+        0.0,
+    ];
+    let field = FrozenField::new(boxed, ws, offset)
+        .and_then(|f| f.scaled(factor))
+        .map_err(err("ti"))?;
+    // A file box has no Mann parameters: after scaling, its TI is the target by construction.
+    let field = match field.turbulence_intensity() {
+        Some(_) => field,
+        None => field
+            .with_turbulence_intensity(config.ti)
+            .map_err(err("ti"))?,
+    };
+    Ok(Some(field.into()))
 }
 
 /// Coefficient α of the first-order low-pass y_n = (1 − α)·y_{n−1} + α·x_n with cut-off `fc`

@@ -246,6 +246,8 @@ pub struct FrozenField {
     transport_speed: f64,
     offset: [f64; 3],
     ti: Option<f64>,
+    /// Factor on every sampled value (1 unless [`FrozenField::scaled`]).
+    scale: f64,
 }
 
 impl FrozenField {
@@ -276,17 +278,43 @@ impl FrozenField {
             transport_speed,
             offset,
             ti,
+            scale: 1.0,
         })
+    }
+
+    /// This field with every sampled value multiplied by `factor` (> 0), and its TI with it:
+    /// one shared box (say of αε = 1) serves episodes at different mean speeds, each scaled to
+    /// its target TI, without a copy of the box. A factor of 1 changes nothing, bit for bit.
+    pub fn scaled(mut self, factor: f64) -> Result<Self, TurbulenceError> {
+        check_positive("scale factor", factor)?;
+        self.scale *= factor;
+        self.ti = self.ti.map(|t| t * factor);
+        Ok(self)
     }
 
     /// Velocity fluctuation at internal-frame point (x, y, z) and time t (s). Allocation-free.
     #[inline]
     pub fn velocity(&self, x: f64, y: f64, z: f64, t: f64) -> [f64; 3] {
-        self.boxed.sample(
-            x - self.offset[0] - self.transport_speed * t,
-            y - self.offset[1],
-            z - self.offset[2],
-        )
+        self.boxed
+            .sample(
+                x - self.offset[0] - self.transport_speed * t,
+                y - self.offset[1],
+                z - self.offset[2],
+            )
+            .map(|v| v * self.scale)
+    }
+
+    /// This field reporting turbulence intensity `ti` (in [0, 1)) to the Ainslie model, e.g. for
+    /// a box without Mann parameters scaled to a target by its sample σ_u.
+    pub fn with_turbulence_intensity(mut self, ti: f64) -> Result<Self, TurbulenceError> {
+        super::check_non_negative("TI", ti)?;
+        self.ti = Some(ti);
+        Ok(self)
+    }
+
+    /// The factor on every sampled value ([`FrozenField::scaled`]).
+    pub fn scale(&self) -> f64 {
+        self.scale
     }
 
     /// The theoretical TI of the box at the transport speed (`None` without Mann parameters).

@@ -10,6 +10,9 @@
 //! - [`field`]: box storage, boundaries, interpolation, scaling to a TI, [`FrozenField`];
 //! - [`hawc2`]: reading and writing HAWC2 binary boxes;
 //! - [`random`]: uncorrelated white noise, [`RandomTurbulence`];
+//! - [`config`]: the configured inflow of a farm ([`TurbulenceConfig`], `twin.dwm.turbulence`)
+//!   and its per-episode realisations;
+//! - [`shared`]: one box per description, shared by every farm of the process;
 //! - [`bench`]: generation timing for `windarena bench`.
 //!
 //! Conventions: SI units; the box frame has grid point (i, j, k) at (i·dx, j·dy, k·dz) with x
@@ -17,15 +20,19 @@
 //! (no mean wind), stored as `f32` like hipersim's boxes, and sampled in `f64`.
 
 pub mod bench;
+pub mod config;
 pub mod field;
 pub mod hawc2;
 pub mod mann;
 pub mod random;
+pub mod shared;
 pub mod spectrum;
 
+pub use config::{Realisation, TurbulenceConfig, TurbulenceConfigError, TurbulenceKind};
 pub use field::{Boundary, FrozenField, TurbulenceBox};
 pub use mann::{generate_mann, MannGrid, MannParams};
 pub use random::RandomTurbulence;
+pub use shared::{shared_hawc2, shared_mann};
 pub use spectrum::{expected_box_spectra, one_point_spectra, MannSpectrum, OnePointSpectra};
 
 use std::path::PathBuf;
