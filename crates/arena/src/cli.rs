@@ -124,9 +124,9 @@ pub struct SimulateArgs {
     /// Seed of the sensor-noise stream.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Ambient turbulence intensity seen by the Ainslie wake (the paper: 0).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub ti: f64,
+    /// The ambient turbulence (laminar by default, as the paper).
+    #[command(flatten)]
+    pub turbulence: TurbulenceArgs,
     /// DWM time step (s); the agent step stays 10 s.
     #[arg(long, default_value_t = 5.0)]
     pub dt: f64,
@@ -223,6 +223,9 @@ pub struct TrainArgs {
     /// The threat model and the protagonist's observation.
     #[command(flatten)]
     pub game: GameArgs,
+    /// The ambient turbulence (laminar by default, as the paper).
+    #[command(flatten)]
+    pub turbulence: TurbulenceArgs,
     /// After training, the guard (`windarena guard`): deploy the run's protagonist or the
     /// sensor-blind plan, whichever has the higher worst case on training inflows.
     #[arg(long)]
@@ -346,11 +349,56 @@ pub struct PaperArgs {
     /// The threat model and the protagonists' observation, for every run.
     #[command(flatten)]
     pub game: GameArgs,
+    /// The ambient turbulence of every run (laminar by default, as the paper).
+    #[command(flatten)]
+    pub turbulence: TurbulenceArgs,
     /// The guard after each run's training (`windarena guard`): the comparison adds a
     /// `<method> guarded` row, the run's protagonist or the sensor-blind plan, whichever has
     /// the higher worst case on training inflows.
     #[arg(long)]
     pub guard: bool,
+}
+
+/// The ambient turbulence of the DWM farms (`twin.dwm.turbulence`,
+/// docs/turbulence.md#turbulence-in-the-environment), for `simulate`, `train` and `paper`.
+#[derive(Debug, Clone, Args)]
+pub struct TurbulenceArgs {
+    /// Ambient turbulence: `none` (laminar, the paper), `mann` (a Mann box, L 33.6 m, Γ 3.9,
+    /// scaled to --ti; each episode starts at its own place in it), `random` (white noise at
+    /// --ti) or `file` (a HAWC2 box, --turbulence-box with --box-grid, scaled to --ti).
+    #[arg(long, value_enum, default_value_t = TurbulenceKindArg::None)]
+    pub turbulence: TurbulenceKindArg,
+    /// Turbulence intensity: of the field with --turbulence (default 0.07; the Ainslie eddy
+    /// viscosity gets it too), else only of the Ainslie eddy viscosity (default 0, the paper).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ti: Option<f64>,
+    /// Seed of the Mann box or of the white noise.
+    #[arg(long, default_value_t = 1)]
+    pub turbulence_seed: u64,
+    /// Base name of the HAWC2 files for `--turbulence file`: BASE + `u.turb`, `v.turb`,
+    /// `w.turb` (hipersim's names).
+    #[arg(long, value_name = "BASE")]
+    pub turbulence_box: Option<PathBuf>,
+    /// Box grid points NX,NY,NZ (default: sized from the farm, 2048 along the wind at D/10;
+    /// required with `file`).
+    #[arg(long, value_delimiter = ',', value_name = "NX,NY,NZ")]
+    pub box_grid: Option<Vec<usize>>,
+    /// Box spacing DX,DY,DZ in m (default: D/10 on every axis).
+    #[arg(long, value_delimiter = ',', value_name = "DX,DY,DZ")]
+    pub box_spacing: Option<Vec<f64>>,
+}
+
+/// Turbulence kinds on the command line (`physics::turbulence::TurbulenceKind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TurbulenceKindArg {
+    /// Laminar inflow.
+    None,
+    /// A Mann box.
+    Mann,
+    /// White noise.
+    Random,
+    /// A HAWC2 box file.
+    File,
 }
 
 /// The game's settings `train` and `paper` take beside the paper's: the threat model and what

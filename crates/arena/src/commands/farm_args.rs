@@ -142,3 +142,72 @@ pub fn check_ti(ti: f64) -> Result<()> {
     }
     Ok(())
 }
+
+/// Set `--turbulence` and its flags in `dwm`, and check them on the farm now (generating or
+/// reading the box once; it stays cached for the environments), so that a bad value is a usage
+/// error naming its flag before anything is written.
+pub fn apply_turbulence(
+    args: &crate::cli::TurbulenceArgs,
+    dwm: &mut physics::dwm::DwmConfig,
+    turbine: &Turbine,
+    layout: &Layout,
+    ws: f64,
+) -> Result<()> {
+    use crate::cli::TurbulenceKindArg as K;
+    use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
+    let kind = match args.turbulence {
+        K::None => TurbulenceKind::None,
+        K::Mann => TurbulenceKind::Mann,
+        K::Random => TurbulenceKind::Random,
+        K::File => TurbulenceKind::File,
+    };
+    fn triple<T: Copy>(flag: &str, v: &Option<Vec<T>>) -> Result<Option<[T; 3]>> {
+        match v.as_deref() {
+            None => Ok(None),
+            Some(&[a, b, c]) => Ok(Some([a, b, c])),
+            Some(v) => usage!("--{flag} takes three values, got {}", v.len()),
+        }
+    }
+    let n = triple("box-grid", &args.box_grid)?;
+    let spacing = triple("box-spacing", &args.box_spacing)?;
+    if kind == TurbulenceKind::None {
+        for (given, flag) in [
+            (args.turbulence_box.is_some(), "--turbulence-box"),
+            (n.is_some(), "--box-grid"),
+            (spacing.is_some(), "--box-spacing"),
+        ] {
+            if given {
+                usage!("{flag} needs --turbulence mann, random or file");
+            }
+        }
+        let ti = args.ti.unwrap_or(0.0);
+        check_ti(ti)?;
+        dwm.ti = ti;
+        dwm.turbulence = TurbulenceConfig::default();
+        return Ok(());
+    }
+    if args.turbulence_box.is_some() && kind != TurbulenceKind::File {
+        usage!("--turbulence-box needs --turbulence file");
+    }
+    let cfg = TurbulenceConfig {
+        kind,
+        ti: args.ti.unwrap_or(TurbulenceConfig::default().ti),
+        seed: args.turbulence_seed,
+        path: args.turbulence_box.clone(),
+        n,
+        spacing,
+        ..TurbulenceConfig::default()
+    };
+    if let Err(e) = physics::dwm::inflow::configured_inflow(&cfg, turbine, layout, ws, 0) {
+        let flag = match e.key {
+            "ti" => "--ti",
+            "n" => "--box-grid",
+            "spacing" => "--box-spacing",
+            "path" => "--turbulence-box",
+            _ => "--turbulence",
+        };
+        usage!("{flag}: {e}");
+    }
+    dwm.turbulence = cfg;
+    Ok(())
+}

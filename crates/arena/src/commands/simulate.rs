@@ -3,7 +3,7 @@
 //! docs/decisions.md#warm-up, the CSV columns of docs/decisions.md#simulate-csv-columns, and the
 //! paper's pictures.
 
-use super::farm_args::{check_memory, check_ti, per_turbine, resolve};
+use super::farm_args::{apply_turbulence, check_memory, per_turbine, resolve};
 use crate::cli::{AgentKind, NoiseKind, SimulateArgs};
 use crate::usage;
 use anyhow::{Context, Result};
@@ -21,7 +21,6 @@ use std::time::Instant;
 /// Run the command.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let farm = resolve(&args.farm)?;
-    check_ti(args.ti)?;
     let n = farm.layout.len();
     if args.yaw_target.is_some() && args.agent != AgentKind::Target {
         usage!("--yaw-target applies to --agent target only");
@@ -40,7 +39,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ..EnvConfig::default()
     };
     config.twin.dwm.dt_s = args.dt;
-    config.twin.dwm.ti = args.ti;
+    apply_turbulence(
+        &args.turbulence,
+        &mut config.twin.dwm,
+        &farm.turbine,
+        &farm.layout,
+        farm.ws,
+    )?;
     config.twin.dwm.all_wakes = args.flow_png.is_some();
     // The controlled farm and its baseline.
     check_memory(

@@ -26,6 +26,13 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let layout = super::farm_args::parse_layout(&args.layout, turbine.diameter())?;
     let mut env = env::EnvConfig::default();
     args.game.apply(&mut env)?;
+    super::farm_args::apply_turbulence(
+        &args.turbulence,
+        &mut env.twin.dwm,
+        &turbine,
+        &layout,
+        env.inflow.ws[0],
+    )?;
     // Every environment copy holds the controlled farm and its baseline.
     super::farm_args::check_memory(
         &args.layout,

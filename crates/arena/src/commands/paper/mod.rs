@@ -89,12 +89,27 @@ fn check(args: &PaperArgs) -> Result<()> {
     }
     // The game flags are checked before anything is written (they are applied for real when
     // the replicates are set up).
-    args.game.apply(&mut RunConfig::default().env)?;
+    let mut cfg = RunConfig::default();
+    args.game.apply(&mut cfg.env)?;
+    apply_turbulence(args, &mut cfg)?;
     let rollout = (RunConfig::default().n_envs * RunConfig::default().n_steps) as u64;
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
     }
     Ok(())
+}
+
+/// `--turbulence` and its flags in every run's environment, checked on the run's farm.
+fn apply_turbulence(args: &PaperArgs, cfg: &mut RunConfig) -> Result<()> {
+    let layout = cfg.layout.layout()?;
+    let ws = cfg.env.inflow.ws[0];
+    super::farm_args::apply_turbulence(
+        &args.turbulence,
+        &mut cfg.env.twin.dwm,
+        &cfg.turbine,
+        &layout,
+        ws,
+    )
 }
 
 /// Figure 2, the yaw sweeps of both wake models and the expert's setpoints (stages 1–3).
@@ -265,6 +280,7 @@ fn replicates(
         ..RunConfig::default()
     };
     args.game.apply(&mut base.env)?;
+    apply_turbulence(args, &mut base)?;
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
