@@ -4,7 +4,7 @@
 
 use super::spectrum::MannSpectrum;
 use super::{check_positive, grid_len, TurbulenceError, AXES};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// What a box axis does outside its grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -19,13 +19,28 @@ pub enum Boundary {
 
 /// A turbulence box: the velocity fluctuations (u, v, w) at grid points (i·dx, j·dy, k·dz),
 /// each component in C order of shape (nx, ny, nz) (z fastest), as `f32`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct TurbulenceBox {
     n: [usize; 3],
     spacing: [f64; 3],
     bounds: [Boundary; 3],
     data: [Vec<f32>; 3],
     spectrum: Option<MannSpectrum>,
+    /// The theoretical σ_u of the box band from `spectrum`, computed at its first use (an
+    /// integral of the spectrum, about 0.1 s; an environment asks at every reset).
+    band_sigma_u: OnceLock<f64>,
+}
+
+/// Boxes are equal when their grids, bounds, values and spectral parameters are (the cached
+/// σ_u follows from those).
+impl PartialEq for TurbulenceBox {
+    fn eq(&self, other: &Self) -> bool {
+        self.n == other.n
+            && self.spacing == other.spacing
+            && self.bounds == other.bounds
+            && self.data == other.data
+            && self.spectrum == other.spectrum
+    }
 }
 
 const SPACING_NAMES: [&str; 3] = ["spacing dx", "spacing dy", "spacing dz"];
@@ -60,6 +75,7 @@ impl TurbulenceBox {
             bounds,
             data: uvw,
             spectrum: None,
+            band_sigma_u: OnceLock::new(),
         })
     }
 
@@ -103,6 +119,7 @@ impl TurbulenceBox {
     /// Attaches (or removes) the Mann parameters, e.g. after reading a HAWC2 box.
     pub fn set_spectrum(&mut self, spectrum: Option<MannSpectrum>) {
         self.spectrum = spectrum;
+        self.band_sigma_u = OnceLock::new();
     }
 
     /// Sample mean and standard deviation of each component (over all grid points).
@@ -166,6 +183,7 @@ impl TurbulenceBox {
         if let Some(s) = self.spectrum.as_mut() {
             s.alpha_epsilon *= factor * factor;
         }
+        self.band_sigma_u = OnceLock::new();
     }
 
     /// Theoretical TI at mean speed `u` of the box band (lx = nx·dx, shortest wave 2·dx), from
@@ -174,7 +192,15 @@ impl TurbulenceBox {
         let s = self.spectrum.ok_or(TurbulenceError::NoSpectrum {
             what: "the theoretical TI",
         })?;
-        s.theoretical_ti(u, self.extent()[0], self.spacing[0])
+        if let Some(&sigma) = self.band_sigma_u.get() {
+            check_positive("mean wind speed", u)?;
+            return Ok(sigma / u);
+        }
+        // TI_th(U) = σ_u,th/U: the band's σ is the TI at 1 m/s.
+        let sigma = s.theoretical_ti(1.0, self.extent()[0], self.spacing[0])?;
+        let _ = self.band_sigma_u.set(sigma);
+        check_positive("mean wind speed", u)?;
+        Ok(sigma / u)
     }
 
     /// Scales the box linearly so that its theoretical TI at `u` is `ti` (hipersim's
