@@ -448,6 +448,29 @@ mod tests {
     }
 
     #[test]
+    fn the_cached_theoretical_ti_follows_scaling_and_the_spectrum() {
+        let mut b = ramp([64, 4, 4], [Boundary::Repeat; 3]);
+        let spec = MannSpectrum {
+            alpha_epsilon: 1.0,
+            length_scale: 33.6,
+            gamma: 3.9,
+        };
+        b.set_spectrum(Some(spec));
+        let direct = spec
+            .theoretical_ti(6.5, b.extent()[0], b.spacing()[0])
+            .unwrap();
+        assert_eq!(b.theoretical_ti(6.5).unwrap(), direct);
+        assert_eq!(b.theoretical_ti(6.5).unwrap(), direct, "cached");
+        let copy = b.clone();
+        b.scale(2.0);
+        assert!((b.theoretical_ti(6.5).unwrap() / direct - 2.0).abs() < 1e-12);
+        assert_ne!(b, copy);
+        b.set_spectrum(None);
+        assert!(b.theoretical_ti(6.5).is_err());
+        assert!(copy.theoretical_ti(0.0).is_err());
+    }
+
+    #[test]
     fn construction_checks_sizes_and_bounds() {
         let e = TurbulenceBox::new(
             [2, 2, 2],
