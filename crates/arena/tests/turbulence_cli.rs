@@ -88,6 +88,33 @@ fn a_run_in_turbulence_records_it_and_is_evaluated_in_it() {
 }
 
 #[test]
+fn paper_runs_the_study_in_turbulence_and_says_so() {
+    let dir = tmp("paper");
+    let mut args = vec![
+        "paper",
+        "--quick",
+        "--methods",
+        "arms-race",
+        "--exploit-steps",
+        "0",
+        "--turbulence",
+        "mann",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend(SMALL_BOX);
+    ok(&windarena(&args));
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("**In turbulence:**") && summary.contains("TI 0.07"),
+        "{summary}"
+    );
+    let manifest = std::fs::read_to_string(dir.join("arms-race/manifest.json")).unwrap();
+    assert!(manifest.contains("\"kind\": \"mann\""), "{manifest}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bad_turbulence_flags_are_refused_naming_the_flag() {
     let dir = tmp("bad");
     // A box file of the wrong size (64 values, not 16·80·16).

@@ -112,6 +112,27 @@ fn apply_turbulence(args: &PaperArgs, cfg: &mut RunConfig) -> Result<()> {
     )
 }
 
+/// What the summary says of `--turbulence`: the runs are in it, the physics stage is not.
+fn turbulence_note(t: &crate::cli::TurbulenceArgs) -> Option<String> {
+    use crate::cli::TurbulenceKindArg as K;
+    let ti =
+        t.ti.unwrap_or(physics::turbulence::TurbulenceConfig::default().ti);
+    let what = match t.turbulence {
+        K::None => return None,
+        K::Mann => format!("a Mann box (seed {}, L 33.6 m, Γ 3.9)", t.turbulence_seed),
+        K::Random => format!("white noise (seed {})", t.turbulence_seed),
+        K::File => format!(
+            "the HAWC2 box {}",
+            t.turbulence_box
+                .as_deref()
+                .map_or("?".into(), |p| p.display().to_string())
+        ),
+    };
+    Some(format!(
+        "**In turbulence:** every training run, gauntlet, best response and comparison below is in {what} at TI {ti} (docs/turbulence.md#turbulence-in-the-environment); the physics stage is the paper's laminar Figure 2."
+    ))
+}
+
 /// Figure 2, the yaw sweeps of both wake models and the expert's setpoints (stages 1–3).
 fn physics_stage(out: &std::path::Path, quick: bool) -> Result<Physics> {
     let turbine = Turbine::v80();
@@ -391,6 +412,9 @@ fn write_summary(
         md,
         "2 × Vestas V80 at 7 D, ws {ws} m/s, wd {wd}° (the paper's case).\n"
     )?;
+    if let Some(t) = turbulence_note(&args.turbulence) {
+        writeln!(md, "{t}\n")?;
+    }
     writeln!(md, "## Physics stage\n")?;
     writeln!(
         md,
