@@ -184,14 +184,15 @@ fn paper_quick_writes_every_output_consistently() {
             .iter()
             .filter(|s| s["protagonist"] == h["model"])
             .collect();
+        // The sensor-blind plan gets one: no adversary moves it (exploit::replicates_for).
+        let expected: &[&str] = if h["protagonist"] == "sensor-blind" {
+            &["0"]
+        } else {
+            &["0", "1", "2"]
+        };
         let replicates: Vec<&str> = mine.iter().map(|s| s["replicate"].as_str()).collect();
-        assert_eq!(
-            replicates,
-            ["0", "1", "2"],
-            "{dir}/exploit.csv for {}",
-            h["model"]
-        );
-        assert_eq!(f(&b["best_response_replicates"]), 3.0);
+        assert_eq!(replicates, expected, "{dir}/exploit.csv for {}", h["model"]);
+        assert_eq!(f(&b["best_response_replicates"]), expected.len() as f64);
         let gains: Vec<f64> = mine.iter().map(|s| f(&s["mean_gain"])).collect();
         assert_eq!(gains.iter().copied().fold(f64::INFINITY, f64::min), g);
         assert_eq!(
@@ -210,6 +211,23 @@ fn paper_quick_writes_every_output_consistently() {
             );
         }
         assert!(mine.iter().all(|s| f(&s["se_gain"]) >= 0.0));
+        // Each best response's learning curve: four points at 1/8, 1/4, 1/2 and 3/4 of its
+        // 24 576 steps (whole updates of 3 072), then its end, which is its result.
+        let curves = read_csv(&out.join(dir).join("exploit_curves.csv"));
+        for s in &mine {
+            let c: Vec<_> = curves
+                .iter()
+                .filter(|c| {
+                    c["protagonist"] == s["protagonist"] && c["replicate"] == s["replicate"]
+                })
+                .collect();
+            let steps: Vec<&str> = c.iter().map(|c| c["steps"].as_str()).collect();
+            assert_eq!(steps, ["3072", "6144", "12288", "18432", "24576"], "{s:?}");
+            assert_eq!(f(&c[4]["mean_gain"]), f(&s["mean_gain"]));
+            if h["protagonist"] == "sensor-blind" {
+                assert!(c.iter().all(|c| f(&c["mean_gain"]) == blind[0]));
+            }
+        }
     }
     let sums = read_csv(&out.join("replicates_summary.csv"));
     assert_eq!(sums.len(), 7 * 6, "7 roles × 6 metrics");

@@ -5,7 +5,7 @@
 //! against the PyWake expert (which re-optimises its setpoints as the sensed inflow moves), and
 //! the wall time of one 200-step evaluation episode under a scripted attack. Modelled from
 //! them: one paper-budget replicate's robustness evaluation, the best responses (7 targets —
-//! 4 selected protagonists, P0, PyWake, the sensor-blind plan — × replicates × 1 M steps) and
+//! 4 selected protagonists, P0, PyWake × replicates, the sensor-blind plan once; 1 M steps each) and
 //! the evaluation episodes (7 rows × (2 + 4 zoo + 10 scripted + replicates + 19 more procedural
 //! draws) opponents × 5 inflows), which the gauntlet spreads over the cores.
 
@@ -99,7 +99,9 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
     }
     let episode_ms = 1e3 * t0.elapsed().as_secs_f64() / episodes as f64;
     let r = replicates as f64;
-    let networks = 6.0 * r * BR_STEPS / br_net / 60.0;
+    // The four methods' protagonists and P0 get `replicates` best responses each, the
+    // sensor-blind plan one (`exploit::replicates_for`).
+    let networks = (5.0 * r + 1.0) * BR_STEPS / br_net / 60.0;
     let pywake = r * BR_STEPS / br_pywake / 60.0;
     let draws = (eval::compare::PROCEDURAL_DRAWS - 1) as f64;
     let cells = 7.0 * (2.0 + 4.0 + 10.0 + r + draws) * 5.0;

@@ -222,7 +222,7 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
         if owner[t] != t {
             if src != dir {
                 std::fs::create_dir_all(dir.join("exploit"))?;
-                for k in 0..replicates {
+                for k in 0..exploit::replicates_for(target, replicates) {
                     let name = exploit::replicate_name(&target.name(), k);
                     for f in [
                         format!("BR-{name}.json"),
