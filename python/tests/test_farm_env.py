@@ -151,3 +151,21 @@ def test_render_is_the_flow_field():
     row = img[h // 2]
     assert row[w // 2].sum() < row[5].sum()
     assert windarena.FarmEnv().render() is None
+
+
+def test_turbulence_from_the_configuration():
+    # A small Mann box covering the paper's farm (docs/turbulence.md#turbulence-in-the-environment).
+    box = {"kind": "mann", "ti": 0.07, "n": [512, 80, 16], "spacing": [8.0, 8.0, 8.0]}
+    env = windarena.FarmEnv(episode_steps=20, **{"twin.dwm.turbulence": box})
+    _, info = env.reset(seed=4)
+    ws = [info["truth"][0, 0]]
+    for _ in range(20):
+        _, reward, _, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+        assert reward == 0.0  # the baseline is in the same turbulence
+        ws.append(info["truth"][0, 0])
+    assert truncated and max(ws) - min(ws) > 0.05
+    assert 'kind = "mann"' in env.config_toml
+    with pytest.raises(ValueError, match=r"invalid `twin.dwm.turbulence.n`"):
+        windarena.FarmEnv(**{"twin.dwm.turbulence": dict(box, n=[512, 40, 16])})
+    with pytest.raises(ValueError, match="kaimal"):
+        windarena.FarmEnv(**{"twin.dwm.turbulence": {"kind": "kaimal"}})
