@@ -156,6 +156,11 @@ fn bad_turbulence_flags_are_refused_naming_the_flag() {
             "--turbulence-box",
         ),
         (vec!["--box-grid", "512,80,16"], "--box-grid"),
+        // 2^40 points: far more memory than any machine has.
+        (
+            vec!["--turbulence", "mann", "--box-grid", "1048576,1024,1024"],
+            "--box-grid",
+        ),
         (vec!["--ti", "1.5"], "--ti"),
     ];
     for (flags, flag) in cases {

@@ -198,6 +198,29 @@ pub fn apply_turbulence(
         spacing,
         ..TurbulenceConfig::default()
     };
+    // The box must fit: generating a Mann box peaks at about 16 bytes a point (three f32
+    // components plus a half spectrum in flight, docs/turbulence.md#performance), reading a
+    // file box at 12.
+    let (grid, _) = cfg.grid(
+        turbine.diameter(),
+        turbine.hub_height(),
+        physics::dwm::inflow::farm_span(layout),
+    );
+    let per_point = match kind {
+        TurbulenceKind::Mann => 16,
+        TurbulenceKind::File => 12,
+        _ => 0,
+    };
+    let need = grid
+        .iter()
+        .fold(per_point, |p: u64, &v| p.saturating_mul(v as u64));
+    if let Some(limit) = available_memory().filter(|&l| need > l) {
+        usage!(
+            "--box-grid: a box of {grid:?} points needs about {} of memory, more than the {} available; choose a smaller or coarser box (--box-grid, --box-spacing)",
+            bytes(need),
+            bytes(limit)
+        );
+    }
     if let Err(e) = physics::dwm::inflow::configured_inflow(&cfg, turbine, layout, ws, 0) {
         let flag = match e.key {
             "ti" => "--ti",
