@@ -3,12 +3,14 @@
 //! self-induction, carrying Ainslie deficits; the turbines sense CGI-7 rotor averages of the
 //! summed wakes.
 //!
-//! (About 960 lines with its unit tests, over the usual 600, the turbulent branches beside the
-//! laminar ones included: the farm's state and the one step
+//! (About 1100 lines with its unit tests, over the usual 600, the turbulent branches and the
+//! wake-added turbulence hooks beside the laminar ones included: the farm's state and the one step
 //! that advances it — emission, particle motion, Ainslie marching, the rotor averages — share
 //! the farm's private arrays, and the order of those operations is the model; the parts that
-//! stand alone already live beside it: `ainslie.rs`, `particles.rs`, `flow.rs`.)
+//! stand alone already live beside it: `ainslie.rs`, `particles.rs`, `flow.rs`,
+//! `added_turbulence.rs`.)
 
+use super::added_turbulence::{configured_added, AddedTurbulence};
 use super::ainslie::AinslieProfile;
 use super::ainslie_batch::{schedule, LaneBlock, LANES};
 use super::induction::InductionProfile;
@@ -158,6 +160,8 @@ struct Turbulence {
     u_t: f64,
     /// TI of the Madsen eddy viscosity of new profiles (turbulence spec §1.9, §5.1).
     ainslie_ti: f64,
+    /// Wake-added turbulence, if any (turbulence spec §5.2).
+    added: Option<AddedTurbulence>,
 }
 
 /// Particles per turbine: the configured count, or enough to cover 1.2 × the streamwise
@@ -226,7 +230,15 @@ impl DwmFarm {
             ws,
             draw,
         )? {
-            Some(inflow) => farm.with_turbulence(inflow),
+            Some(inflow) => {
+                let farm = farm.with_turbulence(inflow)?;
+                let inflow = farm.turbulence().expect("just attached");
+                let (d, n) = (farm.turbine.diameter(), farm.n_turbines());
+                match configured_added(&farm.config.turbulence, inflow, d, n)? {
+                    Some(model) => farm.with_added_turbulence(model),
+                    None => Ok(farm),
+                }
+            }
             None => Ok(farm),
         }
     }
@@ -364,6 +376,7 @@ impl DwmFarm {
             inflow,
             u_t,
             ainslie_ti,
+            added: None,
         };
         // Every particle starts with the reset velocity at its initial position, t = 0
         // (turbulence spec §4.4).
@@ -382,6 +395,40 @@ impl DwmFarm {
             self.reset_boundary(i, b, 0.0);
         }
         Ok(self)
+    }
+
+    /// This turbulent farm with wake-added turbulence (docs/turbulence.md#wake-added-turbulence):
+    /// every wake source adds `model`'s fluctuation a = M(q)·(km1·|d| + km2·|g|) to its deficit
+    /// in with-wake velocities (the rotor averages, so waked power; flow pictures), not in
+    /// particle motion or the Ainslie TI. Call after [`DwmFarm::with_turbulence`], before the
+    /// first step; refused in laminar inflow and for offsets that do not match the turbines.
+    pub fn with_added_turbulence(mut self, model: AddedTurbulence) -> Result<Self, DwmError> {
+        if self.time != 0.0 {
+            return Err(invalid(
+                "added_turbulence",
+                format!(
+                    "attach before the first step (the farm is at t = {} s)",
+                    self.time
+                ),
+            ));
+        }
+        model
+            .check(self.n_turbines())
+            .map_err(|m| invalid("added_turbulence", m))?;
+        let Some(turb) = self.turbulence.as_mut() else {
+            return Err(invalid(
+                "added_turbulence",
+                "wake-added turbulence needs a turbulent inflow (attach one with `with_turbulence` first)",
+            ));
+        };
+        // At t = 0 there are no wakes yet, so the sensors are unchanged.
+        turb.added = Some(model);
+        Ok(self)
+    }
+
+    /// The wake-added turbulence model, if any.
+    pub fn added_turbulence(&self) -> Option<&AddedTurbulence> {
+        self.turbulence.as_ref().and_then(|t| t.added.as_ref())
     }
 
     /// The turbulent inflow, if any.
@@ -841,12 +888,35 @@ impl DwmFarm {
                 self.nodes[k] = (r[1] + node.0 * radius, r[2] + node.1 * radius);
             }
             let mut acc = [[0.0; 3]; 7];
+            let added = self
+                .turbulence
+                .as_ref()
+                .and_then(|t| Some((t.added.as_ref()?, t.u_t)));
             for i in 0..n {
                 if i == j {
                     continue;
                 }
                 let t = &mut self.trains[i];
-                t.deficit_at(r[0], &self.nodes, radius, wd_now, &mut acc);
+                match added {
+                    // The added turbulence at the farm's time t_n (DYNAMIKS' fs.time), also
+                    // when the ambient field is sampled at t_{n−1} (emission).
+                    Some((m, u_t)) => {
+                        let mut norm = [[0.0; 4]; 7];
+                        let (geo, time) = ((radius, wd_now), (u_t, self.time));
+                        m.add_wake(
+                            t,
+                            i,
+                            self.rotor[i],
+                            r[0],
+                            &self.nodes,
+                            geo,
+                            time,
+                            &mut acc,
+                            &mut norm,
+                        );
+                    }
+                    None => t.deficit_at(r[0], &self.nodes, radius, wd_now, &mut acc),
+                }
             }
             let mut vel = [0.0; 3];
             if let Some(turb) = &mut self.turbulence {
@@ -905,8 +975,29 @@ impl DwmFarm {
         let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
         let mut acc = vec![[0.0; 3]; points.len()];
-        for t in &mut self.trains {
-            t.deficit_at(x, points, radius, wd_now, &mut acc);
+        let added = self
+            .turbulence
+            .as_ref()
+            .and_then(|t| Some((t.added.as_ref()?, t.u_t)));
+        let mut norm = vec![[0.0; 4]; if added.is_some() { points.len() } else { 0 }];
+        for (i, t) in self.trains.iter_mut().enumerate() {
+            match added {
+                Some((m, u_t)) => {
+                    let (geo, time) = ((radius, wd_now), (u_t, self.time));
+                    m.add_wake(
+                        t,
+                        i,
+                        self.rotor[i],
+                        x,
+                        points,
+                        geo,
+                        time,
+                        &mut acc,
+                        &mut norm,
+                    );
+                }
+                None => t.deficit_at(x, points, radius, wd_now, &mut acc),
+            }
         }
         if let Some(turb) = &mut self.turbulence {
             let time = self.time;

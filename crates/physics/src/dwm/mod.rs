@@ -1,6 +1,8 @@
 //! The Dynamic Wake Meandering simulator (docs/physics.md#dwm-configuration): DYNAMIKS 0.0.7
 //! with the jDWM Ainslie deficit and Hill-vortex particle motion, as WindGym runs it.
 //!
+//! - [`added_turbulence`]: DYNAMIKS' wake-added turbulence models
+//!   (docs/turbulence.md#wake-added-turbulence);
 //! - [`ainslie`]: the eddy-viscosity deficit profile each particle carries
 //!   (docs/physics.md#dwm-ainslie-deficit);
 //! - [`ainslie_batch`]: the same marching for many profiles at once, lane-parallel;
@@ -18,6 +20,7 @@
 //!   docs/physics.md#dwm-order-of-operations-in-one-step;
 //! - [`flow`]: hub-height flow-field sampling for pictures.
 
+pub mod added_turbulence;
 pub mod ainslie;
 pub mod ainslie_batch;
 pub mod bench;
@@ -29,6 +32,7 @@ pub mod particles;
 pub mod pchip;
 pub mod rotor;
 
+pub use added_turbulence::AddedTurbulence;
 pub use farm::{DwmConfig, DwmError, DwmFarm, TurbineState};
 pub use flow::FlowField;
 pub use inflow::TurbulentInflow;

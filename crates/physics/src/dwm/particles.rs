@@ -3,7 +3,8 @@
 //! emitted at the rotor, each carrying its own Ainslie profile, and the evaluation of that
 //! turbine's wake deficit at points of one downstream position.
 
-use super::ainslie::AinslieProfile;
+use super::added_turbulence::{interp_r2, profile_gradient};
+use super::ainslie::{AinslieProfile, NR};
 use super::pchip::pchip;
 
 /// All particles of one turbine, as structure of arrays. Slot `boundary` is the particle held at
@@ -170,6 +171,39 @@ impl ParticleTrain {
         wd_now: f64,
         out: &mut [[f64; 3]],
     ) {
+        self.deficit_impl::<false>(xq, points, radius, wd_now, out, &mut []);
+    }
+
+    /// [`ParticleTrain::deficit_at`], and besides, per point, the normalised deficit vector d
+    /// (the projected deficit without `u_scale`) and the radial gradient g = ∂U/∂(r/R) of the
+    /// normalised profile, both interpolated between the two particles with the deficit's
+    /// weights, added to `norm` as (d_u, d_v, d_w, g): what the wake-added turbulence needs
+    /// (docs/turbulence.md#wake-added-turbulence). `out` gets exactly what `deficit_at` gives.
+    pub fn deficit_and_norm_at(
+        &mut self,
+        xq: f64,
+        points: &[(f64, f64)],
+        radius: f64,
+        wd_now: f64,
+        out: &mut [[f64; 3]],
+        norm: &mut [[f64; 4]],
+    ) {
+        assert_eq!(norm.len(), points.len(), "one norm slot per point");
+        self.deficit_impl::<true>(xq, points, radius, wd_now, out, norm);
+    }
+
+    /// The two above; `NORM` selects whether `norm` is filled (one code path, so that `out` is
+    /// the same bit for bit either way).
+    #[inline(always)]
+    fn deficit_impl<const NORM: bool>(
+        &mut self,
+        xq: f64,
+        points: &[(f64, f64)],
+        radius: f64,
+        wd_now: f64,
+        out: &mut [[f64; 3]],
+        norm: &mut [[f64; 4]],
+    ) {
         let Some((j, k)) = self.bracket(xq) else {
             return;
         };
@@ -215,7 +249,12 @@ impl ParticleTrain {
             let (sb, cb) = b.sin_cos();
             let scale = weight * self.u_scale[p];
             let prof = &self.profile[p];
-            for (o, &(y, z)) in out.iter_mut().zip(points) {
+            let grad = if NORM {
+                profile_gradient(prof)
+            } else {
+                [0.0; NR]
+            };
+            for (idx, (o, &(y, z))) in out.iter_mut().zip(points).enumerate() {
                 let (dy, dz) = (y - yc, z - zc);
                 let dist = (dy * dy + dz * dz).sqrt();
                 let (du, vr) = prof.deficit_at(dist / radius);
@@ -233,6 +272,15 @@ impl ParticleTrain {
                 o[0] += scale * gu;
                 o[1] += scale * gv;
                 o[2] += scale * dn_w;
+                if NORM {
+                    let (ry, rz) = (dy / radius, dz / radius);
+                    let g = interp_r2(&grad, ry * ry + rz * rz);
+                    let n = &mut norm[idx];
+                    n[0] += weight * gu;
+                    n[1] += weight * gv;
+                    n[2] += weight * dn_w;
+                    n[3] += weight * g;
+                }
             }
         }
     }

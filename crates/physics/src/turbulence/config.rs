@@ -27,6 +27,29 @@ pub enum TurbulenceKind {
     File,
 }
 
+/// The wake-added turbulence model (docs/turbulence.md#wake-added-turbulence), DYNAMIKS'
+/// `IsotropicMannTurbulence` family; only with a turbulent `kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AddedTurbulenceKind {
+    /// No added turbulence (the default; DYNAMIKS' `addedTurbulenceModel=None`).
+    #[default]
+    None,
+    /// `AutoScalingIsotropicMannTurbulence()`: an isotropic 128³ Mann box, σ_u 1 m/s, anchored
+    /// at each source rotor.
+    Autoscaling,
+    /// `SynchronizedAutoScalingIsotropicMannTurbulence()`: the same box on the site box's grid
+    /// spacing, with numpy's seeded per-turbine offsets (needs a box, not white noise).
+    Synchronized,
+}
+
+impl AddedTurbulenceKind {
+    /// No added turbulence?
+    pub fn is_none(&self) -> bool {
+        *self == AddedTurbulenceKind::None
+    }
+}
+
 /// `twin.dwm.turbulence`: every key is optional; the default is laminar.
 ///
 /// Each episode gets its own realisation from a 64-bit draw (the environment takes it from the
@@ -56,6 +79,10 @@ pub struct TurbulenceConfig {
     pub n: Option<[usize; 3]>,
     /// Grid spacing (dx, dy, dz) in m; by default D/10 on every axis.
     pub spacing: Option<[f64; 3]>,
+    /// Wake-added turbulence (`none`, `autoscaling`, `synchronized`); left out of a serialised
+    /// configuration when `none`, so configurations without it serialise as before.
+    #[serde(skip_serializing_if = "AddedTurbulenceKind::is_none")]
+    pub added: AddedTurbulenceKind,
 }
 
 impl Default for TurbulenceConfig {
@@ -69,6 +96,7 @@ impl Default for TurbulenceConfig {
             path: None,
             n: None,
             spacing: None,
+            added: AddedTurbulenceKind::None,
         }
     }
 }
@@ -107,6 +135,12 @@ impl TurbulenceConfig {
     /// Checks the settings that do not need the farm, naming the first bad key.
     pub fn validate(&self) -> Result<(), TurbulenceConfigError> {
         if self.is_none() {
+            if !self.added.is_none() {
+                return Err(bad(
+                    "added",
+                    "wake-added turbulence needs a turbulent inflow (`kind` \"mann\", \"random\" or \"file\"); laminar inflow is `added = \"none\"`",
+                ));
+            }
             return Ok(());
         }
         let e = |key, err: TurbulenceError| bad(key, err.to_string());
