@@ -15,7 +15,6 @@
 //! velocities (the rotor averages of waked turbines, flow pictures), never particle motion or
 //! the Ainslie TI.
 
-use super::ainslie::{AinslieProfile, DR, NR, RADII};
 use super::particles::ParticleTrain;
 use super::TurbulentInflow;
 use crate::turbulence::{
@@ -231,51 +230,6 @@ impl AddedTurbulence {
     }
 }
 
-/// numpy's `gradient(U, dr)` of a profile's normalised U (second-order central differences
-/// inside, one-sided at the ends), or zeros for a profile that has not been marched yet
-/// (DYNAMIKS' `dUdr` starts at zero and is updated by each march).
-pub(crate) fn profile_gradient(p: &AinslieProfile) -> [f64; NR] {
-    let mut g = [0.0; NR];
-    if p.trivial || p.x == 0.0 {
-        return g;
-    }
-    let u = &p.u;
-    g[0] = (u[1] - u[0]) / DR;
-    for i in 1..NR - 1 {
-        g[i] = (u[i + 1] - u[i - 1]) / (2.0 * DR);
-    }
-    g[NR - 1] = (u[NR - 1] - u[NR - 2]) / DR;
-    g
-}
-
-/// r_i² of the radial grid.
-const RADII_SQ: [f64; NR] = {
-    let mut v = [0.0; NR];
-    let mut i = 0;
-    while i < NR {
-        v[i] = RADII[i] * RADII[i];
-        i += 1;
-    }
-    v
-};
-
-/// numpy's `interp(rho2, r**2, f)`: linear in r², ends held.
-#[inline]
-pub(crate) fn interp_r2(f: &[f64; NR], rho2: f64) -> f64 {
-    if rho2 >= RADII_SQ[NR - 1] {
-        return f[NR - 1];
-    }
-    if rho2 <= 0.0 {
-        return f[0];
-    }
-    let j = RADII_SQ.partition_point(|&v| v <= rho2) - 1;
-    if RADII_SQ[j] == rho2 {
-        return f[j];
-    }
-    let slope = (f[j + 1] - f[j]) / (RADII_SQ[j + 1] - RADII_SQ[j]);
-    slope * (rho2 - RADII_SQ[j]) + f[j]
-}
-
 /// The per-turbine integer offsets of DYNAMIKS' synchronised model: numpy's legacy
 /// `np.random.seed(seed); np.random.randint(0, 128, (3, n_wt))` (MT19937; a range of 128 takes
 /// the low 7 bits of each 32-bit draw), as ι[turbine] = (ι_x, ι_y, ι_z).
@@ -373,29 +327,5 @@ mod tests {
             mt.next_u32();
         }
         assert_eq!(mt.next_u32(), 4_123_659_995);
-    }
-
-    #[test]
-    fn gradient_and_r2_interpolation() {
-        let mut p = AinslieProfile::none();
-        p.trivial = false;
-        for (u, r) in p.u.iter_mut().zip(RADII) {
-            *u = 0.5 + 0.1 * r * r;
-        }
-        // Not yet marched: zero (DYNAMIKS' dUdr starts at 0).
-        assert_eq!(profile_gradient(&p), [0.0; NR]);
-        p.x = 0.1;
-        let g = profile_gradient(&p);
-        // Central differences of a parabola are exact inside: 0.2 r.
-        for i in 1..NR - 1 {
-            assert!((g[i] - 0.2 * RADII[i]).abs() < 1e-12, "{i}: {}", g[i]);
-        }
-        assert!((g[0] - 0.1 * DR).abs() < 1e-12);
-        // Linear in r²: halfway in r² between nodes 2 and 3.
-        let rho2 = 0.5 * (RADII_SQ[2] + RADII_SQ[3]);
-        assert!((interp_r2(&g, rho2) - 0.5 * (g[2] + g[3])).abs() < 1e-15);
-        assert_eq!(interp_r2(&g, RADII_SQ[7]), g[7]);
-        assert_eq!(interp_r2(&g, 100.0), g[NR - 1]);
-        assert_eq!(interp_r2(&g, 0.0), g[0]);
     }
 }

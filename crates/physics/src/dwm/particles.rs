@@ -3,8 +3,7 @@
 //! emitted at the rotor, each carrying its own Ainslie profile, and the evaluation of that
 //! turbine's wake deficit at points of one downstream position.
 
-use super::added_turbulence::{interp_r2, profile_gradient};
-use super::ainslie::{AinslieProfile, NR};
+use super::ainslie::{interp_r2, profile_gradient, AinslieProfile, NR};
 use super::pchip::pchip;
 
 /// All particles of one turbine, as structure of arrays. Slot `boundary` is the particle held at
