@@ -29,10 +29,12 @@ pub struct TurbulenceBox {
     /// The theoretical σ_u of the box band from `spectrum`, computed at its first use (an
     /// integral of the spectrum, about 0.1 s; an environment asks at every reset).
     band_sigma_u: OnceLock<f64>,
+    /// [`TurbulenceBox::mean_and_std`], computed at its first use.
+    sample_stats: OnceLock<([f64; 3], [f64; 3])>,
 }
 
 /// Boxes are equal when their grids, bounds, values and spectral parameters are (the cached
-/// σ_u follows from those).
+/// σ_u and sample statistics follow from those).
 impl PartialEq for TurbulenceBox {
     fn eq(&self, other: &Self) -> bool {
         self.n == other.n
@@ -76,6 +78,7 @@ impl TurbulenceBox {
             data: uvw,
             spectrum: None,
             band_sigma_u: OnceLock::new(),
+            sample_stats: OnceLock::new(),
         })
     }
 
@@ -122,8 +125,16 @@ impl TurbulenceBox {
         self.band_sigma_u = OnceLock::new();
     }
 
-    /// Sample mean and standard deviation of each component (over all grid points).
+    /// Sample mean and standard deviation of each component (over all grid points), computed
+    /// at the first call (a pass over the whole box; an environment scaling a file box asks at
+    /// every reset).
     pub fn mean_and_std(&self) -> ([f64; 3], [f64; 3]) {
+        *self
+            .sample_stats
+            .get_or_init(|| self.compute_mean_and_std())
+    }
+
+    fn compute_mean_and_std(&self) -> ([f64; 3], [f64; 3]) {
         let mut mean = [0.0; 3];
         let mut std = [0.0; 3];
         for c in 0..3 {
@@ -184,6 +195,7 @@ impl TurbulenceBox {
             s.alpha_epsilon *= factor * factor;
         }
         self.band_sigma_u = OnceLock::new();
+        self.sample_stats = OnceLock::new();
     }
 
     /// Theoretical TI at mean speed `u` of the box band (lx = nx·dx, shortest wave 2·dx), from
@@ -192,13 +204,14 @@ impl TurbulenceBox {
         let s = self.spectrum.ok_or(TurbulenceError::NoSpectrum {
             what: "the theoretical TI",
         })?;
-        if let Some(&sigma) = self.band_sigma_u.get() {
-            check_positive("mean wind speed", u)?;
-            return Ok(sigma / u);
-        }
         // TI_th(U) = σ_u,th/U: the band's σ is the TI at 1 m/s.
-        let sigma = s.theoretical_ti(1.0, self.extent()[0], self.spacing[0])?;
-        let _ = self.band_sigma_u.set(sigma);
+        let sigma = match self.band_sigma_u.get() {
+            Some(&sigma) => sigma,
+            None => {
+                let sigma = s.theoretical_ti(1.0, self.extent()[0], self.spacing[0])?;
+                *self.band_sigma_u.get_or_init(|| sigma)
+            }
+        };
         check_positive("mean wind speed", u)?;
         Ok(sigma / u)
     }
@@ -448,7 +461,7 @@ mod tests {
     }
 
     #[test]
-    fn the_cached_theoretical_ti_follows_scaling_and_the_spectrum() {
+    fn the_cached_ti_and_statistics_follow_scaling_and_the_spectrum() {
         let mut b = ramp([64, 4, 4], [Boundary::Repeat; 3]);
         let spec = MannSpectrum {
             alpha_epsilon: 1.0,
@@ -462,8 +475,13 @@ mod tests {
         assert_eq!(b.theoretical_ti(6.5).unwrap(), direct);
         assert_eq!(b.theoretical_ti(6.5).unwrap(), direct, "cached");
         let copy = b.clone();
+        let sd = b.mean_and_std().1;
+        assert_eq!(b.mean_and_std(), b.compute_mean_and_std(), "cached");
         b.scale(2.0);
         assert!((b.theoretical_ti(6.5).unwrap() / direct - 2.0).abs() < 1e-12);
+        for (after, before) in b.mean_and_std().1.iter().zip(sd) {
+            assert!((after / before - 2.0).abs() < 1e-12, "{after} vs {before}");
+        }
         assert_ne!(b, copy);
         b.set_spectrum(None);
         assert!(b.theoretical_ti(6.5).is_err());
