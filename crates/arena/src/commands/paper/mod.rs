@@ -115,11 +115,15 @@ fn apply_turbulence(args: &PaperArgs, cfg: &mut RunConfig) -> Result<()> {
 /// What the summary says of `--turbulence`: the runs are in it, the physics stage is not.
 fn turbulence_note(t: &crate::cli::TurbulenceArgs) -> Option<String> {
     use crate::cli::TurbulenceKindArg as K;
-    let ti =
-        t.ti.unwrap_or(physics::turbulence::TurbulenceConfig::default().ti);
+    // The flags set only the kind, TI, seed and box; L and Γ are the configuration's defaults.
+    let d = physics::turbulence::TurbulenceConfig::default();
+    let ti = t.ti.unwrap_or(d.ti);
     let what = match t.turbulence {
         K::None => return None,
-        K::Mann => format!("a Mann box (seed {}, L 33.6 m, Γ 3.9)", t.turbulence_seed),
+        K::Mann => format!(
+            "a Mann box (seed {}, L {} m, Γ {})",
+            t.turbulence_seed, d.length_scale, d.gamma
+        ),
         K::Random => format!("white noise (seed {})", t.turbulence_seed),
         K::File => format!(
             "the HAWC2 box {}",
