@@ -6,7 +6,7 @@ use crate::config::EnvConfig;
 use crate::error_models::Procedural;
 use crate::farm_env::FarmEnv;
 use gym::{Env as _, VecEnv};
-use physics::dwm::bench::median;
+use physics::timing::median;
 use physics::{Layout, Turbine};
 use std::time::Instant;
 

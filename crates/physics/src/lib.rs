@@ -12,6 +12,7 @@
 pub mod dwm;
 pub mod layout;
 pub mod steady;
+pub mod timing;
 pub mod turbine;
 pub mod turbulence;
 

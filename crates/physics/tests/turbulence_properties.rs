@@ -1,69 +1,13 @@
 //! Invariants of `physics::turbulence` as property tests: Mann boxes scaled to a TI (mean and
 //! variance against their exact statistics), the mirror symmetry that makes v uncorrelated with
-//! u and w, trilinear sampling, Repeat/Mirror bounds, frozen advection, and HAWC2 round trips;
-//! and that sampling allocates nothing.
+//! u and w, trilinear sampling, Repeat/Mirror bounds, frozen advection, and HAWC2 round trips
+//! (that sampling allocates nothing is in `no_allocation.rs`).
 
 use physics::turbulence::{
-    generate_mann, Boundary, FrozenField, MannGrid, MannParams, RandomTurbulence, TurbulenceBox,
+    generate_mann, Boundary, FrozenField, MannGrid, MannParams, TurbulenceBox,
 };
 use proptest::prelude::*;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::Arc;
-
-/// Counts allocations on threads that opted in (the test harness's own threads don't).
-struct Counting;
-
-thread_local! {
-    static TRACK: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if TRACK.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if TRACK.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        System.realloc(ptr, layout, new_size)
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-#[test]
-fn sampling_does_not_allocate() {
-    let p = MannParams {
-        n: [64, 8, 8],
-        spacing: [2.0, 4.0, 4.0],
-        ..MannParams::default()
-    };
-    let field = FrozenField::new(Arc::new(generate_mann(&p).unwrap()), 8.0, [0.0; 3]).unwrap();
-    let mut noise = RandomTurbulence::new(0.1, 8.0, 3).unwrap();
-    let mut out = [[0.0; 3]; 7];
-    COUNT.with(|c| c.set(0));
-    TRACK.with(|t| t.set(true));
-    let mut acc = 0.0;
-    for i in 0..1000 {
-        let x = i as f64 * 3.7 - 500.0;
-        acc += field.velocity(x, -0.3 * x, 0.1 * x, i as f64)[0];
-        acc += field.boxed().sample(x, x, x)[1];
-        acc += noise.next_velocity()[2];
-        noise.fill(&mut out);
-    }
-    TRACK.with(|t| t.set(false));
-    assert!(acc.is_finite());
-    assert_eq!(COUNT.with(Cell::get), 0, "allocations while sampling");
-}
 
 /// A small periodic box (≤ 64 × 16 × 16, a few ms to make).
 fn mann_params() -> impl Strategy<Value = MannParams> {

@@ -4,6 +4,7 @@
 //! that its wakes are fully developed (the steady working regime).
 
 use super::{DwmConfig, DwmFarm, TurbulentInflow};
+use crate::timing::median;
 use crate::{Layout, Turbine};
 use std::time::Instant;
 
@@ -78,15 +79,4 @@ fn time_steps(mut farm: DwmFarm, batches: usize, steps_per_batch: usize) -> f64 
         times.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
     }
     median(&mut times)
-}
-
-/// Median of a non-empty sample (sorts it).
-pub fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }

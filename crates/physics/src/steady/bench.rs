@@ -6,6 +6,7 @@
 //! `std::time::Instant`. The median of batches damps interference from other processes.
 
 use super::{Inflow, SerialRefine, SteadyFarm, SteadyWakeModel};
+use crate::timing::median;
 use crate::{Layout, Turbine};
 use std::hint::black_box;
 use std::time::Instant;
@@ -32,8 +33,7 @@ fn median_us(per_batch: usize, mut f: impl FnMut()) -> f64 {
             t.elapsed().as_secs_f64() * 1e6 / per_batch as f64
         })
         .collect();
-    times.sort_by(f64::total_cmp);
-    times[BATCHES / 2]
+    median(&mut times)
 }
 
 /// One steady-state farm evaluation (2 turbines, upstream yaw 20°), µs.

@@ -2,7 +2,7 @@
 //! (docs/turbulence.md#performance). Medians over repeats.
 
 use super::{generate_mann, FrozenField, MannParams};
-use crate::dwm::bench::median;
+use crate::timing::median;
 use std::sync::Arc;
 use std::time::Instant;
 

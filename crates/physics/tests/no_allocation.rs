@@ -1,10 +1,13 @@
-//! The steady-state hot path allocates nothing after construction: a farm evaluation and a
-//! whole serial-refine optimisation (`optimize_into`) are counted with a tracking allocator.
+//! The hot paths allocate nothing after construction, counted with a tracking allocator: the
+//! steady-state farm evaluation and a whole serial-refine optimisation (`optimize_into`), and
+//! sampling turbulence (a frozen Mann box and white noise).
 
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};
+use physics::turbulence::{generate_mann, FrozenField, MannParams, RandomTurbulence};
 use physics::{Layout, Turbine};
 use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
 use std::cell::Cell;
+use std::sync::Arc;
 
 /// Counts allocations made on threads that opted in, so the test harness's own threads don't
 /// interfere.
@@ -62,4 +65,28 @@ fn evaluation_and_optimisation_do_not_allocate() {
     assert_eq!(n, 0, "{n} allocations in the hot path");
     // The counter works: an owned result does allocate.
     assert!(allocations_in(|| drop(farm.result())) > 0);
+}
+
+#[test]
+fn sampling_does_not_allocate() {
+    let p = MannParams {
+        n: [64, 8, 8],
+        spacing: [2.0, 4.0, 4.0],
+        ..MannParams::default()
+    };
+    let field = FrozenField::new(Arc::new(generate_mann(&p).unwrap()), 8.0, [0.0; 3]).unwrap();
+    let mut noise = RandomTurbulence::new(0.1, 8.0, 3).unwrap();
+    let mut out = [[0.0; 3]; 7];
+    let mut acc = 0.0;
+    let n = allocations_in(|| {
+        for i in 0..1000 {
+            let x = i as f64 * 3.7 - 500.0;
+            acc += field.velocity(x, -0.3 * x, 0.1 * x, i as f64)[0];
+            acc += field.boxed().sample(x, x, x)[1];
+            acc += noise.next_velocity()[2];
+            noise.fill(&mut out);
+        }
+    });
+    assert!(acc.is_finite());
+    assert_eq!(n, 0, "allocations while sampling");
 }
