@@ -179,6 +179,61 @@ fn self_induction(t: &ParticleTrain, p: usize, hv: f64, wd: f64) -> [f64; 3] {
     }
 }
 
+/// What summing wakes at a plane needs besides the trains: the rotor radius, the wind
+/// direction now (rad), the farm's time t_n, and the wake-added turbulence model with the
+/// inflow's advection speed when the farm has one.
+struct WakeSum<'a> {
+    radius: f64,
+    wd_now: f64,
+    time: f64,
+    added: Option<(&'a AddedTurbulence, f64)>,
+}
+
+impl<'a> WakeSum<'a> {
+    fn new(turbulence: &'a Option<Turbulence>, radius: f64, wd_now: f64, time: f64) -> Self {
+        let added = turbulence
+            .as_ref()
+            .and_then(|t| Some((t.added.as_ref()?, t.u_t)));
+        WakeSum {
+            radius,
+            wd_now,
+            time,
+            added,
+        }
+    }
+
+    /// Adds train `i`'s wake (its source rotor at `src`) at the points (y, z) of the plane
+    /// x = `x` to `acc`: the deficit, plus its added turbulence when modelled. `norm` is
+    /// scratch of at least `points.len()` slots when the added turbulence is modelled.
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &self,
+        train: &mut ParticleTrain,
+        i: usize,
+        src: [f64; 3],
+        x: f64,
+        points: &[(f64, f64)],
+        acc: &mut [[f64; 3]],
+        norm: &mut [[f64; 4]],
+    ) {
+        let geometry = (self.radius, self.wd_now);
+        match self.added {
+            Some((m, u_t)) => m.add_wake(
+                train,
+                i,
+                src,
+                x,
+                points,
+                geometry,
+                (u_t, self.time),
+                acc,
+                norm,
+            ),
+            None => train.deficit_at(x, points, self.radius, self.wd_now, acc),
+        }
+    }
+}
+
 fn particle_count(xw: &[f64], spacing: f64, c: &DwmConfig) -> Result<usize, DwmError> {
     match c.particles_per_turbine {
         Some(n) if n >= 2 => Ok(n),
@@ -888,35 +943,13 @@ impl DwmFarm {
                 self.nodes[k] = (r[1] + node.0 * radius, r[2] + node.1 * radius);
             }
             let mut acc = [[0.0; 3]; 7];
-            let added = self
-                .turbulence
-                .as_ref()
-                .and_then(|t| Some((t.added.as_ref()?, t.u_t)));
-            for i in 0..n {
-                if i == j {
-                    continue;
-                }
-                let t = &mut self.trains[i];
-                match added {
-                    // The added turbulence at the farm's time t_n (DYNAMIKS' fs.time), also
-                    // when the ambient field is sampled at t_{n−1} (emission).
-                    Some((m, u_t)) => {
-                        let mut norm = [[0.0; 4]; 7];
-                        let (geo, time) = ((radius, wd_now), (u_t, self.time));
-                        m.add_wake(
-                            t,
-                            i,
-                            self.rotor[i],
-                            r[0],
-                            &self.nodes,
-                            geo,
-                            time,
-                            &mut acc,
-                            &mut norm,
-                        );
-                    }
-                    None => t.deficit_at(r[0], &self.nodes, radius, wd_now, &mut acc),
-                }
+            let mut norm = [[0.0; 4]; 7];
+            // The added turbulence at the farm's time t_n (DYNAMIKS' fs.time), also when the
+            // ambient field is sampled at t_{n−1} (emission).
+            let wakes = WakeSum::new(&self.turbulence, radius, wd_now, self.time);
+            for i in (0..n).filter(|&i| i != j) {
+                let (t, src) = (&mut self.trains[i], self.rotor[i]);
+                wakes.add(t, i, src, r[0], &self.nodes, &mut acc, &mut norm);
             }
             let mut vel = [0.0; 3];
             if let Some(turb) = &mut self.turbulence {
@@ -975,29 +1008,17 @@ impl DwmFarm {
         let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
         let mut acc = vec![[0.0; 3]; points.len()];
-        let added = self
-            .turbulence
-            .as_ref()
-            .and_then(|t| Some((t.added.as_ref()?, t.u_t)));
-        let mut norm = vec![[0.0; 4]; if added.is_some() { points.len() } else { 0 }];
-        for (i, t) in self.trains.iter_mut().enumerate() {
-            match added {
-                Some((m, u_t)) => {
-                    let (geo, time) = ((radius, wd_now), (u_t, self.time));
-                    m.add_wake(
-                        t,
-                        i,
-                        self.rotor[i],
-                        x,
-                        points,
-                        geo,
-                        time,
-                        &mut acc,
-                        &mut norm,
-                    );
-                }
-                None => t.deficit_at(x, points, radius, wd_now, &mut acc),
+        let wakes = WakeSum::new(&self.turbulence, radius, wd_now, self.time);
+        let mut norm = vec![
+            [0.0; 4];
+            if wakes.added.is_some() {
+                points.len()
+            } else {
+                0
             }
+        ];
+        for (i, t) in self.trains.iter_mut().enumerate() {
+            wakes.add(t, i, self.rotor[i], x, points, &mut acc, &mut norm);
         }
         if let Some(turb) = &mut self.turbulence {
             let time = self.time;
