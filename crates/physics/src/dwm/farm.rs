@@ -756,7 +756,7 @@ impl DwmFarm {
     /// filtered toward the uniform (ws, 0, 0), plus Hill-vortex self-induction.
     fn move_particles_laminar(&mut self) {
         let dt = self.config.dt_s;
-        let (alpha, u_site) = (self.alpha, self.ws);
+        let alpha = self.alpha;
         let hv = self.config.hill_vortex_factor;
         let wd_now = self.wd_deg.to_radians();
         for t in &mut self.trains {
@@ -766,12 +766,13 @@ impl DwmFarm {
                     continue;
                 }
                 let old = t.vel[p];
-                let mut v = [
-                    (1.0 - alpha) * old[0] + alpha * u_site,
+                // The lateral and vertical speeds relax toward the site's (0, 0); XSpeed.Global
+                // keeps the x speed, clipped to u ≥ 1 m/s.
+                let v = [
+                    old[0].max(1.0),
                     (1.0 - alpha) * old[1],
                     (1.0 - alpha) * old[2],
                 ];
-                v[0] = old[0].max(1.0); // XSpeed.Global keeps the x speed; clip u ≥ 1 m/s
                 let si = self_induction(t, p, hv, wd_now);
                 for k in 0..3 {
                     t.pos[p][k] += (v[k] + si[k]) * dt;
