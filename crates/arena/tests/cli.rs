@@ -299,3 +299,28 @@ fn the_robust_observation_is_its_three_settings() {
     // The paper's inflows, 267°–273°, widened by the 10° bound and 2°.
     assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
 }
+
+/// `windarena … | head`: a reader that stops early must not make the binary panic (Rust
+/// ignores SIGPIPE by default, so `println!` would fail and panic; main restores the default).
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_ends_the_run_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_windarena"))
+        .args(["steady", "--yaw", "20,0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // close the read end before the binary writes
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    // Killed by SIGPIPE (13), or, if it wrote before the pipe closed, a clean exit.
+    assert!(
+        out.status.signal() == Some(13) || out.status.success(),
+        "{:?}: {stderr}",
+        out.status
+    );
+}
