@@ -153,6 +153,24 @@ impl RunManifest {
         };
         let m: serde_json::Value = serde_json::from_str(&text)
             .with_context(|| format!("{} is not valid JSON", path.display()))?;
+        if m.get("command").and_then(|c| c.as_str()) == Some("paper") {
+            let methods: Vec<&str> = m
+                .get("methods")
+                .and_then(|v| v.as_array())
+                .map(|a| a.iter().filter_map(|x| x.as_str()).collect())
+                .unwrap_or_default();
+            crate::usage!(
+                "{} is a `paper` output, not one training run: its comparison is in {}, \
+                 and its runs are {}",
+                dir.display(),
+                dir.join("comparison").display(),
+                methods
+                    .iter()
+                    .map(|k| dir.join(k).display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
         let config = m
             .get("config")
             .with_context(|| format!("{}: no `config` in it", path.display()))?;
@@ -380,6 +398,21 @@ mod tests {
             model_stem(Path::new("run"), ModelId::A(2)),
             Path::new("run/models/A2")
         );
+    }
+
+    #[test]
+    fn a_paper_output_is_refused_as_a_run_with_where_to_look() {
+        let dir = std::env::temp_dir().join(format!("eval-paper-manifest-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let manifest = r#"{"command": "paper", "methods": ["arms-race", "ssp"]}"#;
+        std::fs::write(dir.join("manifest.json"), manifest).unwrap();
+        let e = RunManifest::read(&dir).unwrap_err();
+        assert!(e.downcast_ref::<crate::error::UsageError>().is_some());
+        let msg = e.to_string();
+        assert!(msg.contains("is a `paper` output"), "{msg}");
+        assert!(msg.contains(&dir.join("comparison").display().to_string()));
+        assert!(msg.contains(&dir.join("ssp").display().to_string()));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
