@@ -167,5 +167,8 @@ def test_turbulence_from_the_configuration():
     assert 'kind = "mann"' in env.config_toml
     with pytest.raises(ValueError, match=r"invalid `twin.dwm.turbulence.n`"):
         windarena.FarmEnv(**{"twin.dwm.turbulence": dict(box, n=[512, 40, 16])})
+    # 2^40 points (16 TiB to make): refused before anything is allocated.
+    with pytest.raises(ValueError, match=r"`twin.dwm.turbulence.n`.*memory"):
+        windarena.FarmEnv(**{"twin.dwm.turbulence": dict(box, n=[1 << 20, 1 << 10, 1 << 10])})
     with pytest.raises(ValueError, match="kaimal"):
         windarena.FarmEnv(**{"twin.dwm.turbulence": {"kind": "kaimal"}})

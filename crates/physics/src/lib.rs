@@ -11,6 +11,7 @@
 
 pub mod dwm;
 pub mod layout;
+pub mod memory;
 pub mod steady;
 pub mod timing;
 pub mod turbine;

@@ -3,6 +3,7 @@
 use crate::cli::FarmArgs;
 use crate::usage;
 use anyhow::Result;
+use physics::memory::format_bytes;
 use physics::{Layout, Turbine};
 
 /// Validated farm and inflow.
@@ -92,7 +93,7 @@ pub fn check_memory(
     dwm: &physics::dwm::DwmConfig,
     farms: u64,
 ) -> Result<()> {
-    let Some(limit) = available_memory() else {
+    let Some(limit) = physics::memory::available() else {
         return Ok(());
     };
     let mut per_farm = 0u64;
@@ -108,31 +109,12 @@ pub fn check_memory(
         usage!(
             "--layout {spec}: {} turbines need about {} of DWM state ({farms} farms × {}), more than the {} of memory available; choose a smaller farm",
             layout.len(),
-            bytes(need),
-            bytes(per_farm),
-            bytes(limit)
+            format_bytes(need),
+            format_bytes(per_farm),
+            format_bytes(limit)
         );
     }
     Ok(())
-}
-
-/// `MemAvailable` of `/proc/meminfo` in bytes.
-fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
-/// A byte count for people: `1.5 GiB`.
-fn bytes(b: u64) -> String {
-    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
-    let (mut v, mut u) = (b as f64, 0);
-    while v >= 1024.0 && u + 1 < UNITS.len() {
-        v /= 1024.0;
-        u += 1;
-    }
-    format!("{v:.1} {}", UNITS[u])
 }
 
 /// Check a turbulence intensity.
@@ -198,29 +180,8 @@ pub fn apply_turbulence(
         spacing,
         ..TurbulenceConfig::default()
     };
-    // The box must fit: generating a Mann box peaks at about 16 bytes a point (three f32
-    // components plus a half spectrum in flight, docs/turbulence.md#performance), reading a
-    // file box at 12.
-    let (grid, _) = cfg.grid(
-        turbine.diameter(),
-        turbine.hub_height(),
-        physics::dwm::inflow::farm_span(layout),
-    );
-    let per_point = match kind {
-        TurbulenceKind::Mann => 16,
-        TurbulenceKind::File => 12,
-        _ => 0,
-    };
-    let need = grid
-        .iter()
-        .fold(per_point, |p: u64, &v| p.saturating_mul(v as u64));
-    if let Some(limit) = available_memory().filter(|&l| need > l) {
-        usage!(
-            "--box-grid: a box of {grid:?} points needs about {} of memory, more than the {} available; choose a smaller or coarser box (--box-grid, --box-spacing)",
-            bytes(need),
-            bytes(limit)
-        );
-    }
+    // A box the host has no memory for is refused here too, before it is made (its key is
+    // `n`, or `path` for a file box).
     if let Err(e) = physics::dwm::inflow::configured_inflow(&cfg, turbine, layout, ws, 0) {
         let flag = match e.key {
             "ti" => "--ti",

@@ -66,6 +66,13 @@ pub enum TurbulenceError {
     /// The grid has more points than memory can address.
     #[error("grid {n:?} is too large")]
     GridTooLarge { n: [usize; 3] },
+    /// Making or reading the box would need more memory than the host has available.
+    #[error("a box of {n:?} points needs about {need} of memory, more than the {available} available; choose a smaller or coarser grid")]
+    OutOfMemory {
+        n: [usize; 3],
+        need: String,
+        available: String,
+    },
     /// A component array does not hold nx·ny·nz values.
     #[error("component {component} has {len} values, the grid {n:?} needs {expected}")]
     LengthMismatch {

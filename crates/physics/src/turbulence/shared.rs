@@ -37,6 +37,25 @@ static CACHE: Mutex<Cache> = Mutex::new(Cache {
     recent: Vec::new(),
 });
 
+/// Peak bytes per grid point of making a box: generating a Mann box holds three f32
+/// components plus a half spectrum in flight (docs/turbulence.md#performance); reading a
+/// HAWC2 box holds its three f32 components.
+const MANN_BYTES_PER_POINT: u64 = 16;
+const FILE_BYTES_PER_POINT: u64 = 12;
+
+/// Refuses a box of `n` points at `per_point` bytes each that the host has no memory for.
+fn check_memory(n: [usize; 3], per_point: u64) -> Result<(), TurbulenceError> {
+    let need = n.iter().fold(per_point, |p, &v| p.saturating_mul(v as u64));
+    match crate::memory::available() {
+        Some(limit) if need > limit => Err(TurbulenceError::OutOfMemory {
+            n,
+            need: crate::memory::format_bytes(need),
+            available: crate::memory::format_bytes(limit),
+        }),
+        _ => Ok(()),
+    }
+}
+
 fn shared(
     source: Source,
     make: impl FnOnce() -> Result<TurbulenceBox, TurbulenceError>,
@@ -52,6 +71,11 @@ fn shared(
     let b = match found {
         Some(b) => b,
         None => {
+            let (n, per_point) = match &source {
+                Source::Mann(p) => (p.n, MANN_BYTES_PER_POINT),
+                Source::Hawc2 { n, .. } => (*n, FILE_BYTES_PER_POINT),
+            };
+            check_memory(n, per_point)?;
             let b = Arc::new(make()?);
             cache.weak.push((source.clone(), Arc::downgrade(&b)));
             b
@@ -66,13 +90,15 @@ fn shared(
     Ok(b)
 }
 
-/// The Mann box of `params`, generated at the first request and shared while in use.
+/// The Mann box of `params`, generated at the first request and shared while in use; refused
+/// before anything is allocated when the host has no memory for it.
 pub fn shared_mann(params: &MannParams) -> Result<Arc<TurbulenceBox>, TurbulenceError> {
     shared(Source::Mann(params.clone()), || generate_mann(params))
 }
 
 /// The HAWC2 box at `base` + `u.turb`/`v.turb`/`w.turb` on grid `n` at `spacing` (periodic on
-/// every axis), read at the first request and shared while in use. A file changed on disk
+/// every axis), read at the first request and shared while in use (refused, like a Mann box,
+/// when the host has no memory for it). A file changed on disk
 /// while a farm holds its box is not read again.
 pub fn shared_hawc2(
     base: &Path,
@@ -131,6 +157,20 @@ mod tests {
         assert!(weak.upgrade().is_none());
         let c = shared_mann(&p).unwrap();
         assert_eq!(*c, generate_mann(&p).unwrap());
+    }
+
+    #[test]
+    fn a_box_larger_than_memory_is_refused_before_it_is_made() {
+        // 2^40 points: far more memory than any host has (16 TiB at 16 bytes a point).
+        let p = MannParams {
+            n: [1 << 20, 1 << 10, 1 << 10],
+            ..MannParams::default()
+        };
+        if crate::memory::available().is_some() {
+            let e = shared_mann(&p).unwrap_err();
+            assert!(matches!(e, TurbulenceError::OutOfMemory { .. }), "{e}");
+            assert!(e.to_string().contains("16.0 TiB"), "{e}");
+        }
     }
 
     #[test]

@@ -1,0 +1,35 @@
+//! The host's memory, so that a farm or a turbulence box too large for it is refused before
+//! anything is allocated, with both sizes in the message, instead of the process being killed.
+
+/// `MemAvailable` of `/proc/meminfo` in bytes; `None` where it cannot be read (not Linux).
+pub fn available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// A byte count for people: `1.5 GiB`.
+pub fn format_bytes(b: u64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let (mut v, mut u) = (b as f64, 0);
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    format!("{v:.1} {}", UNITS[u])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn byte_counts_read_in_binary_units() {
+        assert_eq!(format_bytes(512), "512.0 B");
+        assert_eq!(format_bytes(3 << 29), "1.5 GiB");
+        if let Some(b) = available() {
+            assert!(b > 0);
+        }
+    }
+}
