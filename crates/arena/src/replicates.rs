@@ -155,7 +155,7 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
                 let s = &c.selections[r];
                 (s.run.clone(), format!("P{}", s.best_protagonist))
             } else if r == k {
-                ("procedural P0".into(), "P0".into())
+                (g.rows[r].clone(), "P0".into()) // `procedural P0` unless Self-Play only
             } else if let Some((_, _, choice)) = c.guards.iter().find(|(row, _, _)| *row == r) {
                 (g.rows[r].clone(), choice.chosen.clone())
             } else {

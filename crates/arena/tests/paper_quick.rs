@@ -272,6 +272,17 @@ fn paper_quick_writes_every_output_consistently() {
         row["mean_gain"],
         read_csv(&alone.join("exploit.csv"))[0]["mean_gain"]
     );
+    // A comparison of Self-Play runs alone shows their P0 under the run's name: it learned
+    // against A0, never against procedural noise alone.
+    let cmp = windarena(&["compare", alone.to_str().unwrap(), "--json"]);
+    ok(&cmp);
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&cmp.stdout).unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["protagonist"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"self-play-alone P0"), "{names:?}");
+    assert!(!names.contains(&"procedural P0"), "{names:?}");
 
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     for needle in [

@@ -15,7 +15,7 @@ use crate::gauntlet::{
     Gauntlet, Opponent, BLIND, PROCEDURAL,
 };
 use crate::guard::GuardChoice;
-use crate::run_dir::{model_stem, run_farm, ModelId};
+use crate::run_dir::{model_stem, run_config, run_farm, Method, ModelId};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -277,12 +277,21 @@ fn compare_with_guards(
             Agent::Net(Box::new(load(&stem)?)),
         ));
     }
+    // P0 of the first run whose P0 met procedural noise only (every method but Self-Play,
+    // whose P0 learns against A0); a comparison of Self-Play runs alone shows the first run's
+    // P0 under its own name.
+    let mut p0 = None;
+    for s in &selections {
+        if run_config(&s.dir)?.method != Method::SelfPlay {
+            p0 = Some(("procedural P0".to_string(), &s.dir));
+            break;
+        }
+    }
+    let (p0_label, p0_dir) =
+        p0.unwrap_or_else(|| (format!("{} P0", selections[0].run), &selections[0].dir));
     agents.push((
-        "procedural P0".to_string(),
-        Agent::Net(Box::new(load(&model_stem(
-            &selections[0].dir,
-            ModelId::P(0),
-        ))?)),
+        p0_label,
+        Agent::Net(Box::new(load(&model_stem(p0_dir, ModelId::P(0)))?)),
     ));
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
