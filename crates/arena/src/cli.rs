@@ -386,6 +386,21 @@ pub struct TurbulenceArgs {
     /// Box spacing DX,DY,DZ in m (default: D/10 on every axis).
     #[arg(long, value_delimiter = ',', value_name = "DX,DY,DZ")]
     pub box_spacing: Option<Vec<f64>>,
+    /// Wake-added turbulence with --turbulence (DYNAMIKS' isotropic Mann models):
+    /// `autoscaling`, or `synchronized` (needs a box, not `random`).
+    #[arg(long, value_enum, default_value_t = AddedTurbulenceArg::None)]
+    pub added_turbulence: AddedTurbulenceArg,
+}
+
+/// Wake-added turbulence on the command line (`physics::turbulence::AddedTurbulenceKind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AddedTurbulenceArg {
+    /// None (the default).
+    None,
+    /// `AutoScalingIsotropicMannTurbulence`.
+    Autoscaling,
+    /// `SynchronizedAutoScalingIsotropicMannTurbulence`.
+    Synchronized,
 }
 
 /// Turbulence kinds on the command line (`physics::turbulence::TurbulenceKind`).

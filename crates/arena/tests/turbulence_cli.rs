@@ -66,6 +66,27 @@ fn simulate_in_a_mann_box_fluctuates_and_draws_the_meandering_wake() {
     ]));
     let p0 = column(&std::fs::read_to_string(&lam).unwrap(), "power_0");
     assert_eq!(p0[p0.len() - 1], p0[p0.len() - 2]);
+    // Wake-added turbulence changes what the waked turbine sees, not the upstream one.
+    let added = dir.join("added.csv");
+    let mut args = vec![
+        "simulate",
+        "--turbulence",
+        "mann",
+        "--ti",
+        "0.07",
+        "--steps",
+        "30",
+        "--yaw-target=-20,0",
+        "--added-turbulence",
+        "autoscaling",
+        "--csv",
+        added.to_str().unwrap(),
+    ];
+    args.extend(SMALL_BOX);
+    ok(&windarena(&args));
+    let added = std::fs::read_to_string(&added).unwrap();
+    assert_eq!(column(&added, "power_0"), column(&text, "power_0"));
+    assert_ne!(column(&added, "power_1"), column(&text, "power_1"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -162,6 +183,19 @@ fn bad_turbulence_flags_are_refused_naming_the_flag() {
             "--box-grid",
         ),
         (vec!["--ti", "1.5"], "--ti"),
+        (
+            vec!["--added-turbulence", "autoscaling"],
+            "--added-turbulence",
+        ),
+        (
+            vec![
+                "--turbulence",
+                "random",
+                "--added-turbulence",
+                "synchronized",
+            ],
+            "--added-turbulence",
+        ),
     ];
     for (flags, flag) in cases {
         let mut args = vec!["simulate", "--steps", "3", "--csv", csv.to_str().unwrap()];

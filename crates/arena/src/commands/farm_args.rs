@@ -136,7 +136,7 @@ pub fn apply_turbulence(
     ws: f64,
 ) -> Result<()> {
     use crate::cli::TurbulenceKindArg as K;
-    use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
+    use physics::turbulence::{AddedTurbulenceKind, TurbulenceConfig, TurbulenceKind};
     let kind = match args.turbulence {
         K::None => TurbulenceKind::None,
         K::Mann => TurbulenceKind::Mann,
@@ -157,6 +157,10 @@ pub fn apply_turbulence(
             (args.turbulence_box.is_some(), "--turbulence-box"),
             (n.is_some(), "--box-grid"),
             (spacing.is_some(), "--box-spacing"),
+            (
+                args.added_turbulence != crate::cli::AddedTurbulenceArg::None,
+                "--added-turbulence",
+            ),
         ] {
             if given {
                 usage!("{flag} needs --turbulence mann, random or file");
@@ -171,8 +175,14 @@ pub fn apply_turbulence(
     if args.turbulence_box.is_some() && kind != TurbulenceKind::File {
         usage!("--turbulence-box needs --turbulence file");
     }
+    let added = match args.added_turbulence {
+        crate::cli::AddedTurbulenceArg::None => AddedTurbulenceKind::None,
+        crate::cli::AddedTurbulenceArg::Autoscaling => AddedTurbulenceKind::Autoscaling,
+        crate::cli::AddedTurbulenceArg::Synchronized => AddedTurbulenceKind::Synchronized,
+    };
     let cfg = TurbulenceConfig {
         kind,
+        added,
         ti: args.ti.unwrap_or(TurbulenceConfig::default().ti),
         seed: args.turbulence_seed,
         path: args.turbulence_box.clone(),
@@ -188,6 +198,7 @@ pub fn apply_turbulence(
             "n" => "--box-grid",
             "spacing" => "--box-spacing",
             "path" => "--turbulence-box",
+            "added" => "--added-turbulence",
             _ => "--turbulence",
         };
         usage!("{flag}: {e}");

@@ -143,6 +143,12 @@ impl TurbulenceConfig {
             }
             return Ok(());
         }
+        if self.kind == TurbulenceKind::Random && self.added == AddedTurbulenceKind::Synchronized {
+            return Err(bad(
+                "added",
+                "`added = \"synchronized\"` needs a gridded site box (kind \"mann\" or \"file\"), not white noise",
+            ));
+        }
         let e = |key, err: TurbulenceError| bad(key, err.to_string());
         check_non_negative("TI", self.ti).map_err(|x| e("ti", x))?;
         if self.ti >= 1.0 {

@@ -28,7 +28,9 @@ pub mod random;
 pub mod shared;
 pub mod spectrum;
 
-pub use config::{Realisation, TurbulenceConfig, TurbulenceConfigError, TurbulenceKind};
+pub use config::{
+    AddedTurbulenceKind, Realisation, TurbulenceConfig, TurbulenceConfigError, TurbulenceKind,
+};
 pub use field::{Boundary, FrozenField, TurbulenceBox};
 pub use mann::{generate_mann, MannGrid, MannParams};
 pub use random::RandomTurbulence;

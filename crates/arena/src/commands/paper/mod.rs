@@ -132,8 +132,13 @@ fn turbulence_note(t: &crate::cli::TurbulenceArgs) -> Option<String> {
                 .map_or("?".into(), |p| p.display().to_string())
         ),
     };
+    let added = match t.added_turbulence {
+        crate::cli::AddedTurbulenceArg::None => "",
+        crate::cli::AddedTurbulenceArg::Autoscaling => ", with auto-scaling wake-added turbulence",
+        crate::cli::AddedTurbulenceArg::Synchronized => ", with synchronised wake-added turbulence",
+    };
     Some(format!(
-        "**In turbulence:** every training run, gauntlet, best response and comparison below is in {what} at TI {ti} (docs/turbulence.md#turbulence-in-the-environment); the physics stage is the paper's laminar Figure 2."
+        "**In turbulence:** every training run, gauntlet, best response and comparison below is in {what} at TI {ti}{added} (docs/turbulence.md#turbulence-in-the-environment); the physics stage is the paper's laminar Figure 2."
     ))
 }
 
