@@ -30,24 +30,24 @@ fn column(csv: &str, name: &str) -> Vec<f64> {
 fn simulate_in_a_mann_box_fluctuates_and_draws_the_meandering_wake() {
     let dir = tmp("simulate");
     let (csv, png) = (dir.join("mann.csv"), dir.join("flow.png"));
-    let mut args = vec![
-        "simulate",
-        "--turbulence",
-        "mann",
-        "--ti",
-        "0.07",
-        "--steps",
-        "30",
-        "--yaw-target=-20,0",
-        "--json",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--flow-png",
-        png.to_str().unwrap(),
-    ];
-    args.extend(SMALL_BOX);
-    let out = windarena(&args);
-    ok(&out);
+    // 30 agent steps toward (−20°, 0°) in the small Mann box at TI 0.07, then `extra`.
+    let simulate = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "--turbulence",
+            "mann",
+            "--ti",
+            "0.07",
+            "--steps",
+            "30",
+            "--yaw-target=-20,0",
+        ];
+        args.extend(SMALL_BOX);
+        args.extend(extra);
+        ok(&windarena(&args));
+    };
+    let (csv_s, png_s) = (csv.to_str().unwrap(), png.to_str().unwrap());
+    simulate(&["--json", "--csv", csv_s, "--flow-png", png_s]);
     let text = std::fs::read_to_string(&csv).unwrap();
     let p0 = column(&text, "power_0");
     let spread =
@@ -68,22 +68,12 @@ fn simulate_in_a_mann_box_fluctuates_and_draws_the_meandering_wake() {
     assert_eq!(p0[p0.len() - 1], p0[p0.len() - 2]);
     // Wake-added turbulence changes what the waked turbine sees, not the upstream one.
     let added = dir.join("added.csv");
-    let mut args = vec![
-        "simulate",
-        "--turbulence",
-        "mann",
-        "--ti",
-        "0.07",
-        "--steps",
-        "30",
-        "--yaw-target=-20,0",
+    simulate(&[
         "--added-turbulence",
         "autoscaling",
         "--csv",
         added.to_str().unwrap(),
-    ];
-    args.extend(SMALL_BOX);
-    ok(&windarena(&args));
+    ]);
     let added = std::fs::read_to_string(&added).unwrap();
     assert_eq!(column(&added, "power_0"), column(&text, "power_0"));
     assert_ne!(column(&added, "power_1"), column(&text, "power_1"));
