@@ -191,10 +191,11 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
             .map(|t| {
                 let (row, dir, target) = &targets[t];
                 eprintln!(
-                    "best responses to {} ({} of {}): {replicates}",
+                    "best responses to {} ({} of {}): {}",
                     c.matrix.rows[*row],
                     target.name(),
-                    dir.display()
+                    dir.display(),
+                    exploit::replicates_for(target, replicates)
                 );
                 let seed = keys[t].2;
                 let h = s.spawn(move || {
