@@ -2,6 +2,7 @@
 //! one module per command, wiring the libraries below (`train`, `eval`, `figures`), plus the
 //! seed replicates and the `paper` pipeline.
 
+pub mod br_convergence;
 pub mod cli;
 pub mod commands;
 pub mod replicates;

@@ -118,6 +118,9 @@ pub struct Headline {
     pub best_response: f64,
     /// Worst case found: the lowest of the three, the best estimate of the true worst case.
     pub worst: f64,
+    /// The lowest gain over its best responses at each checkpoint of their training, the end
+    /// last, as (steps, gain) (`eval::exploit::BestResponses::minimum_curve`; `None` without).
+    pub best_response_curve: Option<Vec<(u64, f64)>>,
 }
 
 /// Metric names in the CSVs, in the order of [`Headline::metrics`].
@@ -170,6 +173,7 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
                 scripted_worst: c.scripted_worst_case(r),
                 best_response: c.best_response_gain(r),
                 worst: c.worst_case_found(r),
+                best_response_curve: c.best_responses[r].minimum_curve(),
             }
         })
         .collect()
@@ -454,6 +458,7 @@ impl Replicates {
                     .join("; ")
             );
         }
+        md.push_str(&crate::br_convergence::markdown(self));
         md
     }
 
@@ -486,6 +491,10 @@ impl Replicates {
         std::fs::write(out.join("replicates.csv"), self.per_seed_csv())?;
         std::fs::write(out.join("replicates_summary.csv"), self.summary_csv())?;
         std::fs::write(out.join("significance.csv"), self.significance_csv())?;
+        std::fs::write(
+            out.join("exploit_convergence.csv"),
+            crate::br_convergence::csv(self),
+        )?;
         let sums = self.summaries();
         let m = METRICS.len();
         // headline.png: the zoo, scripted and best-response metrics (2, 3, 4) of every role.
@@ -581,6 +590,7 @@ mod tests {
             scripted_worst: w,
             best_response: w - 0.1,
             worst: w - 0.1,
+            best_response_curve: None,
         };
         Replicates {
             seeds: (0..worst.len() as u64).collect(),

@@ -48,6 +48,7 @@ fn paper_quick_writes_every_output_consistently() {
         "replicates.csv",
         "replicates_summary.csv",
         "significance.csv",
+        "exploit_convergence.csv",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -228,6 +229,21 @@ fn paper_quick_writes_every_output_consistently() {
                 assert!(c.iter().all(|c| f(&c["mean_gain"]) == blind[0]));
             }
         }
+        // exploit_convergence.csv: at each checkpoint the lowest gain over those curves.
+        let conv = read_csv(&out.join("exploit_convergence.csv"));
+        for steps in ["3072", "6144", "12288", "18432", "24576"] {
+            let lowest = curves
+                .iter()
+                .filter(|c| c["protagonist"] == h["model"] && c["steps"] == steps)
+                .map(|c| f(&c["mean_gain"]))
+                .fold(f64::INFINITY, f64::min);
+            let row = conv
+                .iter()
+                .find(|c| c["protagonist"] == h["protagonist"] && c["steps"] == steps)
+                .unwrap_or_else(|| panic!("no convergence row for {h:?} at {steps}"));
+            assert_eq!(f(&row["min_gain"]), lowest, "{row:?}");
+            assert_eq!(f(&row["min_gain_at_end"]), g, "{row:?}");
+        }
     }
     let sums = read_csv(&out.join("replicates_summary.csv"));
     assert_eq!(sums.len(), 7 * 6, "7 roles × 6 metrics");
@@ -295,6 +311,7 @@ fn paper_quick_writes_every_output_consistently() {
         "best response",
         "### nash",
         "Nash mixture",
+        "How far the best responses had converged",
     ] {
         assert!(md.contains(needle), "summary.md lacks {needle}");
     }
