@@ -24,8 +24,11 @@ pub struct Checkpoint {
     pub largest_at: (String, usize),
 }
 
-/// Each row's (role, replicate, its minimum curve), for the rows that have one.
-fn curves(r: &Replicates) -> Vec<(&str, usize, &[(u64, f64)])> {
+/// A row's role, its replicate and its minimum curve ((steps, gain), the end last).
+type RowCurve<'a> = (&'a str, usize, &'a [(u64, f64)]);
+
+/// Each row's curve, for the rows that have one.
+fn curves(r: &Replicates) -> Vec<RowCurve<'_>> {
     let mut out = vec![];
     for (k, rows) in r.rows.iter().enumerate() {
         for h in rows {
