@@ -308,7 +308,7 @@ pub(crate) fn configured_added(
             }
             TurbulentInflow::Random(_) => Err(TurbulenceConfigError {
                 key: "added",
-                message: "`added = \"synchronized\"` needs a gridded site box (kind \"mann\" or \"file\"), not white noise".into(),
+                message: crate::turbulence::config::SYNCHRONIZED_NEEDS_A_BOX.into(),
             }),
         },
     }

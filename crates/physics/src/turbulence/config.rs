@@ -119,6 +119,10 @@ pub struct TurbulenceConfigError {
     pub message: String,
 }
 
+/// Why `added = "synchronized"` is refused with white noise: its offsets live on the site
+/// box's grid. [`TurbulenceConfig::validate`] says so; the farm's builder holds to it too.
+pub(crate) const SYNCHRONIZED_NEEDS_A_BOX: &str = "`added = \"synchronized\"` needs a gridded site box (kind \"mann\" or \"file\"), not white noise";
+
 fn bad(key: &'static str, message: impl Into<String>) -> TurbulenceConfigError {
     TurbulenceConfigError {
         key,
@@ -144,10 +148,7 @@ impl TurbulenceConfig {
             return Ok(());
         }
         if self.kind == TurbulenceKind::Random && self.added == AddedTurbulenceKind::Synchronized {
-            return Err(bad(
-                "added",
-                "`added = \"synchronized\"` needs a gridded site box (kind \"mann\" or \"file\"), not white noise",
-            ));
+            return Err(bad("added", SYNCHRONIZED_NEEDS_A_BOX));
         }
         let e = |key, err: TurbulenceError| bad(key, err.to_string());
         check_non_negative("TI", self.ti).map_err(|x| e("ti", x))?;

@@ -98,8 +98,8 @@ pub fn shared_mann(params: &MannParams) -> Result<Arc<TurbulenceBox>, Turbulence
 
 /// The HAWC2 box at `base` + `u.turb`/`v.turb`/`w.turb` on grid `n` at `spacing` (periodic on
 /// every axis), read at the first request and shared while in use (refused, like a Mann box,
-/// when the host has no memory for it). A file changed on disk
-/// while a farm holds its box is not read again.
+/// when the host has no memory for it). A file changed on disk while a farm holds its box is
+/// not read again.
 pub fn shared_hawc2(
     base: &Path,
     n: [usize; 3],
