@@ -130,7 +130,8 @@ pub struct SimulateArgs {
     /// DWM time step (s); the agent step stays 10 s.
     #[arg(long, default_value_t = 5.0)]
     pub dt: f64,
-    /// Write one row per agent step to this CSV file.
+    /// Write one row per agent step to this CSV file (`-`: to stdout, the summary line then to
+    /// stderr).
     #[arg(long)]
     pub csv: Option<PathBuf>,
     /// Write the hub-height flow field at the end of the run to this PNG file.

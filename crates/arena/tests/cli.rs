@@ -129,6 +129,43 @@ fn simulate_writes_the_design_columns_and_the_flow_picture() {
     assert!(v["power_gain"].as_f64().unwrap() > 0.0);
 }
 
+/// `--csv -` puts the table alone on stdout (the summary line goes to stderr), writes no file
+/// named `-`, and is refused beside `--json`, which also writes to stdout.
+#[test]
+fn simulate_csv_dash_writes_the_table_to_stdout() {
+    let dir = tmp("csv-dash");
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "--steps", "3", "--csv", "-"];
+        args.extend_from_slice(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_windarena"))
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let out = run(&[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("step,time_s,ws_0,"), "{}", lines[0]);
+    assert_eq!(
+        lines.len(),
+        1 + 4,
+        "the header, step 0 and 3 actions, nothing else"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("power gain over baseline"));
+    assert!(!dir.join("-").exists(), "no file named -");
+    let out = run(&["--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--json"));
+    assert!(out.stdout.is_empty());
+}
+
 #[test]
 fn help_lists_every_subcommand() {
     let out = windarena(&["--help"]);

@@ -32,6 +32,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if args.steps == 0 {
         usage!("--steps must be at least 1");
     }
+    let csv_to_stdout = args.csv.as_deref() == Some(std::path::Path::new("-"));
+    if csv_to_stdout && args.json {
+        usage!("--csv - and --json both write to stdout; give --csv a file name");
+    }
     let mut config = EnvConfig {
         inflow: InflowConfig::fixed(farm.ws, farm.wd),
         episode_steps: args.steps,
@@ -88,7 +92,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     })?;
     let elapsed = t0.elapsed().as_secs_f64();
     if let Some(p) = &args.csv {
-        write_csv(p, &trace).with_context(|| format!("--csv: cannot write {}", p.display()))?;
+        let table = csv_table(&trace);
+        if csv_to_stdout {
+            std::io::Write::write_all(&mut std::io::stdout().lock(), table.as_bytes())
+                .context("--csv -: cannot write to stdout")?;
+        } else {
+            std::fs::write(p, table)
+                .with_context(|| format!("--csv: cannot write {}", p.display()))?;
+        }
     }
     let twin = env.twin().expect("the episode ran");
     if let Some(path) = &args.flow_png {
@@ -144,13 +155,19 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!(
+        let line = format!(
             "{} agent steps ({} s simulated) in {:.3} s; power gain over baseline {:+.2} %",
             args.steps,
             10 * args.steps,
             elapsed,
             100.0 * gain
         );
+        // With `--csv -` stdout holds the table alone, so the summary goes to stderr.
+        if csv_to_stdout {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
     }
     Ok(())
 }
@@ -172,7 +189,7 @@ fn noise_name(n: NoiseKind) -> &'static str {
 
 /// One row per agent step (docs/decisions.md#simulate-csv-columns): true values at the last DWM
 /// sub-step.
-fn write_csv(path: &std::path::Path, trace: &EpisodeTrace) -> Result<()> {
+fn csv_table(trace: &EpisodeTrace) -> String {
     let n = trace.steps[0].last.len();
     let mut t = CsvTable::new();
     t.fields(["step", "time_s"]);
@@ -191,6 +208,5 @@ fn write_csv(path: &std::path::Path, trace: &EpisodeTrace) -> Result<()> {
         }
         t.fields([farm, base, s.reward]).end_row();
     }
-    std::fs::write(path, t.into_string())?;
-    Ok(())
+    t.into_string()
 }
