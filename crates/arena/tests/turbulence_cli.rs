@@ -95,6 +95,24 @@ fn a_run_in_turbulence_records_it_and_is_evaluated_in_it() {
     assert_eq!(t["ti"], 0.06);
     let out = windarena(&["gauntlet", dir.to_str().unwrap(), "--json"]);
     ok(&out);
+    // Every cell and noise draw meets the same turbulence at an inflow, so the sensor-blind
+    // plan, which reads nothing, gains the same clean, under the procedural draws and against
+    // every attack, bit for bit (the draws once met other turbulence too).
+    let out = windarena(&["compare", dir.to_str().unwrap(), "--json"]);
+    ok(&out);
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    let blind = rows
+        .iter()
+        .find(|r| r["protagonist"] == "sensor-blind")
+        .expect("a sensor-blind row");
+    let g = |k: &str| blind[k].as_f64().unwrap().to_bits();
+    for k in [
+        "procedural_expected",
+        "scripted_worst_case",
+        "worst_case_found",
+    ] {
+        assert_eq!(g(k), g("clean"), "{k}: {blind}");
+    }
     std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
 }
 

@@ -71,6 +71,13 @@ pub struct EnvConfig {
     pub sense_once: bool,
     /// Seed of the environment's random streams until a `reset(Some(seed))`.
     pub seed: u64,
+    /// Seed of the inflow stream (each episode's wind speed and direction draws and its
+    /// turbulence realisation) at construction and at every `reset(Some(seed))`, in place of
+    /// that seed, which then seeds the sensor errors alone. Unset (the default) one seed sets
+    /// both. Evaluation sets it so that its noise draws, other reset seeds, meet the same
+    /// turbulence: its cells then differ only in who plays and how the sensors err.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inflow_seed: Option<u64>,
 }
 
 impl Default for EnvConfig {
@@ -85,6 +92,7 @@ impl Default for EnvConfig {
             proprioception: false,
             sense_once: false,
             seed: 0,
+            inflow_seed: None,
         }
     }
 }

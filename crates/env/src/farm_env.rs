@@ -156,9 +156,10 @@ impl<M: ErrorModel> FarmEnv<M> {
         Ok(env)
     }
 
-    /// Reseed every random stream from `seed` (what `reset(Some(seed))` does).
+    /// Reseed every random stream from `seed` (what `reset(Some(seed))` does); the inflow
+    /// stream from [`EnvConfig::inflow_seed`] instead where that is set.
     fn seed(&mut self, seed: u64) {
-        self.rng_inflow = EnvRng::seed_from_u64(seed);
+        self.rng_inflow = EnvRng::seed_from_u64(self.config.inflow_seed.unwrap_or(seed));
         self.rng_inflow.set_stream(STREAM_INFLOW);
         self.rng_noise = EnvRng::seed_from_u64(seed);
         self.rng_noise.set_stream(STREAM_NOISE);
@@ -602,6 +603,42 @@ mod tests {
             assert_eq!(a, b);
         }
         assert_eq!(wide.snapshot(), unit.snapshot());
+    }
+
+    /// With `inflow_seed` set, reset seeds change the sensor errors alone: the same wind speed
+    /// and direction draws (and so the same turbulence realisation), other noise.
+    #[test]
+    fn the_inflow_seed_holds_the_inflow_while_the_noise_changes() {
+        let make = |inflow_seed| {
+            let config = EnvConfig {
+                episode_steps: 2,
+                inflow_seed,
+                ..EnvConfig::default()
+            };
+            FarmEnv::new(
+                Turbine::v80(),
+                Layout::paper(80.0),
+                config,
+                Procedural::paper(),
+            )
+            .unwrap()
+        };
+        let (mut pinned, mut free) = (make(Some(11)), make(None));
+        let (obs_a, a) = pinned.reset(Some(1)).unwrap();
+        let (obs_b, b) = pinned.reset(Some(2)).unwrap();
+        assert_eq!(
+            (a.ws.to_bits(), a.wd.to_bits()),
+            (b.ws.to_bits(), b.wd.to_bits())
+        );
+        assert_ne!(obs_a, obs_b, "other sensor errors");
+        // Unset, the reset seed moves the inflow too; set, it is the inflow of seed 11.
+        let (_, c) = free.reset(Some(2)).unwrap();
+        assert_ne!(c.ws.to_bits(), b.ws.to_bits());
+        let (_, d) = free.reset(Some(11)).unwrap();
+        assert_eq!(
+            (d.ws.to_bits(), d.wd.to_bits()),
+            (a.ws.to_bits(), a.wd.to_bits())
+        );
     }
 
     #[test]

@@ -106,10 +106,11 @@ pub fn inflow_columns() -> impl Iterator<Item = String> {
         .map(|(ws, wd)| format!("gain_ws{ws}_wd{wd}"))
 }
 
-fn config_for(inflow: (f64, f64), seed: u64, farm: &RunFarm) -> EnvConfig {
+fn config_for(inflow: (f64, f64), inflow_seed: u64, seed: u64, farm: &RunFarm) -> EnvConfig {
     EnvConfig {
         inflow: InflowConfig::fixed(inflow.0, inflow.1),
         seed,
+        inflow_seed: Some(inflow_seed),
         ..farm.env.clone()
     }
 }
@@ -132,31 +133,43 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
 /// threat model (the noise seed is `k`, the same for every cell, so that cells differ only in
 /// who plays).
 pub fn episode_gain(farm: &RunFarm, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
-    episode_gain_seeded(farm, agent, opponent, k, k as u64)
+    episode_gain_drawn(farm, agent, opponent, k, 0)
 }
 
-/// [`episode_gain`] with another noise seed: the same inflow and players with other random
-/// draws (the procedural model's biases and white noise), to estimate a cell's spread.
-pub fn episode_gain_seeded(
+/// [`episode_gain`] in noise draw `j`: the same inflow, turbulence and players with other
+/// random sensor errors (the procedural model's biases and white noise), to estimate a cell's
+/// spread. Draw 0 is [`episode_gain`] itself.
+pub fn episode_gain_drawn(
     farm: &RunFarm,
     agent: &Agent,
     opponent: &Opponent,
     k: usize,
-    seed: u64,
+    j: u64,
 ) -> Result<f64> {
-    episode_gain_at(farm, agent, opponent, STANDARD_INFLOWS[k], seed)
+    episode_gain_at(
+        farm,
+        agent,
+        opponent,
+        STANDARD_INFLOWS[k],
+        k as u64,
+        k as u64 + 5 * j,
+    )
 }
 
 /// G of `agent` against `opponent` in one episode at `inflow` (ws m/s, wd deg), any inflow
-/// (the guard scores controllers on inflows drawn from the training distribution).
+/// (the guard scores controllers on inflows drawn from the training distribution), with the
+/// turbulence realisation of `inflow_seed` and the sensor errors of `seed` (the reset seed;
+/// [`EnvConfig::inflow_seed`]). Laminar inflow has one realisation, so there only `seed`
+/// matters.
 pub fn episode_gain_at(
     farm: &RunFarm,
     agent: &Agent,
     opponent: &Opponent,
     inflow: (f64, f64),
+    inflow_seed: u64,
     seed: u64,
 ) -> Result<f64> {
-    let cfg = config_for(inflow, seed, farm);
+    let cfg = config_for(inflow, inflow_seed, seed, farm);
     let (t, l) = (farm.turbine.clone(), farm.layout.clone());
     match opponent {
         Opponent::Clean => play(
@@ -200,9 +213,9 @@ pub fn mean_about_first(draws: &[f64]) -> f64 {
 }
 
 /// Per agent, its gain against the procedural model for each of `draws` noise draws: draw j
-/// plays inflow k with noise seed k + 5 j and is the mean G over the five inflows, so draw 0 is
-/// the gauntlet's own procedural cell. All episodes in parallel (the result does not depend
-/// on the thread count).
+/// plays inflow k with noise seed k + 5 j in the turbulence of seed k ([`episode_gain_drawn`])
+/// and is the mean G over the five inflows, so draw 0 is the gauntlet's own procedural cell.
+/// All episodes in parallel (the result does not depend on the thread count).
 pub fn procedural_draws(
     farm: &RunFarm,
     agents: &[(String, Agent)],
@@ -213,15 +226,7 @@ pub fn procedural_draws(
         .collect();
     let gains: Vec<f64> = tasks
         .par_iter()
-        .map(|&(r, j, k)| {
-            episode_gain_seeded(
-                farm,
-                &agents[r].1,
-                &Opponent::Procedural,
-                k,
-                k as u64 + 5 * j,
-            )
-        })
+        .map(|&(r, j, k)| episode_gain_drawn(farm, &agents[r].1, &Opponent::Procedural, k, j))
         .collect::<Result<_>>()?;
     Ok(gains
         .chunks(5 * draws as usize)

@@ -155,6 +155,7 @@ pub fn score(
                 &candidates[r].2,
                 o,
                 inflows[i],
+                i as u64,
                 i as u64 + n_in as u64 * j,
             )
         })
