@@ -302,6 +302,15 @@ pub struct GuardArgs {
 pub struct ReportArgs {
     /// A run directory of `windarena train`, or a folder of them (such as `paper --out`).
     pub dir: PathBuf,
+    /// Train (or reuse) best-response adversaries of this many steps against every
+    /// protagonist of the comparison, the PyWake expert and the sensor-blind plan included,
+    /// before it is written, as `paper` does (without it only stored best responses count).
+    #[arg(long)]
+    pub exploit_steps: Option<u64>,
+    /// Best responses per protagonist with --exploit-steps, each from its own seed (the
+    /// strongest counts; the spread between them is reported).
+    #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS)]
+    pub exploit_replicates: usize,
 }
 
 /// `windarena bench`.

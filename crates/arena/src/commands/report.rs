@@ -42,7 +42,14 @@ pub fn run(args: &ReportArgs) -> Result<()> {
             dir.display()
         );
     }
-    let md = report_runs(dir, &runs, None)?.markdown;
+    if args.exploit_steps == Some(0) || args.exploit_replicates == 0 {
+        usage!("--exploit-steps and --exploit-replicates must be at least 1 (leave --exploit-steps out to train no best response)");
+    }
+    let budget = args.exploit_steps.map(|steps| exploit::ExploitBudget {
+        steps,
+        replicates: args.exploit_replicates,
+    });
+    let md = report_runs(dir, &runs, budget)?.markdown;
     let path = dir.join("report.md");
     std::fs::write(&path, format!("# windarena report\n\n{md}"))
         .with_context(|| format!("cannot write {}", path.display()))?;
