@@ -1,6 +1,13 @@
 //! The one vectorised runner: N copies of a [`Game`] stepped together (in parallel on rayon's
 //! current pool), with same-step autoreset, exactly like Gymnasium/SB3 vector environments.
 //!
+//! A runner steps its copies in parallel only while fewer runners are alive than the pool has
+//! threads. Learners that train side by side (`paper`'s four methods, its best responses)
+//! already keep every core busy, each on its own thread, and a fork-join per step among them
+//! costs more than it gains: on 2 cores, twelve best responses at once took 1.46× the wall
+//! time and 1.35× the CPU time when every runner forked (docs/performance.md#robustness-evaluation).
+//! Each copy's arithmetic is the same on any thread, so results do not depend on it.
+//!
 //! After [`VecGame::step`], [`VecGame::observations`] holds each copy's next observation (the
 //! first of a new episode where one ended) and [`VecGame::final_observations`] the last
 //! observation of an episode that just ended, for truncation bootstrapping. Non-finite
@@ -11,6 +18,32 @@ use crate::contract::Game;
 use crate::error::GymError;
 use crate::space::BoxSpace;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Runners alive in this process (see the module documentation).
+static ALIVE: AtomicUsize = AtomicUsize::new(0);
+
+/// A runner's place in [`ALIVE`], given back when the runner is dropped.
+struct Alive;
+
+impl Alive {
+    fn enter() -> Self {
+        ALIVE.fetch_add(1, Ordering::Relaxed);
+        Alive
+    }
+}
+
+impl Drop for Alive {
+    fn drop(&mut self) {
+        ALIVE.fetch_sub(1, Ordering::Relaxed);
+    }
+}
+
+/// Whether a runner of `n` copies that may fork should fork now: more than one copy, and fewer
+/// runners alive than the current pool's threads.
+fn forks(parallel: bool, n: usize) -> bool {
+    parallel && n > 1 && ALIVE.load(Ordering::Relaxed) < rayon::current_num_threads()
+}
 
 /// The single-agent runner (PPO, the frozen-opponent views, Python).
 pub type VecEnv<E> = VecGame<E, 1>;
@@ -141,6 +174,7 @@ pub struct VecGame<E, const P: usize> {
     steps: u64,
     parallel: bool,
     episodes: Vec<EpisodeRecord<P>>,
+    _alive: Alive,
 }
 
 impl<E: Game<P>, const P: usize> VecGame<E, P> {
@@ -201,6 +235,7 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
             steps: 0,
             parallel: true,
             episodes: Vec::new(),
+            _alive: Alive::enter(),
         })
     }
 
@@ -211,16 +246,24 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
         self
     }
 
-    /// Reset copy k with `seeds[k]` (`None`: its random streams continue), in parallel.
+    /// Reset copy k with `seeds[k]` (`None`: its random streams continue), in parallel where
+    /// the runner forks.
     ///
     /// # Panics
     /// If `seeds` does not have one entry per copy.
     pub fn reset_each(&mut self, seeds: &[Option<u64>]) -> Result<(), GymError> {
         assert_eq!(seeds.len(), self.slots.len(), "one seed per copy");
-        self.slots
-            .par_iter_mut()
-            .zip(seeds)
-            .for_each(|(s, &seed)| s.reset(seed));
+        if forks(self.parallel, self.slots.len()) {
+            self.slots
+                .par_iter_mut()
+                .zip(seeds)
+                .for_each(|(s, &seed)| s.reset(seed));
+        } else {
+            self.slots
+                .iter_mut()
+                .zip(seeds)
+                .for_each(|(s, &seed)| s.reset(seed));
+        }
         self.gather()
     }
 
@@ -258,7 +301,7 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
         let row = |i: usize| -> [&[f32]; P] {
             std::array::from_fn(|p| &actions[p][i * ad[p]..(i + 1) * ad[p]])
         };
-        let seen: Vec<Option<T>> = if self.parallel && n > 1 {
+        let seen: Vec<Option<T>> = if forks(self.parallel, n) {
             self.slots
                 .par_iter_mut()
                 .enumerate()
@@ -431,6 +474,29 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
 mod tests {
     use super::*;
     use crate::contract::{Env, Step, TwoPlayerEnv, TwoPlayerStep};
+
+    /// A runner forks only with more than one copy and while fewer runners are alive than the
+    /// pool has threads (other tests' runners may be alive too, far fewer than 64).
+    #[test]
+    fn a_runner_forks_only_while_fewer_runners_are_alive_than_threads() {
+        let _me = Alive::enter(); // the runner that asks
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        one.install(|| assert!(!forks(true, 6)));
+        let wide = rayon::ThreadPoolBuilder::new()
+            .num_threads(64)
+            .build()
+            .unwrap();
+        wide.install(|| {
+            assert!(forks(true, 6));
+            assert!(!forks(true, 1) && !forks(false, 6));
+            let held: Vec<Alive> = (0..63).map(|_| Alive::enter()).collect();
+            assert!(!forks(true, 6));
+            drop(held);
+        });
+    }
 
     /// Counts its steps; episodes last `len` steps; reward = the action (NaN passes through).
     struct Counter {

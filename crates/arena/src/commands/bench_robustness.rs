@@ -23,9 +23,10 @@ use std::time::Instant;
 /// The robustness-evaluation figures (see the module docs).
 #[derive(Debug, Clone, Serialize)]
 pub struct Robustness {
-    /// Best-response training against a network protagonist, env steps/s.
+    /// Best-response training against a network protagonist, env steps/s of one learner per
+    /// core side by side (as `paper` trains them).
     pub br_env_steps_per_s: f64,
-    /// Best-response training against the PyWake expert, env steps/s.
+    /// The same against the PyWake expert.
     pub br_pywake_env_steps_per_s: f64,
     /// One 200-step evaluation episode under a scripted attack (ms, one core).
     pub attack_episode_ms: f64,
@@ -50,6 +51,31 @@ pub struct Breakdown {
 /// Steps of one best response at the paper's budget (4 × 250 000).
 const BR_STEPS: f64 = 1.0e6;
 
+/// The env steps/s of as many best responses as there are cores, trained side by side as
+/// `paper` trains them (each runner then steps its copies on its own thread, `gym::vector`),
+/// `updates` PPO updates of 6 × 512 steps each: the sum of their throughputs.
+fn side_by_side<E: rl::Env>(make_env: impl Fn() -> E + Sync, updates: usize) -> Result<f64> {
+    let cores = rayon::current_num_threads();
+    let rates: Vec<Result<f64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..cores)
+            .map(|_| {
+                s.spawn(|| {
+                    rl::bench::ppo_env_steps_per_s(&make_env, 6, 512, updates)
+                        .map_err(|e| anyhow::anyhow!("{e}"))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a bench thread panicked")))
+            })
+            .collect()
+    });
+    rates.into_iter().sum()
+}
+
 /// Measure and model (`updates` PPO updates of 6 × 512 steps per throughput figure).
 pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
     let (turbine, layout) = (Turbine::v80(), Layout::paper(Turbine::v80().diameter()));
@@ -64,21 +90,17 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
         TwoPlayerFarmEnv::new(turbine.clone(), layout.clone(), config.clone())
             .expect("the paper's game is valid")
     };
-    let br_net = rl::bench::ppo_env_steps_per_s(
+    let br_net = side_by_side(
         || AgainstProtagonist::new(game(), protagonist.clone()),
-        6,
-        512,
         updates,
     )?;
-    let br_pywake = rl::bench::ppo_env_steps_per_s(
+    let br_pywake = side_by_side(
         || {
             AgainstProtagonist::<Frozen>::against_expert(
                 game(),
                 Box::new(PyWakeExpert::new(turbine.clone(), layout.clone(), 2.0)),
             )
         },
-        6,
-        512,
         updates,
     )?;
     let attack = AttackKind::all(&config.errors, 270.0)?
