@@ -4,8 +4,9 @@
 //! A runner steps its copies in parallel only while fewer runners are alive than the pool has
 //! threads. Learners that train side by side (`paper`'s four methods, its best responses)
 //! already keep every core busy, each on its own thread, and a fork-join per step among them
-//! costs more than it gains: on 2 cores, twelve best responses at once took 1.46× the wall
-//! time and 1.35× the CPU time when every runner forked (docs/performance.md#robustness-evaluation).
+//! costs more than it gains: on 2 cores, twelve best responses at once took 1.42× the wall
+//! time and 1.27× the CPU time when every runner forked, `paper --quick` 1.20× the wall time
+//! (with 28 at once the forks cost little: docs/performance.md#learners-side-by-side).
 //! Each copy's arithmetic is the same on any thread, so results do not depend on it.
 //!
 //! After [`VecGame::step`], [`VecGame::observations`] holds each copy's next observation (the
