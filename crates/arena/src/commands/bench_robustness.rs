@@ -1,8 +1,9 @@
 //! `windarena bench`'s robustness-evaluation figures: what one replicate's search for every
 //! controller's worst case costs on this machine (docs/performance.md#robustness-evaluation).
 //!
-//! Measured: the PPO throughput of a best-response adversary against a network protagonist and
-//! against the PyWake expert (which re-optimises its setpoints as the sensed inflow moves), and
+//! Measured: the PPO throughput of best-response adversaries, one per core side by side,
+//! against a network protagonist and against the PyWake expert (which re-optimises its
+//! setpoints as the sensed inflow moves), and
 //! the wall time of one 200-step evaluation episode under a scripted attack. Modelled from
 //! them: one paper-budget replicate's robustness evaluation, the best responses (7 targets —
 //! 4 selected protagonists, P0, PyWake × replicates, the sensor-blind plan once; 1 M steps each) and
