@@ -443,6 +443,12 @@ pub struct GameArgs {
     /// (with --proprioception it still knows where it has turned).
     #[arg(long)]
     pub sense_once: bool,
+    /// Sense the first reading: the protagonist sees only the episode's first (warm-up)
+    /// reading, in every history slot, for the whole episode: sensing once on the reading the
+    /// persistent attacker has moved least. With --robust-observation it takes the place of
+    /// that observation's sensing once.
+    #[arg(long, conflicts_with = "sense_once")]
+    pub sense_first: bool,
     /// The wind direction's observation scaling range `LO,HI` in degrees (the paper's
     /// 0,360 by default). A range around the farm's axis, e.g. 255,285 for the paper's farm
     /// (the inflows ± the 10° error bound and a margin), lets the network see the few degrees
@@ -464,7 +470,8 @@ impl GameArgs {
     pub fn apply(&self, env: &mut env::EnvConfig) -> anyhow::Result<()> {
         env.errors.start = self.errors_start.into();
         env.proprioception = self.proprioception || self.robust_observation;
-        env.sense_once = self.sense_once || self.robust_observation;
+        env.sense_once = (self.sense_once || self.robust_observation) && !self.sense_first;
+        env.sense_first = self.sense_first;
         if self.robust_observation {
             let margin = env.errors.wd.bias + 2.0;
             env.scale.wd_range = [env.inflow.wd[0] - margin, env.inflow.wd[1] + margin];

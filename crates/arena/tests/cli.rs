@@ -337,6 +337,29 @@ fn the_robust_observation_is_its_three_settings() {
     assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
 }
 
+#[test]
+fn sensing_the_first_reading_takes_the_place_of_sensing_once() {
+    let root = tmp("sense-first-run");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.extend(["--robust-observation".into(), "--sense-first".into()]);
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cfg = eval::read_run_config(&root).unwrap().expect("a run");
+    assert!(cfg.env.proprioception && cfg.env.sense_first && !cfg.env.sense_once);
+    // Both flags at once: a usage error, nothing written.
+    let root = tmp("sense-first-and-once");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.extend(["--sense-once".into(), "--sense-first".into()]);
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--sense-first"));
+    assert!(!root.exists());
+}
+
 /// `windarena … | head`: a reader that stops early must not make the binary panic (Rust
 /// ignores SIGPIPE by default, so `println!` would fail and panic; main restores the default).
 #[cfg(unix)]

@@ -69,6 +69,13 @@ pub struct EnvConfig {
     /// where it has turned. Off in the paper.
     #[serde(default)]
     pub sense_once: bool,
+    /// Sense the first reading: the sensed part of the observation holds the episode's first
+    /// reading (the first warm-up reading) in every age slot, for the whole episode. It is
+    /// sensing once on the one reading the persistent attacker cannot yet have moved by more
+    /// than one step's change (docs/decisions.md#sensing-the-first-reading). Exclusive with
+    /// `sense_once`; off in the paper, and left out of a serialised configuration when off.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub sense_first: bool,
     /// Seed of the environment's random streams until a `reset(Some(seed))`.
     pub seed: u64,
     /// Seed of the inflow stream (each episode's wind speed and direction draws and its
@@ -91,6 +98,7 @@ impl Default for EnvConfig {
             errors: ErrorConfig::default(),
             proprioception: false,
             sense_once: false,
+            sense_first: false,
             seed: 0,
             inflow_seed: None,
         }
@@ -121,6 +129,12 @@ impl EnvConfig {
             return Err(ConfigError::new(
                 "episode_steps",
                 "must be at least 1 agent step",
+            ));
+        }
+        if self.sense_first && self.sense_once {
+            return Err(ConfigError::new(
+                "sense_first",
+                "already senses once (on the first reading); set sense_first or sense_once, not both",
             ));
         }
         if self.history == 0 {

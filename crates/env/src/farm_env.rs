@@ -30,7 +30,7 @@ use crate::config::EnvConfig;
 use crate::config_error::ConfigError;
 use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo, StepResult};
 use crate::error_models::{EnvRng, ErrorModel};
-use crate::observation::{observation_len, History, Reading, Signal};
+use crate::observation::{observation_index, observation_len, History, Reading, Signal};
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinError, TwinFarm, TwinStep};
 use physics::dwm::DwmError;
@@ -487,6 +487,21 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.model
             .corrupt(&self.truth, &mut self.sensed, &mut self.rng_noise);
         self.sensed_hist.push(&self.sensed);
+        if self.config.sense_first {
+            // Every age slot holds the episode's first reading (`EnvConfig::sense_first`).
+            if self.sensed_hist.readings() == 1 {
+                let h = self.config.history;
+                for (i, reading) in self.sensed.iter().enumerate() {
+                    for s in Signal::ALL {
+                        let v = self.config.scale.scale(s, reading[s as usize]);
+                        for age in 0..=h {
+                            self.obs[observation_index(h, i, s, age)] = v;
+                        }
+                    }
+                }
+            }
+            return;
+        }
         if self.config.sense_once && self.t > 0 {
             // The controller keeps step 0's sensed observation (see `EnvConfig::sense_once`).
             return;

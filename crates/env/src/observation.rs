@@ -221,6 +221,11 @@ impl History {
         self.history
     }
 
+    /// Readings pushed since the last clear, at most `history + 1`.
+    pub fn readings(&self) -> usize {
+        self.filled
+    }
+
     /// Whether every slot holds a real reading.
     pub fn is_full(&self) -> bool {
         self.filled == self.history + 1

@@ -289,3 +289,67 @@ fn an_entrenched_attacker_is_at_its_bound_through_the_whole_history() {
         );
     }
 }
+
+/// With `sense_first` every slot of the sensed observation holds the episode's first reading,
+/// for the whole episode: against the persistent attacker pushing every ws error up at the
+/// full rate, that reading is off by one step's change (0.1 b) where step 0's own is at the
+/// bound.
+#[test]
+fn sensing_the_first_reading_holds_it_in_every_slot() {
+    let (t, l) = farm();
+    let mut cfg = config(ErrorStart::Adversary);
+    cfg.sense_first = true;
+    let (b, h, n) = (cfg.errors.ws.bias, cfg.history, l.len());
+    let attack = ScriptedAttack::new(
+        AttackKind::Push {
+            signal: Signal::Ws,
+            positive: true,
+        },
+        &cfg.errors,
+        &t,
+        &l,
+    )
+    .unwrap();
+    let scale = cfg.scale.clone();
+    let mut env = FarmEnv::new(t, l, cfg, attack).unwrap();
+    let (first, info0) = env.reset(Some(2)).unwrap();
+    let clean = env.clean_observation().to_vec();
+    let ws_error = |obs: &[f32], age: usize| {
+        let i = env::observation_index(h, 0, Signal::Ws, age);
+        scale.unscale(Signal::Ws, obs[i]) - scale.unscale(Signal::Ws, clean[i])
+    };
+    // The clean observation's oldest slot is the first reading's truth.
+    let oldest_truth = env::observation_index(h, 0, Signal::Ws, h);
+    for age in 0..=h {
+        let i = env::observation_index(h, 0, Signal::Ws, age);
+        let error =
+            scale.unscale(Signal::Ws, first[i]) - scale.unscale(Signal::Ws, clean[oldest_truth]);
+        assert!(
+            (error - 0.1 * b).abs() < 1e-5,
+            "age {age}: ws error {error}"
+        );
+    }
+    assert!(ws_error(&first, h) > 0.0);
+    // Step 0's own reading carries the full bound, and the protagonist never sees it.
+    assert!((info0.errors[0][Signal::Ws as usize] - b).abs() < 1e-9);
+    for turbine in 0..n {
+        for s in Signal::ALL {
+            let slot = |age| first[env::observation_index(h, turbine, s, age)];
+            assert!((0..=h).all(|age| slot(age) == slot(h)), "{turbine} {s:?}");
+        }
+    }
+    for k in 0..10 {
+        let r = env.step(&[1.0, 0.0]).unwrap();
+        assert_eq!(r.obs, first, "step {k}: the first reading, still");
+    }
+}
+
+/// `sense_first` already senses once: both at once is refused, naming the key.
+#[test]
+fn sensing_first_and_once_together_is_refused() {
+    let mut cfg = config(ErrorStart::Zero);
+    cfg.sense_first = true;
+    cfg.sense_once = true;
+    let e = cfg.validate().unwrap_err();
+    assert_eq!(e.key, "sense_first");
+}
