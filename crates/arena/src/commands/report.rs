@@ -168,8 +168,9 @@ pub fn report_runs(
 }
 
 /// Train (or reuse) the best responses of the comparison's protagonists, `steps` each, seeded
-/// by each run's seed, side by side (each is one PPO learner; together they keep both cores
-/// busy, and every result is the same as trained alone). A protagonist whose weights, index
+/// by each run's seed, side by side (each is one PPO learner; all are started at once, and as
+/// many train at a time as the pool has threads, `eval::exploit`; every result is the same as
+/// trained alone). A protagonist whose weights, index
 /// and seed equal one already listed (the P0 that Arms Race, SSP and the Nash zoo share) gets
 /// a copy of that result instead of a second training.
 pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Result<()> {
