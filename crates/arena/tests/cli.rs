@@ -320,18 +320,23 @@ fn the_wind_direction_range_is_recorded_in_the_run() {
     assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
 }
 
-#[test]
-fn the_robust_observation_is_its_three_settings() {
-    let root = tmp("robust-observation-run");
-    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
-    args.push("--robust-observation".into());
+/// `train` with `args` (a run into `root`) must succeed; the run's recorded config.
+fn trained_config(args: &[String], root: &std::path::Path) -> eval::RunConfig {
     let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let cfg = eval::read_run_config(&root).unwrap().expect("a run");
+    eval::read_run_config(root).unwrap().expect("a run")
+}
+
+#[test]
+fn the_robust_observation_is_its_three_settings() {
+    let root = tmp("robust-observation-run");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.push("--robust-observation".into());
+    let cfg = trained_config(&args, &root);
     assert!(cfg.env.proprioception && cfg.env.sense_once);
     // The paper's inflows, 267°–273°, widened by the 10° bound and 2°.
     assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
@@ -342,13 +347,7 @@ fn sensing_the_first_reading_takes_the_place_of_sensing_once() {
     let root = tmp("sense-first-run");
     let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
     args.extend(["--robust-observation".into(), "--sense-first".into()]);
-    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let cfg = eval::read_run_config(&root).unwrap().expect("a run");
+    let cfg = trained_config(&args, &root);
     assert!(cfg.env.proprioception && cfg.env.sense_first && !cfg.env.sense_once);
     // Both flags at once: a usage error, nothing written.
     let root = tmp("sense-first-and-once");

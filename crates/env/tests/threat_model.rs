@@ -24,6 +24,20 @@ fn farm() -> (Turbine, Layout) {
     (Turbine::v80(), Layout::paper(80.0))
 }
 
+/// The scripted attack pushing every turbine's ws error up at the full rate.
+fn push_ws_up(cfg: &EnvConfig, t: &Turbine, l: &Layout) -> ScriptedAttack {
+    ScriptedAttack::new(
+        AttackKind::Push {
+            signal: Signal::Ws,
+            positive: true,
+        },
+        &cfg.errors,
+        t,
+        l,
+    )
+    .unwrap()
+}
+
 #[test]
 fn the_persistent_attacker_is_at_its_bound_when_control_starts() {
     let (t, l) = farm();
@@ -252,16 +266,7 @@ fn an_entrenched_attacker_is_at_its_bound_through_the_whole_history() {
         (ErrorStart::Entrenched, b),
     ] {
         let cfg = config(start);
-        let attack = ScriptedAttack::new(
-            AttackKind::Push {
-                signal: Signal::Ws,
-                positive: true,
-            },
-            &cfg.errors,
-            &t,
-            &l,
-        )
-        .unwrap();
+        let attack = push_ws_up(&cfg, &t, &l);
         let scale = cfg.scale.clone();
         let mut env = FarmEnv::new(t.clone(), l.clone(), cfg, attack).unwrap();
         env.reset(Some(2)).unwrap();
@@ -300,16 +305,7 @@ fn sensing_the_first_reading_holds_it_in_every_slot() {
     let mut cfg = config(ErrorStart::Adversary);
     cfg.sense_first = true;
     let (b, h, n) = (cfg.errors.ws.bias, cfg.history, l.len());
-    let attack = ScriptedAttack::new(
-        AttackKind::Push {
-            signal: Signal::Ws,
-            positive: true,
-        },
-        &cfg.errors,
-        &t,
-        &l,
-    )
-    .unwrap();
+    let attack = push_ws_up(&cfg, &t, &l);
     let scale = cfg.scale.clone();
     let mut env = FarmEnv::new(t, l, cfg, attack).unwrap();
     let (first, info0) = env.reset(Some(2)).unwrap();
