@@ -24,9 +24,8 @@
 //! seed k, as the evaluation plays it) with side Y°.
 
 use env::{
-    observation_index, run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, Expert,
-    FarmEnv, FixedPlan, InflowConfig, Procedural, ScriptedAttack, Signal, StepInfo,
-    STANDARD_INFLOWS,
+    observation_index, run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, FarmEnv,
+    FixedPlan, InflowConfig, Procedural, ScriptedAttack, Signal, STANDARD_INFLOWS,
 };
 use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
 use physics::{Layout, Turbine};
@@ -52,14 +51,14 @@ enum Readings {
     Bayes,
 }
 
-/// Holds the plan on the side its readings chose at step 0.
-struct CommitOnce {
+/// A side decision: which readings decide it, and the upstream yaw of either side (deg).
+#[derive(Clone, Copy)]
+struct Rule {
     readings: Readings,
     side_deg: f64,
-    plan: Option<FixedPlan>,
 }
 
-impl CommitOnce {
+impl Rule {
     fn side(&self, obs: &[f32], config: &EnvConfig, n: usize) -> f64 {
         let h = config.history;
         let wd_at = |t, age| {
@@ -87,18 +86,6 @@ impl CommitOnce {
         } else {
             self.side_deg
         }
-    }
-}
-
-impl Expert for CommitOnce {
-    fn name(&self) -> &str {
-        "commit-once"
-    }
-    fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
-        self.plan
-            .as_mut()
-            .expect("chosen at reset")
-            .act(info, action);
     }
 }
 
@@ -140,14 +127,7 @@ enum Opponent {
 }
 
 /// G of the controller at standard inflow `k` with reset seed `seed`.
-fn episode_gain(
-    base: &EnvConfig,
-    k: usize,
-    seed: u64,
-    opponent: Opponent,
-    readings: Readings,
-    side_deg: f64,
-) -> f64 {
+fn episode_gain(base: &EnvConfig, k: usize, seed: u64, opponent: Opponent, rule: Rule) -> f64 {
     let (turbine, layout) = (Turbine::v80(), Layout::paper(80.0));
     let (ws, wd) = STANDARD_INFLOWS[k];
     let config = EnvConfig {
@@ -165,50 +145,22 @@ fn episode_gain(
     let mut env = FarmEnv::new(turbine, layout.clone(), config.clone(), model).expect("an env");
     // `run_expert` replays this reset with the same seed: the same episode.
     let (obs, _) = env.reset(Some(seed)).expect("a reset");
-    let mut c = CommitOnce {
-        readings,
-        side_deg,
-        plan: None,
-    };
-    let side = c.side(&obs, &config, layout.len());
-    c.plan = Some(FixedPlan::new(vec![side, 0.0], 2.0));
-    run_expert(&mut env, Some(seed), &mut c)
+    // The plan is decided on step 0's observation and then held: nothing is read again.
+    let side = rule.side(&obs, &config, layout.len());
+    let mut plan = FixedPlan::new(vec![side, 0.0], 2.0);
+    run_expert(&mut env, Some(seed), &mut plan)
         .expect("an episode")
         .power_gain()
 }
 
-/// Mean G over the five inflows for each of `draws` reset seeds (k + 5 j).
-fn mean_gains(
-    base: &EnvConfig,
-    opponent: Opponent,
-    readings: Readings,
-    side: f64,
-    draws: u64,
-) -> f64 {
-    let cells: Vec<(usize, u64)> = (0..draws)
-        .flat_map(|j| (0..5).map(move |k| (k, k as u64 + 5 * j)))
-        .collect();
-    let g: Vec<f64> = cells
-        .par_iter()
-        .map(|&(k, seed)| episode_gain(base, k, seed, opponent, readings, side))
-        .collect();
-    g.iter().sum::<f64>() / g.len() as f64
-}
-
-/// The procedural noise's gain per draw j (the mean over the five inflows, reset seed k + 5 j).
-fn draw_gains(base: &EnvConfig, readings: Readings, side: f64, draws: u64) -> Vec<f64> {
+/// G per draw j against `opponent`: the mean over the five inflows, reset seed k + 5 j at
+/// inflow k (draw 0 is the evaluation's own seed k).
+fn draw_gains(base: &EnvConfig, opponent: Opponent, rule: Rule, draws: u64) -> Vec<f64> {
     let g: Vec<f64> = (0..draws * 5)
         .into_par_iter()
         .map(|i| {
             let (j, k) = (i / 5, (i % 5) as usize);
-            episode_gain(
-                base,
-                k,
-                k as u64 + 5 * j,
-                Opponent::Procedural,
-                readings,
-                side,
-            )
+            episode_gain(base, k, k as u64 + 5 * j, opponent, rule)
         })
         .collect();
     g.chunks(5).map(|c| c.iter().sum::<f64>() / 5.0).collect()
@@ -258,9 +210,13 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|");
     for (name, readings) in controllers {
-        let clean = mean_gains(&base, Opponent::Clean, readings, side, 1);
+        let rule = Rule {
+            readings,
+            side_deg: side,
+        };
+        let clean = draw_gains(&base, Opponent::Clean, rule, 1)[0];
         // The procedural model ignores the threat model: its biases are there from the reset.
-        let per_draw = draw_gains(&base, readings, side, draws);
+        let per_draw = draw_gains(&base, Opponent::Procedural, rule, draws);
         let mean = per_draw.iter().sum::<f64>() / draws as f64;
         let var = per_draw.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / (draws - 1) as f64;
         let se = (var / draws as f64).sqrt();
@@ -274,7 +230,7 @@ fn main() {
             config.errors.start = start;
             let mut worst = (f64::INFINITY, String::new());
             for kind in &attacks {
-                let g = mean_gains(&config, Opponent::Scripted(*kind), readings, side, 1);
+                let g = draw_gains(&config, Opponent::Scripted(*kind), rule, 1)[0];
                 if g < worst.0 {
                     worst = (g, kind.name());
                 }
