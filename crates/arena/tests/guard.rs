@@ -1,5 +1,6 @@
-//! The guard end to end on a tiny run: `train --guard` writes the choice, the choice is the
-//! candidate with the highest worst case on training inflows, the comparison's guarded row
+//! The guard end to end on a tiny run: `train --guard` writes the choice, which is reused
+//! while its inputs match and scored again, to the same bits, when they do not; the choice is
+//! the candidate with the highest worst case on training inflows, the comparison's guarded row
 //! plays exactly the chosen controller, and a choice that no longer matches the run's weights
 //! is refused by name.
 
@@ -20,11 +21,26 @@ fn the_guard_deploys_the_best_worst_case_and_the_comparison_plays_it() {
     let stored: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
 
-    // `windarena guard` computes the same choice again, bit for bit.
+    // While the record's inputs hash matches the run, `windarena guard` reuses it (a marked
+    // score comes back as written) ...
+    assert_eq!(stored["inputs"].as_str().unwrap().len(), 16, "{stored}");
+    let mut marked = stored.clone();
+    marked["scores"][1]["clean"] = 9.0.into();
+    std::fs::write(&path, serde_json::to_string(&marked).unwrap()).unwrap();
+    let out = windarena(&["guard", dir.to_str().unwrap(), "--json"]);
+    ok(&out);
+    let g: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(g, marked);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("reused"));
+    // ... and when the inputs differ it scores the run again, to the same choice bit for bit.
+    let mut other = stored.clone();
+    other["inputs"] = "0000000000000000".into();
+    std::fs::write(&path, serde_json::to_string(&other).unwrap()).unwrap();
     let out = windarena(&["guard", dir.to_str().unwrap(), "--json"]);
     ok(&out);
     let g: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(g, stored);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("reused"));
 
     // The plan first, then P0 and P1; each worst case is the lowest of its parts, the plan's
     // parts are all one number (it reads nothing), and the chosen one has the highest.

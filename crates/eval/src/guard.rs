@@ -9,7 +9,11 @@
 //! of the chosen controller.
 //!
 //! `DIR/guard.json` records the choice with every candidate's scores; the comparison adds a row
-//! `<run> guarded` that plays the chosen controller.
+//! `<run> guarded` that plays the chosen controller. The record carries a hash of everything
+//! the choice depends on (the run's farm and game, every candidate's and adversary's weights,
+//! the plan, the guard's inflows and draws, the scripted attacks), and [`choose`] reuses it
+//! while that hash still matches, as best responses are reused: a `paper` run that resumes or
+//! assembles more seeds does not score finished runs again.
 
 use crate::exploit::{file_hash, Target};
 use crate::frozen::load;
@@ -69,6 +73,10 @@ pub struct GuardChoice {
     pub procedural_draws: u64,
     /// The sensor-blind plan the candidates were scored against (deg per turbine).
     pub plan: Vec<f64>,
+    /// Hash of the choice's inputs ([`choose`] reuses the record while it matches; empty in
+    /// records written before it, which are then scored again).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub inputs: String,
 }
 
 impl GuardChoice {
@@ -230,10 +238,29 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
     let farm = run_farm(dir)?;
     let plan = blind_plan(dir, &farm)?;
     let (protagonists, adversaries) = run_models(dir)?;
+    let mut hashes = vec![];
+    for (name, stem) in protagonists.iter().chain(&adversaries) {
+        hashes.push((
+            name.clone(),
+            file_hash(&stem.with_extension("safetensors"))?,
+        ));
+    }
+    let inputs = inputs_hash(&farm, &plan.targets, &hashes)?;
+    if let Some(stored) = stored_choice(dir).filter(|c| c.inputs == inputs) {
+        crate::progress::log(format!(
+            "guard of {}: reused (deploys {})",
+            dir.display(),
+            stored.chosen
+        ));
+        return Ok(stored);
+    }
     let mut candidates = vec![(BLIND.to_string(), None, Agent::Blind(plan.targets.clone()))];
-    for (name, stem) in &protagonists {
-        let hash = file_hash(&stem.with_extension("safetensors"))?;
-        candidates.push((name.clone(), Some(hash), Agent::Net(Box::new(load(stem)?))));
+    for ((name, stem), (_, hash)) in protagonists.iter().zip(&hashes) {
+        candidates.push((
+            name.clone(),
+            Some(hash.clone()),
+            Agent::Net(Box::new(load(stem)?)),
+        ));
     }
     let mut opponents = vec![];
     for (name, stem) in &adversaries {
@@ -251,12 +278,34 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
         inflows: guard_inflows(&farm),
         procedural_draws: GUARD_PROCEDURAL_DRAWS,
         plan: plan.targets,
+        inputs,
     };
     write_atomic(
         &dir.join(GUARD_FILE),
         serde_json::to_string_pretty(&choice)?,
     )?;
     Ok(choice)
+}
+
+/// Hash of what a guard choice depends on: the run's farm and game (`farm`, by its exact
+/// `Debug` form), the plan, every model's (name, weights hash), the guard's inflows and
+/// procedural draws, and the scripted attacks' names.
+fn inputs_hash(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Result<String> {
+    let attacks: Vec<String> = scripted_attacks(farm)?
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    let text = format!(
+        "{farm:?}|{plan:?}|{models:?}|{:?}|{GUARD_PROCEDURAL_DRAWS}|{attacks:?}",
+        guard_inflows(farm)
+    );
+    Ok(rl::files::content_hash([text.as_bytes()]))
+}
+
+/// The record in `dir` if there is one that parses (what it holds is checked by the caller).
+fn stored_choice(dir: &Path) -> Option<GuardChoice> {
+    let text = std::fs::read_to_string(dir.join(GUARD_FILE)).ok()?;
+    serde_json::from_str(&text).ok()
 }
 
 /// The guard's choice stored in `dir` (`None` when the run has none). An error naming the file
@@ -319,6 +368,31 @@ mod tests {
             scripted: worst_case,
             worst_case,
             binding: "clean".into(),
+        }
+    }
+
+    #[test]
+    fn the_inputs_hash_moves_with_every_input_of_the_choice() {
+        let farm = RunFarm::default();
+        let models = |a1: &str| {
+            vec![
+                ("P0".to_string(), "00000000000000a0".to_string()),
+                ("A0".to_string(), a1.to_string()),
+            ]
+        };
+        let base = inputs_hash(&farm, &[22.0, 0.0], &models("00000000000000b0")).unwrap();
+        assert_eq!(
+            base,
+            inputs_hash(&farm, &[22.0, 0.0], &models("00000000000000b0")).unwrap()
+        );
+        let mut persistent = farm.clone();
+        persistent.env.errors.start = env::ErrorStart::Adversary;
+        for other in [
+            inputs_hash(&farm, &[22.0, 0.0], &models("00000000000000b1")).unwrap(),
+            inputs_hash(&farm, &[-22.0, 0.0], &models("00000000000000b0")).unwrap(),
+            inputs_hash(&persistent, &[22.0, 0.0], &models("00000000000000b0")).unwrap(),
+        ] {
+            assert_ne!(other, base);
         }
     }
 
