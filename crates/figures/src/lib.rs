@@ -5,6 +5,7 @@ pub mod colormap;
 pub mod flow;
 pub mod headline;
 pub mod heatmap;
+pub mod labels;
 pub mod pareto;
 pub mod summary;
 pub mod sweep;
