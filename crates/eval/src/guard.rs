@@ -38,6 +38,9 @@ pub const GUARD_PROCEDURAL_DRAWS: u64 = 4;
 /// Seed of the inflow draws: fixed, and not the sensor-blind plan's search seed, so that the
 /// plan is scored on inflows it was not chosen on, as the networks are.
 const GUARD_SEED: u64 = 0x6A4D_5EED_0017;
+/// The scoring's version, part of a record's inputs hash: raise it when [`score`] changes what
+/// it computes, so that records scored the old way are scored again rather than reused.
+const SCORING_VERSION: u32 = 1;
 
 /// One candidate's scores: mean gains G over the guard's inflows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -287,8 +290,8 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
     Ok(choice)
 }
 
-/// Hash of what a guard choice depends on: the run's farm and game (`farm`, by its exact
-/// `Debug` form), the plan, every model's (name, weights hash), the guard's inflows and
+/// Hash of what a guard choice depends on: the scoring's version, the run's farm and game
+/// (`farm`, by its exact `Debug` form), the plan, every model's (name, weights hash), the guard's inflows and
 /// procedural draws, and the scripted attacks' names.
 fn inputs_hash(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Result<String> {
     let attacks: Vec<String> = scripted_attacks(farm)?
@@ -296,7 +299,7 @@ fn inputs_hash(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Res
         .map(|(n, _)| n)
         .collect();
     let text = format!(
-        "{farm:?}|{plan:?}|{models:?}|{:?}|{GUARD_PROCEDURAL_DRAWS}|{attacks:?}",
+        "v{SCORING_VERSION}|{farm:?}|{plan:?}|{models:?}|{:?}|{GUARD_PROCEDURAL_DRAWS}|{attacks:?}",
         guard_inflows(farm)
     );
     Ok(rl::files::content_hash([text.as_bytes()]))
