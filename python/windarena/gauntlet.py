@@ -44,7 +44,10 @@ class Gauntlet:
 
 
 def gauntlet(run_dir: Union[str, os.PathLike]) -> Gauntlet:
-    """``windarena gauntlet DIR`` on this machine (all cores), without writing files.
+    """``windarena gauntlet DIR`` on this machine (all cores), without its CSV or figure.
+
+    As the CLI, it stores and reuses the run's ``gauntlet.json`` (reused while the run's
+    weights, game and plan are those it was computed from) and ``blind_plan.json``.
 
     Rows: the run's protagonists P0 ..., then PyWake and Greedy; columns: clean,
     procedural and the run's adversaries A0 ....

@@ -1,5 +1,6 @@
 //! Co-training and the gauntlet end to end on a tiny budget (one rollout per model): models and
-//! manifest are written, a rerun resumes without retraining, and the gauntlet is well formed.
+//! manifest are written, a rerun resumes without retraining, and the gauntlet is well formed
+//! and reused while its inputs match.
 
 mod common;
 
@@ -66,6 +67,31 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     assert!(blind.len() == 4 && blind.iter().all(|&g| g == blind[0]) && blind[0] > 0.2);
     let csv = std::fs::read_to_string(dir.join("gauntlet.csv")).unwrap();
     assert_eq!(csv.lines().count(), 21);
+    // The matrix is stored with its inputs' hash and reused while they match: a marked record
+    // comes back as written; with other inputs the run is evaluated again, to the same bits.
+    let record = dir.join("gauntlet.json");
+    let stored: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let again = |rec: &serde_json::Value| {
+        std::fs::write(&record, serde_json::to_string(rec).unwrap()).unwrap();
+        let out = windarena(&["gauntlet", dir.to_str().unwrap(), "--json"]);
+        assert!(out.status.success());
+        let cells: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+        (
+            cells,
+            String::from_utf8_lossy(&out.stderr).contains("reused"),
+        )
+    };
+    let mut marked = stored.clone();
+    marked["gains"][0][0] = serde_json::json!([9.0, 9.0, 9.0, 9.0, 9.0]);
+    let (cells_marked, reused) = again(&marked);
+    assert!(reused);
+    assert_eq!(cells_marked[0]["mean"].as_f64(), Some(9.0));
+    let mut other = stored.clone();
+    other["inputs"] = "0000000000000000".into();
+    let (cells_again, reused) = again(&other);
+    assert!(!reused);
+    assert_eq!(cells_again, cells);
     // The plan is stored beside the run and reused.
     assert!(dir.join("blind_plan.json").is_file());
     // The comparison of the four runs: 4 best protagonists + P0 + PyWake + the sensor-blind

@@ -5,7 +5,9 @@
 
 use crate::csv_table::CsvTable;
 use crate::frozen::{load, Frozen};
-use crate::run_dir::{model_stem, run_farm, ModelId, RunFarm};
+use crate::run_dir::{
+    file_hash, inputs_hash, model_stem, run_farm, write_atomic, ModelId, RunFarm,
+};
 use anyhow::Result;
 use env::{
     run_expert, run_policy, AgainstAdversary, AttackKind, Clean, EnvConfig, Environment, FarmEnv,
@@ -282,13 +284,57 @@ pub fn evaluate_cells(
     Ok(gains)
 }
 
+/// The gauntlet's record in a run directory, reused while its inputs match.
+pub const GAUNTLET_FILE: &str = "gauntlet.json";
+/// The gauntlet's version, part of its record's inputs hash: raise it when [`evaluate`] or the
+/// gauntlet's rows and columns change what they compute.
+const GAUNTLET_VERSION: u32 = 1;
+
+/// What `DIR/gauntlet.json` holds: the matrix and the hash of its inputs.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct GauntletRecord {
+    inputs: String,
+    rows: Vec<String>,
+    cols: Vec<String>,
+    gains: Vec<Vec<[f64; 5]>>,
+}
+
 /// The gauntlet of a run directory: its protagonists P0 … plus PyWake, the sensor-blind plan
 /// and Greedy, against clean, procedural and its adversaries A0 …, on the run's farm (turbine
-/// and layout).
+/// and layout). The matrix is stored in `DIR/gauntlet.json` with a hash of its inputs (the
+/// gauntlet's version, the run's farm and game, the plan, every model's weights, the standard
+/// inflows) and reused while that hash matches, as best responses and the guard's choice are.
 pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     let farm = run_farm(dir)?;
     let plan = blind_plan(dir, &farm)?;
     let (protagonists, adversaries) = run_models(dir)?;
+    let mut hashes = vec![];
+    for (name, stem) in protagonists.iter().chain(&adversaries) {
+        hashes.push((
+            name.clone(),
+            file_hash(&stem.with_extension("safetensors"))?,
+        ));
+    }
+    let inputs = inputs_hash(
+        &format!("v{GAUNTLET_VERSION}"),
+        &farm,
+        &plan.targets,
+        &hashes,
+        &format!("{STANDARD_INFLOWS:?}"),
+    );
+    let path = dir.join(GAUNTLET_FILE);
+    let stored = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<GauntletRecord>(&t).ok())
+        .filter(|r| r.inputs == inputs);
+    if let Some(r) = stored {
+        crate::progress::log(format!("gauntlet of {}: reused", dir.display()));
+        return Ok(Gauntlet {
+            rows: r.rows,
+            cols: r.cols,
+            gains: r.gains,
+        });
+    }
     let mut agents = vec![];
     for (name, stem) in protagonists {
         agents.push((name, Agent::Net(Box::new(load(&stem)?))));
@@ -300,7 +346,15 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     agents.push(("PyWake".into(), Agent::PyWake));
     agents.push((BLIND.into(), Agent::Blind(plan.targets)));
     agents.push(("Greedy".into(), Agent::Greedy));
-    evaluate(&farm, &agents, &opponents)
+    let g = evaluate(&farm, &agents, &opponents)?;
+    let record = GauntletRecord {
+        inputs,
+        rows: g.rows.clone(),
+        cols: g.cols.clone(),
+        gains: g.gains.clone(),
+    };
+    write_atomic(&path, serde_json::to_string(&record)?)?;
+    Ok(g)
 }
 
 /// The row name of the sensor-blind reference controller.

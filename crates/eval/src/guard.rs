@@ -15,13 +15,13 @@
 //! while that hash still matches, as best responses are reused: a `paper` run that resumes or
 //! assembles more seeds does not score finished runs again.
 
-use crate::exploit::{file_hash, Target};
+use crate::exploit::Target;
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, episode_gain_at, mean_about_first, run_models, scripted_attacks, Agent, Opponent,
     BLIND, CLEAN, PROCEDURAL,
 };
-use crate::run_dir::{model_stem, run_farm, write_atomic, ModelId, RunFarm};
+use crate::run_dir::{file_hash, model_stem, run_farm, write_atomic, ModelId, RunFarm};
 use anyhow::{Context, Result};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -290,19 +290,25 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
     Ok(choice)
 }
 
-/// Hash of what a guard choice depends on: the scoring's version, the run's farm and game
-/// (`farm`, by its exact `Debug` form), the plan, every model's (name, weights hash), the guard's inflows and
-/// procedural draws, and the scripted attacks' names.
+/// Hash of what a guard choice depends on (`run_dir::inputs_hash`): the scoring's version,
+/// the run's farm and game, the plan, every model's (name, weights hash), the guard's inflows
+/// and procedural draws, and the scripted attacks' names.
 fn inputs_hash(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Result<String> {
     let attacks: Vec<String> = scripted_attacks(farm)?
         .into_iter()
         .map(|(n, _)| n)
         .collect();
-    let text = format!(
-        "v{SCORING_VERSION}|{farm:?}|{plan:?}|{models:?}|{:?}|{GUARD_PROCEDURAL_DRAWS}|{attacks:?}",
+    let extra = format!(
+        "{:?}|{GUARD_PROCEDURAL_DRAWS}|{attacks:?}",
         guard_inflows(farm)
     );
-    Ok(rl::files::content_hash([text.as_bytes()]))
+    Ok(crate::run_dir::inputs_hash(
+        &format!("v{SCORING_VERSION}"),
+        farm,
+        plan,
+        models,
+        &extra,
+    ))
 }
 
 /// The record in `dir` if there is one that parses (what it holds is checked by the caller).

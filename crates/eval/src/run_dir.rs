@@ -14,6 +14,27 @@ pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// FNV-1a 64 of a file's bytes, as 16 hex digits: how a stored result names the weights it was
+/// computed from.
+pub fn file_hash(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(rl::files::content_hash([bytes.as_slice()]))
+}
+
+/// The hash a stored evaluation of a run is reused by: its scheme's `version`, the run's farm
+/// and game (`farm`, by its exact `Debug` form), the sensor-blind `plan`, every model's (name,
+/// weights hash) and what else the evaluation depends on (`extra`).
+pub fn inputs_hash(
+    version: &str,
+    farm: &RunFarm,
+    plan: &[f64],
+    models: &[(String, String)],
+    extra: &str,
+) -> String {
+    let text = format!("{version}|{farm:?}|{plan:?}|{models:?}|{extra}");
+    rl::files::content_hash([text.as_bytes()])
+}
+
 /// The co-training paradigm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]

@@ -16,8 +16,9 @@ use std::path::{Path, PathBuf};
 /// Rows, columns and the five gains of every cell.
 type Matrix = (Vec<String>, Vec<String>, Vec<Vec<[f64; 5]>>);
 
-/// `windarena gauntlet DIR` without its files: `(rows, cols, gains)` with `gains[r][c]` the
-/// five per-inflow power gains (mean and SE follow from them).
+/// `windarena gauntlet DIR` without its CSV and figure (its stored `gauntlet.json` is read and
+/// written as by the CLI): `(rows, cols, gains)` with `gains[r][c]` the five per-inflow power
+/// gains (mean and SE follow from them).
 #[pyfunction]
 pub fn gauntlet(py: Python<'_>, run_dir: PathBuf) -> PyResult<Matrix> {
     let g = py.detach(|| run_gauntlet(&run_dir)).map_err(value_error)?;

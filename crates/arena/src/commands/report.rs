@@ -181,9 +181,9 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
     for (_, dir, target) in &targets {
         let seed = eval::run_config(dir)?.seed;
         let what = match target {
-            exploit::Target::Net(n) => {
-                exploit::file_hash(&model_stem(dir, ModelId::P(*n)).with_extension("safetensors"))?
-            }
+            exploit::Target::Net(n) => eval::run_dir::file_hash(
+                &model_stem(dir, ModelId::P(*n)).with_extension("safetensors"),
+            )?,
             other => format!("{other:?}"),
         };
         keys.push((what, target.name(), seed));
