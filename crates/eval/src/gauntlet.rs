@@ -308,13 +308,7 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     let farm = run_farm(dir)?;
     let plan = blind_plan(dir, &farm)?;
     let (protagonists, adversaries) = run_models(dir)?;
-    let mut hashes = vec![];
-    for (name, stem) in protagonists.iter().chain(&adversaries) {
-        hashes.push((
-            name.clone(),
-            file_hash(&stem.with_extension("safetensors"))?,
-        ));
-    }
+    let hashes = weight_hashes(protagonists.iter().chain(&adversaries))?;
     let inputs = inputs_hash(
         &format!("v{GAUNTLET_VERSION}"),
         &farm,
@@ -456,6 +450,21 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
 
 /// Models by name (`P3`, `A3`) and file stem.
 pub type NamedModels = Vec<(String, PathBuf)>;
+
+/// Each model's (name, weights hash), in order: what a stored evaluation of them is keyed by.
+pub fn weight_hashes<'a>(
+    models: impl IntoIterator<Item = &'a (String, PathBuf)>,
+) -> Result<Vec<(String, String)>> {
+    models
+        .into_iter()
+        .map(|(name, stem)| {
+            Ok((
+                name.clone(),
+                file_hash(&stem.with_extension("safetensors"))?,
+            ))
+        })
+        .collect()
+}
 
 /// A run's trained models in gauntlet order, as (name, file stem): the protagonists
 /// `P0, P1, …` (up to the first missing one) and the adversaries `A<n>` beside them; an error

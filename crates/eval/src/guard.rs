@@ -18,8 +18,8 @@
 use crate::exploit::Target;
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, episode_gain_at, mean_about_first, run_models, scripted_attacks, Agent, Opponent,
-    BLIND, CLEAN, PROCEDURAL,
+    blind_plan, episode_gain_at, mean_about_first, run_models, scripted_attacks, weight_hashes,
+    Agent, Opponent, BLIND, CLEAN, PROCEDURAL,
 };
 use crate::run_dir::{file_hash, model_stem, run_farm, write_atomic, ModelId, RunFarm};
 use anyhow::{Context, Result};
@@ -241,13 +241,7 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
     let farm = run_farm(dir)?;
     let plan = blind_plan(dir, &farm)?;
     let (protagonists, adversaries) = run_models(dir)?;
-    let mut hashes = vec![];
-    for (name, stem) in protagonists.iter().chain(&adversaries) {
-        hashes.push((
-            name.clone(),
-            file_hash(&stem.with_extension("safetensors"))?,
-        ));
-    }
+    let hashes = weight_hashes(protagonists.iter().chain(&adversaries))?;
     let inputs = inputs_hash(&farm, &plan.targets, &hashes)?;
     if let Some(stored) = stored_choice(dir).filter(|c| c.inputs == inputs) {
         crate::progress::log(format!(
