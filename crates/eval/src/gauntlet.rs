@@ -6,7 +6,7 @@
 use crate::csv_table::CsvTable;
 use crate::frozen::{load, Frozen};
 use crate::run_dir::{
-    file_hash, inputs_hash, model_stem, run_farm, write_atomic, ModelId, RunFarm,
+    file_hash, inputs_hash, model_stem, read_stored, run_farm, write_atomic, ModelId, RunFarm,
 };
 use anyhow::Result;
 use env::{
@@ -43,7 +43,7 @@ pub enum Opponent {
 }
 
 /// The matrix: rows are protagonists, columns environments.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Gauntlet {
     /// Row names (P0 …, PyWake, Greedy).
     pub rows: Vec<String>,
@@ -290,13 +290,12 @@ pub const GAUNTLET_FILE: &str = "gauntlet.json";
 /// gauntlet's rows and columns change what they compute.
 const GAUNTLET_VERSION: u32 = 1;
 
-/// What `DIR/gauntlet.json` holds: the matrix and the hash of its inputs.
+/// What `DIR/gauntlet.json` holds: the hash of its inputs and the matrix's fields beside it.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct GauntletRecord {
     inputs: String,
-    rows: Vec<String>,
-    cols: Vec<String>,
-    gains: Vec<Vec<[f64; 5]>>,
+    #[serde(flatten)]
+    gauntlet: Gauntlet,
 }
 
 /// The gauntlet of a run directory: its protagonists P0 … plus PyWake, the sensor-blind plan
@@ -317,17 +316,9 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
         &format!("{STANDARD_INFLOWS:?}"),
     );
     let path = dir.join(GAUNTLET_FILE);
-    let stored = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| serde_json::from_str::<GauntletRecord>(&t).ok())
-        .filter(|r| r.inputs == inputs);
-    if let Some(r) = stored {
+    if let Some(r) = read_stored::<GauntletRecord>(&path).filter(|r| r.inputs == inputs) {
         crate::progress::log(format!("gauntlet of {}: reused", dir.display()));
-        return Ok(Gauntlet {
-            rows: r.rows,
-            cols: r.cols,
-            gains: r.gains,
-        });
+        return Ok(r.gauntlet);
     }
     let mut agents = vec![];
     for (name, stem) in protagonists {
@@ -340,15 +331,12 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
     agents.push(("PyWake".into(), Agent::PyWake));
     agents.push((BLIND.into(), Agent::Blind(plan.targets)));
     agents.push(("Greedy".into(), Agent::Greedy));
-    let g = evaluate(&farm, &agents, &opponents)?;
     let record = GauntletRecord {
         inputs,
-        rows: g.rows.clone(),
-        cols: g.cols.clone(),
-        gains: g.gains.clone(),
+        gauntlet: evaluate(&farm, &agents, &opponents)?,
     };
     write_atomic(&path, serde_json::to_string(&record)?)?;
-    Ok(g)
+    Ok(record.gauntlet)
 }
 
 /// The row name of the sensor-blind reference controller.
@@ -409,10 +397,7 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
         .copied()
         .zip(farm.layout.y().iter().copied())
         .collect();
-    let stored: Option<BlindPlan> = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
-    if let Some(p) = stored {
+    if let Some(p) = read_stored::<BlindPlan>(&path) {
         if p.turbine == farm.turbine
             && p.layout == layout
             && p.inflow == env.inflow

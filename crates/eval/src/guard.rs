@@ -21,7 +21,9 @@ use crate::gauntlet::{
     blind_plan, episode_gain_at, mean_about_first, run_models, scripted_attacks, weight_hashes,
     Agent, Opponent, BLIND, CLEAN, PROCEDURAL,
 };
-use crate::run_dir::{file_hash, model_stem, run_farm, write_atomic, ModelId, RunFarm};
+use crate::run_dir::{
+    file_hash, model_stem, read_stored, run_farm, write_atomic, ModelId, RunFarm,
+};
 use anyhow::{Context, Result};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -242,8 +244,10 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
     let plan = blind_plan(dir, &farm)?;
     let (protagonists, adversaries) = run_models(dir)?;
     let hashes = weight_hashes(protagonists.iter().chain(&adversaries))?;
-    let inputs = inputs_hash(&farm, &plan.targets, &hashes)?;
-    if let Some(stored) = stored_choice(dir).filter(|c| c.inputs == inputs) {
+    let inputs = choice_inputs(&farm, &plan.targets, &hashes)?;
+    if let Some(stored) =
+        read_stored::<GuardChoice>(&dir.join(GUARD_FILE)).filter(|c| c.inputs == inputs)
+    {
         crate::progress::log(format!(
             "guard of {}: reused (deploys {})",
             dir.display(),
@@ -287,7 +291,7 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
 /// Hash of what a guard choice depends on (`run_dir::inputs_hash`): the scoring's version,
 /// the run's farm and game, the plan, every model's (name, weights hash), the guard's inflows
 /// and procedural draws, and the scripted attacks' names.
-fn inputs_hash(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Result<String> {
+fn choice_inputs(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Result<String> {
     let attacks: Vec<String> = scripted_attacks(farm)?
         .into_iter()
         .map(|(n, _)| n)
@@ -303,12 +307,6 @@ fn inputs_hash(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Res
         models,
         &extra,
     ))
-}
-
-/// The record in `dir` if there is one that parses (what it holds is checked by the caller).
-fn stored_choice(dir: &Path) -> Option<GuardChoice> {
-    let text = std::fs::read_to_string(dir.join(GUARD_FILE)).ok()?;
-    serde_json::from_str(&text).ok()
 }
 
 /// The guard's choice stored in `dir` (`None` when the run has none). An error naming the file
@@ -383,17 +381,17 @@ mod tests {
                 ("A0".to_string(), a1.to_string()),
             ]
         };
-        let base = inputs_hash(&farm, &[22.0, 0.0], &models("00000000000000b0")).unwrap();
+        let base = choice_inputs(&farm, &[22.0, 0.0], &models("00000000000000b0")).unwrap();
         assert_eq!(
             base,
-            inputs_hash(&farm, &[22.0, 0.0], &models("00000000000000b0")).unwrap()
+            choice_inputs(&farm, &[22.0, 0.0], &models("00000000000000b0")).unwrap()
         );
         let mut persistent = farm.clone();
         persistent.env.errors.start = env::ErrorStart::Adversary;
         for other in [
-            inputs_hash(&farm, &[22.0, 0.0], &models("00000000000000b1")).unwrap(),
-            inputs_hash(&farm, &[-22.0, 0.0], &models("00000000000000b0")).unwrap(),
-            inputs_hash(&persistent, &[22.0, 0.0], &models("00000000000000b0")).unwrap(),
+            choice_inputs(&farm, &[22.0, 0.0], &models("00000000000000b1")).unwrap(),
+            choice_inputs(&farm, &[-22.0, 0.0], &models("00000000000000b0")).unwrap(),
+            choice_inputs(&persistent, &[22.0, 0.0], &models("00000000000000b0")).unwrap(),
         ] {
             assert_ne!(other, base);
         }

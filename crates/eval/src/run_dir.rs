@@ -14,6 +14,12 @@ pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// A stored record at `path` if the file exists and parses as a `T` (`None` otherwise: a stored
+/// result that cannot be read is computed again, never an error).
+pub fn read_stored<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
 /// FNV-1a 64 of a file's bytes, as 16 hex digits: how a stored result names the weights it was
 /// computed from.
 pub fn file_hash(path: &Path) -> Result<String> {
