@@ -143,8 +143,10 @@ pub fn draw_pareto(
         ];
         chart.draw_series(std::iter::once(PathElement::new(frame.to_vec(), GREY)))?;
         let (a, b) = (px(&chart, (zx.0, zy.0)), px(&chart, (zx.0, zy.1)));
+        // Each of the frame's left corners to the inset's right corner at its height, to the
+        // top corner where the frame lies above the inset.
         for (from, to) in [(a, (r.2, r.1)), (b, (r.2, r.3))] {
-            let to = crate::labels::nearest_on(r, if from.1 < r.1 { (to.0, r.1) } else { to });
+            let to = if from.1 < r.1 { (r.2, r.1) } else { to };
             root.draw(&PathElement::new(vec![ipx(from), ipx(to)], GREY.mix(0.5)))?;
         }
         draw_inset(&root, r, (zx, zy), points, floor, ceiling, &labels, &crowd)?;
