@@ -128,13 +128,7 @@ pub fn draw_headline(roles: &[String], k: usize, cells: &[[Cell; 3]], path: &Pat
             )))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, 15))
-        .draw()?;
+    super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 15)?;
     root.present()
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())

@@ -67,6 +67,24 @@ pub fn gain_axis_range(
     ((lo - pad).max(-100.0 - pad), hi + pad, clipped)
 }
 
+/// The series legend every figure draws: framed, on a nearly opaque white, in the vendored
+/// font at `size` px, at `position`.
+pub fn draw_legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut plotters::chart::ChartContext<'a, plotters::prelude::BitMapBackend<'a>, CT>,
+    position: plotters::chart::SeriesLabelPosition,
+    size: u32,
+) -> anyhow::Result<()> {
+    use plotters::style::{Color, BLACK, WHITE};
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .draw()?;
+    Ok(())
+}
+
 /// A tick label with `decimals` digits after the point, never `-0.0`, and a trailing space
 /// that keeps a left axis' label clear of its tick mark.
 pub fn tick_label(v: f64, decimals: usize) -> String {

@@ -152,13 +152,7 @@ pub fn draw_pareto(
         draw_inset(&root, r, (zx, zy), points, floor, ceiling, &labels, &crowd)?;
     }
     // The upper left stays empty (a worst case is never above the clean gain): the legend.
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, 15))
-        .draw()?;
+    super::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
     root.present()
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())

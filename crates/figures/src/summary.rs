@@ -136,13 +136,7 @@ pub fn draw_summary_intervals(data: &[SummaryLine], title: &str, path: &Path) ->
             )?;
         }
         if k == 0 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 13))
-                .draw()?;
+            super::draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 13)?;
         }
     }
     root.present()

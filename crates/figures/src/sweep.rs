@@ -59,13 +59,7 @@ pub fn draw_yaw_sweep(curves: &[Curve], title: &str, path: &Path) -> Result<()> 
                 PathElement::new(vec![(x, y), (x + 25, y)], color.stroke_width(3))
             });
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperMiddle)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, 18))
-        .draw()?;
+    super::draw_legend(&mut chart, SeriesLabelPosition::UpperMiddle, 18)?;
     root.present()
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())

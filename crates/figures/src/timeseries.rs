@@ -106,13 +106,7 @@ pub fn draw_time_series(
             .label("true")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
         if r == 0 && c == 0 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 14))
-                .draw()?;
+            super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         }
     }
     root.present()
