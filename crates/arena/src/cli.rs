@@ -271,7 +271,7 @@ pub struct ExploitArgs {
     /// or `sensor-blind` (the fixed yaw plan, which no adversary can move).
     #[arg(long)]
     pub protagonist: String,
-    /// Environment steps of the best-response training (default: 4 × the run's steps per
+    /// Environment steps of the best-response training (default: 3 × the run's steps per
     /// model).
     #[arg(long)]
     pub steps: Option<u64>,
@@ -344,7 +344,7 @@ pub struct PaperArgs {
     /// seeded by it.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Steps of each best-response adversary (default: 4 × the steps per model; 0 skips the
+    /// Steps of each best-response adversary (default: 3 × the steps per model; 0 skips the
     /// best responses).
     #[arg(long)]
     pub exploit_steps: Option<u64>,

@@ -6,7 +6,7 @@
 //! setpoints as the sensed inflow moves), and
 //! the wall time of one 200-step evaluation episode under a scripted attack. Modelled from
 //! them: one paper-budget replicate's robustness evaluation, the best responses (7 targets —
-//! 4 selected protagonists, P0, PyWake × replicates, the sensor-blind plan once; 1 M steps each) and
+//! 4 selected protagonists, P0, PyWake × replicates, the sensor-blind plan once; the default budget each, [`BR_STEPS`]) and
 //! the evaluation episodes (7 rows × (2 + 4 zoo + 10 scripted + replicates + 19 more procedural
 //! draws) opponents × 5 inflows), which the gauntlet spreads over the cores.
 
@@ -49,8 +49,9 @@ pub struct Breakdown {
     pub total: f64,
 }
 
-/// Steps of one best response at the paper's budget (4 × 250 000).
-const BR_STEPS: f64 = 1.0e6;
+/// Steps of one best response at the paper's budget: `exploit::BUDGET_FACTOR` × 250 000, run
+/// to whole updates of 6 × 512 (752 640 since 2026-12-23; 1 001 472 before).
+pub const BR_STEPS: u64 = (eval::exploit::BUDGET_FACTOR * 250_000).div_ceil(3072) * 3072;
 
 /// The env steps/s of as many best responses as there are cores, trained side by side as
 /// `paper` trains them (each runner then steps its copies on its own thread, `gym::vector`),
@@ -124,8 +125,8 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
     let r = replicates as f64;
     // The four methods' protagonists and P0 get `replicates` best responses each, the
     // sensor-blind plan one (`exploit::replicates_for`).
-    let networks = (5.0 * r + 1.0) * BR_STEPS / br_net / 60.0;
-    let pywake = r * BR_STEPS / br_pywake / 60.0;
+    let networks = (5.0 * r + 1.0) * BR_STEPS as f64 / br_net / 60.0;
+    let pywake = r * BR_STEPS as f64 / br_pywake / 60.0;
     let draws = (eval::compare::PROCEDURAL_DRAWS - 1) as f64;
     let cells = 7.0 * (2.0 + 4.0 + 10.0 + r + draws) * 5.0;
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get()) as f64;

@@ -274,7 +274,7 @@ impl Budget {
         } else {
             (10, 250_000)
         };
-        // Best responses: 4 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
+        // Best responses: 3 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
         let exploit_steps = args.exploit_steps.unwrap_or(if args.quick {
             2 * steps
         } else {
