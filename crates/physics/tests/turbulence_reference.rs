@@ -312,9 +312,10 @@ fn spectra_z_scores(name: &'static str) -> [[f64; 2]; 3] {
     z
 }
 
-#[test]
-fn periodic_box_spectra_match_expectation_and_hipersim() {
-    let z = spectra_z_scores("periodic");
+/// The z-scores of `name`'s boxes, each comparison's largest below `max_bound` and mean square
+/// below `mean_sq_bound`.
+fn assert_spectra_z_within(name: &'static str, max_bound: f64, mean_sq_bound: f64) {
+    let z = spectra_z_scores(name);
     for (what, [max, mean_sq]) in [
         "ours vs expected",
         "hipersim vs expected",
@@ -323,27 +324,24 @@ fn periodic_box_spectra_match_expectation_and_hipersim() {
     .iter()
     .zip(z)
     {
-        // 40 z-scores (10 bins × 4 spectra) of unit variance: max below 4, mean square near 1
-        assert!(max < 4.0, "{what}: max |z| = {max}");
-        assert!(mean_sq < 1.8, "{what}: mean z² = {mean_sq}");
+        assert!(max < max_bound, "{name}, {what}: max |z| = {max}");
+        assert!(
+            mean_sq < mean_sq_bound,
+            "{name}, {what}: mean z² = {mean_sq}"
+        );
     }
+}
+
+#[test]
+fn periodic_box_spectra_match_expectation_and_hipersim() {
+    // 40 z-scores (10 bins × 4 spectra) of unit variance: max below 4, mean square near 1
+    assert_spectra_z_within("periodic", 4.0, 1.8);
 }
 
 #[test]
 fn doubled_box_spectra_match_expectation_and_hipersim() {
     // measured seed scatter (16 and 20 seeds) is itself uncertain by ~17 %: looser bounds
-    let z = spectra_z_scores("doubled");
-    for (what, [max, mean_sq]) in [
-        "ours vs expected",
-        "hipersim vs expected",
-        "ours vs hipersim",
-    ]
-    .iter()
-    .zip(z)
-    {
-        assert!(max < 4.5, "{what}: max |z| = {max}");
-        assert!(mean_sq < 2.0, "{what}: mean z² = {mean_sq}");
-    }
+    assert_spectra_z_within("doubled", 4.5, 2.0);
 }
 
 #[test]
