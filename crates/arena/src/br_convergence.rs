@@ -179,6 +179,7 @@ mod tests {
                 ],
                 vec![row("arms-race", Some(net)), row("PyWake", None)],
             ],
+            inflow_plan: None,
         };
         let cps = checkpoints(&r);
         assert_eq!(cps.len(), 2);
@@ -199,6 +200,7 @@ mod tests {
         let mut r2 = Replicates {
             seeds: r.seeds.clone(),
             rows: r.rows.clone(),
+            inflow_plan: None,
         };
         r2.rows[0][1].best_response_curve = Some(vec![(125, 0.007), (250, -0.034), (1000, -0.037)]);
         let md = markdown(&r2);
@@ -206,7 +208,8 @@ mod tests {
         assert_eq!(
             markdown(&Replicates {
                 seeds: vec![0],
-                rows: vec![vec![row("x", None)]]
+                rows: vec![vec![row("x", None)]],
+                inflow_plan: None,
             }),
             ""
         );

@@ -213,6 +213,9 @@ pub struct Replicates {
     pub seeds: Vec<u64>,
     /// Per replicate, its headline rows (the same roles in the same order in each).
     pub rows: Vec<Vec<Headline>>,
+    /// The clean gain of the DWM's plan per inflow (`eval::gauntlet::InflowPlans`), the
+    /// ceiling's reference beside the roles' clean gains (the same farm in every replicate).
+    pub inflow_plan: Option<f64>,
 }
 
 impl Replicates {
@@ -464,7 +467,7 @@ impl Replicates {
 
     /// The game's bounds over the seeds: the floor (the sensor-blind plan's mean gain, which
     /// no sensor error changes; NaN without that role) and the clean ceiling (the best mean
-    /// clean gain of any role, and whose).
+    /// clean gain of any role or of the DWM's plan per inflow, and whose).
     pub fn bounds(&self) -> (f64, (f64, String)) {
         let sums = self.summaries();
         let m = METRICS.len();
@@ -475,6 +478,10 @@ impl Replicates {
             .map_or(f64::NAN, |i| sums[i * m].t.mean);
         let ceiling = (0..roles.len())
             .map(|i| (sums[i * m].t.mean, roles[i].clone()))
+            .chain(
+                self.inflow_plan
+                    .map(|g| (g, eval::gauntlet::INFLOW_PLAN.to_string())),
+            )
             .fold((f64::NEG_INFINITY, String::new()), |a, b| {
                 if b.0 > a.0 {
                     b
@@ -609,7 +616,27 @@ mod tests {
                     ]
                 })
                 .collect(),
+            inflow_plan: None,
         }
+    }
+
+    #[test]
+    fn the_ceiling_is_the_best_clean_gain_of_a_role_or_the_inflow_plan() {
+        let mut r = reps(&[[-0.3, -0.1, -0.5], [-0.2, -0.1, -0.4]]);
+        r.rows[1][1].clean = 0.5; // ssp: mean clean 0.4, above every other role's 0.3
+        let (_, (ceiling, whose)) = r.bounds();
+        assert!(
+            (ceiling - 0.4).abs() < 1e-12 && whose == "ssp",
+            "{ceiling} {whose}"
+        );
+        r.inflow_plan = Some(0.45);
+        let (_, (ceiling, whose)) = r.bounds();
+        assert_eq!(
+            (ceiling, whose.as_str()),
+            (0.45, eval::gauntlet::INFLOW_PLAN)
+        );
+        r.inflow_plan = Some(0.35);
+        assert_eq!(r.bounds().1 .1, "ssp");
     }
 
     #[test]

@@ -132,6 +132,41 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     ] {
         assert!(root.join("comparison").join(f).is_file(), "{f}");
     }
+    // The ceiling's reference, the DWM's best fixed plan at each standard inflow, is stored
+    // beside the first run, reused by the next comparison, and above the sensor-blind plan,
+    // which must serve every inflow with one plan.
+    let plans_path = root.join("arms-race").join("inflow_plans.json");
+    let stored = std::fs::read_to_string(&plans_path).unwrap();
+    let plans: serde_json::Value = serde_json::from_str(&stored).unwrap();
+    let targets = plans["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), 5);
+    for t in targets {
+        assert!(t
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|d| d.as_f64().unwrap().abs() <= 30.0));
+    }
+    let blind = rows
+        .iter()
+        .find(|r| r["protagonist"] == "sensor-blind")
+        .unwrap();
+    assert!(
+        plans["mean_gain"].as_f64().unwrap() > blind["clean"].as_f64().unwrap(),
+        "{plans}"
+    );
+    let md = std::fs::read_to_string(root.join("comparison").join("comparison.md")).unwrap();
+    assert!(
+        md.contains("The DWM's best fixed plan at each inflow"),
+        "{md}"
+    );
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(out.status.success());
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("plan per inflow"),
+        "searched again"
+    );
+    assert_eq!(std::fs::read_to_string(&plans_path).unwrap(), stored);
     // The report of the folder of runs: report.md, Figure 4 and the comparison.
     let out = windarena(&["report", root.to_str().unwrap()]);
     assert!(

@@ -154,15 +154,42 @@ impl FixedPlan {
                 .collect::<Result<Vec<f64>, crate::EnvError>>()?;
             Ok(gains.iter().sum::<f64>() / gains.len() as f64)
         };
-        let steerable: Vec<usize> = (0..n)
+        let steerable = Self::steerable(layout, 0.5 * (wd_lo + wd_hi));
+        let (targets, mean_gain, evaluations) = Self::search(n, &steerable, limit_deg, score)?;
+        Ok(PlanSearch {
+            targets,
+            mean_gain,
+            inflows,
+            evaluations,
+        })
+    }
+
+    /// The turbines with another downstream of them in the wind frame of `wd_deg` (more than
+    /// 1 m further along the wind): the only ones whose yaw can gain power.
+    pub fn steerable(layout: &Layout, wd_deg: f64) -> Vec<usize> {
+        let (xw, _) = layout.wind_frame(wd_deg);
+        (0..layout.len())
             .filter(|&i| xw.iter().any(|&x| x > xw[i] + 1.0))
-            .collect();
-        let mut best = zeros.clone();
+            .collect()
+    }
+
+    /// The coordinate search of [`FixedPlan::optimise`] over any `score` of a plan (deg per
+    /// turbine, higher is better), for a farm of `n` turbines of which only `steerable` turn:
+    /// from zero yaw, in index order, two sweeps, a 4° grid over ±`limit_deg`, then ±2° and ±1°
+    /// around the best, strict improvement only. Returns (the best plan, its score, plans
+    /// scored). `eval::gauntlet::inflow_plans` scores by the clean episode gain at one inflow.
+    pub fn search<E>(
+        n: usize,
+        steerable: &[usize],
+        limit_deg: f64,
+        mut score: impl FnMut(&[f64]) -> Result<f64, E>,
+    ) -> Result<(Vec<f64>, f64, usize), E> {
+        let mut best = vec![0.0; n];
         let mut best_gain = score(&best)?;
         let mut evaluations = 1;
         let coarse = (limit_deg / 4.0).floor() as i64;
         for sweep in 0..2 {
-            for &i in &steerable {
+            for &i in steerable {
                 let offsets: Vec<f64> = if sweep == 0 {
                     (-coarse..=coarse).map(|k| 4.0 * k as f64).collect()
                 } else {
@@ -186,12 +213,7 @@ impl FixedPlan {
                 }
             }
         }
-        Ok(PlanSearch {
-            targets: best,
-            mean_gain: best_gain,
-            inflows,
-            evaluations,
-        })
+        Ok((best, best_gain, evaluations))
     }
 }
 

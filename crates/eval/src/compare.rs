@@ -11,8 +11,8 @@
 use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, evaluate, fixed_opponents, procedural_draws, run_gauntlet, scripted_attacks, Agent,
-    Gauntlet, Opponent, BLIND, PROCEDURAL,
+    blind_plan, evaluate, fixed_opponents, inflow_plans, procedural_draws, run_gauntlet,
+    scripted_attacks, Agent, Gauntlet, InflowPlans, Opponent, BLIND, INFLOW_PLAN, PROCEDURAL,
 };
 use crate::guard::GuardChoice;
 use crate::run_dir::{model_stem, run_config, run_farm, Method, ModelId};
@@ -96,6 +96,9 @@ pub struct Comparison {
     pub best_responses: Vec<BestResponses>,
     /// The sensor-blind plan of the row of that name.
     pub blind_plan: Option<Vec<f64>>,
+    /// The truth's best fixed plan at each standard inflow, a reference for the clean ceiling
+    /// that is not a row (it knows the inflow).
+    pub inflow_plans: Option<InflowPlans>,
     /// Per row of `matrix`, its gain against the procedural model for each of
     /// [`PROCEDURAL_DRAWS`] noise draws (draw 0 is the matrix's procedural cell).
     pub procedural: Vec<Vec<f64>>,
@@ -154,10 +157,12 @@ impl Comparison {
         self.matrix.mean(r, 0)
     }
 
-    /// The clean ceiling: the best clean gain of any controller in the comparison, and whose.
+    /// The clean ceiling: the best clean gain found, of any controller in the comparison or of
+    /// the DWM's plan per inflow, and whose.
     pub fn ceiling(&self) -> (f64, &str) {
         (0..self.matrix.rows.len())
             .map(|r| (self.matrix.mean(r, 0), self.matrix.rows[r].as_str()))
+            .chain(self.inflow_plans.iter().map(|p| (p.mean_gain, INFLOW_PLAN)))
             .fold(
                 (f64::NEG_INFINITY, ""),
                 |a, b| if b.0 > a.0 { b } else { a },
@@ -295,6 +300,7 @@ fn compare_with_guards(
     ));
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
+    let inflow_plans = Some(inflow_plans(&selections[0].dir, &farm)?);
     agents.push((BLIND.to_string(), Agent::Blind(plan.targets.clone())));
     let mut guarded = vec![];
     for (i, (s, g)) in selections.iter().zip(guards).enumerate() {
@@ -322,6 +328,7 @@ fn compare_with_guards(
         attacks,
         selections,
         blind_plan: Some(plan.targets),
+        inflow_plans,
         guards: guarded,
     };
     for (r, dir, target) in c.exploit_targets() {

@@ -433,6 +433,77 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
     Ok(plan)
 }
 
+/// The truth's best fixed plan at each standard inflow and its clean episode gain there, as
+/// stored in `DIR/inflow_plans.json`. No deployable controller (it knows the true inflow); the
+/// reference for the clean ceiling from the DWM itself, beside the compared controllers' clean
+/// gains (the ceiling is the best clean gain found: the expert's, a network's or this).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct InflowPlans {
+    /// Per standard inflow, the plan's target yaw misalignment per turbine (deg).
+    pub targets: Vec<Vec<f64>>,
+    /// Per standard inflow, its clean episode gain G.
+    pub gains: Vec<f64>,
+    /// The mean of `gains`: the row value beside the comparison's clean column.
+    pub mean_gain: f64,
+    /// [`inputs_hash`] of the farm and game, and the standard inflows.
+    pub inputs: String,
+}
+
+/// Bumped when the inflow plans' search or scoring changes, so stored ones are made again.
+const INFLOW_PLANS_VERSION: u32 = 2;
+
+/// The name of the inflow plans in the bounds' lines and figures.
+pub const INFLOW_PLAN: &str = "the DWM's plan per inflow";
+
+/// The [`InflowPlans`] of the run in `dir`: at each standard inflow, the coordinate search of
+/// the sensor-blind plan ([`FixedPlan::search`], over the turbines steerable in the wind frame
+/// of that direction) scored by the plan's clean episode gain there, exactly as the comparison
+/// plays its clean column (in turbulence, that inflow's realisation: a steady-state score
+/// there would be one noisy instant). Reused from `DIR/inflow_plans.json` while the farm and
+/// game are the same.
+pub fn inflow_plans(dir: &Path, farm: &RunFarm) -> Result<InflowPlans> {
+    let path = dir.join("inflow_plans.json");
+    let inputs = inputs_hash(
+        &format!("inflow-plans-{INFLOW_PLANS_VERSION}"),
+        farm,
+        &[],
+        &[],
+        &format!("{STANDARD_INFLOWS:?}|{PLAN_LIMIT_DEG}"),
+    );
+    if let Some(p) = read_stored::<InflowPlans>(&path) {
+        if p.inputs == inputs {
+            return Ok(p);
+        }
+    }
+    crate::progress::log(format!(
+        "the DWM's plan per inflow for {}: searching at the {} standard inflows",
+        dir.display(),
+        STANDARD_INFLOWS.len()
+    ));
+    let found = (0..STANDARD_INFLOWS.len())
+        .into_par_iter()
+        .map(|k| {
+            let steerable = FixedPlan::steerable(&farm.layout, STANDARD_INFLOWS[k].1);
+            let (targets, gain, _) =
+                FixedPlan::search(farm.layout.len(), &steerable, PLAN_LIMIT_DEG, |plan| {
+                    episode_gain(farm, &Agent::Blind(plan.to_vec()), &Opponent::Clean, k)
+                })?;
+            Ok((targets, gain))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (targets, gains): (Vec<_>, Vec<_>) = found.into_iter().unzip();
+    let plans = InflowPlans {
+        mean_gain: gains.iter().sum::<f64>() / gains.len() as f64,
+        targets,
+        gains,
+        inputs,
+    };
+    if dir.is_dir() {
+        write_atomic(&path, serde_json::to_string_pretty(&plans)?)?;
+    }
+    Ok(plans)
+}
+
 /// Models by name (`P3`, `A3`) and file stem.
 pub type NamedModels = Vec<(String, PathBuf)>;
 

@@ -205,6 +205,23 @@ pub fn markdown(c: &Comparison) -> String {
         100.0 * c.floor(),
         100.0 * ceiling
     );
+    if let Some(p) = &c.inflow_plans {
+        let plans: Vec<String> = env::STANDARD_INFLOWS
+            .iter()
+            .zip(&p.targets)
+            .zip(&p.gains)
+            .map(|(((ws, wd), t), g)| {
+                let t: Vec<String> = t.iter().map(|d| format!("{d:+.0}°")).collect();
+                format!("{ws} m/s, {wd}°: {} {:+.1} %", t.join(" "), 100.0 * g)
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "The DWM's best fixed plan at each inflow, which only a controller that knows the inflow could hold (a reference for the ceiling, not a row): {:+.1} % clean ({}).\n",
+            100.0 * p.mean_gain,
+            plans.join("; ")
+        );
+    }
     let procedural = format!("procedural, mean of {PROCEDURAL_DRAWS} draws");
     let mut t = MarkdownTable::new([
         "protagonist",

@@ -360,6 +360,9 @@ fn replicates(
     let reps = Replicates {
         seeds: seeds.clone(),
         rows: reports.iter().map(|r| headline(&r.comparison)).collect(),
+        inflow_plan: reports
+            .iter()
+            .find_map(|r| r.comparison.inflow_plans.as_ref().map(|p| p.mean_gain)),
     };
     reps.write(out)?;
     if k_seeds > 1 {
