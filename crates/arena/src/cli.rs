@@ -43,6 +43,9 @@ pub enum Command {
     Bench(BenchArgs),
     /// The paper end to end (with --quick: a small budget, a few minutes).
     Paper(PaperArgs),
+    /// The headline table over seeds from comparisons run anywhere, one seed each (their
+    /// `comparison/headline.json`), as `paper --seeds K` writes it.
+    Assemble(AssembleArgs),
 }
 
 /// The farm and its inflow.
@@ -311,6 +314,19 @@ pub struct ReportArgs {
     /// strongest counts; the spread between them is reported).
     #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS)]
     pub exploit_replicates: usize,
+}
+
+/// `windarena assemble`.
+#[derive(Debug, Args)]
+pub struct AssembleArgs {
+    /// Where to write replicates.csv, the intervals, significance.csv, headline.png,
+    /// pareto.png and summary.md.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// One per seed: a `headline.json`, or a folder holding one (a comparison's output folder,
+    /// or a run or replicate folder with `comparison/headline.json`).
+    #[arg(required = true)]
+    pub sources: Vec<PathBuf>,
 }
 
 /// `windarena bench`.

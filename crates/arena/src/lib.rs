@@ -5,6 +5,7 @@
 pub mod br_convergence;
 pub mod cli;
 pub mod commands;
+pub mod headline;
 pub mod replicates;
 
 pub use eval::{error, usage};
@@ -26,5 +27,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(a) => commands::report::run(&a),
         Command::Bench(a) => commands::bench::run(&a),
         Command::Paper(a) => commands::paper::run(&a),
+        Command::Assemble(a) => commands::assemble::run(&a),
     }
 }

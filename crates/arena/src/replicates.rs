@@ -22,8 +22,8 @@
 //! statistics and the ranking tests are one report, written together; the statistics
 //! themselves are `eval::stats`.)
 
+pub use crate::headline::{headline, Headline, METRICS};
 use anyhow::Result;
-use eval::compare::Comparison;
 use eval::csv_table::CsvTable;
 pub use eval::stats::LEVEL;
 use eval::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
@@ -95,88 +95,6 @@ pub fn train_replicate(
         ..base.clone()
     };
     train::train_concurrently(&replicate_dir(out, k, count), &cfg, methods)
-}
-
-/// The metrics of one protagonist in one replicate's comparison (gains as fractions).
-#[derive(Debug, Clone)]
-pub struct Headline {
-    /// Role: the method's name (its selected protagonist), `procedural P0`, `PyWake` or
-    /// `sensor-blind`.
-    pub role: String,
-    /// The model behind the role in this replicate (e.g. `P5`).
-    pub model: String,
-    /// Gain in the clean environment.
-    pub clean: f64,
-    /// Expected gain under procedural noise (the mean over the comparison's
-    /// `eval::compare::PROCEDURAL_DRAWS` noise draws, as the worst case found takes it).
-    pub procedural: f64,
-    /// Worst case in the zoo: row minimum of the comparison matrix.
-    pub zoo_worst: f64,
-    /// Worst case among the scripted attacks.
-    pub scripted_worst: f64,
-    /// Gain against its own best response (NaN without one).
-    pub best_response: f64,
-    /// Worst case found: the lowest of the three, the best estimate of the true worst case.
-    pub worst: f64,
-    /// The lowest gain over its best responses at each checkpoint of their training, the end
-    /// last, as (steps, gain) (`eval::exploit::BestResponses::minimum_curve`; `None` without).
-    pub best_response_curve: Option<Vec<(u64, f64)>>,
-}
-
-/// Metric names in the CSVs, in the order of [`Headline::metrics`].
-pub const METRICS: [&str; 6] = [
-    "clean",
-    "procedural",
-    "zoo_worst_case",
-    "scripted_worst_case",
-    "best_response",
-    "worst_case",
-];
-
-impl Headline {
-    /// The metrics in the order of [`METRICS`].
-    pub fn metrics(&self) -> [f64; 6] {
-        [
-            self.clean,
-            self.procedural,
-            self.zoo_worst,
-            self.scripted_worst,
-            self.best_response,
-            self.worst,
-        ]
-    }
-}
-
-/// The headline rows of one replicate's comparison: each method's selected protagonist, then
-/// P0, PyWake, the sensor-blind plan and the guarded rows (whose model is what the guard chose).
-pub fn headline(c: &Comparison) -> Vec<Headline> {
-    let g = &c.matrix;
-    let k = c.selections.len();
-    (0..g.rows.len())
-        .map(|r| {
-            let (role, model) = if r < k {
-                let s = &c.selections[r];
-                (s.run.clone(), format!("P{}", s.best_protagonist))
-            } else if r == k {
-                (g.rows[r].clone(), "P0".into()) // `procedural P0` unless Self-Play only
-            } else if let Some((_, _, choice)) = c.guards.iter().find(|(row, _, _)| *row == r) {
-                (g.rows[r].clone(), choice.chosen.clone())
-            } else {
-                (g.rows[r].clone(), g.rows[r].clone())
-            };
-            Headline {
-                role,
-                model,
-                clean: g.mean(r, 0),
-                procedural: c.procedural_expected(r),
-                zoo_worst: c.worst_case(r),
-                scripted_worst: c.scripted_worst_case(r),
-                best_response: c.best_response_gain(r),
-                worst: c.worst_case_found(r),
-                best_response_curve: c.best_responses[r].minimum_curve(),
-            }
-        })
-        .collect()
 }
 
 /// One metric of one role over the seeds.

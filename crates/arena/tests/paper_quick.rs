@@ -52,6 +52,8 @@ fn paper_quick_writes_every_output_consistently() {
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    // Before the comparisons below rewrite comparison/.
+    assemble_reproduces_the_replicates_table(&out);
     for png in [
         "summary.png",
         "flow_field.png",
@@ -314,6 +316,65 @@ fn paper_quick_writes_every_output_consistently() {
         "How far the best responses had converged",
     ] {
         assert!(md.contains(needle), "summary.md lacks {needle}");
+    }
+}
+
+/// `windarena assemble` from the run's `comparison/headline.json` writes the run's own
+/// `replicates.csv` and convergence to the byte; two sources make a two-seed table; sources
+/// with other rows, or none, are refused with code 2 and nothing written.
+fn assemble_reproduces_the_replicates_table(out: &std::path::Path) {
+    let asm = out.join("assembled");
+    ok(&windarena(&[
+        "assemble",
+        "--out",
+        asm.to_str().unwrap(),
+        out.to_str().unwrap(),
+    ]));
+    for f in ["replicates.csv", "exploit_convergence.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(asm.join(f)).unwrap(),
+            std::fs::read_to_string(out.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(asm.join("pareto.png").is_file() && asm.join("headline.png").is_file());
+    let file = out.join("comparison").join("headline.json");
+    let two = out.join("assembled-2");
+    ok(&windarena(&[
+        "assemble",
+        "--out",
+        two.to_str().unwrap(),
+        file.to_str().unwrap(),
+        out.to_str().unwrap(),
+    ]));
+    let md = std::fs::read_to_string(two.join("summary.md")).unwrap();
+    assert!(md.contains("## Headline over 2 seeds"), "{md}");
+    // Other rows: the first row renamed.
+    let mut other: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    other["rows"][0]["role"] = "something else".into();
+    let other_path = out.join("other-headline.json");
+    std::fs::write(&other_path, other.to_string()).unwrap();
+    let refused = out.join("refused");
+    for bad in [
+        vec![file.to_str().unwrap(), other_path.to_str().unwrap()],
+        vec![out.join("nothing-here").to_str().unwrap()],
+    ] {
+        let mut args = vec!["assemble", "--out", refused.to_str().unwrap()];
+        args.extend(bad);
+        let r = windarena(&args);
+        assert_eq!(
+            r.status.code(),
+            Some(2),
+            "{}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(
+            err.contains("other-headline.json") || err.contains("nothing-here"),
+            "{err}"
+        );
+        assert!(!refused.exists(), "nothing written");
     }
 }
 

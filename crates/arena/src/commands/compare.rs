@@ -38,7 +38,8 @@ pub fn run(args: &CompareArgs) -> Result<()> {
 }
 
 /// Write comparison.csv (long form), comparison.png (heatmap), attacks.csv and attacks.png (the
-/// scripted attacks), best_response.csv, comparison.md and the two behaviour figures into `out`.
+/// scripted attacks), best_response.csv, comparison.md, headline.json (the rows `windarena
+/// assemble` puts together over seeds) and the two behaviour figures into `out`.
 pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.csv"), c.matrix.to_csv())?;
     std::fs::write(out.join("attacks.csv"), c.attacks.to_csv())?;
@@ -74,6 +75,11 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     )?;
     write_best_response_csv(c, out)?;
     std::fs::write(out.join("comparison.md"), markdown(c))?;
+    let seed = eval::run_dir::run_config(&c.selections[0].dir)?.seed;
+    eval::run_dir::write_atomic(
+        &out.join(crate::headline::HEADLINE_FILE),
+        serde_json::to_string_pretty(&crate::headline::HeadlineFile::of(c, seed))?,
+    )?;
     eval::compare::draw_behaviour(c, out)?;
     Ok(())
 }

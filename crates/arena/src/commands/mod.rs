@@ -1,6 +1,7 @@
 //! One module per subcommand, and `farm_args`: the farm arguments several of them share, turned
 //! into physics inputs.
 
+pub mod assemble;
 pub mod bench;
 pub mod bench_robustness;
 pub mod compare;

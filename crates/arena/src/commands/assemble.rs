@@ -1,0 +1,74 @@
+//! `windarena assemble --out DIR SOURCE…`: the headline table over seeds from comparisons run
+//! anywhere, one seed each (a replicate of `paper`, a `compare` of a `train --seed S` run),
+//! from the small `comparison/headline.json` each wrote, without their models: the same
+//! `replicates.csv`, intervals, significance, convergence, `headline.png`, `pareto.png` and
+//! `summary.md` as `paper --seeds K` writes for its own replicates.
+
+use crate::cli::AssembleArgs;
+use crate::headline::HeadlineFile;
+use crate::replicates::Replicates;
+use crate::usage;
+use anyhow::{Context, Result};
+
+/// Run the command.
+pub fn run(args: &AssembleArgs) -> Result<()> {
+    let files = read_all(&args.sources)?;
+    let reps = Replicates {
+        seeds: files.iter().map(|f| f.seed).collect(),
+        rows: files.iter().map(|f| f.rows.clone()).collect(),
+        inflow_plan: files.iter().find_map(|f| f.inflow_plan),
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    reps.write(&args.out)?;
+    let sources: Vec<String> = args
+        .sources
+        .iter()
+        .map(|s| format!("`{}`", s.display()))
+        .collect();
+    let md = format!(
+        "# windarena assemble\n\nFrom {} ({}).\n\n{}",
+        if files.len() == 1 {
+            "one comparison".to_string()
+        } else {
+            format!("{} comparisons, one per seed", files.len())
+        },
+        sources.join(", "),
+        reps.markdown()
+    );
+    let path = args.out.join("summary.md");
+    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    eprintln!("{}", path.display());
+    Ok(())
+}
+
+/// Every source's headline file, checked before anything is written: each readable, and the
+/// same roles in the same order in all of them (the rows a table over seeds pairs).
+fn read_all(sources: &[std::path::PathBuf]) -> Result<Vec<HeadlineFile>> {
+    let mut files: Vec<HeadlineFile> = vec![];
+    for s in sources {
+        let f = match HeadlineFile::read(s) {
+            Ok(f) => f,
+            Err(e) => usage!("{e:#}"),
+        };
+        if f.rows.is_empty() {
+            usage!("{}: the headline file has no rows", s.display());
+        }
+        if let Some(first) = files.first() {
+            let roles = |h: &HeadlineFile| -> Vec<String> {
+                h.rows.iter().map(|r| r.role.clone()).collect()
+            };
+            if roles(first) != roles(&f) {
+                usage!(
+                    "{}: its rows ({}) are not those of {} ({}); a table over seeds needs the same controllers in each",
+                    s.display(),
+                    roles(&f).join(", "),
+                    sources[0].display(),
+                    roles(first).join(", ")
+                );
+            }
+        }
+        files.push(f);
+    }
+    Ok(files)
+}
