@@ -137,6 +137,16 @@ pub struct Replicates {
 }
 
 impl Replicates {
+    /// The replicates of these comparisons' headline files, one per seed, in order: how
+    /// `paper` and `windarena assemble` both build the table.
+    pub fn from_files(files: Vec<crate::headline::HeadlineFile>) -> Self {
+        Self {
+            seeds: files.iter().map(|f| f.seed).collect(),
+            inflow_plan: files.iter().find_map(|f| f.inflow_plan),
+            rows: files.into_iter().map(|f| f.rows).collect(),
+        }
+    }
+
     /// The roles, in the order of the rows.
     pub fn roles(&self) -> Vec<String> {
         self.rows[0].iter().map(|h| h.role.clone()).collect()

@@ -443,14 +443,14 @@ pub struct InflowPlans {
     pub targets: Vec<Vec<f64>>,
     /// Per standard inflow, its clean episode gain G.
     pub gains: Vec<f64>,
-    /// The mean of `gains`: the row value beside the comparison's clean column.
+    /// The mean of `gains`, which the clean ceiling compares with the rows' clean gains.
     pub mean_gain: f64,
     /// [`inputs_hash`] of the farm and game, and the standard inflows.
     pub inputs: String,
 }
 
 /// Bumped when the inflow plans' search or scoring changes, so stored ones are made again.
-const INFLOW_PLANS_VERSION: u32 = 2;
+const INFLOW_PLANS_VERSION: u32 = 1;
 
 /// The name of the inflow plans in the bounds' lines and figures.
 pub const INFLOW_PLAN: &str = "the DWM's plan per inflow";

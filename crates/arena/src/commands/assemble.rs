@@ -13,11 +13,8 @@ use anyhow::{Context, Result};
 /// Run the command.
 pub fn run(args: &AssembleArgs) -> Result<()> {
     let files = read_all(&args.sources)?;
-    let reps = Replicates {
-        seeds: files.iter().map(|f| f.seed).collect(),
-        rows: files.iter().map(|f| f.rows.clone()).collect(),
-        inflow_plan: files.iter().find_map(|f| f.inflow_plan),
-    };
+    let k = files.len();
+    let reps = Replicates::from_files(files);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     reps.write(&args.out)?;
@@ -28,10 +25,10 @@ pub fn run(args: &AssembleArgs) -> Result<()> {
         .collect();
     let md = format!(
         "# windarena assemble\n\nFrom {} ({}).\n\n{}",
-        if files.len() == 1 {
+        if k == 1 {
             "one comparison".to_string()
         } else {
-            format!("{} comparisons, one per seed", files.len())
+            format!("{k} comparisons, one per seed")
         },
         sources.join(", "),
         reps.markdown()

@@ -13,7 +13,8 @@
 mod timing;
 
 use crate::cli::PaperArgs;
-use crate::replicates::{headline, replicate_dir, replicate_seed, train_replicate, Replicates};
+use crate::headline::HeadlineFile;
+use crate::replicates::{replicate_dir, replicate_seed, train_replicate, Replicates};
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
@@ -357,13 +358,13 @@ fn replicates(
         reports.push(r);
     }
     let seeds: Vec<u64> = (0..k_seeds).map(|k| replicate_seed(args.seed, k)).collect();
-    let reps = Replicates {
-        seeds: seeds.clone(),
-        rows: reports.iter().map(|r| headline(&r.comparison)).collect(),
-        inflow_plan: reports
+    let reps = Replicates::from_files(
+        reports
             .iter()
-            .find_map(|r| r.comparison.inflow_plans.as_ref().map(|p| p.mean_gain)),
-    };
+            .zip(&seeds)
+            .map(|(r, &seed)| HeadlineFile::of(&r.comparison, seed))
+            .collect(),
+    );
     reps.write(out)?;
     if k_seeds > 1 {
         write_summary_over_seeds(&reports, methods, out)?;
