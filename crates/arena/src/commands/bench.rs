@@ -196,7 +196,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         eprintln!(
             "robustness evaluation of one paper-budget replicate ({} best responses of {} steps per protagonist), modelled: {:.0} min = {:.0} best responses to networks and the blind plan ({:.0} env steps/s) + {:.0} to PyWake ({:.0} env steps/s) + {:.1} evaluation ({:.0} ms per attacked episode)",
             eval::exploit::DEFAULT_SEEDS,
-            super::bench_robustness::BR_STEPS,
+            super::bench_robustness::br_steps(),
             b.total,
             b.best_responses_networks,
             robustness.br_env_steps_per_s,

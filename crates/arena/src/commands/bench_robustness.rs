@@ -6,7 +6,7 @@
 //! setpoints as the sensed inflow moves), and
 //! the wall time of one 200-step evaluation episode under a scripted attack. Modelled from
 //! them: one paper-budget replicate's robustness evaluation, the best responses (7 targets —
-//! 4 selected protagonists, P0, PyWake × replicates, the sensor-blind plan once; the default budget each, [`BR_STEPS`]) and
+//! 4 selected protagonists, P0, PyWake × replicates, the sensor-blind plan once; the default budget each, [`br_steps`]) and
 //! the evaluation episodes (7 rows × (2 + 4 zoo + 10 scripted + replicates + 19 more procedural
 //! draws) opponents × 5 inflows), which the gauntlet spreads over the cores.
 
@@ -49,20 +49,26 @@ pub struct Breakdown {
     pub total: f64,
 }
 
-/// Steps of one best response at the paper's budget: `exploit::BUDGET_FACTOR` × 250 000, run
-/// to whole updates of 6 × 512 (752 640 since 2026-12-23; 1 001 472 before).
-pub const BR_STEPS: u64 = (eval::exploit::BUDGET_FACTOR * 250_000).div_ceil(3072) * 3072;
+/// Steps of one best response at the paper's budget: `exploit::BUDGET_FACTOR` × the paper's
+/// steps per model, run to whole updates of the paper's rollout (752 640 since 2026-12-23;
+/// 1 001 472 before).
+pub fn br_steps() -> u64 {
+    let paper = eval::RunConfig::default();
+    let rollout = (paper.n_envs * paper.n_steps) as u64;
+    (eval::exploit::BUDGET_FACTOR * paper.steps).div_ceil(rollout) * rollout
+}
 
 /// The env steps/s of as many best responses as there are cores, trained side by side as
 /// `paper` trains them (each runner then steps its copies on its own thread, `gym::vector`),
-/// `updates` PPO updates of 6 × 512 steps each: the sum of their throughputs.
+/// `updates` PPO updates of the paper's rollout (6 × 512) each: the sum of their throughputs.
 fn side_by_side<E: rl::Env>(make_env: impl Fn() -> E + Sync, updates: usize) -> Result<f64> {
     let cores = rayon::current_num_threads();
+    let paper = eval::RunConfig::default();
     let rates: Vec<Result<f64>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..cores)
             .map(|_| {
                 s.spawn(|| {
-                    rl::bench::ppo_env_steps_per_s(&make_env, 6, 512, updates)
+                    rl::bench::ppo_env_steps_per_s(&make_env, paper.n_envs, paper.n_steps, updates)
                         .map_err(|e| anyhow::anyhow!("{e}"))
                 })
             })
@@ -125,8 +131,9 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
     let r = replicates as f64;
     // The four methods' protagonists and P0 get `replicates` best responses each, the
     // sensor-blind plan one (`exploit::replicates_for`).
-    let networks = (5.0 * r + 1.0) * BR_STEPS as f64 / br_net / 60.0;
-    let pywake = r * BR_STEPS as f64 / br_pywake / 60.0;
+    let steps = br_steps() as f64;
+    let networks = (5.0 * r + 1.0) * steps / br_net / 60.0;
+    let pywake = r * steps / br_pywake / 60.0;
     let draws = (eval::compare::PROCEDURAL_DRAWS - 1) as f64;
     let cells = 7.0 * (2.0 + 4.0 + 10.0 + r + draws) * 5.0;
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get()) as f64;
@@ -142,4 +149,16 @@ pub fn measure(updates: usize, replicates: usize) -> Result<Robustness> {
             total: networks + pywake + evaluation,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_modelled_best_response_is_the_documented_budget_in_whole_rollouts() {
+        // docs/performance.md and docs/decisions.md quote this figure.
+        assert_eq!(br_steps(), 752_640);
+        assert_eq!(br_steps() % 3072, 0);
+    }
 }

@@ -270,10 +270,11 @@ impl Budget {
 
     fn of(args: &PaperArgs) -> Self {
         // Co-training and gauntlets. --quick: 3 generations of 4 rollouts (6 × 512) per model.
+        let paper = RunConfig::default();
         let (generations, steps) = if args.quick {
             (3, 12_288)
         } else {
-            (10, 250_000)
+            (paper.generations, paper.steps)
         };
         // Best responses: 3 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
         let exploit_steps = args.exploit_steps.unwrap_or(if args.quick {
