@@ -215,7 +215,8 @@ fn paper_quick_writes_every_output_consistently() {
         }
         assert!(mine.iter().all(|s| f(&s["se_gain"]) >= 0.0));
         // Each best response's learning curve: four points at 1/8, 1/4, 1/2 and 3/4 of its
-        // 24 576 steps (whole updates of 3 072), then its end, which is its result.
+        // 24 576 steps (whole updates of 3 072), then its end; its result is the lowest of
+        // them (it keeps its strongest adversary), at the steps it names.
         let curves = read_csv(&out.join(dir).join("exploit_curves.csv"));
         for s in &mine {
             let c: Vec<_> = curves
@@ -226,17 +227,30 @@ fn paper_quick_writes_every_output_consistently() {
                 .collect();
             let steps: Vec<&str> = c.iter().map(|c| c["steps"].as_str()).collect();
             assert_eq!(steps, ["3072", "6144", "12288", "18432", "24576"], "{s:?}");
-            assert_eq!(f(&c[4]["mean_gain"]), f(&s["mean_gain"]));
+            let lowest = c
+                .iter()
+                .map(|c| f(&c["mean_gain"]))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(lowest, f(&s["mean_gain"]), "{s:?}");
+            // The end's adversary on a tie, else the first checkpoint that found the lowest.
+            let kept = if f(&c[4]["mean_gain"]) == lowest {
+                c[4]
+            } else {
+                c.iter().find(|c| f(&c["mean_gain"]) == lowest).unwrap()
+            };
+            assert_eq!(kept["steps"], s["kept_steps"], "{s:?}");
             if h["protagonist"] == "sensor-blind" {
                 assert!(c.iter().all(|c| f(&c["mean_gain"]) == blind[0]));
             }
         }
-        // exploit_convergence.csv: at each checkpoint the lowest gain over those curves.
+        // exploit_convergence.csv: at each checkpoint the lowest gain over those curves so
+        // far, which at the end is the best response's.
         let conv = read_csv(&out.join("exploit_convergence.csv"));
         for steps in ["3072", "6144", "12288", "18432", "24576"] {
+            let at: u64 = steps.parse().unwrap();
             let lowest = curves
                 .iter()
-                .filter(|c| c["protagonist"] == h["model"] && c["steps"] == steps)
+                .filter(|c| c["protagonist"] == h["model"] && f(&c["steps"]) <= at as f64)
                 .map(|c| f(&c["mean_gain"]))
                 .fold(f64::INFINITY, f64::min);
             let row = conv
