@@ -50,12 +50,14 @@ pub struct Breakdown {
 }
 
 /// Steps of one best response at the paper's budget: `exploit::BUDGET_FACTOR` × the paper's
-/// steps per model, run to whole updates of the paper's rollout (752 640 since 2026-12-23;
-/// 1 001 472 before).
+/// steps per model, run to whole updates of the paper's rollout as every training is
+/// (`run_dir::model_steps`; 752 640 since 2026-12-23, 1 001 472 before).
 pub fn br_steps() -> u64 {
     let paper = eval::RunConfig::default();
-    let rollout = (paper.n_envs * paper.n_steps) as u64;
-    (eval::exploit::BUDGET_FACTOR * paper.steps).div_ceil(rollout) * rollout
+    eval::run_dir::model_steps(&eval::RunConfig {
+        steps: eval::exploit::BUDGET_FACTOR * paper.steps,
+        ..paper
+    })
 }
 
 /// The env steps/s of as many best responses as there are cores, trained side by side as
