@@ -4,10 +4,9 @@
 //! counts (since 2026-12-23 each search keeps its strongest adversary, so a point is its lowest
 //! gain so far: `eval::exploit::BestResponses::minimum_curve`). A search whose minimum no
 //! longer moves after a fraction of its steps would have found the same worst case with that
-//! fraction, which is what a smaller best-response budget
-//! must show (issue "Safe under attack for real": 1 M steps by default, fewer only where the
-//! minimum over seeds has converged; five seeds showed it at 752 640 steps, the default since
-//! 2026-12-23).
+//! fraction, which is what a smaller best-response budget must show (issue "Safe under attack
+//! for real": 1 M steps by default, fewer only where the minimum over seeds has converged; five
+//! seeds of the robust observation showed it at 752 640 steps, the default since 2026-12-23).
 
 use crate::replicates::Replicates;
 use eval::csv_table::CsvTable;
