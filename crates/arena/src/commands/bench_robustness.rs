@@ -51,13 +51,10 @@ pub struct Breakdown {
 
 /// Steps of one best response at the paper's budget: `exploit::BUDGET_FACTOR` × the paper's
 /// steps per model, run to whole updates of the paper's rollout as every training is
-/// (`run_dir::model_steps`; 752 640 since 2026-12-23, 1 001 472 before).
+/// (`exploit::trained_steps`; 752 640 since 2026-12-23, 1 001 472 before).
 pub fn br_steps() -> u64 {
     let paper = eval::RunConfig::default();
-    eval::run_dir::model_steps(&eval::RunConfig {
-        steps: eval::exploit::BUDGET_FACTOR * paper.steps,
-        ..paper
-    })
+    eval::exploit::trained_steps(&paper, eval::exploit::BUDGET_FACTOR * paper.steps)
 }
 
 /// The env steps/s of as many best responses as there are cores, trained side by side as

@@ -18,7 +18,7 @@ use crate::replicates::{replicate_dir, replicate_seed, train_replicate, Replicat
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
-use eval::exploit::BUDGET_FACTOR;
+use eval::exploit::{self, BUDGET_FACTOR};
 use eval::{Method, RunConfig};
 use figures::flow::draw_flow_field;
 use figures::sweep::{draw_yaw_sweep, Curve};
@@ -276,12 +276,16 @@ impl Budget {
         } else {
             (paper.generations, paper.steps)
         };
-        // Best responses: 3 × a model's budget (--quick: 2 ×, to keep the end-to-end test short).
-        let exploit_steps = args.exploit_steps.unwrap_or(if args.quick {
-            2 * steps
-        } else {
-            BUDGET_FACTOR * steps
-        });
+        // Best responses: 3 × a model's budget (--quick: 2 ×, to keep the end-to-end test
+        // short), counted as trained, in whole rollouts.
+        let exploit_steps = exploit::trained_steps(
+            &paper,
+            args.exploit_steps.unwrap_or(if args.quick {
+                2 * steps
+            } else {
+                BUDGET_FACTOR * steps
+            }),
+        );
         Self {
             generations,
             steps,
