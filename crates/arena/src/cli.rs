@@ -327,6 +327,12 @@ pub struct AssembleArgs {
     /// or a run or replicate folder with `comparison/headline.json`).
     #[arg(required = true)]
     pub sources: Vec<PathBuf>,
+    /// Headline files (or folders) of other comparisons of the same seeds, such as methods
+    /// trained in a separate `paper --methods` run: each one's rows join the source of its
+    /// seed, so that one table holds every controller. A controller in both must have been
+    /// measured the same way; its worst cases are the lower of the two.
+    #[arg(long, num_args = 1..)]
+    pub merge: Vec<PathBuf>,
 }
 
 /// `windarena bench`.

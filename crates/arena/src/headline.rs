@@ -138,6 +138,63 @@ impl HeadlineFile {
         }
     }
 
+    /// Add the rows of `other`, a comparison of the same seed and farm with other runs (e.g.
+    /// methods trained in a separate `paper --methods` run): one table of every controller
+    /// of that seed. A role in both must be the same controller measured the same way (its
+    /// model, clean gain and procedural expectation equal); its worst cases are the lower of
+    /// the two, as every search counts toward a worst case found. Each network row keeps its
+    /// own comparison's zoo. Rows are put in [`headline`]'s order: the methods, P0, PyWake,
+    /// the sensor-blind plan, the guarded rows.
+    pub fn merge(&mut self, other: HeadlineFile) -> std::result::Result<(), String> {
+        if other.seed != self.seed {
+            return Err(format!("its seed {} is not {}", other.seed, self.seed));
+        }
+        match (self.inflow_plan, other.inflow_plan) {
+            (Some(a), Some(b)) if !same(a, b) => {
+                return Err(format!(
+                    "its farm's DWM plan per inflow gains {b}, not {a}: another farm"
+                ))
+            }
+            (None, b) => self.inflow_plan = b,
+            _ => {}
+        }
+        for row in other.rows {
+            let Some(mine) = self.rows.iter_mut().find(|r| r.role == row.role) else {
+                self.rows.push(row);
+                continue;
+            };
+            if mine.model != row.model
+                || !same(mine.clean, row.clean)
+                || !same(mine.procedural, row.procedural)
+            {
+                return Err(format!(
+                    "its row {} ({}: clean {}, procedural {}) is not the same controller as ({}: clean {}, procedural {})",
+                    row.role, row.model, row.clean, row.procedural, mine.model, mine.clean, mine.procedural
+                ));
+            }
+            mine.zoo_worst = lower(mine.zoo_worst, row.zoo_worst);
+            mine.scripted_worst = lower(mine.scripted_worst, row.scripted_worst);
+            mine.best_response = lower(mine.best_response, row.best_response);
+            mine.worst = lower(mine.worst, row.worst);
+            mine.best_response_curve =
+                match (mine.best_response_curve.take(), row.best_response_curve) {
+                    (Some(a), Some(b))
+                        if a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| x.0 == y.0) =>
+                    {
+                        Some(
+                            a.iter()
+                                .zip(&b)
+                                .map(|(x, y)| (x.0, lower(x.1, y.1)))
+                                .collect(),
+                        )
+                    }
+                    (a, b) => a.or(b),
+                };
+        }
+        self.rows.sort_by_key(|r| role_rank(&r.role));
+        Ok(())
+    }
+
     /// Read `path`: a headline file, or a folder holding one (itself or its `comparison/`).
     pub fn read(path: &Path) -> Result<Self> {
         let file = if path.is_dir() {
@@ -157,5 +214,112 @@ impl HeadlineFile {
             .with_context(|| format!("cannot read {}", file.display()))?;
         serde_json::from_str(&text)
             .with_context(|| format!("{} is not a headline file", file.display()))
+    }
+}
+
+/// Two measurements of one gain agree (NaN, no measurement, agrees with NaN).
+fn same(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-12
+}
+
+/// The lower of two worst cases, a missing one (NaN) left out.
+fn lower(a: f64, b: f64) -> f64 {
+    if a.is_nan() {
+        b
+    } else {
+        a.min(b)
+    }
+}
+
+/// A role's place in [`headline`]'s order: the methods' selected protagonists, P0, PyWake,
+/// the sensor-blind plan, the guarded rows.
+fn role_rank(role: &str) -> u8 {
+    if role.ends_with(" guarded") {
+        4
+    } else if role == eval::gauntlet::BLIND {
+        3
+    } else if role == "PyWake" {
+        2
+    } else if role.ends_with(" P0") {
+        1
+    } else {
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(role: &str, clean: f64, worst: f64) -> Headline {
+        Headline {
+            role: role.into(),
+            model: "P0".into(),
+            clean,
+            procedural: 0.3,
+            zoo_worst: worst,
+            scripted_worst: 0.4,
+            best_response: f64::NAN,
+            worst,
+            best_response_curve: Some(vec![(10, worst), (20, worst)]),
+        }
+    }
+
+    fn file(rows: Vec<Headline>) -> HeadlineFile {
+        HeadlineFile {
+            seed: 7,
+            rows,
+            inflow_plan: Some(0.49),
+        }
+    }
+
+    /// Two comparisons of one seed make one: new rows join in the headline's order, a shared
+    /// controller keeps the lower of each worst case, and a controller measured otherwise, another
+    /// seed or another farm is refused.
+    #[test]
+    fn merging_joins_rows_and_keeps_the_lower_worst_cases() {
+        let mut a = file(vec![
+            row("arms-race", 0.48, 0.25),
+            row("procedural P0", 0.46, 0.35),
+            row("arms-race guarded", 0.46, 0.35),
+        ]);
+        let mut shared = row("procedural P0", 0.46, 0.33);
+        shared.best_response = 0.45;
+        let b = file(vec![
+            row("ssp", 0.48, 0.36),
+            shared,
+            row("ssp guarded", 0.46, 0.35),
+        ]);
+        a.merge(b).unwrap();
+        let roles: Vec<&str> = a.rows.iter().map(|r| r.role.as_str()).collect();
+        assert_eq!(
+            roles,
+            [
+                "arms-race",
+                "ssp",
+                "procedural P0",
+                "arms-race guarded",
+                "ssp guarded"
+            ]
+        );
+        let p0 = &a.rows[2];
+        assert_eq!(
+            (p0.zoo_worst, p0.worst, p0.best_response),
+            (0.33, 0.33, 0.45)
+        );
+        assert_eq!(p0.best_response_curve, Some(vec![(10, 0.33), (20, 0.33)]));
+
+        let other_clean = file(vec![row("procedural P0", 0.47, 0.3)]);
+        let e = a.clone().merge(other_clean).unwrap_err();
+        assert!(
+            e.contains("procedural P0") && e.contains("not the same controller"),
+            "{e}"
+        );
+        let mut other_seed = file(vec![row("nash", 0.4, 0.3)]);
+        other_seed.seed = 8;
+        assert!(a.clone().merge(other_seed).unwrap_err().contains("seed 8"));
+        let mut other_farm = file(vec![row("nash", 0.4, 0.3)]);
+        other_farm.inflow_plan = Some(0.2);
+        assert!(a.merge(other_farm).unwrap_err().contains("another farm"));
     }
 }

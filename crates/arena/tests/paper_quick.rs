@@ -334,8 +334,10 @@ fn paper_quick_writes_every_output_consistently() {
 }
 
 /// `windarena assemble` from the run's `comparison/headline.json` writes the run's own
-/// `replicates.csv` and convergence to the byte; two sources make a two-seed table; sources
-/// with other rows, or none, are refused with code 2 and nothing written.
+/// `replicates.csv` and convergence to the byte; two sources make a two-seed table; its rows
+/// split in two files and joined with `--merge` make the same table; sources with other
+/// rows, or none, and a merged controller measured otherwise are refused with code 2 and
+/// nothing written.
 fn assemble_reproduces_the_replicates_table(out: &std::path::Path) {
     let asm = out.join("assembled");
     ok(&windarena(&[
@@ -363,16 +365,57 @@ fn assemble_reproduces_the_replicates_table(out: &std::path::Path) {
     ]));
     let md = std::fs::read_to_string(two.join("summary.md")).unwrap();
     assert!(md.contains("## Headline over 2 seeds"), "{md}");
-    // Other rows: the first row renamed.
+    // The same rows split between two files of the seed (two methods each, P0, PyWake and
+    // the plan in both) and joined with --merge: the same table to the byte.
+    let whole: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let half = |drop: [&str; 2]| {
+        let mut h = whole.clone();
+        h["rows"] = whole["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| !drop.contains(&r["role"].as_str().unwrap()))
+            .cloned()
+            .collect();
+        h
+    };
+    let (first, second) = (out.join("first-half.json"), out.join("second-half.json"));
+    std::fs::write(&first, half(["self-play", "nash"]).to_string()).unwrap();
+    std::fs::write(&second, half(["arms-race", "ssp"]).to_string()).unwrap();
+    let merged = out.join("assembled-merged");
+    let (first_s, second_s) = (first.to_str().unwrap(), second.to_str().unwrap());
+    ok(&windarena(&[
+        "assemble",
+        "--out",
+        merged.to_str().unwrap(),
+        first_s,
+        "--merge",
+        second_s,
+    ]));
+    assert_eq!(
+        std::fs::read_to_string(merged.join("replicates.csv")).unwrap(),
+        std::fs::read_to_string(out.join("replicates.csv")).unwrap()
+    );
+    // Other rows: the first row renamed; a merged P0 measured otherwise.
     let mut other: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     other["rows"][0]["role"] = "something else".into();
     let other_path = out.join("other-headline.json");
     std::fs::write(&other_path, other.to_string()).unwrap();
+    let mut other_p0 = half(["arms-race", "ssp"]);
+    for r in other_p0["rows"].as_array_mut().unwrap() {
+        if r["role"] == "procedural P0" {
+            r["clean"] = 0.0.into();
+        }
+    }
+    let other_p0_path = out.join("other-p0-headline.json");
+    std::fs::write(&other_p0_path, other_p0.to_string()).unwrap();
     let refused = out.join("refused");
     for bad in [
         vec![file.to_str().unwrap(), other_path.to_str().unwrap()],
         vec![out.join("nothing-here").to_str().unwrap()],
+        vec![first_s, "--merge", other_p0_path.to_str().unwrap()],
     ] {
         let mut args = vec!["assemble", "--out", refused.to_str().unwrap()];
         args.extend(bad);
@@ -385,7 +428,9 @@ fn assemble_reproduces_the_replicates_table(out: &std::path::Path) {
         );
         let err = String::from_utf8_lossy(&r.stderr);
         assert!(
-            err.contains("other-headline.json") || err.contains("nothing-here"),
+            err.contains("other-headline.json")
+                || err.contains("nothing-here")
+                || (err.contains("other-p0-headline.json") && err.contains("procedural P0")),
             "{err}"
         );
         assert!(!refused.exists(), "nothing written");
