@@ -20,20 +20,17 @@ pub fn run(args: &AssembleArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     reps.write(&args.out)?;
-    let sources: Vec<String> = args
-        .sources
-        .iter()
-        .map(|s| format!("`{}`", s.display()))
-        .collect();
+    let listed = |paths: &[std::path::PathBuf]| -> String {
+        let names: Vec<String> = paths.iter().map(|s| format!("`{}`", s.display())).collect();
+        names.join(", ")
+    };
     let merged = if args.merge.is_empty() {
         String::new()
     } else {
-        let m: Vec<String> = args
-            .merge
-            .iter()
-            .map(|s| format!("`{}`", s.display()))
-            .collect();
-        format!(", with the rows of {} joined to their seeds", m.join(", "))
+        format!(
+            ", with the rows of {} joined to their seeds",
+            listed(&args.merge)
+        )
     };
     let md = format!(
         "# windarena assemble\n\nFrom {} ({}{merged}).\n\n{}",
@@ -42,7 +39,7 @@ pub fn run(args: &AssembleArgs) -> Result<()> {
         } else {
             format!("{k} comparisons, one per seed")
         },
-        sources.join(", "),
+        listed(&args.sources),
         reps.markdown()
     );
     let path = args.out.join("summary.md");
