@@ -129,12 +129,30 @@ pub fn vec_env_steps_per_s_on(layout: Layout, n_envs: usize, steps: usize) -> f6
     (n_envs * steps) as f64 / t0.elapsed().as_secs_f64()
 }
 
-/// The paper's env in Mann turbulence against laminar (docs/turbulence.md#performance):
-/// `(laminar step µs, Mann step µs, box generation ms, box MB, reset ms in the box)`. The box is
-/// the default one for `twin.dwm.turbulence = { kind = "mann", ti = 0.07 }` (sized from the
-/// farm, 2048 × 112 × 32 at 8 m), generated once (timed) and shared by every episode; the two
-/// envs step the same actions in alternating batches so that both see the same host.
-pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> [f64; 5] {
+/// What [`env_step_mann_vs_laminar_us`] measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MannEnvTiming {
+    /// Agent step of the laminar env as it runs (µs): its baseline farm stops being simulated
+    /// once stationary ([`crate::twin::TwinConfig::freeze_stationary_baseline`]).
+    pub laminar_us: f64,
+    /// Agent step of the laminar env with its baseline simulated every step (µs): the same
+    /// work as in turbulence, where the baseline never becomes stationary.
+    pub laminar_both_farms_us: f64,
+    /// Agent step of the env in the Mann box (µs).
+    pub mann_us: f64,
+    /// Making the box (ms, once per process).
+    pub box_ms: f64,
+    /// The box's size (MB).
+    pub box_mb: f64,
+    /// One reset in the box (ms).
+    pub mann_reset_ms: f64,
+}
+
+/// The paper's env in Mann turbulence against laminar (docs/turbulence.md#performance). The
+/// box is the default one for `twin.dwm.turbulence = { kind = "mann", ti = 0.07 }` (sized from
+/// the farm, 2048 × 112 × 32 at 8 m), generated once (timed) and shared by every episode; the
+/// three envs step the same actions in alternating batches so that all see the same host.
+pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> MannEnvTiming {
     use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
     let steps = batches * steps_per_batch + 1;
     let mut lam = paper_env(steps);
@@ -142,6 +160,14 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> [f
         episode_steps: steps,
         ..EnvConfig::default()
     };
+    config.twin.freeze_stationary_baseline = false;
+    let mut lam_both = FarmEnv::new(
+        Turbine::v80(),
+        Layout::paper(80.0),
+        config.clone(),
+        Procedural::paper(),
+    )
+    .expect("the paper's configuration is valid");
     config.twin.dwm.turbulence = TurbulenceConfig {
         kind: TurbulenceKind::Mann,
         ..TurbulenceConfig::default()
@@ -162,12 +188,16 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> [f
     let box_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t0 = Instant::now();
     mann.reset(Some(0)).expect("reset");
-    let reset_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let mann_reset_ms = t0.elapsed().as_secs_f64() * 1e3;
     lam.reset(Some(0)).expect("reset");
-    let (mut t_lam, mut t_mann) = (Vec::with_capacity(batches), Vec::with_capacity(batches));
+    lam_both.reset(Some(0)).expect("reset");
+    let mut times: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(batches));
     let mut k = 0;
     for _ in 0..batches {
-        for (env, times) in [(&mut lam, &mut t_lam), (&mut mann, &mut t_mann)] {
+        for (env, times) in [&mut lam, &mut lam_both, &mut mann]
+            .into_iter()
+            .zip(&mut times)
+        {
             let t0 = Instant::now();
             for j in 0..steps_per_batch {
                 env.step(&action(k + j)).expect("step");
@@ -176,11 +206,13 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> [f
         }
         k += steps_per_batch;
     }
-    [
-        median(&mut t_lam),
-        median(&mut t_mann),
+    let [t_lam, t_both, t_mann] = &mut times;
+    MannEnvTiming {
+        laminar_us: median(t_lam),
+        laminar_both_farms_us: median(t_both),
+        mann_us: median(t_mann),
         box_ms,
         box_mb,
-        reset_ms,
-    ]
+        mann_reset_ms,
+    }
 }

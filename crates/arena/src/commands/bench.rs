@@ -137,7 +137,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let sample_ns = physics::turbulence::bench::sample_point_ns(4096, batches);
     let (laminar_us, mann_us, mann_mb) =
         physics::dwm::bench::dwm_mann_vs_laminar_us(batches, if args.quick { 20 } else { 60 });
-    let [env_laminar_us, env_mann_us, env_box_ms, env_box_mb, env_mann_reset_ms] =
+    let env_mann =
         env::bench::env_step_mann_vs_laminar_us(batches, if args.quick { 20 } else { 60 });
     let turbulence = json!({
         "box_points": box_n,
@@ -148,11 +148,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "dwm_step_us_laminar": laminar_us,
         "dwm_step_us_mann": mann_us,
         "dwm_step_mann_box_mb": mann_mb,
-        "env_step_us_laminar": env_laminar_us,
-        "env_step_us_mann": env_mann_us,
-        "env_mann_box_generation_ms": env_box_ms,
-        "env_mann_box_mb": env_box_mb,
-        "env_mann_reset_ms": env_mann_reset_ms,
+        "env_step_us_laminar": env_mann.laminar_us,
+        "env_step_us_laminar_both_farms": env_mann.laminar_both_farms_us,
+        "env_step_us_mann": env_mann.mann_us,
+        "env_mann_box_generation_ms": env_mann.box_ms,
+        "env_mann_box_mb": env_mann.box_mb,
+        "env_mann_reset_ms": env_mann.mann_reset_ms,
     });
     let mut out = json!({
         "dwm_step_us": by_turbines["2"],
@@ -210,9 +211,17 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             turbulence["box_mb"].as_f64().unwrap_or(f64::NAN),
             mann_us / laminar_us
         );
+        let m = &env_mann;
         eprintln!(
-            "env step in the default Mann box ({env_box_mb:.0} MB, made once in {env_box_ms:.0} ms and shared by every env copy): {env_mann_us:.1} µs against {env_laminar_us:.1} µs laminar ({:.2}×); a reset in it {env_mann_reset_ms:.1} ms",
-            env_mann_us / env_laminar_us
+            "env step in the default Mann box ({:.0} MB, made once in {:.0} ms and shared by every env copy): {:.1} µs against {:.1} µs laminar ({:.2}×) and {:.1} µs laminar with the baseline simulated every step, as in turbulence ({:.2}×); a reset in it {:.1} ms",
+            m.box_mb,
+            m.box_ms,
+            m.mann_us,
+            m.laminar_us,
+            m.mann_us / m.laminar_us,
+            m.laminar_both_farms_us,
+            m.mann_us / m.laminar_both_farms_us,
+            m.mann_reset_ms
         );
         if let Some(t) = train_run {
             eprintln!("one 250 000-step protagonist training run: {t:.1} s");
