@@ -216,3 +216,46 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
         mann_reset_ms,
     }
 }
+
+/// Memory one more copy of the paper's env holds (bytes), `[laminar, in the default Mann box]`:
+/// the growth of this process's resident memory over `copies` envs of each kind, each reset and
+/// stepped 40 times (its particle trains full), divided by `copies`. Every env stays alive until
+/// both are measured (memory freed in between would be reused and hide the growth), and the box
+/// is made before the Mann envs are counted: it is shared, so it is not in the figure. Call it
+/// before other work in the process, for the same reason. `None` without `/proc/self/status`.
+pub fn env_bytes_per_copy(copies: usize) -> Option<[f64; 2]> {
+    use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
+    let laminar = EnvConfig {
+        episode_steps: 200,
+        ..EnvConfig::default()
+    };
+    let mut mann = laminar.clone();
+    mann.twin.dwm.turbulence = TurbulenceConfig {
+        kind: TurbulenceKind::Mann,
+        ..TurbulenceConfig::default()
+    };
+    let make = |config: &EnvConfig| {
+        let mut env = FarmEnv::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            config.clone(),
+            Procedural::paper(),
+        )
+        .expect("the paper's configuration is valid");
+        env.reset(Some(0)).expect("reset");
+        for k in 0..40 {
+            env.step(&action(k)).expect("step");
+        }
+        env
+    };
+    let mut kept = vec![make(&laminar)];
+    let mut per_copy = [0.0; 2];
+    for (config, out) in [&laminar, &mann].into_iter().zip(&mut per_copy) {
+        kept.push(make(config)); // for the Mann envs: the box
+        let before = physics::memory::resident()?;
+        kept.extend((0..copies).map(|_| make(config)));
+        let after = physics::memory::resident()?;
+        *out = after.saturating_sub(before) as f64 / copies as f64;
+    }
+    Some(per_copy)
+}

@@ -9,6 +9,15 @@ pub fn available() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// This process's resident memory (`VmRSS` of `/proc/self/status`) in bytes; `None` where it
+/// cannot be read (not Linux). What a benchmark differences to measure what a structure holds.
+pub fn resident() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 /// A byte count for people: `1.5 GiB`.
 pub fn format_bytes(b: u64) -> String {
     const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
@@ -29,6 +38,9 @@ mod tests {
         assert_eq!(format_bytes(512), "512.0 B");
         assert_eq!(format_bytes(3 << 29), "1.5 GiB");
         if let Some(b) = available() {
+            assert!(b > 0);
+        }
+        if let Some(b) = resident() {
             assert!(b > 0);
         }
     }

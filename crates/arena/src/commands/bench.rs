@@ -13,6 +13,11 @@ use serde_json::{json, Map, Value};
 pub fn run(args: &BenchArgs) -> Result<()> {
     let d = Turbine::v80().diameter();
     let batches = if args.quick { 3 } else { 7 };
+    // Memory per env copy first, while the heap is fresh: memory the other benchmarks free
+    // would be reused by the copies and hide part of their growth.
+    let copies = if args.quick { 64 } else { 256 };
+    let per_copy = env::bench::env_bytes_per_copy(copies);
+    let [env_kb_laminar, env_kb_mann] = [0, 1].map(|k| per_copy.map(|b| b[k] / 1024.0));
     let mut farms: Vec<(String, Layout)> = [2usize, 4, 8, 16, 32]
         .iter()
         .map(|&n| (n.to_string(), Layout::row(n, 7.0 * d).expect("a row")))
@@ -154,6 +159,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "env_mann_box_generation_ms": env_mann.box_ms,
         "env_mann_box_mb": env_mann.box_mb,
         "env_mann_reset_ms": env_mann.mann_reset_ms,
+        "env_kb_per_copy_laminar": env_kb_laminar,
+        "env_kb_per_copy_mann": env_kb_mann,
     });
     let mut out = json!({
         "dwm_step_us": by_turbines["2"],
@@ -223,6 +230,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             m.mann_us / m.laminar_both_farms_us,
             m.mann_reset_ms
         );
+        if let (Some(lam), Some(mann)) = (env_kb_laminar, env_kb_mann) {
+            eprintln!(
+                "memory per env copy (resident growth over {copies} copies, the box not counted): {lam:.0} kB laminar, {mann:.0} kB in the Mann box"
+            );
+        }
         if let Some(t) = train_run {
             eprintln!("one 250 000-step protagonist training run: {t:.1} s");
         }
