@@ -140,8 +140,6 @@ pub struct MannEnvTiming {
     pub laminar_both_farms_us: f64,
     /// Agent step of the env in the Mann box (µs).
     pub mann_us: f64,
-    /// Making the box (ms, once per process).
-    pub box_ms: f64,
     /// The box's size (MB).
     pub box_mb: f64,
     /// One reset in the box (ms).
@@ -150,7 +148,7 @@ pub struct MannEnvTiming {
 
 /// The paper's env in Mann turbulence against laminar (docs/turbulence.md#performance). The
 /// box is the default one for `twin.dwm.turbulence = { kind = "mann", ti = 0.07 }` (sized from
-/// the farm, 2048 × 112 × 32 at 8 m), generated once (timed) and shared by every episode; the
+/// the farm, 2048 × 112 × 32 at 8 m), shared by every episode; the
 /// three envs step the same actions in alternating batches so that all see the same host.
 pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> MannEnvTiming {
     use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
@@ -180,12 +178,8 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
         physics::dwm::inflow::farm_span(&layout),
     );
     let box_mb = (12 * n.iter().product::<usize>()) as f64 / 1_048_576.0;
-    // In a fresh process, generating the box is most of the first construction (a box
-    // already cached would make this time small).
-    let t0 = Instant::now();
     let mut mann = FarmEnv::new(Turbine::v80(), layout, config, Procedural::paper())
         .expect("the Mann configuration is valid");
-    let box_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t0 = Instant::now();
     mann.reset(Some(0)).expect("reset");
     let mann_reset_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -211,19 +205,30 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
         laminar_us: median(t_lam),
         laminar_both_farms_us: median(t_both),
         mann_us: median(t_mann),
-        box_ms,
         box_mb,
         mann_reset_ms,
     }
 }
 
-/// Memory one more copy of the paper's env holds (bytes), `[laminar, in the default Mann box]`:
-/// the growth of this process's resident memory over `copies` envs of each kind, each reset and
+/// What one more copy of the paper's env costs to hold, and what making the Mann box costs
+/// ([`env_copy_memory`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvCopyMemory {
+    /// Memory one more laminar env holds (bytes); `None` without `/proc/self/status`.
+    pub laminar_bytes: Option<f64>,
+    /// Memory one more env in the default Mann box holds, the shared box not counted (bytes).
+    pub mann_bytes: Option<f64>,
+    /// Making the first env in the box (ms): in a fresh process, mostly generating the box.
+    pub box_ms: f64,
+}
+
+/// Memory one more copy of the paper's env holds, laminar and in the default Mann box: the
+/// growth of this process's resident memory over `copies` envs of each kind, each reset and
 /// stepped 40 times (its particle trains full), divided by `copies`. Every env stays alive until
 /// both are measured (memory freed in between would be reused and hide the growth), and the box
-/// is made before the Mann envs are counted: it is shared, so it is not in the figure. Call it
-/// before other work in the process, for the same reason. `None` without `/proc/self/status`.
-pub fn env_bytes_per_copy(copies: usize) -> Option<[f64; 2]> {
+/// is made (and timed) before the Mann envs are counted: it is shared, so it is not in the
+/// figure. Call it before other work in the process, for the same two reasons.
+pub fn env_copy_memory(copies: usize) -> EnvCopyMemory {
     use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
     let laminar = EnvConfig {
         episode_steps: 200,
@@ -248,14 +253,21 @@ pub fn env_bytes_per_copy(copies: usize) -> Option<[f64; 2]> {
         }
         env
     };
-    let mut kept = vec![make(&laminar)];
-    let mut per_copy = [0.0; 2];
-    for (config, out) in [&laminar, &mann].into_iter().zip(&mut per_copy) {
-        kept.push(make(config)); // for the Mann envs: the box
+    let grow = |kept: &mut Vec<FarmEnv<Procedural>>, config: &EnvConfig| {
         let before = physics::memory::resident()?;
         kept.extend((0..copies).map(|_| make(config)));
         let after = physics::memory::resident()?;
-        *out = after.saturating_sub(before) as f64 / copies as f64;
+        Some(after.saturating_sub(before) as f64 / copies as f64)
+    };
+    let mut kept = vec![make(&laminar)];
+    let laminar_bytes = grow(&mut kept, &laminar);
+    let t0 = Instant::now();
+    kept.push(make(&mann));
+    let box_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let mann_bytes = grow(&mut kept, &mann);
+    EnvCopyMemory {
+        laminar_bytes,
+        mann_bytes,
+        box_ms,
     }
-    Some(per_copy)
 }

@@ -13,11 +13,13 @@ use serde_json::{json, Map, Value};
 pub fn run(args: &BenchArgs) -> Result<()> {
     let d = Turbine::v80().diameter();
     let batches = if args.quick { 3 } else { 7 };
-    // Memory per env copy first, while the heap is fresh: memory the other benchmarks free
-    // would be reused by the copies and hide part of their growth.
+    // Memory per env copy first, while the heap is fresh (memory the other benchmarks free
+    // would be reused by the copies and hide part of their growth) and no box is cached
+    // (it times making the default Mann box).
     let copies = if args.quick { 64 } else { 256 };
-    let per_copy = env::bench::env_bytes_per_copy(copies);
-    let [env_kb_laminar, env_kb_mann] = [0, 1].map(|k| per_copy.map(|b| b[k] / 1024.0));
+    let memory = env::bench::env_copy_memory(copies);
+    let kb = |b: Option<f64>| b.map(|b| b / 1024.0);
+    let (env_kb_laminar, env_kb_mann) = (kb(memory.laminar_bytes), kb(memory.mann_bytes));
     let mut farms: Vec<(String, Layout)> = [2usize, 4, 8, 16, 32]
         .iter()
         .map(|&n| (n.to_string(), Layout::row(n, 7.0 * d).expect("a row")))
@@ -156,7 +158,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "env_step_us_laminar": env_mann.laminar_us,
         "env_step_us_laminar_both_farms": env_mann.laminar_both_farms_us,
         "env_step_us_mann": env_mann.mann_us,
-        "env_mann_box_generation_ms": env_mann.box_ms,
+        "env_mann_box_generation_ms": memory.box_ms,
         "env_mann_box_mb": env_mann.box_mb,
         "env_mann_reset_ms": env_mann.mann_reset_ms,
         "env_kb_per_copy_laminar": env_kb_laminar,
@@ -222,7 +224,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         eprintln!(
             "env step in the default Mann box ({:.0} MB, made once in {:.0} ms and shared by every env copy): {:.1} µs against {:.1} µs laminar ({:.2}×) and {:.1} µs laminar with the baseline simulated every step, as in turbulence ({:.2}×); a reset in it {:.1} ms",
             m.box_mb,
-            m.box_ms,
+            memory.box_ms,
             m.mann_us,
             m.laminar_us,
             m.mann_us / m.laminar_us,
