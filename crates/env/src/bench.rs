@@ -19,8 +19,13 @@ fn env_on(layout: Layout, episode_steps: usize) -> FarmEnv<Procedural> {
         episode_steps,
         ..EnvConfig::default()
     };
+    env_with(layout, config)
+}
+
+/// The env of V80s at `layout` under `config`, with the paper's procedural noise.
+fn env_with(layout: Layout, config: EnvConfig) -> FarmEnv<Procedural> {
     FarmEnv::new(Turbine::v80(), layout, config, Procedural::paper())
-        .expect("the paper's configuration is valid")
+        .expect("the benchmark's configuration is valid")
 }
 
 /// The farms throughput is reported for: 2 turbines as in the paper (7 D apart), otherwise a
@@ -159,13 +164,7 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
         ..EnvConfig::default()
     };
     config.twin.freeze_stationary_baseline = false;
-    let mut lam_both = FarmEnv::new(
-        Turbine::v80(),
-        Layout::paper(80.0),
-        config.clone(),
-        Procedural::paper(),
-    )
-    .expect("the paper's configuration is valid");
+    let mut lam_both = env_with(Layout::paper(80.0), config.clone());
     config.twin.dwm.turbulence = TurbulenceConfig {
         kind: TurbulenceKind::Mann,
         ..TurbulenceConfig::default()
@@ -178,8 +177,7 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
         physics::dwm::inflow::farm_span(&layout),
     );
     let box_mb = (12 * n.iter().product::<usize>()) as f64 / 1_048_576.0;
-    let mut mann = FarmEnv::new(Turbine::v80(), layout, config, Procedural::paper())
-        .expect("the Mann configuration is valid");
+    let mut mann = env_with(layout, config);
     let t0 = Instant::now();
     mann.reset(Some(0)).expect("reset");
     let mann_reset_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -240,13 +238,7 @@ pub fn env_copy_memory(copies: usize) -> EnvCopyMemory {
         ..TurbulenceConfig::default()
     };
     let make = |config: &EnvConfig| {
-        let mut env = FarmEnv::new(
-            Turbine::v80(),
-            Layout::paper(80.0),
-            config.clone(),
-            Procedural::paper(),
-        )
-        .expect("the paper's configuration is valid");
+        let mut env = env_with(Layout::paper(80.0), config.clone());
         env.reset(Some(0)).expect("reset");
         for k in 0..40 {
             env.step(&action(k)).expect("step");
