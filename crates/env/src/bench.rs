@@ -22,6 +22,15 @@ fn env_on(layout: Layout, episode_steps: usize) -> FarmEnv<Procedural> {
     env_with(layout, config)
 }
 
+/// `config` in the default Mann box (`twin.dwm.turbulence = { kind = "mann" }`, TI 0.07).
+fn in_mann_box(mut config: EnvConfig) -> EnvConfig {
+    config.twin.dwm.turbulence = physics::turbulence::TurbulenceConfig {
+        kind: physics::turbulence::TurbulenceKind::Mann,
+        ..Default::default()
+    };
+    config
+}
+
 /// The env of V80s at `layout` under `config`, with the paper's procedural noise.
 fn env_with(layout: Layout, config: EnvConfig) -> FarmEnv<Procedural> {
     FarmEnv::new(Turbine::v80(), layout, config, Procedural::paper())
@@ -153,10 +162,10 @@ pub struct MannEnvTiming {
 
 /// The paper's env in Mann turbulence against laminar (docs/turbulence.md#performance). The
 /// box is the default one for `twin.dwm.turbulence = { kind = "mann", ti = 0.07 }` (sized from
-/// the farm, 2048 × 112 × 32 at 8 m), shared by every episode; the
-/// three envs step the same actions in alternating batches so that all see the same host.
+/// the farm, 2048 × 112 × 32 at 8 m), shared by every episode; the three envs (laminar as it
+/// runs, laminar with both farms every step, Mann) step the same actions in alternating batches
+/// so that all see the same host.
 pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> MannEnvTiming {
-    use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
     let steps = batches * steps_per_batch + 1;
     let mut lam = paper_env(steps);
     let mut config = EnvConfig {
@@ -165,10 +174,7 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
     };
     config.twin.freeze_stationary_baseline = false;
     let mut lam_both = env_with(Layout::paper(80.0), config.clone());
-    config.twin.dwm.turbulence = TurbulenceConfig {
-        kind: TurbulenceKind::Mann,
-        ..TurbulenceConfig::default()
-    };
+    let config = in_mann_box(config);
     let d = Turbine::v80().diameter();
     let layout = Layout::paper(d);
     let (n, _) = config.twin.dwm.turbulence.grid(
@@ -227,16 +233,11 @@ pub struct EnvCopyMemory {
 /// is made (and timed) before the Mann envs are counted: it is shared, so it is not in the
 /// figure. Call it before other work in the process, for the same two reasons.
 pub fn env_copy_memory(copies: usize) -> EnvCopyMemory {
-    use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
     let laminar = EnvConfig {
         episode_steps: 200,
         ..EnvConfig::default()
     };
-    let mut mann = laminar.clone();
-    mann.twin.dwm.turbulence = TurbulenceConfig {
-        kind: TurbulenceKind::Mann,
-        ..TurbulenceConfig::default()
-    };
+    let mann = in_mann_box(laminar.clone());
     let make = |config: &EnvConfig| {
         let mut env = env_with(Layout::paper(80.0), config.clone());
         env.reset(Some(0)).expect("reset");

@@ -5,13 +5,6 @@
 
 use physics::turbulence::bench::{generate_box_ms, sample_point_ns};
 
-fn peak_rss_mb() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb / 1024.0)
-}
-
 fn main() {
     let args: Vec<f64> = std::env::args()
         .skip(1)
@@ -29,7 +22,7 @@ fn main() {
     println!(
         "box {n:?} at {d:?} m: {ms:.0} ms ({:.0} ns per point), peak RSS {:.0} MB, output {:.0} MB",
         ms * 1e6 / points as f64,
-        peak_rss_mb().unwrap_or(f64::NAN),
+        physics::memory::peak_resident().map_or(f64::NAN, |b| b as f64 / 1_048_576.0),
         (3 * 4 * points) as f64 / 1048576.0
     );
     println!(

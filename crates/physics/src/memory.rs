@@ -3,17 +3,25 @@
 
 /// `MemAvailable` of `/proc/meminfo` in bytes; `None` where it cannot be read (not Linux).
 pub fn available() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
+    proc_kb_field("/proc/meminfo", "MemAvailable:")
 }
 
 /// This process's resident memory (`VmRSS` of `/proc/self/status`) in bytes; `None` where it
 /// cannot be read (not Linux). What a benchmark differences to measure what a structure holds.
 pub fn resident() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = text.lines().find(|l| l.starts_with("VmRSS:"))?;
+    proc_kb_field("/proc/self/status", "VmRSS:")
+}
+
+/// This process's peak resident memory so far (`VmHWM` of `/proc/self/status`) in bytes;
+/// `None` where it cannot be read.
+pub fn peak_resident() -> Option<u64> {
+    proc_kb_field("/proc/self/status", "VmHWM:")
+}
+
+/// The value of the `key` line ("Key:   1234 kB") of a `/proc` file, in bytes.
+fn proc_kb_field(path: &str, key: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let line = text.lines().find(|l| l.starts_with(key))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
 }
@@ -40,8 +48,8 @@ mod tests {
         if let Some(b) = available() {
             assert!(b > 0);
         }
-        if let Some(b) = resident() {
-            assert!(b > 0);
+        if let (Some(b), Some(peak)) = (resident(), peak_resident()) {
+            assert!(b > 0 && peak >= b, "resident {b} B, peak {peak} B");
         }
     }
 }
