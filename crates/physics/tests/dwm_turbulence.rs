@@ -46,10 +46,12 @@ fn four_turbines(cfg: DwmConfig) -> DwmFarm {
     DwmFarm::new(Turbine::v80(), layout, WS, 268.0, cfg).unwrap()
 }
 
-/// The fingerprint of `trace_hash` on `four_turbines(DwmConfig::default())`, recorded with the
-/// code of main at 0dbe377 (before the turbulent path existed), and the summed power (W).
-const LAMINAR_HASH: u64 = 0x5b3d_fc93_7f16_b561;
-const LAMINAR_ENERGY: f64 = 246257432.5333845;
+/// The fingerprint of `trace_hash` on `four_turbines(DwmConfig::default())` and the summed
+/// power (W), recorded with the code of main at 0dbe377 (before the turbulent path existed)
+/// and re-recorded when the DWM yaw became one unit (degrees, 2026-12-24): that moved the last
+/// bits of the yaw-dependent values and the summed power by one ulp (246257432.5333845 before).
+const LAMINAR_HASH: u64 = 0xb428_0f9a_40dd_b9e5;
+const LAMINAR_ENERGY: f64 = 246257432.53338453;
 
 #[test]
 fn laminar_farm_is_bit_identical_to_the_code_before_turbulence() {

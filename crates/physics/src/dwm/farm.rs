@@ -129,8 +129,9 @@ pub struct DwmFarm {
     time: f64,
     /// Rotor centres in the wind frame (m).
     rotor: Vec<[f64; 3]>,
-    /// Yaw misalignment per turbine (rad).
-    yaw: Vec<f64>,
+    /// Yaw misalignment per turbine (degrees: the actuator's, DYNAMIKS' and WindGym's unit, so
+    /// rate limits and frame turns add exactly; radians only where a cosine is taken).
+    yaw_deg: Vec<f64>,
     trains: Vec<ParticleTrain>,
     /// Rotor-average velocity with wakes (wind frame).
     rotor_vel: Vec<[f64; 3]>,
@@ -361,7 +362,7 @@ impl DwmFarm {
             wd_deg,
             time: 0.0,
             rotor,
-            yaw: vec![0.0; n],
+            yaw_deg: vec![0.0; n],
             trains,
             rotor_vel: vec![[ws, 0.0, 0.0]; n],
             induction: InductionProfile::v80_default(),
@@ -570,15 +571,15 @@ impl DwmFarm {
 
     /// Yaw misalignment of turbine `i` (degrees).
     pub fn yaw_deg(&self, i: usize) -> f64 {
-        self.yaw[i].to_degrees()
+        self.yaw_deg[i]
     }
 
     /// Set the yaw of every turbine directly (degrees), clipped to the yaw limit.
     pub fn set_yaw_deg(&mut self, yaw_deg: &[f64]) {
         assert_eq!(yaw_deg.len(), self.n_turbines(), "one yaw per turbine");
         let lim = self.config.yaw_limit_deg;
-        for (y, &v) in self.yaw.iter_mut().zip(yaw_deg) {
-            *y = v.clamp(-lim, lim).to_radians();
+        for (y, &v) in self.yaw_deg.iter_mut().zip(yaw_deg) {
+            *y = v.clamp(-lim, lim);
         }
     }
 
@@ -595,9 +596,9 @@ impl DwmFarm {
             "one budget per turbine"
         );
         let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
-        for (y, b) in self.yaw.iter_mut().zip(budget_deg.iter_mut()) {
+        for (y, b) in self.yaw_deg.iter_mut().zip(budget_deg.iter_mut()) {
             let delta = b.clamp(-rate, rate);
-            *y = (y.to_degrees() + delta).clamp(-lim, lim).to_radians();
+            *y = (*y + delta).clamp(-lim, lim);
             *b -= delta;
         }
     }
@@ -606,8 +607,8 @@ impl DwmFarm {
     pub fn yaw_toward(&mut self, target_deg: &[f64]) {
         let mut budget: Vec<f64> = target_deg
             .iter()
-            .zip(&self.yaw)
-            .map(|(t, y)| t - y.to_degrees())
+            .zip(&self.yaw_deg)
+            .map(|(t, y)| t - y)
             .collect();
         self.apply_yaw_budget(&mut budget);
     }
@@ -645,9 +646,9 @@ impl DwmFarm {
             r[0] = xw[i];
             r[1] = yw[i];
         }
-        let lim = self.config.yaw_limit_deg.to_radians();
-        for y in &mut self.yaw {
-            *y = (*y + delta.to_radians()).clamp(-lim, lim);
+        let lim = self.config.yaw_limit_deg;
+        for y in &mut self.yaw_deg {
+            *y = (*y + delta).clamp(-lim, lim);
         }
         self.wd_deg = wd_deg;
         // A wake that must now reach further than before lost its frozen tail: drop it.
@@ -704,7 +705,7 @@ impl DwmFarm {
             let wd = self.wd_deg.to_radians();
             for &i in &emit_list {
                 let rotor = self.rotor[i];
-                let yaw = self.yaw[i];
+                let yaw = self.yaw_deg[i].to_radians();
                 let t = &mut self.trains[i];
                 let b = t.boundary;
                 t.emitted[b] = true;
@@ -869,7 +870,7 @@ impl DwmFarm {
     /// unfiltered (turbulence spec §4.4).
     fn reset_boundary(&mut self, i: usize, b: usize, t_amb: f64) {
         let u = self.rotor_vel[i][0];
-        let yaw = self.yaw[i];
+        let yaw = self.yaw_deg[i].to_radians();
         let ct = self.turbine.ct(u, yaw);
         let a = self.induction.radial(ct2a_madsen(ct));
         let rotor = self.rotor[i];
@@ -979,7 +980,8 @@ impl DwmFarm {
 
     /// Power of turbine `i` (W): P_tab(u cos γ) with u the rotor-average axial speed.
     pub fn power(&self, i: usize) -> f64 {
-        self.turbine.power(self.rotor_vel[i][0], self.yaw[i])
+        self.turbine
+            .power(self.rotor_vel[i][0], self.yaw_deg[i].to_radians())
     }
 
     /// Total farm power (W).
@@ -994,9 +996,9 @@ impl DwmFarm {
             velocity: v,
             ws: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
             wd_deg: self.wd_deg + v[1].atan2(v[0]).to_degrees(),
-            yaw_deg: self.yaw[i].to_degrees(),
+            yaw_deg: self.yaw_deg[i],
             power: self.power(i),
-            ct: self.turbine.ct(v[0], self.yaw[i]),
+            ct: self.turbine.ct(v[0], self.yaw_deg[i].to_radians()),
         }
     }
 
