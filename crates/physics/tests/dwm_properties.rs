@@ -92,7 +92,7 @@ fn time_varying_wind_direction_is_followed() {
     f.run(400.0);
     assert_eq!(f.power(1), 0.0);
     for k in 1..=20 {
-        f.set_wind_direction(270.0 + 0.5 * k as f64);
+        f.set_wind_direction(270.0 + 0.5 * k as f64, physics::dwm::YawFrame::Ground);
         f.step();
     }
     assert!((f.yaw_deg(0) - 10.0).abs() < 1e-9, "{}", f.yaw_deg(0));

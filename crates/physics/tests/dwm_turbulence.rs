@@ -25,7 +25,7 @@ fn trace_hash(farm: &mut DwmFarm) -> (u64, f64) {
         let target = [25.0 * ((k / 40) % 2) as f64, -10.0, 5.0, 0.0];
         farm.yaw_toward(&target);
         if k == 120 {
-            farm.set_wind_direction(271.5);
+            farm.set_wind_direction(271.5, physics::dwm::YawFrame::Ground);
         }
         farm.step();
         for i in 0..farm.n_turbines() {
@@ -47,11 +47,14 @@ fn four_turbines(cfg: DwmConfig) -> DwmFarm {
 }
 
 /// The fingerprint of `trace_hash` on `four_turbines(DwmConfig::default())` and the summed
-/// power (W), recorded with the code of main at 0dbe377 (before the turbulent path existed)
-/// and re-recorded when the DWM yaw became one unit (degrees, 2026-12-24): that moved the last
-/// bits of the yaw-dependent values and the summed power by one ulp (246257432.5333845 before).
-const LAMINAR_HASH: u64 = 0xb428_0f9a_40dd_b9e5;
-const LAMINAR_ENERGY: f64 = 246257432.53338453;
+/// power (W), recorded with the code of main at 0dbe377 (before the turbulent path existed),
+/// re-recorded when the DWM yaw became one unit (degrees, 2026-12-24: the last bits of the yaw
+/// and one ulp of the power), and again the same day when `set_wind_direction` took DYNAMIKS'
+/// semantics (each particle keeps its emission point and settled x through a turn; checked
+/// step by step against DYNAMIKS in `dwm_dynamiks_wind_direction.rs`), which changes the trace
+/// from the turn at step 120 on (246257432.53338453 W before).
+const LAMINAR_HASH: u64 = 0xf6c4_d669_1eed_532d;
+const LAMINAR_ENERGY: f64 = 246258534.9557928;
 
 #[test]
 fn laminar_farm_is_bit_identical_to_the_code_before_turbulence() {

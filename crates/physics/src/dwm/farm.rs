@@ -17,6 +17,7 @@ use super::induction::InductionProfile;
 use super::inflow::{configured_inflow, low_pass_alpha, TurbulentInflow};
 use super::particles::ParticleTrain;
 use super::rotor::CGI7;
+use super::wind_direction::{WindDirectionSeries, YawFrame};
 use crate::turbulence::{TurbulenceConfig, TurbulenceConfigError};
 use crate::{ct2a_madsen, Layout, Turbine};
 use serde::{Deserialize, Serialize};
@@ -151,6 +152,17 @@ pub struct DwmFarm {
     nodes: [(f64, f64); 7],
     /// Turbulent inflow, `None` for the laminar case (uniform ws, no fluctuations).
     turbulence: Option<Turbulence>,
+    /// A wind direction that turns within the episode, `None` for a constant one.
+    turning: Option<TurningWind>,
+}
+
+/// A turning wind attached to a farm (DYNAMIKS' `MetmastSite`).
+#[derive(Debug, Clone)]
+struct TurningWind {
+    series: WindDirectionSeries,
+    frame: YawFrame,
+    /// When the frame was last set (s).
+    last_update: f64,
 }
 
 /// The turbulent inflow a farm samples and what it implies for the model.
@@ -373,6 +385,7 @@ impl DwmFarm {
             block: Box::new(LaneBlock::new()),
             nodes: [(0.0, 0.0); 7],
             turbulence: None,
+            turning: None,
         };
         farm.wake_reach = farm.compute_wake_reach();
         // At t = 0 the sensors see no wakes; slot 0 of each turbine gets its profile from them.
@@ -435,12 +448,16 @@ impl DwmFarm {
             added: None,
         };
         // Every particle starts with the reset velocity at its initial position, t = 0
-        // (turbulence spec §4.4).
+        // (turbulence spec §4.4), with the tilted mean wind's v if the wind turns.
+        let v0 = self.turning.as_ref().map(|_| self.mean_wind(0.0)[1]);
         for t in &mut self.trains {
             for p in 0..t.len() {
                 let q = t.pos[p];
                 let a = turb.inflow.velocity(q[0], q[1], q[2], 0.0);
                 t.vel[p] = [u_t.max(1.0), a[1], a[2]];
+                if let Some(v0) = v0 {
+                    t.vel[p][1] += v0;
+                }
             }
         }
         self.turbulence = Some(turb);
@@ -482,6 +499,92 @@ impl DwmFarm {
         Ok(self)
     }
 
+    /// A farm in a wind that turns within the episode (docs/physics.md#dwm-a-turning-wind):
+    /// built as [`DwmFarm::new_draw`] in the frame `series` starts in, then turned as the series
+    /// says at every frame update, with the nacelles following the frame (`YawFrame::Wind`) or
+    /// fixed in the ground (`YawFrame::Ground`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new_turning(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        series: WindDirectionSeries,
+        frame: YawFrame,
+        config: DwmConfig,
+        draw: u64,
+    ) -> Result<Self, DwmError> {
+        let wd0 = series.frame_deg(0.0);
+        Self::new_draw(turbine, layout, ws, wd0, config, draw)?
+            .with_wind_direction_series(series, frame)
+    }
+
+    /// This farm in a wind that turns as `series` says (see [`DwmFarm::new_turning`]). Call on
+    /// a new farm built at the series' first frame direction, before the first step; with or
+    /// after [`DwmFarm::with_turbulence`].
+    pub fn with_wind_direction_series(
+        mut self,
+        series: WindDirectionSeries,
+        frame: YawFrame,
+    ) -> Result<Self, DwmError> {
+        if self.time != 0.0 {
+            return Err(invalid(
+                "wd_series",
+                format!(
+                    "attach before the first step (the farm is at t = {} s)",
+                    self.time
+                ),
+            ));
+        }
+        let wd0 = series.frame_deg(0.0);
+        if wd0 != self.wd_deg {
+            return Err(invalid(
+                "wd_series",
+                format!(
+                    "the series' frame starts at {wd0}° but the farm was built at {}°: build it at the series' start (DwmFarm::new_turning)",
+                    self.wd_deg
+                ),
+            ));
+        }
+        self.turning = Some(TurningWind {
+            series,
+            frame,
+            last_update: 0.0,
+        });
+        // The mean wind at t = 0 is tilted if the series starts faster than the frame may
+        // turn: every particle starts with it, and the first profiles see it.
+        let [_, v0] = self.mean_wind(0.0);
+        if v0 != 0.0 {
+            for t in &mut self.trains {
+                for v in &mut t.vel {
+                    v[1] += v0;
+                }
+            }
+            self.update_sensors(0.0);
+            for i in 0..self.n_turbines() {
+                let b = self.trains[i].boundary;
+                self.reset_boundary(i, b, 0.0);
+            }
+        }
+        Ok(self)
+    }
+
+    /// The turning wind's series and yaw frame, if the farm has one.
+    pub fn wind_direction_series(&self) -> Option<(&WindDirectionSeries, YawFrame)> {
+        self.turning.as_ref().map(|w| (&w.series, w.frame))
+    }
+
+    /// The mean wind (u, v) in the frame at `t` (m/s): (ws, 0), or tilted by the turning
+    /// wind's fast remainder θ to ws·(cos θ, −sin θ).
+    fn mean_wind(&self, t: f64) -> [f64; 2] {
+        match &self.turning {
+            Some(w) => {
+                let (s, c) = w.series.tilt_deg(t).to_radians().sin_cos();
+                [c * self.ws, -s * self.ws]
+            }
+            None => [self.ws, 0.0],
+        }
+    }
+
     /// The wake-added turbulence model, if any.
     pub fn added_turbulence(&self) -> Option<&AddedTurbulence> {
         self.turbulence.as_ref().and_then(|t| t.added.as_ref())
@@ -515,11 +618,11 @@ impl DwmFarm {
         let (xw, _) = layout.wind_frame(wd_deg);
         let spacing = config.particle_spacing_d * turbine.diameter();
         let n_particles = particle_count(&xw, spacing, config)? as u64;
-        // The slots of one `ParticleTrain`: profile, pos, vel, origin, yaw_abs, u_scale, the
+        // The slots of one `ParticleTrain`: profile, pos, vel, origin, settled_x, yaw_abs, u_scale, the
         // three flags and the two scratch orders.
         let per_particle = (std::mem::size_of::<AinslieProfile>()
             + 3 * std::mem::size_of::<[f64; 3]>()
-            + 3 * std::mem::size_of::<f64>()
+            + 4 * std::mem::size_of::<f64>()
             + 3 * std::mem::size_of::<bool>()
             + std::mem::size_of::<usize>()) as u64;
         let per_turbine = (std::mem::size_of::<ParticleTrain>()
@@ -613,10 +716,21 @@ impl DwmFarm {
         self.apply_yaw_budget(&mut budget);
     }
 
-    /// Change the wind direction (degrees): the wind frame turns with it, particles keep their
-    /// ground positions, and the yaw misalignments change so that the rotors keep their
-    /// absolute orientation (docs/physics.md#dwm-frames-and-inflow, "changing wind direction").
-    pub fn set_wind_direction(&mut self, wd_deg: f64) {
+    /// Turn the frame to `wd_deg` (degrees), as DYNAMIKS' `wind_direction` setter does
+    /// (docs/physics.md#dwm-a-turning-wind): every particle's position and velocity rotate
+    /// about the layout's bounding-box centre, the rotors take their places in the new frame,
+    /// and the sensors are re-evaluated. Each particle keeps the emission point it recorded in
+    /// the frame it was emitted in (DYNAMIKS' `initial_position`), so its travelled distance
+    /// jumps with the turn, as there. `YawFrame::Wind` keeps the yaw misalignments (the
+    /// nacelles follow); `YawFrame::Ground` keeps the nacelles' headings, so each misalignment
+    /// grows by the turn (WindGym's `_shift_yaw_frame`).
+    pub fn set_wind_direction(&mut self, wd_deg: f64, frame: YawFrame) {
+        self.rotate_frame(wd_deg, frame);
+        self.update_sensors(self.time);
+    }
+
+    /// [`DwmFarm::set_wind_direction`] without the sensors.
+    fn rotate_frame(&mut self, wd_deg: f64, frame: YawFrame) {
         let delta = wd_deg - self.wd_deg;
         if delta == 0.0 {
             return;
@@ -634,7 +748,7 @@ impl DwmFarm {
             v[1] = c * b + s * a;
         };
         for t in &mut self.trains {
-            for p in t.pos.iter_mut().chain(t.origin.iter_mut()) {
+            for p in &mut t.pos {
                 rot(p);
             }
             for v in &mut t.vel {
@@ -646,9 +760,11 @@ impl DwmFarm {
             r[0] = xw[i];
             r[1] = yw[i];
         }
-        let lim = self.config.yaw_limit_deg;
-        for y in &mut self.yaw_deg {
-            *y = (*y + delta).clamp(-lim, lim);
+        if frame == YawFrame::Ground {
+            let lim = self.config.yaw_limit_deg;
+            for y in &mut self.yaw_deg {
+                *y = (*y + delta).clamp(-lim, lim);
+            }
         }
         self.wd_deg = wd_deg;
         // A wake that must now reach further than before lost its frozen tail: drop it.
@@ -672,7 +788,6 @@ impl DwmFarm {
         for t in &mut self.trains {
             t.refresh_order();
         }
-        self.update_sensors(self.time);
     }
 
     /// Run for `seconds` (rounded up to whole steps), as DYNAMIKS' `run`.
@@ -731,7 +846,7 @@ impl DwmFarm {
         if self.turbulence.is_some() {
             self.move_particles_turbulent(t_prev);
         } else {
-            self.move_particles_laminar();
+            self.move_particles_laminar(t_prev);
         }
         for (t, &reach) in self.trains.iter_mut().zip(&self.wake_reach) {
             t.freeze_beyond(reach);
@@ -749,17 +864,41 @@ impl DwmFarm {
         // seen at most 9e-5 m/s and 8 W at a rotor (`set_wind_direction` every 250 s).
         // In turbulence these are the sensors at t_n (MetmastSite's re-evaluation after
         // `site.step`, turbulence spec §1.6), which WindGym observes.
-        self.march_live_particles();
-        self.update_sensors(self.time);
+        let Some(turning) = &self.turning else {
+            self.march_live_particles();
+            self.update_sensors(self.time);
+            return;
+        };
+        // A turning wind (docs/physics.md#dwm-a-turning-wind): MetmastSite's `step` sets the
+        // frame at each update, after the particles moved and the sensors were evaluated at
+        // the site's previous time; the rotation then moves every particle before its next
+        // march, so only the particles the sensors need are marched before it, as DYNAMIKS
+        // marches on demand. Without a turn this is the constant wind's step exactly.
+        let due = self.time >= turning.last_update + turning.series.update_interval();
+        let target = turning.series.frame_deg(self.time);
+        let frame = turning.frame;
+        if due && target != self.wd_deg {
+            self.update_sensors(t_prev);
+            self.rotate_frame(target, frame);
+            self.update_sensors(self.time);
+        } else {
+            self.march_live_particles();
+            self.update_sensors(if due { self.time } else { t_prev });
+        }
+        if due {
+            self.turning.as_mut().expect("checked").last_update = self.time;
+        }
     }
 
     /// Laminar particle motion (docs/physics.md#dwm-particle-motion): the base velocity is
     /// filtered toward the uniform (ws, 0, 0), plus Hill-vortex self-induction.
-    fn move_particles_laminar(&mut self) {
+    fn move_particles_laminar(&mut self, t_prev: f64) {
         let dt = self.config.dt_s;
         let alpha = self.alpha;
         let hv = self.config.hill_vortex_factor;
         let wd_now = self.wd_deg.to_radians();
+        // The site's lateral wind: 0, or −ws·sin θ at the site's time t_{n−1} when tilted.
+        let v_site = self.turning.as_ref().map(|_| self.mean_wind(t_prev)[1]);
         for t in &mut self.trains {
             let b = t.boundary;
             for p in 0..t.len() {
@@ -769,17 +908,21 @@ impl DwmFarm {
                 let old = t.vel[p];
                 // The lateral and vertical speeds relax toward the site's (0, 0); XSpeed.Global
                 // keeps the x speed, clipped to u ≥ 1 m/s.
-                let v = [
+                let mut v = [
                     old[0].max(1.0),
                     (1.0 - alpha) * old[1],
                     (1.0 - alpha) * old[2],
                 ];
+                if let Some(vs) = v_site {
+                    v[1] += alpha * vs;
+                }
                 let si = self_induction(t, p, hv, wd_now);
                 for k in 0..3 {
                     t.pos[p][k] += (v[k] + si[k]) * dt;
                 }
                 t.vel[p] = v;
             }
+            t.settle();
             t.refresh_order();
         }
     }
@@ -794,6 +937,8 @@ impl DwmFarm {
         let alpha = self.alpha;
         let hv = self.config.hill_vortex_factor;
         let wd_now = self.wd_deg.to_radians();
+        // The tilt's lateral mean wind −ws·sin θ at t_{n−1}, when the wind turns.
+        let v_mean = self.turning.as_ref().map(|_| self.mean_wind(t_prev)[1]);
         let turb = self.turbulence.as_mut().expect("turbulent inflow");
         for t in &mut self.trains {
             let b = t.boundary;
@@ -803,7 +948,10 @@ impl DwmFarm {
                 }
                 let old = t.vel[p];
                 let q = t.pos[p];
-                let s = turb.inflow.velocity(q[0], q[1], q[2], t_prev);
+                let mut s = turb.inflow.velocity(q[0], q[1], q[2], t_prev);
+                if let Some(vm) = v_mean {
+                    s[1] += vm;
+                }
                 let v = [
                     old[0].max(1.0),
                     (1.0 - alpha) * old[1] + alpha * s[1],
@@ -818,6 +966,7 @@ impl DwmFarm {
                     t.pos[p][k] += (v[k] + si[k]) * dt;
                 }
             }
+            t.settle();
             t.refresh_order();
         }
     }
@@ -875,13 +1024,17 @@ impl DwmFarm {
         let a = self.induction.radial(ct2a_madsen(ct));
         let rotor = self.rotor[i];
         let ti = self.ainslie_ti();
-        let vel = match &mut self.turbulence {
+        let v_mean = self.turning.as_ref().map(|_| self.mean_wind(t_amb)[1]);
+        let mut vel = match &mut self.turbulence {
             Some(turb) => {
                 let s = turb.inflow.velocity(rotor[0], rotor[1], rotor[2], t_amb);
                 [turb.u_t.max(1.0), s[1], s[2]]
             }
             None => [self.ws.max(1.0), 0.0, 0.0],
         };
+        if let Some(vm) = v_mean {
+            vel[1] += vm;
+        }
         let t = &mut self.trains[i];
         t.profile[b] = AinslieProfile::madsen(&a, ti);
         t.u_scale[b] = u;
@@ -889,6 +1042,7 @@ impl DwmFarm {
         t.emitted[b] = false;
         t.origin[b] = rotor;
         t.pos[b] = rotor;
+        t.settled_x[b] = rotor[0];
         t.vel[b] = vel;
         t.frozen[b] = false;
     }
@@ -921,6 +1075,7 @@ impl DwmFarm {
     /// also gets the field's fluctuation at time `t_amb` (s) (turbulence spec §3.1).
     fn update_sensors(&mut self, t_amb: f64) {
         let n = self.n_turbines();
+        let mean = self.turning.as_ref().map(|_| self.mean_wind(t_amb));
         let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
         // March the particles bracketing each rotor first, all together (the evaluation
@@ -954,7 +1109,19 @@ impl DwmFarm {
                 wakes.add(t, i, src, r[0], &self.nodes, &mut acc, &mut norm);
             }
             let mut vel = [0.0; 3];
-            if let Some(turb) = &mut self.turbulence {
+            if let Some([um, vm]) = mean {
+                // A turning wind: the tilted mean (MetmastSite's mean_wind) plus the field.
+                for (k, node) in CGI7.iter().enumerate() {
+                    let (y, z) = self.nodes[k];
+                    let a = match &mut self.turbulence {
+                        Some(turb) => turb.inflow.velocity(r[0], y, z, t_amb),
+                        None => [0.0; 3],
+                    };
+                    vel[0] += node.2 * (a[0] + um - acc[k][0]);
+                    vel[1] += node.2 * (a[1] + vm - acc[k][1]);
+                    vel[2] += node.2 * (a[2] - acc[k][2]);
+                }
+            } else if let Some(turb) = &mut self.turbulence {
                 for (k, node) in CGI7.iter().enumerate() {
                     let (y, z) = self.nodes[k];
                     let a = turb.inflow.velocity(r[0], y, z, t_amb);
@@ -1105,6 +1272,151 @@ mod tests {
         f.run(600.0);
         let u2 = f.rotor_velocity(1)[0];
         assert!((u2 - 5.73756).abs() < 2e-3, "u2 = {u2}");
+    }
+
+    fn ramp(n: usize, from: f64, per_step: f64) -> Vec<f64> {
+        (0..n).map(|k| from + per_step * k as f64).collect()
+    }
+
+    #[test]
+    fn a_turn_keeps_every_particle_at_its_distance_from_the_centre() {
+        let mut f = paper_farm(6.5, 268.0, 5.0);
+        f.set_yaw_deg(&[15.0, 0.0]);
+        f.run(300.0);
+        let (ce, cn) = f.layout.bbox_centre();
+        let radii = |f: &DwmFarm| -> Vec<f64> {
+            f.trains
+                .iter()
+                .flat_map(|t| t.pos.iter().map(|p| (p[0] - ce).hypot(p[1] - cn)))
+                .collect()
+        };
+        let speeds = |f: &DwmFarm| -> Vec<f64> {
+            f.trains
+                .iter()
+                .flat_map(|t| t.vel.iter().map(|v| v[0].hypot(v[1])))
+                .collect()
+        };
+        for turn in [0.4, -3.0, 17.0, -90.0, 181.0] {
+            let (r0, s0) = (radii(&f), speeds(&f));
+            let wd = f.wd_deg() + turn;
+            f.set_wind_direction(wd, YawFrame::Wind);
+            for (a, b) in r0.iter().zip(radii(&f)) {
+                assert!(
+                    (a - b).abs() < 1e-9 * a.max(1.0),
+                    "turn {turn}: radius {a} -> {b}"
+                );
+            }
+            for (a, b) in s0.iter().zip(speeds(&f)) {
+                assert!(
+                    (a - b).abs() < 1e-12 * a.max(1.0),
+                    "turn {turn}: speed {a} -> {b}"
+                );
+            }
+            assert_eq!(f.yaw_deg(0), 15.0, "the wind frame keeps the misalignment");
+            let (xw, yw) = f.layout.wind_frame(wd);
+            for i in 0..2 {
+                assert_eq!(f.rotor[i][..2], [xw[i], yw[i]]);
+            }
+        }
+    }
+
+    #[test]
+    fn a_constant_series_is_the_constant_farm_bit_for_bit() {
+        use crate::dwm::inflow::TurbulentInflow;
+        use crate::turbulence::RandomTurbulence;
+        let cfg = DwmConfig::default();
+        let layout = Layout::new(vec![0.0, 560.0, 1120.0], vec![0.0, 30.0, -20.0]).unwrap();
+        for turbulent in [false, true] {
+            let build = |series: Option<WindDirectionSeries>| {
+                let mut f =
+                    DwmFarm::new(Turbine::v80(), layout.clone(), 7.0, 268.0, cfg.clone()).unwrap();
+                if turbulent {
+                    let field = RandomTurbulence::new(0.1, 7.0, 11).unwrap();
+                    f = f.with_turbulence(TurbulentInflow::from(field)).unwrap();
+                }
+                match series {
+                    Some(s) => f.with_wind_direction_series(s, YawFrame::Ground).unwrap(),
+                    None => f,
+                }
+            };
+            let series = WindDirectionSeries::windgym(&[268.0; 300], 5.0, &layout, 80.0).unwrap();
+            let (mut a, mut b) = (build(None), build(Some(series)));
+            for k in 0..250 {
+                let target = [20.0 * ((k / 40) % 2) as f64, -10.0, 0.0];
+                a.yaw_toward(&target);
+                b.yaw_toward(&target);
+                a.step();
+                b.step();
+                for i in 0..3 {
+                    let (va, vb) = (a.rotor_velocity(i), b.rotor_velocity(i));
+                    assert_eq!(
+                        va.map(f64::to_bits),
+                        vb.map(f64::to_bits),
+                        "step {k} turbine {i}"
+                    );
+                    assert_eq!(a.power(i).to_bits(), b.power(i).to_bits());
+                    assert_eq!(a.yaw_deg(i).to_bits(), b.yaw_deg(i).to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_ground_frame_adds_each_turn_to_the_yaw_and_the_wind_frame_does_not() {
+        let layout = Layout::paper(80.0);
+        // 0.3° per step, under the 0.409° limit: the frame is the series.
+        let wd = ramp(80, 266.0, 0.3);
+        for frame in [YawFrame::Wind, YawFrame::Ground] {
+            let series = WindDirectionSeries::windgym(&wd, 5.0, &layout, 80.0).unwrap();
+            let mut f = DwmFarm::new_turning(
+                Turbine::v80(),
+                layout.clone(),
+                6.5,
+                series,
+                frame,
+                DwmConfig::default(),
+                0,
+            )
+            .unwrap();
+            assert_eq!(f.wd_deg(), 266.0);
+            f.set_yaw_deg(&[5.0, 0.0]);
+            for (k, &want_wd) in wd.iter().enumerate().take(60).skip(1) {
+                let (wd0, y0) = (f.wd_deg(), f.yaw_deg(0));
+                f.step();
+                assert!(
+                    (f.wd_deg() - want_wd).abs() < 1e-12,
+                    "step {k}: frame {}",
+                    f.wd_deg()
+                );
+                let turn = f.wd_deg() - wd0;
+                let want = if frame == YawFrame::Ground {
+                    y0 + turn
+                } else {
+                    y0
+                };
+                assert!((f.yaw_deg(0) - want).abs() < 1e-12, "{frame:?} step {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_series_is_attached_before_the_first_step_at_its_own_start() {
+        let layout = Layout::paper(80.0);
+        let series =
+            WindDirectionSeries::windgym(&ramp(10, 265.0, 0.1), 5.0, &layout, 80.0).unwrap();
+        let e = paper_farm(6.5, 270.0, 5.0)
+            .with_wind_direction_series(series.clone(), YawFrame::Wind)
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("`wd_series`") && e.to_string().contains("265"),
+            "{e}"
+        );
+        let mut f = paper_farm(6.5, 265.0, 5.0);
+        f.step();
+        let e = f
+            .with_wind_direction_series(series, YawFrame::Wind)
+            .unwrap_err();
+        assert!(e.to_string().contains("before the first step"), "{e}");
     }
 
     #[test]

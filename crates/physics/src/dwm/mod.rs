@@ -18,7 +18,9 @@
 //! - [`rotor`]: the CGI-7 rotor-average nodes (docs/physics.md#rotor-average-cgi-7);
 //! - [`farm`]: the farm that wires them in the order of
 //!   docs/physics.md#dwm-order-of-operations-in-one-step;
-//! - [`flow`]: hub-height flow-field sampling for pictures.
+//! - [`flow`]: hub-height flow-field sampling for pictures;
+//! - [`wind_direction`]: a wind direction that turns within an episode (DYNAMIKS'
+//!   `MetmastSite`: the turning frame and the tilt; docs/physics.md#dwm-a-turning-wind).
 
 pub mod added_turbulence;
 pub mod ainslie;
@@ -31,8 +33,10 @@ pub mod inflow;
 pub mod particles;
 pub mod pchip;
 pub mod rotor;
+pub mod wind_direction;
 
 pub use added_turbulence::AddedTurbulence;
 pub use farm::{DwmConfig, DwmError, DwmFarm, TurbineState};
 pub use flow::FlowField;
 pub use inflow::TurbulentInflow;
+pub use wind_direction::{SeriesError, WindDirectionSeries, YawFrame};

@@ -22,6 +22,10 @@ pub struct ParticleTrain {
     pub emitted: Vec<bool>,
     /// Position at emission (reset) (m).
     pub origin: Vec<[f64; 3]>,
+    /// x (m) as of the particle's last move: DYNAMIKS' per-particle `position`, which sets
+    /// the travel distance its profile is read at and which a frame rotation does not update
+    /// (docs/physics.md#dwm-a-turning-wind). Equal to `pos[p][0]` while the wind is constant.
+    pub settled_x: Vec<f64>,
     /// Absolute rotor direction at emission, wd − γ (rad).
     pub yaw_abs: Vec<f64>,
     /// Velocity scale of the profile: the emitting rotor's waked axial speed (m/s).
@@ -40,9 +44,10 @@ impl ParticleTrain {
     /// `n` slots spaced `spacing` (m) downstream of `rotor`, all moving at `u0`; only slot 0
     /// (the boundary) is active (docs/physics.md#dwm-particles-and-the-ring-buffer).
     pub fn new(n: usize, rotor: [f64; 3], spacing: f64, u0: f64) -> Self {
-        let pos = (0..n)
+        let pos: Vec<[f64; 3]> = (0..n)
             .map(|p| [rotor[0] + p as f64 * spacing, rotor[1], rotor[2]])
             .collect();
+        let settled_x = pos.iter().map(|q| q[0]).collect();
         let mut active = vec![false; n];
         active[0] = true;
         Self {
@@ -52,6 +57,7 @@ impl ParticleTrain {
             active,
             emitted: vec![false; n],
             origin: vec![rotor; n],
+            settled_x,
             yaw_abs: vec![0.0; n],
             u_scale: vec![0.0; n],
             profile: vec![AinslieProfile::none(); n],
@@ -153,7 +159,24 @@ impl ParticleTrain {
             .into_iter()
             .flat_map(move |(j, _)| [self.order[j], self.order[j + 1]])
             .filter(move |&p| !self.profile[p].trivial)
-            .map(move |p| (p, (self.pos[p][0] - self.origin[p][0]) / radius))
+            .map(move |p| (p, self.profile_distance(p, radius)))
+    }
+
+    /// The travel distance (R) particle `p`'s profile is read at: 0 before emission, else its
+    /// settled x less its emission x (DYNAMIKS' `get_rel_xyz`).
+    pub fn profile_distance(&self, p: usize, radius: f64) -> f64 {
+        if self.emitted[p] {
+            (self.settled_x[p] - self.origin[p][0]) / radius
+        } else {
+            0.0
+        }
+    }
+
+    /// Record every particle's x as settled (after a move; DYNAMIKS' `set_position`).
+    pub fn settle(&mut self) {
+        for (s, q) in self.settled_x.iter_mut().zip(&self.pos) {
+            *s = q[0];
+        }
     }
 
     /// Add this train's wake deficit vectors (m/s, wind frame) at the points `(y, z)` (m) of
@@ -236,7 +259,7 @@ impl ParticleTrain {
             if self.profile[p].trivial {
                 continue;
             }
-            let rel_x = (self.pos[p][0] - self.origin[p][0]) / radius;
+            let rel_x = self.profile_distance(p, radius);
             self.profile[p].evolve_to(rel_x);
             // Yaw projection (docs/physics.md#deficit-vector-and-yaw-projection), only for
             // emitted, yawed particles.
