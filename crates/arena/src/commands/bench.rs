@@ -146,6 +146,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         physics::dwm::bench::dwm_mann_vs_laminar_us(batches, if args.quick { 20 } else { 60 });
     let env_mann =
         env::bench::env_step_mann_vs_laminar_us(batches, if args.quick { 20 } else { 60 });
+    // A wind that turns at every step (docs/physics.md#dwm-a-turning-wind) against a constant
+    // one, the paper's farm, interleaved.
+    let (constant_us, turning_us) =
+        physics::dwm::bench::dwm_turning_vs_constant_us(batches, if args.quick { 40 } else { 120 });
     let turbulence = json!({
         "box_points": box_n,
         "box_spacing_m": box_dx,
@@ -182,6 +186,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "pendulum_ppo_env_steps_per_s": rl.pendulum_ppo_env_steps_per_s,
         "robustness": serde_json::to_value(&robustness)?,
         "turbulence": turbulence,
+        "dwm_step_us_constant_wd": constant_us,
+        "dwm_step_us_turning_wd": turning_us,
         "threads": rayon::current_num_threads(),
         "machine": machine(),
     });
@@ -237,6 +243,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 "memory per env copy (resident growth over {copies} copies, the box not counted): {lam:.0} kB laminar, {mann:.0} kB in the Mann box"
             );
         }
+        eprintln!(
+            "DWM step of the paper farm in a wind that turns every step (270 ± 5°, 600 s): {turning_us:.1} µs against {constant_us:.1} µs constant ({:.2}×)",
+            turning_us / constant_us
+        );
         if let Some(t) = train_run {
             eprintln!("one 250 000-step protagonist training run: {t:.1} s");
         }

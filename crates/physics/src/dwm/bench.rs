@@ -61,6 +61,39 @@ pub fn dwm_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> (f64, f
     (median(&mut lam), median(&mut mann), mb)
 }
 
+/// The paper's farm in a wind that turns all the time (270° ± 5°, 600 s period: the frame
+/// turns at every step; docs/physics.md#dwm-a-turning-wind) against the same farm in a
+/// constant wind, interleaved batch by batch: the median constant step (µs) and the median
+/// turning step (µs).
+pub fn dwm_turning_vs_constant_us(batches: usize, steps_per_batch: usize) -> (f64, f64) {
+    use super::{WindDirectionSeries, YawFrame};
+    let d = Turbine::v80().diameter();
+    let dt = DwmConfig::default().dt_s;
+    // Long enough for the spin-up and every batch.
+    let n = 200 + batches.max(1) * steps_per_batch + 2;
+    let wd: Vec<f64> = (0..n)
+        .map(|k| 270.0 + 5.0 * (2.0 * std::f64::consts::PI * k as f64 * dt / 600.0).sin())
+        .collect();
+    let (mut constant, mut turning) = (vec![], vec![]);
+    for _ in 0..batches.max(1) {
+        constant.push(dwm_step_us(Layout::paper(d), 1, steps_per_batch));
+        let series = WindDirectionSeries::windgym(&wd, dt, &Layout::paper(d), d)
+            .expect("benchmark series is valid");
+        let farm = DwmFarm::new_turning(
+            Turbine::v80(),
+            Layout::paper(d),
+            6.5,
+            series,
+            YawFrame::Wind,
+            DwmConfig::default(),
+            0,
+        )
+        .expect("benchmark farm is valid");
+        turning.push(time_steps(farm, 1, steps_per_batch));
+    }
+    (median(&mut constant), median(&mut turning))
+}
+
 fn time_steps(mut farm: DwmFarm, batches: usize, steps_per_batch: usize) -> f64 {
     let yaw: Vec<f64> = (0..farm.n_turbines())
         .map(|i| if i % 2 == 0 { 20.0 } else { -10.0 })
