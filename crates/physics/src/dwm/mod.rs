@@ -39,4 +39,4 @@ pub use added_turbulence::AddedTurbulence;
 pub use farm::{DwmConfig, DwmError, DwmFarm, TurbineState};
 pub use flow::FlowField;
 pub use inflow::TurbulentInflow;
-pub use wind_direction::{SeriesError, WindDirectionSeries, YawFrame};
+pub use wind_direction::{SeriesError, WdTable, WindDirectionSeries, YawFrame};

@@ -32,6 +32,109 @@ pub enum SeriesError {
     NotFinite { index: usize, value: f64 },
     #[error("wind-direction series: `{field}` must be > 0, got {value}")]
     NotPositive { field: &'static str, value: f64 },
+    /// A schedule file could not be read or is malformed (names the file, and the row where
+    /// one is at fault: row 1 is the first after the header).
+    #[error("wind-direction file {path}: {message}")]
+    File { path: String, message: String },
+}
+
+/// A wind-direction schedule as a table of (time s, wd degrees): linear between rows, the
+/// first value before the first row and the last held after the last (a `--wd-series` file).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WdTable {
+    time_s: Vec<f64>,
+    wd_deg: Vec<f64>,
+}
+
+impl WdTable {
+    /// A table from strictly increasing, finite times (s, from the farm's construction) and
+    /// finite directions (degrees), at least two rows.
+    pub fn new(time_s: Vec<f64>, wd_deg: Vec<f64>) -> Result<Self, String> {
+        if time_s.len() != wd_deg.len() {
+            return Err(format!(
+                "{} times but {} directions",
+                time_s.len(),
+                wd_deg.len()
+            ));
+        }
+        if time_s.len() < 2 {
+            return Err(format!("need at least 2 rows, got {}", time_s.len()));
+        }
+        for (k, (&t, &w)) in time_s.iter().zip(&wd_deg).enumerate() {
+            if !t.is_finite() || !w.is_finite() {
+                return Err(format!("row {}: time {t} s, wd {w}: must be finite", k + 1));
+            }
+            if k > 0 && t <= time_s[k - 1] {
+                return Err(format!(
+                    "row {}: time {t} s does not increase (row {} has {} s)",
+                    k + 1,
+                    k,
+                    time_s[k - 1]
+                ));
+            }
+        }
+        Ok(Self { time_s, wd_deg })
+    }
+
+    /// Read a CSV with columns `time_s,wd` (other columns are ignored).
+    pub fn load_csv(path: impl AsRef<std::path::Path>) -> Result<Self, SeriesError> {
+        let shown = path.as_ref().display().to_string();
+        let err = |message: String| SeriesError::File {
+            path: shown.clone(),
+            message,
+        };
+        let mut rdr = csv::Reader::from_path(path.as_ref()).map_err(|e| err(e.to_string()))?;
+        let headers = rdr.headers().map_err(|e| err(e.to_string()))?.clone();
+        let col = |n: &str| {
+            headers.iter().position(|h| h.trim() == n).ok_or_else(|| {
+                err(format!(
+                    "missing column `{n}` (the columns are `time_s,wd`)"
+                ))
+            })
+        };
+        let (it, iw) = (col("time_s")?, col("wd")?);
+        let (mut t, mut w) = (vec![], vec![]);
+        for (row, rec) in rdr.records().enumerate() {
+            let rec = rec.map_err(|e| err(format!("row {}: {e}", row + 1)))?;
+            let get = |i: usize, name: &str| -> Result<f64, SeriesError> {
+                let cell = rec.get(i).unwrap_or("").trim();
+                cell.parse().map_err(|_| {
+                    err(format!(
+                        "row {}: `{name}` is `{cell}`, not a number",
+                        row + 1
+                    ))
+                })
+            };
+            t.push(get(it, "time_s")?);
+            w.push(get(iw, "wd")?);
+        }
+        Self::new(t, w).map_err(err)
+    }
+
+    /// The last row's time (s).
+    pub fn end_time(&self) -> f64 {
+        *self.time_s.last().expect("at least two rows")
+    }
+
+    /// The direction at `t` (degrees).
+    pub fn at(&self, t: f64) -> f64 {
+        let n = self.time_s.len();
+        if t <= self.time_s[0] {
+            return self.wd_deg[0];
+        }
+        if t >= self.time_s[n - 1] {
+            return self.wd_deg[n - 1];
+        }
+        let k = self.time_s.partition_point(|&x| x <= t) - 1;
+        let (t0, t1) = (self.time_s[k], self.time_s[k + 1]);
+        let slope = (self.wd_deg[k + 1] - self.wd_deg[k]) / (t1 - t0);
+        slope * (t - t0) + self.wd_deg[k]
+    }
+
+    /// `n` samples, one every `dt` s from t = 0: the `wd_lst` of a [`WindDirectionSeries`].
+    pub fn sample(&self, dt: f64, n: usize) -> Vec<f64> {
+        (0..n).map(|k| self.at(k as f64 * dt)).collect()
+    }
 }
 
 /// The wind direction of one episode (degrees, meteorological), sampled every `dt` seconds
@@ -269,6 +372,58 @@ mod tests {
         assert_eq!(s.wd_deg(1.0), 361.0);
         assert_eq!(s.wd_deg(0.5), 360.0);
         assert_eq!(unwrap_deg(&[10.0, 350.0, 10.0]), vec![10.0, -10.0, 10.0]);
+    }
+
+    fn write(name: &str, body: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("wd-table-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, body).unwrap();
+        p
+    }
+
+    #[test]
+    fn a_table_interpolates_and_holds_its_ends() {
+        let p = write("ok.csv", "time_s,wd,note\n0,270,a\n100,275,b\n300,265,c\n");
+        let t = WdTable::load_csv(&p).unwrap();
+        assert_eq!(t.at(-5.0), 270.0);
+        assert_eq!(t.at(50.0), 272.5);
+        assert_eq!(t.at(200.0), 270.0);
+        assert_eq!(t.at(1e6), 265.0);
+        assert_eq!(t.sample(100.0, 5), vec![270.0, 275.0, 270.0, 265.0, 265.0]);
+        assert_eq!(t.end_time(), 300.0);
+    }
+
+    #[test]
+    fn bad_tables_name_the_file_and_the_row() {
+        for (name, body, want) in [
+            (
+                "nocol.csv",
+                "t,wd\n0,270\n5,271\n",
+                "missing column `time_s`",
+            ),
+            ("short.csv", "time_s,wd\n0,270\n", "at least 2 rows"),
+            ("nan.csv", "time_s,wd\n0,270\n5,NaN\n", "row 2"),
+            (
+                "text.csv",
+                "time_s,wd\n0,270\n5,west\n",
+                "row 2: `wd` is `west`",
+            ),
+            (
+                "back.csv",
+                "time_s,wd\n0,270\n5,271\n5,272\n",
+                "row 3: time 5 s does not increase",
+            ),
+        ] {
+            let p = write(name, body);
+            let e = WdTable::load_csv(&p).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains(want), "{name}: {e}");
+            assert_eq!(e.lines().count(), 1, "{e}");
+        }
+        let e = WdTable::load_csv("/nonexistent/wd.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/nonexistent/wd.csv"), "{e}");
     }
 
     #[test]
