@@ -133,6 +133,15 @@ pub struct SimulateArgs {
     /// DWM time step (s); the agent step stays 10 s.
     #[arg(long, default_value_t = 5.0)]
     pub dt: f64,
+    /// A wind that turns: a CSV file with columns `time_s,wd` (s from the farm's construction,
+    /// degrees; linear, the last value held), sampled every DWM step with WindGym's rate limit
+    /// (docs/physics.md#dwm-a-turning-wind). Replaces `--wd`.
+    #[arg(long)]
+    pub wd_series: Option<PathBuf>,
+    /// How the nacelles follow a turning wind: `wind` (a tracker keeps them on the simulator's
+    /// wind; the controller yaws an offset) or `ground` (fixed nacelles, WindGym's).
+    #[arg(long, value_enum, default_value_t = YawFrameArg::Wind)]
+    pub yaw_frame: YawFrameArg,
     /// Write one row per agent step to this CSV file (`-`: to stdout, the summary line then to
     /// stderr).
     #[arg(long)]
@@ -433,6 +442,22 @@ pub enum AddedTurbulenceArg {
     Autoscaling,
     /// `SynchronizedAutoScalingIsotropicMannTurbulence`.
     Synchronized,
+}
+
+/// Yaw frames on the command line (`physics::dwm::YawFrame`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum YawFrameArg {
+    Wind,
+    Ground,
+}
+
+impl From<YawFrameArg> for physics::dwm::YawFrame {
+    fn from(f: YawFrameArg) -> Self {
+        match f {
+            YawFrameArg::Wind => physics::dwm::YawFrame::Wind,
+            YawFrameArg::Ground => physics::dwm::YawFrame::Ground,
+        }
+    }
 }
 
 /// Turbulence kinds on the command line (`physics::turbulence::TurbulenceKind`).

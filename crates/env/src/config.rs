@@ -6,6 +6,7 @@ use crate::config_error::ConfigError;
 use crate::error_models::ErrorConfig;
 use crate::observation::{observation_len, ObservationScale};
 use crate::twin::TwinConfig;
+use crate::wd_schedule::WdSchedule;
 use serde::{Deserialize, Serialize};
 
 /// Inflow of each episode: a uniform draw from each range, or a fixed value when lo = hi.
@@ -16,6 +17,11 @@ pub struct InflowConfig {
     pub ws: [f64; 2],
     /// Wind direction range [lo, hi] (deg, meteorological); paper [267, 273].
     pub wd: [f64; 2],
+    /// How the wind turns within an episode from the drawn direction
+    /// (docs/physics.md#dwm-a-turning-wind); constant by default (the paper), and then left
+    /// out of a serialised configuration.
+    #[serde(default, skip_serializing_if = "WdSchedule::is_constant")]
+    pub wd_series: WdSchedule,
 }
 
 impl Default for InflowConfig {
@@ -23,6 +29,7 @@ impl Default for InflowConfig {
         Self {
             ws: [6.0, 7.0],
             wd: [267.0, 273.0],
+            wd_series: WdSchedule::Constant,
         }
     }
 }
@@ -33,6 +40,7 @@ impl InflowConfig {
         Self {
             ws: [ws, ws],
             wd: [wd, wd],
+            wd_series: WdSchedule::Constant,
         }
     }
 }
@@ -125,6 +133,7 @@ impl EnvConfig {
                 ));
             }
         }
+        self.inflow.wd_series.validate("inflow.wd_series")?;
         if self.episode_steps == 0 {
             return Err(ConfigError::new(
                 "episode_steps",

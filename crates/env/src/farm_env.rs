@@ -64,6 +64,8 @@ pub struct FarmEnv<M: ErrorModel = Box<dyn ErrorModel>> {
     sensed: Vec<Reading>,
     clean_obs: Vec<f32>,
     obs: Vec<f32>,
+    /// A file schedule's table (`inflow.wd_series`), read once at construction.
+    wd_table: Option<physics::dwm::WdTable>,
     inflow: (f64, f64),
     phase: Phase,
     t: usize,
@@ -139,6 +141,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             model,
             twin: None,
             inflow: (f64::NAN, f64::NAN),
+            wd_table: config.inflow.wd_series.table()?,
             phase: Phase::NotReset,
             t: 0,
             max_change_deg,
@@ -340,6 +343,29 @@ impl<M: ErrorModel> FarmEnv<M> {
         Ok(())
     }
 
+    /// The episode's wind-direction series for an inflow drawn at (`ws`, `wd`): `None` in a
+    /// constant wind; else the schedule from construction to the episode's end (spin-up,
+    /// warm-up and every agent step).
+    fn wd_series(&self, ws: f64, wd: f64) -> Option<physics::dwm::WindDirectionSeries> {
+        let schedule = &self.config.inflow.wd_series;
+        if schedule.is_constant() {
+            return None;
+        }
+        let tw = &self.config.twin;
+        let (x, _) = self.layout.wind_frame(wd);
+        let d = self.turbine.diameter();
+        let duration = crate::twin::spin_up_seconds(tw.spin_up_flow_throughs, &x, d, ws)
+            + (tw.warm_up_steps + self.config.episode_steps) as f64 * tw.dt_env_s;
+        schedule.series(
+            wd,
+            duration,
+            tw.dwm.dt_s,
+            &self.layout,
+            d,
+            self.wd_table.as_ref(),
+        )
+    }
+
     /// Draw the inflow, reset the error model, spin up and warm up; every warm-up reading but
     /// the last is sensed (with the error model's reset state: an adversary does not act
     /// before the episode starts); the last is step 0's reading, left for
@@ -363,11 +389,13 @@ impl<M: ErrorModel> FarmEnv<M> {
         } else {
             self.rng_inflow.gen::<u64>()
         };
-        let mut twin = TwinFarm::new_draw(
+        let series = self.wd_series(ws, wd);
+        let mut twin = TwinFarm::new_episode(
             self.turbine.clone(),
             self.layout.clone(),
             ws,
             wd,
+            series,
             self.config.twin.clone(),
             realisation,
         )
@@ -471,7 +499,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             // Where each actuator points at the end of the step: the same in the clean and
             // the sensed observation (no sensor is involved).
             for (k, t) in s.turbines.iter().enumerate() {
-                let v = self.config.scale.scale(Signal::Yaw, t.last.yaw_deg);
+                let v = self.config.scale.scale(Signal::Yaw, t.own_yaw_deg);
                 self.clean_obs[base + k] = v;
                 self.obs[base + k] = v;
             }

@@ -43,6 +43,7 @@ pub mod reward;
 pub mod snapshot;
 pub mod twin;
 pub mod two_player;
+pub mod wd_schedule;
 pub mod zoo;
 
 pub use adversary::{Adversarial, PolicyAdversary};
@@ -68,4 +69,5 @@ pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
     TwoPlayerStep,
 };
+pub use wd_schedule::WdSchedule;
 pub use zoo::Zoo;

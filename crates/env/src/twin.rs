@@ -4,7 +4,7 @@
 //! the same inflow and stays at zero yaw, so the reward measures what control gained.
 
 use crate::reward::RewardWindow;
-use physics::dwm::{DwmConfig, DwmError, DwmFarm, TurbineState};
+use physics::dwm::{DwmConfig, DwmError, DwmFarm, TurbineState, WindDirectionSeries, YawFrame};
 use physics::{Layout, Turbine};
 use serde::{Deserialize, Serialize};
 
@@ -31,6 +31,17 @@ pub struct TwinConfig {
     /// particle trains take to renew, every later step would repeat them again. Results are
     /// bit-identical (tested); the environment step costs about half.
     pub freeze_stationary_baseline: bool,
+    /// How the nacelles follow a turning wind (`--yaw-frame`; docs/physics.md#dwm-a-turning-wind):
+    /// `wind`, a tracker keeps them on the simulator's wind and the controller yaws an offset
+    /// (the paper's assumption); `ground`, they are fixed and the controller must follow the
+    /// wind itself. No effect in a constant wind; left out of a serialised configuration when
+    /// `wind`.
+    #[serde(default, skip_serializing_if = "is_wind_frame")]
+    pub yaw_frame: YawFrame,
+}
+
+fn is_wind_frame(f: &YawFrame) -> bool {
+    *f == YawFrame::Wind
 }
 
 impl Default for TwinConfig {
@@ -42,6 +53,7 @@ impl Default for TwinConfig {
             warm_up_steps: 11,
             reward_window: 10,
             freeze_stationary_baseline: true,
+            yaw_frame: YawFrame::Wind,
         }
     }
 }
@@ -78,6 +90,10 @@ pub struct TurbineStep {
     pub last: TurbineState,
     /// Power of the baseline turbine at the last DWM sub-step (W).
     pub base_power_last: f64,
+    /// Where the turbine's own commands have turned it at the last sub-step (degrees;
+    /// [`DwmFarm::own_yaw_deg`]): its misalignment in the wind frame, its heading change in
+    /// the ground frame. What proprioception reads.
+    pub own_yaw_deg: f64,
 }
 
 /// What one agent step produced.
@@ -91,6 +107,15 @@ pub struct TwinStep {
     pub base_farm_power_mean: f64,
     /// r = mean(P_farm over the window) / mean(P_baseline over the window) − 1.
     pub reward: f64,
+}
+
+/// ⌈flow-throughs · L / ws⌉ seconds, L the streamwise extent of the rotors' wind-frame `x`
+/// (m), or the rotor `diameter` for a single turbine.
+pub fn spin_up_seconds(flow_throughs: f64, x: &[f64], diameter: f64, ws: f64) -> f64 {
+    let len =
+        x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min);
+    let len = if len > 0.0 { len } else { diameter };
+    (flow_throughs * len / ws).ceil()
 }
 
 /// A controlled DWM farm and its zero-yaw baseline twin in the same inflow.
@@ -108,6 +133,9 @@ pub struct TwinFarm {
     base_repeats: usize,
     /// Set once the baseline is stationary: its powers from then on.
     base_frozen: Option<Vec<(f64, f64)>>,
+    /// Whether the wind turns: both farms are then simulated from construction, and the
+    /// baseline keeps its nacelles on the simulator's wind (WindGym's `Global`).
+    turning: bool,
 }
 
 impl TwinFarm {
@@ -136,6 +164,21 @@ impl TwinFarm {
         config: TwinConfig,
         draw: u64,
     ) -> Result<Self, TwinError> {
+        Self::new_episode(turbine, layout, ws, wd_deg, None, config, draw)
+    }
+
+    /// [`TwinFarm::new_draw`] in a wind that turns as `series` says (starting from its first
+    /// frame direction; `wd_deg` is then unused), the nacelles in `config.yaw_frame`; `None`
+    /// is the constant wind `wd_deg`.
+    pub fn new_episode(
+        turbine: Turbine,
+        layout: Layout,
+        ws: f64,
+        wd_deg: f64,
+        series: Option<WindDirectionSeries>,
+        config: TwinConfig,
+        draw: u64,
+    ) -> Result<Self, TwinError> {
         let ratio = config.dt_env_s / config.dwm.dt_s;
         if !(ratio.is_finite() && ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
             return Err(TwinError::Invalid {
@@ -158,7 +201,19 @@ impl TwinFarm {
                 message: "must be ≥ 0".into(),
             });
         }
-        let agent = DwmFarm::new_draw(turbine, layout, ws, wd_deg, config.dwm.clone(), draw)?;
+        let turning = series.is_some();
+        let agent = match series {
+            Some(s) => DwmFarm::new_turning(
+                turbine,
+                layout,
+                ws,
+                s,
+                config.yaw_frame,
+                config.dwm.clone(),
+                draw,
+            )?,
+            None => DwmFarm::new_draw(turbine, layout, ws, wd_deg, config.dwm.clone(), draw)?,
+        };
         let base = agent.clone();
         Ok(Self {
             agent,
@@ -170,20 +225,20 @@ impl TwinFarm {
             base_prev: Vec::new(),
             base_repeats: 0,
             base_frozen: None,
+            turning,
         })
     }
 
     /// Spin-up: ⌈flow-throughs · L / ws⌉ seconds with L the farm's streamwise length (D for
     /// a single turbine), as WindGym's `t_developed` (docs/decisions.md#warm-up).
     pub fn spin_up_s(&self) -> f64 {
-        let x = self.agent.rotor_positions().iter().map(|r| r[0]);
-        let len = x.clone().fold(f64::MIN, f64::max) - x.fold(f64::MAX, f64::min);
-        let len = if len > 0.0 {
-            len
-        } else {
-            self.agent.turbine().diameter()
-        };
-        (self.config.spin_up_flow_throughs * len / self.agent.ws()).ceil()
+        let x: Vec<f64> = self.agent.rotor_positions().iter().map(|r| r[0]).collect();
+        spin_up_seconds(
+            self.config.spin_up_flow_throughs,
+            &x,
+            self.agent.turbine().diameter(),
+            self.agent.ws(),
+        )
     }
 
     /// Spin up, then run the uncontrolled warm-up agent steps, returning them (oldest first)
@@ -194,6 +249,19 @@ impl TwinFarm {
     /// running both (the DWM is deterministic), at half the cost of a reset.
     pub fn warm_up(&mut self) -> Vec<TwinStep> {
         let t = self.spin_up_s();
+        if self.turning {
+            // In a turning wind the farms part from the first step (a fixed nacelle drifts
+            // off the wind, the baseline's tracker does not): simulate both throughout.
+            let steps = (t / self.agent.config().dt_s).ceil() as usize;
+            for _ in 0..steps {
+                self.agent.step();
+                self.step_base();
+            }
+            let zero = vec![0.0; self.agent.n_turbines()];
+            return (0..self.config.warm_up_steps)
+                .map(|_| self.advance(&zero, true))
+                .collect();
+        }
         self.agent.run(t);
         let zero = vec![0.0; self.agent.n_turbines()];
         let steps = (0..self.config.warm_up_steps)
@@ -222,7 +290,7 @@ impl TwinFarm {
             self.agent.apply_yaw_budget(&mut budget);
             self.agent.step();
             if step_base {
-                self.base.step();
+                self.step_base();
             }
             let base = if with_base { &self.base } else { &self.agent };
             for (i, s) in sums.iter_mut().enumerate() {
@@ -241,7 +309,7 @@ impl TwinFarm {
         if with_base {
             if let Some(frozen) = &self.base_frozen {
                 base_powers.clone_from(frozen);
-            } else if self.config.freeze_stationary_baseline {
+            } else if self.config.freeze_stationary_baseline && !self.turning {
                 self.note_baseline(&base_powers);
             }
         }
@@ -256,6 +324,7 @@ impl TwinFarm {
                 base_power_mean: base_powers[i].0,
                 last: self.agent.state(i),
                 base_power_last: base_powers[i].1,
+                own_yaw_deg: self.agent.own_yaw_deg(i),
             })
             .collect();
         let farm_power_mean = turbines.iter().map(|t| t.power_mean).sum();
@@ -268,6 +337,17 @@ impl TwinFarm {
             base_farm_power_mean,
             reward: self.window.reward(),
         }
+    }
+
+    /// One DWM step of the baseline farm; in a turning wind its tracker first turns each
+    /// nacelle back toward the simulator's wind at the actuator rate (WindGym's `Global`: a
+    /// no-op in the wind frame, where the baseline's misalignment stays 0).
+    fn step_base(&mut self) {
+        if self.turning {
+            let zero = vec![0.0; self.base.n_turbines()];
+            self.base.yaw_toward(&zero);
+        }
+        self.base.step();
     }
 
     /// Count bit-identical repeats of the baseline's powers; freeze it once they outlast a

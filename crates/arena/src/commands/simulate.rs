@@ -43,6 +43,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ..EnvConfig::default()
     };
     config.twin.dwm.dt_s = args.dt;
+    config.twin.yaw_frame = args.yaw_frame.into();
+    if let Some(path) = &args.wd_series {
+        config.inflow.wd_series = env::WdSchedule::File {
+            path: path.display().to_string(),
+        };
+    }
     apply_turbulence(
         &args.turbulence,
         &mut config.twin.dwm,

@@ -133,6 +133,9 @@ pub struct DwmFarm {
     /// Yaw misalignment per turbine (degrees: the actuator's, DYNAMIKS' and WindGym's unit, so
     /// rate limits and frame turns add exactly; radians only where a cosine is taken).
     yaw_deg: Vec<f64>,
+    /// Per turbine, the sum of the yaw changes the actuator executed (degrees): in a ground
+    /// frame the nacelle's heading change, which no turn of the wind moves.
+    executed_deg: Vec<f64>,
     trains: Vec<ParticleTrain>,
     /// Rotor-average velocity with wakes (wind frame).
     rotor_vel: Vec<[f64; 3]>,
@@ -375,6 +378,7 @@ impl DwmFarm {
             time: 0.0,
             rotor,
             yaw_deg: vec![0.0; n],
+            executed_deg: vec![0.0; n],
             trains,
             rotor_vel: vec![[ws, 0.0, 0.0]; n],
             induction: InductionProfile::v80_default(),
@@ -677,12 +681,30 @@ impl DwmFarm {
         self.yaw_deg[i]
     }
 
+    /// Where turbine `i`'s own commands have turned it (degrees): in the wind frame (or a
+    /// constant wind) its yaw misalignment, in the ground frame the sum of the changes its
+    /// actuator executed, the nacelle's heading change. Proprioception: it never reads the
+    /// wind.
+    pub fn own_yaw_deg(&self, i: usize) -> f64 {
+        match &self.turning {
+            Some(w) if w.frame == YawFrame::Ground => self.executed_deg[i],
+            _ => self.yaw_deg[i],
+        }
+    }
+
     /// Set the yaw of every turbine directly (degrees), clipped to the yaw limit.
     pub fn set_yaw_deg(&mut self, yaw_deg: &[f64]) {
         assert_eq!(yaw_deg.len(), self.n_turbines(), "one yaw per turbine");
         let lim = self.config.yaw_limit_deg;
-        for (y, &v) in self.yaw_deg.iter_mut().zip(yaw_deg) {
+        for ((y, &v), e) in self
+            .yaw_deg
+            .iter_mut()
+            .zip(yaw_deg)
+            .zip(&mut self.executed_deg)
+        {
+            let before = *y;
             *y = v.clamp(-lim, lim);
+            *e += *y - before;
         }
     }
 
@@ -699,9 +721,16 @@ impl DwmFarm {
             "one budget per turbine"
         );
         let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
-        for (y, b) in self.yaw_deg.iter_mut().zip(budget_deg.iter_mut()) {
+        for ((y, b), e) in self
+            .yaw_deg
+            .iter_mut()
+            .zip(budget_deg.iter_mut())
+            .zip(&mut self.executed_deg)
+        {
             let delta = b.clamp(-rate, rate);
+            let before = *y;
             *y = (*y + delta).clamp(-lim, lim);
+            *e += *y - before;
             *b -= delta;
         }
     }

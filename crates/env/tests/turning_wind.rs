@@ -1,0 +1,163 @@
+//! The environment in a wind that turns within the episode (`inflow.wd_series`,
+//! `twin.yaw_frame`; docs/physics.md#dwm-a-turning-wind): the farms follow the schedule, the
+//! baseline's tracker keeps it on the wind, proprioception is the controller's own commands in
+//! both frames, and a constant schedule is today's environment bit for bit.
+
+use env::{Clean, EnvConfig, FarmEnv, InflowConfig, WdSchedule};
+use physics::dwm::YawFrame;
+use physics::{Layout, Turbine};
+
+fn config(schedule: WdSchedule, frame: YawFrame, proprioception: bool) -> EnvConfig {
+    let mut c = EnvConfig {
+        inflow: InflowConfig {
+            wd_series: schedule,
+            ..InflowConfig::fixed(6.5, 268.0)
+        },
+        episode_steps: 60,
+        proprioception,
+        ..EnvConfig::default()
+    };
+    c.twin.yaw_frame = frame;
+    c
+}
+
+fn ramp() -> WdSchedule {
+    // From the end of the warm-up on, +0.05°/s up to +6°: a turn across the row's axis.
+    WdSchedule::Ramp {
+        start_s: 300.0,
+        rate_deg_s: 0.05,
+        excursion_deg: 6.0,
+    }
+}
+
+fn env(c: EnvConfig) -> FarmEnv<Clean> {
+    FarmEnv::new(Turbine::v80(), Layout::paper(80.0), c, Clean::new()).unwrap()
+}
+
+#[test]
+fn a_constant_schedule_is_the_constant_environment_bit_for_bit() {
+    let plain = EnvConfig {
+        inflow: InflowConfig::fixed(6.5, 268.0),
+        episode_steps: 60,
+        ..EnvConfig::default()
+    };
+    // The serialised configuration does not change either (manifests stay byte-identical).
+    assert_eq!(
+        serde_json::to_string(&plain).unwrap(),
+        serde_json::to_string(&config(WdSchedule::Constant, YawFrame::Wind, false)).unwrap()
+    );
+    // Without a turn the ground frame changes nothing.
+    let constant = config(WdSchedule::Constant, YawFrame::Ground, false);
+    let (mut a, mut b) = (env(plain), env(constant));
+    let (oa, _) = a.reset(Some(3)).unwrap();
+    let (ob, _) = b.reset(Some(3)).unwrap();
+    assert_eq!(oa, ob);
+    for k in 0..60 {
+        let act = [if k < 10 { -1.0 } else { 0.0 }, 0.0];
+        let (ra, rb) = (a.step(&act).unwrap(), b.step(&act).unwrap());
+        assert_eq!(ra.obs, rb.obs, "step {k}");
+        assert_eq!(ra.reward.to_bits(), rb.reward.to_bits(), "step {k}");
+    }
+}
+
+#[test]
+fn the_frame_follows_the_schedule_and_the_baseline_stays_on_the_wind() {
+    for frame in [YawFrame::Wind, YawFrame::Ground] {
+        let mut e = env(config(ramp(), frame, true));
+        e.reset(Some(0)).unwrap();
+        let twin = e.twin().unwrap();
+        let t0 = twin.agent().time();
+        let wd0 = twin.agent().wd_deg();
+        for _ in 0..60 {
+            e.step(&[0.0, 0.0]).unwrap();
+        }
+        let twin = e.twin().unwrap();
+        let t = twin.agent().time();
+        // 0.05°/s is under the paper farm's 0.082°/s limit: the frame is the schedule.
+        let want = |t: f64| 268.0 + (0.05 * (t - 300.0).max(0.0)).min(6.0);
+        assert!((wd0 - want(t0)).abs() < 1e-9, "{frame:?}: {wd0} at {t0} s");
+        assert!(
+            (twin.agent().wd_deg() - want(t)).abs() < 1e-9,
+            "{frame:?} at {t} s"
+        );
+        assert!(
+            !twin.baseline_frozen(),
+            "a turning baseline is never frozen"
+        );
+        // The baseline's tracker keeps it within one DWM step's turn of the wind.
+        for i in 0..2 {
+            assert!(
+                twin.baseline().yaw_deg(i).abs() < 0.3,
+                "{frame:?}: baseline yaw"
+            );
+        }
+        let own: Vec<f64> = (0..2).map(|i| twin.agent().own_yaw_deg(i)).collect();
+        let yaw: Vec<f64> = (0..2).map(|i| twin.agent().yaw_deg(i)).collect();
+        match frame {
+            // No command: the nacelles follow the tracker, nothing turned.
+            YawFrame::Wind => assert_eq!(yaw, vec![0.0, 0.0]),
+            // Fixed nacelles drift off the wind by the whole turn, which the controller's own
+            // record (proprioception) never sees.
+            YawFrame::Ground => {
+                assert_eq!(own, vec![0.0, 0.0]);
+                for y in &yaw {
+                    assert!((y - (want(t) - want(0.0))).abs() < 1e-9, "drift {y}");
+                }
+            }
+        }
+        // Proprioception (the last two observation entries) reads the own record: 0.
+        let obs = e.observation();
+        assert_eq!(&obs[obs.len() - 2..], &[0.0, 0.0], "{frame:?}");
+    }
+}
+
+#[test]
+fn proprioception_is_the_sum_of_executed_commands_in_both_frames() {
+    for frame in [YawFrame::Wind, YawFrame::Ground] {
+        let mut e = env(config(ramp(), frame, true));
+        e.reset(Some(1)).unwrap();
+        // Five steps of full left (2° each), then hold.
+        for k in 0..30 {
+            e.step(&[if k < 5 { -1.0 } else { 0.0 }, 0.0]).unwrap();
+        }
+        let twin = e.twin().unwrap();
+        assert!(
+            (twin.agent().own_yaw_deg(0) + 10.0).abs() < 1e-9,
+            "{frame:?}"
+        );
+        assert_eq!(twin.agent().own_yaw_deg(1), 0.0);
+    }
+}
+
+#[test]
+fn bad_schedules_are_refused_naming_the_key() {
+    let bad = config(
+        WdSchedule::Sine {
+            amplitude_deg: 3.0,
+            period_s: -1.0,
+        },
+        YawFrame::Wind,
+        false,
+    );
+    let Err(e) = FarmEnv::new(Turbine::v80(), Layout::paper(80.0), bad, Clean::new()) else {
+        panic!("a negative period was accepted");
+    };
+    assert!(e.to_string().contains("inflow.wd_series.period_s"), "{e}");
+}
+
+#[test]
+fn a_schedule_and_a_frame_read_from_a_toml_configuration() {
+    let c: EnvConfig = toml::from_str(
+        "[twin]\nyaw_frame = \"ground\"\n[inflow.wd_series]\nkind = \"sine\"\namplitude_deg = 5.0\nperiod_s = 600.0\n",
+    )
+    .unwrap();
+    assert_eq!(c.twin.yaw_frame, YawFrame::Ground);
+    assert_eq!(
+        c.inflow.wd_series,
+        WdSchedule::Sine {
+            amplitude_deg: 5.0,
+            period_s: 600.0
+        }
+    );
+    assert_eq!(c.inflow.ws, InflowConfig::default().ws);
+}
