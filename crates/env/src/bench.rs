@@ -214,6 +214,49 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
     }
 }
 
+/// The paper's env in a wind that turns all the time (270° ± 5°, 600 s period, the wind frame)
+/// against the same env in a constant wind as it runs (its stationary baseline frozen) and with
+/// its baseline simulated every step, as a turning wind needs, interleaved batch by batch:
+/// (constant µs, constant with both farms µs, turning µs) per agent step.
+pub fn env_step_turning_vs_constant_us(batches: usize, steps_per_batch: usize) -> (f64, f64, f64) {
+    let steps = batches * steps_per_batch + 1;
+    let config = EnvConfig {
+        inflow: crate::InflowConfig::fixed(6.5, 270.0),
+        episode_steps: steps,
+        ..EnvConfig::default()
+    };
+    let mut constant = env_with(Layout::paper(80.0), config.clone());
+    let mut both = config.clone();
+    both.twin.freeze_stationary_baseline = false;
+    let mut both = env_with(Layout::paper(80.0), both);
+    let mut turning = config;
+    turning.inflow.wd_series = crate::WdSchedule::Sine {
+        amplitude_deg: 5.0,
+        period_s: 600.0,
+    };
+    let mut turning = env_with(Layout::paper(80.0), turning);
+    for env in [&mut constant, &mut both, &mut turning] {
+        env.reset(Some(0)).expect("reset");
+    }
+    let mut times: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(batches));
+    let mut k = 0;
+    for _ in 0..batches.max(1) {
+        for (env, times) in [&mut constant, &mut both, &mut turning]
+            .into_iter()
+            .zip(&mut times)
+        {
+            let t0 = Instant::now();
+            for j in 0..steps_per_batch {
+                env.step(&action(k + j)).expect("step");
+            }
+            times.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
+        }
+        k += steps_per_batch;
+    }
+    let [a, b, c] = &mut times;
+    (median(a), median(b), median(c))
+}
+
 /// What one more copy of the paper's env costs to hold, and what making the Mann box costs
 /// ([`env_copy_memory`]).
 #[derive(Debug, Clone, Copy, PartialEq)]

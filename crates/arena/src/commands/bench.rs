@@ -150,6 +150,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     // one, the paper's farm, interleaved.
     let (constant_us, turning_us) =
         physics::dwm::bench::dwm_turning_vs_constant_us(batches, if args.quick { 40 } else { 120 });
+    let (env_constant_us, env_both_us, env_turning_us) =
+        env::bench::env_step_turning_vs_constant_us(batches, if args.quick { 20 } else { 60 });
     let turbulence = json!({
         "box_points": box_n,
         "box_spacing_m": box_dx,
@@ -188,6 +190,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "turbulence": turbulence,
         "dwm_step_us_constant_wd": constant_us,
         "dwm_step_us_turning_wd": turning_us,
+        "env_step_us_constant_wd": env_constant_us,
+        "env_step_us_constant_wd_both_farms": env_both_us,
+        "env_step_us_turning_wd": env_turning_us,
         "threads": rayon::current_num_threads(),
         "machine": machine(),
     });
@@ -246,6 +251,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         eprintln!(
             "DWM step of the paper farm in a wind that turns every step (270 ± 5°, 600 s): {turning_us:.1} µs against {constant_us:.1} µs constant ({:.2}×)",
             turning_us / constant_us
+        );
+        eprintln!(
+            "env step in that turning wind: {env_turning_us:.1} µs against {env_constant_us:.1} µs constant as it runs ({:.2}×) and {env_both_us:.1} µs constant with the baseline simulated every step, as a turning wind needs ({:.2}×)",
+            env_turning_us / env_constant_us,
+            env_turning_us / env_both_us
         );
         if let Some(t) = train_run {
             eprintln!("one 250 000-step protagonist training run: {t:.1} s");
