@@ -10,7 +10,7 @@ use crate::wd_schedule::WdSchedule;
 use serde::{Deserialize, Serialize};
 
 /// Inflow of each episode: a uniform draw from each range, or a fixed value when lo = hi.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InflowConfig {
     /// Free-stream wind speed range [lo, hi] (m/s); paper [6, 7].
@@ -31,6 +31,20 @@ impl Default for InflowConfig {
             wd: [267.0, 273.0],
             wd_series: WdSchedule::Constant,
         }
+    }
+}
+
+/// The `Debug` form keys the hashes that stored evaluations are reused by
+/// (`eval::run_dir::inputs_hash`): a constant schedule stays out of it, as it stays out of a
+/// serialised configuration, so runs made before schedules existed keep their stored results.
+impl std::fmt::Debug for InflowConfig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("InflowConfig");
+        d.field("ws", &self.ws).field("wd", &self.wd);
+        if !self.wd_series.is_constant() {
+            d.field("wd_series", &self.wd_series);
+        }
+        d.finish()
     }
 }
 

@@ -9,7 +9,7 @@ use physics::{Layout, Turbine};
 use serde::{Deserialize, Serialize};
 
 /// Timing of the game (docs/decisions.md#time-and-yaw-rate): DWM step, agent step, warm-up lengths.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TwinConfig {
     /// The DWM simulator settings (dt 5 s, 1° yaw per DWM step, ±90°).
@@ -42,6 +42,28 @@ pub struct TwinConfig {
 
 fn is_wind_frame(f: &YawFrame) -> bool {
     *f == YawFrame::Wind
+}
+
+/// The `Debug` form keys the hashes stored evaluations are reused by
+/// (`eval::run_dir::inputs_hash`): the default wind frame stays out of it, as it stays out of a
+/// serialised configuration, so runs made before yaw frames existed keep their stored results.
+impl std::fmt::Debug for TwinConfig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("TwinConfig");
+        d.field("dwm", &self.dwm)
+            .field("dt_env_s", &self.dt_env_s)
+            .field("spin_up_flow_throughs", &self.spin_up_flow_throughs)
+            .field("warm_up_steps", &self.warm_up_steps)
+            .field("reward_window", &self.reward_window)
+            .field(
+                "freeze_stationary_baseline",
+                &self.freeze_stationary_baseline,
+            );
+        if !is_wind_frame(&self.yaw_frame) {
+            d.field("yaw_frame", &self.yaw_frame);
+        }
+        d.finish()
+    }
 }
 
 impl Default for TwinConfig {

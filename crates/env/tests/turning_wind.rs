@@ -161,3 +161,17 @@ fn a_schedule_and_a_frame_read_from_a_toml_configuration() {
     );
     assert_eq!(c.inflow.ws, InflowConfig::default().ws);
 }
+
+#[test]
+fn defaults_stay_out_of_the_debug_form_that_keys_stored_evaluations() {
+    let plain = format!("{:?}", EnvConfig::default());
+    assert!(
+        !plain.contains("wd_series") && !plain.contains("yaw_frame"),
+        "{plain}"
+    );
+    let turning = format!("{:?}", config(ramp(), YawFrame::Ground, false));
+    assert!(
+        turning.contains("wd_series: Ramp") && turning.contains("yaw_frame: Ground"),
+        "{turning}"
+    );
+}
