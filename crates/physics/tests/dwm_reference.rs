@@ -2,10 +2,29 @@
 //! `dwm_yaw_sweep_ws6.5.csv` (steady powers vs upstream yaw) and the two episode traces
 //! `windgym_{zero_action,yaw20}_ws6.5_wd270.csv` (true ws and power of the controlled and the
 //! baseline farm at every agent step, including the wake's arrival after a yaw change).
+//!
+//! Measured on 2026-12-24 (release build; `-- --nocapture` prints the worst differences): the
+//! sweep's powers 1.8e-12 relative and the waked ws 1.7e-13 m/s; the episodes' powers 1.3e-8 W
+//! (both farms), ws 1.9e-13 m/s, yaw 1.8e-15°. The tolerances below keep at least 200× margin
+//! and, on the quantities the wake model computes, enough (about 1e-9 relative) to survive a
+//! rounding-level change of the yaw arithmetic (a yaw kept in radians moves these traces by up
+//! to ~1e-10 relative). The original acceptance bounds, 0.5 % of the power in the sweep and 1 %
+//! of rated power in the episodes, are millions of times wider and implied.
 
 use physics::dwm::{DwmConfig, DwmFarm};
 use physics::{Layout, Turbine};
 use testdata::read_rows;
+
+/// Relative power in the steady sweep: measured 1.8e-12, margin 550×.
+const SWEEP_POWER_REL: f64 = 1e-9;
+/// Rotor-average ws (m/s), sweep and episodes: measured 1.9e-13 m/s, margin 5 000× (1.5e-10
+/// relative of 6.5 m/s, the scale of a rounding-level change of the arithmetic).
+const WS_TOL: f64 = 1e-9;
+/// Per-turbine power in the episodes (W): measured 1.3e-8 W, margin 80 000× (5e-10 of
+/// rated power; a 1e-10-relative change in ws moves ~300 kW by ~1e-4 W).
+const EPISODE_POWER_TOL: f64 = 1e-3;
+/// Yaw (deg) after the recorded 1°-per-DWM-step ramp: measured 1.8e-15°, margin 5 600×.
+const YAW_TOL: f64 = 1e-11;
 
 fn paper_farm(ws: f64, wd: f64) -> DwmFarm {
     DwmFarm::new(
@@ -19,10 +38,10 @@ fn paper_farm(ws: f64, wd: f64) -> DwmFarm {
 }
 
 #[test]
-fn steady_yaw_sweep_matches_within_half_a_percent() {
+fn steady_yaw_sweep_matches_to_rounding() {
     let rows = read_rows("dwm_yaw_sweep_ws6.5.csv");
     assert_eq!(rows.len(), 61);
-    let mut worst = 0.0f64;
+    let (mut worst, mut worst_ws) = (0.0f64, 0.0f64);
     for row in &rows {
         let yaw = row["yaw_upstream"];
         let mut farm = paper_farm(row["ws"], row["wd"]);
@@ -31,9 +50,9 @@ fn steady_yaw_sweep_matches_within_half_a_percent() {
         for i in 0..2 {
             let want = row[&format!("power_{i}")];
             let got = farm.power(i);
-            // 0.5 % of the value; a turbine below cut-in (P = 0) must be exactly 0.
+            // Relative to the value: a turbine below cut-in (P = 0) must be exactly 0.
             assert!(
-                (got - want).abs() <= 5e-3 * want,
+                (got - want).abs() <= SWEEP_POWER_REL * want,
                 "yaw {yaw}: P{i} = {got:.1} W, reference {want:.1} W"
             );
             if want > 0.0 {
@@ -41,15 +60,18 @@ fn steady_yaw_sweep_matches_within_half_a_percent() {
             }
         }
         let ws1 = farm.state(1).ws;
-        assert!((ws1 - row["ws_1"]).abs() < 5e-3, "yaw {yaw}: ws1 {ws1}");
+        let dws = (ws1 - row["ws_1"]).abs();
+        worst_ws = worst_ws.max(dws);
+        assert!(dws <= WS_TOL, "yaw {yaw}: ws1 {ws1} off by {dws:.1e}");
     }
-    eprintln!("DWM yaw sweep: worst relative power error {worst:.2e}");
+    eprintln!("DWM yaw sweep: worst relative power error {worst:.2e}, ws1 {worst_ws:.2e} m/s");
 }
 
 #[test]
 fn steady_sweep_optimum_is_22_degrees() {
     // docs/physics.md#reference-runs-of-the-python-original: DWM optimum at wd 270, ws 6.5 is ±22°
-    // (+49.8 %), symmetric in ±yaw.
+    // (+49.8 %), symmetric in ±yaw. The gain is checked to the printed digit (±0.05 %; measured
+    // +49.802 %, 2.0e-5 off, margin 25×), the symmetry to rounding (measured exactly equal).
     let farm_power = |yaw: f64| {
         let mut f = paper_farm(6.5, 270.0);
         f.set_yaw_deg(&[yaw, 0.0]);
@@ -61,8 +83,9 @@ fn steady_sweep_optimum_is_22_degrees() {
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap();
     assert_eq!(best.0, 22);
-    assert!((best.1 / 371_000.0 - 1.0 - 0.498).abs() < 0.003);
-    assert!((farm_power(22.0) - farm_power(-22.0)).abs() < 1e-6 * best.1);
+    let gain = best.1 / 371_000.0 - 1.0;
+    assert!((gain - 0.498).abs() <= 5e-4, "gain {gain}");
+    assert!((farm_power(22.0) - farm_power(-22.0)).abs() <= 1e-12 * best.1);
 }
 
 /// Replay one WindGym episode trace: spin-up ⌈2·560/ws⌉ s, 10 uncontrolled agent steps, then
@@ -80,8 +103,8 @@ fn replay(name: &str) {
         agent.step();
         base.step();
     }
-    let rated = 2.0e6;
-    let mut worst = 0.0f64;
+    // The worst power, ws and baseline power differences.
+    let mut worst = [0.0f64; 3];
     for (k, row) in rows.iter().enumerate() {
         if k > 0 {
             let mut budget = [2.0 * row["action_0"], 2.0 * row["action_1"]];
@@ -96,29 +119,33 @@ fn replay(name: &str) {
             let s = agent.state(i);
             let ctx = format!("{name} step {k} turbine {i}");
             assert!(
-                (s.yaw_deg - row[&format!("yaw_{i}")]).abs() < 1e-9,
-                "{ctx}: yaw"
+                (s.yaw_deg - row[&format!("yaw_{i}")]).abs() <= YAW_TOL,
+                "{ctx}: yaw {}",
+                s.yaw_deg
             );
             let (p, p_ref) = (s.power, row[&format!("power_{i}")]);
-            assert!(
-                (p - p_ref).abs() <= 0.01 * rated,
-                "{ctx}: P {p:.0} vs {p_ref:.0}"
-            );
-            assert!(
-                (s.ws - row[&format!("ws_{i}")]).abs() < 0.05,
-                "{ctx}: ws {}",
-                s.ws
-            );
+            let dws = (s.ws - row[&format!("ws_{i}")]).abs();
             let bp = base.power(i);
             let bp_ref = row[&format!("base_power_{i}")];
+            for (w, d) in worst
+                .iter_mut()
+                .zip([(p - p_ref).abs(), dws, (bp - bp_ref).abs()])
+            {
+                *w = w.max(d);
+            }
             assert!(
-                (bp - bp_ref).abs() <= 0.01 * rated,
+                (p - p_ref).abs() <= EPISODE_POWER_TOL,
+                "{ctx}: P {p} vs {p_ref}"
+            );
+            assert!(dws <= WS_TOL, "{ctx}: ws {} off by {dws:.1e}", s.ws);
+            assert!(
+                (bp - bp_ref).abs() <= EPISODE_POWER_TOL,
                 "{ctx}: base P {bp} vs {bp_ref}"
             );
-            worst = worst.max((p - p_ref).abs());
         }
     }
-    eprintln!("{name}: worst per-step power error {worst:.0} W (tolerance 20 kW)");
+    let [p, ws, bp] = worst;
+    eprintln!("{name}: worst power {p:.1e} W, ws {ws:.1e} m/s, baseline power {bp:.1e} W");
 }
 
 #[test]

@@ -1084,13 +1084,24 @@ mod tests {
         assert_eq!(paper_farm(6.5, 273.0, 5.0).particles_per_turbine(), 42);
     }
 
+    /// u2 against the C6 value to its printed digits (half a unit of the fifth decimal) and
+    /// against DYNAMIKS' own, `u_1` of `dwm_yaw_sweep_ws6.5.csv` at dt 5, to 1e-9 m/s
+    /// (measured 2026-12-24: below 1e-12 m/s at γ = 0 and 20°; the margin leaves room for a
+    /// rounding-level change of the yaw arithmetic, as in `tests/dwm_reference.rs`).
+    fn assert_u2(u2: f64, printed: f64, dynamiks: f64) {
+        assert!((u2 - printed).abs() <= 5e-6, "u2 = {u2}, C6 {printed}");
+        assert!(
+            (u2 - dynamiks).abs() <= 1e-9,
+            "u2 = {u2}, DYNAMIKS {dynamiks}"
+        );
+    }
+
     #[test]
     fn aligned_steady_state_matches_c6() {
         // docs/physics.md#c6-full-dwm: dt 5, γ = 0: u2 = 2.87645 m/s, P1 = 371 kW, P2 = 0.
         let mut f = paper_farm(6.5, 270.0, 5.0);
         f.run(400.0);
-        let u2 = f.rotor_velocity(1)[0];
-        assert!((u2 - 2.87645).abs() < 2e-4, "u2 = {u2}");
+        assert_u2(f.rotor_velocity(1)[0], 2.87645, 2.8764452105085763);
         assert_eq!(f.power(1), 0.0);
         assert!((f.power(0) - 371_000.0).abs() < 1e-6);
     }
@@ -1101,8 +1112,7 @@ mod tests {
         let mut f = paper_farm(6.5, 270.0, 5.0);
         f.set_yaw_deg(&[20.0, 0.0]);
         f.run(600.0);
-        let u2 = f.rotor_velocity(1)[0];
-        assert!((u2 - 5.73756).abs() < 2e-3, "u2 = {u2}");
+        assert_u2(f.rotor_velocity(1)[0], 5.73756, 5.737557553028546);
     }
 
     #[test]

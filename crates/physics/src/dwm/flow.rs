@@ -104,7 +104,8 @@ mod tests {
         let f = FlowField::sample(&farm, (-100.0, 900.0), (-200.0, 200.0), 51, 41);
         assert_eq!(farm.power(1), before, "sampling leaves the farm untouched");
         // Upstream of the first rotor the flow is free.
-        assert!(f.u[20 * 51].abs() - 6.5 < 1e-12);
+        let free = f.u[20 * 51];
+        assert!((free - 6.5).abs() < 1e-12, "u {free} at x {}", f.x[0]);
         // 4 D downstream of WT1 (x = 320 m): the deficit centre lies at y < 0.
         let ix = f.x.iter().position(|&x| (x - 320.0).abs() < 1e-9).unwrap();
         let (mut best, mut best_y) = (f64::MAX, 0.0);
