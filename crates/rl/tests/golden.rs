@@ -6,6 +6,12 @@ use rl::{BoxSpace, Minibatch, PpoConfig, PpoLearner};
 const OBS: usize = 88;
 const ACT: usize = 2;
 const B: usize = 64;
+/// PyTorch's values below are printed to 6 decimals, so no bound can be tighter than their
+/// rounding, 5e-7. Measured on 2026-12-24: 7.3e-7 at worst (the probe's actor mean[0]; 4.7e-7
+/// on the first loss), so the bound is the 1e-6 that PyTorch, candle, burn and this crate were
+/// found to agree to (docs/decisions.md#hand-written-mlp-on-matrixmultiply), margin 1.4× over
+/// the measured and 2× over the rounding; a wider margin needs the golden values to more digits.
+const GOLDEN_TOL: f64 = 1e-6;
 
 /// W[o][i] of layer `l` in net `n` (0 actor, 1 critic), given in PyTorch's [out, in] layout;
 /// this crate stores [in, out], so it is written to index `i * out + o`.
@@ -92,7 +98,7 @@ fn golden_losses_and_probe_outputs_match_pytorch() {
     }
     let close = |got: f32, want: f64, what: &str| {
         assert!(
-            (got as f64 - want).abs() <= 1e-5,
+            (got as f64 - want).abs() <= GOLDEN_TOL,
             "{what}: got {got:.7}, want {want:.6}"
         );
     };
