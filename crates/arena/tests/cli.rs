@@ -245,7 +245,8 @@ fn negative_values_parse_with_or_without_equals() {
 
 #[test]
 fn farm_spellings_are_the_same_everywhere() {
-    for cmd in ["steady", "optimize"] {
+    // Each command's per-turbine array: steady's turbines, optimize's setpoints.
+    for (cmd, key) in [("steady", "turbines"), ("optimize", "setpoints_deg")] {
         let json = |flag: &str| -> serde_json::Value {
             let out = windarena(&[cmd, flag, "3x1", "--json"]);
             common::ok(&out);
@@ -254,11 +255,8 @@ fn farm_spellings_are_the_same_everywhere() {
             v
         };
         let a = json("--layout");
-        assert_eq!(
-            a["turbines"].as_array().map_or(3, Vec::len),
-            3,
-            "{cmd}: {a}"
-        );
+        let n = a[key].as_array().map(Vec::len);
+        assert_eq!(n, Some(3), "{cmd}: {key} of 3 turbines in {a}");
         assert_eq!(a, json("--farm"), "{cmd}");
     }
     for cmd in ["steady", "optimize", "simulate", "train"] {

@@ -85,15 +85,18 @@ fn the_guard_deploys_the_best_worst_case_and_the_comparison_plays_it() {
         "P0" => "procedural P0".to_string(),
         p => format!("arms-race {p}"),
     };
-    if let Some(twin) = rows.iter().find(|r| r["protagonist"] == twin_name.as_str()) {
-        for k in [
-            "clean",
-            "worst_case",
-            "procedural_expected",
-            "scripted_worst_case",
-        ] {
-            assert_eq!(guarded[k], twin[k], "{k}: {guarded} vs {twin}");
-        }
+    let twin = rows
+        .iter()
+        .find(|r| r["protagonist"] == twin_name.as_str())
+        .unwrap_or_else(|| panic!("no row {twin_name} to compare the guarded one with: {rows:?}"));
+    for k in [
+        "clean",
+        "worst_case",
+        "procedural_expected",
+        "scripted_worst_case",
+    ] {
+        assert!(guarded[k].is_f64(), "{k}: {guarded}");
+        assert_eq!(guarded[k], twin[k], "{k}: {guarded} vs {twin}");
     }
     let md = std::fs::read_to_string(root.join("comparison/comparison.md")).unwrap();
     assert!(md.contains("arms-race guarded"), "{md}");

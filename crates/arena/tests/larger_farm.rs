@@ -50,10 +50,15 @@ fn a_3x3_farm_trains_and_runs_the_gauntlet() {
     let p0: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("models/P0.json")).unwrap())
             .unwrap();
-    assert!(
-        p0.to_string().contains("396"),
-        "P0's metadata names its 396 inputs: {p0}"
-    );
+    let arch = &p0["learners"][0]["architecture"];
+    let first_and_last = |net: &str| {
+        let sizes = arch[net]
+            .as_array()
+            .unwrap_or_else(|| panic!("no {net} in {p0}"));
+        (sizes[0].as_u64(), sizes[sizes.len() - 1].as_u64())
+    };
+    assert_eq!(first_and_last("actor"), (Some(396), Some(9)), "{arch}");
+    assert_eq!(first_and_last("critic"), (Some(396), Some(1)), "{arch}");
 
     let out = windarena(&["gauntlet", d, "--json"]);
     assert!(

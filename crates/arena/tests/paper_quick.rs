@@ -1,12 +1,29 @@
 //! `windarena paper --quick` end to end (the README's first command): every output exists and
 //! is well formed, numbers are finite and consistent (the figure's diagonal is the gauntlet's,
-//! SE ≥ 0, Greedy's gain is 0; the headline rows are the comparison's worst cases and the best
-//! responses stored in the runs).
+//! each mean and SE those of its five per-inflow gains, Greedy's gain is 0; the headline rows
+//! are the comparison's worst cases and the best responses stored in the runs).
 
 mod common;
 
 use common::{ok, windarena};
 use std::collections::HashMap;
+
+/// A row's mean_gain and se_gain are the mean and standard error of its five per-inflow gains
+/// (the `gain_ws…` columns).
+fn check_mean_se(row: &HashMap<String, String>) {
+    let gains: Vec<f64> = row
+        .iter()
+        .filter(|(k, _)| k.starts_with("gain_ws"))
+        .map(|(_, v)| v.parse().unwrap())
+        .collect();
+    assert_eq!(gains.len(), 5, "{row:?}");
+    let (m, se) = common::mean_se(&gains);
+    let f = |k: &str| -> f64 { row[k].parse().unwrap() };
+    assert!(
+        (f("mean_gain") - m).abs() <= 1e-15 && (f("se_gain") - se).abs() <= 1e-15,
+        "{row:?}"
+    );
+}
 
 fn read_csv(path: &std::path::Path) -> Vec<HashMap<String, String>> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -86,13 +103,9 @@ fn paper_quick_writes_every_output_consistently() {
                 .unwrap()
         };
         for c in &cells {
-            let (m, se): (f64, f64) = (
-                c["mean_gain"].parse().unwrap(),
-                c["se_gain"].parse().unwrap(),
-            );
-            assert!(m.is_finite() && se.is_finite() && se >= 0.0, "{c:?}");
+            check_mean_se(c);
             if c["protagonist"] == "Greedy" {
-                assert_eq!(m, 0.0);
+                assert_eq!(c["mean_gain"].parse::<f64>().unwrap(), 0.0);
             }
         }
         let rows: Vec<_> = summary.iter().filter(|r| r["method"] == method).collect();
@@ -213,7 +226,9 @@ fn paper_quick_writes_every_output_consistently() {
                 "no seed moves the blind plan"
             );
         }
-        assert!(mine.iter().all(|s| f(&s["se_gain"]) >= 0.0));
+        for s in &mine {
+            check_mean_se(s);
+        }
         // Each best response's learning curve: four points at 1/8, 1/4, 1/2 and 3/4 of its
         // 24 576 steps (whole updates of 3 072), then its end; its result is the lowest of
         // them (it keeps its strongest adversary), at the steps it names.

@@ -7,6 +7,10 @@
 
 use clap::Parser;
 
+/// Fewest repository paths the README and docs/ are expected to name (87 on 2026-12-24): fewer
+/// means the span extraction broke, and the path check would pass on nothing.
+const MIN_PATHS: usize = 50;
+
 /// The repository's Markdown files the test reads: the README and everything in docs/.
 fn documents() -> Vec<(String, String)> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -95,7 +99,7 @@ fn every_documented_command_parses() {
 #[test]
 fn every_documented_path_exists() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut missing = vec![];
+    let (mut missing, mut checked) = (vec![], 0);
     for (file, text) in documents() {
         for span in text.split('`').skip(1).step_by(2) {
             let path = span.split([':', '#', ' ']).next().unwrap_or("");
@@ -108,8 +112,14 @@ fn every_documented_path_exists() {
             if !root.join(path).exists() {
                 missing.push(format!("{file}: `{span}`"));
             }
+            checked += 1;
         }
     }
+    eprintln!("{checked} documented paths checked");
+    assert!(
+        checked >= MIN_PATHS,
+        "only {checked} paths found: is the extraction broken?"
+    );
     assert!(
         missing.is_empty(),
         "paths that do not exist:\n{}",

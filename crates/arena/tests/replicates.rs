@@ -53,6 +53,12 @@ fn a_replicate_run_alone_equals_the_same_replicate_inside_the_k_run() {
         );
         // Replicate 0 trained with the run seed itself, and differently from replicate 1.
         let r0 = models(&root.join("k2/replicate-0").join(method));
+        let names = |m: &[(String, Vec<u8>)]| m.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+        assert_eq!(
+            names(&r0),
+            names(&a),
+            "{method}: the same models in both replicates"
+        );
         for ((name, x), (_, y)) in r0.iter().zip(&a) {
             assert_ne!(x, y, "{method} {name}: replicates 0 and 1 are the same");
         }

@@ -49,14 +49,42 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
     let cells: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
     // (P0, P1, PyWake, sensor-blind, Greedy) × (clean, procedural, A0, A1).
     assert_eq!(cells.len(), 20);
+    // Each cell's mean and standard error are those of its five stored per-inflow gains.
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("gauntlet.json")).unwrap()).unwrap();
+    let index = |key: &str, name: &serde_json::Value| {
+        record[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("{name} not in the record's {key}"))
+    };
     for c in &cells {
         let (m, se) = (c["mean"].as_f64().unwrap(), c["se"].as_f64().unwrap());
-        assert!(m.is_finite() && se.is_finite() && se >= 0.0, "{c}");
+        let (r, k) = (
+            index("rows", &c["protagonist"]),
+            index("cols", &c["environment"]),
+        );
+        let gains: Vec<f64> = record["gains"][r][k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| g.as_f64().unwrap())
+            .collect();
+        let (want_m, want_se) = common::mean_se(&gains);
+        assert_eq!(gains.len(), 5, "{c}");
+        assert!(
+            (m - want_m).abs() <= 1e-15 && (se - want_se).abs() <= 1e-15,
+            "{c}: {gains:?}"
+        );
         if c["protagonist"] == "Greedy" {
             assert_eq!(m, 0.0, "Greedy is the baseline: {c}");
         }
         if c["protagonist"] == "PyWake" && c["environment"] == "clean" {
             assert!(m > 0.1, "the clean expert gains: {c}");
+            // ... by different amounts at the five inflows.
+            assert!(se > 0.0, "{c}");
         }
     }
     let blind: Vec<f64> = cells

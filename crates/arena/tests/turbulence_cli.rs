@@ -6,7 +6,7 @@
 mod common;
 
 use common::{ok, train_args, windarena};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A small Mann box covering the paper's farm (640 m across at 8 m), so that tests are fast.
 const SMALL_BOX: [&str; 4] = ["--box-grid", "512,80,16", "--box-spacing", "8,8,8"];
@@ -15,6 +15,20 @@ fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("windarena-turb-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// Copy the directory tree `from` to `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            copy_dir(&p, &dest);
+        } else {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
 }
 
 fn column(csv: &str, name: &str) -> Vec<f64> {
@@ -93,8 +107,32 @@ fn a_run_in_turbulence_records_it_and_is_evaluated_in_it() {
     let t = &manifest["config"]["env"]["twin"]["dwm"]["turbulence"];
     assert_eq!(t["kind"], "random", "{manifest}");
     assert_eq!(t["ti"], 0.06);
-    let out = windarena(&["gauntlet", dir.to_str().unwrap(), "--json"]);
-    ok(&out);
+    let gauntlet = |d: &Path| -> Vec<serde_json::Value> {
+        let out = windarena(&["gauntlet", d.to_str().unwrap(), "--json"]);
+        ok(&out);
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let turbulent = gauntlet(&dir);
+    // The same run with the turbulence taken out of its manifest (a laminar run's manifest has
+    // no `turbulence` key) is evaluated again, to other gains in every non-Greedy cell: the
+    // gauntlet plays in the run's turbulence, not in laminar flow.
+    let laminar = dir.parent().unwrap().join("laminar");
+    copy_dir(&dir, &laminar);
+    let mut m = manifest.clone();
+    let dwm = m["config"]["env"]["twin"]["dwm"].as_object_mut().unwrap();
+    assert!(dwm.remove("turbulence").is_some());
+    std::fs::write(laminar.join("manifest.json"), m.to_string()).unwrap();
+    let laminar = gauntlet(&laminar);
+    assert_eq!(turbulent.len(), laminar.len());
+    for (t, l) in turbulent.iter().zip(&laminar) {
+        assert_eq!(
+            (&t["protagonist"], &t["environment"]),
+            (&l["protagonist"], &l["environment"])
+        );
+        if t["protagonist"] != "Greedy" {
+            assert_ne!(t["mean"], l["mean"], "{t} vs laminar {l}");
+        }
+    }
     // Every cell and noise draw meets the same turbulence at an inflow, so the sensor-blind
     // plan, which reads nothing, gains the same clean, under the procedural draws and against
     // every attack, bit for bit (the draws once met other turbulence too).

@@ -58,3 +58,12 @@ pub fn train_tiny(method: &str, seed: &str, dir: &Path) -> Output {
     let args = train_args(method, 2, 1024, seed, dir);
     windarena(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
+
+/// The mean and standard error (ddof 1) of `gains`, computed here independently of
+/// `eval::gauntlet` so that a test can check the numbers a command reports.
+pub fn mean_se(gains: &[f64]) -> (f64, f64) {
+    let n = gains.len() as f64;
+    let mean = gains.iter().sum::<f64>() / n;
+    let var = gains.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
