@@ -2,10 +2,13 @@
 # CI for the Python bindings: a venv with the test dependencies, the wheel built with maturin,
 # then pytest (FarmEnv check_env, PettingZoo parallel_api_test, episodes equal to the CLI's
 # `simulate`, bad-config errors, VecFarmEnv, Policy, the gauntlet locally and on a loopback
-# Ray instance). Needs Rust and Python >= 3.9 with pip; installs the rest itself.
+# Ray instance, Stable-Baselines3 on the vector env). Needs Rust and Python >= 3.9 with pip;
+# installs the rest itself.
 #
 #   WINDARENA_VENV   where the venv lives (default /tmp/windarena-py-venv; reused if present)
 #   WINDARENA_RAY=0  skip installing Ray (its test then skips)
+#   WINDARENA_SB3=0  skip installing Stable-Baselines3 (test_sb3.py then skips): it pulls torch,
+#                    whose PyPI wheels for Linux bring ~5 GB of CUDA libraries (python/README.md)
 #   CARGO_TARGET_DIR shared with the main workspace by default (reuses its compiled crates)
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -21,6 +24,9 @@ PIP=("$VENV/bin/python" -m pip install --quiet --disable-pip-version-check)
 "${PIP[@]}" "maturin>=1.5,<2" "numpy" "gymnasium>=1.0" "pettingzoo>=1.24" "pytest>=7"
 if [ "${WINDARENA_RAY:-1}" != "0" ]; then
     "${PIP[@]}" "ray>=2.9"
+fi
+if [ "${WINDARENA_SB3:-1}" != "0" ]; then
+    "${PIP[@]}" "stable-baselines3>=2.3"
 fi
 
 cargo fmt --check --manifest-path "$ROOT/crates/py/Cargo.toml"

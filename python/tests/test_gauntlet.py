@@ -1,5 +1,6 @@
 """The gauntlet from Python equals `windarena gauntlet`, and on Ray equals the local one."""
 
+import shutil
 import subprocess
 
 import numpy as np
@@ -24,8 +25,14 @@ def test_gauntlet_shape_and_names(local):
 
 
 def test_gauntlet_equals_cli(cli, local, run_dir, tmp_path):
-    subprocess.run([cli, "gauntlet", str(run_dir)], check=True, capture_output=True)
-    assert (run_dir / "gauntlet.csv").read_text() == local.to_csv()
+    # The CLI evaluates a copy of the run without the results `local` stored (it would reuse
+    # them), so both sides compute the plan and the matrix.
+    stored = ("gauntlet.json", "blind_plan.json", "inflow_plans.json")
+    fresh = tmp_path / "run"
+    shutil.copytree(run_dir, fresh, ignore=shutil.ignore_patterns(*stored))
+    subprocess.run([cli, "gauntlet", str(fresh)], check=True, capture_output=True)
+    assert (fresh / "gauntlet.json").is_file()
+    assert (fresh / "gauntlet.csv").read_text() == local.to_csv()
 
 
 def test_episode_gain_is_the_cell(local, run_dir):

@@ -29,13 +29,22 @@ def test_load_and_call(run_dir):
 
 
 def test_policy_drives_an_episode(run_dir):
+    # Each step turns every turbine by 2a degrees for the policy's action a (within the 2 deg a
+    # 10 s step allows), and the episode ends by truncation after its 5 steps.
     p = windarena.Policy.load(run_dir / "models" / "P0")
     env = windarena.FarmEnv(episode_steps=5)
-    obs, _ = env.reset(seed=0)
-    done = False
+    obs, info = env.reset(seed=0)
+    yaw = info["last"][:, 2].copy()
+    steps, done = 0, False
     while not done:
-        obs, r, term, trunc, _ = env.step(p(obs))
-        done = term or trunc
+        a = p(obs)
+        assert np.any(a != 0)
+        obs, r, term, trunc, info = env.step(a)
+        steps, done = steps + 1, term or trunc
+        yaw += 2.0 * a.astype(np.float64)
+        np.testing.assert_allclose(info["last"][:, 2], yaw, rtol=0, atol=1e-9)
+        assert np.isfinite(r)
+    assert steps == 5 and trunc and not term
 
 
 def test_adversary_checkpoint_as_noise(run_dir):

@@ -1,4 +1,5 @@
-"""Stable-Baselines3 on windarena (skipped without SB3, which needs torch; CI skips it)."""
+"""Stable-Baselines3 on windarena (skipped without SB3, which needs torch; python/ci.sh installs
+both unless WINDARENA_SB3=0)."""
 
 import numpy as np
 import pytest

@@ -14,6 +14,14 @@ def _models(d):
     return {p.name: p.read_bytes() for p in sorted((d / "models").iterdir())}
 
 
+def _assert_same_weights(a, b, names):
+    """Runs `a` and `b` (from `_models`) hold exactly the weight files `names`, bit for bit."""
+    for m in (a, b):
+        assert sorted(n for n in m if n.endswith(".safetensors")) == sorted(names)
+    for name in names:
+        assert a[name] == b[name], name
+
+
 def test_train_writes_the_models_of_the_cli(cli, tmp_path):
     ps, advs = windarena.train(tmp_path / "py", method="arms-race", seed=4, **TINY)
     assert [p.rsplit("/", 1)[1] for p in ps + advs] == ["P0", "A0"]
@@ -24,9 +32,7 @@ def test_train_writes_the_models_of_the_cli(cli, tmp_path):
     )
     py_models, cli_models = _models(tmp_path / "py"), _models(tmp_path / "cli")
     assert set(py_models) == set(cli_models)
-    for name in py_models:
-        if name.endswith(".safetensors"):
-            assert py_models[name] == cli_models[name], name
+    _assert_same_weights(py_models, cli_models, ["P0.safetensors", "A0.safetensors"])
     p = windarena.Policy.load(ps[0])
     assert (p.observation_dim, p.action_dim) == (88, 2)
     with pytest.raises(ValueError, match="method `chess`"):
@@ -44,9 +50,7 @@ def test_ray_seed_replicates_equal_local_runs(tmp_path, ray_local):
         remote = _models(tmp_path / "ray" / f"arms-race-seed{seed}")
         mine = _models(local)
         assert set(remote) == set(mine) and len(mine) == 4
-        for name in mine:
-            if name.endswith(".safetensors"):
-                assert remote[name] == mine[name], name
+        _assert_same_weights(remote, mine, ["P0.safetensors", "A0.safetensors"])
     # different seeds, different models
     assert _models(tmp_path / "ray" / "arms-race-seed0") != _models(tmp_path / "ray" / "arms-race-seed1")
 
@@ -71,10 +75,7 @@ def test_a_run_on_a_custom_turbine_is_evaluated_on_it(cli, tmp_path):
          "--out", str(tmp_path / "cli")],
         check=True, capture_output=True,
     )
-    py_models, cli_models = _models(tmp_path / "py"), _models(tmp_path / "cli")
-    for name in py_models:
-        if name.endswith(".safetensors"):
-            assert py_models[name] == cli_models[name], name
+    _assert_same_weights(_models(tmp_path / "py"), _models(tmp_path / "cli"), ["P0.safetensors", "A0.safetensors"])
     run = str(tmp_path / "py")
     layout, turbine = windarena._native.run_layout(run), windarena._native.run_turbine(run)
     assert layout == [(0.0, 0.0), (700.0, 0.0)]  # the paper's 7 D, of a 100 m rotor
