@@ -8,6 +8,25 @@ use std::collections::HashMap;
 
 use testdata::read_rows;
 
+// Measured on 2026-12-24 (release; the sweep prints its worst differences): per-turbine and
+// farm power 2.3e-10 W, WS_eff 1.8e-15 m/s, TI_eff 8.3e-17, CT 7.8e-16; the expert's setpoints
+// exactly equal, its powers 6.3e-16 relative, its gain 8.5e-14 percentage points. The bounds
+// keep 40–160× margin; the acceptance bounds (0.1 % or 100 W per turbine, 200 W for the farm,
+// 0.05° per setpoint, 1e-5 relative in power) are asserted beside them.
+
+/// Power, per turbine and of the farm (W): measured 2.3e-10 W, margin 43×.
+const POWER_TOL: f64 = 1e-8;
+/// WS_eff (m/s) and CT: measured 1.8e-15 and 7.8e-16, margins 56× and 130×.
+const WS_CT_TOL: f64 = 1e-13;
+/// TI_eff: measured 8.3e-17, margin 120×.
+const TI_TOL: f64 = 1e-14;
+/// The expert's setpoints (deg): measured exactly equal (the serial refine's grid).
+const SETPOINT_TOL: f64 = 1e-9;
+/// The expert's optimised and zero-yaw powers, relative: measured 6.3e-16, margin 160×.
+const EXPERT_POWER_REL: f64 = 1e-13;
+/// The expert's gain (percentage points): measured 8.5e-14, margin 120×.
+const GAIN_TOL: f64 = 1e-11;
+
 fn paper_farm() -> SteadyFarm {
     SteadyWakeModel::pywake_default(Turbine::v80()).farm(Layout::paper(80.0))
 }
@@ -32,19 +51,27 @@ fn yaw_sweep_matches_pywake_at_every_row() {
             let tol = (1e-3 * want).max(100.0);
             assert!((got - want).abs() <= tol, "{ctx}: P{i} {got} vs {want}");
             // In fact the model agrees to rounding error.
-            assert!((got - want).abs() < 1e-3, "{ctx}: P{i} {got} vs {want}");
+            assert!(
+                (got - want).abs() <= POWER_TOL,
+                "{ctx}: P{i} {got} vs {want}"
+            );
             worst_p = worst_p.max((got - want).abs());
             let dws = (farm.ws_eff()[i] - row[&format!("ws_eff_{i}")]).abs();
             let dti = (farm.ti_eff()[i] - row[&format!("ti_eff_{i}")]).abs();
             let dct = (farm.ct()[i] - row[&format!("ct_{i}")]).abs();
-            assert!(dws < 1e-9, "{ctx}: WS_eff{i} off by {dws}");
-            assert!(dti < 1e-9, "{ctx}: TI_eff{i} off by {dti}");
-            assert!(dct < 1e-9, "{ctx}: CT{i} off by {dct}");
+            assert!(dws <= WS_CT_TOL, "{ctx}: WS_eff{i} off by {dws}");
+            assert!(dti <= TI_TOL, "{ctx}: TI_eff{i} off by {dti}");
+            assert!(dct <= WS_CT_TOL, "{ctx}: CT{i} off by {dct}");
             worst_ws = worst_ws.max(dws);
             worst_ti = worst_ti.max(dti);
             worst_ct = worst_ct.max(dct);
         }
-        assert!((total - row["power_total"]).abs() <= 200.0, "{ctx}: total");
+        let dtotal = (total - row["power_total"]).abs();
+        assert!(
+            dtotal <= 200.0 && dtotal <= POWER_TOL,
+            "{ctx}: total off by {dtotal}"
+        );
+        worst_p = worst_p.max(dtotal);
     }
     eprintln!(
         "worst |ΔP| {worst_p:.3e} W, |ΔWS| {worst_ws:.3e}, |ΔTI| {worst_ti:.3e}, |ΔCT| {worst_ct:.3e}"
@@ -92,27 +119,29 @@ fn agent_setpoints_match_for_all_nine_cases() {
         let ctx = format!("ws {} wd {}", row["ws"], row["wd"]);
         for i in 0..2 {
             let want = row[&format!("setpoint_yaw_{i}")];
+            let d = (best.yaw_deg[i] - want).abs();
             assert!(
-                (best.yaw_deg[i] - want).abs() < 0.05,
+                d < 0.05 && d <= SETPOINT_TOL,
                 "{ctx}: setpoint {i} {} vs {want}",
                 best.yaw_deg[i]
             );
         }
         let (p_opt, p0) = (row["power_total_opt"], row["power_total_yaw0"]);
-        assert!(
-            (best.power - p_opt).abs() < 1e-5 * p_opt,
-            "{ctx}: P_opt {} vs {p_opt}",
-            best.power
-        );
-        assert!(
-            (best.power_zero_yaw - p0).abs() < 1e-5 * p0,
-            "{ctx}: P(0) {} vs {p0}",
-            best.power_zero_yaw
-        );
+        for (got, want, what) in [
+            (best.power, p_opt, "P_opt"),
+            (best.power_zero_yaw, p0, "P(0)"),
+        ] {
+            let rel = (got - want).abs() / want;
+            assert!(
+                rel < 1e-5 && rel <= EXPERT_POWER_REL,
+                "{ctx}: {what} {got} vs {want}"
+            );
+        }
         let gain = 100.0 * best.gain();
         assert!(
-            (gain - row["gain_pct"]).abs() < 2e-3,
-            "{ctx}: gain {gain} %"
+            (gain - row["gain_pct"]).abs() <= GAIN_TOL,
+            "{ctx}: gain {gain} % vs {}",
+            row["gain_pct"]
         );
         // WindGym costs 1 + 6·7·N = 85 evaluations; the zero offset is skipped here, and two
         // more give the powers at the un-nudged direction.
