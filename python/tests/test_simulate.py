@@ -53,6 +53,7 @@ def test_expert_episode_equals_cli_simulate(cli, tmp_path, agent, noise, seed):
     got = [_as_csv_row(i) for i in _python_rows(env, seed, lambda info: env.expert_action(agent))]
     assert len(got) == len(expected) == steps + 1
     for g, e in zip(got, expected):
+        assert list(e) == list(g)  # every column, so that none goes unchecked
         for k, v in e.items():
             assert float(v) == float(g[k]), f"step {e['step']} column {k}: CLI {v}, Python {g[k]!r}"
     if agent == "pywake":

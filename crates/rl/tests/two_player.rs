@@ -167,6 +167,7 @@ fn self_play_resume_continues_bit_identically() {
         );
         assert_eq!(a.learners[p].log_std(), c.learners[p].log_std());
     }
+    assert_eq!((logs_a.len(), logs_c.len()), (5, 3), "one log per update");
     for (x, y) in logs_a[2..].iter().zip(&logs_c) {
         assert_eq!(x.stats, y.stats);
         assert_eq!(x.mean_episode_return, y.mean_episode_return);
