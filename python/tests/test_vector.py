@@ -23,6 +23,7 @@ def test_copies_equal_single_envs_through_an_autoreset():
         for k, e in enumerate(singles):
             o, r, _, tr, i = e.step(actions[k])
             assert r == rew[k] and info["farm_power"][k] == i["farm_power"]
+            assert tr == trunc[k]  # so that the autoreset below is checked at t = 4 and 8
             if tr:
                 assert info["_final_obs"][k]
                 np.testing.assert_array_equal(info["final_obs"][k], o)

@@ -12,7 +12,7 @@ use testdata::read_rows;
 // farm power 2.3e-10 W, WS_eff 1.8e-15 m/s, TI_eff 8.3e-17, CT 7.8e-16; the expert's setpoints
 // exactly equal, its powers 6.3e-16 relative, its gain 8.5e-14 percentage points. The bounds
 // keep 40–160× margin; the acceptance bounds (0.1 % or 100 W per turbine, 200 W for the farm,
-// 0.05° per setpoint, 1e-5 relative in power) are asserted beside them.
+// 0.05° per setpoint, 1e-5 relative in power) are far wider and implied.
 
 /// Power, per turbine and of the farm (W): measured 2.3e-10 W, margin 43×.
 const POWER_TOL: f64 = 1e-8;
@@ -67,10 +67,7 @@ fn yaw_sweep_matches_pywake_at_every_row() {
             worst_ct = worst_ct.max(dct);
         }
         let dtotal = (total - row["power_total"]).abs();
-        assert!(
-            dtotal <= 200.0 && dtotal <= POWER_TOL,
-            "{ctx}: total off by {dtotal}"
-        );
+        assert!(dtotal <= POWER_TOL, "{ctx}: total off by {dtotal}");
         worst_p = worst_p.max(dtotal);
     }
     eprintln!(
@@ -121,7 +118,7 @@ fn agent_setpoints_match_for_all_nine_cases() {
             let want = row[&format!("setpoint_yaw_{i}")];
             let d = (best.yaw_deg[i] - want).abs();
             assert!(
-                d < 0.05 && d <= SETPOINT_TOL,
+                d <= SETPOINT_TOL,
                 "{ctx}: setpoint {i} {} vs {want}",
                 best.yaw_deg[i]
             );
@@ -132,10 +129,7 @@ fn agent_setpoints_match_for_all_nine_cases() {
             (best.power_zero_yaw, p0, "P(0)"),
         ] {
             let rel = (got - want).abs() / want;
-            assert!(
-                rel < 1e-5 && rel <= EXPERT_POWER_REL,
-                "{ctx}: {what} {got} vs {want}"
-            );
+            assert!(rel <= EXPERT_POWER_REL, "{ctx}: {what} {got} vs {want}");
         }
         let gain = 100.0 * best.gain();
         assert!(
