@@ -189,26 +189,15 @@ pub fn env_step_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> Ma
     let mann_reset_ms = t0.elapsed().as_secs_f64() * 1e3;
     lam.reset(Some(0)).expect("reset");
     lam_both.reset(Some(0)).expect("reset");
-    let mut times: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(batches));
-    let mut k = 0;
-    for _ in 0..batches {
-        for (env, times) in [&mut lam, &mut lam_both, &mut mann]
-            .into_iter()
-            .zip(&mut times)
-        {
-            let t0 = Instant::now();
-            for j in 0..steps_per_batch {
-                env.step(&action(k + j)).expect("step");
-            }
-            times.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
-        }
-        k += steps_per_batch;
-    }
-    let [t_lam, t_both, t_mann] = &mut times;
+    let [t_lam, t_both, t_mann] = interleaved_step_us(
+        [&mut lam, &mut lam_both, &mut mann],
+        batches,
+        steps_per_batch,
+    );
     MannEnvTiming {
-        laminar_us: median(t_lam),
-        laminar_both_farms_us: median(t_both),
-        mann_us: median(t_mann),
+        laminar_us: t_lam,
+        laminar_both_farms_us: t_both,
+        mann_us: t_mann,
         box_mb,
         mann_reset_ms,
     }
@@ -238,13 +227,25 @@ pub fn env_step_turning_vs_constant_us(batches: usize, steps_per_batch: usize) -
     for env in [&mut constant, &mut both, &mut turning] {
         env.reset(Some(0)).expect("reset");
     }
-    let mut times: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(batches));
+    let [a, b, c] = interleaved_step_us(
+        [&mut constant, &mut both, &mut turning],
+        batches.max(1),
+        steps_per_batch,
+    );
+    (a, b, c)
+}
+
+/// Median µs per agent step of each env, stepped batch by batch in turn (the same actions),
+/// so that all see the same host.
+fn interleaved_step_us<const N: usize>(
+    mut envs: [&mut FarmEnv<Procedural>; N],
+    batches: usize,
+    steps_per_batch: usize,
+) -> [f64; N] {
+    let mut times: [Vec<f64>; N] = std::array::from_fn(|_| Vec::with_capacity(batches));
     let mut k = 0;
-    for _ in 0..batches.max(1) {
-        for (env, times) in [&mut constant, &mut both, &mut turning]
-            .into_iter()
-            .zip(&mut times)
-        {
+    for _ in 0..batches {
+        for (env, times) in envs.iter_mut().zip(&mut times) {
             let t0 = Instant::now();
             for j in 0..steps_per_batch {
                 env.step(&action(k + j)).expect("step");
@@ -253,8 +254,7 @@ pub fn env_step_turning_vs_constant_us(batches: usize, steps_per_batch: usize) -
         }
         k += steps_per_batch;
     }
-    let [a, b, c] = &mut times;
-    (median(a), median(b), median(c))
+    times.map(|mut t| median(&mut t))
 }
 
 /// What one more copy of the paper's env costs to hold, and what making the Mann box costs
