@@ -213,11 +213,6 @@ impl WindDirectionSeries {
         Self::new(wd_deg, dt, windgym_max_step_deg(layout, diameter), dt)
     }
 
-    /// A series that never turns: `n` samples of `wd_deg`.
-    pub fn constant(wd_deg: f64, n: usize, dt: f64) -> Result<Self, SeriesError> {
-        Self::new(&vec![wd_deg; n.max(2)], dt, 1.0, dt)
-    }
-
     /// Sample spacing (s).
     pub fn dt(&self) -> f64 {
         self.dt
