@@ -34,6 +34,9 @@ def _as_csv_row(info):
     row["farm_power"] = sum(float(p) for p in info["last"][:, 3])
     row["base_farm_power"] = sum(float(b) for b in info["base_power_last"])
     row["reward"] = info["reward"]
+    row["wd_frame"] = info["wd_frame"]
+    for i, sensed in enumerate(info["sensed"]):
+        row[f"sensed_wd_{i}"] = sensed[1]
     return row
 
 

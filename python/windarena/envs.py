@@ -44,7 +44,8 @@ class FarmEnv(gym.Env):
         ValueError: a bad configuration, with the Rust message naming the key.
 
     The info dict of ``reset`` and ``step`` has: ``step`` (actions taken), ``time_s``,
-    ``ws``/``wd`` (the episode's inflow, m/s and degrees), ``truth``, ``sensed`` and
+    ``ws``/``wd`` (the episode's inflow, m/s and degrees), ``wd_frame`` (the simulator's frame
+    direction now: ``wd`` unless the wind turns, ``inflow.wd_series``), ``truth``, ``sensed`` and
     ``errors`` ((n, 4) arrays of agent-step readings, columns :data:`READING_COLUMNS`: m/s,
     degrees, degrees, W; errors = sensed - truth), ``last`` (the true ws, wd, yaw, power at
     the last 5 s DWM step, (n, 4)), ``base_power`` and ``base_power_last`` (the baseline

@@ -57,8 +57,12 @@ pub struct StepInfo {
     pub time_s: f64,
     /// This episode's free-stream wind speed (m/s).
     pub ws: f64,
-    /// This episode's wind direction (deg).
+    /// This episode's wind direction (deg): the drawn one, where a schedule starts.
     pub wd: f64,
+    /// The simulator's frame direction at the last DWM sub-step (deg): `wd` in a constant
+    /// wind; in a turning one the rate-limited direction the wakes are carried in
+    /// (docs/physics.md#dwm-a-turning-wind).
+    pub wd_frame: f64,
     /// True readings per turbine: the agent-step means `[ws, wd, yaw, power]`.
     pub truth: Vec<Reading>,
     /// Sensed readings per turbine (truth + errors, wd wrapped into [0, 360)).

@@ -554,6 +554,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             time_s: twin.agent().time(),
             ws: self.inflow.0,
             wd: self.inflow.1,
+            wd_frame: twin.agent().wd_deg(),
             truth: self.truth.clone(),
             sensed: self.sensed.clone(),
             errors: self.model.errors().to_vec(),

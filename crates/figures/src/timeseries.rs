@@ -1,6 +1,7 @@
 //! The paper's time-series figure: one row per signal (wd, ws, power, yaw), one column per
 //! turbine; the true signal dashed red, the sensed one solid black, and the band of errors the
-//! sensor model allows around the truth in grey.
+//! sensor model allows around the truth in grey. In a turning wind the wd row also shows the
+//! simulator's frame direction (dotted blue).
 
 use super::{init_fonts, FONT};
 use anyhow::{Context, Result};
@@ -19,6 +20,8 @@ pub struct SignalTrace {
     pub sensed: Vec<f64>,
     /// Half-width of the allowed-error band around the truth (0 draws no band).
     pub band: f64,
+    /// A reference drawn beside them, one per time (the frame's wind direction; empty: none).
+    pub frame: Vec<f64>,
 }
 
 /// Draw `columns[t][s]` (turbine t, signal s; every column the same signals in the same
@@ -47,6 +50,7 @@ pub fn draw_time_series(
             .truth
             .iter()
             .chain(&s.sensed)
+            .chain(&s.frame)
             .copied()
             .chain(s.truth.iter().flat_map(|v| [v - s.band, v + s.band]))
             .filter(|v| v.is_finite());
@@ -105,6 +109,20 @@ pub fn draw_time_series(
             ))?
             .label("true")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+        if !s.frame.is_empty() {
+            let blue = RGBColor(30, 80, 200);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    time.iter().cloned().zip(s.frame.iter().cloned()),
+                    3,
+                    4,
+                    blue.stroke_width(2),
+                ))?
+                .label("frame")
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+                });
+        }
         if r == 0 && c == 0 {
             super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         }
@@ -133,6 +151,9 @@ pub fn draw_episode(
         ("power (kW)", 3, e.power.bias, 1e-3),
         ("yaw (°)", 2, e.yaw.bias + e.wd.bias, 1.0),
     ];
+    // The frame only where the wind turns (a constant wind's frame is its direction).
+    let frame: Vec<f64> = trace.steps.iter().map(|s| s.wd_frame).collect();
+    let turns = frame.iter().any(|&f| f != frame[0]);
     let columns: Vec<Vec<SignalTrace>> = (0..n)
         .map(|i| {
             rows.iter()
@@ -141,6 +162,11 @@ pub fn draw_episode(
                     truth: trace.steps.iter().map(|s| s.truth[i][k] * scale).collect(),
                     sensed: trace.steps.iter().map(|s| s.sensed[i][k] * scale).collect(),
                     band: band * scale,
+                    frame: if k == 1 && turns {
+                        frame.clone()
+                    } else {
+                        Vec::new()
+                    },
                 })
                 .collect()
         })

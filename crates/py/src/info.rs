@@ -33,6 +33,7 @@ pub fn info_dict<'py>(py: Python<'py>, s: &StepInfo) -> PyResult<Bound<'py, PyDi
     d.set_item("time_s", s.time_s)?;
     d.set_item("ws", s.ws)?;
     d.set_item("wd", s.wd)?;
+    d.set_item("wd_frame", s.wd_frame)?;
     d.set_item("truth", readings(py, &s.truth)?)?;
     d.set_item("sensed", readings(py, &s.sensed)?)?;
     d.set_item("errors", readings(py, &s.errors)?)?;

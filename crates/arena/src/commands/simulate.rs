@@ -138,12 +138,15 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let gain = trace.power_gain();
     if let Some(path) = &args.plot_png {
+        let wd = match &args.wd_series {
+            Some(p) => format!("wd from {}", p.display()),
+            None => format!("wd {}°", farm.wd),
+        };
         let title = format!(
-            "{} agent, {} sensors: ws {} m/s, wd {}°, power gain {:+.1} %",
+            "{} agent, {} sensors: ws {} m/s, {wd}, power gain {:+.1} %",
             agent_name(args.agent),
             noise_name(args.noise),
             farm.ws,
-            farm.wd,
             100.0 * gain
         );
         let bands = (args.noise != NoiseKind::Clean).then_some(&errors);
@@ -194,7 +197,7 @@ fn noise_name(n: NoiseKind) -> &'static str {
 }
 
 /// One row per agent step (docs/decisions.md#simulate-csv-columns): true values at the last DWM
-/// sub-step.
+/// sub-step, then the frame's direction and the sensed directions (agent-step means).
 fn csv_table(trace: &EpisodeTrace) -> String {
     let n = trace.steps[0].last.len();
     let mut t = CsvTable::new();
@@ -202,8 +205,8 @@ fn csv_table(trace: &EpisodeTrace) -> String {
     for i in 0..n {
         t.fields(["ws", "wd", "yaw", "power", "base_power"].map(|c| format!("{c}_{i}")));
     }
-    t.fields(["farm_power", "base_farm_power", "reward"])
-        .end_row();
+    t.fields(["farm_power", "base_farm_power", "reward", "wd_frame"]);
+    t.fields((0..n).map(|i| format!("sensed_wd_{i}"))).end_row();
     for s in &trace.steps {
         t.field(s.step).field(s.time_s);
         let (mut farm, mut base) = (0.0, 0.0);
@@ -212,7 +215,8 @@ fn csv_table(trace: &EpisodeTrace) -> String {
             farm += l.power;
             base += b;
         }
-        t.fields([farm, base, s.reward]).end_row();
+        t.fields([farm, base, s.reward, s.wd_frame]);
+        t.fields(s.sensed.iter().map(|r| r[1])).end_row();
     }
     t.into_string()
 }
