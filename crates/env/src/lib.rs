@@ -64,7 +64,7 @@ pub use observation::{
 pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
 pub use snapshot::{EnvSnapshot, RngState};
-pub use twin::{TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
+pub use twin::{BaselineTracker, TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
     TwoPlayerStep,

@@ -38,10 +38,36 @@ pub struct TwinConfig {
     /// `wind`.
     #[serde(default, skip_serializing_if = "is_wind_frame")]
     pub yaw_frame: YawFrame,
+    /// How the baseline farm's nacelles follow the wind (WindGym's baseline controllers):
+    /// `global`, toward zero misalignment with the simulator's frame (the default: the paper's
+    /// zero-yaw baseline); `local`, each toward its own rotor-average wind. Left out of a
+    /// serialised configuration when `global`.
+    #[serde(default, skip_serializing_if = "BaselineTracker::is_global")]
+    pub baseline_tracker: BaselineTracker,
 }
 
 fn is_wind_frame(f: &YawFrame) -> bool {
     *f == YawFrame::Wind
+}
+
+/// The baseline farm's yaw controller, read from the truth as in the paper; each DWM step it
+/// turns each nacelle toward its target by at most the actuator rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BaselineTracker {
+    /// Toward zero misalignment with the simulator's frame (WindGym's `Global`): in a
+    /// constant wind, or in the wind frame, the nacelles never move.
+    #[default]
+    Global,
+    /// Toward the misalignment arctan(v/u) of the turbine's own rotor-average wind
+    /// (WindGym's `Local`): a waked turbine also follows its wake's cross-flow.
+    Local,
+}
+
+impl BaselineTracker {
+    fn is_global(&self) -> bool {
+        *self == BaselineTracker::Global
+    }
 }
 
 /// The `Debug` form keys the hashes stored evaluations are reused by
@@ -62,6 +88,9 @@ impl std::fmt::Debug for TwinConfig {
         if !is_wind_frame(&self.yaw_frame) {
             d.field("yaw_frame", &self.yaw_frame);
         }
+        if !self.baseline_tracker.is_global() {
+            d.field("baseline_tracker", &self.baseline_tracker);
+        }
         d.finish()
     }
 }
@@ -76,6 +105,7 @@ impl Default for TwinConfig {
             reward_window: 10,
             freeze_stationary_baseline: true,
             yaw_frame: YawFrame::Wind,
+            baseline_tracker: BaselineTracker::Global,
         }
     }
 }
@@ -155,9 +185,12 @@ pub struct TwinFarm {
     base_repeats: usize,
     /// Set once the baseline is stationary: its powers from then on.
     base_frozen: Option<Vec<(f64, f64)>>,
-    /// Whether the wind turns: both farms are then simulated from construction, and the
-    /// baseline keeps its nacelles on the simulator's wind (WindGym's `Global`).
+    /// Whether the two farms may part before the first action (the wind turns, or the
+    /// baseline follows its local wind): both are then simulated from construction, and the
+    /// baseline's tracker moves its nacelles ([`BaselineTracker`]).
     turning: bool,
+    /// The baseline tracker's targets (degrees), kept to spare an allocation per DWM step.
+    base_target: Vec<f64>,
 }
 
 impl TwinFarm {
@@ -223,7 +256,7 @@ impl TwinFarm {
                 message: "must be ≥ 0".into(),
             });
         }
-        let turning = series.is_some();
+        let turning = series.is_some() || config.baseline_tracker == BaselineTracker::Local;
         let agent = match series {
             Some(s) => DwmFarm::new_turning(
                 turbine,
@@ -248,6 +281,7 @@ impl TwinFarm {
             base_repeats: 0,
             base_frozen: None,
             turning,
+            base_target: Vec::new(),
         })
     }
 
@@ -273,7 +307,8 @@ impl TwinFarm {
         let t = self.spin_up_s();
         if self.turning {
             // In a turning wind the farms part from the first step (a fixed nacelle drifts
-            // off the wind, the baseline's tracker does not): simulate both throughout.
+            // off the wind, the baseline's tracker does not), and a local tracker moves the
+            // baseline's nacelles where the controlled farm's stay: simulate both throughout.
             let steps = (t / self.agent.config().dt_s).ceil() as usize;
             for _ in 0..steps {
                 self.agent.step();
@@ -361,13 +396,22 @@ impl TwinFarm {
         }
     }
 
-    /// One DWM step of the baseline farm; in a turning wind its tracker first turns each
-    /// nacelle back toward the simulator's wind at the actuator rate (WindGym's `Global`: a
-    /// no-op in the wind frame, where the baseline's misalignment stays 0).
+    /// One DWM step of the baseline farm; where the farms may part its tracker first turns
+    /// each nacelle toward its target at the actuator rate ([`BaselineTracker`]: `Global` is
+    /// a no-op in the wind frame, where the baseline's misalignment stays 0).
     fn step_base(&mut self) {
         if self.turning {
-            let zero = vec![0.0; self.base.n_turbines()];
-            self.base.yaw_toward(&zero);
+            let n = self.base.n_turbines();
+            self.base_target.resize(n, 0.0);
+            if self.config.baseline_tracker == BaselineTracker::Local {
+                for (i, t) in self.base_target.iter_mut().enumerate() {
+                    let [u, v, _] = self.base.rotor_velocity(i);
+                    *t = (v / u).atan().to_degrees();
+                }
+            }
+            let target = std::mem::take(&mut self.base_target);
+            self.base.yaw_toward(&target);
+            self.base_target = target;
         }
         self.base.step();
     }
@@ -508,6 +552,46 @@ mod tests {
             );
             assert_eq!(fast, full, "ws {ws} wd {wd}");
         }
+    }
+
+    #[test]
+    fn the_local_tracker_turns_each_baseline_nacelle_toward_its_rotor_wind_at_the_yaw_rate() {
+        // A 6° step far faster than the frame may turn: the tilt turns every rotor's wind.
+        let layout = Layout::paper(80.0);
+        let wd: Vec<f64> = (0..200)
+            .map(|k| if k < 60 { 270.0 } else { 276.0 })
+            .collect();
+        let series = WindDirectionSeries::windgym(&wd, 5.0, &layout, 80.0).unwrap();
+        let cfg = TwinConfig {
+            baseline_tracker: BaselineTracker::Local,
+            ..TwinConfig::default()
+        };
+        let rate = cfg.dwm.yaw_rate_deg_per_step;
+        let mut t = TwinFarm::new_episode(Turbine::v80(), layout, 6.5, 270.0, Some(series), cfg, 0)
+            .unwrap();
+        let mut full_rate_moves = 0;
+        for _ in 0..150 {
+            for i in 0..2 {
+                let before = t.baseline().yaw_deg(i);
+                let [u, v, _] = t.baseline().rotor_velocity(i);
+                let target = (v / u).atan().to_degrees();
+                let mut probe = t.clone();
+                probe.step_base();
+                let moved = probe.baseline().yaw_deg(i) - before;
+                assert!(moved.abs() <= rate, "moved {moved}° in one DWM step");
+                assert_eq!(moved, (target - before).clamp(-rate, rate));
+                if moved.abs() == rate {
+                    full_rate_moves += 1;
+                }
+            }
+            t.step_base();
+            // The controlled farm never moves its nacelles by itself.
+            t.agent.step();
+            assert_eq!(t.agent().yaw_deg(0), 0.0);
+        }
+        assert!(full_rate_moves > 0, "the tilt never made the tracker slew");
+        // The waked turbine follows its wake's cross-flow too: it is not at zero yaw.
+        assert!(t.baseline().yaw_deg(1).abs() > 0.01);
     }
 
     #[test]
