@@ -346,7 +346,7 @@ impl<M: ErrorModel> FarmEnv<M> {
     /// The episode's wind-direction series for an inflow drawn at (`ws`, `wd`): `None` in a
     /// constant wind; else the schedule from construction to the episode's end (spin-up,
     /// warm-up and every agent step).
-    fn wd_series(&self, ws: f64, wd: f64) -> Option<physics::dwm::WindDirectionSeries> {
+    fn wd_series(&self, ws: f64, wd: f64, draw: u64) -> Option<physics::dwm::WindDirectionSeries> {
         let schedule = &self.config.inflow.wd_series;
         if schedule.is_constant() {
             return None;
@@ -363,6 +363,7 @@ impl<M: ErrorModel> FarmEnv<M> {
             &self.layout,
             d,
             self.wd_table.as_ref(),
+            draw,
         )
     }
 
@@ -389,7 +390,14 @@ impl<M: ErrorModel> FarmEnv<M> {
         } else {
             self.rng_inflow.gen::<u64>()
         };
-        let series = self.wd_series(ws, wd);
+        // A random schedule's ramps; other schedules draw nothing, so their streams (and
+        // every result made before random schedules) are unchanged.
+        let ramps = if self.config.inflow.wd_series.is_random() {
+            self.rng_inflow.gen::<u64>()
+        } else {
+            0
+        };
+        let series = self.wd_series(ws, wd, ramps);
         let mut twin = TwinFarm::new_episode(
             self.turbine.clone(),
             self.layout.clone(),

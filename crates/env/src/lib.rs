@@ -69,5 +69,5 @@ pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
     TwoPlayerStep,
 };
-pub use wd_schedule::WdSchedule;
+pub use wd_schedule::{turning_evaluation_set, TurningCase, WdSchedule, EXCERPT_NAMES};
 pub use zoo::Zoo;

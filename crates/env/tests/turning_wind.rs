@@ -3,7 +3,7 @@
 //! baseline's tracker keeps it on the wind, proprioception is the controller's own commands in
 //! both frames, and a constant schedule is today's environment bit for bit.
 
-use env::{Clean, EnvConfig, FarmEnv, InflowConfig, WdSchedule};
+use env::{Clean, EnvConfig, Environment, FarmEnv, InflowConfig, WdSchedule};
 use physics::dwm::YawFrame;
 use physics::{Layout, Turbine};
 
@@ -174,4 +174,35 @@ fn defaults_stay_out_of_the_debug_form_that_keys_stored_evaluations() {
         turning.contains("wd_series: Ramp") && turning.contains("yaw_frame: Ground"),
         "{turning}"
     );
+}
+
+#[test]
+fn random_ramps_turn_each_episode_its_own_way_from_its_seed_and_replay_bit_for_bit() {
+    let mut e = env(config(WdSchedule::random(), YawFrame::Wind, false));
+    let frames = |e: &mut FarmEnv<Clean>, seed: u64| {
+        e.reset(Some(seed)).unwrap();
+        let mut f = vec![e.info().unwrap().wd_frame];
+        for _ in 0..60 {
+            e.step(&[0.3, 0.0]).unwrap();
+            f.push(e.info().unwrap().wd_frame);
+        }
+        f
+    };
+    let a = frames(&mut e, 11);
+    assert_eq!(a, frames(&mut e, 11), "the same seed turns the same way");
+    assert_ne!(a, frames(&mut e, 12), "another seed, another schedule");
+    // The drawn inflow is the constant schedule's: the ramps take their own draw, last.
+    let mut plain = env(config(WdSchedule::Constant, YawFrame::Wind, false));
+    let (_, pi) = plain.reset(Some(11)).unwrap();
+    let (_, ri) = e.reset(Some(11)).unwrap();
+    assert_eq!((pi.ws, pi.wd), (ri.ws, ri.wd));
+    // A snapshot mid-episode restores the same schedule.
+    for _ in 0..20 {
+        e.step(&[0.5, 0.0]).unwrap();
+    }
+    let snap = e.snapshot();
+    let next = e.step(&[-0.5, 0.0]).unwrap();
+    let mut other = env(config(WdSchedule::random(), YawFrame::Wind, false));
+    other.restore(&snap).unwrap();
+    assert_eq!(other.step(&[-0.5, 0.0]).unwrap(), next);
 }

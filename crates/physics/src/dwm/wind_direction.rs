@@ -111,6 +111,16 @@ impl WdTable {
         Self::new(t, w).map_err(err)
     }
 
+    /// The rows' times (s).
+    pub fn time_s(&self) -> &[f64] {
+        &self.time_s
+    }
+
+    /// The rows' directions (degrees).
+    pub fn wd_deg(&self) -> &[f64] {
+        &self.wd_deg
+    }
+
     /// The last row's time (s).
     pub fn end_time(&self) -> f64 {
         *self.time_s.last().expect("at least two rows")
