@@ -907,7 +907,16 @@ impl DwmFarm {
         let target = turning.series.frame_deg(self.time);
         let frame = turning.frame;
         if due && target != self.wd_deg {
-            self.update_sensors(t_prev);
+            // The sensors at t_{n−1} are overwritten below: only their marches last, unless
+            // white noise draws its stream there (DYNAMIKS asks it then, so windarena does).
+            if matches!(
+                self.turbulence.as_ref().map(|t| &t.inflow),
+                Some(TurbulentInflow::Random(_))
+            ) {
+                self.update_sensors(t_prev);
+            } else {
+                self.march_brackets();
+            }
             self.rotate_frame(target, frame);
             self.update_sensors(self.time);
         } else {
@@ -1103,26 +1112,13 @@ impl DwmFarm {
     /// CGI-7 nodes, linear sum of all other turbines' deficit vectors. In turbulence each node
     /// also gets the field's fluctuation at time `t_amb` (s) (turbulence spec §3.1).
     fn update_sensors(&mut self, t_amb: f64) {
+        // March the particles bracketing each rotor first, all together (the evaluation
+        // below would otherwise march them one by one; the result is the same).
+        self.march_brackets();
         let n = self.n_turbines();
         let mean = self.turning.as_ref().map(|_| self.mean_wind(t_amb));
         let radius = 0.5 * self.turbine.diameter();
         let wd_now = self.wd_deg.to_radians();
-        // March the particles bracketing each rotor first, all together (the evaluation
-        // below would otherwise march them one by one; the result is the same).
-        self.jobs.clear();
-        for j in 0..n {
-            for i in (0..n).filter(|&i| i != j) {
-                let t = &self.trains[i];
-                for (p, x) in t.bracketing(self.rotor[j][0], radius) {
-                    if x > t.profile[p].x + 1e-6
-                        && !self.jobs.iter().any(|&(a, b, _)| a == i && b == p)
-                    {
-                        self.jobs.push((i, p, x));
-                    }
-                }
-            }
-        }
-        self.march_jobs();
         for j in 0..n {
             let r = self.rotor[j];
             for (k, node) in CGI7.iter().enumerate() {
@@ -1167,6 +1163,28 @@ impl DwmFarm {
             }
             self.rotor_vel[j] = vel;
         }
+    }
+
+    /// March the particles bracketing each rotor to their profile distances, all together in
+    /// lane blocks: what the sensors' evaluation needs first, and all of the sensors' lasting
+    /// effect on the particles.
+    fn march_brackets(&mut self) {
+        let n = self.n_turbines();
+        let radius = 0.5 * self.turbine.diameter();
+        self.jobs.clear();
+        for j in 0..n {
+            for i in (0..n).filter(|&i| i != j) {
+                let t = &self.trains[i];
+                for (p, x) in t.bracketing(self.rotor[j][0], radius) {
+                    if x > t.profile[p].x + 1e-6
+                        && !self.jobs.iter().any(|&(a, b, _)| a == i && b == p)
+                    {
+                        self.jobs.push((i, p, x));
+                    }
+                }
+            }
+        }
+        self.march_jobs();
     }
 
     /// Rotor-average velocity of turbine `i` in the wind frame (m/s).
