@@ -20,11 +20,22 @@ pub trait Expert: Send {
     fn act(&mut self, info: &StepInfo, action: &mut [f32]);
 }
 
-/// Move toward `setpoint` at the full rate (see the module docs).
-fn track(setpoint: &[f64], info: &StepInfo, max_change_deg: f64, action: &mut [f32]) {
-    for ((a, &target), state) in action.iter_mut().zip(setpoint).zip(&info.last) {
-        *a = ((target - state.yaw_deg) / max_change_deg).clamp(-1.0, 1.0) as f32;
+/// Move toward `setpoint` at the full rate (see the module docs) from where the actuators
+/// point (`yaw_deg`, the true yaw of [`StepInfo::last`]).
+fn track(
+    setpoint: &[f64],
+    yaw_deg: impl IntoIterator<Item = f64>,
+    max_change_deg: f64,
+    action: &mut [f32],
+) {
+    for ((a, &target), yaw) in action.iter_mut().zip(setpoint).zip(yaw_deg) {
+        *a = ((target - yaw) / max_change_deg).clamp(-1.0, 1.0) as f32;
     }
+}
+
+/// The true yaw of each turbine at the step's last DWM step: all an expert's tracking reads.
+fn actuator_yaw(info: &StepInfo) -> impl Iterator<Item = f64> + '_ {
+    info.last.iter().map(|s| s.yaw_deg)
 }
 
 /// Zero offsets: every turbine stays aligned with the wind, which is exactly the baseline farm,
@@ -50,7 +61,7 @@ impl Expert for Greedy {
         "greedy"
     }
     fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
-        track(&self.zeros, info, self.max_change_deg, action);
+        track(&self.zeros, actuator_yaw(info), self.max_change_deg, action);
     }
 }
 
@@ -91,6 +102,13 @@ impl FixedPlan {
     /// The plan (deg per turbine).
     pub fn targets(&self) -> &[f64] {
         &self.targets
+    }
+
+    /// The action toward the plan from where the actuators point (true yaw misalignment per
+    /// turbine, deg, as [`StepInfo::last`] holds it): what [`Expert::act`] does, for callers
+    /// that hold the yaw rather than a [`StepInfo`] (the Python bindings).
+    pub fn act_on_yaw(&self, yaw_deg: impl IntoIterator<Item = f64>, action: &mut [f32]) {
+        track(&self.targets, yaw_deg, self.max_change_deg, action);
     }
 
     /// The fixed plan with the highest mean power gain over `draws` inflows drawn from
@@ -222,7 +240,7 @@ impl Expert for FixedPlan {
         "blind"
     }
     fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
-        track(&self.targets, info, self.max_change_deg, action);
+        self.act_on_yaw(actuator_yaw(info), action);
     }
 }
 
@@ -330,6 +348,11 @@ impl Expert for PyWakeExpert {
         {
             self.setpoint.iter_mut().for_each(|s| *s = 0.0);
         }
-        track(&self.setpoint, info, self.max_change_deg, action);
+        track(
+            &self.setpoint,
+            actuator_yaw(info),
+            self.max_change_deg,
+            action,
+        );
     }
 }

@@ -97,3 +97,24 @@ fn the_plan_search_finds_wake_steering_on_training_inflows() {
     // Deterministic for a seed.
     assert_eq!(FixedPlan::optimise(&t, &l, &cfg, 4, 7, 30.0).unwrap(), s);
 }
+
+/// `FixedPlan::act_on_yaw` (what the Python bindings call with the step info's yaw) is the
+/// plan's `Expert::act`, action for action.
+#[test]
+fn acting_on_the_yaw_is_acting_on_the_step_info() {
+    let (t, l) = farm();
+    let cfg = EnvConfig {
+        inflow: InflowConfig::fixed(6.5, 268.0),
+        episode_steps: 20,
+        ..EnvConfig::default()
+    };
+    let plan = FixedPlan::new(vec![-7.0, 3.0], 2.0);
+    let env = || FarmEnv::new(t.clone(), l.clone(), cfg.clone(), Procedural::paper()).unwrap();
+    let expert = run_expert(&mut env(), Some(3), &mut plan.clone()).unwrap();
+    let on_yaw = env::run_episode(&mut env(), Some(3), |_, info, a| {
+        plan.act_on_yaw(info.last.iter().map(|s| s.yaw_deg), a)
+    })
+    .unwrap();
+    assert_eq!(expert.actions, on_yaw.actions);
+    assert!(expert.actions.iter().any(|a| a[0] == -1.0) && expert.actions[19] == [0.0, 0.0]);
+}
