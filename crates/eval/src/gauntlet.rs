@@ -117,6 +117,31 @@ fn config_for(inflow: (f64, f64), inflow_seed: u64, seed: u64, farm: &RunFarm) -
     }
 }
 
+/// The environment of the gauntlet's episode at standard inflow `k` in noise draw `j` on
+/// `farm` ([`episode_gain_drawn`]): the run's settings at that fixed inflow, with the
+/// turbulence realisation of `k` and the noise seed `k + 5 j`, which is also the seed its
+/// episode resets with. An error for `k` past the standard inflows.
+pub fn standard_episode_config(farm: &RunFarm, k: usize, j: u64) -> Result<EnvConfig> {
+    anyhow::ensure!(
+        k < STANDARD_INFLOWS.len(),
+        "standard inflow {k}: there are {} (0 to {})",
+        STANDARD_INFLOWS.len(),
+        STANDARD_INFLOWS.len() - 1
+    );
+    Ok(config_for(
+        STANDARD_INFLOWS[k],
+        k as u64,
+        k as u64 + 5 * j,
+        farm,
+    ))
+}
+
+/// The sensor-blind plan `targets` (deg per turbine) as every evaluation plays it: reached at
+/// the full rate of 2° per agent step and held.
+pub fn blind_controller(targets: Vec<f64>) -> FixedPlan {
+    FixedPlan::new(targets, 2.0)
+}
+
 fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -> Result<f64> {
     let trace = match agent {
         Agent::Net(f) => run_policy(env, Some(seed), &mut (**f).clone())?,
@@ -125,7 +150,7 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
             Some(seed),
             &mut PyWakeExpert::new(farm.turbine.clone(), farm.layout.clone(), 2.0),
         )?,
-        Agent::Blind(plan) => run_expert(env, Some(seed), &mut FixedPlan::new(plan.clone(), 2.0))?,
+        Agent::Blind(plan) => run_expert(env, Some(seed), &mut blind_controller(plan.clone()))?,
         Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(farm.layout.len(), 2.0))?,
     };
     Ok(trace.power_gain())
@@ -148,14 +173,7 @@ pub fn episode_gain_drawn(
     k: usize,
     j: u64,
 ) -> Result<f64> {
-    episode_gain_at(
-        farm,
-        agent,
-        opponent,
-        STANDARD_INFLOWS[k],
-        k as u64,
-        k as u64 + 5 * j,
-    )
+    episode_gain_in(farm, agent, opponent, standard_episode_config(farm, k, j)?)
 }
 
 /// G of `agent` against `opponent` in one episode at `inflow` (ws m/s, wd deg), any inflow
@@ -171,7 +189,23 @@ pub fn episode_gain_at(
     inflow_seed: u64,
     seed: u64,
 ) -> Result<f64> {
-    let cfg = config_for(inflow, inflow_seed, seed, farm);
+    episode_gain_in(
+        farm,
+        agent,
+        opponent,
+        config_for(inflow, inflow_seed, seed, farm),
+    )
+}
+
+/// G of `agent` against `opponent` in one episode of `cfg` (one of [`config_for`]'s), reset
+/// with its seed.
+fn episode_gain_in(
+    farm: &RunFarm,
+    agent: &Agent,
+    opponent: &Opponent,
+    cfg: EnvConfig,
+) -> Result<f64> {
+    let seed = cfg.seed;
     let (t, l) = (farm.turbine.clone(), farm.layout.clone());
     match opponent {
         Opponent::Clean => play(
@@ -554,6 +588,23 @@ pub fn run_models(dir: &Path) -> Result<(NamedModels, NamedModels)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_standard_episode_is_the_runs_game_at_that_inflow_with_its_seeds() {
+        let mut farm = RunFarm::default();
+        farm.env.proprioception = true;
+        let c = standard_episode_config(&farm, 2, 1).unwrap();
+        assert_eq!(
+            c.inflow,
+            InflowConfig::fixed(STANDARD_INFLOWS[2].0, STANDARD_INFLOWS[2].1)
+        );
+        assert_eq!((c.inflow_seed, c.seed), (Some(2), 7));
+        assert!(c.proprioception);
+        let e = standard_episode_config(&farm, 5, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("standard inflow 5"), "{e}");
+    }
 
     #[test]
     fn procedural_draw_zero_is_the_gauntlets_cell_and_the_blind_plan_reads_no_draw() {
