@@ -8,7 +8,10 @@ A thin Python skin over the Rust crates of the windarena repository:
   ``adversary`` (zero-sum, the adversary sees the truth), for Self-Play.
 - :class:`VecFarmEnv`: ``n`` copies of :class:`FarmEnv` stepped in parallel on Rust threads
   (Gymnasium's vector API, same-step autoreset).
-- :class:`Policy`: a checkpoint of ``windarena train`` as a deterministic callable.
+- :class:`Policy`: a checkpoint of ``windarena train`` as a deterministic callable;
+  ``Policy.from_run(DIR, "guarded")`` is a run's deployed controller (a network or the
+  sensor-blind plan) behind the same ``act(obs, info)``, and ``FarmEnv.from_run(DIR)`` the
+  run's environment as its evaluation plays it.
 - :func:`gauntlet`: ``windarena gauntlet DIR`` from Python; :func:`train`: ``windarena
   train``; :mod:`windarena.distributed` runs both on a Ray cluster with identical results.
 

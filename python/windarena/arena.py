@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional
+import os
+from typing import Any, Optional, Union
 
 import numpy as np
 from gymnasium import spaces
@@ -39,7 +40,28 @@ class ArenaEnv(ParallelEnv):
     metadata = {"name": "windarena_arena_v0", "render_modes": [], "is_parallelizable": True}
 
     def __init__(self, config: Any = None, *, layout: Any = None, turbine: Any = None, **overrides: Any):
-        self._game = _native.ArenaEnv(config, overrides, layout, turbine)
+        self._wrap(_native.ArenaEnv(config, overrides, layout, turbine))
+
+    @classmethod
+    def from_run(
+        cls,
+        run_dir: Union[str, os.PathLike],
+        *,
+        standard_inflow: Optional[int] = None,
+        **overrides: Any,
+    ) -> "ArenaEnv":
+        """The game of a run directory as its evaluation plays it (its turbine, layout and
+        settings, the adversary's bounds and threat model among them), with ``overrides``;
+        ``standard_inflow`` as for :meth:`windarena.FarmEnv.from_run`. A directory that is no
+        run is a ``ValueError`` naming it."""
+        env = cls.__new__(cls)
+        env._wrap(
+            _native.ArenaEnv(None, overrides, None, None, os.fspath(run_dir), standard_inflow)
+        )
+        return env
+
+    def _wrap(self, game):
+        self._game = game
         self.render_mode = None
         self.possible_agents = [PROTAGONIST, ADVERSARY]
         self.agents = []

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional
+import os
+from typing import Any, Optional, Union
 
 import gymnasium as gym
 import numpy as np
@@ -27,8 +28,10 @@ class FarmEnv(gym.Env):
     (docs/decisions.md#the-defaults-the-paper-as-intended).
 
     Args:
-        config: ``None`` (the paper's defaults), a dict, TOML text, or the path of a TOML
-            file with the keys of ``crates/env/config/paper.toml``.
+        config: ``None`` (the paper's defaults), a dict, TOML or JSON text, or the path of a
+            TOML or JSON file with the keys of ``crates/env/config/paper.toml``. Whatever the
+            project writes reads back as it is: a manifest's ``config["env"]`` (its ``null``,
+            Python's ``None``, is an optional key left unset), :attr:`config_toml`.
         noise: ``"clean"``, ``"procedural"`` (paper Table 1 noise), or the checkpoint path
             of a trained adversary (e.g. ``"runs/ar/models/A0"``), which moves the sensor
             errors from the true observation of every step.
@@ -65,19 +68,60 @@ class FarmEnv(gym.Env):
         render_mode: Optional[str] = None,
         **overrides: Any,
     ):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+        self._check_render_mode(render_mode)
+        self._wrap(
+            _native.FarmEnv(config, overrides, noise, layout, turbine, render_mode == "rgb_array"),
+            render_mode,
+        )
+
+    @classmethod
+    def from_run(
+        cls,
+        run_dir: Union[str, os.PathLike],
+        *,
+        noise: Any = "clean",
+        standard_inflow: Optional[int] = None,
+        render_mode: Optional[str] = None,
+        **overrides: Any,
+    ) -> "FarmEnv":
+        """The environment of a run directory (``windarena train --out DIR``) as its
+        evaluation uses it: the turbine, layout and environment settings its manifest records
+        (threat model, observation options, turbulence, ...), with ``overrides`` checked as
+        any configuration key.
+
+        Args:
+            run_dir: the run directory.
+            noise: as for :class:`FarmEnv`, or one of the run's adversaries by name (``"A0"``).
+            standard_inflow: ``k`` for the gauntlet's episode at ``windarena.STANDARD_INFLOWS[k]``
+                exactly: that fixed inflow, its turbulence realisation and the noise seed
+                ``k`` (``reset(seed=k)`` replays it; other seeds are other noise draws in the
+                same wind). ``None``: the run's training inflows.
+
+        Raises:
+            ValueError: ``run_dir`` is no run directory (the message names it), or a bad
+            override.
+        """
+        cls._check_render_mode(render_mode)
+        env = cls.__new__(cls)
+        env._wrap(
+            _native.FarmEnv(
+                None, overrides, noise, None, None, render_mode == "rgb_array",
+                os.fspath(run_dir), standard_inflow,
+            ),
+            render_mode,
+        )
+        return env
+
+    @classmethod
+    def _check_render_mode(cls, render_mode):
+        if render_mode is not None and render_mode not in cls.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode {render_mode!r} is not supported; use None or 'rgb_array'"
             )
+
+    def _wrap(self, native, render_mode):
         self.render_mode = render_mode
-        self._env = _native.FarmEnv(
-            config,
-            overrides,
-            noise,
-            layout,
-            turbine,
-            render_mode == "rgb_array",
-        )
+        self._env = native
         self.observation_space = spaces.Box(
             -1.0, 1.0, shape=(self._env.observation_len,), dtype=np.float32
         )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any, Optional, Sequence, Union
 
 import numpy as np
@@ -44,7 +45,30 @@ class VecFarmEnv(VectorEnv):
         turbine: Any = None,
         **overrides: Any,
     ):
-        self._envs = _native.VecFarmEnv(num_envs, config, overrides, noise, layout, turbine)
+        self._wrap(_native.VecFarmEnv(num_envs, config, overrides, noise, layout, turbine))
+
+    @classmethod
+    def from_run(
+        cls,
+        run_dir: Union[str, os.PathLike],
+        num_envs: int,
+        *,
+        noise: Any = "clean",
+        standard_inflow: Optional[int] = None,
+        **overrides: Any,
+    ) -> "VecFarmEnv":
+        """``num_envs`` copies of :meth:`windarena.FarmEnv.from_run` (same arguments)."""
+        env = cls.__new__(cls)
+        env._wrap(
+            _native.VecFarmEnv(
+                num_envs, None, overrides, noise, None, None, os.fspath(run_dir), standard_inflow
+            )
+        )
+        return env
+
+    def _wrap(self, envs):
+        self._envs = envs
+        num_envs = envs.num_envs
         self.num_envs = num_envs
         self.render_mode = None
         self.single_observation_space = spaces.Box(

@@ -4,7 +4,9 @@
 
 use crate::info::{env_error, info_dict};
 use crate::render::flow_rgb;
-use crate::setup::{env_config, error_model, layout, turbine, value_error};
+use crate::setup::{
+    chain_error, env_config, env_config_over, error_model, layout, run_farm, turbine, value_error,
+};
 use env::{
     Adversarial, EnvConfig, EnvError, ErrorModel, Expert, FarmEnv, Greedy, PyWakeExpert, StepInfo,
     TwoPlayerFarmEnv,
@@ -17,21 +19,64 @@ use physics::{Layout, Turbine};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
+
+/// Where a native environment's farm comes from: the constructor's `config`, `overrides`,
+/// `layout` and `turbine`, or with `run` a run directory's recorded farm and settings (its
+/// evaluation episode at `standard_inflow` k, when given) with `overrides` on top.
+struct FarmArgs<'a, 'py> {
+    run: Option<PathBuf>,
+    standard_inflow: Option<usize>,
+    config: Option<&'a Bound<'py, PyAny>>,
+    overrides: Option<&'a Bound<'py, PyDict>>,
+    layout: Option<&'a Bound<'py, PyAny>>,
+    turbine: Option<&'a Bound<'py, PyAny>>,
+}
 
 /// The farm, its configuration and turbine from the constructor arguments.
 fn farm_setup(
-    config: Option<&Bound<'_, PyAny>>,
-    overrides: Option<&Bound<'_, PyDict>>,
-    layout_spec: Option<&Bound<'_, PyAny>>,
-    turbine_spec: Option<&Bound<'_, PyAny>>,
+    py: Python<'_>,
+    args: &FarmArgs<'_, '_>,
     flow: bool,
 ) -> PyResult<(Turbine, Layout, EnvConfig)> {
-    let mut config = env_config(config, overrides)?;
+    let given = |a: Option<&Bound<'_, PyAny>>| a.is_some_and(|a| !a.is_none());
+    let (turbine, layout, mut config) = match &args.run {
+        None => {
+            if args.standard_inflow.is_some() {
+                return Err(value_error("standard_inflow needs a run (from_run)"));
+            }
+            let config = env_config(py, args.config, args.overrides)?;
+            let turbine = turbine(args.turbine)?;
+            let layout = layout(args.layout, turbine.diameter())?;
+            (turbine, layout, config)
+        }
+        Some(dir) => {
+            for (name, a) in [
+                ("config", args.config),
+                ("layout", args.layout),
+                ("turbine", args.turbine),
+            ] {
+                if given(a) {
+                    return Err(value_error(format!(
+                        "from_run takes the {name} the run {} recorded; override single keys instead",
+                        dir.display()
+                    )));
+                }
+            }
+            let farm = run_farm(dir)?;
+            let base = match args.standard_inflow {
+                None => farm.env.clone(),
+                Some(k) => {
+                    eval::gauntlet::standard_episode_config(&farm, k, 0).map_err(chain_error)?
+                }
+            };
+            let config = env_config_over(&base, args.overrides)?;
+            (farm.turbine, farm.layout, config)
+        }
+    };
     // Keep every wake for flow-field pictures; turbine observables are bit-identical.
     config.twin.dwm.all_wakes |= flow;
-    let turbine = turbine(turbine_spec)?;
-    let layout = layout(layout_spec, turbine.diameter())?;
     Ok((turbine, layout, config))
 }
 
@@ -57,17 +102,29 @@ pub struct NativeFarmEnv {
 impl NativeFarmEnv {
     /// Build (nothing is simulated until `reset`).
     #[new]
-    #[pyo3(signature = (config=None, overrides=None, noise=None, layout=None, turbine=None, flow=false))]
+    #[pyo3(signature = (config=None, overrides=None, noise=None, layout=None, turbine=None, flow=false, run=None, standard_inflow=None))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of a Python constructor
     fn new(
+        py: Python<'_>,
         config: Option<&Bound<'_, PyAny>>,
         overrides: Option<&Bound<'_, PyDict>>,
         noise: Option<&Bound<'_, PyAny>>,
         layout: Option<&Bound<'_, PyAny>>,
         turbine: Option<&Bound<'_, PyAny>>,
         flow: bool,
+        run: Option<PathBuf>,
+        standard_inflow: Option<usize>,
     ) -> PyResult<Self> {
-        let (turbine, layout, config) = farm_setup(config, overrides, layout, turbine, flow)?;
-        let model = error_model(noise, &config, layout.len())?;
+        let args = FarmArgs {
+            run,
+            standard_inflow,
+            config,
+            overrides,
+            layout,
+            turbine,
+        };
+        let (turbine, layout, config) = farm_setup(py, &args, flow)?;
+        let model = error_model(noise, &config, layout.len(), args.run.as_deref())?;
         let config_toml = toml::to_string(&config).map_err(value_error)?;
         let env = FarmEnv::new(turbine, layout, config, model).map_err(value_error)?;
         Ok(Self {
@@ -222,14 +279,25 @@ pub struct NativeArenaEnv {
 impl NativeArenaEnv {
     /// Build; the adversary's bounds are the configuration's `errors`.
     #[new]
-    #[pyo3(signature = (config=None, overrides=None, layout=None, turbine=None))]
+    #[pyo3(signature = (config=None, overrides=None, layout=None, turbine=None, run=None, standard_inflow=None))]
     fn new(
+        py: Python<'_>,
         config: Option<&Bound<'_, PyAny>>,
         overrides: Option<&Bound<'_, PyDict>>,
         layout: Option<&Bound<'_, PyAny>>,
         turbine: Option<&Bound<'_, PyAny>>,
+        run: Option<PathBuf>,
+        standard_inflow: Option<usize>,
     ) -> PyResult<Self> {
-        let (turbine, layout, config) = farm_setup(config, overrides, layout, turbine, false)?;
+        let args = FarmArgs {
+            run,
+            standard_inflow,
+            config,
+            overrides,
+            layout,
+            turbine,
+        };
+        let (turbine, layout, config) = farm_setup(py, &args, false)?;
         let game = TwoPlayerFarmEnv::new(turbine, layout, config).map_err(value_error)?;
         Ok(Self {
             obs_len: game.observation_len(),
@@ -336,22 +404,34 @@ fn gym_error(e: gym::GymError) -> PyErr {
 impl NativeVecFarmEnv {
     /// `n` copies with the same configuration (each with its own random streams).
     #[new]
-    #[pyo3(signature = (n, config=None, overrides=None, noise=None, layout=None, turbine=None))]
+    #[pyo3(signature = (n, config=None, overrides=None, noise=None, layout=None, turbine=None, run=None, standard_inflow=None))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of a Python constructor
     fn new(
+        py: Python<'_>,
         n: usize,
         config: Option<&Bound<'_, PyAny>>,
         overrides: Option<&Bound<'_, PyDict>>,
         noise: Option<&Bound<'_, PyAny>>,
         layout: Option<&Bound<'_, PyAny>>,
         turbine: Option<&Bound<'_, PyAny>>,
+        run: Option<PathBuf>,
+        standard_inflow: Option<usize>,
     ) -> PyResult<Self> {
         if n == 0 {
             return Err(value_error("num_envs must be at least 1"));
         }
-        let (turbine, layout, config) = farm_setup(config, overrides, layout, turbine, false)?;
+        let args = FarmArgs {
+            run,
+            standard_inflow,
+            config,
+            overrides,
+            layout,
+            turbine,
+        };
+        let (turbine, layout, config) = farm_setup(py, &args, false)?;
         let envs = (0..n)
             .map(|_| {
-                let model = error_model(noise, &config, layout.len())?;
+                let model = error_model(noise, &config, layout.len(), args.run.as_deref())?;
                 FarmEnv::new(turbine.clone(), layout.clone(), config.clone(), model)
                     .map_err(value_error)
             })

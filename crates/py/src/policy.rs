@@ -1,27 +1,76 @@
-//! `windarena.Policy`: a trained checkpoint (`DIR/models/P0`) as a deterministic callable,
-//! obs → action (the Gaussian mean clipped to the action box), as frozen players act.
+//! `windarena.Policy`: a protagonist as a deterministic callable, obs → action. A trained
+//! checkpoint (`DIR/models/P0`) acts as frozen players act (the Gaussian mean clipped to the
+//! action box); `Policy.from_run` also gives a run's deployed controller, which may be the
+//! sensor-blind plan: it acts exactly as `env::FixedPlan` in the evaluations, from where its
+//! actuators point (the step info's true yaw), never from the sensed observation.
 
-use crate::setup::{fspath, load_policy, value_error};
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyRuntimeError;
+use crate::setup::{chain_error, fspath, load_policy, run_farm, value_error};
+use env::FixedPlan;
+use eval::exploit::Target;
+use eval::gauntlet::{blind_controller, blind_plan, run_models, BLIND};
+use eval::run_dir::model_stem;
+use eval::ModelId;
+use numpy::{
+    PyArray1, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rl::{BoxSpace, FrozenPolicy, PpoConfig, PpoLearner};
-use std::sync::Mutex;
+use std::path::Path;
+use std::sync::{Mutex, MutexGuard};
 
-/// A frozen policy.
+/// What acts: a network, or the sensor-blind plan.
+enum Controller {
+    Net(FrozenPolicy),
+    Plan(FixedPlan),
+}
+
+/// A protagonist: a frozen network or the sensor-blind plan.
 #[pyclass(module = "windarena._native", name = "Policy")]
 pub struct NativePolicy {
-    policy: Mutex<FrozenPolicy>,
+    controller: Mutex<Controller>,
     obs_dim: usize,
     act_dim: usize,
+    name: String,
 }
 
 impl NativePolicy {
-    fn wrap(policy: FrozenPolicy) -> Self {
+    fn wrap(policy: FrozenPolicy, name: String) -> Self {
         Self {
             obs_dim: policy.observation_space().dim(),
             act_dim: policy.action_space().dim(),
-            policy: Mutex::new(policy),
+            controller: Mutex::new(Controller::Net(policy)),
+            name,
+        }
+    }
+
+    fn lock(&self) -> PyResult<MutexGuard<'_, Controller>> {
+        self.controller
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("the policy panicked earlier"))
+    }
+
+    /// The network, or a `TypeError` saying that the plan has no `what`.
+    fn net(&self, what: &str) -> PyResult<MutexGuard<'_, Controller>> {
+        let c = self.lock()?;
+        match *c {
+            Controller::Net(_) => Ok(c),
+            Controller::Plan(_) => Err(PyTypeError::new_err(format!(
+                "the sensor-blind plan is no network: it has no {what}"
+            ))),
+        }
+    }
+
+    /// The number of rows of `obs` ((obs_dim,): `None`; (batch, obs_dim): `Some(batch)`).
+    fn rows(&self, shape: &[usize]) -> PyResult<Option<usize>> {
+        match shape {
+            [n] if *n == self.obs_dim => Ok(None),
+            [b, n] if *n == self.obs_dim => Ok(Some(*b)),
+            _ => Err(value_error(format!(
+                "observation of shape {shape:?}: the policy expects ({},) or (batch, {})",
+                self.obs_dim, self.obs_dim
+            ))),
         }
     }
 
@@ -34,34 +83,148 @@ impl NativePolicy {
         width: usize,
         f: impl Fn(&mut FrozenPolicy, &[f32], &mut [f32]) + Send + Sync,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let shape = obs.shape().to_vec();
-        let rows = match shape.as_slice() {
-            [n] if *n == self.obs_dim => None,
-            [b, n] if *n == self.obs_dim => Some(*b),
-            _ => {
-                return Err(value_error(format!(
-                    "observation of shape {shape:?}: the policy expects ({},) or (batch, {})",
-                    self.obs_dim, self.obs_dim
-                )))
-            }
-        };
+        let rows = self.rows(obs.shape())?;
         let x = obs.as_slice()?.to_vec();
         let out = py.detach(|| -> PyResult<Vec<f32>> {
-            let mut p = self
-                .policy
-                .lock()
-                .map_err(|_| PyRuntimeError::new_err("the policy panicked earlier"))?;
+            let mut c = self.lock()?;
+            let Controller::Net(p) = &mut *c else {
+                unreachable!("map_rows runs networks only")
+            };
             let mut out = vec![0.0f32; x.len() / self.obs_dim * width];
             for (o, y) in x.chunks(self.obs_dim).zip(out.chunks_mut(width)) {
-                f(&mut p, o, y);
+                f(p, o, y);
             }
             Ok(out)
         })?;
-        let arr = PyArray1::from_vec(py, out);
-        Ok(match rows {
-            None => arr.into_any(),
-            Some(b) => arr.reshape([b, width])?.into_any(),
-        })
+        shaped(py, out, rows, width)
+    }
+
+    /// The plan's action(s) for the turbines' yaw in `info` (one step's info dict, or one per
+    /// row of a batch of observations).
+    fn plan_act<'py>(
+        &self,
+        py: Python<'py>,
+        plan: &FixedPlan,
+        rows: Option<usize>,
+        info: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let Some(info) = info.filter(|i| !i.is_none()) else {
+            return Err(value_error(
+                "the sensor-blind plan acts from where its actuators point, not from the \
+                 observation: pass the step's info too, act(obs, info) (its `last` holds the yaw)",
+            ));
+        };
+        let infos: Vec<Bound<'py, PyAny>> = match rows {
+            None => vec![info.clone()],
+            Some(b) => {
+                let v: Vec<Bound<'py, PyAny>> = info
+                    .try_iter()
+                    .and_then(|it| it.collect())
+                    .ok()
+                    .filter(|_| !info.is_instance_of::<PyDict>())
+                    .ok_or_else(|| {
+                        value_error("a batch of observations needs a list of infos, one per row")
+                    })?;
+                if v.len() != b {
+                    return Err(value_error(format!(
+                        "{} infos for a batch of {b} observations",
+                        v.len()
+                    )));
+                }
+                v
+            }
+        };
+        let mut out = vec![0.0f32; infos.len() * self.act_dim];
+        for (i, a) in infos.iter().zip(out.chunks_mut(self.act_dim)) {
+            let last = i.get_item("last").map_err(|_| {
+                value_error("info has no `last` (the turbines' true readings at the last DWM step)")
+            })?;
+            let last: PyReadonlyArray2<'py, f64> = last.extract()?;
+            let last = last.as_array();
+            if last.shape() != [self.act_dim, 4] {
+                return Err(value_error(format!(
+                    "info[\"last\"] has shape {:?}, expected ({}, 4)",
+                    last.shape(),
+                    self.act_dim
+                )));
+            }
+            plan.act_on_yaw(last.column(2).iter().copied(), a);
+        }
+        shaped(py, out, rows, self.act_dim)
+    }
+}
+
+/// `out` as a 1-D array, or (rows, width) for a batch.
+fn shaped<'py>(
+    py: Python<'py>,
+    out: Vec<f32>,
+    rows: Option<usize>,
+    width: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let arr = PyArray1::from_vec(py, out);
+    Ok(match rows {
+        None => arr.into_any(),
+        Some(b) => arr.reshape([b, width])?.into_any(),
+    })
+}
+
+/// The deployed controller `name` of run `dir`, as the evaluations play it: `guarded` (the
+/// guard's choice in `DIR/guard.json`), `sensor-blind` (the run's plan) or a protagonist `P<n>`.
+fn run_controller(dir: &Path, name: &str) -> PyResult<NativePolicy> {
+    let farm = run_farm(dir)?;
+    let n = farm.layout.len();
+    let obs_dim = farm.env.observation_len(n);
+    let target = match name {
+        "guarded" => eval::guard::read(dir)
+            .map_err(chain_error)?
+            .ok_or_else(|| {
+                value_error(format!(
+                    "{} has no {}: run `windarena guard {}` (or train with --guard) first",
+                    dir.display(),
+                    eval::guard::GUARD_FILE,
+                    dir.display()
+                ))
+            })?
+            .target(),
+        BLIND => Target::Blind(blind_plan(dir, &farm).map_err(chain_error)?.targets),
+        s => {
+            let (protagonists, _) = run_models(dir).map_err(chain_error)?;
+            match ModelId::parse(s) {
+                Some(ModelId::P(k)) if k < protagonists.len() => Target::Net(k),
+                _ => {
+                    let names: Vec<&str> = protagonists.iter().map(|(p, _)| p.as_str()).collect();
+                    return Err(value_error(format!(
+                        "controller `{s}`: use `guarded`, `{BLIND}` or a protagonist of {} ({})",
+                        dir.display(),
+                        names.join(", ")
+                    )));
+                }
+            }
+        }
+    };
+    match target {
+        Target::Net(k) => {
+            let stem = model_stem(dir, ModelId::P(k));
+            let policy = load_policy(&stem)?;
+            let (obs, act) = (
+                BoxSpace::uniform(obs_dim, -1.0, 1.0),
+                BoxSpace::uniform(n, -1.0, 1.0),
+            );
+            policy.expect_spaces(&obs, &act).map_err(|e| {
+                value_error(format!(
+                    "{} does not fit the run's farm: {e}",
+                    stem.display()
+                ))
+            })?;
+            Ok(NativePolicy::wrap(policy, format!("P{k}")))
+        }
+        Target::Blind(targets) => Ok(NativePolicy {
+            controller: Mutex::new(Controller::Plan(blind_controller(targets))),
+            obs_dim,
+            act_dim: n,
+            name: BLIND.to_string(),
+        }),
+        Target::PyWake => unreachable!("the guard deploys a network or the plan"),
     }
 }
 
@@ -73,13 +236,29 @@ impl NativePolicy {
     #[pyo3(signature = (path, index=0))]
     fn load(path: &Bound<'_, PyAny>, index: usize) -> PyResult<Self> {
         let p = fspath(path)?;
+        let name = p
+            .with_extension("")
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         if index == 0 {
-            return load_policy(&p).map(Self::wrap);
+            return load_policy(&p).map(|f| Self::wrap(f, name));
         }
         load_policy(&p)?;
         FrozenPolicy::load_player(&p, index)
-            .map(Self::wrap)
+            .map(|f| Self::wrap(f, name))
             .map_err(|e| value_error(format!("cannot load model {}: {e}", p.display())))
+    }
+
+    /// The controller `controller` of run `run_dir` as the evaluations play it: `guarded`
+    /// (what the guard deploys, `DIR/guard.json`: a network or the sensor-blind plan),
+    /// `sensor-blind` (the plan) or a protagonist `P<n>`. A bad directory or an unknown name
+    /// is a `ValueError` naming it.
+    #[staticmethod]
+    #[pyo3(signature = (run_dir, controller="guarded"))]
+    fn from_run(py: Python<'_>, run_dir: &Bound<'_, PyAny>, controller: &str) -> PyResult<Self> {
+        let dir = fspath(run_dir)?;
+        py.detach(|| run_controller(&dir, controller))
     }
 
     /// A freshly initialised (untrained) policy for observations and actions in [−1, 1], as
@@ -98,28 +277,76 @@ impl NativePolicy {
             1,
         )
         .map_err(value_error)?;
-        Ok(Self::wrap(FrozenPolicy::from_learner(&learner)))
+        Ok(Self::wrap(
+            FrozenPolicy::from_learner(&learner),
+            "random".into(),
+        ))
     }
 
     /// Write the policy as a checkpoint at stem `path` (`path.json` + `path.safetensors`).
     fn save(&self, path: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = fspath(path)?;
-        let policy = self
-            .policy
-            .lock()
-            .map_err(|_| PyRuntimeError::new_err("the policy panicked earlier"))?;
+        let c = self.net("checkpoint")?;
+        let Controller::Net(policy) = &*c else {
+            unreachable!("checked by net")
+        };
         policy
             .save(&p, &PpoConfig::default())
             .map_err(|e| value_error(format!("cannot save {}: {e}", p.display())))
     }
 
-    /// Deterministic action(s) for `obs` (float32, (obs_dim,) or (batch, obs_dim)).
+    /// Deterministic action(s) for `obs` (float32, (obs_dim,) or (batch, obs_dim)). A network
+    /// reads `obs` alone; the sensor-blind plan needs the step's `info` (a list of them for a
+    /// batch), whose `last` holds where the actuators point.
+    #[pyo3(signature = (obs, info=None))]
+    fn act<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyReadonlyArrayDyn<'py, f32>,
+        info: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let plan = match &*self.lock()? {
+            Controller::Net(_) => None,
+            Controller::Plan(p) => Some(p.clone()),
+        };
+        match plan {
+            None => self.map_rows(py, obs, self.act_dim, |p, o, a| p.act(o, a)),
+            Some(plan) => {
+                let rows = self.rows(obs.shape())?;
+                self.plan_act(py, &plan, rows, info)
+            }
+        }
+    }
+
+    /// `act(obs, info)`.
+    #[pyo3(signature = (obs, info=None))]
     fn __call__<'py>(
         &self,
         py: Python<'py>,
         obs: PyReadonlyArrayDyn<'py, f32>,
+        info: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.map_rows(py, obs, self.act_dim, |p, o, a| p.act(o, a))
+        self.act(py, obs, info)
+    }
+
+    /// Stable-Baselines3's `predict`: `(act(obs, info), state)`; actions are deterministic.
+    #[pyo3(signature = (obs, state=None, episode_start=None, deterministic=true, info=None))]
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyReadonlyArrayDyn<'py, f32>,
+        state: Option<Bound<'py, PyAny>>,
+        episode_start: Option<&Bound<'py, PyAny>>,
+        deterministic: bool,
+        info: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
+        let _ = episode_start; // no recurrent state to reset
+        if !deterministic {
+            return Err(value_error(
+                "a frozen controller acts deterministically: predict(deterministic=True)",
+            ));
+        }
+        Ok((self.act(py, obs, info)?, state))
     }
 
     /// The critic's value(s) V(obs).
@@ -128,17 +355,33 @@ impl NativePolicy {
         py: Python<'py>,
         obs: PyReadonlyArrayDyn<'py, f32>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        drop(self.net("critic")?);
         self.map_rows(py, obs, 1, |p, o, v| v[0] = p.value(o))
     }
 
     /// The log-std the policy was trained with.
     #[getter]
     fn log_std<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let p = self
-            .policy
-            .lock()
-            .map_err(|_| PyRuntimeError::new_err("the policy panicked earlier"))?;
+        let c = self.net("log-std")?;
+        let Controller::Net(p) = &*c else {
+            unreachable!("checked by net")
+        };
         Ok(PyArray1::from_slice(py, p.log_std()))
+    }
+
+    /// What acts: `P3` (a run's protagonist or a checkpoint's stem), `sensor-blind`, `random`.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The sensor-blind plan's target yaw per turbine (deg); `None` for a network.
+    #[getter]
+    fn plan(&self) -> PyResult<Option<Vec<f64>>> {
+        Ok(match &*self.lock()? {
+            Controller::Net(_) => None,
+            Controller::Plan(p) => Some(p.targets().to_vec()),
+        })
     }
 
     /// Observation dimension.
