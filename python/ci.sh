@@ -2,7 +2,8 @@
 # CI for the Python bindings: a venv with the test dependencies, the wheel built with maturin,
 # then pytest (FarmEnv check_env, PettingZoo parallel_api_test, episodes equal to the CLI's
 # `simulate`, bad-config errors, VecFarmEnv, Policy, the gauntlet locally and on a loopback
-# Ray instance, Stable-Baselines3 on the vector env). Needs Rust and Python >= 3.9 with pip;
+# Ray instance, a guarded run replayed through `from_run` as its gauntlet, Stable-Baselines3
+# on the vector env). Needs Rust and Python >= 3.9 with pip;
 # installs the rest itself.
 #
 #   WINDARENA_VENV   where the venv lives (default /tmp/windarena-py-venv; reused if present)

@@ -1,9 +1,11 @@
-"""Shared fixtures: the `windarena` CLI (for comparisons with the Rust side) and a small run
-directory of untrained models (for policies and gauntlets)."""
+"""Shared fixtures: the `windarena` CLI (for comparisons with the Rust side), a small run
+directory of untrained models (for policies and gauntlets) and a tiny guarded run trained by
+the CLI (for `from_run`)."""
 
 import os
 import pathlib
 import shutil
+import subprocess
 
 import pytest
 
@@ -44,6 +46,22 @@ def run_dir(tmp_path_factory):
     windarena.Policy.random(n_obs, 2, seed=1).save(d / "models" / "P0")
     windarena.Policy.random(n_obs, windarena.adversary_action_len(2), seed=2).save(d / "models" / "A0")
     windarena.Policy.random(n_obs, 2, seed=3).save(d / "models" / "P1")
+    return d
+
+
+@pytest.fixture(scope="session")
+def guarded_run(cli, tmp_path_factory):
+    """A run trained by the CLI as the README's headline table is, on a tiny budget: Arms Race,
+    one generation of 1024 steps, `--robust-observation --guard` (so `guard.json` and
+    `blind_plan.json` are there), then `windarena gauntlet` on it (`gauntlet.json`)."""
+    d = tmp_path_factory.mktemp("guarded") / "run"
+    subprocess.run(
+        [cli, "train", "--method", "arms-race", "--generations", "1", "--steps", "1024",
+         "--seed", "4", "--n-envs", "2", "--n-steps", "256", "--robust-observation", "--guard",
+         "--out", str(d)],
+        check=True, capture_output=True,
+    )
+    subprocess.run([cli, "gauntlet", str(d)], check=True, capture_output=True)
     return d
 
 
