@@ -19,43 +19,39 @@ use physics::{Layout, Turbine};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
-/// Where a native environment's farm comes from: the constructor's `config`, `overrides`,
-/// `layout` and `turbine`, or with `run` a run directory's recorded farm and settings (its
-/// evaluation episode at `standard_inflow` k, when given) with `overrides` on top.
-struct FarmArgs<'a, 'py> {
-    run: Option<PathBuf>,
-    standard_inflow: Option<usize>,
-    config: Option<&'a Bound<'py, PyAny>>,
-    overrides: Option<&'a Bound<'py, PyDict>>,
-    layout: Option<&'a Bound<'py, PyAny>>,
-    turbine: Option<&'a Bound<'py, PyAny>>,
-}
-
-/// The farm, its configuration and turbine from the constructor arguments.
+/// The farm, its configuration and turbine from the constructor arguments: `config`,
+/// `overrides`, `layout` and `turbine`, or with `run` a run directory's recorded farm and
+/// settings (its evaluation episode at `standard_inflow` k, when given) with `overrides` on top.
+#[allow(clippy::too_many_arguments)] // the constructors' keyword arguments, passed on
 fn farm_setup(
     py: Python<'_>,
-    args: &FarmArgs<'_, '_>,
+    config: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyDict>>,
+    layout_spec: Option<&Bound<'_, PyAny>>,
+    turbine_spec: Option<&Bound<'_, PyAny>>,
+    run: Option<&Path>,
+    standard_inflow: Option<usize>,
     flow: bool,
 ) -> PyResult<(Turbine, Layout, EnvConfig)> {
     let given = |a: Option<&Bound<'_, PyAny>>| a.is_some_and(|a| !a.is_none());
-    let (turbine, layout, mut config) = match &args.run {
+    let (turbine, layout, mut config) = match run {
         None => {
-            if args.standard_inflow.is_some() {
+            if standard_inflow.is_some() {
                 return Err(value_error("standard_inflow needs a run (from_run)"));
             }
-            let config = env_config(py, args.config, args.overrides)?;
-            let turbine = turbine(args.turbine)?;
-            let layout = layout(args.layout, turbine.diameter())?;
+            let config = env_config(py, config, overrides)?;
+            let turbine = turbine(turbine_spec)?;
+            let layout = layout(layout_spec, turbine.diameter())?;
             (turbine, layout, config)
         }
         Some(dir) => {
             for (name, a) in [
-                ("config", args.config),
-                ("layout", args.layout),
-                ("turbine", args.turbine),
+                ("config", config),
+                ("layout", layout_spec),
+                ("turbine", turbine_spec),
             ] {
                 if given(a) {
                     return Err(value_error(format!(
@@ -65,13 +61,13 @@ fn farm_setup(
                 }
             }
             let farm = run_farm(dir)?;
-            let base = match args.standard_inflow {
+            let base = match standard_inflow {
                 None => farm.env.clone(),
                 Some(k) => {
                     eval::gauntlet::standard_episode_config(&farm, k, 0).map_err(chain_error)?
                 }
             };
-            let config = env_config_over(&base, args.overrides)?;
+            let config = env_config_over(&base, overrides)?;
             (farm.turbine, farm.layout, config)
         }
     };
@@ -115,16 +111,17 @@ impl NativeFarmEnv {
         run: Option<PathBuf>,
         standard_inflow: Option<usize>,
     ) -> PyResult<Self> {
-        let args = FarmArgs {
-            run,
-            standard_inflow,
+        let (turbine, layout, config) = farm_setup(
+            py,
             config,
             overrides,
             layout,
             turbine,
-        };
-        let (turbine, layout, config) = farm_setup(py, &args, flow)?;
-        let model = error_model(noise, &config, layout.len(), args.run.as_deref())?;
+            run.as_deref(),
+            standard_inflow,
+            flow,
+        )?;
+        let model = error_model(noise, &config, layout.len(), run.as_deref())?;
         let config_toml = toml::to_string(&config).map_err(value_error)?;
         let env = FarmEnv::new(turbine, layout, config, model).map_err(value_error)?;
         Ok(Self {
@@ -289,15 +286,16 @@ impl NativeArenaEnv {
         run: Option<PathBuf>,
         standard_inflow: Option<usize>,
     ) -> PyResult<Self> {
-        let args = FarmArgs {
-            run,
-            standard_inflow,
+        let (turbine, layout, config) = farm_setup(
+            py,
             config,
             overrides,
             layout,
             turbine,
-        };
-        let (turbine, layout, config) = farm_setup(py, &args, false)?;
+            run.as_deref(),
+            standard_inflow,
+            false,
+        )?;
         let game = TwoPlayerFarmEnv::new(turbine, layout, config).map_err(value_error)?;
         Ok(Self {
             obs_len: game.observation_len(),
@@ -420,18 +418,19 @@ impl NativeVecFarmEnv {
         if n == 0 {
             return Err(value_error("num_envs must be at least 1"));
         }
-        let args = FarmArgs {
-            run,
-            standard_inflow,
+        let (turbine, layout, config) = farm_setup(
+            py,
             config,
             overrides,
             layout,
             turbine,
-        };
-        let (turbine, layout, config) = farm_setup(py, &args, false)?;
+            run.as_deref(),
+            standard_inflow,
+            false,
+        )?;
         let envs = (0..n)
             .map(|_| {
-                let model = error_model(noise, &config, layout.len(), args.run.as_deref())?;
+                let model = error_model(noise, &config, layout.len(), run.as_deref())?;
                 FarmEnv::new(turbine.clone(), layout.clone(), config.clone(), model)
                     .map_err(value_error)
             })

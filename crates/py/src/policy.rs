@@ -21,6 +21,7 @@ use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
 
 /// What acts: a network, or the sensor-blind plan.
+#[allow(clippy::large_enum_variant)] // one per Policy object, never in a collection
 enum Controller {
     Net(FrozenPolicy),
     Plan(FixedPlan),
