@@ -106,7 +106,7 @@ fn simulate_writes_the_design_columns_and_the_flow_picture() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "step,time_s,ws_0,wd_0,yaw_0,power_0,base_power_0,ws_1,wd_1,yaw_1,power_1,base_power_1,farm_power,base_farm_power,reward"
+        "step,time_s,ws_0,wd_0,yaw_0,power_0,base_power_0,ws_1,wd_1,yaw_1,power_1,base_power_1,farm_power,base_farm_power,reward,wd_frame,sensed_wd_0,sensed_wd_1"
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
@@ -120,6 +120,8 @@ fn simulate_writes_the_design_columns_and_the_flow_picture() {
             "2° per agent step toward 20°"
         );
         assert!((r[12] - (r[5] + r[10])).abs() < 1e-6);
+        // A constant wind: the frame is the inflow's direction, the upstream rotor's.
+        assert_eq!(r[15], r[3]);
     }
     // The ramp raises farm power once the deflected wake reaches WT1.
     assert!(rows[25][12] > rows[0][12] * 1.3);
