@@ -1,12 +1,9 @@
 //! windarena's command line (`arena` in docs/architecture.md#crates): the clap interface and
-//! one module per command, wiring the libraries below (`train`, `eval`, `figures`), plus the
-//! seed replicates and the `paper` pipeline.
+//! one module per command, wiring the libraries below (`report`, `train`, `eval`, `figures`),
+//! plus the `paper` pipeline.
 
-pub mod br_convergence;
 pub mod cli;
 pub mod commands;
-pub mod headline;
-pub mod replicates;
 
 pub use eval::{error, usage};
 

@@ -5,7 +5,7 @@
 
 mod common;
 
-use arena::replicates::{replicate_seed, train_replicates};
+use train::replicates::{replicate_seed, train_replicates};
 use common::{ok, train_tiny};
 use eval::RunConfig;
 use std::path::Path;

@@ -7,8 +7,8 @@
 //! so that one table holds every controller ([`HeadlineFile::merge`]).
 
 use crate::cli::AssembleArgs;
-use crate::headline::HeadlineFile;
-use crate::replicates::Replicates;
+use report::headline::HeadlineFile;
+use report::replicates::Replicates;
 use crate::usage;
 use anyhow::{Context, Result};
 

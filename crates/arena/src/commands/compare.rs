@@ -77,8 +77,8 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.md"), markdown(c))?;
     let seed = eval::run_dir::run_config(&c.selections[0].dir)?.seed;
     eval::run_dir::write_atomic(
-        &out.join(crate::headline::HEADLINE_FILE),
-        serde_json::to_string_pretty(&crate::headline::HeadlineFile::of(c, seed))?,
+        &out.join(report::headline::HEADLINE_FILE),
+        serde_json::to_string_pretty(&report::headline::HeadlineFile::of(c, seed))?,
     )?;
     eval::compare::draw_behaviour(c, out)?;
     Ok(())

@@ -13,8 +13,9 @@
 mod timing;
 
 use crate::cli::PaperArgs;
-use crate::headline::HeadlineFile;
-use crate::replicates::{replicate_dir, replicate_seed, train_replicate, Replicates};
+use report::headline::HeadlineFile;
+use report::replicates::Replicates;
+use train::replicates::{replicate_dir, replicate_seed, train_replicate};
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
