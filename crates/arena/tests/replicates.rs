@@ -5,10 +5,10 @@
 
 mod common;
 
-use train::replicates::{replicate_seed, train_replicates};
 use common::{ok, train_tiny};
 use eval::RunConfig;
 use std::path::Path;
+use train::replicates::{replicate_seed, train_replicates};
 
 fn models(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<_> = std::fs::read_dir(dir.join("models"))

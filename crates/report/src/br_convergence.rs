@@ -7,8 +7,11 @@
 //! fraction, which is what a smaller best-response budget must show (issue "Safe under attack
 //! for real": 1 M steps by default, fewer only where the minimum over seeds has converged; five
 //! seeds of the robust observation showed it at 752 640 steps, the default since 2026-12-23).
+//!
+//! It reads the replicates' headline rows themselves, not the `Replicates` of `replicates`,
+//! which calls it: so the two modules do not import each other.
 
-use crate::replicates::Replicates;
+use crate::headline::Headline;
 use eval::csv_table::CsvTable;
 use std::fmt::Write as _;
 
@@ -29,10 +32,10 @@ pub struct Checkpoint {
 /// A row's role, its replicate and its minimum curve ((steps, gain), the end last).
 type RowCurve<'a> = (&'a str, usize, &'a [(u64, f64)]);
 
-/// Each row's curve, for the rows that have one.
-fn curves(r: &Replicates) -> Vec<RowCurve<'_>> {
+/// Each row's curve, for the rows (per replicate) that have one.
+fn curves(replicates: &[Vec<Headline>]) -> Vec<RowCurve<'_>> {
     let mut out = vec![];
-    for (k, rows) in r.rows.iter().enumerate() {
+    for (k, rows) in replicates.iter().enumerate() {
         for h in rows {
             if let Some(c) = &h.best_response_curve {
                 out.push((h.role.as_str(), k, c.as_slice()));
@@ -42,10 +45,10 @@ fn curves(r: &Replicates) -> Vec<RowCurve<'_>> {
     out
 }
 
-/// The checkpoints before the end, in order, over the rows whose curves have as many points as
-/// the first one's.
-pub fn checkpoints(r: &Replicates) -> Vec<Checkpoint> {
-    let all = curves(r);
+/// The checkpoints before the end, in order, over the rows (per replicate) whose curves have
+/// as many points as the first one's.
+pub fn checkpoints(replicates: &[Vec<Headline>]) -> Vec<Checkpoint> {
+    let all = curves(replicates);
     let Some(n) = all.first().map(|c| c.2.len()) else {
         return vec![];
     };
@@ -71,8 +74,9 @@ pub fn checkpoints(r: &Replicates) -> Vec<Checkpoint> {
 }
 
 /// `exploit_convergence.csv`: one row per replicate, protagonist and checkpoint (the end
-/// included) with the lowest gain over its best responses then and at the end.
-pub fn csv(r: &Replicates) -> String {
+/// included) with the lowest gain over its best responses then and at the end; `seeds` are
+/// the replicates' training seeds, `replicates` their rows.
+pub fn csv(seeds: &[u64], replicates: &[Vec<Headline>]) -> String {
     let mut t = CsvTable::new();
     t.fields([
         "replicate",
@@ -83,10 +87,10 @@ pub fn csv(r: &Replicates) -> String {
         "min_gain_at_end",
     ])
     .end_row();
-    for (role, k, c) in curves(r) {
+    for (role, k, c) in curves(replicates) {
         let end = c[c.len() - 1].1;
         for &(steps, g) in c {
-            t.field(k).field(r.seeds[k]).field(role).field(steps);
+            t.field(k).field(seeds[k]).field(role).field(steps);
             t.number(g).number(end);
             t.end_row();
         }
@@ -94,13 +98,13 @@ pub fn csv(r: &Replicates) -> String {
     t.into_string()
 }
 
-/// The summary's paragraph (empty without learning curves).
-pub fn markdown(r: &Replicates) -> String {
-    let cps = checkpoints(r);
+/// The summary's paragraph over the replicates' rows (empty without learning curves).
+pub fn markdown(replicates: &[Vec<Headline>]) -> String {
+    let cps = checkpoints(replicates);
     if cps.is_empty() {
         return String::new();
     }
-    let k = r.rows.len();
+    let k = replicates.len();
     let each = if k == 1 {
         "every row"
     } else {
@@ -151,7 +155,6 @@ pub fn markdown(r: &Replicates) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::replicates::Headline;
 
     fn row(role: &str, curve: Option<Vec<(u64, f64)>>) -> Headline {
         Headline {
@@ -171,17 +174,14 @@ mod tests {
     fn checkpoints_span_every_row_and_say_when_the_minimum_settled() {
         let net = vec![(125, 0.401), (250, 0.400), (1000, 0.400)];
         let expert = vec![(125, 0.007), (250, -0.031), (1000, -0.037)];
-        let r = Replicates {
-            seeds: vec![0, 7],
-            rows: vec![
-                vec![
-                    row("arms-race", Some(net.clone())),
-                    row("PyWake", Some(expert)),
-                ],
-                vec![row("arms-race", Some(net)), row("PyWake", None)],
+        let seeds = [0, 7];
+        let r = vec![
+            vec![
+                row("arms-race", Some(net.clone())),
+                row("PyWake", Some(expert)),
             ],
-            inflow_plan: None,
-        };
+            vec![row("arms-race", Some(net)), row("PyWake", None)],
+        ];
         let cps = checkpoints(&r);
         assert_eq!(cps.len(), 2);
         assert_eq!(cps[0].steps, 125);
@@ -190,7 +190,7 @@ mod tests {
         assert!((cps[1].range.1 - 0.6).abs() < 1e-9);
         let md = markdown(&r);
         assert!(md.contains("had not converged"), "{md}");
-        let csv = csv(&r);
+        let csv = csv(&seeds, &r);
         assert_eq!(csv.lines().count(), 1 + 3 * 3, "{csv}");
         assert!(csv
             .lines()
@@ -198,21 +198,10 @@ mod tests {
             .unwrap()
             .starts_with("0,0,arms-race,125,"));
         // Settled from the second checkpoint on once the expert's is within 0.5 points.
-        let mut r2 = Replicates {
-            seeds: r.seeds.clone(),
-            rows: r.rows.clone(),
-            inflow_plan: None,
-        };
-        r2.rows[0][1].best_response_curve = Some(vec![(125, 0.007), (250, -0.034), (1000, -0.037)]);
+        let mut r2 = r.clone();
+        r2[0][1].best_response_curve = Some(vec![(125, 0.007), (250, -0.034), (1000, -0.037)]);
         let md = markdown(&r2);
         assert!(md.contains("From 250 steps on"), "{md}");
-        assert_eq!(
-            markdown(&Replicates {
-                seeds: vec![0],
-                rows: vec![vec![row("x", None)]],
-                inflow_plan: None,
-            }),
-            ""
-        );
+        assert_eq!(markdown(&[vec![row("x", None)]]), "");
     }
 }

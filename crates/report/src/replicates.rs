@@ -8,11 +8,12 @@
 //! t-tests over the seeds (a replicate's methods share its seed, its P0 and the comparison's
 //! adversaries), Holm-adjusted; the statistics themselves are `eval::stats`.
 
-pub use crate::headline::{headline, Headline, METRICS};
+use crate::headline::{Headline, HeadlineFile, METRICS};
 use anyhow::Result;
 use eval::csv_table::CsvTable;
-pub use eval::stats::LEVEL;
-use eval::stats::{bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest};
+use eval::stats::{
+    bootstrap_interval, holm, paired_t_test, std_dev, t_interval, Interval, TTest, LEVEL,
+};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -63,7 +64,7 @@ pub struct Replicates {
 impl Replicates {
     /// The replicates of these comparisons' headline files, one per seed, in order: how
     /// `paper` and `windarena assemble` both build the table.
-    pub fn from_files(files: Vec<crate::headline::HeadlineFile>) -> Self {
+    pub fn from_files(files: Vec<HeadlineFile>) -> Self {
         Self {
             seeds: files.iter().map(|f| f.seed).collect(),
             inflow_plan: files.iter().find_map(|f| f.inflow_plan),
@@ -313,7 +314,7 @@ impl Replicates {
                     .join("; ")
             );
         }
-        md.push_str(&crate::br_convergence::markdown(self));
+        md.push_str(&crate::br_convergence::markdown(&self.rows));
         md
     }
 
@@ -352,7 +353,7 @@ impl Replicates {
         std::fs::write(out.join("significance.csv"), self.significance_csv())?;
         std::fs::write(
             out.join("exploit_convergence.csv"),
-            crate::br_convergence::csv(self),
+            crate::br_convergence::csv(&self.seeds, &self.rows),
         )?;
         let sums = self.summaries();
         let m = METRICS.len();

@@ -7,10 +7,10 @@
 //! so that one table holds every controller ([`HeadlineFile::merge`]).
 
 use crate::cli::AssembleArgs;
-use report::headline::HeadlineFile;
-use report::replicates::Replicates;
 use crate::usage;
 use anyhow::{Context, Result};
+use report::headline::HeadlineFile;
+use report::replicates::Replicates;
 
 /// Run the command.
 pub fn run(args: &AssembleArgs) -> Result<()> {

@@ -13,9 +13,6 @@
 mod timing;
 
 use crate::cli::PaperArgs;
-use report::headline::HeadlineFile;
-use report::replicates::Replicates;
-use train::replicates::{replicate_dir, replicate_seed, train_replicate};
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
@@ -27,8 +24,11 @@ use physics::dwm::{DwmConfig, DwmFarm, FlowField};
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};
 use physics::{Layout, Turbine};
 use plotters::style::RGBColor;
+use report::headline::HeadlineFile;
+use report::replicates::Replicates;
 use serde_json::json;
 use std::fmt::Write as _;
+use train::replicates::{replicate_dir, replicate_seed, train_replicate};
 
 use std::time::Instant;
 
