@@ -1,110 +1,14 @@
 //! `windarena assemble --out DIR SOURCE…`: the headline table over seeds from comparisons run
-//! anywhere, one seed each (a replicate of `paper`, a `compare` of a `train --seed S` run),
-//! from the small `comparison/headline.json` each wrote, without their models: the same
-//! `replicates.csv`, intervals, significance, convergence, `headline.png`, `pareto.png` and
-//! `summary.md` as `paper --seeds K` writes for its own replicates. `--merge FILE…` joins the
-//! rows of comparisons of the same seeds run separately (other methods, say) to their seeds,
-//! so that one table holds every controller ([`HeadlineFile::merge`]).
+//! anywhere, one seed each, from the small `comparison/headline.json` each wrote
+//! (`report::assemble`); `--merge FILE…` joins the rows of comparisons of the same seeds run
+//! separately to their seeds.
 
 use crate::cli::AssembleArgs;
-use crate::usage;
-use anyhow::{Context, Result};
-use report::headline::HeadlineFile;
-use report::replicates::Replicates;
+use anyhow::Result;
 
 /// Run the command.
 pub fn run(args: &AssembleArgs) -> Result<()> {
-    let files = read_all(&args.sources, &args.merge)?;
-    let k = files.len();
-    let reps = Replicates::from_files(files);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    reps.write(&args.out)?;
-    let listed = |paths: &[std::path::PathBuf]| -> String {
-        let names: Vec<String> = paths.iter().map(|s| format!("`{}`", s.display())).collect();
-        names.join(", ")
-    };
-    let merged = if args.merge.is_empty() {
-        String::new()
-    } else {
-        format!(
-            ", with the rows of {} joined to their seeds",
-            listed(&args.merge)
-        )
-    };
-    let md = format!(
-        "# windarena assemble\n\nFrom {} ({}{merged}).\n\n{}",
-        if k == 1 {
-            "one comparison".to_string()
-        } else {
-            format!("{k} comparisons, one per seed")
-        },
-        listed(&args.sources),
-        reps.markdown()
-    );
-    let path = args.out.join("summary.md");
-    std::fs::write(&path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    let path = report::assemble::assemble(&args.sources, &args.merge, &args.out)?;
     eprintln!("{}", path.display());
     Ok(())
-}
-
-/// Every source's headline file with the `merge` files' rows joined to their seeds, checked
-/// before anything is written: each readable, each merge file's seed that of exactly one
-/// source and its shared controllers the same, and the same roles in the same order in all
-/// of them (the rows a table over seeds pairs).
-fn read_all(
-    sources: &[std::path::PathBuf],
-    merge: &[std::path::PathBuf],
-) -> Result<Vec<HeadlineFile>> {
-    let read = |s: &std::path::Path| -> Result<HeadlineFile> {
-        let f = match HeadlineFile::read(s) {
-            Ok(f) => f,
-            Err(e) => usage!("{e:#}"),
-        };
-        if f.rows.is_empty() {
-            usage!("{}: the headline file has no rows", s.display());
-        }
-        Ok(f)
-    };
-    let mut read_sources = vec![];
-    for s in sources {
-        read_sources.push(read(s)?);
-    }
-    for m in merge {
-        let extra = read(m)?;
-        let n = read_sources.iter().filter(|f| f.seed == extra.seed).count();
-        if n != 1 {
-            usage!(
-                "{}: its seed {} is that of {n} sources, where its rows need exactly one to join",
-                m.display(),
-                extra.seed
-            );
-        }
-        let target = read_sources
-            .iter_mut()
-            .find(|f| f.seed == extra.seed)
-            .expect("counted above");
-        if let Err(e) = target.merge(extra) {
-            usage!("{}: {e}", m.display());
-        }
-    }
-    let mut files: Vec<HeadlineFile> = vec![];
-    for (s, f) in sources.iter().zip(read_sources) {
-        if let Some(first) = files.first() {
-            let roles = |h: &HeadlineFile| -> Vec<String> {
-                h.rows.iter().map(|r| r.role.clone()).collect()
-            };
-            if roles(first) != roles(&f) {
-                usage!(
-                    "{}: its rows ({}) are not those of {} ({}); a table over seeds needs the same controllers in each",
-                    s.display(),
-                    roles(&f).join(", "),
-                    sources[0].display(),
-                    roles(first).join(", ")
-                );
-            }
-        }
-        files.push(f);
-    }
-    Ok(files)
 }

@@ -54,7 +54,7 @@ struct Budget {
 
 /// What the replicates produced, and the wall time they took.
 struct Replicated {
-    reports: Vec<super::report::Report>,
+    reports: Vec<report::runs::Report>,
     timings: Vec<timing::ReplicateTiming>,
     seeds: Vec<u64>,
     reps: Replicates,
@@ -343,7 +343,7 @@ fn replicates(
             steps: exploit_steps,
             replicates: args.exploit_replicates,
         };
-        let r = super::report::report_runs(&dir, &runs, Some(budget))?;
+        let r = report::runs::report_runs(&dir, &runs, Some(budget))?;
         if k_seeds > 1 {
             std::fs::write(
                 dir.join("report.md"),
@@ -373,7 +373,7 @@ fn replicates(
     );
     reps.write(out)?;
     if k_seeds > 1 {
-        write_summary_over_seeds(&reports, methods, out)?;
+        report::runs::write_summary_over_seeds(&reports, methods, out)?;
     }
 
     Ok(Replicated {
@@ -536,52 +536,4 @@ fn dedup_methods(methods: &[Method]) -> Vec<Method> {
         }
     }
     v
-}
-
-/// Figure 4 over the seeds: per method and generation the mean of each panel over the
-/// replicates with its 95 % t-interval (`summary.png`), data in `summary.csv`.
-fn write_summary_over_seeds(
-    reports: &[super::report::Report],
-    methods: &[Method],
-    out: &std::path::Path,
-) -> Result<()> {
-    use eval::summary::{series_over_seeds, style};
-    use figures::summary::draw_summary_intervals;
-    let mut csv = CsvTable::new();
-    csv.fields(["method", "generation", "seeds"]);
-    for p in eval::summary::PANEL_COLUMNS {
-        csv.fields([
-            format!("{p}_mean"),
-            format!("{p}_ci_lo"),
-            format!("{p}_ci_hi"),
-        ]);
-    }
-    csv.end_row();
-    let mut data = vec![];
-    for (m, method) in methods.iter().enumerate() {
-        let gs: Vec<_> = reports.iter().map(|r| &r.gauntlets[m].1).collect();
-        let s = series_over_seeds(&gs);
-        for n in 0..s[0].len() {
-            csv.field(method.name()).field(n).field(gs.len());
-            for panel in &s {
-                let i = panel[n];
-                csv.fields([i.mean, i.lo, i.hi]);
-            }
-            csv.end_row();
-        }
-        data.push((
-            method.name().to_string(),
-            style(method.name()),
-            s.map(|p| p.into_iter().map(Into::into).collect()),
-        ));
-    }
-    std::fs::write(out.join("summary.csv"), csv.into_string())?;
-    draw_summary_intervals(
-        &data,
-        &format!(
-            "Power gain G by generation: mean over {} seeds with 95 % t-interval (each seed: mean over five inflows)",
-            reports.len()
-        ),
-        &out.join("summary.png"),
-    )
 }
