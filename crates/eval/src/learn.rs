@@ -11,6 +11,11 @@ use indicatif::ProgressBar;
 use rl::{PpoConfig, PpoLearner, PpoTrainer};
 use std::time::Instant;
 
+/// PPO's entropy bonus for every protagonist (WindGym's; docs/decisions.md#d2-adversary-network-and-entropy).
+pub const PROTAGONIST_ENT_COEF: f32 = 0.01;
+/// PPO's entropy bonus for every adversary, best responses included (WindGym's, SB3's default).
+pub const ADVERSARY_ENT_COEF: f32 = 0.0;
+
 /// Train one policy with PPO on `n_envs` copies of `make()`; advance `bar` per update and log
 /// a line per few updates.
 pub fn train_policy<E: Environment + 'static>(

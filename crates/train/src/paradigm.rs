@@ -16,17 +16,18 @@
 
 use anyhow::{Context, Result};
 use env::{
-    Adversarial, AgainstAdversary, AgainstProtagonist, AgainstZoo, EnvConfig, ErrorModel, FarmEnv,
-    PolicyAdversary, Procedural, TwoPlayerFarmEnv,
+    Adversarial, AgainstAdversary, AgainstProtagonist, AgainstZoo, EnvConfig, Environment,
+    ErrorModel, FarmEnv, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
 };
 use eval::frozen::{load, Frozen};
-use eval::learn::train_policy;
+use eval::learn::{train_policy, ADVERSARY_ENT_COEF, PROTAGONIST_ENT_COEF};
 use eval::progress;
 use eval::run_dir::{
     derive_seed, model_stem, model_steps, read_run_config, Method, ModelId, RunConfig, RunFarm,
     RunManifest,
 };
-use rl::PpoConfig;
+use indicatif::ProgressBar;
+use rl::{PpoConfig, PpoLearner};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -61,15 +62,10 @@ fn finished(stem: &Path) -> Result<bool> {
 /// Train (or resume) a whole run into `dir`.
 pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     let farm = cfg.farm()?;
-    let (turbine, layout) = (&farm.turbine, &farm.layout);
     start_run(cfg, dir)?;
     if cfg.method == Method::SelfPlay {
         return self_play(cfg, dir);
     }
-    let env_cfg = |seed: u64| EnvConfig {
-        seed,
-        ..cfg.env.clone()
-    };
     let mut summary = RunSummary {
         protagonists: vec![],
         adversaries: vec![],
@@ -77,132 +73,166 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     let t_run = Instant::now();
     let per_model = model_steps(cfg);
     let bar = progress::run_bar(cfg.method.name(), 2 * cfg.generations as u64 * per_model, 0);
+    let name = cfg.method.name();
     for n in 0..cfg.generations {
         let p_stem = model_stem(dir, ModelId::P(n));
-        if finished(&p_stem)? {
-            bar.inc(per_model);
-        } else {
-            progress::log(format!(
-                "{} generation {n}: protagonist P{n}",
-                cfg.method.name()
-            ));
-            let seed = derive_seed(cfg.seed, 'P', n);
-            let learner = if n == 0 {
-                train_policy(
-                    || {
-                        Ok(FarmEnv::new(
-                            turbine.clone(),
-                            layout.clone(),
-                            env_cfg(seed),
-                            Procedural::new(&cfg.env.errors)?,
-                        )?)
-                    },
-                    cfg,
-                    seed,
-                    0.01,
-                    &format!("P{n}"),
-                    &bar,
-                )?
-            } else {
-                match cfg.method {
-                    Method::ArmsRace => {
-                        let adv = load(&model_stem(dir, ModelId::A(n - 1)))?;
-                        train_policy(
-                            || {
-                                Ok(AgainstAdversary::new(
-                                    turbine.clone(),
-                                    layout.clone(),
-                                    env_cfg(seed),
-                                    adv.clone(),
-                                )?)
-                            },
-                            cfg,
-                            seed,
-                            0.01,
-                            &format!("P{n}"),
-                            &bar,
-                        )?
-                    }
-                    Method::SelfPlay => unreachable!("self-play is trained by self_play()"),
-                    Method::Ssp | Method::Nash => {
-                        let advs = (0..n)
-                            .map(|k| load(&model_stem(dir, ModelId::A(k))))
-                            .collect::<Result<Vec<Frozen>>>()?;
-                        // The Nash zoo's draw; SSP keeps its uniform draw (and random stream).
-                        let weights = if cfg.method == Method::Nash {
-                            let game = super::meta_game::solve_for_generation(dir, &farm, n)?;
-                            progress::log(format!(
-                                "  nash P{n}: {}",
-                                super::meta_game::describe(&game)
-                            ));
-                            Some(game.environment_mixture)
-                        } else {
-                            None
-                        };
-                        train_policy(
-                            || {
-                                let mut pool: Vec<Box<dyn ErrorModel>> =
-                                    vec![Box::new(Procedural::new(&cfg.env.errors)?)];
-                                for (k, a) in advs.iter().enumerate() {
-                                    pool.push(Box::new(PolicyAdversary::new(
-                                        Adversarial::new(&cfg.env.errors)?,
-                                        a.clone(),
-                                        format!("A{k}"),
-                                    )));
-                                }
-                                let (t, l, c) = (turbine.clone(), layout.clone(), env_cfg(seed));
-                                Ok(match &weights {
-                                    None => AgainstZoo::against_zoo(t, l, c, pool)?,
-                                    Some(w) => {
-                                        AgainstZoo::against_weighted_zoo(t, l, c, pool, w.clone())?
-                                    }
-                                })
-                            },
-                            cfg,
-                            seed,
-                            0.01,
-                            &format!("P{n}"),
-                            &bar,
-                        )?
-                    }
-                }
-            };
-            learner
-                .save(&p_stem)
-                .map_err(|e| anyhow::anyhow!("cannot save P{n}: {e}"))?;
-        }
+        train_or_resume(&p_stem, &format!("P{n}"), &bar, per_model, || {
+            progress::log(format!("{name} generation {n}: protagonist P{n}"));
+            protagonist(cfg, dir, &farm, n, &bar)
+        })?;
         summary.protagonists.push(p_stem.clone());
         let a_stem = model_stem(dir, ModelId::A(n));
-        if finished(&a_stem)? {
-            bar.inc(per_model);
-        } else {
+        train_or_resume(&a_stem, &format!("A{n}"), &bar, per_model, || {
             progress::log(format!(
-                "{} generation {n}: adversary A{n} against P{n}",
-                cfg.method.name()
+                "{name} generation {n}: adversary A{n} against P{n}"
             ));
             let prot = load(&p_stem)?;
             let seed = derive_seed(cfg.seed, 'A', n);
-            let learner = train_policy(
+            train_policy(
                 || {
-                    let game =
-                        TwoPlayerFarmEnv::new(turbine.clone(), layout.clone(), env_cfg(seed))?;
+                    let game = TwoPlayerFarmEnv::new(
+                        farm.turbine.clone(),
+                        farm.layout.clone(),
+                        env_config(cfg, seed),
+                    )?;
                     Ok(AgainstProtagonist::new(game, prot.clone()))
                 },
                 cfg,
                 seed,
-                0.0,
+                ADVERSARY_ENT_COEF,
                 &format!("A{n}"),
                 &bar,
-            )?;
-            learner
-                .save(&a_stem)
-                .map_err(|e| anyhow::anyhow!("cannot save A{n}: {e}"))?;
-        }
+            )
+        })?;
         summary.adversaries.push(a_stem);
         write_manifest(cfg, dir, &summary, t_run.elapsed().as_secs_f64())?;
     }
     bar.finish_with_message("done");
     Ok(summary)
+}
+
+/// The model at `stem` (`label`, e.g. `P3`), trained by `train` and saved unless it is
+/// finished already, in which case its `steps` count as done on `bar`.
+fn train_or_resume(
+    stem: &Path,
+    label: &str,
+    bar: &ProgressBar,
+    steps: u64,
+    train: impl FnOnce() -> Result<PpoLearner>,
+) -> Result<()> {
+    if finished(stem)? {
+        bar.inc(steps);
+        return Ok(());
+    }
+    train()?
+        .save(stem)
+        .map_err(|e| anyhow::anyhow!("cannot save {label}: {e}"))
+}
+
+/// The run's environment configuration with the copies' `seed`.
+fn env_config(cfg: &RunConfig, seed: u64) -> EnvConfig {
+    EnvConfig {
+        seed,
+        ..cfg.env.clone()
+    }
+}
+
+/// Train protagonist P_n of a zoo paradigm: against procedural noise for n = 0, then against
+/// A_{n-1} (Arms Race) or the pool {procedural, A_0 … A_{n-1}} drawn uniformly (SSP) or by
+/// the Nash mixture (the Nash zoo).
+fn protagonist(
+    cfg: &RunConfig,
+    dir: &Path,
+    farm: &RunFarm,
+    n: usize,
+    bar: &ProgressBar,
+) -> Result<PpoLearner> {
+    let (turbine, layout) = (&farm.turbine, &farm.layout);
+    let seed = derive_seed(cfg.seed, 'P', n);
+    // Every protagonist learns the same way; only its environment differs.
+    fn learn<E: Environment + 'static>(
+        make: impl Fn() -> Result<E>,
+        cfg: &RunConfig,
+        seed: u64,
+        n: usize,
+        bar: &ProgressBar,
+    ) -> Result<PpoLearner> {
+        train_policy(make, cfg, seed, PROTAGONIST_ENT_COEF, &format!("P{n}"), bar)
+    }
+    if n == 0 {
+        return learn(
+            || {
+                Ok(FarmEnv::new(
+                    turbine.clone(),
+                    layout.clone(),
+                    env_config(cfg, seed),
+                    Procedural::new(&cfg.env.errors)?,
+                )?)
+            },
+            cfg,
+            seed,
+            n,
+            bar,
+        );
+    }
+    match cfg.method {
+        Method::ArmsRace => {
+            let adv = load(&model_stem(dir, ModelId::A(n - 1)))?;
+            learn(
+                || {
+                    Ok(AgainstAdversary::new(
+                        turbine.clone(),
+                        layout.clone(),
+                        env_config(cfg, seed),
+                        adv.clone(),
+                    )?)
+                },
+                cfg,
+                seed,
+                n,
+                bar,
+            )
+        }
+        Method::SelfPlay => unreachable!("self-play is trained by self_play()"),
+        Method::Ssp | Method::Nash => {
+            let advs = (0..n)
+                .map(|k| load(&model_stem(dir, ModelId::A(k))))
+                .collect::<Result<Vec<Frozen>>>()?;
+            // The Nash zoo's draw; SSP keeps its uniform draw (and random stream).
+            let weights = if cfg.method == Method::Nash {
+                let game = super::meta_game::solve_for_generation(dir, farm, n)?;
+                progress::log(format!(
+                    "  nash P{n}: {}",
+                    super::meta_game::describe(&game)
+                ));
+                Some(game.environment_mixture)
+            } else {
+                None
+            };
+            learn(
+                || {
+                    let mut pool: Vec<Box<dyn ErrorModel>> =
+                        vec![Box::new(Procedural::new(&cfg.env.errors)?)];
+                    for (k, a) in advs.iter().enumerate() {
+                        pool.push(Box::new(PolicyAdversary::new(
+                            Adversarial::new(&cfg.env.errors)?,
+                            a.clone(),
+                            format!("A{k}"),
+                        )));
+                    }
+                    let (t, l, c) = (turbine.clone(), layout.clone(), env_config(cfg, seed));
+                    Ok(match &weights {
+                        None => AgainstZoo::against_zoo(t, l, c, pool)?,
+                        Some(w) => AgainstZoo::against_weighted_zoo(t, l, c, pool, w.clone())?,
+                    })
+                },
+                cfg,
+                seed,
+                n,
+                bar,
+            )
+        }
+    }
 }
 
 /// Check that `dir` can hold the run `cfg` and record it there before anything is trained.
@@ -298,14 +328,10 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     } = cfg.farm()?;
     let seed = derive_seed(cfg.seed, 'S', 0);
     let game = || -> Result<Vec<TwoPlayerFarmEnv>> {
-        let env = EnvConfig {
-            seed,
-            ..cfg.env.clone()
-        };
         Ok(vec![TwoPlayerFarmEnv::new(
             turbine.clone(),
             layout.clone(),
-            env,
+            env_config(cfg, seed),
         )?])
     };
     // The trainer's checkpoint is written before a generation's models, so it alone says how
@@ -319,12 +345,12 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     } else {
         let p = PpoConfig {
             n_steps: SELF_PLAY_STEPS,
-            ent_coef: 0.01,
+            ent_coef: PROTAGONIST_ENT_COEF,
             seed,
             ..PpoConfig::default()
         };
         let a = PpoConfig {
-            ent_coef: 0.0,
+            ent_coef: ADVERSARY_ENT_COEF,
             seed: derive_seed(cfg.seed, 'S', 1),
             ..p.clone()
         };

@@ -119,7 +119,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let cfg = rl::PpoConfig {
-            ent_coef: 0.01,
+            ent_coef: eval::learn::PROTAGONIST_ENT_COEF,
             ..rl::PpoConfig::default()
         };
         let mut trainer = rl::PpoTrainer::new(cfg, envs).map_err(|e| anyhow::anyhow!("{e}"))?;
