@@ -202,11 +202,21 @@ impl From<ErrorsStart> for env::ErrorStart {
     }
 }
 
+/// `--method`'s and `--methods`' values: eval's methods by name, with their summaries as help
+/// (eval knows nothing of the command line, so the parser is here).
+fn method_parser() -> impl clap::builder::TypedValueParser<Value = eval::Method> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        eval::Method::ALL.map(|m| PossibleValue::new(m.name()).help(m.summary())),
+    )
+    .map(|name| eval::Method::from_name(&name).expect("a possible value names a method"))
+}
+
 /// `windarena train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// Paradigm.
-    #[arg(long, value_enum, default_value_t = eval::Method::ArmsRace)]
+    #[arg(long, value_parser = method_parser(), default_value_t = eval::Method::ArmsRace)]
     pub method: eval::Method,
     /// Generations (one protagonist and one adversary each).
     #[arg(long, default_value_t = 10)]
@@ -385,7 +395,7 @@ pub struct PaperArgs {
     pub exploit_replicates: usize,
     /// Methods to train and compare, comma-separated (default all four; the paper's three:
     /// `arms-race,ssp,self-play`).
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = eval::Method::ALL)]
+    #[arg(long, value_parser = method_parser(), value_delimiter = ',', default_values_t = eval::Method::ALL)]
     pub methods: Vec<eval::Method>,
     /// The threat model and the protagonists' observation, for every run.
     #[command(flatten)]

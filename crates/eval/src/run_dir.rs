@@ -41,20 +41,18 @@ pub fn inputs_hash(
     rl::files::content_hash([text.as_bytes()])
 }
 
-/// The co-training paradigm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+/// The co-training paradigm (each one's rule: [`Method::summary`]). Named by [`Method::name`]
+/// in manifests, on the command line and in Python.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
-    /// P_{n+1} against A_n only.
+    /// Arms Race.
     ArmsRace,
-    /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode.
+    /// Synthetic Self-Play.
     Ssp,
-    /// P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode by the environments'
-    /// Nash mixture of the zero-sum meta-game P_0 … P_n × {procedural, A_0 … A_n} (payoff:
-    /// the gauntlet's mean power gain); a PSRO-style Nash-weighted zoo.
+    /// The Nash-weighted zoo.
     Nash,
-    /// Both learn concurrently on one env (2048-step rollouts); a snapshot of both every
-    /// `steps` is one generation, warm-started across generations.
+    /// Self-Play.
     SelfPlay,
 }
 
@@ -75,6 +73,27 @@ impl Method {
             Method::Nash => "nash",
             Method::SelfPlay => "self-play",
         }
+    }
+
+    /// The method named `name` ([`Method::name`]), if any.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// What the method trains against, in a sentence (the command line's help shows it).
+    pub fn summary(self) -> &'static str {
+        match self {
+            Method::ArmsRace => "P_{n+1} against A_n only",
+            Method::Ssp => "P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode",
+            Method::Nash => "P_{n+1} against {procedural, A_0 … A_n}, one drawn per episode by the environments' Nash mixture of the zero-sum meta-game P_0 … P_n × {procedural, A_0 … A_n} (payoff: the gauntlet's mean power gain); a PSRO-style Nash-weighted zoo",
+            Method::SelfPlay => "Both learn concurrently on one env (2048-step rollouts); a snapshot of both every `steps` is one generation, warm-started across generations",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -393,6 +412,17 @@ pub fn model_steps(cfg: &RunConfig) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A method's name is the one its manifests record, and names it back.
+    #[test]
+    fn method_names_are_the_manifests_and_parse_back() {
+        for m in Method::ALL {
+            assert_eq!(serde_json::to_value(m).unwrap(), m.name());
+            assert_eq!(Method::from_name(m.name()), Some(m));
+            assert_eq!(m.to_string(), m.name());
+        }
+        assert_eq!(Method::from_name("arms_race"), None);
+    }
 
     #[test]
     fn model_ids_parse_only_trained_model_names() {
