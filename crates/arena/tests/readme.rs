@@ -11,15 +11,22 @@ use clap::Parser;
 /// means the span extraction broke, and the path check would pass on nothing.
 const MIN_PATHS: usize = 50;
 
-/// The repository's Markdown files the test reads: the README and everything in docs/.
+/// The repository's Markdown files the test reads: the README and everything in docs/, its
+/// folders included (the dated results in docs/results/).
 fn documents() -> Vec<(String, String)> {
+    fn markdown_in(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for p in std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()) {
+            if p.is_dir() {
+                markdown_in(&p, out);
+            } else if p.extension().is_some_and(|e| e == "md") {
+                out.push(p);
+            }
+        }
+    }
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut files = vec![root.join("README.md")];
-    let mut docs: Vec<_> = std::fs::read_dir(root.join("docs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "md"))
-        .collect();
+    let mut docs = vec![];
+    markdown_in(&root.join("docs"), &mut docs);
     docs.sort();
     files.extend(docs);
     files
