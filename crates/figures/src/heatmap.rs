@@ -27,6 +27,21 @@ fn diverging(g: f64, span: f64) -> RGBColor {
     }
 }
 
+/// Width (px) of the row labels' area: room for the widest name at 16 px, its tick and the
+/// axis description beside it, and never less than 110 px, so that a long name ("self-play
+/// guarded") widens the figure instead of running off its left edge.
+fn row_label_width(rows: &[String]) -> Result<u32> {
+    let font = (FONT, 16).into_font();
+    let mut widest = 0;
+    for r in rows {
+        let (w, _) = font
+            .box_size(r)
+            .map_err(|e| anyhow::anyhow!("cannot measure the label {r}: {e:?}"))?;
+        widest = widest.max(w);
+    }
+    Ok(110.max(widest + 36))
+}
+
 /// Draw the matrix `mean[r][c]` ± `se[r][c]` (fractions) with row and column labels; a NaN
 /// mean is an empty cell, drawn grey with "–".
 pub fn draw_heatmap(
@@ -42,7 +57,8 @@ pub fn draw_heatmap(
     anyhow::ensure!(nr > 0 && nc > 0, "an empty matrix");
     let cell_w = 120u32;
     let cell_h = 60u32;
-    let (w, h) = (nc as u32 * cell_w + 260, nr as u32 * cell_h + 250);
+    let label_w = row_label_width(rows)?;
+    let (w, h) = (nc as u32 * cell_w + label_w + 150, nr as u32 * cell_h + 250);
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE)?;
     let span = mean
@@ -57,7 +73,7 @@ pub fn draw_heatmap(
         .caption(title, (FONT, 22))
         .margin(20)
         .x_label_area_size(40)
-        .y_label_area_size(110)
+        .y_label_area_size(label_w)
         .build_cartesian_2d(0.0..nc as f64, 0.0..nr as f64)?;
     let rows_owned: Vec<String> = rows.to_vec();
     let cols_owned: Vec<String> = cols.to_vec();
