@@ -404,15 +404,8 @@ fn write_summary(
         steady_best,
     } = physics;
     let (dwm_best, steady_best) = (*dwm_best, *steady_best);
-    let Replicated {
-        reports,
-        timings,
-        seeds,
-        reps,
-        train_wall,
-        report_wall,
-    } = replicated;
-    let (train_wall, report_wall) = (*train_wall, *report_wall);
+    let r = replicated;
+    let (train_wall, report_wall) = (r.train_wall, r.report_wall);
     let (ws, wd) = CASE;
     let k_seeds = args.seeds;
     let names = methods
@@ -459,7 +452,7 @@ fn write_summary(
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
     writeln!(md, "|---|---|---|---|---|")?;
-    for (k, (t, seed)) in timings.iter().zip(seeds).enumerate() {
+    for (k, (t, seed)) in r.timings.iter().zip(&r.seeds).enumerate() {
         writeln!(
             md,
             "| {k} | {seed} | {:.0} | {:.0} | {} |",
@@ -470,12 +463,12 @@ fn write_summary(
     }
     md.push('\n');
     if k_seeds == 1 {
-        md.push_str(&reports[0].markdown);
+        md.push_str(&r.reports[0].markdown);
         md.push_str("\n\n");
     } else {
         writeln!(md, "{k_seeds} replicates, trained one after another (each training uses both cores), each in its own directory with its gauntlets, Figure 4 and comparison: {}. Figure 4 over the seeds (`summary.png`, data in `summary.csv`): mean and 95 % t-interval per generation.\n", (0..k_seeds).map(|k| format!("`replicate-{k}/report.md`")).collect::<Vec<_>>().join(", "))?;
     }
-    md.push_str(&reps.markdown());
+    md.push_str(&r.reps.markdown());
     std::fs::write(out.join("summary.md"), &md)?;
     Ok(())
 }
@@ -489,20 +482,14 @@ fn write_manifest(
     t_start: Instant,
     out: &std::path::Path,
 ) -> Result<()> {
-    let (generations, steps, exploit_steps) = budget.parts();
-    let Replicated {
-        timings,
-        seeds,
-        train_wall,
-        report_wall,
-        ..
-    } = replicated;
+    let r = replicated;
     let (ws, wd) = CASE;
     let layout = Layout::paper(Turbine::v80().diameter());
     let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
-    let replicate_timings: Vec<_> = timings
+    let replicate_timings: Vec<_> = r
+        .timings
         .iter()
-        .zip(seeds)
+        .zip(&r.seeds)
         .enumerate()
         .map(|(k, (t, seed))| {
             json!({
@@ -514,11 +501,11 @@ fn write_manifest(
         .collect();
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds, "seed": args.seed,
-        "replicate_seeds": seeds, "exploit_steps": exploit_steps, "guard": args.guard,
+        "replicate_seeds": r.seeds, "exploit_steps": budget.exploit_steps, "guard": args.guard,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
         "methods": method_names,
-        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": budget.generations, "steps_per_model": budget.steps, "train_wall_s": r.train_wall, "report_wall_s": r.report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
