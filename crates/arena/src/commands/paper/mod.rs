@@ -13,8 +13,6 @@
 mod timing;
 
 use crate::cli::PaperArgs;
-use crate::headline::HeadlineFile;
-use crate::replicates::{replicate_dir, replicate_seed, train_replicate, Replicates};
 use crate::usage;
 use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
@@ -26,8 +24,11 @@ use physics::dwm::{DwmConfig, DwmFarm, FlowField};
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};
 use physics::{Layout, Turbine};
 use plotters::style::RGBColor;
+use report::headline::HeadlineFile;
+use report::replicates::Replicates;
 use serde_json::json;
 use std::fmt::Write as _;
+use train::replicates::{replicate_dir, replicate_seed, train_replicate};
 
 use std::time::Instant;
 
@@ -53,7 +54,7 @@ struct Budget {
 
 /// What the replicates produced, and the wall time they took.
 struct Replicated {
-    reports: Vec<super::report::Report>,
+    reports: Vec<report::runs::Report>,
     timings: Vec<timing::ReplicateTiming>,
     seeds: Vec<u64>,
     reps: Replicates,
@@ -342,7 +343,7 @@ fn replicates(
             steps: exploit_steps,
             replicates: args.exploit_replicates,
         };
-        let r = super::report::report_runs(&dir, &runs, Some(budget))?;
+        let r = report::runs::report_runs(&dir, &runs, Some(budget))?;
         if k_seeds > 1 {
             std::fs::write(
                 dir.join("report.md"),
@@ -372,7 +373,7 @@ fn replicates(
     );
     reps.write(out)?;
     if k_seeds > 1 {
-        write_summary_over_seeds(&reports, methods, out)?;
+        report::runs::write_summary_over_seeds(&reports, methods, out)?;
     }
 
     Ok(Replicated {
@@ -403,15 +404,8 @@ fn write_summary(
         steady_best,
     } = physics;
     let (dwm_best, steady_best) = (*dwm_best, *steady_best);
-    let Replicated {
-        reports,
-        timings,
-        seeds,
-        reps,
-        train_wall,
-        report_wall,
-    } = replicated;
-    let (train_wall, report_wall) = (*train_wall, *report_wall);
+    let r = replicated;
+    let (train_wall, report_wall) = (r.train_wall, r.report_wall);
     let (ws, wd) = CASE;
     let k_seeds = args.seeds;
     let names = methods
@@ -458,7 +452,7 @@ fn write_summary(
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
     writeln!(md, "|---|---|---|---|---|")?;
-    for (k, (t, seed)) in timings.iter().zip(seeds).enumerate() {
+    for (k, (t, seed)) in r.timings.iter().zip(&r.seeds).enumerate() {
         writeln!(
             md,
             "| {k} | {seed} | {:.0} | {:.0} | {} |",
@@ -469,12 +463,12 @@ fn write_summary(
     }
     md.push('\n');
     if k_seeds == 1 {
-        md.push_str(&reports[0].markdown);
+        md.push_str(&r.reports[0].markdown);
         md.push_str("\n\n");
     } else {
         writeln!(md, "{k_seeds} replicates, trained one after another (each training uses both cores), each in its own directory with its gauntlets, Figure 4 and comparison: {}. Figure 4 over the seeds (`summary.png`, data in `summary.csv`): mean and 95 % t-interval per generation.\n", (0..k_seeds).map(|k| format!("`replicate-{k}/report.md`")).collect::<Vec<_>>().join(", "))?;
     }
-    md.push_str(&reps.markdown());
+    md.push_str(&r.reps.markdown());
     std::fs::write(out.join("summary.md"), &md)?;
     Ok(())
 }
@@ -488,20 +482,14 @@ fn write_manifest(
     t_start: Instant,
     out: &std::path::Path,
 ) -> Result<()> {
-    let (generations, steps, exploit_steps) = budget.parts();
-    let Replicated {
-        timings,
-        seeds,
-        train_wall,
-        report_wall,
-        ..
-    } = replicated;
+    let r = replicated;
     let (ws, wd) = CASE;
     let layout = Layout::paper(Turbine::v80().diameter());
     let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
-    let replicate_timings: Vec<_> = timings
+    let replicate_timings: Vec<_> = r
+        .timings
         .iter()
-        .zip(seeds)
+        .zip(&r.seeds)
         .enumerate()
         .map(|(k, (t, seed))| {
             json!({
@@ -513,11 +501,11 @@ fn write_manifest(
         .collect();
     let manifest = json!({
         "command": "paper", "quick": args.quick, "seeds": args.seeds, "seed": args.seed,
-        "replicate_seeds": seeds, "exploit_steps": exploit_steps, "guard": args.guard,
+        "replicate_seeds": r.seeds, "exploit_steps": budget.exploit_steps, "guard": args.guard,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
         "methods": method_names,
-        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": generations, "steps_per_model": steps, "train_wall_s": train_wall, "report_wall_s": report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
+        "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": budget.generations, "steps_per_model": budget.steps, "train_wall_s": r.train_wall, "report_wall_s": r.report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
         out.join("manifest.json"),
@@ -535,52 +523,4 @@ fn dedup_methods(methods: &[Method]) -> Vec<Method> {
         }
     }
     v
-}
-
-/// Figure 4 over the seeds: per method and generation the mean of each panel over the
-/// replicates with its 95 % t-interval (`summary.png`), data in `summary.csv`.
-fn write_summary_over_seeds(
-    reports: &[super::report::Report],
-    methods: &[Method],
-    out: &std::path::Path,
-) -> Result<()> {
-    use eval::summary::{series_over_seeds, style};
-    use figures::summary::draw_summary_intervals;
-    let mut csv = CsvTable::new();
-    csv.fields(["method", "generation", "seeds"]);
-    for p in eval::summary::PANEL_COLUMNS {
-        csv.fields([
-            format!("{p}_mean"),
-            format!("{p}_ci_lo"),
-            format!("{p}_ci_hi"),
-        ]);
-    }
-    csv.end_row();
-    let mut data = vec![];
-    for (m, method) in methods.iter().enumerate() {
-        let gs: Vec<_> = reports.iter().map(|r| &r.gauntlets[m].1).collect();
-        let s = series_over_seeds(&gs);
-        for n in 0..s[0].len() {
-            csv.field(method.name()).field(n).field(gs.len());
-            for panel in &s {
-                let i = panel[n];
-                csv.fields([i.mean, i.lo, i.hi]);
-            }
-            csv.end_row();
-        }
-        data.push((
-            method.name().to_string(),
-            style(method.name()),
-            s.map(|p| p.into_iter().map(Into::into).collect()),
-        ));
-    }
-    std::fs::write(out.join("summary.csv"), csv.into_string())?;
-    draw_summary_intervals(
-        &data,
-        &format!(
-            "Power gain G by generation: mean over {} seeds with 95 % t-interval (each seed: mean over five inflows)",
-            reports.len()
-        ),
-        &out.join("summary.png"),
-    )
 }
