@@ -188,7 +188,7 @@ pub struct TwinFarm {
     /// Whether the two farms may part before the first action (the wind turns, or the
     /// baseline follows its local wind): both are then simulated from construction, and the
     /// baseline's tracker moves its nacelles ([`BaselineTracker`]).
-    turning: bool,
+    farms_part: bool,
     /// The baseline tracker's targets (degrees), kept to spare an allocation per DWM step.
     base_target: Vec<f64>,
 }
@@ -256,7 +256,7 @@ impl TwinFarm {
                 message: "must be ≥ 0".into(),
             });
         }
-        let turning = series.is_some() || config.baseline_tracker == BaselineTracker::Local;
+        let farms_part = series.is_some() || config.baseline_tracker == BaselineTracker::Local;
         let agent = match series {
             Some(s) => DwmFarm::new_turning(
                 turbine,
@@ -280,7 +280,7 @@ impl TwinFarm {
             base_prev: Vec::new(),
             base_repeats: 0,
             base_frozen: None,
-            turning,
+            farms_part,
             base_target: Vec::new(),
         })
     }
@@ -305,7 +305,7 @@ impl TwinFarm {
     /// running both (the DWM is deterministic), at half the cost of a reset.
     pub fn warm_up(&mut self) -> Vec<TwinStep> {
         let t = self.spin_up_s();
-        if self.turning {
+        if self.farms_part {
             // In a turning wind the farms part from the first step (a fixed nacelle drifts
             // off the wind, the baseline's tracker does not), and a local tracker moves the
             // baseline's nacelles where the controlled farm's stay: simulate both throughout.
@@ -366,7 +366,7 @@ impl TwinFarm {
         if with_base {
             if let Some(frozen) = &self.base_frozen {
                 base_powers.clone_from(frozen);
-            } else if self.config.freeze_stationary_baseline && !self.turning {
+            } else if self.config.freeze_stationary_baseline && !self.farms_part {
                 self.note_baseline(&base_powers);
             }
         }
@@ -400,7 +400,7 @@ impl TwinFarm {
     /// each nacelle toward its target at the actuator rate ([`BaselineTracker`]: `Global` is
     /// a no-op in the wind frame, where the baseline's misalignment stays 0).
     fn step_base(&mut self) {
-        if self.turning {
+        if self.farms_part {
             let n = self.base.n_turbines();
             self.base_target.resize(n, 0.0);
             if self.config.baseline_tracker == BaselineTracker::Local {
@@ -409,9 +409,7 @@ impl TwinFarm {
                     *t = (v / u).atan().to_degrees();
                 }
             }
-            let target = std::mem::take(&mut self.base_target);
-            self.base.yaw_toward(&target);
-            self.base_target = target;
+            self.base.yaw_toward(&self.base_target);
         }
         self.base.step();
     }

@@ -111,6 +111,17 @@ pub struct TurbineState {
     pub ct: f64,
 }
 
+/// The yaw actuator's one DWM step (docs/physics.md#dwm-yaw-actuator-and-sensing): Δ =
+/// clip(`wanted`, ±`rate`), γ ← clip(γ + Δ, ±`lim`), the executed change added to
+/// `executed`; returns Δ (what a budget spends).
+fn turn_by(yaw: &mut f64, executed: &mut f64, wanted: f64, rate: f64, lim: f64) -> f64 {
+    let delta = wanted.clamp(-rate, rate);
+    let before = *yaw;
+    *yaw = (*yaw + delta).clamp(-lim, lim);
+    *executed += *yaw - before;
+    delta
+}
+
 /// A wind farm simulated in time with the Dynamic Wake Meandering model.
 ///
 /// ```
@@ -727,22 +738,28 @@ impl DwmFarm {
             .zip(budget_deg.iter_mut())
             .zip(&mut self.executed_deg)
         {
-            let delta = b.clamp(-rate, rate);
-            let before = *y;
-            *y = (*y + delta).clamp(-lim, lim);
-            *e += *y - before;
-            *b -= delta;
+            *b -= turn_by(y, e, *b, rate, lim);
         }
     }
 
-    /// Turn each turbine toward `target_deg` at the actuator rate (one step's worth).
+    /// Turn each turbine toward `target_deg` at the actuator rate (one step's worth):
+    /// [`DwmFarm::apply_yaw_budget`] with the budget `target − γ`, without allocating one.
     pub fn yaw_toward(&mut self, target_deg: &[f64]) {
-        let mut budget: Vec<f64> = target_deg
-            .iter()
-            .zip(&self.yaw_deg)
-            .map(|(t, y)| t - y)
-            .collect();
-        self.apply_yaw_budget(&mut budget);
+        assert_eq!(
+            target_deg.len(),
+            self.n_turbines(),
+            "one target per turbine"
+        );
+        let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
+        for ((y, t), e) in self
+            .yaw_deg
+            .iter_mut()
+            .zip(target_deg)
+            .zip(&mut self.executed_deg)
+        {
+            let wanted = t - *y;
+            turn_by(y, e, wanted, rate, lim);
+        }
     }
 
     /// Turn the frame to `wd_deg` (degrees), as DYNAMIKS' `wind_direction` setter does
