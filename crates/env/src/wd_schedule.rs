@@ -73,35 +73,29 @@ fn default_band() -> f64 {
     10.0
 }
 
-impl WdSchedule {
-    /// Random ramps with the default parameters (docs/decisions.md#a-turning-wind).
-    pub fn random() -> Self {
-        WdSchedule::Random {
-            rate_deg_s: default_rate(),
-            excursion_deg: default_excursion(),
-            hold_s: default_hold(),
-            band_deg: default_band(),
-        }
-    }
-
-    /// Whether each episode draws its own schedule (from the inflow stream).
-    pub fn is_random(&self) -> bool {
-        matches!(self, WdSchedule::Random { .. })
-    }
+/// One row of the committed excerpts (its other columns are provenance).
+#[derive(Deserialize)]
+struct ExcerptRow {
+    excerpt: String,
+    time_s: f64,
+    wd_deg: f64,
 }
 
 /// The excerpt `name`'s (time s, change from its first sample in degrees).
 fn excerpt(name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
     let (mut t, mut w) = (Vec::new(), Vec::new());
-    for line in EXCERPTS_CSV.lines().skip(2) {
-        let f: Vec<&str> = line.split(',').collect();
-        if f[0] == name {
-            t.push(f[3].parse().expect("a committed number"));
-            w.push(f[4].parse().expect("a committed number"));
+    let mut rdr = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(EXCERPTS_CSV.as_bytes());
+    for row in rdr.deserialize::<ExcerptRow>() {
+        let row = row.expect("the committed excerpts are well-formed");
+        if row.excerpt == name {
+            t.push(row.time_s);
+            w.push(row.wd_deg);
         }
     }
     let w0 = *w.first()?;
-    Some((t, w.iter().map(|v: &f64| v - w0).collect()))
+    Some((t, w.iter().map(|v| v - w0).collect()))
 }
 
 /// The breakpoints of random ramps from `wd0` over `duration_s` (see [`WdSchedule::Random`]).
@@ -204,9 +198,24 @@ pub fn turning_evaluation_set() -> Vec<TurningCase> {
 }
 
 impl WdSchedule {
+    /// Random ramps with the default parameters (docs/decisions.md#a-turning-wind).
+    pub fn random() -> Self {
+        WdSchedule::Random {
+            rate_deg_s: default_rate(),
+            excursion_deg: default_excursion(),
+            hold_s: default_hold(),
+            band_deg: default_band(),
+        }
+    }
+
     /// Whether the wind never turns.
     pub fn is_constant(&self) -> bool {
         *self == WdSchedule::Constant
+    }
+
+    /// Whether each episode draws its own schedule (from the inflow stream).
+    pub fn is_random(&self) -> bool {
+        matches!(self, WdSchedule::Random { .. })
     }
 
     /// Check the parameters (and read the file), naming the key of a bad one.
