@@ -117,7 +117,7 @@ def episode(table, frame, target):
         if step > 0:
             a = np.float32(np.clip((np.array(target) - ya) / (SUB * RATE), -1.0, 1.0))
             budget = a.astype(np.float64) * (SUB * RATE)
-        sums = np.zeros((2, 3))
+        sums = np.zeros((2, 2))  # per turbine: wd, power
         base_sum = np.zeros(2)
         for _ in range(SUB):
             delta = np.clip(budget, -RATE, RATE)
@@ -128,7 +128,7 @@ def episode(table, frame, target):
             s = state(fa)
             pb = np.atleast_1d(fb.windTurbines.power())
             for i in range(2):
-                sums[i] += [s[i][1], s[i][2], 0.0]
+                sums[i] += [s[i][1], s[i][2]]
                 base_sum[i] += float(pb[i])
         farm_w.append(sum(sums[i, 1] / SUB for i in range(2)))
         base_w.append(sum(base_sum[i] / SUB for i in range(2)))
