@@ -43,7 +43,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from dynamiks_wind_direction_reference import ROOT, make_farm  # noqa: E402
+from dynamiks_wind_direction_reference import ROOT, make_farm, write_csv  # noqa: E402
 
 OUT = os.path.join(ROOT, "wind_direction", "env")
 DT, DT_ENV, SUB = 5.0, 10.0, 2
@@ -153,14 +153,6 @@ def episode(table, frame, target):
     return rows, wd_lst
 
 
-def write_csv(path, rows):
-    keys = list(rows[0])
-    with open(path, "w") as f:
-        f.write(",".join(keys) + "\n")
-        for r in rows:
-            f.write(",".join(str(r[k]) if isinstance(r[k], int) else "%.12g" % r[k] for k in keys) + "\n")
-
-
 def main():
     os.makedirs(OUT, exist_ok=True)
     for name, table in SCHEDULES.items():
@@ -174,7 +166,7 @@ def main():
     for sched, frame, target in CASES:
         name = f"{sched}_{frame}"
         rows, wd_lst = episode(SCHEDULES[sched], frame, target)
-        write_csv(os.path.join(OUT, f"episode_{name}.csv"), rows)
+        write_csv(os.path.join("env", f"episode_{name}.csv"), rows)  # under wind_direction/
         meta["cases"][name] = {"file": f"episode_{name}.csv", "schedule": f"{sched}.csv",
                                "frame": frame, "yaw_target": list(target),
                                "n_series": len(wd_lst),
