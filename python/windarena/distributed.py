@@ -92,6 +92,7 @@ def ray_gauntlet(
     layout = _native.run_layout(os.fspath(run_dir))
     turbine = _native.run_turbine(os.fspath(run_dir))
     env = _native.run_env(os.fspath(run_dir))
+    cases = _native.run_case_columns(os.fspath(run_dir))
 
     def player(name: str, spec: str):
         if spec in _BUILTIN or spec.startswith("blind:"):
@@ -105,13 +106,13 @@ def ray_gauntlet(
         (r, c, k): task.remote(agents[r], opponents[c], k, layout, turbine, env)
         for r in range(len(rows))
         for c in range(len(cols))
-        for k in range(5)
+        for k in range(len(cases))
     }
     values = ray.get(list(refs.values()))
-    gains = np.zeros((len(rows), len(cols), 5))
+    gains = np.zeros((len(rows), len(cols), len(cases)))
     for (r, c, k), g in zip(refs, values):
         gains[r, c, k] = g
-    return Gauntlet([n for n, _ in rows], [n for n, _ in cols], gains)
+    return Gauntlet([n for n, _ in rows], [n for n, _ in cols], gains, list(cases))
 
 
 def _train_task(method: str, seed: int, generations: int, steps: int, n_envs: int, n_steps: int) -> Dict[str, bytes]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import List, Union
+from typing import List, Optional, Union
 
 import numpy as np
 
@@ -16,13 +16,16 @@ class Gauntlet:
     """The evaluation matrix of a run (docs/decisions.md#evaluation).
 
     ``gains[r, c, k]`` is the power gain G = mean(P_agent)/mean(P_base) - 1 of protagonist
-    ``rows[r]`` against environment ``cols[c]`` at standard inflow k (200 agent steps,
-    deterministic actions); a cell is the mean +- standard error (ddof 1) over the five.
+    ``rows[r]`` against environment ``cols[c]`` at evaluation case k (200 agent steps,
+    deterministic actions): the five standard inflows, or for a run trained in a turning
+    wind the 25 cases of the held-out turning set, named by ``case_columns``; a cell is the
+    mean +- standard error (ddof 1) over the cases.
     """
 
     rows: List[str]
     cols: List[str]
     gains: np.ndarray
+    case_columns: Optional[List[str]] = None
 
     @property
     def mean(self) -> np.ndarray:
@@ -36,10 +39,10 @@ class Gauntlet:
 
     def to_csv(self) -> str:
         """The CSV that ``windarena gauntlet DIR`` writes to ``DIR/gauntlet.csv``."""
-        return _native.gauntlet_csv(self.rows, self.cols, self.gains.tolist())
+        return _native.gauntlet_csv(self.rows, self.cols, self.gains.tolist(), self.case_columns)
 
     def cell(self, row: str, col: str) -> np.ndarray:
-        """The five per-inflow gains of one cell, by names."""
+        """The per-case gains of one cell, by names."""
         return self.gains[self.rows.index(row), self.cols.index(col)]
 
 
@@ -52,5 +55,5 @@ def gauntlet(run_dir: Union[str, os.PathLike]) -> Gauntlet:
     Rows: the run's protagonists P0 ..., then PyWake and Greedy; columns: clean,
     procedural and the run's adversaries A0 ....
     """
-    rows, cols, gains = _native.gauntlet(os.fspath(run_dir))
-    return Gauntlet(list(rows), list(cols), np.asarray(gains, dtype=np.float64))
+    rows, cols, gains, cases = _native.gauntlet(os.fspath(run_dir))
+    return Gauntlet(list(rows), list(cols), np.asarray(gains, dtype=np.float64), list(cases))

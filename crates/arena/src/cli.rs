@@ -519,6 +519,26 @@ pub struct GameArgs {
     /// cannot follow a wind that turns.
     #[arg(long)]
     pub robust_observation: bool,
+    /// The wind: `constant` (the paper: the mean wind never turns within an episode) or
+    /// `turning`: training draws random ramps each episode (`inflow.wd_series` kind
+    /// `random`, docs/decisions.md#a-turning-wind), and every evaluation of the run plays the
+    /// held-out turning set (25 cases, none of which training draws).
+    #[arg(long, value_enum, default_value_t = WindArg::Constant)]
+    pub wind: WindArg,
+    /// The yaw frame (docs/physics.md#dwm-a-turning-wind): `wind` (a lower-level tracker
+    /// keeps each nacelle on the simulator's wind, the paper's assumption) or `ground`
+    /// (WindGym's fixed nacelle: the controller must follow a turning wind itself).
+    #[arg(long, value_enum, default_value_t = YawFrameArg::Wind)]
+    pub yaw_frame: YawFrameArg,
+}
+
+/// The wind of a run on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WindArg {
+    /// The mean wind never turns within an episode.
+    Constant,
+    /// Random ramps in training, the held-out turning set in evaluation.
+    Turning,
 }
 
 impl GameArgs {
@@ -529,6 +549,10 @@ impl GameArgs {
         env.proprioception = self.proprioception || self.robust_observation;
         env.sense_once = (self.sense_once || self.robust_observation) && !self.sense_first;
         env.sense_first = self.sense_first;
+        if self.wind == WindArg::Turning {
+            env.inflow.wd_series = env::WdSchedule::random();
+        }
+        env.twin.yaw_frame = self.yaw_frame.into();
         if self.robust_observation {
             let margin = env.errors.wd.bias + 2.0;
             env.scale.wd_range = [env.inflow.wd[0] - margin, env.inflow.wd[1] + margin];

@@ -235,6 +235,81 @@ impl FixedPlan {
     }
 }
 
+/// The tracking oracle, a bound and not a deployable controller: it reads the simulator's true
+/// wind direction every step (`StepInfo::wd_frame`) and plays the DWM's best steady-state plan
+/// for it, the nearest entry of a table made by [`FixedPlan::optimise`] at one inflow per
+/// direction, at the full rate. In a constant wind it is the DWM's best fixed plan of the
+/// inflow (up to the table's spacing); in a turning wind it follows the wind with the truth's
+/// own model, where the PyWake expert follows it with a steady Gaussian model and its sensors
+/// (docs/decisions.md#evaluation-in-a-turning-wind).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrackingOracle {
+    /// The table's wind directions (deg), increasing.
+    pub wd_deg: Vec<f64>,
+    /// The best plan (target misalignment per turbine, deg) at each of `wd_deg`.
+    pub plans: Vec<Vec<f64>>,
+    /// Yaw change of a full action (deg per agent step).
+    pub max_change_deg: f64,
+}
+
+impl TrackingOracle {
+    /// The table at wind speed `ws` over `wd_range` (deg) every `step_deg`, each entry the
+    /// best plan of [`FixedPlan::optimise`] at that one inflow (searched within ±`limit_deg`,
+    /// scored by the DWM of `config` at steady state), all entries in parallel.
+    #[allow(clippy::too_many_arguments)]
+    pub fn optimise(
+        turbine: &Turbine,
+        layout: &Layout,
+        config: &crate::EnvConfig,
+        ws: f64,
+        wd_range: [f64; 2],
+        step_deg: f64,
+        limit_deg: f64,
+        max_change_deg: f64,
+    ) -> Result<Self, crate::EnvError> {
+        use rayon::prelude::*;
+        let n = ((wd_range[1] - wd_range[0]) / step_deg).round().max(0.0) as usize;
+        let wd_deg: Vec<f64> = (0..=n).map(|k| wd_range[0] + step_deg * k as f64).collect();
+        let plans = wd_deg
+            .par_iter()
+            .map(|&wd| {
+                let at = crate::EnvConfig {
+                    inflow: crate::InflowConfig::fixed(ws, wd),
+                    ..config.clone()
+                };
+                FixedPlan::optimise(turbine, layout, &at, 1, 0, limit_deg).map(|s| s.targets)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            wd_deg,
+            plans,
+            max_change_deg,
+        })
+    }
+
+    /// The table's plan for wind direction `wd_deg`: its nearest entry (the first of two
+    /// equally near), the ends beyond the table's range.
+    pub fn plan_at(&self, wd_deg: f64) -> &[f64] {
+        let k = self
+            .wd_deg
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - wd_deg).abs().total_cmp(&(b.1 - wd_deg).abs()))
+            .map_or(0, |(k, _)| k);
+        &self.plans[k]
+    }
+}
+
+impl Expert for TrackingOracle {
+    fn name(&self) -> &str {
+        "tracking oracle"
+    }
+    fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
+        let plan = self.plan_at(info.wd_frame);
+        track(plan, actuator_yaw(info), self.max_change_deg, action);
+    }
+}
+
 impl Expert for FixedPlan {
     fn name(&self) -> &str {
         "blind"

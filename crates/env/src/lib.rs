@@ -55,7 +55,7 @@ pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_IN
 pub use error_models::{
     Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, Procedural, SignalError,
 };
-pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
+pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert, TrackingOracle};
 pub use farm_env::FarmEnv;
 pub use observation::{
     observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
@@ -69,5 +69,7 @@ pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
     TwoPlayerStep,
 };
-pub use wd_schedule::{turning_evaluation_set, TurningCase, WdSchedule, EXCERPT_NAMES};
+pub use wd_schedule::{
+    constant_evaluation_set, turning_evaluation_set, TurningCase, WdSchedule, EXCERPT_NAMES,
+};
 pub use zoo::Zoo;

@@ -142,6 +142,9 @@ pub struct TurningCase {
     pub wd: f64,
     /// How the wind turns.
     pub schedule: WdSchedule,
+    /// Which of [`STANDARD_INFLOWS`] it starts from (evaluation plays that inflow's
+    /// turbulence realisation).
+    pub inflow: usize,
 }
 
 /// The held-out evaluation set of a turning wind (docs/decisions.md#a-turning-wind): each of
@@ -191,10 +194,20 @@ pub fn turning_evaluation_set() -> Vec<TurningCase> {
                 ws,
                 wd,
                 schedule,
+                inflow: k,
             });
         }
     }
     out
+}
+
+/// The evaluation set of a wind that never turns: the five standard inflows, each constant
+/// (`constant@<ws>/<wd>`), the cases [`turning_evaluation_set`] starts each inflow with.
+pub fn constant_evaluation_set() -> Vec<TurningCase> {
+    turning_evaluation_set()
+        .into_iter()
+        .filter(|c| c.schedule.is_constant())
+        .collect()
 }
 
 impl WdSchedule {
@@ -515,12 +528,26 @@ mod tests {
     }
 
     #[test]
+    fn the_constant_set_is_the_standard_inflows_in_order() {
+        let set = constant_evaluation_set();
+        assert_eq!(set.len(), STANDARD_INFLOWS.len());
+        for (k, c) in set.iter().enumerate() {
+            assert_eq!(
+                (c.inflow, c.ws, c.wd),
+                (k, STANDARD_INFLOWS[k].0, STANDARD_INFLOWS[k].1)
+            );
+            assert!(c.schedule.is_constant());
+        }
+    }
+
+    #[test]
     fn the_evaluation_set_is_named_crosses_the_axis_and_is_never_drawn_in_training() {
         let set = turning_evaluation_set();
         assert_eq!(set.len(), 25);
         let names: std::collections::BTreeSet<_> = set.iter().map(|c| c.name.clone()).collect();
         assert_eq!(names.len(), 25, "names are unique");
         for c in &set {
+            assert_eq!((c.ws, c.wd), STANDARD_INFLOWS[c.inflow], "{}", c.name);
             c.schedule.validate("case").unwrap();
             assert!(!c.schedule.is_random(), "{}", c.name);
             if matches!(

@@ -12,7 +12,8 @@ use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, evaluate, fixed_opponents, inflow_plans, procedural_draws, run_gauntlet,
-    scripted_attacks, Agent, Gauntlet, InflowPlans, Opponent, BLIND, INFLOW_PLAN, PROCEDURAL,
+    scripted_attacks, tracking_oracle, Agent, Gauntlet, InflowPlans, Opponent, OracleGains, BLIND,
+    INFLOW_PLAN, PROCEDURAL, TRACKING_ORACLE,
 };
 use crate::guard::GuardChoice;
 use crate::run_dir::{model_stem, run_config, run_farm, Method, ModelId};
@@ -99,6 +100,9 @@ pub struct Comparison {
     /// The truth's best fixed plan at each standard inflow, a reference for the clean ceiling
     /// that is not a row (it knows the inflow).
     pub inflow_plans: Option<InflowPlans>,
+    /// In a turning wind, the tracking oracle's clean gains ([`crate::gauntlet::tracking_oracle`]),
+    /// a reference for the clean ceiling that is not a row (it reads the true wind).
+    pub tracking_oracle: Option<OracleGains>,
     /// Per row of `matrix`, its gain against the procedural model for each of
     /// [`PROCEDURAL_DRAWS`] noise draws (draw 0 is the matrix's procedural cell).
     pub procedural: Vec<Vec<f64>>,
@@ -157,12 +161,17 @@ impl Comparison {
         self.matrix.mean(r, 0)
     }
 
-    /// The clean ceiling: the best clean gain found, of any controller in the comparison or of
-    /// the DWM's plan per inflow, and whose.
+    /// The clean ceiling: the best clean gain found, of any controller in the comparison, of
+    /// the DWM's plan per inflow or (in a turning wind) of the tracking oracle, and whose.
     pub fn ceiling(&self) -> (f64, &str) {
         (0..self.matrix.rows.len())
             .map(|r| (self.matrix.mean(r, 0), self.matrix.rows[r].as_str()))
             .chain(self.inflow_plans.iter().map(|p| (p.mean_gain, INFLOW_PLAN)))
+            .chain(
+                self.tracking_oracle
+                    .iter()
+                    .map(|p| (p.mean_gain, TRACKING_ORACLE)),
+            )
             .fold(
                 (f64::NEG_INFINITY, ""),
                 |a, b| if b.0 > a.0 { b } else { a },
@@ -301,6 +310,11 @@ fn compare_with_guards(
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
     let inflow_plans = Some(inflow_plans(&selections[0].dir, &farm)?);
+    let tracking_oracle = if farm.turning() {
+        Some(tracking_oracle(&selections[0].dir, &farm)?)
+    } else {
+        None
+    };
     agents.push((BLIND.to_string(), Agent::Blind(plan.targets.clone())));
     let mut guarded = vec![];
     for (i, (s, g)) in selections.iter().zip(guards).enumerate() {
@@ -329,6 +343,7 @@ fn compare_with_guards(
         selections,
         blind_plan: Some(plan.targets),
         inflow_plans,
+        tracking_oracle,
         guards: guarded,
     };
     for (r, dir, target) in c.exploit_targets() {
@@ -339,7 +354,8 @@ fn compare_with_guards(
 
 /// The paper's Figure 6: the procedurally trained P0 and the most robust protagonist (highest
 /// worst case found among the methods' best), each under the most formidable adversary of the
-/// comparison (lowest mean over the protagonists), at the standard inflow (6.5 m/s, 270°).
+/// comparison (lowest mean over the protagonists), at the standard inflow (6.5 m/s, 270°), or
+/// in a turning wind on the ramp that carries the first inflow across the axis.
 /// Writes `behaviour_procedural.png` and `behaviour_robust.png` into `out`.
 pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
     use env::{run_policy, AgainstAdversary, EnvConfig, InflowConfig, STANDARD_INFLOWS};
@@ -376,12 +392,30 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
             ),
         ),
     ];
+    // In a turning wind, the ramp that carries the first inflow across the axis.
+    let turning = farm.turning().then(|| {
+        crate::gauntlet::evaluation_cases(&farm)
+            .iter()
+            .position(|c| c.inflow == 0 && c.name.starts_with("cross@"))
+            .expect("the turning set has a crossing ramp at every inflow")
+    });
+    let (ws, wd, case) = match turning {
+        Some(k) => {
+            let c = &crate::gauntlet::evaluation_cases(&farm)[k];
+            (c.ws, c.wd, format!(" ({})", c.name))
+        }
+        None => (ws, wd, String::new()),
+    };
     for (tag, row, stem) in players {
-        let cfg = EnvConfig {
-            inflow: InflowConfig::fixed(ws, wd),
-            seed: 2,
-            ..farm.env.clone()
+        let cfg = match turning {
+            Some(k) => crate::gauntlet::standard_episode_config(&farm, k, 0)?,
+            None => EnvConfig {
+                inflow: InflowConfig::fixed(ws, wd),
+                seed: 2,
+                ..farm.env.clone()
+            },
         };
+        let seed = cfg.seed;
         let errors = cfg.errors.clone();
         let mut env = AgainstAdversary::new(
             farm.turbine.clone(),
@@ -389,9 +423,9 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
             cfg,
             adversary.clone(),
         )?;
-        let trace = run_policy(&mut env, Some(2), &mut load(&stem)?)?;
+        let trace = run_policy(&mut env, Some(seed), &mut load(&stem)?)?;
         let title = format!(
-            "{} under {}: ws {ws} m/s, wd {wd}°, power gain {:+.1} %",
+            "{} under {}: ws {ws} m/s, wd {wd}°{case}, power gain {:+.1} %",
             g.rows[row],
             g.cols[adv_col],
             100.0 * trace.power_gain()

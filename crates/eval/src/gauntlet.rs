@@ -1,7 +1,8 @@
 //! The gauntlet (docs/decisions.md#evaluation): every protagonist of a run, plus the PyWake expert,
 //! the sensor-blind plan and Greedy, against every environment of the run (clean, procedural, each adversary), on the
-//! five standard inflows, 200 agent steps, deterministic actions. A cell is the mean and standard
-//! error (ddof 1) of the power gain G over the five inflows.
+//! five standard inflows (or, for a run trained in a turning wind, the 25 cases of the held-out
+//! turning set: [`evaluation_cases`]), 200 agent steps, deterministic actions. A cell is the mean
+//! and standard error (ddof 1) of the power gain G over the cases.
 
 use crate::csv_table::CsvTable;
 use crate::frozen::{load, Frozen};
@@ -10,8 +11,10 @@ use crate::run_dir::{
 };
 use anyhow::Result;
 use env::{
-    run_expert, run_policy, AgainstAdversary, AttackKind, Clean, EnvConfig, Environment, FarmEnv,
-    FixedPlan, Greedy, InflowConfig, Procedural, PyWakeExpert, ScriptedAttack, STANDARD_INFLOWS,
+    constant_evaluation_set, run_expert, run_policy, turning_evaluation_set, AgainstAdversary,
+    AttackKind, Clean, EnvConfig, Environment, FarmEnv, FixedPlan, Greedy, InflowConfig,
+    Procedural, PyWakeExpert, ScriptedAttack, TrackingOracle, TurningCase, WdSchedule,
+    STANDARD_INFLOWS,
 };
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -27,6 +30,8 @@ pub enum Agent {
     Blind(Vec<f64>),
     /// Zero offsets.
     Greedy,
+    /// The tracking oracle (reads the true wind direction; a bound, see [`tracking_oracle`]).
+    Oracle(Box<TrackingOracle>),
 }
 
 /// What corrupts the sensors.
@@ -49,25 +54,36 @@ pub struct Gauntlet {
     pub rows: Vec<String>,
     /// Column names (clean, procedural, A0 …).
     pub cols: Vec<String>,
-    /// Per cell the five gains, one per standard inflow.
-    pub gains: Vec<Vec<[f64; 5]>>,
+    /// Per cell the gains, one per evaluation case ([`evaluation_cases`]).
+    pub gains: Vec<Vec<Vec<f64>>>,
+    /// The per-case gain columns of its CSV ([`case_columns`]); left out of the stored
+    /// record for the five standard inflows, as before the turning set existed.
+    #[serde(
+        default = "standard_case_columns",
+        skip_serializing_if = "is_standard_case_columns"
+    )]
+    pub case_columns: Vec<String>,
 }
 
 impl Gauntlet {
-    /// Mean gain of a cell.
+    /// Mean gain of a cell over the cases.
     pub fn mean(&self, r: usize, c: usize) -> f64 {
-        self.gains[r][c].iter().sum::<f64>() / 5.0
+        mean(&self.gains[r][c])
     }
-    /// Standard error (ddof 1) of a cell.
+    /// Standard error (ddof 1) of a cell over the cases.
     pub fn se(&self, r: usize, c: usize) -> f64 {
-        let m = self.mean(r, c);
-        let var = self.gains[r][c]
-            .iter()
-            .map(|g| (g - m).powi(2))
-            .sum::<f64>()
-            / 4.0;
-        (var / 5.0).sqrt()
+        se(&self.gains[r][c])
     }
+    /// What its cells average over, for titles: "5 inflows" or "25 turning-wind cases".
+    pub fn cases_label(&self) -> String {
+        let n = self.case_columns.len();
+        if is_standard_case_columns(&self.case_columns) {
+            format!("{n} inflows")
+        } else {
+            format!("{n} turning-wind cases")
+        }
+    }
+
     /// Draw the heatmap (the paper's Figure 3) to `path`.
     pub fn draw(&self, title: &str, path: &Path) -> Result<()> {
         let (nr, nc) = (self.rows.len(), self.cols.len());
@@ -84,7 +100,7 @@ impl Gauntlet {
     pub fn to_csv(&self) -> String {
         let mut t = CsvTable::new();
         t.fields(["protagonist", "environment", "mean_gain", "se_gain"])
-            .fields(inflow_columns())
+            .fields(&self.case_columns)
             .end_row();
         for (r, row) in self.rows.iter().enumerate() {
             for (c, col) in self.cols.iter().enumerate() {
@@ -92,7 +108,7 @@ impl Gauntlet {
                     .field(col)
                     .field(self.mean(r, c))
                     .field(self.se(r, c))
-                    .fields(self.gains[r][c])
+                    .fields(&self.gains[r][c])
                     .end_row();
             }
         }
@@ -100,38 +116,109 @@ impl Gauntlet {
     }
 }
 
-/// The per-inflow gain columns of every table: `gain_ws6.1_wd267.5`, … in the order of
-/// [`STANDARD_INFLOWS`].
-pub fn inflow_columns() -> impl Iterator<Item = String> {
+/// The mean of a cell's per-case gains.
+pub fn mean(gains: &[f64]) -> f64 {
+    gains.iter().sum::<f64>() / gains.len() as f64
+}
+
+/// The standard error (ddof 1) of a cell's per-case gains.
+pub fn se(gains: &[f64]) -> f64 {
+    let n = gains.len() as f64;
+    let m = mean(gains);
+    let var = gains.iter().map(|g| (g - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (var / n).sqrt()
+}
+
+/// The cases every evaluation of `farm` plays (docs/decisions.md#evaluation-in-a-turning-wind):
+/// the five standard inflows in a constant wind ([`env::constant_evaluation_set`]), or, for a
+/// run that trains in a turning wind (its `inflow.wd_series` is not constant), the held-out
+/// turning set ([`env::turning_evaluation_set`], 25 cases, none of which training draws).
+pub fn evaluation_cases(farm: &RunFarm) -> Vec<TurningCase> {
+    if farm.turning() {
+        turning_evaluation_set()
+    } else {
+        constant_evaluation_set()
+    }
+}
+
+/// The per-case gain columns of every table of `farm`: `gain_ws6.1_wd267.5`, … (the standard
+/// inflows' names since the first gauntlet) in a constant wind, `gain_cross@6.1/267.5`, … in
+/// a turning one, in the order of [`evaluation_cases`].
+pub fn case_columns(farm: &RunFarm) -> Vec<String> {
+    if farm.turning() {
+        evaluation_cases(farm)
+            .iter()
+            .map(|c| format!("gain_{}", c.name))
+            .collect()
+    } else {
+        standard_case_columns()
+    }
+}
+
+fn standard_case_columns() -> Vec<String> {
     STANDARD_INFLOWS
         .iter()
         .map(|(ws, wd)| format!("gain_ws{ws}_wd{wd}"))
+        .collect()
 }
 
-fn config_for(inflow: (f64, f64), inflow_seed: u64, seed: u64, farm: &RunFarm) -> EnvConfig {
+fn is_standard_case_columns(c: &[String]) -> bool {
+    c == standard_case_columns().as_slice()
+}
+
+/// What the stored evaluations of `farm` are keyed by for their cases: the standard inflows'
+/// form (as before the turning set, so stored results stay valid), or the turning set's.
+pub fn cases_key(farm: &RunFarm) -> String {
+    if farm.turning() {
+        format!("{:?}", evaluation_cases(farm))
+    } else {
+        format!("{STANDARD_INFLOWS:?}")
+    }
+}
+
+/// A word for the cases in titles: "5 inflows" or "25 turning-wind cases".
+pub fn cases_label(farm: &RunFarm) -> String {
+    let n = evaluation_cases(farm).len();
+    if farm.turning() {
+        format!("{n} turning-wind cases")
+    } else {
+        format!("{n} inflows")
+    }
+}
+
+fn config_for(
+    inflow: (f64, f64),
+    wd_series: WdSchedule,
+    inflow_seed: u64,
+    seed: u64,
+    farm: &RunFarm,
+) -> EnvConfig {
     EnvConfig {
-        inflow: InflowConfig::fixed(inflow.0, inflow.1),
+        inflow: InflowConfig {
+            wd_series,
+            ..InflowConfig::fixed(inflow.0, inflow.1)
+        },
         seed,
         inflow_seed: Some(inflow_seed),
         ..farm.env.clone()
     }
 }
 
-/// The environment of the gauntlet's episode at standard inflow `k` in noise draw `j` on
-/// `farm` ([`episode_gain_drawn`]): the run's settings at that fixed inflow, with the
-/// turbulence realisation of `k` and the noise seed `k + 5 j`, which is also the seed its
-/// episode resets with. An error for `k` past the standard inflows.
+/// The environment of the gauntlet's episode at evaluation case `k` ([`evaluation_cases`]) in
+/// noise draw `j` on `farm` ([`episode_gain_drawn`]): the run's settings at that case's fixed
+/// inflow and wind-direction schedule, with the turbulence realisation of its standard inflow
+/// and the noise seed `k + n j` (n cases), which is also the seed its episode resets with.
+/// An error for `k` past the cases.
 pub fn standard_episode_config(farm: &RunFarm, k: usize, j: u64) -> Result<EnvConfig> {
-    anyhow::ensure!(
-        k < STANDARD_INFLOWS.len(),
-        "standard inflow {k}: there are {} (0 to {})",
-        STANDARD_INFLOWS.len(),
-        STANDARD_INFLOWS.len() - 1
-    );
+    let mut cases = evaluation_cases(farm);
+    let n = cases.len();
+    anyhow::ensure!(k < n, "evaluation case {k}: there are {n} (0 to {})", n - 1);
+    let case = cases.swap_remove(k);
     Ok(config_for(
-        STANDARD_INFLOWS[k],
-        k as u64,
-        k as u64 + 5 * j,
+        (case.ws, case.wd),
+        case.schedule,
+        case.inflow as u64,
+        k as u64 + n as u64 * j,
         farm,
     ))
 }
@@ -152,11 +239,12 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
         )?,
         Agent::Blind(plan) => run_expert(env, Some(seed), &mut blind_controller(plan.clone()))?,
         Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(farm.layout.len(), 2.0))?,
+        Agent::Oracle(o) => run_expert(env, Some(seed), &mut (**o).clone())?,
     };
     Ok(trace.power_gain())
 }
 
-/// G of `agent` against `opponent` at standard inflow `k` on `farm`, under its error bounds and
+/// G of `agent` against `opponent` at evaluation case `k` on `farm`, under its error bounds and
 /// threat model (the noise seed is `k`, the same for every cell, so that cells differ only in
 /// who plays).
 pub fn episode_gain(farm: &RunFarm, agent: &Agent, opponent: &Opponent, k: usize) -> Result<f64> {
@@ -177,10 +265,10 @@ pub fn episode_gain_drawn(
 }
 
 /// G of `agent` against `opponent` in one episode at `inflow` (ws m/s, wd deg), any inflow
-/// (the guard scores controllers on inflows drawn from the training distribution), with the
-/// turbulence realisation of `inflow_seed` and the sensor errors of `seed` (the reset seed;
-/// [`EnvConfig::inflow_seed`]). Laminar inflow has one realisation, so there only `seed`
-/// matters.
+/// (the guard scores controllers on inflows drawn from the training distribution), turning as
+/// the run's training wind does, with the turbulence realisation (and random schedule) of
+/// `inflow_seed` and the sensor errors of `seed` (the reset seed; [`EnvConfig::inflow_seed`]).
+/// Laminar inflow has one realisation, so there only `seed` matters.
 pub fn episode_gain_at(
     farm: &RunFarm,
     agent: &Agent,
@@ -193,7 +281,13 @@ pub fn episode_gain_at(
         farm,
         agent,
         opponent,
-        config_for(inflow, inflow_seed, seed, farm),
+        config_for(
+            inflow,
+            farm.env.inflow.wd_series.clone(),
+            inflow_seed,
+            seed,
+            farm,
+        ),
     )
 }
 
@@ -249,24 +343,25 @@ pub fn mean_about_first(draws: &[f64]) -> f64 {
 }
 
 /// Per agent, its gain against the procedural model for each of `draws` noise draws: draw j
-/// plays inflow k with noise seed k + 5 j in the turbulence of seed k ([`episode_gain_drawn`])
-/// and is the mean G over the five inflows, so draw 0 is the gauntlet's own procedural cell.
-/// All episodes in parallel (the result does not depend on the thread count).
+/// plays case k with noise seed k + n j in its turbulence ([`episode_gain_drawn`]) and is the
+/// mean G over the n cases, so draw 0 is the gauntlet's own procedural cell. All episodes in
+/// parallel (the result does not depend on the thread count).
 pub fn procedural_draws(
     farm: &RunFarm,
     agents: &[(String, Agent)],
     draws: u64,
 ) -> Result<Vec<Vec<f64>>> {
+    let n = evaluation_cases(farm).len();
     let tasks: Vec<(usize, u64, usize)> = (0..agents.len())
-        .flat_map(|r| (0..draws).flat_map(move |j| (0..5).map(move |k| (r, j, k))))
+        .flat_map(|r| (0..draws).flat_map(move |j| (0..n).map(move |k| (r, j, k))))
         .collect();
     let gains: Vec<f64> = tasks
         .par_iter()
         .map(|&(r, j, k)| episode_gain_drawn(farm, &agents[r].1, &Opponent::Procedural, k, j))
         .collect::<Result<_>>()?;
     Ok(gains
-        .chunks(5 * draws as usize)
-        .map(|row| row.chunks(5).map(|g| g.iter().sum::<f64>() / 5.0).collect())
+        .chunks(n * draws as usize)
+        .map(|row| row.chunks(n).map(mean).collect())
         .collect())
 }
 
@@ -279,7 +374,7 @@ pub fn evaluate(
     let cells: Vec<(usize, usize)> = (0..agents.len())
         .flat_map(|r| (0..opponents.len()).map(move |c| (r, c)))
         .collect();
-    let mut gains = vec![vec![[0.0; 5]; opponents.len()]; agents.len()];
+    let mut gains = vec![vec![vec![]; opponents.len()]; agents.len()];
     for (&(r, c), g) in cells
         .iter()
         .zip(evaluate_cells(farm, agents, opponents, &cells)?)
@@ -290,19 +385,21 @@ pub fn evaluate(
         rows: agents.iter().map(|a| a.0.clone()).collect(),
         cols: opponents.iter().map(|o| o.0.clone()).collect(),
         gains,
+        case_columns: case_columns(farm),
     })
 }
 
-/// The five per-inflow gains of the given (agent, opponent) cells on `farm`, all cells and
-/// inflows in parallel (the result does not depend on the thread count).
+/// The per-case gains of the given (agent, opponent) cells on `farm`, all cells and cases in
+/// parallel (the result does not depend on the thread count).
 pub fn evaluate_cells(
     farm: &RunFarm,
     agents: &[(String, Agent)],
     opponents: &[(String, Opponent)],
     cells: &[(usize, usize)],
-) -> Result<Vec<[f64; 5]>> {
+) -> Result<Vec<Vec<f64>>> {
+    let n = evaluation_cases(farm).len();
     let tasks: Vec<(usize, usize)> = (0..cells.len())
-        .flat_map(|i| (0..5).map(move |k| (i, k)))
+        .flat_map(|i| (0..n).map(move |k| (i, k)))
         .collect();
     let results: Vec<Result<f64>> = tasks
         .par_iter()
@@ -311,7 +408,7 @@ pub fn evaluate_cells(
             episode_gain(farm, &agents[r].1, &opponents[c].1, k)
         })
         .collect();
-    let mut gains = vec![[0.0; 5]; cells.len()];
+    let mut gains = vec![vec![0.0; n]; cells.len()];
     for (&(i, k), g) in tasks.iter().zip(results) {
         gains[i][k] = g?;
     }
@@ -347,7 +444,7 @@ pub fn run_gauntlet(dir: &Path) -> Result<Gauntlet> {
         &farm,
         &plan.targets,
         &hashes,
-        &format!("{STANDARD_INFLOWS:?}"),
+        &cases_key(&farm),
     );
     let path = dir.join(GAUNTLET_FILE);
     if let Some(r) = read_stored::<GauntletRecord>(&path).filter(|r| r.inputs == inputs) {
@@ -467,19 +564,20 @@ pub fn blind_plan(dir: &Path, farm: &RunFarm) -> Result<BlindPlan> {
     Ok(plan)
 }
 
-/// The truth's best fixed plan at each standard inflow and its clean episode gain there, as
-/// stored in `DIR/inflow_plans.json`. No deployable controller (it knows the true inflow); the
-/// reference for the clean ceiling from the DWM itself, beside the compared controllers' clean
-/// gains (the ceiling is the best clean gain found: the expert's, a network's or this).
+/// The truth's best fixed plan at each evaluation case and its clean episode gain there, as
+/// stored in `DIR/inflow_plans.json`. No deployable controller (it knows the true inflow, and
+/// in a turning wind how it will turn); the reference for the clean ceiling from the DWM
+/// itself, beside the compared controllers' clean gains (the ceiling is the best clean gain
+/// found: the expert's, a network's or this).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InflowPlans {
-    /// Per standard inflow, the plan's target yaw misalignment per turbine (deg).
+    /// Per evaluation case, the plan's target yaw misalignment per turbine (deg).
     pub targets: Vec<Vec<f64>>,
-    /// Per standard inflow, its clean episode gain G.
+    /// Per evaluation case, its clean episode gain G.
     pub gains: Vec<f64>,
     /// The mean of `gains`, which the clean ceiling compares with the rows' clean gains.
     pub mean_gain: f64,
-    /// [`inputs_hash`] of the farm and game, and the standard inflows.
+    /// [`inputs_hash`] of the farm and game, and the cases ([`cases_key`]).
     pub inputs: String,
 }
 
@@ -489,9 +587,9 @@ const INFLOW_PLANS_VERSION: u32 = 1;
 /// The name of the inflow plans in the bounds' lines and figures.
 pub const INFLOW_PLAN: &str = "the DWM's plan per inflow";
 
-/// The [`InflowPlans`] of the run in `dir`: at each standard inflow, the coordinate search of
+/// The [`InflowPlans`] of the run in `dir`: at each evaluation case, the coordinate search of
 /// the sensor-blind plan ([`FixedPlan::search`], over the turbines steerable in the wind frame
-/// of that direction) scored by the plan's clean episode gain there, exactly as the comparison
+/// of the direction it starts from) scored by the plan's clean episode gain there, exactly as the comparison
 /// plays its clean column (in turbulence, that inflow's realisation: a steady-state score
 /// there would be one noisy instant). Reused from `DIR/inflow_plans.json` while the farm and
 /// game are the same.
@@ -502,22 +600,23 @@ pub fn inflow_plans(dir: &Path, farm: &RunFarm) -> Result<InflowPlans> {
         farm,
         &[],
         &[],
-        &format!("{STANDARD_INFLOWS:?}|{PLAN_LIMIT_DEG}"),
+        &format!("{}|{PLAN_LIMIT_DEG}", cases_key(farm)),
     );
     if let Some(p) = read_stored::<InflowPlans>(&path) {
         if p.inputs == inputs {
             return Ok(p);
         }
     }
+    let cases = evaluation_cases(farm);
     crate::progress::log(format!(
-        "the DWM's plan per inflow for {}: searching at the {} standard inflows",
+        "the DWM's plan per inflow for {}: searching at the {}",
         dir.display(),
-        STANDARD_INFLOWS.len()
+        cases_label(farm)
     ));
-    let found = (0..STANDARD_INFLOWS.len())
+    let found = (0..cases.len())
         .into_par_iter()
         .map(|k| {
-            let steerable = FixedPlan::steerable(&farm.layout, STANDARD_INFLOWS[k].1);
+            let steerable = FixedPlan::steerable(&farm.layout, cases[k].wd);
             let (targets, gain, _) =
                 FixedPlan::search(farm.layout.len(), &steerable, PLAN_LIMIT_DEG, |plan| {
                     episode_gain(farm, &Agent::Blind(plan.to_vec()), &Opponent::Clean, k)
@@ -536,6 +635,81 @@ pub fn inflow_plans(dir: &Path, farm: &RunFarm) -> Result<InflowPlans> {
         write_atomic(&path, serde_json::to_string_pretty(&plans)?)?;
     }
     Ok(plans)
+}
+
+/// The tracking oracle of a run and its clean gain at every evaluation case, as stored in
+/// `DIR/tracking_oracle.json`: a bound beside the ceiling, not a row (it reads the true wind).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OracleGains {
+    /// Its table of plans by wind direction.
+    pub oracle: TrackingOracle,
+    /// Per evaluation case, its clean episode gain G.
+    pub gains: Vec<f64>,
+    /// The mean of `gains`, which the clean ceiling compares with the rows' clean gains.
+    pub mean_gain: f64,
+    /// [`inputs_hash`] of the farm and game, the cases and the table's grid.
+    pub inputs: String,
+}
+
+/// The name of the tracking oracle in the bounds' lines.
+pub const TRACKING_ORACLE: &str = "the tracking oracle";
+
+/// The table's spacing (deg) and margin beyond the training directions (deg): the turning
+/// set reaches 3° beyond the axis and random ramps 10° from the drawn direction.
+const ORACLE_STEP_DEG: f64 = 1.0;
+const ORACLE_MARGIN_DEG: f64 = 12.0;
+
+/// The tracking oracle of the run in `dir` ([`TrackingOracle`]: the DWM's best steady plan for
+/// the true wind direction, every [`ORACLE_STEP_DEG`] over the training directions widened by
+/// [`ORACLE_MARGIN_DEG`], at the middle of the training wind speeds) and its clean gain at
+/// each evaluation case. Reused from `DIR/tracking_oracle.json` while the farm, game and cases
+/// are the same.
+pub fn tracking_oracle(dir: &Path, farm: &RunFarm) -> Result<OracleGains> {
+    let path = dir.join("tracking_oracle.json");
+    let inputs = inputs_hash(
+        "tracking-oracle-1",
+        farm,
+        &[],
+        &[],
+        &format!(
+            "{}|{ORACLE_STEP_DEG}|{ORACLE_MARGIN_DEG}|{PLAN_LIMIT_DEG}",
+            cases_key(farm)
+        ),
+    );
+    if let Some(p) = read_stored::<OracleGains>(&path).filter(|p| p.inputs == inputs) {
+        return Ok(p);
+    }
+    crate::progress::log(format!(
+        "the tracking oracle for {}: a plan per degree, then the {}",
+        dir.display(),
+        cases_label(farm)
+    ));
+    let [wd_lo, wd_hi] = farm.env.inflow.wd;
+    let oracle = TrackingOracle::optimise(
+        &farm.turbine,
+        &farm.layout,
+        &farm.env,
+        0.5 * (farm.env.inflow.ws[0] + farm.env.inflow.ws[1]),
+        [wd_lo - ORACLE_MARGIN_DEG, wd_hi + ORACLE_MARGIN_DEG],
+        ORACLE_STEP_DEG,
+        PLAN_LIMIT_DEG,
+        2.0,
+    )?;
+    let agent = Agent::Oracle(Box::new(oracle.clone()));
+    let gains = (0..evaluation_cases(farm).len())
+        .into_par_iter()
+        .map(|k| episode_gain(farm, &agent, &Opponent::Clean, k))
+        .collect::<Result<Vec<_>>>()?;
+    let o = OracleGains {
+        oracle,
+        mean_gain: mean(&gains),
+        gains,
+        inputs,
+    };
+    if dir.is_dir() {
+        write_atomic(&path, serde_json::to_string_pretty(&o)?)?;
+    }
+    Ok(o)
 }
 
 /// Models by name (`P3`, `A3`) and file stem.
@@ -603,7 +777,77 @@ mod tests {
         let e = standard_episode_config(&farm, 5, 0)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("standard inflow 5"), "{e}");
+        assert!(e.contains("evaluation case 5"), "{e}");
+        assert_eq!(case_columns(&farm)[0], "gain_ws6.1_wd267.5");
+        assert_eq!(cases_key(&farm), format!("{STANDARD_INFLOWS:?}"));
+    }
+
+    #[test]
+    fn a_turning_run_plays_the_held_out_set_in_its_inflows_turbulence() {
+        let mut farm = RunFarm::default();
+        farm.env.inflow.wd_series = WdSchedule::random();
+        let set = turning_evaluation_set();
+        assert_eq!(evaluation_cases(&farm), set);
+        for (k, case) in set.iter().enumerate() {
+            let c = standard_episode_config(&farm, k, 2).unwrap();
+            assert_eq!(c.inflow.wd_series, case.schedule, "{}", case.name);
+            assert_eq!((c.inflow.ws, c.inflow.wd), ([case.ws; 2], [case.wd; 2]));
+            assert_eq!(c.inflow_seed, Some(case.inflow as u64));
+            assert_eq!(c.seed, k as u64 + 50);
+        }
+        let cols = case_columns(&farm);
+        assert_eq!(cols.len(), 25);
+        assert_eq!(cols[1], format!("gain_{}", set[1].name));
+        assert_ne!(cases_key(&farm), format!("{STANDARD_INFLOWS:?}"));
+    }
+
+    #[test]
+    fn a_turning_gauntlet_has_a_gain_per_case_and_the_expert_feels_the_turn() {
+        let mut farm = RunFarm::default();
+        farm.env.inflow.wd_series = WdSchedule::random();
+        let agents = [
+            ("PyWake".to_string(), Agent::PyWake),
+            ("Greedy".to_string(), Agent::Greedy),
+        ];
+        let g = evaluate(&farm, &agents, &fixed_opponents()[..1]).unwrap();
+        assert_eq!(g.gains[0][0].len(), 25);
+        assert_eq!(g.case_columns, case_columns(&farm));
+        assert_eq!(g.cases_label(), "25 turning-wind cases");
+        assert!(
+            g.gains[1][0].iter().all(|&x| x == 0.0),
+            "Greedy is the baseline"
+        );
+        // Each constant case is the constant farm's episode at its inflow, bit for bit.
+        let constant =
+            evaluate(&RunFarm::default(), &agents[..1], &fixed_opponents()[..1]).unwrap();
+        let set = evaluation_cases(&farm);
+        let mut k0 = 0;
+        for (k, case) in set.iter().enumerate() {
+            if case.schedule.is_constant() {
+                assert_eq!(
+                    g.gains[0][0][k].to_bits(),
+                    constant.gains[0][0][case.inflow].to_bits(),
+                    "{}",
+                    case.name
+                );
+                k0 = k;
+            }
+        }
+        // The crossing ramp of the last inflow moves the expert's gain.
+        assert_ne!(
+            g.gains[0][0][k0 + 1],
+            g.gains[0][0][k0],
+            "{}",
+            set[k0 + 1].name
+        );
+        let csv = g.to_csv();
+        assert!(
+            csv.lines()
+                .next()
+                .unwrap()
+                .ends_with("gain_real-5@6.9/271.5"),
+            "{csv}"
+        );
     }
 
     #[test]
@@ -625,5 +869,38 @@ mod tests {
         assert_ne!(draws[0][0], draws[0][1]);
         assert_eq!(draws[1][0].to_bits(), draws[1][1].to_bits());
         assert_eq!(draws[2], vec![0.0, 0.0]);
+    }
+
+    #[test]
+    fn the_tracking_oracle_steers_to_the_side_of_the_true_wind_and_beats_holding_a_plan() {
+        let dir = std::env::temp_dir().join(format!("windarena-oracle-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut farm = RunFarm::default();
+        farm.env.inflow.wd_series = WdSchedule::random();
+        let o = tracking_oracle(&dir, &farm).unwrap();
+        assert_eq!(o.oracle.wd_deg.first(), Some(&255.0));
+        assert_eq!(o.oracle.wd_deg.last(), Some(&285.0));
+        // The upstream turbine steers to opposite sides on either side of the row's axis.
+        let (below, above) = (o.oracle.plan_at(265.0)[0], o.oracle.plan_at(275.0)[0]);
+        assert!(below * above < 0.0, "{below} {above}");
+        assert_eq!(o.oracle.plan_at(200.0), o.oracle.plan_at(255.0));
+        // Through the crossing ramps it gains more than the sensor-blind plan of the run.
+        let plan = blind_plan(&dir, &farm).unwrap().targets;
+        let cases = evaluation_cases(&farm);
+        let (mut oracle, mut blind) = (0.0, 0.0);
+        for (k, c) in cases.iter().enumerate() {
+            if c.name.starts_with("cross@") {
+                oracle += o.gains[k];
+                blind +=
+                    episode_gain(&farm, &Agent::Blind(plan.clone()), &Opponent::Clean, k).unwrap();
+            }
+        }
+        assert!(oracle > blind, "oracle {oracle} blind {blind}");
+        // Stored and reused.
+        assert!(dir.join("tracking_oracle.json").is_file());
+        let again = tracking_oracle(&dir, &farm).unwrap();
+        assert_eq!(again.inputs, o.inputs);
+        assert!((again.mean_gain - o.mean_gain).abs() < 1e-12);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -137,8 +137,16 @@ pub struct RunFarm {
     pub turbine: Turbine,
     /// Ground-frame positions.
     pub layout: Layout,
-    /// The run's environment settings; evaluations replace its inflow by the standard ones.
+    /// The run's environment settings; evaluations replace its inflow by their cases'.
     pub env: EnvConfig,
+}
+
+impl RunFarm {
+    /// Whether the run trains in a turning wind (its `inflow.wd_series` is not constant), so
+    /// that its evaluations play the held-out turning set (`gauntlet::evaluation_cases`).
+    pub fn turning(&self) -> bool {
+        !self.env.inflow.wd_series.is_constant()
+    }
 }
 
 impl Default for RunFarm {

@@ -131,12 +131,17 @@ mod tests {
                 (0..cols.len())
                     .map(|c| {
                         let v = shift + 0.01 * r as f64 - 0.02 * c as f64;
-                        [v - 0.01, v, v + 0.01, v - 0.02, v + 0.02]
+                        vec![v - 0.01, v, v + 0.01, v - 0.02, v + 0.02]
                     })
                     .collect()
             })
             .collect();
-        Gauntlet { rows, cols, gains }
+        Gauntlet {
+            rows,
+            cols,
+            gains,
+            case_columns: crate::gauntlet::case_columns(&crate::RunFarm::default()),
+        }
     }
 
     #[test]

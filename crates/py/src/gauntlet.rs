@@ -6,23 +6,31 @@ use crate::setup::{load_policy, value_error};
 use env::STANDARD_INFLOWS;
 use eval::gauntlet::Gauntlet;
 use eval::gauntlet::{
-    blind_plan, episode_gain as arena_episode_gain, run_gauntlet, run_models, Agent, Opponent,
-    BLIND,
+    blind_plan, case_columns, episode_gain as arena_episode_gain, evaluation_cases, run_gauntlet,
+    run_models, Agent, Opponent, BLIND,
 };
 use eval::{run_farm, Frozen, RunFarm};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// Rows, columns and the five gains of every cell.
-type Matrix = (Vec<String>, Vec<String>, Vec<Vec<[f64; 5]>>);
+/// Rows, columns, the per-case gains of every cell and the cases' CSV columns.
+type Matrix = (Vec<String>, Vec<String>, Vec<Vec<Vec<f64>>>, Vec<String>);
 
 /// `windarena gauntlet DIR` without its CSV and figure (its stored `gauntlet.json` is read and
-/// written as by the CLI): `(rows, cols, gains)` with `gains[r][c]` the five per-inflow power
-/// gains (mean and SE follow from them).
+/// written as by the CLI): `(rows, cols, gains, case_columns)` with `gains[r][c]` the power
+/// gains at the run's evaluation cases (the five standard inflows, or the 25 turning-wind
+/// cases of a run that trains in a turning wind; mean and SE follow from them).
 #[pyfunction]
 pub fn gauntlet(py: Python<'_>, run_dir: PathBuf) -> PyResult<Matrix> {
     let g = py.detach(|| run_gauntlet(&run_dir)).map_err(value_error)?;
-    Ok((g.rows, g.cols, g.gains))
+    Ok((g.rows, g.cols, g.gains, g.case_columns))
+}
+
+/// The gain columns of run `run_dir`'s evaluation cases, in order (`gain_ws6.1_wd267.5`, …
+/// or `gain_cross@6.1/267.5`, …): how many episodes one gauntlet cell plays.
+#[pyfunction]
+pub fn run_case_columns(run_dir: PathBuf) -> PyResult<Vec<String>> {
+    Ok(case_columns(&run_farm(&run_dir).map_err(value_error)?))
 }
 
 /// The players of a run's gauntlet, in the order of `windarena gauntlet`: rows
@@ -79,7 +87,7 @@ pub fn run_env(run_dir: PathBuf) -> PyResult<String> {
 }
 
 /// The power gain G of protagonist `agent` against `opponent` (specs as in
-/// [`gauntlet_plan`]) at standard inflow `k` (0–4) on the farm of `layout` (`[(x, y)]` in m,
+/// [`gauntlet_plan`]) at evaluation case `k` (0–4, or 0–24 for an `env` that turns) on the farm of `layout` (`[(x, y)]` in m,
 /// as [`run_layout`] gives), `turbine` (TOML text, as [`run_turbine`] gives) and `env` (the
 /// run's environment settings as JSON, as [`run_env`] gives: error bounds, threat model,
 /// observation), exactly as one gauntlet episode; the paper's when they are omitted.
@@ -116,10 +124,10 @@ pub fn episode_gain(
         layout,
         env,
     };
-    if k >= STANDARD_INFLOWS.len() {
+    let n = evaluation_cases(&farm).len();
+    if k >= n {
         return Err(value_error(format!(
-            "inflow index {k}: there are {} standard inflows",
-            STANDARD_INFLOWS.len()
+            "inflow index {k}: there are {n} evaluation cases"
         )));
     }
     let a = match agent {
@@ -143,10 +151,31 @@ pub fn episode_gain(
         .map_err(value_error)
 }
 
-/// The gauntlet CSV of `windarena gauntlet` (`DIR/gauntlet.csv`) for a matrix.
+/// The gauntlet CSV of `windarena gauntlet` (`DIR/gauntlet.csv`) for a matrix; its gain
+/// columns `case_columns` (the five standard inflows' when omitted).
 #[pyfunction]
-pub fn gauntlet_csv(rows: Vec<String>, cols: Vec<String>, gains: Vec<Vec<[f64; 5]>>) -> String {
-    Gauntlet { rows, cols, gains }.to_csv()
+#[pyo3(signature = (rows, cols, gains, case_columns = None))]
+pub fn gauntlet_csv(
+    rows: Vec<String>,
+    cols: Vec<String>,
+    gains: Vec<Vec<Vec<f64>>>,
+    case_columns: Option<Vec<String>>,
+) -> PyResult<String> {
+    let case_columns = case_columns.unwrap_or_else(|| eval::gauntlet::case_columns(&RunFarm::default()));
+    if let Some(bad) = gains.iter().flatten().find(|g| g.len() != case_columns.len()) {
+        return Err(value_error(format!(
+            "gains: a cell has {} values for {} case columns",
+            bad.len(),
+            case_columns.len()
+        )));
+    }
+    Ok(Gauntlet {
+        rows,
+        cols,
+        gains,
+        case_columns,
+    }
+    .to_csv())
 }
 
 /// The five standard evaluation inflows `(ws m/s, wd deg)`.

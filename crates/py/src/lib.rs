@@ -35,6 +35,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gauntlet::gauntlet_plan, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::episode_gain, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::run_layout, m)?)?;
+    m.add_function(wrap_pyfunction!(gauntlet::run_case_columns, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::run_turbine, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::run_env, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::gauntlet_csv, m)?)?;

@@ -17,7 +17,10 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.csv"), c.matrix.to_csv())?;
     std::fs::write(out.join("attacks.csv"), c.attacks.to_csv())?;
     c.attacks.draw(
-        "Scripted attacks: power gain, mean ± SE over 5 inflows",
+        &format!(
+            "Scripted attacks: power gain, mean ± SE over {}",
+            c.attacks.cases_label()
+        ),
         &out.join("attacks.png"),
     )?;
     let g = &c.matrix;
@@ -43,7 +46,10 @@ pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
         &cols,
         &mean,
         &se,
-        "Cross-method comparison: power gain, mean ± SE over 5 inflows",
+        &format!(
+            "Cross-method comparison: power gain, mean ± SE over {}",
+            g.cases_label()
+        ),
         &out.join("comparison.png"),
     )?;
     write_best_response_csv(c, out)?;
@@ -185,13 +191,26 @@ pub fn markdown(c: &Comparison) -> String {
         100.0 * ceiling
     );
     if let Some(p) = &c.inflow_plans {
-        let plans: Vec<String> = env::STANDARD_INFLOWS
+        // The five standard inflows by their speed and direction, turning cases by name.
+        let cases: Vec<String> = if c.matrix.case_columns.len() == env::STANDARD_INFLOWS.len() {
+            env::STANDARD_INFLOWS
+                .iter()
+                .map(|(ws, wd)| format!("{ws} m/s, {wd}°"))
+                .collect()
+        } else {
+            c.matrix
+                .case_columns
+                .iter()
+                .map(|col| col.trim_start_matches("gain_").to_string())
+                .collect()
+        };
+        let plans: Vec<String> = cases
             .iter()
             .zip(&p.targets)
             .zip(&p.gains)
-            .map(|(((ws, wd), t), g)| {
+            .map(|((at, t), g)| {
                 let t: Vec<String> = t.iter().map(|d| format!("{d:+.0}°")).collect();
-                format!("{ws} m/s, {wd}°: {} {:+.1} %", t.join(" "), 100.0 * g)
+                format!("{at}: {} {:+.1} %", t.join(" "), 100.0 * g)
             })
             .collect();
         let _ = writeln!(
@@ -199,6 +218,13 @@ pub fn markdown(c: &Comparison) -> String {
             "The DWM's best fixed plan at each inflow, which only a controller that knows the inflow could hold (a reference for the ceiling, not a row): {:+.1} % clean ({}).\n",
             100.0 * p.mean_gain,
             plans.join("; ")
+        );
+    }
+    if let Some(o) = &c.tracking_oracle {
+        let _ = writeln!(
+            md,
+            "The tracking oracle, which reads the true wind direction every step and plays the DWM's best steady plan for it (a bound for the ceiling, not a row): {:+.1} % clean over the cases.\n",
+            100.0 * o.mean_gain
         );
     }
     let procedural = format!("procedural, mean of {PROCEDURAL_DRAWS} draws");

@@ -126,6 +126,9 @@ pub struct HeadlineFile {
     /// The clean gain of the DWM's plan per inflow (the ceiling's reference), if computed.
     #[serde(default)]
     pub inflow_plan: Option<f64>,
+    /// In a turning wind, the tracking oracle's clean gain (the ceiling's other reference).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_oracle: Option<f64>,
 }
 
 impl HeadlineFile {
@@ -135,6 +138,7 @@ impl HeadlineFile {
             seed,
             rows: headline(c),
             inflow_plan: c.inflow_plans.as_ref().map(|p| p.mean_gain),
+            tracking_oracle: c.tracking_oracle.as_ref().map(|p| p.mean_gain),
         }
     }
 
@@ -157,6 +161,9 @@ impl HeadlineFile {
             }
             (None, b) => self.inflow_plan = b,
             _ => {}
+        }
+        if self.tracking_oracle.is_none() {
+            self.tracking_oracle = other.tracking_oracle;
         }
         for row in other.rows {
             let Some(mine) = self.rows.iter_mut().find(|r| r.role == row.role) else {
@@ -270,6 +277,7 @@ mod tests {
             seed: 7,
             rows,
             inflow_plan: Some(0.49),
+            tracking_oracle: None,
         }
     }
 

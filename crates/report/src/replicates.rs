@@ -59,6 +59,8 @@ pub struct Replicates {
     /// The clean gain of the DWM's plan per inflow (`eval::gauntlet::InflowPlans`), the
     /// ceiling's reference beside the roles' clean gains (the same farm in every replicate).
     pub inflow_plan: Option<f64>,
+    /// In a turning wind, the tracking oracle's clean gain, the ceiling's other reference.
+    pub tracking_oracle: Option<f64>,
 }
 
 impl Replicates {
@@ -68,6 +70,7 @@ impl Replicates {
         Self {
             seeds: files.iter().map(|f| f.seed).collect(),
             inflow_plan: files.iter().find_map(|f| f.inflow_plan),
+            tracking_oracle: files.iter().find_map(|f| f.tracking_oracle),
             rows: files.into_iter().map(|f| f.rows).collect(),
         }
     }
@@ -335,6 +338,10 @@ impl Replicates {
                 self.inflow_plan
                     .map(|g| (g, eval::gauntlet::INFLOW_PLAN.to_string())),
             )
+            .chain(
+                self.tracking_oracle
+                    .map(|g| (g, eval::gauntlet::TRACKING_ORACLE.to_string())),
+            )
             .fold((f64::NEG_INFINITY, String::new()), |a, b| {
                 if b.0 > a.0 {
                     b
@@ -442,6 +449,7 @@ mod tests {
                 })
                 .collect(),
             inflow_plan: None,
+            tracking_oracle: None,
         }
     }
 
@@ -462,6 +470,11 @@ mod tests {
         );
         r.inflow_plan = Some(0.35);
         assert_eq!(r.bounds().1 .1, "ssp");
+        r.tracking_oracle = Some(0.47);
+        assert_eq!(
+            r.bounds().1,
+            (0.47, eval::gauntlet::TRACKING_ORACLE.to_string())
+        );
     }
 
     #[test]

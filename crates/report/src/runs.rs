@@ -67,15 +67,22 @@ pub fn report_runs(
         )
     };
     let mut gauntlets: Vec<(PathBuf, Gauntlet)> = vec![];
-    let mut md = String::from("## Co-training and gauntlets\n\nPower gain G = mean(P_agent)/mean(P_base) − 1 over 200 agent steps, mean ± SE over the five standard inflows; worst case = the row's minimum over procedural noise and the adversaries.\n\n");
+    let over = match runs.first() {
+        Some((d, _)) if eval::run_farm(d)?.turning() => {
+            "the 25 cases of the held-out turning set (docs/decisions.md#evaluation-in-a-turning-wind)"
+        }
+        _ => "the five standard inflows",
+    };
+    let mut md = format!("## Co-training and gauntlets\n\nPower gain G = mean(P_agent)/mean(P_base) − 1 over 200 agent steps, mean ± SE over {over}; worst case = the row's minimum over procedural noise and the adversaries.\n\n");
     for (dir, wall) in runs {
         eprintln!("gauntlet of {}", dir.display());
         let g = run_gauntlet(dir)?;
         std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
         g.draw(
             &format!(
-                "Gauntlet, {}: power gain, mean ± SE over 5 inflows",
-                name(dir)
+                "Gauntlet, {}: power gain, mean ± SE over {}",
+                name(dir),
+                g.cases_label()
             ),
             &dir.join("gauntlet.png"),
         )?;

@@ -19,7 +19,7 @@
 use anyhow::{Context, Result};
 use eval::csv_table::CsvTable;
 use eval::frozen::load;
-use eval::gauntlet::{evaluate_cells, Agent, Gauntlet, Opponent};
+use eval::gauntlet::{case_columns, evaluate_cells, evaluation_cases, Agent, Gauntlet, Opponent};
 use eval::markdown::MarkdownTable;
 use eval::nash::{solve, Equilibrium};
 use eval::run_dir::write_atomic;
@@ -69,28 +69,40 @@ fn cells_path(dir: &Path) -> PathBuf {
     dir.join("meta").join("cells.csv")
 }
 
-const CELLS_HEADER: &str =
-    "protagonist,protagonist_hash,environment,environment_hash,gain_0,gain_1,gain_2,gain_3,gain_4";
+/// The cache's header for `n` evaluation cases: the cell's key, then `gain_0` … `gain_{n−1}`.
+fn cells_header(n: usize) -> Vec<String> {
+    [
+        "protagonist",
+        "protagonist_hash",
+        "environment",
+        "environment_hash",
+    ]
+    .map(String::from)
+    .into_iter()
+    .chain((0..n).map(|k| format!("gain_{k}")))
+    .collect()
+}
 
-/// The cached cells; a missing file is an empty cache, an unreadable line is skipped with a
-/// warning (the cell is evaluated again: cells are deterministic).
-fn read_cells(dir: &Path) -> BTreeMap<CellKey, [f64; 5]> {
+/// The cached cells of `n` per-case gains; a missing file is an empty cache, an unreadable
+/// line (or one of another number of cases) is skipped with a warning (the cell is evaluated
+/// again: cells are deterministic).
+fn read_cells(dir: &Path, n: usize) -> BTreeMap<CellKey, Vec<f64>> {
     let mut cells = BTreeMap::new();
     let Ok(text) = std::fs::read_to_string(cells_path(dir)) else {
         return cells;
     };
     for (i, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let gains: Option<Vec<f64>> = (f.len() == 9)
+        let gains: Option<Vec<f64>> = (f.len() == 4 + n)
             .then(|| f[4..].iter().map(|v| v.parse().ok()).collect())
             .flatten();
         match gains {
             Some(g) => {
                 let key = (f[0].into(), f[1].into(), f[2].into(), f[3].into());
-                cells.insert(key, [g[0], g[1], g[2], g[3], g[4]]);
+                cells.insert(key, g);
             }
             None => eprintln!(
-                "warning: {} line {}: not a cell, ignored",
+                "warning: {} line {}: not a cell of {n} cases, ignored",
                 cells_path(dir).display(),
                 i + 1
             ),
@@ -99,10 +111,10 @@ fn read_cells(dir: &Path) -> BTreeMap<CellKey, [f64; 5]> {
     cells
 }
 
-/// Write the cache atomically (a kill mid-write leaves the old file).
-fn write_cells(dir: &Path, cells: &BTreeMap<CellKey, [f64; 5]>) -> Result<()> {
+/// Write the cache of `n`-case cells atomically (a kill mid-write leaves the old file).
+fn write_cells(dir: &Path, n: usize, cells: &BTreeMap<CellKey, Vec<f64>>) -> Result<()> {
     let mut t = CsvTable::new();
-    t.fields(CELLS_HEADER.split(',')).end_row();
+    t.fields(cells_header(n)).end_row();
     for ((p, ph, e, eh), g) in cells {
         t.fields([p, ph, e, eh]).fields(g).end_row();
     }
@@ -136,7 +148,8 @@ pub fn meta_gauntlet(dir: &Path, farm: &RunFarm, n: usize) -> Result<Gauntlet> {
             hashes.1[c].clone(),
         )
     };
-    let mut cache = read_cells(dir);
+    let n_cases = evaluation_cases(farm).len();
+    let mut cache = read_cells(dir, n_cases);
     let missing: Vec<(usize, usize)> = (0..agents.len())
         .flat_map(|r| (0..opponents.len()).map(move |c| (r, c)))
         .filter(|&(r, c)| !cache.contains_key(&key(r, c)))
@@ -151,14 +164,19 @@ pub fn meta_gauntlet(dir: &Path, farm: &RunFarm, n: usize) -> Result<Gauntlet> {
         for (&(r, c), g) in missing.iter().zip(gains) {
             cache.insert(key(r, c), g);
         }
-        write_cells(dir, &cache)?;
+        write_cells(dir, n_cases, &cache)?;
     }
     Ok(Gauntlet {
         rows: agents.iter().map(|a| a.0.clone()).collect(),
         cols: opponents.iter().map(|o| o.0.clone()).collect(),
         gains: (0..agents.len())
-            .map(|r| (0..opponents.len()).map(|c| cache[&key(r, c)]).collect())
+            .map(|r| {
+                (0..opponents.len())
+                    .map(|c| cache[&key(r, c)].clone())
+                    .collect()
+            })
             .collect(),
+        case_columns: case_columns(farm),
     })
 }
 
@@ -339,7 +357,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("windarena-meta-{}", std::process::id()));
         std::fs::create_dir_all(dir.join("meta")).unwrap();
         let mut cells = BTreeMap::new();
-        let g = [
+        let g = vec![
             0.1 + 0.2,
             -1.0 / 3.0,
             5e-324,
@@ -349,19 +367,25 @@ mod tests {
         cells.insert(("P0".into(), "ab".into(), "A1".into(), "cd".into()), g);
         cells.insert(
             ("P1".into(), "ef".into(), "procedural".into(), "-".into()),
-            [1.0; 5],
+            vec![1.0; 5],
         );
-        write_cells(&dir, &cells).unwrap();
-        let back = read_cells(&dir);
+        write_cells(&dir, 5, &cells).unwrap();
+        let text = std::fs::read_to_string(cells_path(&dir)).unwrap();
+        assert!(text.starts_with("protagonist,protagonist_hash,environment,environment_hash,gain_0,gain_1,gain_2,gain_3,gain_4\n"), "{text}");
+        let back = read_cells(&dir, 5);
         assert_eq!(back.len(), 2);
-        let bits = |v: &[f64; 5]| v.map(f64::to_bits);
+        assert!(
+            read_cells(&dir, 25).is_empty(),
+            "cells of another case count are not reused"
+        );
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for (k, v) in &cells {
             assert_eq!(bits(&back[k]), bits(v), "{k:?}");
         }
         let mut text = std::fs::read_to_string(cells_path(&dir)).unwrap();
         text.push_str("P2,xx,A0,yy,0.1,not-a-number,0,0,0\ntruncated,line\n");
         std::fs::write(cells_path(&dir), text).unwrap();
-        assert_eq!(read_cells(&dir).len(), 2, "bad lines are ignored");
+        assert_eq!(read_cells(&dir, 5).len(), 2, "bad lines are ignored");
         let _ = std::fs::remove_dir_all(&dir);
     }
 
@@ -405,7 +429,7 @@ mod tests {
         let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
         // Rows P0, P1, PyWake; columns clean, procedural, A0: P0 vs procedural/A0 is
         // matching pennies against P1 (value 0), the experts and clean are left out.
-        let cell = |v: f64| [v; 5];
+        let cell = |v: f64| vec![v; 5];
         let g = Gauntlet {
             rows: names(&["P0", "P1", "PyWake"]),
             cols: names(&["clean", "procedural", "A0"]),
@@ -414,6 +438,7 @@ mod tests {
                 vec![cell(0.9), cell(-0.1), cell(0.1)],
                 vec![cell(0.9), cell(0.5), cell(0.5)],
             ],
+            case_columns: case_columns(&RunFarm::default()),
         };
         let m = population_game(&g).unwrap().unwrap();
         assert_eq!(m.protagonists, names(&["P0", "P1"]));

@@ -17,7 +17,10 @@ pub fn run(args: &GauntletArgs) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))?;
     let name = args.dir.file_name().unwrap_or_default().to_string_lossy();
     g.draw(
-        &format!("Gauntlet of {name}: power gain, mean ± SE over 5 inflows"),
+        &format!(
+            "Gauntlet of {name}: power gain, mean ± SE over {}",
+            g.cases_label()
+        ),
         &args.dir.join("gauntlet.png"),
     )?;
     if args.json {
