@@ -30,9 +30,10 @@ use crate::config::EnvConfig;
 use crate::config_error::ConfigError;
 use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo, StepResult};
 use crate::error_models::{EnvRng, ErrorModel};
-use crate::observation::{observation_index, observation_len, History, Reading, Signal};
+use crate::observation::{observation_index, History, ObservationLayout, Reading, Signal};
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinError, TwinFarm, TwinStep};
+use crate::wd_estimate::WdEwma;
 use physics::dwm::DwmError;
 use physics::{Layout, Turbine};
 use rand::{Rng, SeedableRng};
@@ -64,6 +65,11 @@ pub struct FarmEnv<M: ErrorModel = Box<dyn ErrorModel>> {
     sensed: Vec<Reading>,
     clean_obs: Vec<f32>,
     obs: Vec<f32>,
+    /// Where each block of the observation starts (`EnvConfig::observation_layout`).
+    obs_layout: ObservationLayout,
+    /// With `wd_ewma_s`: the circular EWMA of the true and of the sensed wind directions (the
+    /// clean and the sensed observation's estimates), folded in at every reading.
+    wd_ewma: Option<[WdEwma; 2]>,
     /// A file schedule's table (`inflow.wd_series`), read once at construction.
     wd_table: Option<physics::dwm::WdTable>,
     inflow: (f64, f64),
@@ -127,7 +133,12 @@ impl<M: ErrorModel> FarmEnv<M> {
         let sub_steps = (config.twin.dt_env_s / config.twin.dwm.dt_s).round();
         let max_change_deg = config.twin.dwm.yaw_rate_deg_per_step * sub_steps;
         let len = config.observation_len(n);
+        let wd_ewma = config
+            .wd_ewma_s
+            .map(|tau| [0, 1].map(|_| WdEwma::new(n, config.twin.dt_env_s, tau)));
         let mut env = Self {
+            obs_layout: config.observation_layout(n),
+            wd_ewma,
             truth_hist: History::new(n, config.history),
             sensed_hist: History::new(n, config.history),
             truth: vec![[0.0; 4]; n],
@@ -412,6 +423,9 @@ impl<M: ErrorModel> FarmEnv<M> {
         self.model.reset(self.n_turbines(), &mut self.rng_noise);
         self.truth_hist.clear();
         self.sensed_hist.clear();
+        for f in self.wd_ewma.iter_mut().flatten() {
+            f.clear();
+        }
         let mut warm = twin.warm_up();
         if self.config.errors.start.moves_on_warm_up() {
             // The persistent attacker: the readings are sensed one by one, each after the
@@ -455,10 +469,11 @@ impl<M: ErrorModel> FarmEnv<M> {
             .collect();
         let s = self.twin.as_mut().expect("running").step(&change);
         self.log.push(clipped);
+        // Step t + 1's reading (the anchor, written while t = 0, stays step 0's).
+        self.t += 1;
         self.take_truth(&s);
         let reward = s.reward;
         self.last = Some(s);
-        self.t += 1;
         self.phase = Phase::Sensing;
         reward
     }
@@ -500,16 +515,26 @@ impl<M: ErrorModel> FarmEnv<M> {
             *r = [t.ws_mean, t.wd_mean, t.yaw_mean, t.power_mean];
         }
         self.truth_hist.push(&self.truth);
-        let base = observation_len(self.n_turbines(), self.config.history);
+        let base = self.obs_layout.history_len();
         self.truth_hist
             .write_observation(&self.config.scale, &mut self.clean_obs[..base]);
+        let ewma = self.wd_ewma.as_mut().map(|[truth, _]| truth);
+        write_anchor_and_estimate(
+            &self.obs_layout,
+            &self.config.scale,
+            self.t,
+            &self.truth,
+            ewma,
+            &mut self.clean_obs,
+        );
         if self.config.proprioception {
             // Where each actuator points at the end of the step: the same in the clean and
             // the sensed observation (no sensor is involved).
             for (k, t) in s.turbines.iter().enumerate() {
                 let v = self.config.scale.scale(Signal::Yaw, t.own_yaw_deg);
-                self.clean_obs[base + k] = v;
-                self.obs[base + k] = v;
+                let i = self.obs_layout.own_yaw_index(k).expect("proprioception");
+                self.clean_obs[i] = v;
+                self.obs[i] = v;
             }
         }
     }
@@ -542,9 +567,18 @@ impl<M: ErrorModel> FarmEnv<M> {
             // The controller keeps step 0's sensed observation (see `EnvConfig::sense_once`).
             return;
         }
-        let base = observation_len(self.n_turbines(), self.config.history);
+        let base = self.obs_layout.history_len();
         self.sensed_hist
             .write_observation(&self.config.scale, &mut self.obs[..base]);
+        let ewma = self.wd_ewma.as_mut().map(|[_, sensed]| sensed);
+        write_anchor_and_estimate(
+            &self.obs_layout,
+            &self.config.scale,
+            self.t,
+            &self.sensed,
+            ewma,
+            &mut self.obs,
+        );
     }
 
     /// The information of the latest step (its sensed fields are those of the latest sensed
@@ -574,6 +608,38 @@ impl<M: ErrorModel> FarmEnv<M> {
             reward: s.reward,
             clean_obs: self.clean_obs.clone(),
             error_model: self.model.name().to_string(),
+        }
+    }
+}
+
+/// The blocks after the history (`EnvConfig::anchor`, `EnvConfig::wd_ewma_s`; layout in
+/// [`crate::observation`]) for the `readings` just taken at step `t` (true for the clean
+/// observation, sensed for the protagonist's): while t = 0 (the warm-up readings, then step
+/// 0's) the anchor is written from them, so it ends as step 0's and stays for the episode; the
+/// estimate folds them in at every reading.
+fn write_anchor_and_estimate(
+    layout: &ObservationLayout,
+    scale: &crate::observation::ObservationScale,
+    t: usize,
+    readings: &[Reading],
+    ewma: Option<&mut WdEwma>,
+    out: &mut [f32],
+) {
+    if t == 0 {
+        for (i, reading) in readings.iter().enumerate() {
+            for s in Signal::ALL {
+                if let Some(k) = layout.anchor_index(i, s) {
+                    out[k] = scale.scale(s, reading[s as usize]);
+                }
+            }
+        }
+    }
+    if let Some(f) = ewma {
+        f.update_readings(readings);
+        for (i, reading) in readings.iter().enumerate() {
+            let k = layout.wd_estimate_index(i).expect("wd_ewma_s");
+            let wd = f.estimate(i, reading[Signal::Wd as usize]);
+            out[k] = scale.scale(Signal::Wd, wd);
         }
     }
 }

@@ -43,6 +43,7 @@ pub mod reward;
 pub mod snapshot;
 pub mod twin;
 pub mod two_player;
+pub mod wd_estimate;
 pub mod wd_schedule;
 pub mod zoo;
 
@@ -58,8 +59,8 @@ pub use error_models::{
 pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert};
 pub use farm_env::FarmEnv;
 pub use observation::{
-    observation_index, observation_len, windgym_order, History, ObservationScale, Reading, Signal,
-    N_SIGNALS,
+    observation_index, observation_len, windgym_order, History, ObservationLayout,
+    ObservationScale, Reading, Signal, N_SIGNALS,
 };
 pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
@@ -69,5 +70,6 @@ pub use two_player::{
     AgainstAdversary, AgainstProtagonist, AgainstZoo, FrozenProtagonist, TwoPlayerFarmEnv,
     TwoPlayerStep,
 };
+pub use wd_estimate::WdEwma;
 pub use wd_schedule::{turning_evaluation_set, TurningCase, WdSchedule, EXCERPT_NAMES};
 pub use zoo::Zoo;

@@ -21,6 +21,24 @@
 //!
 //! WindGym orders each group as `[m9, m9, m1, …, m8, m0]` (docs/decisions.md#d6-history-order);
 //! [`windgym_order`] maps our vector to that layout so the two can be compared.
+//!
+//! # What follows the history
+//!
+//! Optional blocks follow the sensed history, in this order ([`ObservationLayout`], each present
+//! only when its option is on, so an observation without them is the paper's):
+//!
+//! ```text
+//! [ sensed history: n·4·(H+1) | anchor: n·4 | wd estimate: n | own yaw: n ]
+//!   index(i, s, a) as above    | B + 4·i + s | B + A + i      | B + A + E + i
+//! ```
+//!
+//! with `B` = n·4·(H + 1), `A` = 4n with `anchor` and 0 without, `E` = n with `wd_ewma_s` and
+//! 0 without. The **anchor** (`EnvConfig::anchor`) is step 0's reading of every turbine,
+//! turbine-major then signal, scaled like the signals and held for the whole episode; the
+//! **wd estimate** (`EnvConfig::wd_ewma_s`) is each turbine's circular EWMA of its wind
+//! direction ([`crate::wd_estimate`]), scaled like the wind direction; **own yaw**
+//! (`EnvConfig::proprioception`) is each turbine's executed yaw, scaled like the yaw, and stays
+//! last. The clean observation (the adversary's) has the same layout with the true readings.
 
 use crate::config_error::ConfigError;
 use serde::{Deserialize, Serialize};
@@ -158,7 +176,86 @@ pub fn observation_index(history: usize, turbine: usize, signal: Signal, age: us
     turbine * N_SIGNALS * group + signal as usize * group + (history - age)
 }
 
-/// Re-order our observation (chronological groups, `history` = 10) into WindGym's layout, whose
+/// Where each block of an observation starts (module docs, "What follows the history"):
+/// the sensed history, then the anchor, the wind-direction estimate and own yaw where on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ObservationLayout {
+    n_turbines: usize,
+    history: usize,
+    anchor: bool,
+    wd_estimate: bool,
+    own_yaw: bool,
+}
+
+impl ObservationLayout {
+    /// The layout for `n_turbines` and `history` previous steps, with or without each block.
+    pub fn new(
+        n_turbines: usize,
+        history: usize,
+        anchor: bool,
+        wd_estimate: bool,
+        own_yaw: bool,
+    ) -> Self {
+        Self {
+            n_turbines,
+            history,
+            anchor,
+            wd_estimate,
+            own_yaw,
+        }
+    }
+
+    /// Length of the sensed history, the observation's first block: n · 4 · (history + 1).
+    pub fn history_len(&self) -> usize {
+        observation_len(self.n_turbines, self.history)
+    }
+
+    fn anchor_start(&self) -> usize {
+        self.history_len()
+    }
+
+    fn wd_estimate_start(&self) -> usize {
+        self.anchor_start()
+            + if self.anchor {
+                N_SIGNALS * self.n_turbines
+            } else {
+                0
+            }
+    }
+
+    fn own_yaw_start(&self) -> usize {
+        self.wd_estimate_start() + if self.wd_estimate { self.n_turbines } else { 0 }
+    }
+
+    /// Length of the whole observation.
+    pub fn total_len(&self) -> usize {
+        self.own_yaw_start() + if self.own_yaw { self.n_turbines } else { 0 }
+    }
+
+    /// Index of (turbine, signal, age) in the sensed history ([`observation_index`]).
+    pub fn history_index(&self, turbine: usize, signal: Signal, age: usize) -> usize {
+        observation_index(self.history, turbine, signal, age)
+    }
+
+    /// Index of `turbine`'s anchored `signal` (step 0's reading); `None` without the anchor.
+    pub fn anchor_index(&self, turbine: usize, signal: Signal) -> Option<usize> {
+        self.anchor
+            .then(|| self.anchor_start() + N_SIGNALS * turbine + signal as usize)
+    }
+
+    /// Index of `turbine`'s wind-direction estimate; `None` without one.
+    pub fn wd_estimate_index(&self, turbine: usize) -> Option<usize> {
+        self.wd_estimate.then(|| self.wd_estimate_start() + turbine)
+    }
+
+    /// Index of `turbine`'s own yaw (proprioception); `None` without it.
+    pub fn own_yaw_index(&self, turbine: usize) -> Option<usize> {
+        self.own_yaw.then(|| self.own_yaw_start() + turbine)
+    }
+}
+
+/// Re-order our observation (chronological groups, `history` = 10, nothing after the history:
+/// WindGym has no anchor, estimate or own yaw) into WindGym's layout, whose
 /// group for each (turbine, signal) is `[m9, m9, m1, …, m8, m0]` with `m9` the newest of its
 /// 10-entry deque (docs/decisions.md#d6-history-order): WindGym's slot 0 and 1 hold age 0, slot
 /// k + 1 (k = 1…8) age 9 − k, slot 10 age 9. Our oldest entry (age 10) has no place in WindGym's
@@ -294,6 +391,46 @@ mod tests {
         assert_eq!(obs[33 + 10], (11e5 / 1e6 - 1.0) as f32);
         assert_eq!(observation_index(10, 1, Signal::Power, 0), 87);
         assert_eq!(observation_index(10, 0, Signal::Wd, 10), 11);
+    }
+
+    #[test]
+    fn the_blocks_after_the_history_are_anchor_estimate_own_yaw() {
+        // 2 turbines, history 10: 88 history entries, then 8 anchor, 2 estimate, 2 own yaw.
+        let all = ObservationLayout::new(2, 10, true, true, true);
+        assert_eq!(all.history_len(), 88);
+        assert_eq!(all.total_len(), 100);
+        assert_eq!(all.history_index(1, Signal::Power, 0), 87);
+        let anchor: Vec<usize> = (0..2)
+            .flat_map(|i| Signal::ALL.map(|s| all.anchor_index(i, s).unwrap()))
+            .collect();
+        assert_eq!(
+            anchor,
+            (88..96).collect::<Vec<_>>(),
+            "turbine-major, then signal"
+        );
+        assert_eq!(
+            [all.wd_estimate_index(0), all.wd_estimate_index(1)],
+            [Some(96), Some(97)]
+        );
+        assert_eq!(
+            [all.own_yaw_index(0), all.own_yaw_index(1)],
+            [Some(98), Some(99)]
+        );
+        // Each block only when on; own yaw always last.
+        let plain = ObservationLayout::new(2, 10, false, false, false);
+        assert_eq!(plain.total_len(), observation_len(2, 10));
+        assert_eq!(plain.anchor_index(0, Signal::Ws), None);
+        assert_eq!(plain.wd_estimate_index(0), None);
+        assert_eq!(plain.own_yaw_index(0), None);
+        let yaw_only = ObservationLayout::new(2, 10, false, false, true);
+        assert_eq!(
+            yaw_only.own_yaw_index(0),
+            Some(88),
+            "proprioception as before"
+        );
+        let anchor_yaw = ObservationLayout::new(2, 10, true, false, true);
+        assert_eq!(anchor_yaw.own_yaw_index(1), Some(97));
+        assert_eq!(anchor_yaw.total_len(), 98);
     }
 
     #[test]
