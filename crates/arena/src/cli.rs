@@ -506,6 +506,19 @@ pub struct GameArgs {
     /// that observation's sensing once.
     #[arg(long, conflicts_with = "sense_once")]
     pub sense_first: bool,
+    /// The anchored observation (docs/decisions.md#the-anchored-observation): the full sensed
+    /// history, read at every step, then step 0's sensed reading of every turbine held for the
+    /// whole episode, then own yaw (implies --proprioception). For a wind that turns. With
+    /// --robust-observation it takes the place of that observation's sensing once, keeping
+    /// its wind-direction range.
+    #[arg(long, conflicts_with_all = ["sense_once", "sense_first"])]
+    pub anchor: bool,
+    /// A wind-direction estimate in the observation: each turbine's circular EWMA of its sensed
+    /// wind direction with this time constant in seconds (WindGym's estimator), after the
+    /// anchor. It reads every step, so not with sensing once (--sense-once, --sense-first, or
+    /// --robust-observation without --anchor).
+    #[arg(long, value_name = "SECONDS")]
+    pub wd_ewma: Option<f64>,
     /// The wind direction's observation scaling range `LO,HI` in degrees (the paper's
     /// 0,360 by default). A range around the farm's axis, e.g. 255,285 for the paper's farm
     /// (the inflows ± the 10° error bound and a margin), lets the network see the few degrees
@@ -516,7 +529,8 @@ pub struct GameArgs {
     /// --sense-once, with the wind direction scaled over the training inflows' range widened
     /// by the wind-direction error bound and 2° on each side (255,285 for the paper's
     /// inflows), unless --wd-range gives one. For steady inflow: a controller that senses once
-    /// cannot follow a wind that turns.
+    /// cannot follow a wind that turns; with --anchor it reads every step beside step 0's
+    /// reading instead.
     #[arg(long)]
     pub robust_observation: bool,
 }
@@ -526,9 +540,12 @@ impl GameArgs {
     /// before anything is written.
     pub fn apply(&self, env: &mut env::EnvConfig) -> anyhow::Result<()> {
         env.errors.start = self.errors_start.into();
-        env.proprioception = self.proprioception || self.robust_observation;
-        env.sense_once = (self.sense_once || self.robust_observation) && !self.sense_first;
+        env.proprioception = self.proprioception || self.robust_observation || self.anchor;
+        env.sense_once =
+            (self.sense_once || self.robust_observation) && !self.sense_first && !self.anchor;
         env.sense_first = self.sense_first;
+        env.anchor = self.anchor;
+        env.wd_ewma_s = self.wd_ewma;
         if self.robust_observation {
             let margin = env.errors.wd.bias + 2.0;
             env.scale.wd_range = [env.inflow.wd[0] - margin, env.inflow.wd[1] + margin];
@@ -540,10 +557,11 @@ impl GameArgs {
             env.scale.wd_range = [lo, hi];
         }
         if let Err(e) = env.validate() {
-            let flag = if e.key.starts_with("scale.wd") {
-                "--wd-range"
-            } else {
-                "a game flag"
+            let flag = match e.key.as_str() {
+                k if k.starts_with("scale.wd") => "--wd-range",
+                "anchor" => "--anchor",
+                "wd_ewma_s" => "--wd-ewma",
+                _ => "a game flag",
             };
             eval::usage!("{flag}: {e}");
         }

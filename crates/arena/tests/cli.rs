@@ -359,6 +359,48 @@ fn sensing_the_first_reading_takes_the_place_of_sensing_once() {
     assert!(!root.exists());
 }
 
+#[test]
+fn the_anchor_takes_the_place_of_sensing_once() {
+    let root = tmp("anchor-run");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.extend([
+        "--robust-observation".into(),
+        "--anchor".into(),
+        "--wd-ewma".into(),
+        "60".into(),
+    ]);
+    let cfg = trained_config(&args, &root);
+    assert!(cfg.env.proprioception && cfg.env.anchor && !cfg.env.sense_once);
+    assert_eq!(cfg.env.wd_ewma_s, Some(60.0));
+    // The robust observation's wind-direction range is kept.
+    assert_eq!(cfg.env.scale.wd_range, [255.0, 285.0]);
+    // --anchor alone implies proprioception.
+    let root = tmp("anchor-alone-run");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.push("--anchor".into());
+    let cfg = trained_config(&args, &root);
+    assert!(cfg.env.proprioception && cfg.env.anchor && cfg.env.wd_ewma_s.is_none());
+    // The estimate with sensing once, and a time constant of 0 s: usage errors naming the
+    // flag, nothing written.
+    for (extra, flag) in [
+        (
+            &["--robust-observation", "--wd-ewma", "60"][..],
+            "--wd-ewma",
+        ),
+        (&["--anchor", "--wd-ewma", "0"][..], "--wd-ewma"),
+        (&["--anchor", "--sense-once"][..], "--anchor"),
+    ] {
+        let root = tmp("anchor-refused");
+        let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag), "{extra:?}: {err}");
+        assert!(!root.exists(), "{extra:?}");
+    }
+}
+
 /// `windarena … | head`: a reader that stops early must not make the binary panic (Rust
 /// ignores SIGPIPE by default, so `println!` would fail and panic; main restores the default).
 #[cfg(unix)]
