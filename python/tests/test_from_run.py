@@ -63,7 +63,7 @@ def test_the_run_environment_is_the_recorded_one(guarded_run):
     assert "episode_steps = 3" in short.config_toml and "proprioception = true" in short.config_toml
     with pytest.raises(ValueError, match="episode_step"):
         windarena.FarmEnv.from_run(guarded_run, episode_step=3)
-    with pytest.raises(ValueError, match="standard inflow 5"):
+    with pytest.raises(ValueError, match="evaluation case 5"):
         windarena.FarmEnv.from_run(guarded_run, standard_inflow=5)
     with pytest.raises(ValueError, match="layout"):
         windarena.FarmEnv.from_run(guarded_run, layout="3x3")  # the run's farm only

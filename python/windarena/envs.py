@@ -93,8 +93,10 @@ class FarmEnv(gym.Env):
         Args:
             run_dir: the run directory.
             noise: as for :class:`FarmEnv`, or one of the run's adversaries by name (``"A0"``).
-            standard_inflow: ``k`` for the gauntlet's episode at ``windarena.STANDARD_INFLOWS[k]``
-                exactly: that fixed inflow, its turbulence realisation and the noise seed
+            standard_inflow: ``k`` for the gauntlet's episode at evaluation case ``k``
+                exactly: ``windarena.STANDARD_INFLOWS[k]`` (or, for a run trained in a
+                turning wind, case ``k`` of the 25 of the held-out turning set, as the run's
+                gauntlet columns name them), its turbulence realisation and the noise seed
                 ``k`` (``reset(seed=k)`` replays it; other seeds are other noise draws in the
                 same wind). ``None``: the run's training inflows.
 

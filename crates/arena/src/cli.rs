@@ -138,6 +138,11 @@ pub struct SimulateArgs {
     /// (docs/physics.md#dwm-a-turning-wind). Replaces `--wd`.
     #[arg(long)]
     pub wd_series: Option<PathBuf>,
+    /// A case of the held-out turning set by name (`cross@6.1/267.5`, `real-3@6.5/270`, …;
+    /// docs/decisions.md#a-turning-wind): its wind speed, direction and schedule, as the
+    /// evaluation of a turning run plays it. Replaces `--ws`, `--wd` and `--wd-series`.
+    #[arg(long, conflicts_with = "wd_series")]
+    pub wd_case: Option<String>,
     /// How the nacelles follow a turning wind: `wind` (a tracker keeps them on the simulator's
     /// wind; the controller yaws an offset) or `ground` (fixed nacelles, WindGym's).
     #[arg(long, value_enum, default_value_t = YawFrameArg::Wind)]

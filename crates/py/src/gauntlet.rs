@@ -161,8 +161,13 @@ pub fn gauntlet_csv(
     gains: Vec<Vec<Vec<f64>>>,
     case_columns: Option<Vec<String>>,
 ) -> PyResult<String> {
-    let case_columns = case_columns.unwrap_or_else(|| eval::gauntlet::case_columns(&RunFarm::default()));
-    if let Some(bad) = gains.iter().flatten().find(|g| g.len() != case_columns.len()) {
+    let case_columns =
+        case_columns.unwrap_or_else(|| eval::gauntlet::case_columns(&RunFarm::default()));
+    if let Some(bad) = gains
+        .iter()
+        .flatten()
+        .find(|g| g.len() != case_columns.len())
+    {
         return Err(value_error(format!(
             "gains: a cell has {} values for {} case columns",
             bad.len(),

@@ -36,8 +36,24 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if csv_to_stdout && args.json {
         usage!("--csv - and --json both write to stdout; give --csv a file name");
     }
+    // A case of the held-out turning set sets the inflow and its schedule.
+    let case = match &args.wd_case {
+        None => None,
+        Some(name) => {
+            let set = env::turning_evaluation_set();
+            let Some(c) = set.iter().find(|c| &c.name == name) else {
+                let names: Vec<&str> = set.iter().map(|c| c.name.as_str()).collect();
+                usage!(
+                    "--wd-case: no case `{name}` in the turning set ({})",
+                    names.join(", ")
+                );
+            };
+            Some(c.clone())
+        }
+    };
+    let (ws, wd) = case.as_ref().map_or((farm.ws, farm.wd), |c| (c.ws, c.wd));
     let mut config = EnvConfig {
-        inflow: InflowConfig::fixed(farm.ws, farm.wd),
+        inflow: InflowConfig::fixed(ws, wd),
         episode_steps: args.steps,
         seed: args.seed,
         ..EnvConfig::default()
@@ -49,12 +65,15 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             path: path.display().to_string(),
         };
     }
+    if let Some(c) = &case {
+        config.inflow.wd_series = c.schedule.clone();
+    }
     apply_turbulence(
         &args.turbulence,
         &mut config.twin.dwm,
         &farm.turbine,
         &farm.layout,
-        farm.ws,
+        ws,
     )?;
     config.twin.dwm.all_wakes = args.flow_png.is_some();
     // The controlled farm and its baseline.
@@ -62,7 +81,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         &args.farm.layout,
         &farm.turbine,
         &farm.layout,
-        [farm.wd, farm.wd],
+        [wd, wd],
         &config.twin.dwm,
         2,
     )?;
@@ -138,15 +157,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let gain = trace.power_gain();
     if let Some(path) = &args.plot_png {
-        let wd = match &args.wd_series {
-            Some(p) => format!("wd from {}", p.display()),
-            None => format!("wd {}°", farm.wd),
+        let wd = match (&args.wd_series, &case) {
+            (Some(p), _) => format!("wd from {}", p.display()),
+            (None, Some(c)) => format!("wd {}", c.name),
+            (None, None) => format!("wd {wd}°"),
         };
         let title = format!(
             "{} agent, {} sensors: ws {} m/s, {wd}, power gain {:+.1} %",
             agent_name(args.agent),
             noise_name(args.noise),
-            farm.ws,
+            ws,
             100.0 * gain
         );
         let bands = (args.noise != NoiseKind::Clean).then_some(&errors);
