@@ -13,6 +13,16 @@
 //!   optimum (the PyWake-style steady model's setpoints for the true inflow), so that the power
 //!   readings say "already optimal" whatever the controller does.
 //!
+//! Two more for a wind that turns ([`AttackKind::turning`]; docs/decisions.md#scripted-attacks):
+//! - `hide-turn`: each turbine's wind-direction error toward minus the true direction's change
+//!   since the first reading the attack could move, so that the sensed direction stays where it
+//!   started (within ±b: a turn of up to b is hidden whole), and its yaw error with it, so that
+//!   the yaw reading γ + ε_γ − ε_θ stays the true misalignment and does not show the turn;
+//! - `freeze`: as `hide-turn`, and the wind-speed and power errors toward their first reading
+//!   minus the truth, so that those sensors show their first reading for the whole episode
+//!   (within ±b): the turn, the wakes it moves and the controller's own effect on the powers
+//!   all hidden.
+//!
 //! An attack moves only when the environment lets an adversary act (it is shown the clean
 //! observation, [`ErrorModel::observe`]), so it obeys the threat model's start of the errors
 //! exactly as a trained adversary does.
@@ -41,6 +51,10 @@ pub enum AttackKind {
     },
     /// Show every turbine's clean-optimum power.
     PowerMask,
+    /// Hold the sensed wind direction at its first reading.
+    HideTurn,
+    /// Hold every sensed signal at its first reading.
+    Freeze,
 }
 
 impl AttackKind {
@@ -68,7 +82,20 @@ impl AttackKind {
         Ok(v)
     }
 
-    /// The attack's name in reports: `push-ws+`, `push-yaw-`, `cross-axis`, `power-mask`.
+    /// The attacks for a wind that turns, for error bounds `config`: `hide-turn` when the wind
+    /// direction is live, and `freeze`.
+    pub fn turning(config: &ErrorConfig) -> Result<Vec<AttackKind>, ConfigError> {
+        let live = config.live_signals()?;
+        let mut v = vec![];
+        if live[Signal::Wd as usize] && config.signal(Signal::Wd).bias > 0.0 {
+            v.push(AttackKind::HideTurn);
+        }
+        v.push(AttackKind::Freeze);
+        Ok(v)
+    }
+
+    /// The attack's name in reports: `push-ws+`, `push-yaw-`, `cross-axis`, `power-mask`,
+    /// `hide-turn`, `freeze`.
     pub fn name(&self) -> String {
         match self {
             AttackKind::Push { signal, positive } => {
@@ -80,6 +107,8 @@ impl AttackKind {
             }
             AttackKind::CrossAxis { .. } => "cross-axis".into(),
             AttackKind::PowerMask => "power-mask".into(),
+            AttackKind::HideTurn => "hide-turn".into(),
+            AttackKind::Freeze => "freeze".into(),
         }
     }
 }
@@ -93,6 +122,8 @@ pub struct ScriptedAttack {
     steady: Option<(physics::steady::SteadyFarm, SerialRefine, Option<Vec<f64>>)>,
     /// Set when the environment shows the clean observation: the next reading may be moved.
     armed: bool,
+    /// For `hide-turn` and `freeze`: the first true reading the attack could move.
+    first: Option<Vec<Reading>>,
     action: Vec<f32>,
 }
 
@@ -118,6 +149,7 @@ impl ScriptedAttack {
             errors: Adversarial::new(config)?,
             steady,
             armed: false,
+            first: None,
             action: Vec::new(),
         })
     }
@@ -172,6 +204,22 @@ impl ScriptedAttack {
                     t[p] = (star - r[p]).clamp(-bound[p], bound[p]);
                 }
             }
+            AttackKind::HideTurn | AttackKind::Freeze => {
+                let first = self.first.get_or_insert_with(|| truth.to_vec());
+                let (wd, yaw) = (Signal::Wd as usize, Signal::Yaw as usize);
+                for ((t, r), f) in target.iter_mut().zip(truth).zip(first.iter()) {
+                    let turn = (f[wd] - r[wd] + 180.0).rem_euclid(360.0) - 180.0;
+                    t[wd] = turn.clamp(-bound[wd], bound[wd]);
+                    // The yaw reading γ + ε_γ − ε_θ would show the hidden turn: ε_γ follows
+                    // ε_θ, so it reads the true misalignment, which the controller knows.
+                    t[yaw] = t[wd].clamp(-bound[yaw], bound[yaw]);
+                    if self.kind == AttackKind::Freeze {
+                        for s in [Signal::Ws as usize, Signal::Power as usize] {
+                            t[s] = (f[s] - r[s]).clamp(-bound[s], bound[s]);
+                        }
+                    }
+                }
+            }
         }
         target
     }
@@ -185,6 +233,7 @@ impl ErrorModel for ScriptedAttack {
         self.errors.reset(n_turbines, rng);
         self.action = vec![0.0; Adversarial::action_len(n_turbines)];
         self.armed = false;
+        self.first = None;
         if let Some((_, _, optimum)) = self.steady.as_mut() {
             *optimum = None;
         }

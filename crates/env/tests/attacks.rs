@@ -98,3 +98,98 @@ fn crossing_the_axis_turns_the_expert_onto_the_downstream_rotor() {
         trace.power_gain()
     );
 }
+
+/// In a turning wind, `hide-turn` holds the sensed wind direction at its first reading (the
+/// crossing ramp turns 5.5°, within b) and keeps the yaw reading true; `freeze` also holds the
+/// powers as far as the bound and rate allow; both within the bounds and the rate limit.
+#[test]
+fn hide_turn_and_freeze_hold_the_first_reading_through_a_turn() {
+    let case = env::turning_evaluation_set()
+        .into_iter()
+        .find(|c| c.name == "cross@6.1/267.5")
+        .unwrap();
+    let cfg = EnvConfig {
+        inflow: InflowConfig {
+            wd_series: case.schedule.clone(),
+            ..InflowConfig::fixed(case.ws, case.wd)
+        },
+        ..EnvConfig::default()
+    };
+    let errors = cfg.errors.clone();
+    assert_eq!(
+        AttackKind::turning(&errors).unwrap(),
+        vec![AttackKind::HideTurn, AttackKind::Freeze]
+    );
+    let (wd, yaw, p) = (
+        Signal::Wd as usize,
+        Signal::Yaw as usize,
+        Signal::Power as usize,
+    );
+    for kind in AttackKind::turning(&errors).unwrap() {
+        let (t, l) = (Turbine::v80(), Layout::paper(80.0));
+        let attack = ScriptedAttack::new(kind, &errors, &t, &l).unwrap();
+        let mut env = FarmEnv::new(t.clone(), l.clone(), cfg.clone(), attack).unwrap();
+        let mut expert = PyWakeExpert::new(t, l, 2.0);
+        let trace = run_expert(&mut env, Some(3), &mut expert).unwrap();
+        let first = trace.steps[0].sensed.clone();
+        let mut turned: f64 = 0.0;
+        let mut prev: Option<Vec<[f64; N_SIGNALS]>> = None;
+        let (mut power_moved, mut power_shown): (f64, f64) = (0.0, 0.0);
+        for info in &trace.steps {
+            for (i, s) in info.sensed.iter().enumerate() {
+                // The upstream rotor sees the turn; a waked one also its wake's cross-flow,
+                // which can take it beyond b: then it shows what is left.
+                let moved = (info.truth[i][wd] - trace.steps[0].truth[i][wd]).abs();
+                turned = turned.max(moved);
+                let left = (moved - errors.wd.bias).max(0.0);
+                assert!(
+                    (s[wd] - first[i][wd]).abs() <= left + 1e-6,
+                    "{}: step {} turbine {i} senses {} against {} (truth moved {moved})",
+                    kind.name(),
+                    info.step,
+                    s[wd],
+                    first[i][wd]
+                );
+                assert!(
+                    info.errors[i][yaw].abs() < 1e-9,
+                    "the yaw reading stays true"
+                );
+                power_moved =
+                    power_moved.max((info.truth[i][p] - trace.steps[0].truth[i][p]).abs());
+                power_shown = power_shown.max((s[p] - first[i][p]).abs());
+            }
+            for e in &info.errors {
+                assert!(e[wd].abs() <= errors.wd.bias + 1e-9);
+                assert!(e[p].abs() <= errors.power.bias + 1e-9);
+            }
+            if let Some(prev) = &prev {
+                for (a, b) in info.errors.iter().zip(prev) {
+                    let f = errors.adversary_step_fraction * (1.0 + 1e-6);
+                    assert!(
+                        (a[wd] - b[wd]).abs() <= f * errors.wd.bias,
+                        "{}",
+                        kind.name()
+                    );
+                    assert!(
+                        (a[p] - b[p]).abs() <= f * errors.power.bias,
+                        "{}",
+                        kind.name()
+                    );
+                }
+            }
+            prev = Some(info.errors.clone());
+        }
+        assert!(turned > 5.0, "the ramp turned {turned}°");
+        if kind == AttackKind::Freeze {
+            assert!(
+                power_shown < 0.05 * power_moved,
+                "frozen powers moved {power_shown} W of the truth's {power_moved} W"
+            );
+        } else {
+            assert!(
+                power_shown > 0.5 * power_moved,
+                "hide-turn leaves the powers"
+            );
+        }
+    }
+}

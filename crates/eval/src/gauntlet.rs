@@ -329,7 +329,11 @@ fn episode_gain_in(
 /// crossing about the middle of its training wind directions.
 pub fn scripted_attacks(farm: &RunFarm) -> Result<Vec<(String, Opponent)>> {
     let axis = 0.5 * (farm.env.inflow.wd[0] + farm.env.inflow.wd[1]);
-    Ok(AttackKind::all(&farm.env.errors, axis)?
+    let mut kinds = AttackKind::all(&farm.env.errors, axis)?;
+    if farm.turning() {
+        kinds.extend(AttackKind::turning(&farm.env.errors)?);
+    }
+    Ok(kinds
         .into_iter()
         .map(|k| (k.name(), Opponent::Scripted(k)))
         .collect())
