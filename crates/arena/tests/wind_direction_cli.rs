@@ -127,3 +127,41 @@ fn simulate_with_a_wind_direction_file_matches_dynamiks_at_every_step() {
     w.sort_by(|a, b| a.0.cmp(&b.0));
     eprintln!("largest differences: {w:?}");
 }
+
+/// `simulate --wd-case NAME` plays a case of the held-out turning set: its inflow and schedule
+/// (the crossing ramp at 6.5 m/s, 270° turns the frame toward 273°); an unknown name is one
+/// line naming the set's cases, exit 2, nothing written.
+#[test]
+fn simulate_plays_a_case_of_the_turning_set_by_name() {
+    let out = windarena(&[
+        "simulate",
+        "--wd-case",
+        "cross@6.5/270",
+        "--steps",
+        "150",
+        "--csv",
+        "-",
+    ]);
+    ok(&out);
+    let rows = parse(&String::from_utf8_lossy(&out.stdout));
+    let (first, last) = (&rows[0], rows.last().unwrap());
+    assert_eq!(first["wd_frame"], 270.0);
+    assert!(last["wd_frame"] > 271.0, "{}", last["wd_frame"]);
+    let dir = std::env::temp_dir().join(format!("windarena-wdcase-{}", std::process::id()));
+    let csv = dir.join("x.csv");
+    let out = windarena(&[
+        "simulate",
+        "--wd-case",
+        "cross@6.5/271",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("cross@6.5/271") && err.contains("cross@6.5/270"),
+        "{err}"
+    );
+    assert!(!csv.exists());
+}
