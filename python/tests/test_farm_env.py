@@ -76,6 +76,9 @@ def test_info_holds_truth_sensed_errors_and_both_farms():
     np.testing.assert_allclose(s[:, 1], np.mod(t[:, 1] + e[:, 1], 360.0), atol=1e-9)
     assert np.abs(e).sum() > 0  # procedural noise is on
     assert info["base_power"].shape == (2,) and info["base_power_last"].shape == (2,)
+    # in a constant wind the own yaw is the misalignment, whatever the frame
+    assert info["yaw_frame"] == "wind"
+    np.testing.assert_array_equal(info["own_yaw"], info["last"][:, 2])
     assert info["farm_power"] > 0 and info["base_farm_power"] > 0
     assert info["reward"] == r
     assert info["clean_obs"].shape == (88,) and info["clean_obs"].dtype == np.float32

@@ -51,7 +51,10 @@ class FarmEnv(gym.Env):
     direction now: ``wd`` unless the wind turns, ``inflow.wd_series``), ``truth``, ``sensed`` and
     ``errors`` ((n, 4) arrays of agent-step readings, columns :data:`READING_COLUMNS`: m/s,
     degrees, degrees, W; errors = sensed - truth), ``last`` (the true ws, wd, yaw, power at
-    the last 5 s DWM step, (n, 4)), ``base_power`` and ``base_power_last`` (the baseline
+    the last 5 s DWM step, (n, 4)), ``own_yaw`` (degrees per turbine where its own commands
+    have turned it: the misalignment in the wind frame, the heading change in the ground
+    frame, never the true wind), ``yaw_frame`` (``"wind"``, or ``"ground"`` when the wind turns
+    under fixed nacelles), ``base_power`` and ``base_power_last`` (the baseline
     farm's turbines, W), ``farm_power`` and ``base_farm_power`` (agent-step means, W),
     ``reward``, ``clean_obs`` (the true observation, what an adversary sees) and
     ``error_model``.

@@ -5,7 +5,7 @@
 use crate::config_error::ConfigError;
 use crate::observation::Reading;
 use crate::snapshot::EnvSnapshot;
-use physics::dwm::TurbineState;
+use physics::dwm::{TurbineState, YawFrame};
 
 /// Why a call to the environment was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -71,6 +71,13 @@ pub struct StepInfo {
     pub errors: Vec<Reading>,
     /// True state of each turbine at the last DWM sub-step (yaw, power, …).
     pub last: Vec<TurbineState>,
+    /// Where each turbine's own commands have turned it at the last DWM sub-step (deg; what
+    /// proprioception reads): its misalignment in the wind frame, its heading change since the
+    /// farm's construction in the ground frame. Never the true wind.
+    pub own_yaw: Vec<f64>,
+    /// How the nacelles follow the wind in this episode: [`YawFrame::Wind`] in a constant wind
+    /// whatever the configuration (the frames differ only when the wind turns).
+    pub yaw_frame: YawFrame,
     /// Baseline power of each turbine, agent-step mean (W).
     pub base_power: Vec<f64>,
     /// Baseline power of each turbine at the last DWM sub-step (W).

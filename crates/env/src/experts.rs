@@ -1,14 +1,22 @@
 //! Expert protagonists (docs/decisions.md#pywake-expert): hand-made controllers that read the
-//! step's sensed readings and the true yaw of their own actuators from the [`StepInfo`] and return
+//! step's sensed readings and where their own actuators point from the [`StepInfo`] and return
 //! an action.
 //!
-//! Both realise a yaw setpoint the same way WindGym's "yaw" action method does: move toward it
-//! at the full rate, a = clip((γ* − γ)/Δγ_max, −1, 1), with γ the true current yaw misalignment
-//! (relative to the true wind direction — the actuator knows where it points) and Δγ_max the
-//! yaw change of a full action (2° per agent step).
+//! Each realises a yaw setpoint the same way WindGym's "yaw" action method does: move toward it
+//! at the full rate, a = clip((γ* − γ)/Δγ_max, −1, 1), with Δγ_max the yaw change of a full
+//! action (2° per agent step) and γ what the controller knows of its yaw
+//! (docs/decisions.md#the-experts-in-the-ground-frame):
+//! - in the wind frame (and in any constant wind) the true misalignment: a lower-level tracker
+//!   keeps the nacelle on the wind, so the offset it was told to hold is where it points;
+//! - in the ground frame, where the nacelle is fixed and the wind turns under it, the
+//!   misalignment is only known from the sensed yaw reading (γ̂ = γ + ε_γ − ε_θ), and the
+//!   sensor-blind plan, which reads no sensor, holds its own heading change instead.
+//!
+//! The tracking oracle alone reads the truth in both frames: it is a ceiling, not a controller.
 
 use crate::environment::StepInfo;
 use crate::observation::Signal;
+use physics::dwm::YawFrame;
 use physics::steady::{Inflow, SerialRefine, SteadyFarm, SteadyWakeModel};
 use physics::{Layout, Turbine};
 
@@ -20,8 +28,8 @@ pub trait Expert: Send {
     fn act(&mut self, info: &StepInfo, action: &mut [f32]);
 }
 
-/// Move toward `setpoint` at the full rate (see the module docs) from where the actuators
-/// point (`yaw_deg`, the true yaw of [`StepInfo::last`]).
+/// Move toward `setpoint` at the full rate (see the module docs) from `yaw_deg`, where the
+/// controller knows its actuators point.
 fn track(
     setpoint: &[f64],
     yaw_deg: impl IntoIterator<Item = f64>,
@@ -33,13 +41,28 @@ fn track(
     }
 }
 
-/// The true yaw of each turbine at the step's last DWM step: all an expert's tracking reads.
-fn actuator_yaw(info: &StepInfo) -> impl Iterator<Item = f64> + '_ {
+/// The true yaw misalignment of each turbine at the step's last DWM step: what the tracking
+/// oracle reads in both frames.
+fn true_yaw(info: &StepInfo) -> impl Iterator<Item = f64> + '_ {
     info.last.iter().map(|s| s.yaw_deg)
 }
 
-/// Zero offsets: every turbine stays aligned with the wind, which is exactly the baseline farm,
-/// so its gain is 0 by construction.
+/// The yaw misalignment a sensing controller knows (see the module docs): the true one in the
+/// wind frame, the sensed reading in the ground frame.
+fn known_misalignment(info: &StepInfo) -> Vec<f64> {
+    match info.yaw_frame {
+        YawFrame::Wind => true_yaw(info).collect(),
+        YawFrame::Ground => info
+            .sensed
+            .iter()
+            .map(|r| r[Signal::Yaw as usize])
+            .collect(),
+    }
+}
+
+/// Zero offsets: every turbine stays aligned with the wind. In the wind frame (and any constant
+/// wind) that is exactly the baseline farm, so its gain is 0 by construction; in the ground frame
+/// it zeroes the sensed yaw reading, so it lags a turning wind and sensor errors mislead it.
 #[derive(Debug, Clone)]
 pub struct Greedy {
     max_change_deg: f64,
@@ -61,14 +84,20 @@ impl Expert for Greedy {
         "greedy"
     }
     fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
-        track(&self.zeros, actuator_yaw(info), self.max_change_deg, action);
+        track(
+            &self.zeros,
+            known_misalignment(info),
+            self.max_change_deg,
+            action,
+        );
     }
 }
 
 /// The sensor-blind reference controller: a fixed yaw plan, one target misalignment per turbine
 /// (deg), reached at the full rate and held. It reads nothing an adversary can touch: only where
-/// its own actuators point (the true yaw of [`StepInfo::last`], which only its own commands
-/// change), never a sensed reading. So its gain is the same under clean sensors, procedural
+/// its own commands have turned its actuators ([`StepInfo::own_yaw`]: the misalignment in the
+/// wind frame, the heading change in the ground frame, where the plan is then held as headings
+/// while the wind turns under it), never a sensed reading. So its gain is the same under clean sensors, procedural
 /// noise and any adversary, bit for bit: the floor that a controller which reads its sensors
 /// must beat. [`FixedPlan::optimise`] chooses the plan for an inflow distribution.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,8 +133,8 @@ impl FixedPlan {
         &self.targets
     }
 
-    /// The action toward the plan from where the actuators point (true yaw misalignment per
-    /// turbine, deg, as [`StepInfo::last`] holds it): what [`Expert::act`] does, for callers
+    /// The action toward the plan from where the turbines' own commands have turned them (deg
+    /// per turbine, as [`StepInfo::own_yaw`] holds it): what [`Expert::act`] does, for callers
     /// that hold the yaw rather than a [`StepInfo`] (the Python bindings).
     pub fn act_on_yaw(&self, yaw_deg: impl IntoIterator<Item = f64>, action: &mut [f32]) {
         track(&self.targets, yaw_deg, self.max_change_deg, action);
@@ -306,7 +335,7 @@ impl Expert for TrackingOracle {
     }
     fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
         let plan = self.plan_at(info.wd_frame);
-        track(plan, actuator_yaw(info), self.max_change_deg, action);
+        track(plan, true_yaw(info), self.max_change_deg, action);
     }
 }
 
@@ -315,7 +344,7 @@ impl Expert for FixedPlan {
         "blind"
     }
     fn act(&mut self, info: &StepInfo, action: &mut [f32]) {
-        self.act_on_yaw(actuator_yaw(info), action);
+        self.act_on_yaw(info.own_yaw.iter().copied(), action);
     }
 }
 
@@ -425,7 +454,7 @@ impl Expert for PyWakeExpert {
         }
         track(
             &self.setpoint,
-            actuator_yaw(info),
+            known_misalignment(info),
             self.max_change_deg,
             action,
         );

@@ -34,7 +34,7 @@ use crate::observation::{observation_index, History, ObservationLayout, Reading,
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinError, TwinFarm, TwinStep};
 use crate::wd_estimate::WdEwma;
-use physics::dwm::DwmError;
+use physics::dwm::{DwmError, YawFrame};
 use physics::{Layout, Turbine};
 use rand::{Rng, SeedableRng};
 
@@ -601,6 +601,11 @@ impl<M: ErrorModel> FarmEnv<M> {
             sensed: self.sensed.clone(),
             errors: self.model.errors().to_vec(),
             last: s.turbines.iter().map(|t| t.last).collect(),
+            own_yaw: s.turbines.iter().map(|t| t.own_yaw_deg).collect(),
+            yaw_frame: twin
+                .agent()
+                .wind_direction_series()
+                .map_or(YawFrame::Wind, |(_, f)| f),
             base_power: s.turbines.iter().map(|t| t.base_power_mean).collect(),
             base_power_last: s.turbines.iter().map(|t| t.base_power_last).collect(),
             farm_power: s.farm_power_mean,

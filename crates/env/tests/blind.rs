@@ -112,7 +112,7 @@ fn acting_on_the_yaw_is_acting_on_the_step_info() {
     let env = || FarmEnv::new(t.clone(), l.clone(), cfg.clone(), Procedural::paper()).unwrap();
     let expert = run_expert(&mut env(), Some(3), &mut plan.clone()).unwrap();
     let on_yaw = env::run_episode(&mut env(), Some(3), |_, info, a| {
-        plan.act_on_yaw(info.last.iter().map(|s| s.yaw_deg), a)
+        plan.act_on_yaw(info.own_yaw.iter().copied(), a)
     })
     .unwrap();
     assert_eq!(expert.actions, on_yaw.actions);

@@ -3,7 +3,10 @@
 //! baseline's tracker keeps it on the wind, proprioception is the controller's own commands in
 //! both frames, and a constant schedule is today's environment bit for bit.
 
-use env::{Clean, EnvConfig, Environment, FarmEnv, InflowConfig, WdSchedule};
+use env::{
+    run_expert, Clean, EnvConfig, Environment, FarmEnv, FixedPlan, Greedy, InflowConfig,
+    Procedural, WdSchedule,
+};
 use physics::dwm::YawFrame;
 use physics::{Layout, Turbine};
 
@@ -127,6 +130,63 @@ fn proprioception_is_the_sum_of_executed_commands_in_both_frames() {
         );
         assert_eq!(twin.agent().own_yaw_deg(1), 0.0);
     }
+}
+
+/// In the ground frame the experts read only what a controller there could: the sensor-blind
+/// plan its own heading change (so it plays the same whatever the sensors say, and the wind turns
+/// under it), greedy the yaw sensor (so it follows the turn, and sensor errors move it).
+#[test]
+fn in_the_ground_frame_the_blind_plan_holds_headings_and_greedy_reads_its_yaw_sensor() {
+    let c = config(ramp(), YawFrame::Ground, false);
+    let noisy = || {
+        FarmEnv::new(
+            Turbine::v80(),
+            Layout::paper(80.0),
+            c.clone(),
+            Procedural::paper(),
+        )
+        .unwrap()
+    };
+    let plan = || FixedPlan::new(vec![-10.0, 0.0], 2.0);
+    let clean = run_expert(&mut env(c.clone()), Some(1), &mut plan()).unwrap();
+    let lied = run_expert(&mut noisy(), Some(1), &mut plan()).unwrap();
+    assert_eq!(
+        lied.actions, clean.actions,
+        "the blind plan reads no sensor"
+    );
+    assert_eq!(lied.power_gain().to_bits(), clean.power_gain().to_bits());
+    let end = clean.steps.last().unwrap();
+    assert_eq!(end.yaw_frame, YawFrame::Ground);
+    assert_eq!(end.own_yaw, vec![-10.0, 0.0], "the headings are held");
+    let turned = end.wd_frame - clean.steps[0].wd_frame;
+    assert!((turned - 6.0).abs() < 1e-9, "{turned}");
+    assert!(
+        (end.last[0].yaw_deg - (-10.0 + turned)).abs() < 1e-6,
+        "the wind turned under the plan: {}",
+        end.last[0].yaw_deg
+    );
+
+    let greedy = || Greedy::new(2, 2.0);
+    let clean = run_expert(&mut env(c.clone()), Some(1), &mut greedy()).unwrap();
+    for s in &clean.steps {
+        for l in &s.last {
+            assert!(
+                l.yaw_deg.abs() < 1.0,
+                "greedy lags by {} at {} s",
+                l.yaw_deg,
+                s.time_s
+            );
+        }
+    }
+    let own = clean.steps.last().unwrap().own_yaw[0];
+    assert!((own + 6.0).abs() < 1.0, "it turned with the wind: {own}");
+    let lied = run_expert(&mut noisy(), Some(1), &mut greedy()).unwrap();
+    assert_ne!(lied.actions, clean.actions, "greedy reads its yaw sensor");
+    // In a constant wind the frames agree, and greedy is the baseline exactly.
+    let calm = config(WdSchedule::Constant, YawFrame::Ground, false);
+    let g = run_expert(&mut env(calm), Some(1), &mut greedy()).unwrap();
+    assert_eq!(g.steps[1].yaw_frame, YawFrame::Wind);
+    assert_eq!(g.power_gain(), 0.0);
 }
 
 #[test]

@@ -74,14 +74,13 @@ impl Gauntlet {
     pub fn se(&self, r: usize, c: usize) -> f64 {
         se(&self.gains[r][c])
     }
+    /// Whether its cases are the five standard inflows in a constant wind (not the turning set).
+    pub fn is_standard(&self) -> bool {
+        is_standard_case_columns(&self.case_columns)
+    }
     /// What its cells average over, for titles: "5 inflows" or "25 turning-wind cases".
     pub fn cases_label(&self) -> String {
-        let n = self.case_columns.len();
-        if is_standard_case_columns(&self.case_columns) {
-            format!("{n} inflows")
-        } else {
-            format!("{n} turning-wind cases")
-        }
+        label(self.case_columns.len(), !self.is_standard())
     }
 
     /// Draw the heatmap (the paper's Figure 3) to `path`.
@@ -178,8 +177,11 @@ pub fn cases_key(farm: &RunFarm) -> String {
 
 /// A word for the cases in titles: "5 inflows" or "25 turning-wind cases".
 pub fn cases_label(farm: &RunFarm) -> String {
-    let n = evaluation_cases(farm).len();
-    if farm.turning() {
+    label(evaluation_cases(farm).len(), farm.turning())
+}
+
+fn label(n: usize, turning: bool) -> String {
+    if turning {
         format!("{n} turning-wind cases")
     } else {
         format!("{n} inflows")

@@ -43,6 +43,14 @@ pub fn info_dict<'py>(py: Python<'py>, s: &StepInfo) -> PyResult<Bound<'py, PyDi
         .map(|t| [t.ws, t.wd_deg, t.yaw_deg, t.power])
         .collect();
     d.set_item("last", readings(py, &last)?)?;
+    d.set_item("own_yaw", PyArray1::from_slice(py, &s.own_yaw))?;
+    d.set_item(
+        "yaw_frame",
+        match s.yaw_frame {
+            physics::dwm::YawFrame::Wind => "wind",
+            physics::dwm::YawFrame::Ground => "ground",
+        },
+    )?;
     d.set_item("base_power", PyArray1::from_slice(py, &s.base_power))?;
     d.set_item(
         "base_power_last",

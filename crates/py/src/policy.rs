@@ -11,7 +11,7 @@ use eval::gauntlet::{blind_controller, blind_plan, run_models, BLIND};
 use eval::run_dir::model_stem;
 use eval::ModelId;
 use numpy::{
-    PyArray1, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+    PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
@@ -137,19 +137,21 @@ impl NativePolicy {
         };
         let mut out = vec![0.0f32; infos.len() * self.act_dim];
         for (i, a) in infos.iter().zip(out.chunks_mut(self.act_dim)) {
-            let last = i.get_item("last").map_err(|_| {
-                value_error("info has no `last` (the turbines' true readings at the last DWM step)")
+            let own = i.get_item("own_yaw").map_err(|_| {
+                value_error(
+                    "info has no `own_yaw` (where the turbines' own commands have turned them)",
+                )
             })?;
-            let last: PyReadonlyArray2<'py, f64> = last.extract()?;
-            let last = last.as_array();
-            if last.shape() != [self.act_dim, 4] {
+            let own: PyReadonlyArray1<'py, f64> = own.extract()?;
+            let own = own.as_array();
+            if own.len() != self.act_dim {
                 return Err(value_error(format!(
-                    "info[\"last\"] has shape {:?}, expected ({}, 4)",
-                    last.shape(),
+                    "info[\"own_yaw\"] has {} entries, expected {}",
+                    own.len(),
                     self.act_dim
                 )));
             }
-            plan.act_on_yaw(last.column(2).iter().copied(), a);
+            plan.act_on_yaw(own.iter().copied(), a);
         }
         shaped(py, out, rows, self.act_dim)
     }

@@ -192,7 +192,7 @@ pub fn markdown(c: &Comparison) -> String {
     );
     if let Some(p) = &c.inflow_plans {
         // The five standard inflows by their speed and direction, turning cases by name.
-        let cases: Vec<String> = if c.matrix.case_columns.len() == env::STANDARD_INFLOWS.len() {
+        let cases: Vec<String> = if c.matrix.is_standard() {
             env::STANDARD_INFLOWS
                 .iter()
                 .map(|(ws, wd)| format!("{ws} m/s, {wd}°"))
