@@ -34,6 +34,10 @@ pub enum Command {
     Compare(CompareArgs),
     /// Exploitability: train a fresh adversary against one frozen protagonist of a run.
     Exploit(ExploitArgs),
+    /// The robustness card of one controller (a run's protagonist, an expert, the blind plan
+    /// or a policy file): clean, noise, scripted attacks, best responses, worst case found,
+    /// between the game's floor and ceiling (`audit.md`, `audit.json`, `audit.png`).
+    Audit(AuditArgs),
     /// The guard: deploy a run's protagonist or the sensor-blind plan, whichever has the higher
     /// worst case on training inflows (`DIR/guard.json`; compare adds a `guarded` row).
     Guard(GuardArgs),
@@ -310,6 +314,51 @@ pub struct ExploitArgs {
     #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS, value_parser = clap::value_parser!(usize))]
     pub replicates: usize,
     /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `windarena audit`.
+#[derive(Debug, Args)]
+pub struct AuditArgs {
+    /// What to audit: `DIR:P<n>` (a run's protagonist), `DIR:guarded` (what its guard deploys),
+    /// `pywake`, `sensor-blind`, `greedy`, or a windarena policy file (`STEM.json` beside
+    /// `STEM.safetensors`, or the stem).
+    pub controller: String,
+    /// The game of a controller from outside any run: this run's (its farm, turbine, threat
+    /// model, observation, wind, its zoo's most formidable adversary). A run's controller
+    /// always plays its own run's game. Without either, the game is set by the flags below
+    /// (the paper's by default).
+    #[arg(long)]
+    pub run: Option<PathBuf>,
+    /// The farm's layout of a game without a run, as `train --layout`.
+    #[arg(long, visible_alias = "farm", default_value = "paper")]
+    pub layout: String,
+    /// Turbine description of a game without a run, as `train --turbine`.
+    #[arg(long)]
+    pub turbine: Option<PathBuf>,
+    /// The threat model and observation of a game without a run, as `train`'s.
+    #[command(flatten)]
+    pub game: GameArgs,
+    /// The ambient turbulence of a game without a run, as `train`'s.
+    #[command(flatten)]
+    pub turbulence: TurbulenceArgs,
+    /// Environment steps of each best response (default: 3 × the run's steps per model, the
+    /// paper's 750 000 without a run; 0: none, only stored ones are counted).
+    #[arg(long)]
+    pub exploit_steps: Option<u64>,
+    /// Best responses to train, each from its own seed (the strongest counts).
+    #[arg(long, default_value_t = eval::exploit::DEFAULT_SEEDS)]
+    pub exploit_replicates: usize,
+    /// Seed of the best responses (default: the run's seed, 0 without a run).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Where to write audit.md, audit.json and audit.png (default: `DIR/audit/<name>/` for a
+    /// run's controller or with --run, else `audit/<name>/`). Without a run it also holds the
+    /// game's manifest and stored evaluations, so a second audit there resumes.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the card as JSON.
     #[arg(long)]
     pub json: bool,
 }

@@ -20,6 +20,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Gauntlet(a) => commands::gauntlet::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
         Command::Exploit(a) => commands::exploit::run(&a),
+        Command::Audit(a) => commands::audit::run(&a),
         Command::Guard(a) => commands::guard::run(&a),
         Command::Report(a) => commands::report::run(&a),
         Command::Bench(a) => commands::bench::run(&a),

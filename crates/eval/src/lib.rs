@@ -4,6 +4,7 @@
 //! and bounds ([`compare`]), the guard that deploys a run's controller or the sensor-blind plan
 //! by their worst cases ([`guard`]), the matrix-game solver ([`nash`]) and the statistics.
 
+pub mod audit;
 pub mod compare;
 pub mod csv_table;
 pub mod error;

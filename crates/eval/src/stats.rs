@@ -102,7 +102,7 @@ pub fn t_interval(x: &[f64], level: f64) -> Interval {
 }
 
 /// Quantile of sorted values by linear interpolation (type 7, as numpy's default).
-fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
+pub fn sorted_quantile(sorted: &[f64], q: f64) -> f64 {
     let h = q * (sorted.len() - 1) as f64;
     let (i, f) = (h.floor() as usize, h - h.floor());
     if i + 1 >= sorted.len() {

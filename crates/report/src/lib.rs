@@ -10,6 +10,7 @@
 //! meta-game of a run) and below the binary, which keeps argument parsing and printing.
 
 pub mod assemble;
+pub mod audit;
 pub mod br_convergence;
 pub mod comparison;
 pub mod headline;

@@ -206,3 +206,35 @@ pub fn apply_turbulence(
     dwm.turbulence = cfg;
     Ok(())
 }
+
+/// The game `train` (and `audit` without a run) sets up from its flags: the turbine, the
+/// checked layout and the environment settings, with the memory of `n_envs` environment copies
+/// (each holds the controlled farm and its baseline) checked before anything is written.
+pub fn game(
+    layout_spec: &str,
+    turbine: &Option<std::path::PathBuf>,
+    game: &crate::cli::GameArgs,
+    turbulence: &crate::cli::TurbulenceArgs,
+    n_envs: usize,
+) -> Result<(Turbine, Layout, env::EnvConfig)> {
+    let turbine = load_turbine(turbine)?;
+    let layout = parse_layout(layout_spec, turbine.diameter())?;
+    let mut env = env::EnvConfig::default();
+    game.apply(&mut env)?;
+    apply_turbulence(
+        turbulence,
+        &mut env.twin.dwm,
+        &turbine,
+        &layout,
+        env.inflow.ws[0],
+    )?;
+    check_memory(
+        layout_spec,
+        &turbine,
+        &layout,
+        env.inflow.wd,
+        &env.twin.dwm,
+        2 * n_envs as u64,
+    )?;
+    Ok((turbine, layout, env))
+}

@@ -2,6 +2,7 @@
 //! into physics inputs.
 
 pub mod assemble;
+pub mod audit;
 pub mod bench;
 pub mod bench_robustness;
 pub mod compare;

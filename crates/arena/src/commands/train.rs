@@ -22,25 +22,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
-    let turbine = super::farm_args::load_turbine(&args.turbine)?;
-    let layout = super::farm_args::parse_layout(&args.layout, turbine.diameter())?;
-    let mut env = env::EnvConfig::default();
-    args.game.apply(&mut env)?;
-    super::farm_args::apply_turbulence(
-        &args.turbulence,
-        &mut env.twin.dwm,
-        &turbine,
-        &layout,
-        env.inflow.ws[0],
-    )?;
-    // Every environment copy holds the controlled farm and its baseline.
-    super::farm_args::check_memory(
+    let (turbine, layout, env) = super::farm_args::game(
         &args.layout,
-        &turbine,
-        &layout,
-        env.inflow.wd,
-        &env.twin.dwm,
-        2 * args.n_envs as u64,
+        &args.turbine,
+        &args.game,
+        &args.turbulence,
+        args.n_envs,
     )?;
     let cfg = RunConfig {
         method: args.method,

@@ -1,0 +1,176 @@
+//! `windarena audit` (issue "Audit any controller") on a tiny run: a run protagonist's card is
+//! its row of `compare` and `exploit` with the same seeds and budget, number for number; the
+//! sensor-blind plan's card sits on the floor; a policy file is audited in a run's game; bad
+//! input is one line naming the problem, exit 2, nothing written.
+
+mod common;
+
+use common::{ok, train_tiny, windarena};
+use serde_json::Value;
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
+    let root = std::env::temp_dir().join(format!("windarena-audit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let dir = root.join("ar");
+    ok(&train_tiny("arms-race", "4", &dir));
+    let d = dir.to_str().unwrap();
+    let cmp_out = root.join("cmp");
+    let compare = || {
+        let out = windarena(&["compare", d, "--out", cmp_out.to_str().unwrap(), "--json"]);
+        ok(&out);
+        serde_json::from_slice::<Vec<Value>>(&out.stdout).unwrap()
+    };
+    // The run's best protagonist, as compare selects it.
+    let rows = compare();
+    let best = rows[0]["protagonist"].as_str().unwrap().to_string();
+    let id = best.rsplit(' ').next().unwrap().to_string();
+    assert!(id.starts_with('P'), "{best}");
+    ok(&windarena(&[
+        "exploit",
+        d,
+        "--protagonist",
+        &id,
+        "--steps",
+        "1024",
+        "--replicates",
+        "2",
+    ]));
+    let row = compare().remove(0);
+    assert_eq!(row["protagonist"], best.as_str());
+    assert_eq!(row["best_response_replicates"], 2);
+
+    let out = windarena(&[
+        "audit",
+        &format!("{d}:{id}"),
+        "--exploit-steps",
+        "1024",
+        "--exploit-replicates",
+        "2",
+        "--json",
+    ]);
+    ok(&out);
+    let card: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(card["schema"], 1);
+    assert_eq!(card["name"], id.as_str());
+    assert_eq!(f(&card["clean"]["mean"]), f(&row["clean"]));
+    assert_eq!(
+        f(&card["procedural_expected"]),
+        f(&row["procedural_expected"])
+    );
+    let scripted = card["scripted"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| f(&l["mean"]))
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(scripted, f(&row["scripted_worst_case"]));
+    let brs: Vec<f64> = card["best_responses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| f(&l["mean"]))
+        .collect();
+    assert_eq!(brs.len(), 2);
+    assert_eq!(
+        brs.iter().copied().fold(f64::INFINITY, f64::min),
+        f(&row["best_response"])
+    );
+    assert_eq!(
+        card["zoo"].as_array().unwrap().len(),
+        1,
+        "the run's adversary"
+    );
+    assert_eq!(f(&card["worst_case_found"]), f(&row["worst_case_found"]));
+    // The 10th percentile is of the draws, at or below their mean.
+    let draws = card["procedural_draws"].as_array().unwrap();
+    assert_eq!(draws.len(), 20);
+    assert!(f(&card["procedural_p10"]) <= f(&card["procedural_expected"]));
+    let audit_dir = dir.join("audit").join(&id);
+    for file in ["audit.md", "audit.json", "audit.png"] {
+        assert!(audit_dir.join(file).is_file(), "{file}");
+    }
+    let md = std::fs::read_to_string(audit_dir.join("audit.md")).unwrap();
+    assert!(md.contains("**worst case found**"), "{md}");
+
+    // The blind plan: nothing moves it, so its worst case found is the floor.
+    let out = windarena(&[
+        "audit",
+        "sensor-blind",
+        "--run",
+        d,
+        "--exploit-steps",
+        "0",
+        "--json",
+    ]);
+    ok(&out);
+    let blind: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(f(&blind["worst_case_found"]), f(&blind["floor"]));
+    assert_eq!(f(&blind["position"]), 0.0);
+    assert_eq!(f(&blind["floor"]), f(&card["floor"]), "one game, one floor");
+
+    // A policy file plays in the run's game as the run's own protagonist does.
+    let stem = dir.join("models").join(&id);
+    let out = windarena(&[
+        "audit",
+        stem.with_extension("json").to_str().unwrap(),
+        "--run",
+        d,
+        "--exploit-steps",
+        "0",
+        "--json",
+    ]);
+    ok(&out);
+    let file: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(f(&file["clean"]["mean"]), f(&card["clean"]["mean"]));
+    assert_eq!(file["scripted"], card["scripted"]);
+
+    // Bad input: one line, exit 2, nothing written.
+    let nowhere = root.join("nowhere");
+    let robust = ["--robust-observation", "--out", nowhere.to_str().unwrap()];
+    let stem_json = stem.with_extension("json");
+    let not_policy = root.join("not-a-policy");
+    std::fs::write(not_policy.with_extension("json"), "{}").unwrap();
+    std::fs::write(not_policy.with_extension("safetensors"), "junk").unwrap();
+    let (p9, a1, run_p) = (format!("{d}:P9"), format!("{d}:A1"), format!("{d}:{id}"));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["audit", &p9], "has 2 protagonists"),
+        (vec!["audit", &a1], "expected DIR:P<n>"),
+        (vec!["audit", "model.zip"], "Stable-Baselines3"),
+        (vec!["audit", "/nonexistent/policy"], "must both exist"),
+        (
+            [vec!["audit", stem_json.to_str().unwrap()], robust.to_vec()].concat(),
+            "observation entries",
+        ),
+        (
+            vec![
+                "audit",
+                not_policy.to_str().unwrap(),
+                "--out",
+                nowhere.to_str().unwrap(),
+            ],
+            "not a windarena policy",
+        ),
+        (
+            vec!["audit", &run_p, "--errors-start", "adversary"],
+            "plays in",
+        ),
+        (
+            vec!["audit", "pywake", "--run", "/nonexistent"],
+            "not a run directory",
+        ),
+    ];
+    for (args, says) in cases {
+        let out = windarena(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(!nowhere.exists(), "{args:?} wrote {}", nowhere.display());
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

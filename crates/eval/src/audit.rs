@@ -1,0 +1,493 @@
+//! The audit (`windarena audit`; docs/decisions.md#the-audit): the robustness card of one
+//! controller, a run's or anyone's, in one game: its clean gain, the procedural noise's
+//! expectation and 10th percentile over draws, every scripted attack, the game's own zoo where
+//! the game is a run's (its most formidable adversary, as `compare` plays it), each best
+//! response trained against this controller, the worst case found over all of them, and the
+//! game's floor and clean ceiling beside it.
+//!
+//! The game is a *world directory*: a run directory (its manifest's farm, turbine,
+//! environment and training settings, its stored plans and best responses), or, for a
+//! controller from outside any run, the audit's output directory, given a manifest of the
+//! settings asked for (`command = "audit"`, no models). Every stored evaluation (the blind
+//! plan, the DWM's plans per case, the tracking oracle, the best responses) is then reused as
+//! for a run, and a run protagonist's card equals its row of `compare` and `exploit` with the
+//! same seeds and budget, number for number (tested).
+
+use crate::compare::{select, PROCEDURAL_DRAWS};
+use crate::exploit::{
+    best_responses_to, load_best_responses, BestResponses, ExploitBudget, Target,
+};
+use crate::frozen::load;
+use crate::gauntlet::{
+    blind_plan, evaluate, fixed_opponents, inflow_plans, mean_about_first, procedural_draws,
+    run_gauntlet, scripted_attacks, tracking_oracle, Agent, Opponent, BLIND, INFLOW_PLAN,
+    PROCEDURAL, TRACKING_ORACLE,
+};
+use crate::run_dir::{model_stem, run_config, run_farm, ModelId, RunFarm, RunManifest};
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The version of [`Card`]'s JSON form (`audit.json`); raised on any change of meaning.
+pub const CARD_SCHEMA: u32 = 1;
+
+/// What the audit plays (the CONTROLLER argument).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Controller {
+    /// Protagonist P`n` of the run in `dir` (`DIR:P3`).
+    RunProtagonist {
+        /// The run.
+        dir: PathBuf,
+        /// Its generation.
+        n: usize,
+    },
+    /// What the run's guard deploys (`DIR:guarded`, `DIR/guard.json`).
+    RunGuarded {
+        /// The run.
+        dir: PathBuf,
+    },
+    /// The PyWake-style expert on the game's farm.
+    PyWake,
+    /// The game's sensor-blind plan.
+    Blind,
+    /// Zero offsets.
+    Greedy,
+    /// A windarena policy file, `STEM.json` + `STEM.safetensors`.
+    File(PathBuf),
+}
+
+impl Controller {
+    /// Read a CONTROLLER argument: `pywake`, `sensor-blind`, `greedy`, `DIR:P<n>`,
+    /// `DIR:guarded`, or a windarena policy (its `.json`, its `.safetensors` or their stem).
+    /// An error names what is wrong; nothing is read beyond what is needed to tell.
+    pub fn parse(spec: &str) -> Result<Self> {
+        match spec.to_ascii_lowercase().as_str() {
+            "pywake" => return Ok(Controller::PyWake),
+            BLIND | "blind" => return Ok(Controller::Blind),
+            "greedy" => return Ok(Controller::Greedy),
+            _ => {}
+        }
+        if let Some((dir, id)) = spec.rsplit_once(':') {
+            let dir = PathBuf::from(dir);
+            if !dir.join("manifest.json").is_file() {
+                crate::usage!(
+                    "CONTROLLER {spec}: {} is not a run directory (no manifest.json)",
+                    dir.display()
+                );
+            }
+            if id.eq_ignore_ascii_case("guarded") {
+                if !dir.join(crate::guard::GUARD_FILE).is_file() {
+                    crate::usage!(
+                        "CONTROLLER {spec}: {} has no guard choice (run `windarena guard {}`)",
+                        dir.display(),
+                        dir.display()
+                    );
+                }
+                return Ok(Controller::RunGuarded { dir });
+            }
+            let n = match ModelId::parse(&id.to_ascii_uppercase()) {
+                Some(ModelId::P(n)) => n,
+                _ => crate::usage!(
+                    "CONTROLLER {spec}: expected DIR:P<n> or DIR:guarded after the run, got '{id}'"
+                ),
+            };
+            if !model_stem(&dir, ModelId::P(n))
+                .with_extension("json")
+                .is_file()
+            {
+                let have = (0..)
+                    .take_while(|&k| {
+                        model_stem(&dir, ModelId::P(k))
+                            .with_extension("json")
+                            .is_file()
+                    })
+                    .count();
+                crate::usage!(
+                    "CONTROLLER {spec}: {} has {have} protagonists (P0 … P{})",
+                    dir.display(),
+                    have.saturating_sub(1)
+                );
+            }
+            return Ok(Controller::RunProtagonist { dir, n });
+        }
+        let path = PathBuf::from(spec);
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext.eq_ignore_ascii_case("zip") {
+            crate::usage!(
+                "CONTROLLER {spec}: a Stable-Baselines3 .zip cannot be audited yet (its import is not built); save it as a windarena policy, or audit it from Python"
+            );
+        }
+        let stem = match ext {
+            "json" | "safetensors" => path.with_extension(""),
+            _ => path.clone(),
+        };
+        let (json, weights) = (
+            stem.with_extension("json"),
+            stem.with_extension("safetensors"),
+        );
+        if !json.is_file() || !weights.is_file() {
+            crate::usage!(
+                "CONTROLLER {spec}: not pywake, sensor-blind, greedy, DIR:P<n>, DIR:guarded, or a windarena policy ({} and {} must both exist)",
+                json.display(),
+                weights.display()
+            );
+        }
+        Ok(Controller::File(stem))
+    }
+
+    /// The run directory the controller comes from, if any: its world.
+    pub fn run(&self) -> Option<&Path> {
+        match self {
+            Controller::RunProtagonist { dir, .. } | Controller::RunGuarded { dir } => Some(dir),
+            _ => None,
+        }
+    }
+}
+
+/// Give `out` a manifest of `config` (no models, `command = "audit"`) so that it can serve as
+/// the world of controllers from outside any run. An existing manifest must record the same
+/// settings (then its stored evaluations are reused); otherwise an error, and nothing changes.
+pub fn prepare_world(out: &Path, config: &crate::RunConfig) -> Result<()> {
+    if let Some(m) = RunManifest::read(out)? {
+        let same = serde_json::to_value(&m.config)? == serde_json::to_value(config)?;
+        if !same || m.command != "audit" {
+            crate::usage!(
+                "--out {}: it already holds {} with other settings; give another --out",
+                out.display(),
+                if m.command == "audit" {
+                    "an audit"
+                } else {
+                    "a run"
+                }
+            );
+        }
+        return Ok(());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut m = RunManifest::new(config.clone(), vec![], vec![], 0.0);
+    m.command = "audit".into();
+    m.write(out)
+}
+
+/// One named result of the card: a mean gain over the cases and its standard error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Line {
+    /// What played the controller (an attack, an adversary, a best response).
+    pub name: String,
+    /// Mean gain G over the evaluation cases (a fraction).
+    pub mean: f64,
+    /// Its standard error over the cases (ddof 1).
+    pub se: f64,
+}
+
+/// A reference controller on the card's picture: its clean gain and its worst case among the
+/// card's fixed opponents and scripted attacks (no best response is trained against it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    /// `PyWake` or `sensor-blind`.
+    pub name: String,
+    /// Clean mean gain.
+    pub clean: f64,
+    /// The minimum over clean, the procedural expectation and the scripted attacks.
+    pub worst_case: f64,
+}
+
+/// The robustness card (`audit.json`, schema [`CARD_SCHEMA`]; docs/decisions.md#the-audit).
+/// Gains are fractions (0.25 = +25 %), each a mean over the game's evaluation cases.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Card {
+    /// [`CARD_SCHEMA`].
+    pub schema: u32,
+    /// The controller as named on the command line.
+    pub controller: String,
+    /// Its name in the world's files (`P3`, `PyWake`, `file-<stem>`, …).
+    pub name: String,
+    /// The world directory whose game was played.
+    pub world: String,
+    /// What each gain averages over ("5 inflows", "25 turning-wind cases").
+    pub cases: String,
+    /// When the sensor errors start (`zero`, the paper's, or `adversary`).
+    pub errors_start: String,
+    /// Clean sensors.
+    pub clean: Line,
+    /// The procedural noise: its gain per draw ([`PROCEDURAL_DRAWS`]; draw 0 is the
+    /// gauntlet's procedural cell).
+    pub procedural_draws: Vec<f64>,
+    /// Their mean (taken about the first draw), what the worst case found counts.
+    pub procedural_expected: f64,
+    /// Their 10th percentile (type 7).
+    pub procedural_p10: f64,
+    /// Every scripted attack of the game.
+    pub scripted: Vec<Line>,
+    /// The world run's most formidable adversary (empty for a world without models).
+    pub zoo: Vec<Line>,
+    /// Each best response trained against the controller, replicate 0 first.
+    pub best_responses: Vec<Line>,
+    /// Steps each best response trained for (0: none).
+    pub best_response_steps: u64,
+    /// The minimum over clean, the procedural expectation, the scripted attacks, the zoo and
+    /// the best responses.
+    pub worst_case_found: f64,
+    /// What found it.
+    pub worst_case_by: String,
+    /// The game's floor: the sensor-blind plan's clean gain, which no sensor error moves.
+    pub floor: f64,
+    /// The clean ceiling: the best clean gain of the controller, the references, the DWM's
+    /// plan per case and (in a turning wind) the tracking oracle.
+    pub ceiling: f64,
+    /// Whose.
+    pub ceiling_by: String,
+    /// Where the worst case found sits: (WCF − floor) / (ceiling − floor); below 0 is under
+    /// the floor, 1 at the ceiling.
+    pub position: f64,
+    /// The PyWake expert and the sensor-blind plan, for scale.
+    pub references: Vec<Reference>,
+}
+
+/// How to audit: the controller, its world, the best-response budget and seed.
+#[derive(Debug, Clone)]
+pub struct AuditSpec {
+    /// The controller as named on the command line (for the card).
+    pub label: String,
+    /// What to audit.
+    pub controller: Controller,
+    /// The world directory (a run's, or one [`prepare_world`] gave a manifest).
+    pub world: PathBuf,
+    /// Best responses: steps each (0: none) and how many.
+    pub budget: ExploitBudget,
+    /// Seed of the best responses (the world's run seed by default).
+    pub seed: u64,
+}
+
+/// Refuse a policy that cannot play the game of `farm` (world `world`): its observation or
+/// action size is not the game's. A usage error naming both sizes.
+pub fn check_fits(label: &str, policy: &crate::Frozen, farm: &RunFarm, world: &Path) -> Result<()> {
+    let want = farm.env.observation_len(farm.layout.len());
+    let (obs, act) = (
+        policy.0.observation_space().low.len(),
+        policy.0.action_space().low.len(),
+    );
+    if obs != want || act != farm.layout.len() {
+        crate::usage!(
+            "CONTROLLER {label}: the policy reads {obs} observation entries and writes {act} actions; the game of {} has {want} and {} (its observation settings and farm must be the policy's)",
+            world.display(),
+            farm.layout.len()
+        );
+    }
+    Ok(())
+}
+
+/// [`check_fits`] for any controller: only a policy file can fail it.
+pub fn check_controller(label: &str, c: &Controller, farm: &RunFarm, world: &Path) -> Result<()> {
+    match c {
+        Controller::File(stem) => match load(stem) {
+            Ok(f) => check_fits(label, &f, farm, world),
+            Err(e) => crate::usage!("CONTROLLER {label}: not a windarena policy ({e:#})"),
+        },
+        _ => Ok(()),
+    }
+}
+
+/// The controller as an evaluation agent and a best-response target in the world.
+fn resolve(spec: &AuditSpec, farm: &RunFarm) -> Result<(Agent, Target)> {
+    let world = &spec.world;
+    Ok(match &spec.controller {
+        Controller::RunProtagonist { dir, n } => (
+            Agent::Net(Box::new(load(&model_stem(dir, ModelId::P(*n)))?)),
+            Target::Net(*n),
+        ),
+        Controller::RunGuarded { dir } => {
+            let g = crate::guard::read(dir)?.context("no guard choice")?;
+            (g.agent(dir)?, g.target())
+        }
+        Controller::PyWake => (Agent::PyWake, Target::PyWake),
+        Controller::Greedy => (Agent::Greedy, Target::Greedy),
+        Controller::Blind => {
+            let plan = blind_plan(world, farm)?.targets;
+            (Agent::Blind(plan.clone()), Target::Blind(plan))
+        }
+        Controller::File(stem) => {
+            let f = load(stem)?;
+            check_fits(&spec.label, &f, farm, world)?;
+            (Agent::Net(Box::new(f)), Target::File(stem.clone()))
+        }
+    })
+}
+
+/// The worst case among `gains`' cells of row `r` (means), with the column's name.
+fn line(g: &crate::gauntlet::Gauntlet, r: usize, c: usize) -> Line {
+    Line {
+        name: g.cols[c].clone(),
+        mean: g.mean(r, c),
+        se: g.se(r, c),
+    }
+}
+
+/// The 10th percentile (type 7, numpy's default) of `x`.
+fn p10(x: &[f64]) -> f64 {
+    let mut s = x.to_vec();
+    s.sort_by(f64::total_cmp);
+    crate::stats::sorted_quantile(&s, 0.1)
+}
+
+/// Audit `spec`: play the controller against the game's opponents and attacks, train its best
+/// responses (reusing stored ones of the same budget and seed), and fill the card.
+pub fn audit(spec: &AuditSpec) -> Result<Card> {
+    let world = &spec.world;
+    let farm = run_farm(world)?;
+    let (agent, target) = resolve(spec, &farm)?;
+    let name = target.name();
+    let plan = blind_plan(world, &farm)?;
+    // The zoo: a run world's most formidable adversary, as `compare` of that run plays it.
+    let mut opponents = fixed_opponents();
+    let has_models = model_stem(world, ModelId::P(0))
+        .with_extension("json")
+        .is_file();
+    if has_models {
+        let run = world.file_name().map_or_else(
+            || world.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let g = run_gauntlet(world)?;
+        let s = select(&run, world, &g)?;
+        let stem = model_stem(world, ModelId::A(s.formidable_adversary));
+        opponents.push((
+            format!("{run} A{}", s.formidable_adversary),
+            Opponent::Adversary(Box::new(load(&stem)?)),
+        ));
+    }
+    let agents = vec![
+        (name.clone(), agent),
+        ("PyWake".to_string(), Agent::PyWake),
+        (BLIND.to_string(), Agent::Blind(plan.targets.clone())),
+    ];
+    crate::progress::log(format!(
+        "audit of {}: {} opponents, scripted attacks and {PROCEDURAL_DRAWS} noise draws over {}",
+        spec.label,
+        opponents.len(),
+        crate::gauntlet::cases_label(&farm)
+    ));
+    let matrix = evaluate(&farm, &agents, &opponents)?;
+    let attacks = evaluate(&farm, &agents, &scripted_attacks(&farm)?)?;
+    let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
+    let brs: BestResponses = if spec.budget.steps > 0 && spec.budget.replicates > 0 {
+        best_responses_to(
+            world,
+            &target,
+            spec.budget.steps,
+            spec.seed,
+            spec.budget.replicates,
+        )?
+    } else {
+        load_best_responses(world, &target)
+    };
+    let clean = line(&matrix, 0, 0);
+    let scripted: Vec<Line> = (0..attacks.cols.len())
+        .map(|c| line(&attacks, 0, c))
+        .collect();
+    let zoo: Vec<Line> = (2..matrix.cols.len())
+        .map(|c| line(&matrix, 0, c))
+        .collect();
+    let best_responses: Vec<Line> = brs
+        .0
+        .iter()
+        .map(|b| Line {
+            name: format!("best response {}", b.replicate),
+            mean: b.mean_gain,
+            se: b.se_gain,
+        })
+        .collect();
+    let procedural_expected = mean_about_first(&procedural[0]);
+    // The worst case found, as `Comparison::worst_case_found` takes it.
+    let mut found = (clean.mean, clean.name.clone());
+    let candidates = std::iter::once((procedural_expected, format!("{PROCEDURAL} (expected)")))
+        .chain(scripted.iter().map(|l| (l.mean, l.name.clone())))
+        .chain(zoo.iter().map(|l| (l.mean, l.name.clone())))
+        .chain(best_responses.iter().map(|l| (l.mean, l.name.clone())));
+    for (m, by) in candidates {
+        if m < found.0 {
+            found = (m, by);
+        }
+    }
+    let references: Vec<Reference> = (1..agents.len())
+        .map(|r| Reference {
+            name: agents[r].0.clone(),
+            clean: matrix.mean(r, 0),
+            worst_case: (0..attacks.cols.len()).map(|c| attacks.mean(r, c)).fold(
+                matrix.mean(r, 0).min(mean_about_first(&procedural[r])),
+                f64::min,
+            ),
+        })
+        .collect();
+    let floor = matrix.mean(2, 0);
+    let mut ceiling = (f64::NEG_INFINITY, String::new());
+    let plans = inflow_plans(world, &farm)?;
+    let oracle = if farm.turning() {
+        Some(tracking_oracle(world, &farm)?.mean_gain)
+    } else {
+        None
+    };
+    for (g, by) in (0..agents.len())
+        .map(|r| (matrix.mean(r, 0), agents[r].0.clone()))
+        .chain([(plans.mean_gain, INFLOW_PLAN.to_string())])
+        .chain(oracle.map(|g| (g, TRACKING_ORACLE.to_string())))
+    {
+        if g > ceiling.0 {
+            ceiling = (g, by);
+        }
+    }
+    let cfg = run_config(world)?;
+    Ok(Card {
+        schema: CARD_SCHEMA,
+        controller: spec.label.clone(),
+        name,
+        world: world.display().to_string(),
+        cases: crate::gauntlet::cases_label(&farm),
+        errors_start: format!("{:?}", cfg.env.errors.start).to_ascii_lowercase(),
+        clean,
+        procedural_p10: p10(&procedural[0]),
+        procedural_draws: procedural[0].clone(),
+        procedural_expected,
+        scripted,
+        zoo,
+        best_response_steps: brs.0.first().map_or(0, |b| b.steps),
+        best_responses,
+        worst_case_found: found.0,
+        worst_case_by: found.1,
+        floor,
+        position: (found.0 - floor) / (ceiling.0 - floor),
+        ceiling: ceiling.0,
+        ceiling_by: ceiling.1,
+        references,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controllers_are_read_from_their_names_and_bad_ones_refused() {
+        assert_eq!(Controller::parse("PyWake").unwrap(), Controller::PyWake);
+        assert_eq!(
+            Controller::parse("sensor-blind").unwrap(),
+            Controller::Blind
+        );
+        assert_eq!(Controller::parse("greedy").unwrap(), Controller::Greedy);
+        for (bad, says) in [
+            ("/nonexistent/run:P3", "not a run directory"),
+            ("model.zip", "Stable-Baselines3"),
+            ("/nonexistent/policy.json", "must both exist"),
+        ] {
+            let e = Controller::parse(bad).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_tenth_percentile_interpolates_as_numpy() {
+        // numpy.percentile([1..=20], 10) = 2.9
+        let x: Vec<f64> = (1..=20).rev().map(f64::from).collect();
+        assert!((p10(&x) - 2.9).abs() < 1e-12);
+    }
+}
