@@ -12,6 +12,7 @@ A thin Python skin over the Rust crates of the windarena repository:
   ``Policy.from_run(DIR, "guarded")`` is a run's deployed controller (a network or the
   sensor-blind plan) behind the same ``act(obs, info)``, and ``FarmEnv.from_run(DIR)`` the
   run's environment as its evaluation plays it.
+- :func:`audit`: ``windarena audit CONTROLLER``'s robustness card as an :class:`AuditCard`;
 - :func:`gauntlet`: ``windarena gauntlet DIR`` from Python; :func:`train`: ``windarena
   train``; :mod:`windarena.distributed` runs both on a Ray cluster with identical results.
 
@@ -19,6 +20,7 @@ Units: m, s, W; angles in degrees at this boundary (as in the TOML configuration
 """
 
 from ._native import Policy, __version__, adversary_action_len, standard_inflows, train
+from .audit import AuditCard, audit
 from .envs import FarmEnv
 from .gauntlet import Gauntlet, gauntlet
 from .vector import VecFarmEnv
@@ -35,6 +37,7 @@ STANDARD_INFLOWS = tuple(standard_inflows())
 
 __all__ = [
     "ArenaEnv",
+    "AuditCard",
     "FARM_ENV_ID",
     "FarmEnv",
     "Gauntlet",
@@ -43,6 +46,7 @@ __all__ = [
     "VecFarmEnv",
     "__version__",
     "adversary_action_len",
+    "audit",
     "gauntlet",
     "train",
 ]

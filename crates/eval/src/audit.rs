@@ -244,6 +244,105 @@ pub struct Card {
     pub references: Vec<Reference>,
 }
 
+/// What an audit is asked for, as the command line and Python give it.
+#[derive(Debug, Clone, Default)]
+pub struct AuditRequest {
+    /// The CONTROLLER argument ([`Controller::parse`]).
+    pub controller: String,
+    /// The run whose game a controller from outside any run plays (`--run`).
+    pub run: Option<PathBuf>,
+    /// The game of a controller from outside any run, without `run` (default: the paper's).
+    pub game: Option<crate::RunConfig>,
+    /// Where the card goes (default: `DIR/audit/<name>/` in a run's game, else
+    /// `audit/<name>/`); without a run it also holds the game.
+    pub out: Option<PathBuf>,
+    /// Steps of each best response (default 3 × the game's steps per model; 0: none).
+    pub exploit_steps: Option<u64>,
+    /// Best responses to train (at least 1).
+    pub exploit_replicates: usize,
+    /// Their seed (default: the game's run seed).
+    pub seed: Option<u64>,
+}
+
+/// The file name of a controller's audit: `P3`, `guarded`, `pywake`, `file-<stem>`, ….
+pub fn out_name(c: &Controller) -> String {
+    match c {
+        Controller::RunProtagonist { n, .. } => format!("P{n}"),
+        Controller::RunGuarded { .. } => "guarded".into(),
+        Controller::PyWake => "pywake".into(),
+        Controller::Blind => BLIND.into(),
+        Controller::Greedy => "greedy".into(),
+        Controller::File(stem) => Target::File(stem.clone()).name(),
+    }
+}
+
+/// Check `req` (usage errors name the argument; nothing is written on bad input), set up its
+/// world ([`prepare_world`] without a run) and [`audit`]: the card and where its files go.
+pub fn audit_request(req: &AuditRequest) -> Result<(Card, PathBuf)> {
+    let controller = Controller::parse(&req.controller)?;
+    if let Some(r) = &req.run {
+        if !r.join("manifest.json").is_file() {
+            crate::usage!(
+                "--run {}: not a run directory (no manifest.json)",
+                r.display()
+            );
+        }
+        if controller.run().is_some() {
+            crate::usage!(
+                "--run: {} names its run already; give --run only for a controller from outside one",
+                req.controller
+            );
+        }
+    }
+    if req.exploit_replicates == 0 {
+        crate::usage!("--exploit-replicates must be at least 1");
+    }
+    let name = out_name(&controller);
+    let (world, out) = match controller.run().map(PathBuf::from).or(req.run.clone()) {
+        Some(dir) => {
+            check_controller(&req.controller, &controller, &run_farm(&dir)?, &dir)?;
+            let out = req
+                .out
+                .clone()
+                .unwrap_or_else(|| dir.join("audit").join(&name));
+            (dir, out)
+        }
+        None => {
+            let out = req
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("audit").join(&name));
+            let cfg = req.game.clone().unwrap_or_default();
+            check_controller(&req.controller, &controller, &cfg.farm()?, &out)?;
+            prepare_world(&out, &cfg)?;
+            (out.clone(), out)
+        }
+    };
+    let run = run_config(&world)?;
+    let rollout = (run.n_envs * run.n_steps) as u64;
+    let steps = req
+        .exploit_steps
+        .unwrap_or(crate::exploit::BUDGET_FACTOR * run.steps);
+    if steps > 0 && steps < rollout {
+        crate::usage!(
+            "--exploit-steps {steps} is less than one rollout of the game ({} envs × {} steps); 0 trains none",
+            run.n_envs,
+            run.n_steps
+        );
+    }
+    let spec = AuditSpec {
+        label: req.controller.clone(),
+        controller,
+        world,
+        budget: ExploitBudget {
+            steps,
+            replicates: req.exploit_replicates,
+        },
+        seed: req.seed.unwrap_or(run.seed),
+    };
+    Ok((audit(&spec)?, out))
+}
+
 /// How to audit: the controller, its world, the best-response budget and seed.
 #[derive(Debug, Clone)]
 pub struct AuditSpec {

@@ -5,6 +5,7 @@
 //! messages (Rust errors arrive as `ValueError`/`RuntimeError` with their text). The GIL is
 //! released while the physics runs.
 
+mod audit;
 mod farm;
 mod gauntlet;
 mod info;
@@ -41,6 +42,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gauntlet::gauntlet_csv, m)?)?;
     m.add_function(wrap_pyfunction!(gauntlet::standard_inflows, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(audit::audit, m)?)?;
     m.add_function(wrap_pyfunction!(rust_env_step_us, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -227,7 +227,9 @@ fn run_controller(dir: &Path, name: &str) -> PyResult<NativePolicy> {
             act_dim: n,
             name: BLIND.to_string(),
         }),
-        Target::PyWake => unreachable!("the guard deploys a network or the plan"),
+        Target::PyWake | Target::Greedy | Target::File(_) => {
+            unreachable!("the guard deploys a network or the plan")
+        }
     }
 }
 

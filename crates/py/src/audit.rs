@@ -1,0 +1,47 @@
+//! `windarena audit` from Python: the robustness card of a controller that the Rust side can
+//! play (a run's `DIR:P<n>` or `DIR:guarded`, `pywake`, `sensor-blind`, `greedy`, a windarena
+//! policy file), as the command line computes it (`eval::audit::audit_request`), its files
+//! written by `report::audit`.
+
+use crate::setup::chain_error;
+use eval::audit::{audit_request, AuditRequest};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// The card as JSON (schema `eval::audit::CARD_SCHEMA`) and the directory its files went to
+/// (`audit.md`, `audit.json`, `audit.png`; none when `write` is false). Without `run` the
+/// game is the paper's, recorded in `out`. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (controller, run = None, out = None, exploit_steps = None, exploit_replicates = 3, seed = None, write = true))]
+#[allow(clippy::too_many_arguments)]
+pub fn audit(
+    py: Python<'_>,
+    controller: String,
+    run: Option<PathBuf>,
+    out: Option<PathBuf>,
+    exploit_steps: Option<u64>,
+    exploit_replicates: usize,
+    seed: Option<u64>,
+    write: bool,
+) -> PyResult<(String, String)> {
+    let req = AuditRequest {
+        controller,
+        run,
+        game: None,
+        out,
+        exploit_steps,
+        exploit_replicates,
+        seed,
+    };
+    py.detach(|| -> anyhow::Result<(String, String)> {
+        let (card, out) = audit_request(&req)?;
+        if write {
+            report::audit::write_outputs(&card, &out)?;
+        }
+        Ok((
+            serde_json::to_string(&card)?,
+            out.to_string_lossy().into_owned(),
+        ))
+    })
+    .map_err(chain_error)
+}

@@ -1,0 +1,121 @@
+"""The audit from Python: the robustness card of one controller (docs/decisions.md#the-audit)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import List, Optional, Union
+
+from . import _native
+
+
+@dataclass
+class Line:
+    """One result of the card: mean gain G over the evaluation cases and its standard error."""
+
+    name: str
+    mean: float
+    se: float
+
+
+@dataclass
+class Reference:
+    """A controller played for scale (no best response is trained against it)."""
+
+    name: str
+    clean: float
+    worst_case: float
+
+
+@dataclass
+class AuditCard:
+    """``windarena audit``'s card (``audit.json``, schema 1); gains are fractions (0.25 = +25 %).
+
+    ``worst_case_found`` is the minimum over clean, ``procedural_expected``, ``scripted``,
+    ``zoo`` (a run's most formidable adversary) and ``best_responses``; ``floor`` is the game's
+    sensor-blind plan, ``ceiling`` the best clean gain known (``ceiling_by``); ``position`` is
+    (worst case found - floor) / (ceiling - floor). ``out`` is where its files went.
+    """
+
+    schema: int
+    controller: str
+    name: str
+    world: str
+    cases: str
+    errors_start: str
+    clean: Line
+    procedural_draws: List[float]
+    procedural_expected: float
+    procedural_p10: float
+    scripted: List[Line]
+    zoo: List[Line]
+    best_responses: List[Line]
+    best_response_steps: int
+    worst_case_found: float
+    worst_case_by: str
+    floor: float
+    ceiling: float
+    ceiling_by: str
+    position: float
+    references: List[Reference] = field(default_factory=list)
+    out: Optional[str] = None
+
+    @classmethod
+    def from_json(cls, text: str, out: Optional[str] = None) -> "AuditCard":
+        """The card from ``audit.json``'s text."""
+        d = json.loads(text)
+        lines = lambda k: [Line(**x) for x in d[k]]  # noqa: E731
+        return cls(
+            **{
+                **d,
+                "clean": Line(**d["clean"]),
+                "scripted": lines("scripted"),
+                "zoo": lines("zoo"),
+                "best_responses": lines("best_responses"),
+                "references": [Reference(**r) for r in d["references"]],
+                "out": out,
+            }
+        )
+
+
+def audit(
+    controller: Union[str, os.PathLike],
+    *,
+    run: Optional[Union[str, os.PathLike]] = None,
+    out: Optional[Union[str, os.PathLike]] = None,
+    exploit_steps: Optional[int] = None,
+    exploit_replicates: int = 3,
+    seed: Optional[int] = None,
+    write: bool = True,
+) -> AuditCard:
+    """``windarena audit CONTROLLER`` on this machine (all cores), as the CLI computes it.
+
+    ``controller`` is what the CLI takes: ``"DIR:P3"``, ``"DIR:guarded"``, ``"pywake"``,
+    ``"sensor-blind"``, ``"greedy"``, or the path of a windarena policy (``STEM.json`` beside
+    ``STEM.safetensors``). ``run`` puts a controller from outside any run into that run's game;
+    without either, the game is the paper's, recorded in ``out``. Best responses: ``exploit_steps``
+    each (default 3 x the run's steps per model; 0 trains none), ``exploit_replicates`` of them.
+    With ``write`` the card's files (``audit.md``, ``audit.json``, ``audit.png``) go to ``out``
+    (default ``DIR/audit/<name>`` in a run's game, else ``audit/<name>``).
+
+    Raises:
+        ValueError: bad input (the message names it; nothing is written).
+        TypeError: a controller that is not a name or a path (Python callables and
+            Stable-Baselines3 models cannot be audited yet).
+    """
+    if not isinstance(controller, (str, os.PathLike)):
+        raise TypeError(
+            f"audit: controller must be a name or a policy path, got {type(controller).__name__}"
+            " (Python callables and Stable-Baselines3 models cannot be audited yet)"
+        )
+    text, where = _native.audit(
+        os.fspath(controller),
+        None if run is None else os.fspath(run),
+        None if out is None else os.fspath(out),
+        exploit_steps,
+        exploit_replicates,
+        seed,
+        write,
+    )
+    return AuditCard.from_json(text, where if write else None)
