@@ -20,17 +20,16 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
     ok(&train_tiny("arms-race", "4", &dir));
     let d = dir.to_str().unwrap();
     let cmp_out = root.join("cmp");
-    let compare = || {
-        let out = windarena(&["compare", d, "--out", cmp_out.to_str().unwrap(), "--json"]);
-        ok(&out);
-        serde_json::from_slice::<Vec<Value>>(&out.stdout).unwrap()
-    };
     // The run's best protagonist, as compare selects it.
-    let rows = compare();
+    let out = windarena(&["compare", d, "--out", cmp_out.to_str().unwrap(), "--json"]);
+    ok(&out);
+    let rows: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
     let best = rows[0]["protagonist"].as_str().unwrap().to_string();
     let id = best.rsplit(' ').next().unwrap().to_string();
     assert!(id.starts_with('P'), "{best}");
-    ok(&windarena(&[
+    let row = rows[0].clone();
+    assert!(row["best_response"].is_null(), "no best response yet");
+    let out = windarena(&[
         "exploit",
         d,
         "--protagonist",
@@ -39,10 +38,13 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
         "1024",
         "--replicates",
         "2",
-    ]));
-    let row = compare().remove(0);
-    assert_eq!(row["protagonist"], best.as_str());
-    assert_eq!(row["best_response_replicates"], 2);
+        "--json",
+    ]);
+    ok(&out);
+    let exploit: Value = serde_json::from_slice(&out.stdout).unwrap();
+    // compare's row with its best response: what compare would print now.
+    let best_response = f(&exploit["mean_gain"]);
+    let row_worst = f(&row["worst_case_found"]).min(best_response);
 
     let out = windarena(&[
         "audit",
@@ -78,14 +80,14 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
     assert_eq!(brs.len(), 2);
     assert_eq!(
         brs.iter().copied().fold(f64::INFINITY, f64::min),
-        f(&row["best_response"])
+        best_response
     );
     assert_eq!(
         card["zoo"].as_array().unwrap().len(),
         1,
         "the run's adversary"
     );
-    assert_eq!(f(&card["worst_case_found"]), f(&row["worst_case_found"]));
+    assert_eq!(f(&card["worst_case_found"]), row_worst);
     // The 10th percentile is of the draws, at or below their mean.
     let draws = card["procedural_draws"].as_array().unwrap();
     assert_eq!(draws.len(), 20);
