@@ -242,22 +242,9 @@ pub struct TrainArgs {
     /// Rollout length per environment.
     #[arg(long, default_value_t = 512)]
     pub n_steps: usize,
-    /// The farm's layout (also `--farm`): `paper` (two turbines 7 D apart), a grid `NXxNY` at
-    /// 7 D × 5 D (`3x3`), a grid with its spacings in D (`4x2@6x4`), or a CSV with columns
-    /// `x,y` (m). Recorded in the run's manifest, which the gauntlet and comparison read.
-    #[arg(long, visible_alias = "farm", default_value = "paper")]
-    pub layout: String,
-    /// Turbine description (TOML or CSV, see the README); the Vestas V80 by default. Its
-    /// table is recorded in the run's manifest, and every command that evaluates the run
-    /// (gauntlet, compare, exploit, report) uses it.
-    #[arg(long)]
-    pub turbine: Option<PathBuf>,
-    /// The threat model and the protagonist's observation.
+    /// The game: farm, turbine, threat model, observation, wind, turbulence.
     #[command(flatten)]
-    pub game: GameArgs,
-    /// The ambient turbulence (laminar by default, as the paper).
-    #[command(flatten)]
-    pub turbulence: TurbulenceArgs,
+    pub world: WorldArgs,
     /// After training, the guard (`windarena guard`): deploy the run's protagonist or the
     /// sensor-blind plan, whichever has the higher worst case on training inflows.
     #[arg(long)]
@@ -318,6 +305,28 @@ pub struct ExploitArgs {
     pub json: bool,
 }
 
+/// The game `train` trains in and `audit` plays a controller from outside any run in: the
+/// farm, the turbine, the threat model and observation, the wind and the turbulence.
+#[derive(Debug, Clone, Args)]
+pub struct WorldArgs {
+    /// The farm's layout (also `--farm`): `paper` (two turbines 7 D apart), a grid `NXxNY` at
+    /// 7 D × 5 D (`3x3`), a grid with its spacings in D (`4x2@6x4`), or a CSV with columns
+    /// `x,y` (m). Recorded in the run's manifest, which the gauntlet and comparison read.
+    #[arg(long, visible_alias = "farm", default_value = "paper")]
+    pub layout: String,
+    /// Turbine description (TOML or CSV, see the README); the Vestas V80 by default. Its
+    /// table is recorded in the run's manifest, and every command that evaluates the run
+    /// (gauntlet, compare, exploit, report) uses it.
+    #[arg(long)]
+    pub turbine: Option<PathBuf>,
+    /// The threat model and the protagonist's observation.
+    #[command(flatten)]
+    pub game: GameArgs,
+    /// The ambient turbulence (laminar by default, as the paper).
+    #[command(flatten)]
+    pub turbulence: TurbulenceArgs,
+}
+
 /// `windarena audit`.
 #[derive(Debug, Args)]
 pub struct AuditArgs {
@@ -331,18 +340,9 @@ pub struct AuditArgs {
     /// (the paper's by default).
     #[arg(long)]
     pub run: Option<PathBuf>,
-    /// The farm's layout of a game without a run, as `train --layout`.
-    #[arg(long, visible_alias = "farm", default_value = "paper")]
-    pub layout: String,
-    /// Turbine description of a game without a run, as `train --turbine`.
-    #[arg(long)]
-    pub turbine: Option<PathBuf>,
-    /// The threat model and observation of a game without a run, as `train`'s.
+    /// The game of a controller from outside any run, as `train`'s (the paper's by default).
     #[command(flatten)]
-    pub game: GameArgs,
-    /// The ambient turbulence of a game without a run, as `train`'s.
-    #[command(flatten)]
-    pub turbulence: TurbulenceArgs,
+    pub world: WorldArgs,
     /// Environment steps of each best response (default: 3 × the run's steps per model, the
     /// paper's 750 000 without a run; 0: none, only stored ones are counted).
     #[arg(long)]

@@ -12,13 +12,7 @@ use eval::{FarmLayout, RunConfig};
 /// with the flags' farm, turbine, threat model, observation, wind and turbulence.
 fn flag_world(args: &AuditArgs) -> Result<RunConfig> {
     let defaults = RunConfig::default();
-    let (turbine, layout, env) = super::farm_args::game(
-        &args.layout,
-        &args.turbine,
-        &args.game,
-        &args.turbulence,
-        defaults.n_envs,
-    )?;
+    let (turbine, layout, env) = super::farm_args::game(&args.world, defaults.n_envs)?;
     Ok(RunConfig {
         layout: FarmLayout::from_layout(&layout),
         turbine,
@@ -36,8 +30,8 @@ fn game_flags_default(args: &AuditArgs) -> Result<bool> {
     };
     Ok(serde_json::to_value(flag_world(args)?.env)?
         == serde_json::to_value(flag_world(&plain)?.env)?
-        && args.layout == plain.layout
-        && args.turbine == plain.turbine)
+        && args.world.layout == plain.world.layout
+        && args.world.turbine == plain.world.turbine)
 }
 
 /// Run the command.

@@ -211,18 +211,16 @@ pub fn apply_turbulence(
 /// checked layout and the environment settings, with the memory of `n_envs` environment copies
 /// (each holds the controlled farm and its baseline) checked before anything is written.
 pub fn game(
-    layout_spec: &str,
-    turbine: &Option<std::path::PathBuf>,
-    game: &crate::cli::GameArgs,
-    turbulence: &crate::cli::TurbulenceArgs,
+    world: &crate::cli::WorldArgs,
     n_envs: usize,
 ) -> Result<(Turbine, Layout, env::EnvConfig)> {
-    let turbine = load_turbine(turbine)?;
+    let layout_spec = world.layout.as_str();
+    let turbine = load_turbine(&world.turbine)?;
     let layout = parse_layout(layout_spec, turbine.diameter())?;
     let mut env = env::EnvConfig::default();
-    game.apply(&mut env)?;
+    world.game.apply(&mut env)?;
     apply_turbulence(
-        turbulence,
+        &world.turbulence,
         &mut env.twin.dwm,
         &turbine,
         &layout,

@@ -22,13 +22,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
-    let (turbine, layout, env) = super::farm_args::game(
-        &args.layout,
-        &args.turbine,
-        &args.game,
-        &args.turbulence,
-        args.n_envs,
-    )?;
+    let (turbine, layout, env) = super::farm_args::game(&args.world, args.n_envs)?;
     let cfg = RunConfig {
         method: args.method,
         generations: args.generations,
