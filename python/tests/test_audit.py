@@ -32,8 +32,6 @@ def test_the_card_of_a_runs_controller_is_the_clis(cli, guarded_run, tmp_path):
 
 
 def test_bad_controllers_are_refused_naming_them(tmp_path):
-    with pytest.raises(ValueError, match="Stable-Baselines3"):
-        windarena.audit("model.zip", out=tmp_path / "a")
     with pytest.raises(ValueError, match="must both exist"):
         windarena.audit(tmp_path / "no-policy", out=tmp_path / "a")
     with pytest.raises(TypeError, match="callables"):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import tempfile
 from dataclasses import dataclass, field
 from typing import List, Optional, Union
 
@@ -79,8 +81,15 @@ class AuditCard:
         )
 
 
+def _is_sb3(controller) -> bool:
+    """A Stable-Baselines3 model, or the path of its ``.zip``."""
+    if isinstance(controller, (str, os.PathLike)):
+        return os.fspath(controller).lower().endswith(".zip")
+    return hasattr(controller, "policy") and hasattr(controller, "predict")
+
+
 def audit(
-    controller: Union[str, os.PathLike],
+    controller,
     *,
     run: Optional[Union[str, os.PathLike]] = None,
     out: Optional[Union[str, os.PathLike]] = None,
@@ -93,7 +102,9 @@ def audit(
 
     ``controller`` is what the CLI takes: ``"DIR:P3"``, ``"DIR:guarded"``, ``"pywake"``,
     ``"sensor-blind"``, ``"greedy"``, or the path of a windarena policy (``STEM.json`` beside
-    ``STEM.safetensors``). ``run`` puts a controller from outside any run into that run's game;
+    ``STEM.safetensors``); or a Stable-Baselines3 PPO (or its ``.zip``), imported into
+    windarena's MLP by :func:`windarena.sb3.import_ppo` and kept beside the card as
+    ``out/policy``. ``run`` puts a controller from outside any run into that run's game;
     without either, the game is the paper's, recorded in ``out``. Best responses: ``exploit_steps``
     each (default 3 x the run's steps per model; 0 trains none), ``exploit_replicates`` of them.
     With ``write`` the card's files (``audit.md``, ``audit.json``, ``audit.png``) go to ``out``
@@ -101,21 +112,45 @@ def audit(
 
     Raises:
         ValueError: bad input (the message names it; nothing is written).
-        TypeError: a controller that is not a name or a path (Python callables and
-            Stable-Baselines3 models cannot be audited yet).
+        TypeError: a controller that is none of these (Python callables cannot be audited
+            yet).
     """
+    label = None
+    imported_dir = None
+    if _is_sb3(controller):
+        # Imported into windarena's MLP and saved where nothing is overwritten; audited as a
+        # policy file, then kept beside the card as out/policy (only once the audit accepted it).
+        from .sb3 import import_ppo
+
+        label = (
+            f"Stable-Baselines3 {os.fspath(controller)}"
+            if isinstance(controller, (str, os.PathLike))
+            else f"Stable-Baselines3 {type(controller).__name__}"
+        )
+        imported = import_ppo(controller)
+        imported_dir = tempfile.mkdtemp(prefix="windarena-sb3-")
+        controller = os.path.join(imported_dir, "policy")
+        imported.save(controller)
     if not isinstance(controller, (str, os.PathLike)):
         raise TypeError(
-            f"audit: controller must be a name or a policy path, got {type(controller).__name__}"
-            " (Python callables and Stable-Baselines3 models cannot be audited yet)"
+            f"audit: controller must be a name, a policy path or a Stable-Baselines3 PPO, got"
+            f" {type(controller).__name__} (Python callables cannot be audited yet)"
         )
-    text, where = _native.audit(
-        os.fspath(controller),
-        None if run is None else os.fspath(run),
-        None if out is None else os.fspath(out),
-        exploit_steps,
-        exploit_replicates,
-        seed,
-        write,
-    )
+    try:
+        text, where = _native.audit(
+            os.fspath(controller),
+            None if run is None else os.fspath(run),
+            None if out is None else os.fspath(out),
+            exploit_steps,
+            exploit_replicates,
+            seed,
+            write,
+            label,
+        )
+        if imported_dir is not None and write:
+            for ext in (".json", ".safetensors"):
+                shutil.copyfile(os.fspath(controller) + ext, os.path.join(where, "policy" + ext))
+    finally:
+        if imported_dir is not None:
+            shutil.rmtree(imported_dir, ignore_errors=True)
     return AuditCard.from_json(text, where if write else None)

@@ -74,3 +74,78 @@ class SB3VecFarmEnv(VecEnv):
     def env_is_wrapped(self, wrapper_class, indices=None) -> List[bool]:
         """No copy is wrapped."""
         return [False for _ in self._get_indices(indices)]
+
+
+def import_ppo(model: Any, name: str = "sb3-ppo"):
+    """A Stable-Baselines3 PPO policy as a :class:`windarena.Policy` (windarena's MLP, full speed).
+
+    ``model`` is a ``stable_baselines3.PPO`` or the path of its ``.zip``. What can be imported is
+    what windarena's network is: an ``MlpPolicy`` (``ActorCriticPolicy`` with a flatten features
+    extractor and an ``MlpExtractor``) with tanh activations and separate actor and critic layers (SB3's since 1.8), a
+    state-independent Gaussian (no gSDE, no squashing), Box observations (1-D) and Box actions.
+    Its deterministic action is SB3's ``predict(deterministic=True)``: the mean clipped to the
+    action box (``python/tests/test_sb3.py`` checks both to 1e-5). Anything else is a
+    ``ValueError`` naming what cannot be imported.
+    """
+    import os
+
+    import torch
+    from gymnasium import spaces
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.common.torch_layers import FlattenExtractor, MlpExtractor
+
+    from ._native import Policy
+
+    if isinstance(model, (str, os.PathLike)):
+        path = os.fspath(model)
+        try:
+            model = PPO.load(path, device="cpu")
+        except Exception as e:  # SB3 raises whatever the zip or pickle does
+            raise ValueError(f"{path}: not a Stable-Baselines3 PPO model ({e})") from e
+    policy = getattr(model, "policy", None)
+    if not isinstance(policy, ActorCriticPolicy):
+        raise ValueError(f"import_ppo: {type(policy).__name__} is not an actor-critic policy")
+    for what, space in (("observation", policy.observation_space), ("action", policy.action_space)):
+        if not isinstance(space, spaces.Box) or len(space.shape) != 1:
+            raise ValueError(f"import_ppo: the {what} space {space} is not a 1-D Box")
+    if getattr(policy, "use_sde", False) or policy.squash_output:
+        raise ValueError("import_ppo: gSDE or squashed actions cannot be imported (windarena's policy is a plain Gaussian)")
+    extractors = [policy.features_extractor, getattr(policy, "pi_features_extractor", None),
+                  getattr(policy, "vf_features_extractor", None)]
+    if not all(e is None or isinstance(e, FlattenExtractor) for e in extractors):
+        raise ValueError(f"import_ppo: features extractor {type(policy.features_extractor).__name__} is not an MLP's")
+    mlp = policy.mlp_extractor
+    if not isinstance(mlp, MlpExtractor):
+        raise ValueError(f"import_ppo: {type(mlp).__name__} is not an MlpExtractor")
+
+    def layers(what, body, head):
+        out = []
+        mods = list(body)
+        for k, m in enumerate(mods):
+            if isinstance(m, torch.nn.Linear):
+                after = type(mods[k + 1]).__name__ if k + 1 < len(mods) else "nothing"
+                if after != "Tanh":
+                    raise ValueError(
+                        f"import_ppo: {what} layer {len(out)} is followed by {after}; windarena's MLP is tanh only"
+                    )
+                out.append(m)
+            elif not isinstance(m, torch.nn.Tanh):
+                raise ValueError(f"import_ppo: {what} has a {type(m).__name__}; windarena's MLP is linear layers with tanh")
+        out.append(head)
+        return [
+            (np.ascontiguousarray(l.weight.detach().cpu().numpy(), np.float32),
+             np.ascontiguousarray(l.bias.detach().cpu().numpy(), np.float32))
+            for l in out
+        ]
+
+    actor = layers("the actor", mlp.policy_net, policy.action_net)
+    critic = layers("the critic", mlp.value_net, policy.value_net)
+    obs, act = policy.observation_space, policy.action_space
+    return Policy.from_layers(
+        actor, critic,
+        policy.log_std.detach().cpu().numpy().astype(np.float32).tolist(),
+        obs.low.astype(np.float32).tolist(), obs.high.astype(np.float32).tolist(),
+        act.low.astype(np.float32).tolist(), act.high.astype(np.float32).tolist(),
+        name,
+    )

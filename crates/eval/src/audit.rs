@@ -114,7 +114,7 @@ impl Controller {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         if ext.eq_ignore_ascii_case("zip") {
             crate::usage!(
-                "CONTROLLER {spec}: a Stable-Baselines3 .zip cannot be audited yet (its import is not built); save it as a windarena policy, or audit it from Python"
+                "CONTROLLER {spec}: a Stable-Baselines3 .zip is imported from Python: windarena.audit(\"{spec}\"), or windarena.sb3.import_ppo(\"{spec}\").save(STEM) and audit STEM"
             );
         }
         let stem = match ext {
@@ -249,6 +249,8 @@ pub struct Card {
 pub struct AuditRequest {
     /// The CONTROLLER argument ([`Controller::parse`]).
     pub controller: String,
+    /// The controller's name on the card, if not `controller` (Python's for an imported model).
+    pub label: Option<String>,
     /// The run whose game a controller from outside any run plays (`--run`).
     pub run: Option<PathBuf>,
     /// The game of a controller from outside any run, without `run` (default: the paper's).
@@ -331,7 +333,7 @@ pub fn audit_request(req: &AuditRequest) -> Result<(Card, PathBuf)> {
         );
     }
     let spec = AuditSpec {
-        label: req.controller.clone(),
+        label: req.label.clone().unwrap_or_else(|| req.controller.clone()),
         controller,
         world,
         budget: ExploitBudget {

@@ -10,9 +10,10 @@ use std::path::PathBuf;
 
 /// The card as JSON (schema `eval::audit::CARD_SCHEMA`) and the directory its files went to
 /// (`audit.md`, `audit.json`, `audit.png`; none when `write` is false). Without `run` the
-/// game is the paper's, recorded in `out`. The GIL is released while it runs.
+/// game is the paper's, recorded in `out`; `label` names the controller on the card in place
+/// of `controller`. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (controller, run = None, out = None, exploit_steps = None, exploit_replicates = 3, seed = None, write = true))]
+#[pyo3(signature = (controller, run = None, out = None, exploit_steps = None, exploit_replicates = 3, seed = None, write = true, label = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn audit(
     py: Python<'_>,
@@ -23,9 +24,11 @@ pub fn audit(
     exploit_replicates: usize,
     seed: Option<u64>,
     write: bool,
+    label: Option<String>,
 ) -> PyResult<(String, String)> {
     let req = AuditRequest {
         controller,
+        label,
         run,
         game: None,
         out,

@@ -2,7 +2,8 @@
 //! checkpoint (`DIR/models/P0`) acts as frozen players act (the Gaussian mean clipped to the
 //! action box); `Policy.from_run` also gives a run's deployed controller, which may be the
 //! sensor-blind plan: it acts exactly as `env::FixedPlan` in the evaluations, from where its
-//! actuators point (the step info's true yaw), never from the sensed observation.
+//! own commands have turned the turbines (the step info's `own_yaw`), never from the sensed
+//! observation.
 
 use crate::setup::{chain_error, fspath, load_policy, run_farm, value_error};
 use env::FixedPlan;
@@ -11,12 +12,13 @@ use eval::gauntlet::{blind_controller, blind_plan, run_models, BLIND};
 use eval::run_dir::model_stem;
 use eval::ModelId;
 use numpy::{
-    PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+    PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rl::{BoxSpace, FrozenPolicy, PpoConfig, PpoLearner};
+use rl::{BoxSpace, FrozenPolicy, Mlp, PpoConfig, PpoLearner};
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
 
@@ -288,6 +290,81 @@ impl NativePolicy {
         ))
     }
 
+    /// A network from its layers, as PyTorch holds them: `actor` and `critic` are lists of
+    /// `(weight (out, in), bias (out,))` float32 arrays, tanh between layers and none after the
+    /// last (the critic's last has one output); `log_std` is the state-independent log standard
+    /// deviation per action; the spaces' bounds are float32 arrays. What
+    /// `windarena.sb3.import_ppo` builds a Stable-Baselines3 policy into. Inconsistent shapes
+    /// are a `ValueError` naming the layer.
+    #[staticmethod]
+    #[pyo3(signature = (actor, critic, log_std, observation_low, observation_high, action_low, action_high, name="imported"))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_layers(
+        actor: Vec<(PyReadonlyArray2<'_, f32>, PyReadonlyArray1<'_, f32>)>,
+        critic: Vec<(PyReadonlyArray2<'_, f32>, PyReadonlyArray1<'_, f32>)>,
+        log_std: Vec<f32>,
+        observation_low: Vec<f32>,
+        observation_high: Vec<f32>,
+        action_low: Vec<f32>,
+        action_high: Vec<f32>,
+        name: &str,
+    ) -> PyResult<Self> {
+        let mlp = |what: &str,
+                   layers: &[(PyReadonlyArray2<'_, f32>, PyReadonlyArray1<'_, f32>)]|
+         -> PyResult<Mlp> {
+            if layers.is_empty() {
+                return Err(value_error(format!("{what}: no layers")));
+            }
+            let mut sizes = vec![layers[0].0.shape()[1]];
+            for (l, (w, b)) in layers.iter().enumerate() {
+                let (o, i) = (w.shape()[0], w.shape()[1]);
+                if i != sizes[l] || b.len() != o || o == 0 {
+                    return Err(value_error(format!(
+                        "{what} layer {l}: weight {:?} and bias ({},) do not follow a layer of {} outputs",
+                        w.shape(),
+                        b.len(),
+                        sizes[l]
+                    )));
+                }
+                sizes.push(o);
+            }
+            let mut m = Mlp::zeros(&sizes);
+            for (l, (w, b)) in layers.iter().enumerate() {
+                let w = w.as_array();
+                let o = sizes[l + 1];
+                let dst = m.weight_mut(l);
+                for ((r, c), v) in w.indexed_iter() {
+                    dst[c * o + r] = *v;
+                }
+                m.bias_mut(l)
+                    .copy_from_slice(b.as_slice().map_err(value_error)?);
+            }
+            Ok(m)
+        };
+        let space = |what: &str, low: Vec<f32>, high: Vec<f32>| -> PyResult<BoxSpace> {
+            if low.len() != high.len()
+                || low
+                    .iter()
+                    .zip(&high)
+                    .any(|(l, h)| l > h || l.is_nan() || h.is_nan())
+            {
+                return Err(value_error(format!(
+                    "{what}: low and high must have one length and low <= high"
+                )));
+            }
+            Ok(BoxSpace::new(low, high))
+        };
+        let policy = FrozenPolicy::new(
+            mlp("actor", &actor)?,
+            mlp("critic", &critic)?,
+            log_std,
+            space("observation space", observation_low, observation_high)?,
+            space("action space", action_low, action_high)?,
+        )
+        .map_err(value_error)?;
+        Ok(Self::wrap(policy, name.into()))
+    }
+
     /// Write the policy as a checkpoint at stem `path` (`path.json` + `path.safetensors`).
     fn save(&self, path: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = fspath(path)?;
@@ -302,7 +379,7 @@ impl NativePolicy {
 
     /// Deterministic action(s) for `obs` (float32, (obs_dim,) or (batch, obs_dim)). A network
     /// reads `obs` alone; the sensor-blind plan needs the step's `info` (a list of them for a
-    /// batch), whose `last` holds where the actuators point.
+    /// batch), whose `own_yaw` holds where its own commands have turned the turbines.
     #[pyo3(signature = (obs, info=None))]
     fn act<'py>(
         &self,

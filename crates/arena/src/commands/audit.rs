@@ -45,6 +45,7 @@ pub fn run(args: &AuditArgs) -> Result<()> {
     }
     let req = AuditRequest {
         controller: args.controller.clone(),
+        label: None,
         run: args.run.clone(),
         game: if in_run {
             None
