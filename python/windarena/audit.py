@@ -97,7 +97,8 @@ def audit(
     exploit_replicates: int = 3,
     seed: Optional[int] = None,
     write: bool = True,
-) -> AuditCard:
+    threat_models: Optional[List[str]] = None,
+):
     """``windarena audit CONTROLLER`` on this machine (all cores), as the CLI computes it.
 
     ``controller`` is what the CLI takes: ``"DIR:P3"``, ``"DIR:guarded"``, ``"pywake"``,
@@ -109,6 +110,10 @@ def audit(
     each (default 3 x the run's steps per model; 0 trains none), ``exploit_replicates`` of them.
     With ``write`` the card's files (``audit.md``, ``audit.json``, ``audit.png``) go to ``out``
     (default ``DIR/audit/<name>`` in a run's game, else ``audit/<name>``).
+
+    ``threat_models`` (``["zero", "adversary"]``, …) audits under each, one card each in
+    ``out/errors-<model>``, and returns the list of cards; without it, one card of the game's
+    own threat model.
 
     Raises:
         ValueError: bad input (the message names it; nothing is written).
@@ -137,7 +142,7 @@ def audit(
             f" {type(controller).__name__} (Python callables cannot be audited yet)"
         )
     try:
-        text, where = _native.audit(
+        cards = _native.audit(
             os.fspath(controller),
             None if run is None else os.fspath(run),
             None if out is None else os.fspath(out),
@@ -146,11 +151,14 @@ def audit(
             seed,
             write,
             label,
+            None if threat_models is None else list(threat_models),
         )
         if imported_dir is not None and write:
-            for ext in (".json", ".safetensors"):
-                shutil.copyfile(os.fspath(controller) + ext, os.path.join(where, "policy" + ext))
+            for _, where in cards:
+                for ext in (".json", ".safetensors"):
+                    shutil.copyfile(os.fspath(controller) + ext, os.path.join(where, "policy" + ext))
     finally:
         if imported_dir is not None:
             shutil.rmtree(imported_dir, ignore_errors=True)
-    return AuditCard.from_json(text, where if write else None)
+    result = [AuditCard.from_json(text, where if write else None) for text, where in cards]
+    return result if threat_models is not None else result[0]

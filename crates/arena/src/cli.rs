@@ -353,6 +353,11 @@ pub struct AuditArgs {
     /// Seed of the best responses (default: the run's seed, 0 without a run).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Audit under each of these threat models (`zero,adversary`; default: the game's own),
+    /// one card each in `OUT/errors-<model>/`. A run's controller under another threat model
+    /// than its run's plays in a world of its own there (the run's settings, no zoo).
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    pub threat_models: Vec<ErrorsStart>,
     /// Where to write audit.md, audit.json and audit.png (default: `DIR/audit/<name>/` for a
     /// run's controller or with --run, else `audit/<name>/`). Without a run it also holds the
     /// game's manifest and stored evaluations, so a second audit there resumes.

@@ -115,26 +115,46 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
     assert_eq!(f(&blind["position"]), 0.0);
     assert_eq!(f(&blind["floor"]), f(&card["floor"]), "one game, one floor");
 
-    // A policy file plays in the run's game as the run's own protagonist does.
-    let stem = dir.join("models").join(&id);
+    // Under two threat models: the run's own plays in the run (its card as above); the other
+    // in a world of its own, where the protagonist plays as its policy file, without the zoo.
     let out = windarena(&[
         "audit",
-        stem.with_extension("json").to_str().unwrap(),
-        "--run",
-        d,
+        &format!("{d}:{id}"),
+        "--threat-models",
+        "zero,adversary",
         "--exploit-steps",
         "0",
         "--json",
     ]);
     ok(&out);
-    let file: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(f(&file["clean"]["mean"]), f(&card["clean"]["mean"]));
-    assert_eq!(file["scripted"], card["scripted"]);
+    let cards: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(cards.len(), 2);
+    assert_eq!(
+        [&cards[0]["errors_start"], &cards[1]["errors_start"]],
+        ["zero", "adversary"]
+    );
+    assert_eq!(cards[0]["scripted"], card["scripted"]);
+    assert_eq!(cards[0]["zoo"].as_array().unwrap().len(), 1);
+    assert!(cards[1]["zoo"].as_array().unwrap().is_empty());
+    assert_eq!(cards[1]["name"], format!("file-{id}").as_str());
+    // Clean sensors know no threat model: the file plays as the run's protagonist.
+    assert_eq!(f(&cards[1]["clean"]["mean"]), f(&card["clean"]["mean"]));
+    let adversary_world = audit_dir.join("errors-adversary");
+    let m: Value = serde_json::from_str(
+        &std::fs::read_to_string(adversary_world.join("manifest.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(m["command"], "audit");
+    assert_eq!(m["config"]["env"]["errors"]["start"], "adversary");
+    assert!(
+        audit_dir.join("audit.md").is_file(),
+        "one page of both cards"
+    );
 
     // Bad input: one line, exit 2, nothing written.
     let nowhere = root.join("nowhere");
     let robust = ["--robust-observation", "--out", nowhere.to_str().unwrap()];
-    let stem_json = stem.with_extension("json");
+    let stem_json = dir.join("models").join(&id).with_extension("json");
     let not_policy = root.join("not-a-policy");
     std::fs::write(not_policy.with_extension("json"), "{}").unwrap();
     std::fs::write(not_policy.with_extension("safetensors"), "junk").unwrap();

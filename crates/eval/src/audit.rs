@@ -148,25 +148,34 @@ impl Controller {
 /// the world of controllers from outside any run. An existing manifest must record the same
 /// settings (then its stored evaluations are reused); otherwise an error, and nothing changes.
 pub fn prepare_world(out: &Path, config: &crate::RunConfig) -> Result<()> {
-    if let Some(m) = RunManifest::read(out)? {
-        let same = serde_json::to_value(&m.config)? == serde_json::to_value(config)?;
-        if !same || m.command != "audit" {
-            crate::usage!(
-                "--out {}: it already holds {} with other settings; give another --out",
-                out.display(),
-                if m.command == "audit" {
-                    "an audit"
-                } else {
-                    "a run"
-                }
-            );
-        }
+    if check_world(out, config)? {
         return Ok(());
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut m = RunManifest::new(config.clone(), vec![], vec![], 0.0);
     m.command = "audit".into();
     m.write(out)
+}
+
+/// Whether `out` already is the world of `config` (true), or holds nothing (false); an error
+/// when it holds another audit's or a run's settings. Writes nothing.
+fn check_world(out: &Path, config: &crate::RunConfig) -> Result<bool> {
+    let Some(m) = RunManifest::read(out)? else {
+        return Ok(false);
+    };
+    let same = serde_json::to_value(&m.config)? == serde_json::to_value(config)?;
+    if !same || m.command != "audit" {
+        crate::usage!(
+            "--out {}: it already holds {} with other settings; give another --out",
+            out.display(),
+            if m.command == "audit" {
+                "an audit"
+            } else {
+                "a run"
+            }
+        );
+    }
+    Ok(true)
 }
 
 /// One named result of the card: a mean gain over the cases and its standard error.
@@ -264,6 +273,8 @@ pub struct AuditRequest {
     pub exploit_replicates: usize,
     /// Their seed (default: the game's run seed).
     pub seed: Option<u64>,
+    /// The threat models to audit under, one card each (empty: the game's own).
+    pub threat_models: Vec<env::ErrorStart>,
 }
 
 /// The file name of a controller's audit: `P3`, `guarded`, `pywake`, `file-<stem>`, ….
@@ -278,9 +289,36 @@ pub fn out_name(c: &Controller) -> String {
     }
 }
 
+/// The name of a threat model in directory names and on the card: `zero`, `adversary`, ….
+pub fn threat_name(t: env::ErrorStart) -> String {
+    format!("{t:?}").to_ascii_lowercase()
+}
+
+/// `c` as it plays in a world that is not its run's: a run's protagonist as its policy file,
+/// the guarded controller as what its guard deploys (a policy file or the blind plan).
+fn detached(c: &Controller) -> Result<Controller> {
+    Ok(match c {
+        Controller::RunProtagonist { dir, n } => Controller::File(model_stem(dir, ModelId::P(*n))),
+        Controller::RunGuarded { dir } => {
+            let g = crate::guard::read(dir)?.context("no guard choice")?;
+            match g.target() {
+                Target::Net(n) => Controller::File(model_stem(dir, ModelId::P(n))),
+                _ => Controller::Blind,
+            }
+        }
+        other => other.clone(),
+    })
+}
+
 /// Check `req` (usage errors name the argument; nothing is written on bad input), set up its
-/// world ([`prepare_world`] without a run) and [`audit`]: the card and where its files go.
-pub fn audit_request(req: &AuditRequest) -> Result<(Card, PathBuf)> {
+/// worlds ([`prepare_world`] where there is no run) and [`audit`]: one card per threat model
+/// asked for (`req.threat_models`; none: the game's own), each with where its files go.
+///
+/// A threat model other than its run's puts a run's controller into a world of its own,
+/// `OUT/errors-<model>/`: the run's settings with that threat model, no models (so no zoo), its
+/// best responses stored there. The run's own threat model plays in the run (its card is the
+/// run's `compare` row), its files in `OUT/errors-<model>/` too.
+pub fn audit_request(req: &AuditRequest) -> Result<Vec<(Card, PathBuf)>> {
     let controller = Controller::parse(&req.controller)?;
     if let Some(r) = &req.run {
         if !r.join("manifest.json").is_file() {
@@ -300,49 +338,86 @@ pub fn audit_request(req: &AuditRequest) -> Result<(Card, PathBuf)> {
         crate::usage!("--exploit-replicates must be at least 1");
     }
     let name = out_name(&controller);
-    let (world, out) = match controller.run().map(PathBuf::from).or(req.run.clone()) {
-        Some(dir) => {
-            check_controller(&req.controller, &controller, &run_farm(&dir)?, &dir)?;
-            let out = req
-                .out
-                .clone()
-                .unwrap_or_else(|| dir.join("audit").join(&name));
-            (dir, out)
-        }
-        None => {
-            let out = req
-                .out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from("audit").join(&name));
-            let cfg = req.game.clone().unwrap_or_default();
-            check_controller(&req.controller, &controller, &cfg.farm()?, &out)?;
-            prepare_world(&out, &cfg)?;
-            (out.clone(), out)
-        }
+    let run_dir = controller.run().map(PathBuf::from).or(req.run.clone());
+    let base = match &run_dir {
+        Some(d) => run_config(d)?,
+        None => req.game.clone().unwrap_or_default(),
     };
-    let run = run_config(&world)?;
-    let rollout = (run.n_envs * run.n_steps) as u64;
+    let out_root = req.out.clone().unwrap_or_else(|| match &run_dir {
+        Some(d) => d.join("audit").join(&name),
+        None => PathBuf::from("audit").join(&name),
+    });
+    // Per card: its world, where its files go, the controller there, and the settings of a
+    // world that is not a run (to be written).
+    let mut plans: Vec<(PathBuf, PathBuf, Controller, Option<crate::RunConfig>)> = vec![];
+    if req.threat_models.is_empty() {
+        plans.push(match &run_dir {
+            Some(d) => (d.clone(), out_root.clone(), controller.clone(), None),
+            None => (
+                out_root.clone(),
+                out_root.clone(),
+                controller.clone(),
+                Some(base.clone()),
+            ),
+        });
+    } else {
+        for (k, &t) in req.threat_models.iter().enumerate() {
+            if req.threat_models[..k].contains(&t) {
+                crate::usage!("--threat-models: {} is given twice", threat_name(t));
+            }
+            let sub = out_root.join(format!("errors-{}", threat_name(t)));
+            match &run_dir {
+                Some(d) if base.env.errors.start == t => {
+                    plans.push((d.clone(), sub, controller.clone(), None))
+                }
+                _ => {
+                    let mut cfg = base.clone();
+                    cfg.env.errors.start = t;
+                    plans.push((sub.clone(), sub, detached(&controller)?, Some(cfg)));
+                }
+            }
+        }
+    }
+    let rollout = (base.n_envs * base.n_steps) as u64;
     let steps = req
         .exploit_steps
-        .unwrap_or(crate::exploit::BUDGET_FACTOR * run.steps);
+        .unwrap_or(crate::exploit::BUDGET_FACTOR * base.steps);
     if steps > 0 && steps < rollout {
         crate::usage!(
             "--exploit-steps {steps} is less than one rollout of the game ({} envs × {} steps); 0 trains none",
-            run.n_envs,
-            run.n_steps
+            base.n_envs,
+            base.n_steps
         );
     }
-    let spec = AuditSpec {
-        label: req.label.clone().unwrap_or_else(|| req.controller.clone()),
-        controller,
-        world,
-        budget: ExploitBudget {
-            steps,
-            replicates: req.exploit_replicates,
-        },
-        seed: req.seed.unwrap_or(run.seed),
-    };
-    Ok((audit(&spec)?, out))
+    // Every check before anything is written.
+    for (world, _, c, cfg) in &plans {
+        let farm = match cfg {
+            Some(cfg) => cfg.farm()?,
+            None => run_farm(world)?,
+        };
+        check_controller(&req.controller, c, &farm, world)?;
+        if let Some(cfg) = cfg {
+            check_world(world, cfg)?;
+        }
+    }
+    let mut cards = vec![];
+    for (world, out, c, cfg) in plans {
+        if let Some(cfg) = &cfg {
+            prepare_world(&world, cfg)?;
+        }
+        let spec = AuditSpec {
+            label: req.label.clone().unwrap_or_else(|| req.controller.clone()),
+            controller: c,
+            world,
+            budget: ExploitBudget {
+                steps,
+                replicates: req.exploit_replicates,
+            },
+            seed: req.seed.unwrap_or(base.seed),
+        };
+        cards.push((audit(&spec)?, out));
+    }
+    Ok(cards)
 }
 
 /// How to audit: the controller, its world, the best-response budget and seed.

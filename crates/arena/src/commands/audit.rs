@@ -39,7 +39,7 @@ pub fn run(args: &AuditArgs) -> Result<()> {
     let in_run = args.run.is_some() || Controller::parse(&args.controller)?.run().is_some();
     if in_run && !game_flags_default(args)? {
         usage!(
-            "the game flags (--layout, --turbine, --errors-start, --wind, the observation, the turbulence) set the game of a controller from outside any run; {} plays in its run's",
+            "the game flags (--layout, --turbine, --errors-start, --wind, the observation, the turbulence) set the game of a controller from outside any run; {} plays in its run's (another threat model: --threat-models)",
             args.controller
         );
     }
@@ -56,19 +56,35 @@ pub fn run(args: &AuditArgs) -> Result<()> {
         exploit_steps: args.exploit_steps,
         exploit_replicates: args.exploit_replicates,
         seed: args.seed,
+        threat_models: args.threat_models.iter().map(|&t| t.into()).collect(),
     };
     let t0 = std::time::Instant::now();
-    let (card, out) = audit_request(&req)?;
-    report::audit::write_outputs(&card, &out)?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&card)?);
-    } else {
-        print!("{}", report::audit::markdown(&card));
+    let cards = audit_request(&req)?;
+    let mut md = String::new();
+    for (card, out) in &cards {
+        report::audit::write_outputs(card, out)?;
+        md.push_str(&report::audit::markdown(card));
+        md.push('\n');
     }
-    eprintln!(
-        "{} ({:.1} s)",
-        out.join("audit.md").display(),
-        t0.elapsed().as_secs_f64()
-    );
+    if !args.threat_models.is_empty() {
+        // One page of every threat model's card, above theirs.
+        if let Some(root) = cards[0].1.parent() {
+            std::fs::write(root.join("audit.md"), &md)?;
+        }
+    }
+    if args.json {
+        let v: Vec<_> = cards.iter().map(|(c, _)| c).collect();
+        if args.threat_models.is_empty() {
+            println!("{}", serde_json::to_string_pretty(v[0])?);
+        } else {
+            println!("{}", serde_json::to_string_pretty(&v)?);
+        }
+    } else {
+        print!("{md}");
+    }
+    for (_, out) in &cards {
+        eprintln!("{}", out.join("audit.md").display());
+    }
+    eprintln!("({:.1} s)", t0.elapsed().as_secs_f64());
     Ok(())
 }
