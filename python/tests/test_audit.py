@@ -37,3 +37,9 @@ def test_bad_controllers_are_refused_naming_them(tmp_path):
     with pytest.raises(TypeError, match="callables"):
         windarena.audit(lambda obs: obs, out=tmp_path / "a")
     assert not (tmp_path / "a").exists()
+
+
+def test_threat_models_are_named_or_refused(tmp_path):
+    with pytest.raises(ValueError, match="not zero, adversary or entrenched"):
+        windarena.audit("pywake", out=tmp_path / "t", threat_models=["zero", "sideways"])
+    assert not (tmp_path / "t").exists()

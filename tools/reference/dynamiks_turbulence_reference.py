@@ -42,9 +42,13 @@ Nothing here is read by windarena at build or run time except through its tests.
 import json
 import os
 import platform
+import sys
 from importlib.metadata import version
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from csv_rows import write_rows  # noqa: E402
 from scipy.interpolate import pchip_interpolate
 
 import hipersim
@@ -156,11 +160,7 @@ def run(case, alphaepsilon):
 
 
 def write_csv(name, rows):
-    keys = list(rows[0])
-    with open(os.path.join(OUT, name), "w") as f:
-        f.write(",".join(keys) + "\n")
-        for r in rows:
-            f.write(",".join(str(r[k]) if isinstance(r[k], int) else "%.12g" % r[k] for k in keys) + "\n")
+    write_rows(os.path.join(OUT, name), rows)
 
 
 def main():
