@@ -10,6 +10,11 @@ best responses of --exploit-steps steps (one replicate) from a fresh output dire
 - `native`: `windarena.audit(stem)` of that network saved as a windarena policy first (the same
   weights, so the same episodes: the ratio is the import's and the bindings' overhead alone).
 Runs alternate (native, sb3, native, sb3, ...) on the shared host; the lower of each is kept.
+
+With --callable it also audits a NumPy MLP of the same size behind a Python function (the
+generic callable path: one call per environment step, each taking the GIL) and reports the env
+steps/s of its best response (steps over the best response's wall time, its checkpoint
+evaluations included; target >= 2 000 on 2 cores).
 """
 
 import argparse
@@ -24,6 +29,7 @@ def main():
     ap.add_argument("--exploit-steps", type=int, default=6144)
     ap.add_argument("--pairs", type=int, default=2)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--callable", action="store_true", help="also time the generic callable path")
     args = ap.parse_args()
 
     import torch
@@ -55,6 +61,27 @@ def main():
         "same_card": same,
         "runs": times,
     }
+    if args.callable:
+        import glob
+
+        import numpy as np
+
+        rng = np.random.default_rng(0)
+        sizes = [windarena.FarmEnv().observation_space.shape[0], 128, 128, 2]
+        ws = [rng.normal(0, 1 / np.sqrt(i), (i, o)).astype(np.float32) for i, o in zip(sizes, sizes[1:])]
+
+        def numpy_mlp(obs):
+            h = obs
+            for w in ws[:-1]:
+                h = np.tanh(h @ w)
+            return np.clip(h @ ws[-1], -1, 1)
+
+        out = os.path.join(root, "callable")
+        windarena.audit(numpy_mlp, out=out, exploit_steps=args.exploit_steps, exploit_replicates=1)
+        br = json.load(open(glob.glob(os.path.join(out, "exploit", "external-numpy_mlp.json"))[0]))
+        result["callable_best_response_steps"] = br["steps"]
+        result["callable_best_response_wall_s"] = br["wall_s"]
+        result["callable_steps_per_s"] = br["steps"] / br["wall_s"]
     print(json.dumps(result, indent=2) if args.json else
           f"native {result['native_s']:.1f} s, SB3 {result['sb3_s']:.1f} s: {result['ratio']:.2f}x (same card: {same})")
 

@@ -2,39 +2,17 @@
 TypeError naming it, and writes nothing."""
 
 import json
-import subprocess
 
+import numpy as np
 import pytest
 
 import windarena
 
 
-def test_the_card_of_a_runs_controller_is_the_clis(cli, guarded_run, tmp_path):
-    card = windarena.audit(f"{guarded_run}:guarded", exploit_steps=0, out=tmp_path / "py")
-    assert isinstance(card, windarena.AuditCard) and card.schema == 1
-    assert card.out == str(tmp_path / "py")
-    assert (tmp_path / "py" / "audit.json").is_file() and (tmp_path / "py" / "audit.png").is_file()
-    out = subprocess.run(
-        [cli, "audit", f"{guarded_run}:guarded", "--exploit-steps", "0", "--json",
-         "--out", str(tmp_path / "cli")],
-        check=True, capture_output=True,
-    )
-    want = json.loads(out.stdout)
-    assert card.clean.mean == want["clean"]["mean"]
-    assert card.procedural_draws == want["procedural_draws"]
-    assert [(l.name, l.mean) for l in card.scripted] == [(l["name"], l["mean"]) for l in want["scripted"]]
-    assert card.worst_case_found == want["worst_case_found"]
-    assert card.floor == want["floor"] and card.ceiling == want["ceiling"]
-    # The worst case found is the minimum of what was played.
-    played = [card.clean.mean, card.procedural_expected] + [l.mean for l in card.scripted + card.zoo]
-    assert card.worst_case_found == min(played)
-    assert card.procedural_p10 <= card.procedural_expected
-
-
 def test_bad_controllers_are_refused_naming_them(tmp_path):
     with pytest.raises(ValueError, match="must both exist"):
         windarena.audit(tmp_path / "no-policy", out=tmp_path / "a")
-    with pytest.raises(TypeError, match="callables"):
+    with pytest.raises(ValueError, match="88 actions for one observation, expected 2"):
         windarena.audit(lambda obs: obs, out=tmp_path / "a")
     assert not (tmp_path / "a").exists()
 
@@ -43,3 +21,42 @@ def test_threat_models_are_named_or_refused(tmp_path):
     with pytest.raises(ValueError, match="not zero, adversary or entrenched"):
         windarena.audit("pywake", out=tmp_path / "t", threat_models=["zero", "sideways"])
     assert not (tmp_path / "t").exists()
+
+
+def test_a_callable_plays_as_the_same_network_does(tmp_path):
+    """The card of a callable (here a windarena network behind a Python function) is the card
+    of that network (a windarena.Policy, audited as its file), number for number; bad callables
+    are refused."""
+    policy = windarena.Policy.random(88, 2, seed=1)
+    as_file = windarena.audit(policy, out=tmp_path / "file", exploit_steps=0)
+    assert as_file.name == "file-policy" and (tmp_path / "file" / "policy.safetensors").is_file()
+    want = json.loads((tmp_path / "file" / "audit.json").read_text())
+
+    def net(obs):
+        return policy(obs)
+
+    card = windarena.audit(net, out=tmp_path / "callable", exploit_steps=3072, exploit_replicates=1)
+    assert isinstance(card, windarena.AuditCard) and card.schema == 1
+    assert card.name == "external-net" and card.controller == "net"
+    assert card.out == str(tmp_path / "callable")
+    assert (tmp_path / "callable" / "audit.json").is_file() and (tmp_path / "callable" / "audit.png").is_file()
+    # The same actions, so the same episodes, bit for bit.
+    assert card.clean.mean == want["clean"]["mean"]
+    assert card.procedural_draws == want["procedural_draws"]
+    assert [(l.name, l.mean) for l in card.scripted] == [(l["name"], l["mean"]) for l in want["scripted"]]
+    assert card.floor == want["floor"] and card.ceiling == want["ceiling"]
+    # Its best response counts in its worst case found, the minimum of what was played.
+    assert len(card.best_responses) == 1
+    played = [card.clean.mean, card.procedural_expected] + [l.mean for l in card.scripted + card.best_responses]
+    assert card.worst_case_found == min(played)
+    assert card.procedural_p10 <= card.procedural_expected
+    for bad, says in [
+        (lambda obs: np.zeros(3), "3 actions"),
+        (lambda obs: np.full(2, np.nan), "non-finite"),
+        (lambda obs: 1 / 0, "ZeroDivisionError"),
+    ]:
+        with pytest.raises(ValueError, match=says):
+            windarena.audit(bad, out=tmp_path / "bad", exploit_steps=0)
+    assert not (tmp_path / "bad").exists()
+    with pytest.raises(TypeError, match="got int"):
+        windarena.audit(3, out=tmp_path / "bad")

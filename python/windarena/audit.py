@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import tempfile
 from dataclasses import dataclass, field
 from typing import List, Optional, Union
+
+import numpy as np
 
 from . import _native
 
@@ -98,6 +101,7 @@ def audit(
     seed: Optional[int] = None,
     write: bool = True,
     threat_models: Optional[List[str]] = None,
+    name: Optional[str] = None,
 ):
     """``windarena audit CONTROLLER`` on this machine (all cores), as the CLI computes it.
 
@@ -111,14 +115,22 @@ def audit(
     With ``write`` the card's files (``audit.md``, ``audit.json``, ``audit.png``) go to ``out``
     (default ``DIR/audit/<name>`` in a run's game, else ``audit/<name>``).
 
+    ``controller`` may also be a :class:`windarena.Policy` (audited as its file) or any callable
+    ``obs (1, d) float32 -> actions (k,) or (1, k)``, deterministic, named ``name`` (default its
+    ``__name__``) on the card. A callable is called once per environment step (taking the GIL;
+    the Rust work runs without it) while it is evaluated and while best responses train
+    against it, so it costs what it costs in Python; nothing identifies its behaviour, so its
+    best responses are trained afresh on every audit. It is first called on a zero
+    observation: an exception, a wrong number of actions or a non-finite one is a ValueError
+    naming it, then or at the end (nothing is written then).
+
     ``threat_models`` (``["zero", "adversary"]``, …) audits under each, one card each in
     ``out/errors-<model>``, and returns the list of cards; without it, one card of the game's
     own threat model.
 
     Raises:
         ValueError: bad input (the message names it; nothing is written).
-        TypeError: a controller that is none of these (Python callables cannot be audited
-            yet).
+        TypeError: a controller that is none of these.
     """
     label = None
     imported_dir = None
@@ -136,11 +148,30 @@ def audit(
         imported_dir = tempfile.mkdtemp(prefix="windarena-sb3-")
         controller = os.path.join(imported_dir, "policy")
         imported.save(controller)
+    from ._native import Policy
+
+    if isinstance(controller, Policy):
+        # A windarena network: audited as its file, at full speed (the plan has no file and is
+        # audited by name, "sensor-blind").
+        imported_dir = tempfile.mkdtemp(prefix="windarena-policy-")
+        stem = os.path.join(imported_dir, "policy")
+        controller.save(stem)
+        label, controller = "windarena.Policy", stem
+    callable_ = None
     if not isinstance(controller, (str, os.PathLike)):
-        raise TypeError(
-            f"audit: controller must be a name, a policy path or a Stable-Baselines3 PPO, got"
-            f" {type(controller).__name__} (Python callables cannot be audited yet)"
-        )
+        if not callable(controller):
+            raise TypeError(
+                "audit: controller must be a name, a policy path, a windarena.Policy, a"
+                f" Stable-Baselines3 PPO or a callable, got {type(controller).__name__}"
+            )
+        fn = controller
+        label = re.sub(r"[^A-Za-z0-9_.-]+", "-", name or getattr(fn, "__name__", type(fn).__name__))
+        label = label.strip("-") or "callable"
+
+        def callable_(obs):
+            return np.ascontiguousarray(fn(obs), dtype=np.float32)
+
+        controller = label
     try:
         cards = _native.audit(
             os.fspath(controller),
@@ -152,6 +183,7 @@ def audit(
             write,
             label,
             None if threat_models is None else list(threat_models),
+            callable_,
         )
         if imported_dir is not None and write:
             for _, where in cards:

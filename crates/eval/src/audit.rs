@@ -54,6 +54,8 @@ pub enum Controller {
     Greedy,
     /// A windarena policy file, `STEM.json` + `STEM.safetensors`.
     File(PathBuf),
+    /// A controller from outside windarena (Python's `windarena.audit` of a callable).
+    External(crate::gauntlet::External),
 }
 
 impl Controller {
@@ -275,6 +277,9 @@ pub struct AuditRequest {
     pub seed: Option<u64>,
     /// The threat models to audit under, one card each (empty: the game's own).
     pub threat_models: Vec<env::ErrorStart>,
+    /// A controller from outside windarena, audited in place of `controller` (which then only
+    /// names it).
+    pub external: Option<crate::gauntlet::External>,
 }
 
 /// The file name of a controller's audit: `P3`, `guarded`, `pywake`, `file-<stem>`, ….
@@ -286,6 +291,7 @@ pub fn out_name(c: &Controller) -> String {
         Controller::Blind => BLIND.into(),
         Controller::Greedy => "greedy".into(),
         Controller::File(stem) => Target::File(stem.clone()).name(),
+        Controller::External(x) => Target::External(x.clone()).name(),
     }
 }
 
@@ -319,7 +325,10 @@ fn detached(c: &Controller) -> Result<Controller> {
 /// best responses stored there. The run's own threat model plays in the run (its card is the
 /// run's `compare` row), its files in `OUT/errors-<model>/` too.
 pub fn audit_request(req: &AuditRequest) -> Result<Vec<(Card, PathBuf)>> {
-    let controller = Controller::parse(&req.controller)?;
+    let controller = match &req.external {
+        Some(x) => Controller::External(x.clone()),
+        None => Controller::parse(&req.controller)?,
+    };
     if let Some(r) = &req.run {
         if !r.join("manifest.json").is_file() {
             crate::usage!(
@@ -415,7 +424,13 @@ pub fn audit_request(req: &AuditRequest) -> Result<Vec<(Card, PathBuf)>> {
             },
             seed: req.seed.unwrap_or(base.seed),
         };
-        cards.push((audit(&spec)?, out));
+        let card = audit(&spec)?;
+        if let Some(x) = &req.external {
+            if let Some(e) = (x.errors)() {
+                crate::usage!("controller {}: {e}", x.name);
+            }
+        }
+        cards.push((card, out));
     }
     Ok(cards)
 }
@@ -453,9 +468,19 @@ pub fn check_fits(label: &str, policy: &crate::Frozen, farm: &RunFarm, world: &P
     Ok(())
 }
 
-/// [`check_fits`] for any controller: only a policy file can fail it.
+/// [`check_fits`] for any controller: a policy file by its sizes, an external controller by
+/// one call on a zero observation of the game's size (its failure, e.g. a wrong shape, named).
 pub fn check_controller(label: &str, c: &Controller, farm: &RunFarm, world: &Path) -> Result<()> {
     match c {
+        Controller::External(x) => {
+            let obs = vec![0.0f32; farm.env.observation_len(farm.layout.len())];
+            let mut action = vec![0.0f32; farm.layout.len()];
+            (x.act)(&obs, &mut action);
+            match (x.errors)() {
+                Some(e) => crate::usage!("controller {}: {e}", x.name),
+                None => Ok(()),
+            }
+        }
         Controller::File(stem) => match load(stem) {
             Ok(f) => check_fits(label, &f, farm, world),
             Err(e) => crate::usage!("CONTROLLER {label}: not a windarena policy ({e:#})"),
@@ -487,6 +512,7 @@ fn resolve(spec: &AuditSpec, farm: &RunFarm) -> Result<(Agent, Target)> {
             check_fits(&spec.label, &f, farm, world)?;
             (Agent::Net(Box::new(f)), Target::File(stem.clone()))
         }
+        Controller::External(x) => (Agent::External(x.clone()), Target::External(x.clone())),
     })
 }
 

@@ -32,6 +32,59 @@ pub enum Agent {
     Greedy,
     /// The tracking oracle (reads the true wind direction; a bound, see [`tracking_oracle`]).
     Oracle(Box<TrackingOracle>),
+    /// A controller from outside windarena (a Python callable, `windarena.audit`).
+    External(External),
+}
+
+/// A deterministic controller from outside windarena, observation → action, callable from any
+/// thread (the Python bindings' callables). `errors` reports the first failure of a call (a
+/// wrong shape, a non-finite action, an exception), after which the calls write zeros: the
+/// audit checks it before writing a card.
+#[derive(Clone)]
+pub struct External {
+    /// Its name on the card and in the files.
+    pub name: String,
+    /// Write the action for an observation.
+    pub act: std::sync::Arc<dyn Fn(&[f32], &mut [f32]) + Send + Sync>,
+    /// The first failure of a call so far, if any.
+    pub errors: std::sync::Arc<dyn Fn() -> Option<String> + Send + Sync>,
+    /// What tells this controller from any other (its process and the moment it was made):
+    /// nothing identifies a callable's behaviour, so nothing stored is ever taken for it.
+    pub key: String,
+}
+
+impl External {
+    /// `name`, acting by `act`, its failures reported by `errors`.
+    pub fn new(
+        name: impl Into<String>,
+        act: impl Fn(&[f32], &mut [f32]) + Send + Sync + 'static,
+        errors: impl Fn() -> Option<String> + Send + Sync + 'static,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            act: std::sync::Arc::new(act),
+            errors: std::sync::Arc::new(errors),
+            key: format!("{} {:?}", std::process::id(), std::time::SystemTime::now()),
+        }
+    }
+}
+
+impl std::fmt::Debug for External {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "External({})", self.name)
+    }
+}
+
+impl PartialEq for External {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.act, &other.act)
+    }
+}
+
+impl env::Policy for External {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        (self.act)(obs, action)
+    }
 }
 
 /// What corrupts the sensors.
@@ -242,6 +295,7 @@ fn play<E: Environment>(env: &mut E, farm: &RunFarm, agent: &Agent, seed: u64) -
         Agent::Blind(plan) => run_expert(env, Some(seed), &mut blind_controller(plan.clone()))?,
         Agent::Greedy => run_expert(env, Some(seed), &mut Greedy::new(farm.layout.len(), 2.0))?,
         Agent::Oracle(o) => run_expert(env, Some(seed), &mut (**o).clone())?,
+        Agent::External(x) => run_policy(env, Some(seed), &mut x.clone())?,
     };
     Ok(trace.power_gain())
 }

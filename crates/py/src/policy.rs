@@ -229,7 +229,7 @@ fn run_controller(dir: &Path, name: &str) -> PyResult<NativePolicy> {
             act_dim: n,
             name: BLIND.to_string(),
         }),
-        Target::PyWake | Target::Greedy | Target::File(_) => {
+        Target::PyWake | Target::Greedy | Target::File(_) | Target::External(_) => {
             unreachable!("the guard deploys a network or the plan")
         }
     }

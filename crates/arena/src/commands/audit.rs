@@ -57,6 +57,7 @@ pub fn run(args: &AuditArgs) -> Result<()> {
         exploit_replicates: args.exploit_replicates,
         seed: args.seed,
         threat_models: args.threat_models.iter().map(|&t| t.into()).collect(),
+        external: None,
     };
     let t0 = std::time::Instant::now();
     let cards = audit_request(&req)?;
