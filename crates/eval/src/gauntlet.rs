@@ -36,6 +36,11 @@ pub enum Agent {
     External(External),
 }
 
+/// How an [`External`] acts: observation → action.
+pub type ExternalAct = dyn Fn(&[f32], &mut [f32]) + Send + Sync;
+/// An [`External`]'s first failure so far.
+pub type ExternalErrors = dyn Fn() -> Option<String> + Send + Sync;
+
 /// A deterministic controller from outside windarena, observation → action, callable from any
 /// thread (the Python bindings' callables). `errors` reports the first failure of a call (a
 /// wrong shape, a non-finite action, an exception), after which the calls write zeros: the
@@ -45,9 +50,9 @@ pub struct External {
     /// Its name on the card and in the files.
     pub name: String,
     /// Write the action for an observation.
-    pub act: std::sync::Arc<dyn Fn(&[f32], &mut [f32]) + Send + Sync>,
+    pub act: std::sync::Arc<ExternalAct>,
     /// The first failure of a call so far, if any.
-    pub errors: std::sync::Arc<dyn Fn() -> Option<String> + Send + Sync>,
+    pub errors: std::sync::Arc<ExternalErrors>,
     /// What tells this controller from any other (its process and the moment it was made):
     /// nothing identifies a callable's behaviour, so nothing stored is ever taken for it.
     pub key: String,
