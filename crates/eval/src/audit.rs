@@ -563,14 +563,35 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         ("PyWake".to_string(), Agent::PyWake),
         (BLIND.to_string(), Agent::Blind(plan.targets.clone())),
     ];
+    // Progress: the episodes of each phase, and once the first has run, an estimate of the
+    // rest from its pace (best responses then show their own bars).
+    let scripted = scripted_attacks(&farm)?;
+    let n_cases = crate::gauntlet::evaluation_cases(&farm).len();
+    let episodes = [
+        agents.len() * opponents.len() * n_cases,
+        agents.len() * scripted.len() * n_cases,
+        agents.len() * PROCEDURAL_DRAWS as usize * n_cases,
+    ];
     crate::progress::log(format!(
-        "audit of {}: {} opponents, scripted attacks and {PROCEDURAL_DRAWS} noise draws over {}",
+        "audit of {}: {} episodes against clean sensors, the noise and the zoo, {} against the scripted attacks, {} of {PROCEDURAL_DRAWS} noise draws, over {}",
         spec.label,
-        opponents.len(),
+        episodes[0],
+        episodes[1],
+        episodes[2],
         crate::gauntlet::cases_label(&farm)
     ));
+    let t0 = std::time::Instant::now();
     let matrix = evaluate(&farm, &agents, &opponents)?;
-    let attacks = evaluate(&farm, &agents, &scripted_attacks(&farm)?)?;
+    let per_episode = t0.elapsed().as_secs_f64() / episodes[0] as f64;
+    crate::progress::log(format!(
+        "audit of {}: {} episodes in {:.1} s; the next {} take about {:.0} s",
+        spec.label,
+        episodes[0],
+        t0.elapsed().as_secs_f64(),
+        episodes[1] + episodes[2],
+        per_episode * (episodes[1] + episodes[2]) as f64
+    ));
+    let attacks = evaluate(&farm, &agents, &scripted)?;
     let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
     let brs: BestResponses = if spec.budget.steps > 0 && spec.budget.replicates > 0 {
         best_responses_to(
