@@ -1,4 +1,4 @@
-"""Reference data for windarena's turbulence module (physics::turbulence), made with hipersim.
+"""Reference data for windarena's turbulence crate (crates/turbulence), made with hipersim.
 
 Run from the repository root, in a throw-away virtual environment:
 
@@ -7,7 +7,7 @@ Run from the repository root, in a throw-away virtual environment:
     /tmp/hipersim-venv/bin/python tools/reference/mann_reference.py
 
 Made with hipersim 0.1.22, numpy 1.26.4, scipy 1.17.1, Python 3.11.7 (the versions are also
-written to meta.json). It writes into crates/testdata/data/turbulence/ (about 300 kB):
+written to meta.json). It writes into crates/turbulence/tests/data/ (about 300 kB):
 
 * small_box_{u,v,w}.turb   one small hipersim box (SMALL below) in hipersim's own HAWC2 writer
                            (little-endian float32, C order (x, y, z), no header)
@@ -39,7 +39,7 @@ from hipersim._hipersim import Bounds
 from hipersim.turbgen.spectral_tensor import MannSpectralTensor
 from hipersim.turbgen.turb_utils import spectra
 
-OUT = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "testdata", "data", "turbulence")
+OUT = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "turbulence", "tests", "data")
 
 MANN = dict(alphaepsilon=1.0, L=33.6, Gamma=3.9, HighFreqComp=0)
 CONFIGS = {

@@ -497,7 +497,7 @@ pub struct TurbulenceArgs {
     pub added_turbulence: AddedTurbulenceArg,
 }
 
-/// Wake-added turbulence on the command line (`physics::turbulence::AddedTurbulenceKind`).
+/// Wake-added turbulence on the command line (`turbulence::AddedTurbulenceKind`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum AddedTurbulenceArg {
     /// None (the default).
@@ -524,7 +524,7 @@ impl From<YawFrameArg> for physics::dwm::YawFrame {
     }
 }
 
-/// Turbulence kinds on the command line (`physics::turbulence::TurbulenceKind`).
+/// Turbulence kinds on the command line (`turbulence::TurbulenceKind`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TurbulenceKindArg {
     /// Laminar inflow.

@@ -27,9 +27,9 @@ use env::{
     observation_index, run_expert, AttackKind, Clean, EnvConfig, ErrorModel, ErrorStart, FarmEnv,
     FixedPlan, InflowConfig, Procedural, ScriptedAttack, Signal, STANDARD_INFLOWS,
 };
-use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
 use physics::{Layout, Turbine};
 use rayon::prelude::*;
+use turbulence::{TurbulenceConfig, TurbulenceKind};
 
 /// Procedural noise draws per inflow for the expected gain.
 const DRAWS: u64 = 20;

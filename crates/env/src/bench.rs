@@ -24,8 +24,8 @@ fn env_on(layout: Layout, episode_steps: usize) -> FarmEnv<Procedural> {
 
 /// `config` in the default Mann box (`twin.dwm.turbulence = { kind = "mann" }`, TI 0.07).
 fn in_mann_box(mut config: EnvConfig) -> EnvConfig {
-    config.twin.dwm.turbulence = physics::turbulence::TurbulenceConfig {
-        kind: physics::turbulence::TurbulenceKind::Mann,
+    config.twin.dwm.turbulence = turbulence::TurbulenceConfig {
+        kind: turbulence::TurbulenceKind::Mann,
         ..Default::default()
     };
     config
@@ -290,9 +290,9 @@ pub fn env_copy_memory(copies: usize) -> EnvCopyMemory {
         env
     };
     let grow = |kept: &mut Vec<FarmEnv<Procedural>>, config: &EnvConfig| {
-        let before = physics::memory::resident()?;
+        let before = turbulence::memory::resident()?;
         kept.extend((0..copies).map(|_| make(config)));
-        let after = physics::memory::resident()?;
+        let after = turbulence::memory::resident()?;
         Some(after.saturating_sub(before) as f64 / copies as f64)
     };
     let mut kept = vec![make(&laminar)];

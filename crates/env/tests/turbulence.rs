@@ -5,9 +5,9 @@
 
 use env::{Clean, EnvConfig, Environment, FarmEnv, Procedural};
 use physics::dwm::TurbulentInflow;
-use physics::turbulence::{TurbulenceConfig, TurbulenceKind};
 use physics::{Layout, Turbine};
 use std::sync::Arc;
+use turbulence::{TurbulenceConfig, TurbulenceKind};
 
 /// A small Mann box covering the paper's farm, so that the tests run in seconds.
 fn small_mann() -> TurbulenceConfig {

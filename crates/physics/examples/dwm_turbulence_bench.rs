@@ -6,9 +6,9 @@
 
 use physics::dwm::bench::{dwm_step_us, dwm_turbulent_step_us};
 use physics::dwm::{DwmConfig, DwmFarm, TurbulentInflow};
-use physics::turbulence::{generate_mann, FrozenField, MannParams, RandomTurbulence};
 use physics::{Layout, Turbine};
 use std::sync::Arc;
+use turbulence::{generate_mann, FrozenField, MannParams, RandomTurbulence};
 
 fn main() {
     let p = MannParams {

@@ -3,7 +3,7 @@
 //! `cargo run --release -p windarena-physics --example turbulence_bench -- NX NY NZ DX DY DZ`
 //! (default: DYNAMIKS' 8192 64 64 1 1 1). Peak memory is the process's VmHWM.
 
-use physics::turbulence::bench::{generate_box_ms, sample_point_ns};
+use physics::dwm::bench::{generate_box_ms, sample_point_ns};
 
 fn main() {
     let args: Vec<f64> = std::env::args()
@@ -22,7 +22,7 @@ fn main() {
     println!(
         "box {n:?} at {d:?} m: {ms:.0} ms ({:.0} ns per point), peak RSS {:.0} MB, output {:.0} MB",
         ms * 1e6 / points as f64,
-        physics::memory::peak_resident().map_or(f64::NAN, |b| b as f64 / 1_048_576.0),
+        turbulence::memory::peak_resident().map_or(f64::NAN, |b| b as f64 / 1_048_576.0),
         (3 * 4 * points) as f64 / 1048576.0
     );
     println!(

@@ -3,14 +3,14 @@
 
 use physics::dwm::flow::FlowField;
 use physics::dwm::{AddedTurbulence, DwmConfig, DwmError, DwmFarm, TurbulentInflow};
-use physics::turbulence::config::AddedTurbulenceKind;
-use physics::turbulence::{
-    generate_mann, Boundary, FrozenField, MannParams, RandomTurbulence, TurbulenceBox,
-    TurbulenceConfig, TurbulenceKind,
-};
 use physics::{Layout, Turbine};
 use proptest::prelude::*;
 use std::sync::Arc;
+use turbulence::config::AddedTurbulenceKind;
+use turbulence::{
+    generate_mann, Boundary, FrozenField, MannParams, RandomTurbulence, TurbulenceBox,
+    TurbulenceConfig, TurbulenceKind,
+};
 
 const RATED: f64 = 2.0e6;
 

@@ -3,11 +3,11 @@
 //! the target TI, and bad settings named by key.
 
 use physics::dwm::{DwmConfig, DwmError, DwmFarm, TurbulentInflow};
-use physics::turbulence::{
-    generate_mann, hawc2::hawc2_file_names, MannParams, TurbulenceConfig, TurbulenceKind,
-};
 use physics::{Layout, Turbine};
 use std::sync::Arc;
+use turbulence::{
+    generate_mann, hawc2::hawc2_file_names, MannParams, TurbulenceConfig, TurbulenceKind,
+};
 
 /// A small Mann box that covers the paper's farm (640 m across, 128 m up at 8 m).
 fn mann(ti: f64) -> TurbulenceConfig {
@@ -48,7 +48,7 @@ fn run(mut f: DwmFarm, steps: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn frozen(f: &DwmFarm) -> &physics::turbulence::FrozenField {
+fn frozen(f: &DwmFarm) -> &turbulence::FrozenField {
     match f.turbulence() {
         Some(TurbulentInflow::Frozen(z)) => z,
         other => panic!("expected a frozen box, got {other:?}"),

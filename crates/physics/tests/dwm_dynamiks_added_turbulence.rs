@@ -9,11 +9,11 @@
 
 use physics::dwm::added_turbulence::{synchronized_offsets, KM1, KM2};
 use physics::dwm::{AddedTurbulence, DwmConfig, DwmFarm};
-use physics::turbulence::hawc2::hawc2_file_names;
-use physics::turbulence::{Boundary, FrozenField, MannSpectrum, TurbulenceBox};
 use physics::{Layout, Turbine};
 use serde_json::Value;
 use std::sync::Arc;
+use turbulence::hawc2::hawc2_file_names;
+use turbulence::{Boundary, FrozenField, MannSpectrum, TurbulenceBox};
 
 const DIR: &str = "turbulence/dynamiks";
 const RATED: f64 = 2.0e6;

@@ -22,12 +22,12 @@
 
 use physics::dwm::rotor::CGI7;
 use physics::dwm::{DwmConfig, DwmFarm};
-use physics::turbulence::hawc2::hawc2_file_names;
-use physics::turbulence::{Boundary, FrozenField, MannSpectrum, TurbulenceBox};
 use physics::{Layout, Turbine};
 use serde_json::Value;
 use std::collections::HashMap;
 use std::sync::Arc;
+use turbulence::hawc2::hawc2_file_names;
+use turbulence::{Boundary, FrozenField, MannSpectrum, TurbulenceBox};
 
 const DIR: &str = "turbulence/dynamiks";
 /// Free-stream rotor average (box sampling and advection only), any component (m/s).

@@ -13,11 +13,11 @@
 //! issue's aim, < 1 W at every step, is checked too and is a million times wider.
 
 use physics::dwm::{DwmConfig, DwmFarm, WindDirectionSeries, YawFrame};
-use physics::turbulence::hawc2::hawc2_file_names;
-use physics::turbulence::{Boundary, FrozenField, TurbulenceBox};
 use physics::{Layout, Turbine};
 use serde_json::Value;
 use std::sync::Arc;
+use turbulence::hawc2::hawc2_file_names;
+use turbulence::{Boundary, FrozenField, TurbulenceBox};
 
 const DIR: &str = "wind_direction";
 

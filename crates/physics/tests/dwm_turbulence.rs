@@ -4,11 +4,11 @@
 
 use physics::dwm::rotor::CGI7;
 use physics::dwm::{DwmConfig, DwmFarm, TurbulentInflow};
-use physics::turbulence::{
-    generate_mann, Boundary, FrozenField, MannParams, MannSpectrum, RandomTurbulence, TurbulenceBox,
-};
 use physics::{Layout, Turbine};
 use std::sync::Arc;
+use turbulence::{
+    generate_mann, Boundary, FrozenField, MannParams, MannSpectrum, RandomTurbulence, TurbulenceBox,
+};
 
 /// FNV-1a over the bits of every rotor velocity and power of a 200-step episode on a
 /// 4-turbine farm with yaw moves and a wind-direction change (the laminar path's fingerprint).

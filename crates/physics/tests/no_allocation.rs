@@ -3,11 +3,11 @@
 //! sampling turbulence (a frozen Mann box and white noise).
 
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};
-use physics::turbulence::{generate_mann, FrozenField, MannParams, RandomTurbulence};
 use physics::{Layout, Turbine};
 use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
 use std::cell::Cell;
 use std::sync::Arc;
+use turbulence::{generate_mann, FrozenField, MannParams, RandomTurbulence};
 
 /// Counts allocations made on threads that opted in, so the test harness's own threads don't
 /// interfere.

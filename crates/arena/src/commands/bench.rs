@@ -140,8 +140,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         ([8192, 64, 64], [1.0, 1.0, 1.0], 3)
     };
-    let box_ms = physics::turbulence::bench::generate_box_ms(box_n, box_dx, repeats);
-    let sample_ns = physics::turbulence::bench::sample_point_ns(4096, batches);
+    let box_ms = physics::dwm::bench::generate_box_ms(box_n, box_dx, repeats);
+    let sample_ns = physics::dwm::bench::sample_point_ns(4096, batches);
     let (laminar_us, mann_us, mann_mb) =
         physics::dwm::bench::dwm_mann_vs_laminar_us(batches, if args.quick { 20 } else { 60 });
     let env_mann =

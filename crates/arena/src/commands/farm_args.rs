@@ -3,8 +3,8 @@
 use crate::cli::FarmArgs;
 use crate::usage;
 use anyhow::Result;
-use physics::memory::format_bytes;
 use physics::{Layout, Turbine};
+use turbulence::memory::format_bytes;
 
 /// Validated farm and inflow.
 pub struct Farm {
@@ -93,7 +93,7 @@ pub fn check_memory(
     dwm: &physics::dwm::DwmConfig,
     farms: u64,
 ) -> Result<()> {
-    let Some(limit) = physics::memory::available() else {
+    let Some(limit) = turbulence::memory::available() else {
         return Ok(());
     };
     let mut per_farm = 0u64;
@@ -136,7 +136,7 @@ pub fn apply_turbulence(
     ws: f64,
 ) -> Result<()> {
     use crate::cli::TurbulenceKindArg as K;
-    use physics::turbulence::{AddedTurbulenceKind, TurbulenceConfig, TurbulenceKind};
+    use turbulence::{AddedTurbulenceKind, TurbulenceConfig, TurbulenceKind};
     let kind = match args.turbulence {
         K::None => TurbulenceKind::None,
         K::Mann => TurbulenceKind::Mann,

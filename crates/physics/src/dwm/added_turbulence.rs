@@ -17,11 +17,11 @@
 
 use super::particles::ParticleTrain;
 use super::TurbulentInflow;
-use crate::turbulence::{
+use std::sync::Arc;
+use turbulence::{
     check_non_negative, check_positive, shared_mann, MannParams, TurbulenceBox, TurbulenceConfig,
     TurbulenceConfigError, TurbulenceError,
 };
-use std::sync::Arc;
 
 /// DYNAMIKS' weight of the normalised deficit, km1.
 pub const KM1: f64 = 0.6;
@@ -292,7 +292,7 @@ pub(crate) fn configured_added(
     d_max: f64,
     n_wt: usize,
 ) -> Result<Option<AddedTurbulence>, TurbulenceConfigError> {
-    use crate::turbulence::config::AddedTurbulenceKind as K;
+    use turbulence::config::AddedTurbulenceKind as K;
     let err = |e: TurbulenceError| TurbulenceConfigError {
         key: "added",
         message: e.to_string(),
@@ -308,7 +308,7 @@ pub(crate) fn configured_added(
             }
             TurbulentInflow::Random(_) => Err(TurbulenceConfigError {
                 key: "added",
-                message: crate::turbulence::config::SYNCHRONIZED_NEEDS_A_BOX.into(),
+                message: turbulence::config::SYNCHRONIZED_NEEDS_A_BOX.into(),
             }),
         },
     }

@@ -1,12 +1,14 @@
-//! Throughput measurements of the DWM simulator for `windarena bench`
-//! (docs/performance.md#targets).
-//! Timings are medians over several batches, measured on a farm that has been spun up so
-//! that its wakes are fully developed (the steady working regime).
+//! Throughput measurements of the DWM simulator and of its turbulent inflow for `windarena
+//! bench` (docs/performance.md#targets, docs/turbulence.md#performance).
+//! Timings are medians over several batches (or repeats), DWM steps measured on a farm that
+//! has been spun up so that its wakes are fully developed (the steady working regime).
 
 use super::{DwmConfig, DwmFarm, TurbulentInflow};
 use crate::timing::median;
 use crate::{Layout, Turbine};
+use std::sync::Arc;
 use std::time::Instant;
+use turbulence::{generate_mann, FrozenField, MannParams};
 
 /// Median wall time (µs) of one DWM step of a spun-up farm at `layout`, ws 6.5, wd 270,
 /// upstream turbines yawed alternately ±20° so that wakes partially hit their neighbours.
@@ -35,7 +37,6 @@ pub fn dwm_turbulent_step_us(
 /// the box's size in MB. The box: 2048 × 64 × 32 points at (4, 8, 8) m with DYNAMIKS' spectral
 /// defaults, scaled to TI 0.07 at 6.5 m/s (docs/turbulence.md#the-dwm-coupling).
 pub fn dwm_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> (f64, f64, f64) {
-    use crate::turbulence::{generate_mann, FrozenField, MannParams};
     let p = MannParams {
         n: [2048, 64, 32],
         spacing: [4.0, 8.0, 8.0],
@@ -45,7 +46,7 @@ pub fn dwm_mann_vs_laminar_us(batches: usize, steps_per_batch: usize) -> (f64, f
     b.scale_to_ti(0.07, 6.5)
         .expect("a generated box has its spectrum");
     let mb = (3 * 4 * p.n[0] * p.n[1] * p.n[2]) as f64 / 1_048_576.0;
-    let field = FrozenField::new(std::sync::Arc::new(b), 6.5, [-500.0, -256.0, 0.0])
+    let field = FrozenField::new(Arc::new(b), 6.5, [-500.0, -256.0, 0.0])
         .expect("benchmark field is valid");
     let d = Turbine::v80().diameter();
     let (mut lam, mut mann) = (vec![], vec![]);
@@ -110,6 +111,61 @@ fn time_steps(mut farm: DwmFarm, batches: usize, steps_per_batch: usize) -> f64 
             farm.step();
         }
         times.push(t0.elapsed().as_secs_f64() * 1e6 / steps_per_batch as f64);
+    }
+    median(&mut times)
+}
+
+/// Median wall time (ms) of generating a box of `n` points at `spacing` with DYNAMIKS'
+/// spectral defaults (αε 1, L 33.6 m, Γ 3.9, no doubling), seeds 1…`repeats`.
+pub fn generate_box_ms(n: [usize; 3], spacing: [f64; 3], repeats: usize) -> f64 {
+    let mut times: Vec<f64> = (1..=repeats.max(1) as u64)
+        .map(|seed| {
+            let p = MannParams {
+                n,
+                spacing,
+                seed,
+                ..MannParams::default()
+            };
+            let t0 = Instant::now();
+            let b = generate_mann(&p).expect("benchmark box parameters are valid");
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            std::hint::black_box(&b);
+            ms
+        })
+        .collect();
+    median(&mut times)
+}
+
+/// Median time (ns) of one advected point sample in a 1024 × 32 × 32 box at (2, 4, 4) m,
+/// over `points` scattered points per batch and `batches` batches.
+pub fn sample_point_ns(points: usize, batches: usize) -> f64 {
+    let p = MannParams {
+        n: [1024, 32, 32],
+        spacing: [2.0, 4.0, 4.0],
+        ..MannParams::default()
+    };
+    let field = FrozenField::new(Arc::new(generate_mann(&p).expect("valid")), 8.0, [0.0; 3])
+        .expect("valid");
+    let pts: Vec<[f64; 3]> = (0..points.max(1))
+        .map(|i| {
+            let f = i as f64;
+            [
+                (f * 37.3) % 2048.0,
+                (f * 11.7) % 300.0 - 150.0,
+                (f * 5.3) % 120.0,
+            ]
+        })
+        .collect();
+    let mut times = Vec::with_capacity(batches.max(1));
+    for b in 0..batches.max(1) {
+        let t = b as f64 * 5.0;
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for q in &pts {
+            acc += field.velocity(q[0], q[1], q[2], t)[0];
+        }
+        std::hint::black_box(acc);
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / pts.len() as f64);
     }
     median(&mut times)
 }

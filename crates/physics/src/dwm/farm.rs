@@ -18,9 +18,9 @@ use super::inflow::{configured_inflow, low_pass_alpha, TurbulentInflow};
 use super::particles::ParticleTrain;
 use super::rotor::CGI7;
 use super::wind_direction::{WindDirectionSeries, YawFrame};
-use crate::turbulence::{TurbulenceConfig, TurbulenceConfigError};
 use crate::{ct2a_madsen, Layout, Turbine};
 use serde::{Deserialize, Serialize};
+use turbulence::{TurbulenceConfig, TurbulenceConfigError};
 
 /// Settings of the DWM simulator; the defaults are WindGym's (docs/physics.md#dwm-configuration).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -1397,7 +1397,7 @@ mod tests {
     #[test]
     fn a_constant_series_is_the_constant_farm_bit_for_bit() {
         use crate::dwm::inflow::TurbulentInflow;
-        use crate::turbulence::RandomTurbulence;
+        use turbulence::RandomTurbulence;
         let cfg = DwmConfig::default();
         let layout = Layout::new(vec![0.0, 560.0, 1120.0], vec![0.0, 30.0, -20.0]).unwrap();
         for turbulent in [false, true] {

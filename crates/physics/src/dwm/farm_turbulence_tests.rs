@@ -1,9 +1,9 @@
 //! Particle meandering in turbulence (turbulence spec §4), checked on the farm's particles.
 
 use super::*;
-use crate::turbulence::{generate_mann, Boundary, FrozenField, MannParams, TurbulenceBox};
 use proptest::prelude::*;
 use std::sync::Arc;
+use turbulence::{generate_mann, Boundary, FrozenField, MannParams, TurbulenceBox};
 
 /// A box whose fluctuation is the constant `c` everywhere.
 fn uniform_box(c: [f32; 3]) -> Arc<TurbulenceBox> {

@@ -2,11 +2,11 @@
 //! samples, the TI it hands the Ainslie eddy viscosity, and the first-order low-pass filter
 //! of the particle velocities (DYNAMIKS 0.0.7 `FirstOrderLowPass`).
 
-use crate::turbulence::{
+use crate::{Layout, Turbine};
+use turbulence::{
     shared_hawc2, shared_mann, FrozenField, RandomTurbulence, TurbulenceConfig,
     TurbulenceConfigError, TurbulenceKind,
 };
-use crate::{Layout, Turbine};
 
 /// The ambient fluctuations a [`DwmFarm`](super::DwmFarm) samples, on top of its mean wind.
 ///
@@ -94,7 +94,7 @@ pub fn configured_inflow(
     config.validate()?;
     let real = config.realisation(draw);
     let err = |key: &'static str| {
-        move |e: crate::turbulence::TurbulenceError| TurbulenceConfigError {
+        move |e: turbulence::TurbulenceError| TurbulenceConfigError {
             key,
             message: e.to_string(),
         }

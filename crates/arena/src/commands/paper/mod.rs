@@ -118,7 +118,7 @@ fn apply_turbulence(args: &PaperArgs, cfg: &mut RunConfig) -> Result<()> {
 fn turbulence_note(t: &crate::cli::TurbulenceArgs) -> Option<String> {
     use crate::cli::TurbulenceKindArg as K;
     // The flags set only the kind, TI, seed and box; L and Γ are the configuration's defaults.
-    let d = physics::turbulence::TurbulenceConfig::default();
+    let d = turbulence::TurbulenceConfig::default();
     let ti = t.ti.unwrap_or(d.ti);
     let what = match t.turbulence {
         K::None => return None,

@@ -1,7 +1,10 @@
-//! Turbulent inflow fields (docs/turbulence.md): Mann (1994, 1998) boxes generated as hipersim
-//! 0.1.22 makes them, HAWC2 binary box files, trilinear sampling with per-axis Repeat/Mirror
-//! bounds, frozen (Taylor) advection as DYNAMIKS 0.0.7 applies it, and uncorrelated white
-//! noise (DYNAMIKS' `RandomTurbulence`).
+//! windarena-turbulence: turbulent inflow fields, a Rust counterpart of hipersim 0.1.22 that
+//! is usable without the rest of windarena (it depends on no other windarena crate;
+//! docs/turbulence.md). It makes Mann (1994, 1998) turbulence boxes as hipersim generates them,
+//! reads and writes HAWC2 binary box files, samples a box trilinearly with per-axis
+//! Repeat/Mirror bounds, advects it as a frozen (Taylor) field as DYNAMIKS 0.0.7 does, and
+//! makes uncorrelated white noise (DYNAMIKS' `RandomTurbulence`). windarena's physics feeds
+//! these fields to its DWM simulator.
 //!
 //! - [`mann`]: the spectral tensor, its square root with the low-wavenumber correction, and
 //!   the seeded generator [`generate_mann`];
@@ -10,20 +13,32 @@
 //! - [`field`]: box storage, boundaries, interpolation, scaling to a TI, [`FrozenField`];
 //! - [`hawc2`]: reading and writing HAWC2 binary boxes;
 //! - [`random`]: uncorrelated white noise, [`RandomTurbulence`];
-//! - [`config`]: the configured inflow of a farm ([`TurbulenceConfig`], `twin.dwm.turbulence`)
-//!   and its per-episode realisations;
-//! - [`shared`]: one box per description, shared by every farm of the process;
-//! - [`bench`]: generation timing for `windarena bench`.
+//! - [`config`]: the configured inflow of a farm ([`TurbulenceConfig`], windarena's
+//!   `twin.dwm.turbulence`) and its per-episode realisations;
+//! - [`shared`]: one box per description, shared by every user in the process;
+//! - [`memory`]: the host's memory, so that a box too large for it is refused before it is
+//!   made (windarena's other crates use it for farms and benchmarks too).
 //!
-//! Conventions: SI units; the box frame has grid point (i, j, k) at (i·dx, j·dy, k·dz) with x
-//! downstream, y to the left looking downstream and z up; values are the fluctuations only
-//! (no mean wind), stored as `f32` like hipersim's boxes, and sampled in `f64`.
+//! Conventions: SI units (m, s, m/s; wavenumbers in rad/m); the box frame has grid point
+//! (i, j, k) at (i·dx, j·dy, k·dz) with x downstream, y to the left looking downstream and z
+//! up; values are the fluctuations only (no mean wind), stored as `f32` like hipersim's boxes,
+//! and sampled in `f64`.
+//!
+//! Reference tests (`tests/reference.rs`, against hipersim 0.1.22 numbers in `tests/data/`,
+//! made by `tools/reference/mann_reference.py`): hipersim's square-root tensor with its
+//! low-wavenumber correction, the expected box spectra built from it, the analytic one-point
+//! spectra and the theoretical TI (`spectrum_TI`) of several boxes, a hipersim HAWC2 box read
+//! and sampled in and far outside its grid under each bounds choice, and its one-point spectra,
+//! all to float tolerances; generated boxes, which cannot be hipersim's bit for bit (it draws
+//! from numpy's PCG64), statistically: seed-mean spectra and σ_u, σ_v/σ_u, σ_w/σ_u, ρ_uw
+//! against the exact expectation and against hipersim's seed means. `tests/properties.rs`
+//! checks invariants (TI scaling, symmetries, sampling, bounds, advection, HAWC2 round trips).
 
-pub mod bench;
 pub mod config;
 pub mod field;
 pub mod hawc2;
 pub mod mann;
+pub mod memory;
 pub mod random;
 pub mod shared;
 pub mod spectrum;
@@ -109,8 +124,10 @@ pub enum TurbulenceError {
     Unsupported { what: &'static str },
 }
 
-/// `Ok` if `value` is finite and > 0.
-pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<(), TurbulenceError> {
+/// `Ok` if `value` is finite and > 0, else [`TurbulenceError::NotPositive`] naming it (public
+/// so that code built on these fields, such as windarena's wake-added turbulence, checks its
+/// parameters the same way).
+pub fn check_positive(name: &'static str, value: f64) -> Result<(), TurbulenceError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
@@ -118,8 +135,8 @@ pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<(), Turbu
     }
 }
 
-/// `Ok` if `value` is finite and ≥ 0.
-pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<(), TurbulenceError> {
+/// `Ok` if `value` is finite and ≥ 0, else [`TurbulenceError::Negative`] naming it.
+pub fn check_non_negative(name: &'static str, value: f64) -> Result<(), TurbulenceError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {

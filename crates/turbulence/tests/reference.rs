@@ -1,4 +1,4 @@
-//! `physics::turbulence` against hipersim 0.1.22 (`crates/testdata/data/turbulence/`, made by
+//! The turbulence crate against hipersim 0.1.22 (`crates/turbulence/tests/data/`, made by
 //! `tools/reference/mann_reference.py`; docs/turbulence.md#agreement-with-hipersim).
 //!
 //! Deterministic checks (hipersim's square-root tensor with its low-wavenumber correction,
@@ -8,13 +8,24 @@
 //! are compared statistically: seed averages against the exact expectation and against
 //! hipersim's seed averages, with z-scores from the exact (or measured) seed scatter.
 
-use physics::turbulence::{
-    expected_box_spectra, generate_mann, one_point_spectra, Boundary, MannGrid, MannParams,
-    MannSpectrum, OnePointSpectra, TurbulenceBox,
-};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::OnceLock;
+use turbulence::{
+    expected_box_spectra, generate_mann, one_point_spectra, Boundary, MannGrid, MannParams,
+    MannSpectrum, OnePointSpectra, TurbulenceBox,
+};
+
+/// Path of a reference file in `tests/data/`, which must be in the repository.
+fn data_path(name: &str) -> PathBuf {
+    let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data")).join(name);
+    assert!(
+        path.is_file(),
+        "reference file {} is missing from the repository",
+        path.display()
+    );
+    path
+}
 
 /// A reference CSV with string cells (some columns are names).
 struct Table {
@@ -24,8 +35,7 @@ struct Table {
 
 impl Table {
     fn read(name: &str) -> Table {
-        let mut rdr = csv::Reader::from_path(testdata::data_path(&format!("turbulence/{name}")))
-            .expect("readable CSV");
+        let mut rdr = csv::Reader::from_path(data_path(name)).expect("readable CSV");
         let cols = rdr
             .headers()
             .unwrap()
@@ -53,7 +63,7 @@ impl Table {
 }
 
 fn meta() -> serde_json::Value {
-    let text = std::fs::read_to_string(testdata::data_path("turbulence/meta.json")).unwrap();
+    let text = std::fs::read_to_string(data_path("meta.json")).unwrap();
     serde_json::from_str(&text).unwrap()
 }
 
@@ -530,11 +540,7 @@ fn small_box(bounds: [Boundary; 3]) -> TurbulenceBox {
     let d = [0, 1, 2].map(|i| sb["dxyz"][i].as_f64().unwrap());
     let paths: Vec<PathBuf> = ["u", "v", "w"]
         .iter()
-        .map(|c| {
-            PathBuf::from(testdata::data_path(&format!(
-                "turbulence/small_box_{c}.turb"
-            )))
-        })
+        .map(|c| data_path(&format!("small_box_{c}.turb")))
         .collect();
     TurbulenceBox::read_hawc2([&paths[0], &paths[1], &paths[2]], n, d, bounds).unwrap()
 }

@@ -1,13 +1,11 @@
-//! Invariants of `physics::turbulence` as property tests: Mann boxes scaled to a TI (mean and
+//! Invariants of the turbulence crate as property tests: Mann boxes scaled to a TI (mean and
 //! variance against their exact statistics), the mirror symmetry that makes v uncorrelated with
 //! u and w, trilinear sampling, Repeat/Mirror bounds, frozen advection, and HAWC2 round trips
-//! (that sampling allocates nothing is in `no_allocation.rs`).
+//! (that sampling allocates nothing is in `crates/physics/tests/no_allocation.rs`).
 
-use physics::turbulence::{
-    generate_mann, Boundary, FrozenField, MannGrid, MannParams, TurbulenceBox,
-};
 use proptest::prelude::*;
 use std::sync::Arc;
+use turbulence::{generate_mann, Boundary, FrozenField, MannGrid, MannParams, TurbulenceBox};
 
 /// A small periodic box (≤ 64 × 16 × 16, a few ms to make).
 fn mann_params() -> impl Strategy<Value = MannParams> {

@@ -1,5 +1,8 @@
-//! The host's memory, so that a farm or a turbulence box too large for it is refused before
-//! anything is allocated, with both sizes in the message, instead of the process being killed.
+//! The host's memory, so that a turbulence box (or, in windarena, a farm) too large for it is
+//! refused before anything is allocated, with both sizes in the message, instead of the
+//! process being killed. It lives in this crate, the lowest that needs it ([`crate::shared`]
+//! checks every box against it); windarena's physics, env and command line use it from here
+//! for farms and for the benchmarks' memory figures.
 
 /// `MemAvailable` of `/proc/meminfo` in bytes; `None` where it cannot be read (not Linux).
 pub fn available() -> Option<u64> {

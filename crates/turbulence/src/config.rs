@@ -121,7 +121,7 @@ pub struct TurbulenceConfigError {
 
 /// Why `added = "synchronized"` is refused with white noise: its offsets live on the site
 /// box's grid. [`TurbulenceConfig::validate`] says so; the farm's builder holds to it too.
-pub(crate) const SYNCHRONIZED_NEEDS_A_BOX: &str = "`added = \"synchronized\"` needs a gridded site box (kind \"mann\" or \"file\"), not white noise";
+pub const SYNCHRONIZED_NEEDS_A_BOX: &str = "`added = \"synchronized\"` needs a gridded site box (kind \"mann\" or \"file\"), not white noise";
 
 fn bad(key: &'static str, message: impl Into<String>) -> TurbulenceConfigError {
     TurbulenceConfigError {
