@@ -6,11 +6,12 @@
 //! makes uncorrelated white noise (DYNAMIKS' `RandomTurbulence`). windarena's physics feeds
 //! these fields to its DWM simulator.
 //!
-//! - [`mann`]: the spectral tensor, its square root with the low-wavenumber correction, and
-//!   the seeded generator [`generate_mann`];
-//! - [`spectrum`]: analytic one-point spectra, the theoretical TI of a box band, the one-point
-//!   spectra of a box and their exact expectation;
+//! - [`spectrum`]: the spectral tensor and its square root, the analytic one-point spectra and
+//!   the theoretical TI of a box band ([`MannSpectrum`]);
 //! - [`field`]: box storage, boundaries, interpolation, scaling to a TI, [`FrozenField`];
+//! - [`mann`]: the wavenumber grid with the low-wavenumber correction, and the seeded
+//!   generator [`generate_mann`];
+//! - [`box_spectra`]: the one-point spectra of a box and their exact expectation;
 //! - [`hawc2`]: reading and writing HAWC2 binary boxes;
 //! - [`random`]: uncorrelated white noise, [`RandomTurbulence`];
 //! - [`config`]: the configured inflow of a farm ([`TurbulenceConfig`], windarena's
@@ -18,6 +19,9 @@
 //! - [`shared`]: one box per description, shared by every user in the process;
 //! - [`memory`]: the host's memory, so that a box too large for it is refused before it is
 //!   made (windarena's other crates use it for farms and benchmarks too).
+//!
+//! The modules form a DAG: `spectrum` ← `field` ← `mann` ← `box_spectra`, `config`, `shared`;
+//! `hawc2` and `random` need only `field` and this file.
 //!
 //! Conventions: SI units (m, s, m/s; wavenumbers in rad/m); the box frame has grid point
 //! (i, j, k) at (i·dx, j·dy, k·dz) with x downstream, y to the left looking downstream and z
@@ -34,6 +38,7 @@
 //! against the exact expectation and against hipersim's seed means. `tests/properties.rs`
 //! checks invariants (TI scaling, symmetries, sampling, bounds, advection, HAWC2 round trips).
 
+pub mod box_spectra;
 pub mod config;
 pub mod field;
 pub mod hawc2;
@@ -43,6 +48,7 @@ pub mod random;
 pub mod shared;
 pub mod spectrum;
 
+pub use box_spectra::{expected_box_spectra, one_point_spectra, OnePointSpectra};
 pub use config::{
     AddedTurbulenceKind, Realisation, TurbulenceConfig, TurbulenceConfigError, TurbulenceKind,
 };
@@ -50,7 +56,7 @@ pub use field::{Boundary, FrozenField, TurbulenceBox};
 pub use mann::{generate_mann, MannGrid, MannParams};
 pub use random::RandomTurbulence;
 pub use shared::{shared_hawc2, shared_mann};
-pub use spectrum::{expected_box_spectra, one_point_spectra, MannSpectrum, OnePointSpectra};
+pub use spectrum::MannSpectrum;
 
 use std::path::PathBuf;
 

@@ -1,6 +1,6 @@
-//! The Mann (1994) spectral tensor of sheared, neutral surface-layer turbulence, its square
-//! root with Mann's (1998, eq. 47) low-wavenumber correction, and the seeded box generator,
-//! following hipersim 0.1.22 (docs/turbulence.md#mann-boxes).
+//! The seeded Mann box generator, following hipersim 0.1.22 (docs/turbulence.md#mann-boxes):
+//! the wavenumber grid of a box with the square root of the Mann (1994) spectral tensor
+//! ([`super::spectrum`]) and Mann's (1998, eq. 47) low-wavenumber correction, and the synthesis.
 //!
 //! A box is the inverse FFT of complex Gaussian coefficients Ĉ(k) = B(k)·n(k)/√2 on the
 //! wavenumber grid of a periodic box, where B·Bᵀ·Δk₁Δk₂Δk₃ is the tensor Φ(k) (or its
@@ -10,12 +10,12 @@
 //! it cannot be hipersim's box of the same seed (numpy's PCG64 stream), only statistically the
 //! same field.
 //!
-//! (About 960 lines with its unit tests, over the usual 600: the tensor, its square root, the
-//! low-wavenumber correction and the synthesis are one chain of formulas whose tests check
-//! them together against hipersim's numbers.)
+//! (About 750 lines with its unit tests, over the usual 600: the low-wavenumber correction
+//! and the synthesis are one chain of formulas whose tests check them together against
+//! hipersim's numbers.)
 
 use super::field::{Boundary, TurbulenceBox};
-use super::spectrum::MannSpectrum;
+use super::spectrum::{MannSpectrum, Tensor};
 use super::{check_non_negative, check_positive, grid_len, TurbulenceError, AXES};
 use num_complex::Complex;
 use rand::{Rng, SeedableRng};
@@ -110,129 +110,6 @@ impl MannParams {
                 Boundary::Repeat
             }
         })
-    }
-}
-
-/// The sheared Mann tensor at αε = 1 for one (L, Γ): Φ(k) and its square root B(k), B·Bᵀ = Φ.
-/// The eddy lifetime is hipersim's rational fit (its "lifetime model 2") of Mann's
-/// hypergeometric expression.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Tensor {
-    l: f64,
-    gamma: f64,
-    /// L^{5/3}
-    l53: f64,
-}
-
-/// Wavenumber quantities shared by Φ and B.
-struct Sheared {
-    k1: f64,
-    k2: f64,
-    ksq: f64,
-    k0sq: f64,
-    k30: f64,
-    /// E(k0), the von Kármán energy spectrum at the undistorted wavenumber.
-    e: f64,
-    zeta1: f64,
-    zeta2: f64,
-}
-
-/// Mann's non-dimensional eddy lifetime τ(kL) (the shear distortion is β = Γ·τ), by
-/// hipersim's rational fit of (kL)^{−2/3}·₂F₁(1/3, 17/6; 4/3; −(kL)^{−2})^{−1/2}; the caller
-/// clamps kL below at 0.005.
-pub(crate) fn eddy_lifetime(kl: f64) -> f64 {
-    let kl2 = kl * kl;
-    (1.0 + kl2).powf(1.0 / 6.0) / kl
-        * ((1.2050983316598936 - 0.04079766636961979 * kl + 1.1050803451576134 * kl2)
-            / (1.0 - 0.04103886513006046 * kl + 1.1050902034670118 * kl2))
-}
-
-impl Tensor {
-    pub(crate) fn new(length_scale: f64, gamma: f64) -> Self {
-        Tensor {
-            l: length_scale,
-            gamma,
-            l53: length_scale.powf(5.0 / 3.0),
-        }
-    }
-
-    fn sheared(&self, k: [f64; 3]) -> Sheared {
-        let [k1, k2, k3] = k;
-        let k1sq = k1 * k1;
-        let k2sq = k2 * k2;
-        let ksq = k1sq + k2sq + k3 * k3;
-        let kl = (ksq.sqrt() * self.l).max(0.005);
-        let beta = self.gamma * eddy_lifetime(kl);
-        let k30 = k3 + beta * k1;
-        let k0sq = k1sq + k2sq + k30 * k30;
-        let x = k0sq * self.l * self.l; // (k0 L)²
-        let onex = 1.0 + x;
-        // (1 + x)^{17/6} = (1 + x)³ / (1 + x)^{1/6}
-        let e = self.l53 * x * x * onex.powf(1.0 / 6.0) / (onex * onex * onex);
-        let (zeta1, zeta2) = if k1 == 0.0 {
-            (-beta, 0.0)
-        } else {
-            let s = k1sq + k2sq;
-            let c1 = beta * k1sq * (k0sq - 2.0 * k30 * k30 + beta * k1 * k30) / (ksq * s);
-            let c2 =
-                k2 * k0sq / (s * s.sqrt()) * (beta * k1 * s.sqrt()).atan2(k0sq - k30 * k1 * beta);
-            (c1 - k2 / k1 * c2, k2 / k1 * c1 + c2)
-        };
-        Sheared {
-            k1,
-            k2,
-            ksq,
-            k0sq,
-            k30,
-            e,
-            zeta1,
-            zeta2,
-        }
-    }
-
-    /// Φ11, Φ22, Φ33, Φ12, Φ13, Φ23 at αε = 1 (m³/s² per (rad/m)³); 0 at k = 0.
-    pub(crate) fn phi(&self, k: [f64; 3]) -> [f64; 6] {
-        let q = self.sheared(k);
-        if q.ksq == 0.0 {
-            return [0.0; 6];
-        }
-        let Sheared {
-            k1,
-            k2,
-            ksq,
-            k0sq,
-            k30,
-            e,
-            zeta1: z1,
-            zeta2: z2,
-        } = q;
-        let s = k1 * k1 + k2 * k2;
-        let a = e / (4.0 * PI * k0sq * k0sq);
-        let c = e / (4.0 * PI * k0sq * ksq);
-        [
-            a * (k0sq - k1 * k1 - 2.0 * k1 * k30 * z1 + s * z1 * z1),
-            a * (k0sq - k2 * k2 - 2.0 * k2 * k30 * z2 + s * z2 * z2),
-            e / (4.0 * PI * ksq * ksq) * s,
-            a * (-k1 * k2 - k1 * k30 * z2 - k2 * k30 * z1 + s * z1 * z2),
-            c * (-k1 * k30 + s * z1),
-            c * (-k2 * k30 + s * z2),
-        ]
-    }
-
-    /// The square root B (rows: u, v, w) of Φ used for synthesis, B·Bᵀ = Φ; 0 at k = 0.
-    pub(crate) fn sqrt(&self, k: [f64; 3]) -> [[f64; 3]; 3] {
-        let q = self.sheared(k);
-        if q.ksq == 0.0 {
-            return [[0.0; 3]; 3];
-        }
-        let a = (q.e / (4.0 * PI * q.k0sq * q.k0sq)).sqrt();
-        let kappa = q.k0sq / q.ksq;
-        let (k1, k2) = (q.k1, q.k2);
-        [
-            [a * q.zeta1 * k2, a * (q.k30 - q.zeta1 * k1), -a * k2],
-            [a * (q.zeta2 * k2 - q.k30), -a * q.zeta2 * k1, a * k1],
-            [a * kappa * k2, -a * kappa * k1, 0.0],
-        ]
     }
 }
 
@@ -647,98 +524,6 @@ fn inverse_fft(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn close(a: f64, b: f64, rel: f64) -> bool {
-        (a - b).abs() <= rel * b.abs().max(1e-300)
-    }
-
-    /// Checkpoint C-T2 of the turbulence spec (hipersim's functions at one wavenumber).
-    #[test]
-    fn tensor_matches_hipersim_at_one_wavenumber() {
-        let t = Tensor::new(29.4, 3.9);
-        let k = [0.05, 0.03, 0.02];
-        let kl = (0.05f64 * 0.05 + 0.03 * 0.03 + 0.02 * 0.02).sqrt() * 29.4;
-        assert!(close(kl, 1.8123377, 1e-7));
-        assert!(close(eddy_lifetime(kl), 0.73492271, 1e-7));
-        assert!(close(3.9 * eddy_lifetime(kl), 2.86619857, 1e-7));
-        let phi = t.phi(k);
-        let want = [
-            125.481821,
-            68.4283821,
-            312.225125,
-            -83.4666819,
-            -188.504529,
-            106.024132,
-        ];
-        for (p, w) in phi.iter().zip(want) {
-            assert!(close(*p, w, 1e-7), "{phi:?}");
-        }
-        let b = t.sqrt(k);
-        let want_b = [
-            [-2.72960080, 10.8032976, -1.14885170],
-            [-1.51138869, -7.90429047, 1.91475284],
-            [9.09108504, -15.1518084, 0.0],
-        ];
-        for (row, want_row) in b.iter().zip(want_b) {
-            for (v, w) in row.iter().zip(want_row) {
-                assert!((v - w).abs() <= 1e-7 * w.abs().max(1.0), "{b:?}");
-            }
-        }
-        for (kl, tau) in [(0.1, 12.0570507), (1.0, 1.2341234), (10.0, 0.216202213)] {
-            assert!(close(eddy_lifetime(kl), tau, 1e-7));
-        }
-    }
-
-    #[test]
-    fn sqrt_tensor_squares_to_tensor() {
-        let t = Tensor::new(33.6, 3.9);
-        for k in [
-            [0.01, -0.2, 0.03],
-            [0.0, 0.05, -0.01],
-            [-0.3, 0.0, 0.0],
-            [0.002, 0.001, 0.5],
-            [0.0, 0.0, 0.07],
-        ] {
-            let b = t.sqrt(k);
-            let p = t.phi(k);
-            let bbt = |i: usize, j: usize| (0..3).map(|m| b[i][m] * b[j][m]).sum::<f64>();
-            let got = [
-                bbt(0, 0),
-                bbt(1, 1),
-                bbt(2, 2),
-                bbt(0, 1),
-                bbt(0, 2),
-                bbt(1, 2),
-            ];
-            let scale = p[0].abs().max(p[1].abs()).max(p[2].abs());
-            for (g, w) in got.iter().zip(p) {
-                assert!((g - w).abs() <= 1e-10 * scale, "k {k:?}: {got:?} vs {p:?}");
-            }
-        }
-        assert_eq!(t.phi([0.0; 3]), [0.0; 6]);
-        assert_eq!(t.sqrt([0.0; 3]), [[0.0; 3]; 3]);
-    }
-
-    #[test]
-    fn isotropic_tensor_is_divergence_free_and_isotropic() {
-        let t = Tensor::new(10.0, 0.0);
-        let k = [0.03, -0.04, 0.12];
-        let p = t.phi(k);
-        let m = [[p[0], p[3], p[4]], [p[3], p[1], p[5]], [p[4], p[5], p[2]]];
-        for row in m {
-            let dot: f64 = row.iter().zip(k).map(|(a, b)| a * b).sum();
-            assert!(dot.abs() < 1e-12 * p[0]);
-        }
-        let ksq: f64 = k.iter().map(|v| v * v).sum();
-        // Φ_ij = E(k)/(4πk⁴)(δ_ij k² − k_i k_j)
-        let e =
-            10f64.powf(5.0 / 3.0) * (ksq * 100.0).powi(2) / (1.0 + ksq * 100.0).powf(17.0 / 6.0);
-        assert!(close(
-            p[0],
-            e / (4.0 * PI * ksq * ksq) * (ksq - k[0] * k[0]),
-            1e-12
-        ));
-    }
 
     #[test]
     fn symmetric_sqrt_squares_back() {

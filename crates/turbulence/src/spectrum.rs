@@ -1,17 +1,139 @@
-//! One-point spectra: the analytic Mann spectra Ψ(k1) = ∬ Φ(k1, k2, k3) dk2 dk3, the
-//! theoretical TI of a box band that hipersim's `spectrum_TI`/`scale_TI` use, the one-point
-//! spectra measured on a box (hipersim's `spectra`), and their exact expectation for a
-//! generated box (docs/turbulence.md#one-point-spectra-and-ti).
+//! The Mann (1994) spectral tensor and its analytic one-point spectra: the sheared tensor Φ(k)
+//! with the square root B(k) the generator of [`super::mann`] synthesises with, the one-point
+//! spectra Ψ(k1) = ∬ Φ(k1, k2, k3) dk2 dk3, and the theoretical TI of a box band that
+//! hipersim's `spectrum_TI`/`scale_TI` use (docs/turbulence.md#one-point-spectra-and-ti). The
+//! spectra measured on a box and their exact expectation are in [`super::box_spectra`].
 //!
 //! All spectra are two-sided in k1: σ² = ∫_{−∞}^{∞} Ψ dk1, and on a box
 //! σ² ≈ Σ_{n ≥ 1} 2·F(k_n)·Δk. hipersim reads Ψ from a table (kL = 10⁻³…10³, Γ = 0…5);
-//! here Ψ is integrated numerically from the tensor of [`super::mann`], so it is the spectrum
-//! of exactly the tensor the generator uses.
+//! here Ψ is integrated numerically from `Tensor`, so it is the spectrum of exactly the
+//! tensor the generator uses.
 
-use super::field::TurbulenceBox;
-use super::mann::{MannGrid, MannParams, Tensor};
 use super::{check_non_negative, check_positive, TurbulenceError};
 use std::f64::consts::PI;
+
+/// The sheared Mann tensor at αε = 1 for one (L, Γ): Φ(k) and its square root B(k), B·Bᵀ = Φ.
+/// The eddy lifetime is hipersim's rational fit (its "lifetime model 2") of Mann's
+/// hypergeometric expression.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tensor {
+    l: f64,
+    gamma: f64,
+    /// L^{5/3}
+    l53: f64,
+}
+
+/// Wavenumber quantities shared by Φ and B.
+struct Sheared {
+    k1: f64,
+    k2: f64,
+    ksq: f64,
+    k0sq: f64,
+    k30: f64,
+    /// E(k0), the von Kármán energy spectrum at the undistorted wavenumber.
+    e: f64,
+    zeta1: f64,
+    zeta2: f64,
+}
+
+/// Mann's non-dimensional eddy lifetime τ(kL) (the shear distortion is β = Γ·τ), by
+/// hipersim's rational fit of (kL)^{−2/3}·₂F₁(1/3, 17/6; 4/3; −(kL)^{−2})^{−1/2}; the caller
+/// clamps kL below at 0.005.
+pub(crate) fn eddy_lifetime(kl: f64) -> f64 {
+    let kl2 = kl * kl;
+    (1.0 + kl2).powf(1.0 / 6.0) / kl
+        * ((1.2050983316598936 - 0.04079766636961979 * kl + 1.1050803451576134 * kl2)
+            / (1.0 - 0.04103886513006046 * kl + 1.1050902034670118 * kl2))
+}
+
+impl Tensor {
+    pub(crate) fn new(length_scale: f64, gamma: f64) -> Self {
+        Tensor {
+            l: length_scale,
+            gamma,
+            l53: length_scale.powf(5.0 / 3.0),
+        }
+    }
+
+    fn sheared(&self, k: [f64; 3]) -> Sheared {
+        let [k1, k2, k3] = k;
+        let k1sq = k1 * k1;
+        let k2sq = k2 * k2;
+        let ksq = k1sq + k2sq + k3 * k3;
+        let kl = (ksq.sqrt() * self.l).max(0.005);
+        let beta = self.gamma * eddy_lifetime(kl);
+        let k30 = k3 + beta * k1;
+        let k0sq = k1sq + k2sq + k30 * k30;
+        let x = k0sq * self.l * self.l; // (k0 L)²
+        let onex = 1.0 + x;
+        // (1 + x)^{17/6} = (1 + x)³ / (1 + x)^{1/6}
+        let e = self.l53 * x * x * onex.powf(1.0 / 6.0) / (onex * onex * onex);
+        let (zeta1, zeta2) = if k1 == 0.0 {
+            (-beta, 0.0)
+        } else {
+            let s = k1sq + k2sq;
+            let c1 = beta * k1sq * (k0sq - 2.0 * k30 * k30 + beta * k1 * k30) / (ksq * s);
+            let c2 =
+                k2 * k0sq / (s * s.sqrt()) * (beta * k1 * s.sqrt()).atan2(k0sq - k30 * k1 * beta);
+            (c1 - k2 / k1 * c2, k2 / k1 * c1 + c2)
+        };
+        Sheared {
+            k1,
+            k2,
+            ksq,
+            k0sq,
+            k30,
+            e,
+            zeta1,
+            zeta2,
+        }
+    }
+
+    /// Φ11, Φ22, Φ33, Φ12, Φ13, Φ23 at αε = 1 (m³/s² per (rad/m)³); 0 at k = 0.
+    pub(crate) fn phi(&self, k: [f64; 3]) -> [f64; 6] {
+        let q = self.sheared(k);
+        if q.ksq == 0.0 {
+            return [0.0; 6];
+        }
+        let Sheared {
+            k1,
+            k2,
+            ksq,
+            k0sq,
+            k30,
+            e,
+            zeta1: z1,
+            zeta2: z2,
+        } = q;
+        let s = k1 * k1 + k2 * k2;
+        let a = e / (4.0 * PI * k0sq * k0sq);
+        let c = e / (4.0 * PI * k0sq * ksq);
+        [
+            a * (k0sq - k1 * k1 - 2.0 * k1 * k30 * z1 + s * z1 * z1),
+            a * (k0sq - k2 * k2 - 2.0 * k2 * k30 * z2 + s * z2 * z2),
+            e / (4.0 * PI * ksq * ksq) * s,
+            a * (-k1 * k2 - k1 * k30 * z2 - k2 * k30 * z1 + s * z1 * z2),
+            c * (-k1 * k30 + s * z1),
+            c * (-k2 * k30 + s * z2),
+        ]
+    }
+
+    /// The square root B (rows: u, v, w) of Φ used for synthesis, B·Bᵀ = Φ; 0 at k = 0.
+    pub(crate) fn sqrt(&self, k: [f64; 3]) -> [[f64; 3]; 3] {
+        let q = self.sheared(k);
+        if q.ksq == 0.0 {
+            return [[0.0; 3]; 3];
+        }
+        let a = (q.e / (4.0 * PI * q.k0sq * q.k0sq)).sqrt();
+        let kappa = q.k0sq / q.ksq;
+        let (k1, k2) = (q.k1, q.k2);
+        [
+            [a * q.zeta1 * k2, a * (q.k30 - q.zeta1 * k1), -a * k2],
+            [a * (q.zeta2 * k2 - q.k30), -a * q.zeta2 * k1, a * k1],
+            [a * kappa * k2, -a * kappa * k1, 0.0],
+        ]
+    }
+}
 
 /// The Mann spectral parameters (αε, L, Γ) that a box's variance, TI and spectra follow.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,167 +289,101 @@ impl MannSpectrum {
     }
 }
 
-/// One-point spectra of a box along x, or their expectation or variance: [`Self::k1`] and
-/// F_uu, F_vv, F_ww and the real part of F_uw at each wavenumber (m³/s², two-sided).
-#[derive(Debug, Clone, PartialEq)]
-pub struct OnePointSpectra {
-    pub k1: Vec<f64>,
-    pub uu: Vec<f64>,
-    pub vv: Vec<f64>,
-    pub ww: Vec<f64>,
-    pub uw: Vec<f64>,
-}
-
-impl OnePointSpectra {
-    /// The four spectra in the order uu, vv, ww, uw.
-    pub fn components(&self) -> [&[f64]; 4] {
-        [&self.uu, &self.vv, &self.ww, &self.uw]
-    }
-
-    /// hipersim's `logbin_values`: bins of `log10_bin` decades on ln k (edges at integer
-    /// multiples of the bin width), keeping bins with at least `min_count` values; each kept
-    /// bin holds the mean k and the mean of each spectrum.
-    pub fn log_binned(&self, log10_bin: f64, min_count: usize) -> OnePointSpectra {
-        let width = std::f64::consts::LN_10 * log10_bin;
-        let x: Vec<f64> = self.k1.iter().map(|k| k.ln() / width).collect();
-        let lo = x.iter().copied().fold(f64::INFINITY, f64::min).floor();
-        let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max).ceil();
-        let bins = ((hi - lo) as usize).max(1);
-        let index = |v: f64| (((v - lo).floor()) as usize).min(bins - 1);
-        let bin = |vals: &[f64]| -> Vec<f64> {
-            let mut sum = vec![0.0; bins];
-            let mut count = vec![0usize; bins];
-            for (&xi, &v) in x.iter().zip(vals) {
-                sum[index(xi)] += v;
-                count[index(xi)] += 1;
-            }
-            sum.iter()
-                .zip(&count)
-                .filter(|(_, &c)| c >= min_count.max(1))
-                .map(|(s, &c)| s / c as f64)
-                .collect()
-        };
-        OnePointSpectra {
-            k1: bin(&self.k1),
-            uu: bin(&self.uu),
-            vv: bin(&self.vv),
-            ww: bin(&self.ww),
-            uw: bin(&self.uw),
-        }
-    }
-}
-
-/// One-point spectra of a box along x (hipersim's `turb_utils.spectra`): with X the DFT along
-/// x of each (y, z) column, F_ab(k_n) = dx/(2π·nx)·mean_{y,z} Re(conj X_a·X_b) for
-/// k_n = n·2π/(nx·dx), n = 1…⌊nx/2⌋.
-pub fn one_point_spectra(b: &TurbulenceBox) -> OnePointSpectra {
-    let [nx, ny, nz] = b.n();
-    let dx = b.spacing()[0];
-    let nk = nx / 2;
-    let fft = realfft::RealFftPlanner::<f64>::new().plan_fft_forward(nx);
-    let mut line = fft.make_input_vec();
-    let mut spec = [(); 3].map(|_| fft.make_output_vec());
-    let mut scratch = fft.make_scratch_vec();
-    let mut acc = [vec![0.0; nk], vec![0.0; nk], vec![0.0; nk], vec![0.0; nk]];
-    for j in 0..ny {
-        for k in 0..nz {
-            for (c, out) in spec.iter_mut().enumerate() {
-                let data = b.component(c);
-                for (i, l) in line.iter_mut().enumerate() {
-                    *l = data[(i * ny + j) * nz + k] as f64;
-                }
-                fft.process_with_scratch(&mut line, out, &mut scratch)
-                    .expect("buffer lengths come from the plan");
-            }
-            for n in 1..=nk {
-                let (u, v, w) = (spec[0][n], spec[1][n], spec[2][n]);
-                acc[0][n - 1] += u.norm_sqr();
-                acc[1][n - 1] += v.norm_sqr();
-                acc[2][n - 1] += w.norm_sqr();
-                acc[3][n - 1] += (u.conj() * w).re;
-            }
-        }
-    }
-    let f = dx / (2.0 * PI * nx as f64) / (ny * nz) as f64;
-    let [uu, vv, ww, uw] = acc.map(|a| a.into_iter().map(|v| v * f).collect::<Vec<_>>());
-    OnePointSpectra {
-        k1: (1..=nk)
-            .map(|n| n as f64 * 2.0 * PI / (nx as f64 * dx))
-            .collect(),
-        uu,
-        vv,
-        ww,
-        uw,
-    }
-}
-
-/// Expectation (and, for a box periodic in y and z, variance) of the one-point spectra of
-/// boxes generated by [`super::generate_mann`] with `params`, at k_m = m·Δk1 for
-/// m = 1…N1/2 − 1 (the Nyquist plane is left out: its Hermitian fix changes the statistics).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExpectedSpectra {
-    /// E[F_ab(k_m)] = αε/Δk1·Σ_{k2,k3} (B·Bᵀ)_ab(k_m, k2, k3).
-    pub mean: OnePointSpectra,
-    /// Var[F_ab(k_m)] of one box: the coefficients are independent complex Gaussians, so
-    /// Var F_aa = Σ P_aa²/Δk1² and Var Re F_ab = Σ (P_aa·P_bb + P_ab²)/(2Δk1²). `None` if y or z
-    /// is doubled (then the kept columns are correlated and the sum is not Parseval's).
-    pub variance: Option<OnePointSpectra>,
-}
-
-/// The exact expected one-point spectra of boxes with `params` (docs/turbulence.md): what
-/// the seed average of [`one_point_spectra`] converges to, including the finite (k2, k3) grid
-/// and the low-wavenumber correction. Boxes doubled in x are not covered (their spectra are
-/// a windowed convolution).
-pub fn expected_box_spectra(params: &MannParams) -> Result<ExpectedSpectra, TurbulenceError> {
-    if params.double[0] {
-        return Err(TurbulenceError::Unsupported {
-            what: "expected_box_spectra needs a box that is not doubled in x",
-        });
-    }
-    let grid = MannGrid::new(params)?;
-    let [n1, n2, n3] = grid.fft_n();
-    let periodic = !params.double[1] && !params.double[2];
-    let dk1 = 2.0 * PI / (n1 as f64 * params.spacing[0]);
-    let ae = params.alpha_epsilon;
-    let m_max = n1 / 2 - 1;
-    let mut mean = [(); 4].map(|_| vec![0.0; m_max]);
-    let mut var = [(); 4].map(|_| vec![0.0; m_max]);
-    let mut plane = vec![[[0.0; 3]; 3]; n2 * n3];
-    for m in 1..=m_max {
-        grid.sqrt_tensor_plane(m, &mut plane);
-        for b in &plane {
-            let p = |a: usize, c: usize| ae * (0..3).map(|i| b[a][i] * b[c][i]).sum::<f64>();
-            let (uu, vv, ww, uw) = (p(0, 0), p(1, 1), p(2, 2), p(0, 2));
-            mean[0][m - 1] += uu;
-            mean[1][m - 1] += vv;
-            mean[2][m - 1] += ww;
-            mean[3][m - 1] += uw;
-            var[0][m - 1] += uu * uu;
-            var[1][m - 1] += vv * vv;
-            var[2][m - 1] += ww * ww;
-            var[3][m - 1] += 0.5 * (uu * ww + uw * uw);
-        }
-    }
-    let k1: Vec<f64> = (1..=m_max).map(|m| m as f64 * dk1).collect();
-    let pack = |a: [Vec<f64>; 4], f: f64| {
-        let [uu, vv, ww, uw] = a.map(|v| v.into_iter().map(|x| x * f).collect::<Vec<_>>());
-        OnePointSpectra {
-            k1: k1.clone(),
-            uu,
-            vv,
-            ww,
-            uw,
-        }
-    };
-    Ok(ExpectedSpectra {
-        mean: pack(mean, 1.0 / dk1),
-        variance: periodic.then(|| pack(var, 1.0 / (dk1 * dk1))),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs().max(1e-300)
+    }
+
+    /// Checkpoint C-T2 of the turbulence spec (hipersim's functions at one wavenumber).
+    #[test]
+    fn tensor_matches_hipersim_at_one_wavenumber() {
+        let t = Tensor::new(29.4, 3.9);
+        let k = [0.05, 0.03, 0.02];
+        let kl = (0.05f64 * 0.05 + 0.03 * 0.03 + 0.02 * 0.02).sqrt() * 29.4;
+        assert!(close(kl, 1.8123377, 1e-7));
+        assert!(close(eddy_lifetime(kl), 0.73492271, 1e-7));
+        assert!(close(3.9 * eddy_lifetime(kl), 2.86619857, 1e-7));
+        let phi = t.phi(k);
+        let want = [
+            125.481821,
+            68.4283821,
+            312.225125,
+            -83.4666819,
+            -188.504529,
+            106.024132,
+        ];
+        for (p, w) in phi.iter().zip(want) {
+            assert!(close(*p, w, 1e-7), "{phi:?}");
+        }
+        let b = t.sqrt(k);
+        let want_b = [
+            [-2.72960080, 10.8032976, -1.14885170],
+            [-1.51138869, -7.90429047, 1.91475284],
+            [9.09108504, -15.1518084, 0.0],
+        ];
+        for (row, want_row) in b.iter().zip(want_b) {
+            for (v, w) in row.iter().zip(want_row) {
+                assert!((v - w).abs() <= 1e-7 * w.abs().max(1.0), "{b:?}");
+            }
+        }
+        for (kl, tau) in [(0.1, 12.0570507), (1.0, 1.2341234), (10.0, 0.216202213)] {
+            assert!(close(eddy_lifetime(kl), tau, 1e-7));
+        }
+    }
+
+    #[test]
+    fn sqrt_tensor_squares_to_tensor() {
+        let t = Tensor::new(33.6, 3.9);
+        for k in [
+            [0.01, -0.2, 0.03],
+            [0.0, 0.05, -0.01],
+            [-0.3, 0.0, 0.0],
+            [0.002, 0.001, 0.5],
+            [0.0, 0.0, 0.07],
+        ] {
+            let b = t.sqrt(k);
+            let p = t.phi(k);
+            let bbt = |i: usize, j: usize| (0..3).map(|m| b[i][m] * b[j][m]).sum::<f64>();
+            let got = [
+                bbt(0, 0),
+                bbt(1, 1),
+                bbt(2, 2),
+                bbt(0, 1),
+                bbt(0, 2),
+                bbt(1, 2),
+            ];
+            let scale = p[0].abs().max(p[1].abs()).max(p[2].abs());
+            for (g, w) in got.iter().zip(p) {
+                assert!((g - w).abs() <= 1e-10 * scale, "k {k:?}: {got:?} vs {p:?}");
+            }
+        }
+        assert_eq!(t.phi([0.0; 3]), [0.0; 6]);
+        assert_eq!(t.sqrt([0.0; 3]), [[0.0; 3]; 3]);
+    }
+
+    #[test]
+    fn isotropic_tensor_is_divergence_free_and_isotropic() {
+        let t = Tensor::new(10.0, 0.0);
+        let k = [0.03, -0.04, 0.12];
+        let p = t.phi(k);
+        let m = [[p[0], p[3], p[4]], [p[3], p[1], p[5]], [p[4], p[5], p[2]]];
+        for row in m {
+            let dot: f64 = row.iter().zip(k).map(|(a, b)| a * b).sum();
+            assert!(dot.abs() < 1e-12 * p[0]);
+        }
+        let ksq: f64 = k.iter().map(|v| v * v).sum();
+        // Φ_ij = E(k)/(4πk⁴)(δ_ij k² − k_i k_j)
+        let e =
+            10f64.powf(5.0 / 3.0) * (ksq * 100.0).powi(2) / (1.0 + ksq * 100.0).powf(17.0 / 6.0);
+        assert!(close(
+            p[0],
+            e / (4.0 * PI * ksq * ksq) * (ksq - k[0] * k[0]),
+            1e-12
+        ));
+    }
 
     fn spec(l: f64, g: f64) -> MannSpectrum {
         MannSpectrum {
@@ -443,30 +499,5 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("TI"));
-    }
-
-    #[test]
-    fn log_binning_follows_hipersim() {
-        // 4 values per 0.2-decade bin, away from the bin edges; the last value is alone in
-        // its bin and dropped (fewer than 2)
-        let k: Vec<f64> = (0..41)
-            .map(|i| 10f64.powf(0.05 * i as f64 + 0.01))
-            .collect();
-        let s = OnePointSpectra {
-            k1: k.clone(),
-            uu: k.iter().map(|k| 2.0 * k).collect(),
-            vv: vec![1.0; 41],
-            ww: (0..41).map(|i| i as f64).collect(),
-            uw: vec![0.0; 41],
-        };
-        let b = s.log_binned(0.2, 2);
-        assert_eq!(b.k1.len(), 10);
-        for j in 0..10 {
-            let want = k[4 * j..4 * j + 4].iter().sum::<f64>() / 4.0;
-            assert!((b.k1[j] - want).abs() < 1e-12 * want);
-            assert!((b.uu[j] - 2.0 * want).abs() < 1e-12 * want);
-            assert_eq!(b.ww[j], 4.0 * j as f64 + 1.5);
-        }
-        assert!(b.vv.iter().all(|&v| v == 1.0));
     }
 }
