@@ -23,7 +23,9 @@ use crate::gauntlet::{
     run_gauntlet, scripted_attacks, tracking_oracle, Agent, Opponent, BLIND, INFLOW_PLAN,
     PROCEDURAL, TRACKING_ORACLE,
 };
-use crate::run_dir::{model_stem, run_config, run_farm, ModelId, RunFarm, RunManifest};
+use crate::run_dir::{
+    model_stem, protagonists_stored, run_config, run_farm, ModelId, RunFarm, RunManifest,
+};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -93,17 +95,8 @@ impl Controller {
                     "CONTROLLER {spec}: expected DIR:P<n> or DIR:guarded after the run, got '{id}'"
                 ),
             };
-            if !model_stem(&dir, ModelId::P(n))
-                .with_extension("json")
-                .is_file()
-            {
-                let have = (0..)
-                    .take_while(|&k| {
-                        model_stem(&dir, ModelId::P(k))
-                            .with_extension("json")
-                            .is_file()
-                    })
-                    .count();
+            let have = protagonists_stored(&dir);
+            if n >= have {
                 crate::usage!(
                     "CONTROLLER {spec}: {} has {have} protagonists (P0 … P{})",
                     dir.display(),

@@ -406,6 +406,17 @@ pub fn model_stem(dir: &Path, id: ModelId) -> PathBuf {
     dir.join("models").join(id.to_string())
 }
 
+/// How many protagonists run `dir` holds: P0 … P(n−1), up to the first whose `.json` is missing.
+pub fn protagonists_stored(dir: &Path) -> usize {
+    (0..)
+        .take_while(|&k| {
+            model_stem(dir, ModelId::P(k))
+                .with_extension("json")
+                .is_file()
+        })
+        .count()
+}
+
 /// A seed for model `kind` of generation `n`, derived from the run seed (SplitMix64).
 pub fn derive_seed(seed: u64, kind: char, n: usize) -> u64 {
     rl::seed::mix(seed ^ ((kind as u64) << 56) ^ (n as u64).wrapping_mul(rl::seed::GOLDEN))
