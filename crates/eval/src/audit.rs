@@ -509,7 +509,7 @@ fn resolve(spec: &AuditSpec, farm: &RunFarm) -> Result<(Agent, Target)> {
     })
 }
 
-/// The worst case among `gains`' cells of row `r` (means), with the column's name.
+/// Cell (`r`, `c`) of `g` as a card line: the column's name, the mean and SE over the cases.
 fn line(g: &crate::gauntlet::Gauntlet, r: usize, c: usize) -> Line {
     Line {
         name: g.cols[c].clone(),
@@ -652,14 +652,13 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
             ceiling = (g, by);
         }
     }
-    let cfg = run_config(world)?;
     Ok(Card {
         schema: CARD_SCHEMA,
         controller: spec.label.clone(),
         name,
         world: world.display().to_string(),
         cases: crate::gauntlet::cases_label(&farm),
-        errors_start: format!("{:?}", cfg.env.errors.start).to_ascii_lowercase(),
+        errors_start: threat_name(farm.env.errors.start),
         clean,
         procedural_p10: p10(&procedural[0]),
         procedural_draws: procedural[0].clone(),
