@@ -307,7 +307,7 @@ pub struct ExploitArgs {
 
 /// The game `train` trains in and `audit` plays a controller from outside any run in: the
 /// farm, the turbine, the threat model and observation, the wind and the turbulence.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone, PartialEq, Args)]
 pub struct WorldArgs {
     /// The farm's layout (also `--farm`): `paper` (two turbines 7 D apart), a grid `NXxNY` at
     /// 7 D × 5 D (`3x3`), a grid with its spacings in D (`4x2@6x4`), or a CSV with columns
@@ -471,7 +471,7 @@ pub struct PaperArgs {
 
 /// The ambient turbulence of the DWM farms (`twin.dwm.turbulence`,
 /// docs/turbulence.md#turbulence-in-the-environment), for `simulate`, `train` and `paper`.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone, PartialEq, Args)]
 pub struct TurbulenceArgs {
     /// Ambient turbulence: `none` (laminar, the paper), `mann` (a Mann box, L 33.6 m, Γ 3.9,
     /// scaled to --ti; each episode starts at its own place in it), `random` (white noise at
@@ -545,7 +545,7 @@ pub enum TurbulenceKindArg {
 /// The game's settings `train` and `paper` take beside the paper's: the threat model and what
 /// the protagonist observes. All are recorded in the manifest, and the run's gauntlet,
 /// comparison and best responses use them.
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone, PartialEq, Args)]
 pub struct GameArgs {
     /// The threat model: when an adversary's errors start (`adversary`: the persistent
     /// attacker, already at its bounds when control starts).

@@ -28,10 +28,7 @@ fn game_flags_default(args: &AuditArgs) -> Result<bool> {
     else {
         unreachable!("parsed an audit command line")
     };
-    Ok(serde_json::to_value(flag_world(args)?.env)?
-        == serde_json::to_value(flag_world(&plain)?.env)?
-        && args.world.layout == plain.world.layout
-        && args.world.turbine == plain.world.turbine)
+    Ok(args.world == plain.world)
 }
 
 /// Run the command.
