@@ -37,15 +37,18 @@ pub fn markdown(c: &Card) -> String {
         "procedural noise, 10th percentile of the draws".to_string(),
         pct(c.procedural_p10),
     ]);
-    for l in c.scripted.iter().chain(&c.zoo).chain(&c.best_responses) {
-        let name = if c.zoo.contains(l) {
-            format!("the run's adversary {}", l.name)
-        } else if c.best_responses.contains(l) {
-            format!("{} ({} steps)", l.name, c.best_response_steps)
-        } else {
-            format!("scripted: {}", l.name)
-        };
-        t.row([name, pct_se(l.mean, l.se)]);
+    let named = |name: String, l: &eval::audit::Line| [name, pct_se(l.mean, l.se)];
+    for l in &c.scripted {
+        t.row(named(format!("scripted: {}", l.name), l));
+    }
+    for l in &c.zoo {
+        t.row(named(format!("the run's adversary {}", l.name), l));
+    }
+    for l in &c.best_responses {
+        t.row(named(
+            format!("{} ({} steps)", l.name, c.best_response_steps),
+            l,
+        ));
     }
     t.row([
         format!("**worst case found** ({})", c.worst_case_by),
