@@ -64,6 +64,9 @@ def test_an_imported_ppo_acts_as_sb3_predicts(tmp_path):
     model.save(tmp_path / "m.zip")
     from_zip = import_ppo(tmp_path / "m.zip")
     np.testing.assert_array_equal(from_zip(obs), got)
+    # windarena's own reader of the .zip (no torch; what `windarena audit m.zip` imports): the same
+    # weights, so the same actions to the bit.
+    np.testing.assert_array_equal(windarena.Policy.from_sb3_zip(tmp_path / "m.zip")(obs), got)
 
     def episode_gain(act):
         e = windarena.FarmEnv(episode_steps=20)

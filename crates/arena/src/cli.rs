@@ -35,7 +35,7 @@ pub enum Command {
     /// Exploitability: train a fresh adversary against one frozen protagonist of a run.
     Exploit(ExploitArgs),
     /// The robustness card of one controller (a run's protagonist, an expert, the blind plan
-    /// or a policy file): clean, noise, scripted attacks, best responses, worst case found,
+    /// a policy file or a Stable-Baselines3 .zip): clean, noise, scripted attacks, best responses, worst case found,
     /// between the game's floor and ceiling (`audit.md`, `audit.json`, `audit.png`).
     Audit(AuditArgs),
     /// The guard: deploy a run's protagonist or the sensor-blind plan, whichever has the higher
@@ -331,8 +331,9 @@ pub struct WorldArgs {
 #[derive(Debug, Args)]
 pub struct AuditArgs {
     /// What to audit: `DIR:P<n>` (a run's protagonist), `DIR:guarded` (what its guard deploys),
-    /// `pywake`, `sensor-blind`, `greedy`, or a windarena policy file (`STEM.json` beside
-    /// `STEM.safetensors`, or the stem).
+    /// `pywake`, `sensor-blind`, `greedy`, a windarena policy file (`STEM.json` beside
+    /// `STEM.safetensors`, or the stem), or a Stable-Baselines3 PPO `MlpPolicy` `.zip` (tanh,
+    /// Box spaces, no gSDE; imported and kept as `OUT/policy`).
     pub controller: String,
     /// The game of a controller from outside any run: this run's (its farm, turbine, threat
     /// model, observation, wind, its zoo's most formidable adversary). A run's controller

@@ -151,6 +151,50 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
         "one page of both cards"
     );
 
+    // A Stable-Baselines3 .zip, imported without Python, kept beside the card as `policy` and
+    // audited as that file: its card is the file's.
+    let sb3 = |name: &str| {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../rl/tests/data/sb3")
+            .join(name)
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let (zip, zip_out, file_out) = (sb3("ppo_mlp.zip"), root.join("sb3"), root.join("sb3-file"));
+    let card_of = |controller: &str, out: &std::path::Path| -> Value {
+        let out = windarena(&[
+            "audit",
+            controller,
+            "--run",
+            d,
+            "--exploit-steps",
+            "0",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        ok(&out);
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let from_zip = card_of(&zip, &zip_out);
+    assert_eq!(from_zip["controller"], zip.as_str());
+    for ext in ["json", "safetensors"] {
+        assert!(
+            zip_out.join("policy").with_extension(ext).is_file(),
+            "{ext}"
+        );
+    }
+    let from_file = card_of(zip_out.join("policy").to_str().unwrap(), &file_out);
+    for k in [
+        "clean",
+        "procedural_expected",
+        "scripted",
+        "worst_case_found",
+    ] {
+        assert_eq!(from_zip[k], from_file[k], "{k}");
+    }
+
     // Bad input: one line, exit 2, nothing written.
     let nowhere = root.join("nowhere");
     let robust = ["--robust-observation", "--out", nowhere.to_str().unwrap()];
@@ -158,11 +202,26 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
     let not_policy = root.join("not-a-policy");
     std::fs::write(not_policy.with_extension("json"), "{}").unwrap();
     std::fs::write(not_policy.with_extension("safetensors"), "junk").unwrap();
+    let junk_zip = root.join("junk.zip").to_str().unwrap().to_string();
+    std::fs::write(&junk_zip, "junk").unwrap();
+    let (relu, discrete, pendulum) = (
+        sb3("ppo_relu.zip"),
+        sb3("ppo_cartpole.zip"),
+        sb3("ppo_pendulum.zip"),
+    );
+    let nowhere_s = nowhere.to_str().unwrap();
     let (p9, a1, run_p) = (format!("{d}:P9"), format!("{d}:A1"), format!("{d}:{id}"));
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["audit", &p9], "has 2 protagonists"),
         (vec!["audit", &a1], "expected DIR:P<n>"),
-        (vec!["audit", "model.zip"], "Stable-Baselines3"),
+        (vec!["audit", "model.zip"], "no such file"),
+        (vec!["audit", &junk_zip, "--out", nowhere_s], "not a zip"),
+        (vec!["audit", &relu, "--out", nowhere_s], "ReLU"),
+        (vec!["audit", &discrete, "--out", nowhere_s], "Discrete"),
+        (
+            vec!["audit", &pendulum, "--run", d, "--out", nowhere_s],
+            "reads 3 observation entries",
+        ),
         (vec!["audit", "/nonexistent/policy"], "must both exist"),
         (
             [vec!["audit", stem_json.to_str().unwrap()], robust.to_vec()].concat(),

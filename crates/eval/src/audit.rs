@@ -56,13 +56,17 @@ pub enum Controller {
     Greedy,
     /// A windarena policy file, `STEM.json` + `STEM.safetensors`.
     File(PathBuf),
+    /// A Stable-Baselines3 PPO `MlpPolicy` `.zip`, imported by [`rl::sb3::import_ppo`] and
+    /// audited as the policy file it is then kept as, `OUT/policy` (beside the card).
+    Sb3(PathBuf),
     /// A controller from outside windarena (Python's `windarena.audit` of a callable).
     External(crate::gauntlet::External),
 }
 
 impl Controller {
     /// Read a CONTROLLER argument: `pywake`, `sensor-blind`, `greedy`, `DIR:P<n>`,
-    /// `DIR:guarded`, or a windarena policy (its `.json`, its `.safetensors` or their stem).
+    /// `DIR:guarded`, a windarena policy (its `.json`, its `.safetensors` or their stem), or a
+    /// Stable-Baselines3 `.zip` (imported when checked, by [`check_controller`]).
     /// An error names what is wrong; nothing is read beyond what is needed to tell.
     pub fn parse(spec: &str) -> Result<Self> {
         match spec.to_ascii_lowercase().as_str() {
@@ -108,9 +112,10 @@ impl Controller {
         let path = PathBuf::from(spec);
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         if ext.eq_ignore_ascii_case("zip") {
-            crate::usage!(
-                "CONTROLLER {spec}: a Stable-Baselines3 .zip is imported from Python: windarena.audit(\"{spec}\"), or windarena.sb3.import_ppo(\"{spec}\").save(STEM) and audit STEM"
-            );
+            if !path.is_file() {
+                crate::usage!("CONTROLLER {spec}: no such file");
+            }
+            return Ok(Controller::Sb3(path));
         }
         let stem = match ext {
             "json" | "safetensors" => path.with_extension(""),
@@ -284,6 +289,11 @@ pub fn out_name(c: &Controller) -> String {
         Controller::Blind => BLIND.into(),
         Controller::Greedy => "greedy".into(),
         Controller::File(stem) => Target::File(stem.clone()).name(),
+        Controller::Sb3(zip) => format!(
+            "sb3-{}",
+            zip.file_stem()
+                .map_or_else(|| "model".into(), |n| n.to_string_lossy().into_owned())
+        ),
         Controller::External(x) => Target::External(x.clone()).name(),
     }
 }
@@ -402,11 +412,30 @@ pub fn audit_request(req: &AuditRequest) -> Result<Vec<(Card, PathBuf)>> {
             check_world(world, cfg)?;
         }
     }
+    // A Stable-Baselines3 model, accepted above, is kept beside the cards as the windarena
+    // policy it was imported as, `OUT/policy`, and audited as that file.
+    let imported = match &controller {
+        Controller::Sb3(zip) => {
+            let stem = out_root.join("policy");
+            std::fs::create_dir_all(&out_root)
+                .with_context(|| format!("cannot create {}", out_root.display()))?;
+            import_sb3(&req.controller, zip)?
+                .0
+                .save(&stem, &rl::PpoConfig::default())
+                .with_context(|| format!("cannot save {}", stem.display()))?;
+            Some(stem)
+        }
+        _ => None,
+    };
     let mut cards = vec![];
     for (world, out, c, cfg) in plans {
         if let Some(cfg) = &cfg {
             prepare_world(&world, cfg)?;
         }
+        let c = match (c, &imported) {
+            (Controller::Sb3(_), Some(stem)) => Controller::File(stem.clone()),
+            (c, _) => c,
+        };
         let spec = AuditSpec {
             label: req.label.clone().unwrap_or_else(|| req.controller.clone()),
             controller: c,
@@ -478,7 +507,17 @@ pub fn check_controller(label: &str, c: &Controller, farm: &RunFarm, world: &Pat
             Ok(f) => check_fits(label, &f, farm, world),
             Err(e) => crate::usage!("CONTROLLER {label}: not a windarena policy ({e:#})"),
         },
+        Controller::Sb3(zip) => check_fits(label, &import_sb3(label, zip)?, farm, world),
         _ => Ok(()),
+    }
+}
+
+/// The Stable-Baselines3 model `zip` as a windarena policy; what cannot be imported is a usage
+/// error naming it.
+fn import_sb3(label: &str, zip: &Path) -> Result<crate::Frozen> {
+    match rl::sb3::import_ppo(zip) {
+        Ok(p) => Ok(crate::Frozen(p)),
+        Err(e) => crate::usage!("CONTROLLER {label}: {e}"),
     }
 }
 
@@ -506,6 +545,10 @@ fn resolve(spec: &AuditSpec, farm: &RunFarm) -> Result<(Agent, Target)> {
             (Agent::Net(Box::new(f)), Target::File(stem.clone()))
         }
         Controller::External(x) => (Agent::External(x.clone()), Target::External(x.clone())),
+        Controller::Sb3(zip) => anyhow::bail!(
+            "{}: a Stable-Baselines3 model is audited through audit_request, which imports it",
+            zip.display()
+        ),
     })
 }
 

@@ -290,6 +290,20 @@ impl NativePolicy {
         ))
     }
 
+    /// A Stable-Baselines3 PPO `MlpPolicy` read from its `.zip` by windarena itself, without
+    /// SB3 or torch (`rl::sb3`): what `windarena audit MODEL.zip` imports. What cannot be
+    /// imported (`windarena.sb3.import_ppo`'s conditions) is a `ValueError` naming it.
+    #[staticmethod]
+    fn from_sb3_zip(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let p = fspath(path)?;
+        let policy = rl::sb3::import_ppo(&p).map_err(|e| value_error(e.to_string()))?;
+        let name = p
+            .file_stem()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Ok(Self::wrap(policy, name))
+    }
+
     /// A network from its layers, as PyTorch holds them: `actor` and `critic` are lists of
     /// `(weight (out, in), bias (out,))` float32 arrays, tanh between layers and none after the
     /// last (the critic's last has one output); `log_std` is the state-independent log standard

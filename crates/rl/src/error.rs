@@ -52,6 +52,14 @@ pub enum RlError {
         /// What failed to parse or check.
         reason: String,
     },
+    /// A model from another library cannot be imported (`path`: the model; `what`: why).
+    #[error("{path}: {what}")]
+    Import {
+        /// The model's file.
+        path: PathBuf,
+        /// What cannot be imported, or what is wrong with the file.
+        what: String,
+    },
     /// Reading or writing a file failed.
     #[error("I/O error on {path}: {source}")]
     Io {

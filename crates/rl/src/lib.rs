@@ -15,6 +15,7 @@
 //! - [`checkpoint`]: safetensors + JSON, atomic, exact resume; [`FrozenPolicy`] for inference.
 //! - [`files`] (atomic writes, the content hash) and [`seed`] (SplitMix64 seed derivation): the
 //!   one home of each for every crate above.
+//! - [`sb3`]: a Stable-Baselines3 PPO `MlpPolicy` `.zip` imported as a [`FrozenPolicy`].
 //! - [`mod@bench`]: the micro-benchmarks behind `windarena bench`.
 //!
 //! ## Example
@@ -61,6 +62,7 @@ pub mod init;
 pub mod mlp;
 pub mod policy;
 pub mod ppo;
+pub mod sb3;
 pub mod seed;
 pub mod self_play;
 pub mod simd;
