@@ -13,15 +13,14 @@
 //! for a run, and a run protagonist's card equals its row of `compare` and `exploit` with the
 //! same seeds and budget, number for number (tested).
 
-use crate::compare::{select, PROCEDURAL_DRAWS};
+use crate::compare::{ceiling_of, lowest, select, PROCEDURAL_DRAWS};
 use crate::exploit::{
     best_responses_to, load_best_responses, BestResponses, ExploitBudget, Target,
 };
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, evaluate, fixed_opponents, inflow_plans, mean_about_first, procedural_draws,
-    run_gauntlet, scripted_attacks, tracking_oracle, Agent, Opponent, BLIND, INFLOW_PLAN,
-    PROCEDURAL, TRACKING_ORACLE,
+    run_gauntlet, scripted_attacks, tracking_oracle, Agent, Opponent, BLIND, PROCEDURAL,
 };
 use crate::run_dir::{
     model_stem, protagonists_stored, run_config, run_farm, ModelId, RunFarm, RunManifest,
@@ -658,16 +657,20 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         .collect();
     let procedural_expected = mean_about_first(&procedural[0]);
     // The worst case found, as `Comparison::worst_case_found` takes it.
-    let mut found = (clean.mean, clean.name.clone());
-    let candidates = std::iter::once((procedural_expected, format!("{PROCEDURAL} (expected)")))
-        .chain(scripted.iter().map(|l| (l.mean, l.name.clone())))
-        .chain(zoo.iter().map(|l| (l.mean, l.name.clone())))
-        .chain(best_responses.iter().map(|l| (l.mean, l.name.clone())));
-    for (m, by) in candidates {
-        if m < found.0 {
-            found = (m, by);
-        }
-    }
+    let found = lowest(
+        [
+            (clean.mean, clean.name.clone()),
+            (procedural_expected, format!("{PROCEDURAL} (expected)")),
+        ]
+        .into_iter()
+        .chain(
+            scripted
+                .iter()
+                .chain(&zoo)
+                .chain(&best_responses)
+                .map(|l| (l.mean, l.name.clone())),
+        ),
+    );
     let references: Vec<Reference> = (1..agents.len())
         .map(|r| Reference {
             name: agents[r].0.clone(),
@@ -679,22 +682,16 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         })
         .collect();
     let floor = matrix.mean(2, 0);
-    let mut ceiling = (f64::NEG_INFINITY, String::new());
-    let plans = inflow_plans(world, &farm)?;
     let oracle = if farm.turning() {
         Some(tracking_oracle(world, &farm)?.mean_gain)
     } else {
         None
     };
-    for (g, by) in (0..agents.len())
-        .map(|r| (matrix.mean(r, 0), agents[r].0.clone()))
-        .chain([(plans.mean_gain, INFLOW_PLAN.to_string())])
-        .chain(oracle.map(|g| (g, TRACKING_ORACLE.to_string())))
-    {
-        if g > ceiling.0 {
-            ceiling = (g, by);
-        }
-    }
+    let ceiling = ceiling_of(
+        (0..agents.len()).map(|r| (matrix.mean(r, 0), agents[r].0.as_str())),
+        Some(inflow_plans(world, &farm)?.mean_gain),
+        oracle,
+    );
     Ok(Card {
         schema: CARD_SCHEMA,
         controller: spec.label.clone(),
@@ -715,7 +712,7 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         floor,
         position: (found.0 - floor) / (ceiling.0 - floor),
         ceiling: ceiling.0,
-        ceiling_by: ceiling.1,
+        ceiling_by: ceiling.1.to_string(),
         references,
     })
 }
@@ -734,7 +731,7 @@ mod tests {
         assert_eq!(Controller::parse("greedy").unwrap(), Controller::Greedy);
         for (bad, says) in [
             ("/nonexistent/run:P3", "not a run directory"),
-            ("model.zip", "Stable-Baselines3"),
+            ("model.zip", "no such file"),
             ("/nonexistent/policy.json", "must both exist"),
         ] {
             let e = Controller::parse(bad).unwrap_err().to_string();

@@ -142,17 +142,17 @@ impl Comparison {
     /// expected gain), the zoo's adversaries, the scripted attacks and its own best response
     /// (where one is stored).
     pub fn worst_case_found(&self, r: usize) -> f64 {
-        let adversaries = (0..self.matrix.cols.len())
+        let zoo = (0..self.matrix.cols.len())
             .filter(|&c| self.matrix.cols[c] != PROCEDURAL)
-            .map(|c| self.matrix.mean(r, c))
-            .fold(f64::INFINITY, f64::min);
-        let w = adversaries
-            .min(self.procedural_expected(r))
-            .min(self.scripted_worst_case(r));
-        match self.best_response(r) {
-            Some(b) => w.min(b.mean_gain),
-            None => w,
-        }
+            .map(|c| (self.matrix.mean(r, c), ""));
+        lowest(
+            zoo.chain([
+                (self.procedural_expected(r), ""),
+                (self.scripted_worst_case(r), ""),
+            ])
+            .chain(self.best_response(r).map(|b| (b.mean_gain, ""))),
+        )
+        .0
     }
 
     /// The game's floor: the sensor-blind plan's gain, which no sensor error changes.
@@ -164,18 +164,12 @@ impl Comparison {
     /// The clean ceiling: the best clean gain found, of any controller in the comparison, of
     /// the DWM's plan per inflow or (in a turning wind) of the tracking oracle, and whose.
     pub fn ceiling(&self) -> (f64, &str) {
-        (0..self.matrix.rows.len())
-            .map(|r| (self.matrix.mean(r, 0), self.matrix.rows[r].as_str()))
-            .chain(self.inflow_plans.iter().map(|p| (p.mean_gain, INFLOW_PLAN)))
-            .chain(
-                self.tracking_oracle
-                    .iter()
-                    .map(|p| (p.mean_gain, TRACKING_ORACLE)),
-            )
-            .fold(
-                (f64::NEG_INFINITY, ""),
-                |a, b| if b.0 > a.0 { b } else { a },
-            )
+        ceiling_of(
+            (0..self.matrix.rows.len())
+                .map(|r| (self.matrix.mean(r, 0), self.matrix.rows[r].as_str())),
+            self.inflow_plans.as_ref().map(|p| p.mean_gain),
+            self.tracking_oracle.as_ref().map(|p| p.mean_gain),
+        )
     }
 
     /// The row of the sensor-blind plan.
@@ -350,6 +344,34 @@ fn compare_with_guards(
         c.best_responses[r] = load_best_responses(&dir, &target);
     }
     Ok(c)
+}
+
+/// The lowest of named gains, and whose (the first of equals): a worst case found is the
+/// lowest over clean, the procedural expectation, the zoo, the scripted attacks and the best
+/// responses ([`Comparison::worst_case_found`], the audit's card).
+pub fn lowest<T: Default>(gains: impl IntoIterator<Item = (f64, T)>) -> (f64, T) {
+    gains.into_iter().fold(
+        (f64::INFINITY, T::default()),
+        |a, b| if b.0 < a.0 { b } else { a },
+    )
+}
+
+/// The clean ceiling: the highest of the controllers' clean gains, the DWM's plan per inflow
+/// and, in a turning wind, the tracking oracle, and whose (the first of equals)
+/// ([`Comparison::ceiling`], the audit's card).
+pub fn ceiling_of<'a>(
+    clean: impl IntoIterator<Item = (f64, &'a str)>,
+    inflow_plan: Option<f64>,
+    tracking_oracle: Option<f64>,
+) -> (f64, &'a str) {
+    clean
+        .into_iter()
+        .chain(inflow_plan.map(|g| (g, INFLOW_PLAN)))
+        .chain(tracking_oracle.map(|g| (g, TRACKING_ORACLE)))
+        .fold(
+            (f64::NEG_INFINITY, ""),
+            |a, b| if b.0 > a.0 { b } else { a },
+        )
 }
 
 /// The paper's Figure 6: the procedurally trained P0 and the most robust protagonist (highest

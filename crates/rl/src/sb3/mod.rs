@@ -145,7 +145,11 @@ fn space(s: &Json, what: &str) -> Result<BoxSpace, String> {
         Ok(v)
     };
     let (low, high) = (bound("low")?, bound("high")?);
-    if low.iter().zip(&high).any(|(l, h)| l > h || l.is_nan() || h.is_nan()) {
+    if low
+        .iter()
+        .zip(&high)
+        .any(|(l, h)| l > h || l.is_nan() || h.is_nan())
+    {
         return Err(format!("its {what} space has low > high"));
     }
     Ok(BoxSpace::new(low, high))
