@@ -128,9 +128,14 @@ impl LaneBlock {
             }
             // Lanes loaded longest-first are active as a prefix: work on lanes 0..na only.
             let na = on.iter().rposition(|&o| o).map_or(0, |l| l + 1);
-            // Constant lane counts let the compiler unroll and keep the sweeps in registers.
+            // Constant lane counts let the compiler unroll and keep the sweeps in registers; a
+            // block of a few lanes (the particles bracketing the rotors, marched on their own
+            // when the wind turns) computes only a few. Lanes are independent: the same
+            // numbers whatever the width.
             match na.div_ceil(VECTOR) {
                 0 => {}
+                1 if na <= 2 => self.step::<2>(&dx, &on, na),
+                1 if na <= 4 => self.step::<4>(&dx, &on, na),
                 1 => self.step::<VECTOR>(&dx, &on, na),
                 2 => self.step::<{ 2 * VECTOR }>(&dx, &on, na),
                 3 => self.step::<{ 3 * VECTOR }>(&dx, &on, na),
