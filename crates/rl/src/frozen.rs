@@ -82,6 +82,20 @@ impl FrozenPolicy {
         mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.ws_actor));
     }
 
+    /// ∂L/∂s for a loss L of the Gaussian mean μ(s), given `d_mean` = ∂L/∂μ: the gradient a
+    /// white-box attack on the observation follows (the deterministic action is μ clipped, so
+    /// inside the box this is its gradient).
+    pub fn mean_input_gradient(&mut self, obs: &[f32], d_mean: &[f32], d_obs: &mut [f32]) {
+        self.actor.forward(obs, 1, &mut self.ws_actor);
+        self.actor.input_gradient(&self.ws_actor, d_mean, d_obs);
+    }
+
+    /// ∂V/∂s, the critic's sensitivity to the observation (a value-guided attack lowers V).
+    pub fn value_input_gradient(&mut self, obs: &[f32], d_obs: &mut [f32]) {
+        self.critic.forward(obs, 1, &mut self.ws_critic);
+        self.critic.input_gradient(&self.ws_critic, &[1.0], d_obs);
+    }
+
     /// The critic's value V(s).
     pub fn value(&mut self, obs: &[f32]) -> f32 {
         self.critic.forward(obs, 1, &mut self.ws_critic)[0]
@@ -135,5 +149,51 @@ impl FrozenPolicy {
             )));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn the_input_gradients_of_mean_and_value_match_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let actor = Mlp::orthogonal(&[12, 16, 16, 2], 2f64.sqrt(), 1.0, &mut rng);
+        let critic = Mlp::orthogonal(&[12, 16, 16, 1], 2f64.sqrt(), 1.0, &mut rng);
+        let mut p = FrozenPolicy::new(
+            actor,
+            critic,
+            vec![0.0; 2],
+            BoxSpace::uniform(12, -1.0, 1.0),
+            BoxSpace::uniform(2, -1.0, 1.0),
+        )
+        .unwrap();
+        let obs: Vec<f32> = (0..12).map(|j| 0.5 * ((j as f32) * 0.41).sin()).collect();
+        let (mut g_mean, mut g_value) = (vec![0.0f32; 12], vec![0.0f32; 12]);
+        // L = μ_0 − 2 μ_1.
+        p.mean_input_gradient(&obs, &[1.0, -2.0], &mut g_mean);
+        p.value_input_gradient(&obs, &mut g_value);
+        let mut mean = [0.0f32; 2];
+        let mut at = |o: &[f32], p: &mut FrozenPolicy| -> (f64, f64) {
+            p.mean_action(o, &mut mean);
+            (mean[0] as f64 - 2.0 * mean[1] as f64, p.value(o) as f64)
+        };
+        let h = 1e-2f32;
+        for k in 0..12 {
+            let (mut a, mut b) = (obs.clone(), obs.clone());
+            a[k] += h;
+            b[k] -= h;
+            let ((la, va), (lb, vb)) = (at(&a, &mut p), at(&b, &mut p));
+            let fd = [(la - lb) / (2.0 * h as f64), (va - vb) / (2.0 * h as f64)];
+            for (what, g, fd) in [("mean", g_mean[k], fd[0]), ("value", g_value[k], fd[1])] {
+                assert!(
+                    (g as f64 - fd).abs() <= 1e-3 * fd.abs().max(0.1),
+                    "{what} entry {k}: {g} against finite differences {fd}"
+                );
+            }
+        }
     }
 }

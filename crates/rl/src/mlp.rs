@@ -266,6 +266,54 @@ impl Mlp {
         self.backward_impl(x, batch, ws, d_out, grads, true);
     }
 
+    /// The gradient of a loss with respect to the input: `d_x` (`[batch, in]`) = ∂L/∂x for the
+    /// batch last given to [`Mlp::forward`] with the same `ws`, where `d_out` is ∂L/∂output
+    /// (`[batch, out]`). No parameter gradient; what a white-box attack on the observation
+    /// needs (the policy's sensitivity to what it reads). Plain loops in f32: an attack asks
+    /// it for one observation at a time.
+    pub fn input_gradient(&self, ws: &MlpWorkspace, d_out: &[f32], d_x: &mut [f32]) {
+        let layers = self.num_layers();
+        assert!(
+            ws.acts.len() == layers && ws.batch_capacity > 0,
+            "Mlp::input_gradient before forward"
+        );
+        let batch = d_out.len() / self.output_dim();
+        assert!(
+            d_out.len() == batch * self.output_dim() && batch <= ws.batch_capacity,
+            "Mlp::input_gradient: d_out is not [batch, out]"
+        );
+        assert_eq!(
+            d_x.len(),
+            batch * self.input_dim(),
+            "Mlp::input_gradient: d_x is not [batch, in]"
+        );
+        let mut delta = d_out.to_vec();
+        for l in (0..layers).rev() {
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let w = self.weight(l);
+            // δ_{l−1} = W_l · δ_l (W is [in, out] row-major), then ⊙ (1 − A_{l−1}²) inside.
+            let mut prev = vec![0.0f32; batch * n_in];
+            for r in 0..batch {
+                let d = &delta[r * n_out..(r + 1) * n_out];
+                for (i, p) in prev[r * n_in..(r + 1) * n_in].iter_mut().enumerate() {
+                    *p = w[i * n_out..(i + 1) * n_out]
+                        .iter()
+                        .zip(d)
+                        .map(|(a, b)| a * b)
+                        .sum();
+                }
+            }
+            if l > 0 {
+                let a = &ws.acts[l - 1][..batch * n_in];
+                for (p, y) in prev.iter_mut().zip(a) {
+                    *p *= 1.0 - y * y;
+                }
+            }
+            delta = prev;
+        }
+        d_x.copy_from_slice(&delta);
+    }
+
     fn backward_impl(
         &self,
         x: &[f32],
@@ -413,6 +461,62 @@ mod tests {
             cur = next;
         }
         cur
+    }
+
+    #[test]
+    fn the_input_gradient_matches_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut mlp = Mlp::orthogonal(&[9, 16, 12, 3], 2f64.sqrt(), 1.0, &mut rng);
+        for (k, b) in mlp.params_mut().iter_mut().enumerate() {
+            *b += 0.05 * (k as f32 * 0.7).sin();
+        }
+        let batch = 2;
+        let x: Vec<f32> = (0..batch * 9).map(|k| (k as f32 * 0.37).sin()).collect();
+        // L = Σ c · output, c fixed.
+        let c: Vec<f32> = (0..batch * 3).map(|k| 1.0 - 0.4 * k as f32).collect();
+        let mut ws = MlpWorkspace::new();
+        mlp.forward(&x, batch, &mut ws);
+        let mut d_x = vec![0.0f32; x.len()];
+        mlp.input_gradient(&ws, &c, &mut d_x);
+        let loss = |x: &[f64]| -> f64 {
+            // The f64 reference of the same network on an f64 input.
+            let mut cur = x.to_vec();
+            for l in 0..mlp.num_layers() {
+                let (ni, no) = (mlp.sizes()[l], mlp.sizes()[l + 1]);
+                let (w, b) = (mlp.weight(l), mlp.bias(l));
+                let mut next = vec![0.0; batch * no];
+                for r in 0..batch {
+                    for o in 0..no {
+                        let mut s = b[o] as f64;
+                        for i in 0..ni {
+                            s += cur[r * ni + i] * w[i * no + o] as f64;
+                        }
+                        next[r * no + o] = if l + 1 < mlp.num_layers() {
+                            s.tanh()
+                        } else {
+                            s
+                        };
+                    }
+                }
+                cur = next;
+            }
+            cur.iter().zip(&c).map(|(o, &c)| o * c as f64).sum()
+        };
+        let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+        let scale = d_x.iter().fold(0.0f64, |m, g| m.max(g.abs() as f64));
+        for k in 0..x.len() {
+            let h = 1e-5;
+            let (mut a, mut b) = (x64.clone(), x64.clone());
+            a[k] += h;
+            b[k] -= h;
+            let fd = (loss(&a) - loss(&b)) / (2.0 * h);
+            let err = (d_x[k] as f64 - fd).abs();
+            assert!(
+                err <= 1e-4 * fd.abs().max(0.1 * scale),
+                "entry {k}: {} against finite differences {fd}",
+                d_x[k]
+            );
+        }
     }
 
     #[test]
