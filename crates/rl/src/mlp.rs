@@ -440,7 +440,13 @@ mod tests {
 
     /// Straightforward scalar reference forward in f64.
     fn reference_forward(mlp: &Mlp, x: &[f32], batch: usize) -> Vec<f64> {
-        let mut cur: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+        let x: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+        reference_forward_f64(mlp, &x, batch)
+    }
+
+    /// The same on an f64 input (for finite differences finer than f32 resolves).
+    fn reference_forward_f64(mlp: &Mlp, x: &[f64], batch: usize) -> Vec<f64> {
+        let mut cur = x.to_vec();
         for l in 0..mlp.num_layers() {
             let (ni, no) = (mlp.sizes()[l], mlp.sizes()[l + 1]);
             let (w, b) = (mlp.weight(l), mlp.bias(l));
@@ -479,28 +485,8 @@ mod tests {
         let mut d_x = vec![0.0f32; x.len()];
         mlp.input_gradient(&ws, &c, &mut d_x);
         let loss = |x: &[f64]| -> f64 {
-            // The f64 reference of the same network on an f64 input.
-            let mut cur = x.to_vec();
-            for l in 0..mlp.num_layers() {
-                let (ni, no) = (mlp.sizes()[l], mlp.sizes()[l + 1]);
-                let (w, b) = (mlp.weight(l), mlp.bias(l));
-                let mut next = vec![0.0; batch * no];
-                for r in 0..batch {
-                    for o in 0..no {
-                        let mut s = b[o] as f64;
-                        for i in 0..ni {
-                            s += cur[r * ni + i] * w[i * no + o] as f64;
-                        }
-                        next[r * no + o] = if l + 1 < mlp.num_layers() {
-                            s.tanh()
-                        } else {
-                            s
-                        };
-                    }
-                }
-                cur = next;
-            }
-            cur.iter().zip(&c).map(|(o, &c)| o * c as f64).sum()
+            let out = reference_forward_f64(&mlp, x, batch);
+            out.iter().zip(&c).map(|(o, &c)| o * c as f64).sum()
         };
         let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
         let scale = d_x.iter().fold(0.0f64, |m, g| m.max(g.abs() as f64));
