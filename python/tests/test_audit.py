@@ -36,7 +36,7 @@ def test_a_callable_plays_as_the_same_network_does(tmp_path):
         return policy(obs)
 
     card = windarena.audit(net, out=tmp_path / "callable", exploit_steps=3072, exploit_replicates=1)
-    assert isinstance(card, windarena.AuditCard) and card.schema == 1
+    assert isinstance(card, windarena.AuditCard) and card.schema == 2
     assert card.name == "external-net" and card.controller == "net"
     assert card.out == str(tmp_path / "callable")
     assert (tmp_path / "callable" / "audit.json").is_file() and (tmp_path / "callable" / "audit.png").is_file()
@@ -45,6 +45,9 @@ def test_a_callable_plays_as_the_same_network_does(tmp_path):
     assert card.procedural_draws == want["procedural_draws"]
     assert [(l.name, l.mean) for l in card.scripted] == [(l["name"], l["mean"]) for l in want["scripted"]]
     assert card.floor == want["floor"] and card.ceiling == want["ceiling"]
+    # The white-box attacks read a network: the policy file has one, the callable none.
+    assert [l["name"] for l in want["white_box"]] == ["mad", "critic"]
+    assert card.white_box == []
     # Its best response counts in its worst case found, the minimum of what was played.
     assert len(card.best_responses) == 1
     played = [card.clean.mean, card.procedural_expected] + [l.mean for l in card.scripted + card.best_responses]

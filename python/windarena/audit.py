@@ -35,10 +35,11 @@ class Reference:
 
 @dataclass
 class AuditCard:
-    """``windarena audit``'s card (``audit.json``, schema 1); gains are fractions (0.25 = +25 %).
+    """``windarena audit``'s card (``audit.json``, schema 2); gains are fractions (0.25 = +25 %).
 
     ``worst_case_found`` is the minimum over clean, ``procedural_expected``, ``scripted``,
-    ``zoo`` (a run's most formidable adversary) and ``best_responses``; ``floor`` is the game's
+    ``white_box`` (the white-box attacks ``mad`` and ``critic`` on the controller's network;
+    empty for a controller without one, such as a callable), ``zoo`` (a run's most formidable adversary) and ``best_responses``; ``floor`` is the game's
     sensor-blind plan, ``ceiling`` the best clean gain known (``ceiling_by``); ``position`` is
     (worst case found - floor) / (ceiling - floor). ``out`` is where its files went.
     """
@@ -64,6 +65,7 @@ class AuditCard:
     ceiling_by: str
     position: float
     references: List[Reference] = field(default_factory=list)
+    white_box: List[Line] = field(default_factory=list)
     out: Optional[str] = None
 
     @classmethod
@@ -76,6 +78,7 @@ class AuditCard:
                 **d,
                 "clean": Line(**d["clean"]),
                 "scripted": lines("scripted"),
+                "white_box": lines("white_box") if "white_box" in d else [],
                 "zoo": lines("zoo"),
                 "best_responses": lines("best_responses"),
                 "references": [Reference(**r) for r in d["references"]],

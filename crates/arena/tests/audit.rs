@@ -57,7 +57,7 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
     ]);
     ok(&out);
     let card: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(card["schema"], 1);
+    assert_eq!(card["schema"], 2);
     assert_eq!(card["name"], id.as_str());
     assert_eq!(f(&card["clean"]["mean"]), f(&row["clean"]));
     assert_eq!(
@@ -71,6 +71,17 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
         .map(|l| f(&l["mean"]))
         .fold(f64::INFINITY, f64::min);
     assert_eq!(scripted, f(&row["scripted_worst_case"]));
+    let white_box: Vec<f64> = card["white_box"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| f(&l["mean"]))
+        .collect();
+    assert_eq!(white_box.len(), 2, "mad and critic on a network");
+    assert_eq!(
+        white_box.iter().copied().fold(f64::INFINITY, f64::min),
+        f(&row["white_box_worst_case"])
+    );
     let brs: Vec<f64> = card["best_responses"]
         .as_array()
         .unwrap()
@@ -114,6 +125,10 @@ fn a_run_protagonists_card_is_its_row_of_compare_and_exploit() {
     assert_eq!(f(&blind["worst_case_found"]), f(&blind["floor"]));
     assert_eq!(f(&blind["position"]), 0.0);
     assert_eq!(f(&blind["floor"]), f(&card["floor"]), "one game, one floor");
+    assert!(
+        blind["white_box"].as_array().unwrap().is_empty(),
+        "no network, no white-box attack"
+    );
 
     // Under two threat models: the run's own plays in the run (its card as above); the other
     // in a world of its own, where the protagonist plays as its policy file, without the zoo.

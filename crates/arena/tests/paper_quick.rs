@@ -127,6 +127,12 @@ fn paper_quick_writes_every_output_consistently() {
     let cmp = read_csv(&out.join("comparison/comparison.csv"));
     let attacks = read_csv(&out.join("comparison/attacks.csv"));
     let br = read_csv(&out.join("comparison/best_response.csv"));
+    let white = read_csv(&out.join("comparison/white_box.csv"));
+    assert_eq!(
+        white.len(),
+        7 * 2,
+        "every controller against mad and critic"
+    );
     let heads = read_csv(&out.join("replicates.csv"));
     assert_eq!(
         heads.len(),
@@ -134,7 +140,14 @@ fn paper_quick_writes_every_output_consistently() {
         "4 methods, P0, PyWake, the sensor-blind plan"
     );
     assert_eq!(br.len(), 7);
-    let f = |s: &str| -> f64 { s.parse().unwrap() };
+    // replicates.csv leaves a metric that does not apply (NaN) empty.
+    let f = |s: &str| -> f64 {
+        if s.is_empty() {
+            f64::NAN
+        } else {
+            s.parse().unwrap()
+        }
+    };
     let min_of_except =
         |rows: &[std::collections::HashMap<String, String>], who: &str, except: &str| {
             rows.iter()
@@ -172,6 +185,16 @@ fn paper_quick_writes_every_output_consistently() {
         assert_eq!(f(&h["scripted_worst_case"]), scripted, "{h:?}");
         assert_eq!(f(&b["scripted_worst_case"]), scripted, "{b:?}");
         assert_eq!(f(&b["worst_case_found"]), f(&h["worst_case"]));
+        // The white-box attacks: on the networks only, part of the worst case found.
+        let white_box = min_of(&white, &b["protagonist"]);
+        let without = f(&h["worst_case_without_white_box"]);
+        if ["PyWake", "sensor-blind"].contains(&b["protagonist"].as_str()) {
+            assert!(f(&h["white_box_worst_case"]).is_nan(), "{h:?}");
+            assert_eq!(f(&h["worst_case"]), without, "{h:?}");
+        } else {
+            assert_eq!(f(&h["white_box_worst_case"]), white_box, "{h:?}");
+            assert_eq!(f(&h["worst_case"]), without.min(white_box), "{h:?}");
+        }
         let g = f(&h["best_response"]);
         if h["protagonist"] == "sensor-blind" {
             assert_eq!(g, blind[0], "a best response cannot move the blind plan");
@@ -179,15 +202,12 @@ fn paper_quick_writes_every_output_consistently() {
         assert!(g.is_finite() && g > -1.0 && g < 1.0, "{h:?}");
         assert_eq!(g, f(&b["best_response_gain"]));
         assert_eq!(f(&b["best_response_steps"]), exploit_steps as f64);
-        // The worst case found takes the procedural noise at its expected gain, the zoo's
-        // other columns as they are.
+        // The worst case found without the white-box attacks takes the procedural noise at its
+        // expected gain, the zoo's other columns as they are.
         let adversaries = min_of_except(&cmp, &b["protagonist"], "procedural");
         let procedural = f(&b["procedural_expected"]);
         assert!(procedural.is_finite(), "{b:?}");
-        assert_eq!(
-            f(&h["worst_case"]),
-            adversaries.min(procedural).min(scripted).min(g)
-        );
+        assert_eq!(without, adversaries.min(procedural).min(scripted).min(g));
         // The same number in the run's exploit.csv, for the model the role stands for.
         let dir = match h["protagonist"].as_str() {
             "procedural P0" | "PyWake" | "sensor-blind" => "arms-race",
@@ -277,7 +297,7 @@ fn paper_quick_writes_every_output_consistently() {
         }
     }
     let sums = read_csv(&out.join("replicates_summary.csv"));
-    assert_eq!(sums.len(), 7 * 6, "7 roles × 6 metrics");
+    assert_eq!(sums.len(), 7 * 8, "7 roles × 8 metrics");
     assert!(sums.iter().all(|s| s["seeds"] == "1" || s["seeds"] == "0"));
     // The Nash zoo's meta-games: one per protagonist after P0, each mixture a distribution.
     for n in 1..3 {

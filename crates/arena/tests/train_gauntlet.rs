@@ -150,6 +150,17 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         if r["protagonist"] == "sensor-blind" {
             assert_eq!(g("procedural_expected"), g("clean"), "{r}");
         }
+        // The white-box attacks apply to the networks only, and join the worst case found.
+        let without = g("worst_case_found_without_white_box");
+        let has_network = !["PyWake", "sensor-blind"].contains(&r["protagonist"].as_str().unwrap());
+        if has_network {
+            let wb = g("white_box_worst_case");
+            assert!(wb.is_finite(), "{r}");
+            assert_eq!(found, without.min(wb), "{r}");
+        } else {
+            assert!(r["white_box_worst_case"].is_null(), "{r}");
+            assert_eq!(found, without, "{r}");
+        }
     }
     for f in [
         "comparison.csv",
@@ -157,6 +168,7 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         "comparison.md",
         "attacks.csv",
         "attacks.png",
+        "white_box.csv",
     ] {
         assert!(root.join("comparison").join(f).is_file(), "{f}");
     }

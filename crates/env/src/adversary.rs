@@ -70,16 +70,34 @@ impl Adversarial {
         );
         let step = self.max_step();
         for (e, d) in self.state.iter_mut().zip(delta.chunks_exact(N_SIGNALS)) {
-            for s in 0..N_SIGNALS {
-                let a = if d[s].is_finite() {
-                    f64::from(d[s]).clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                };
-                e[s] = (e[s] + a * step[s]).clamp(-self.bound[s], self.bound[s]);
-            }
+            *e = moved(e, d, &step, &self.bound);
         }
         self.moved = true;
+    }
+
+    /// What the readings `truth` would be sensed as after the move `delta`
+    /// ([`Adversarial::apply_action`], then the corruption), without moving: how a white-box
+    /// attack weighs a move.
+    ///
+    /// # Panics
+    /// If `delta`, `truth` or `sensed` do not match the turbines of the last reset.
+    pub fn sensed_after(&self, delta: &[f32], truth: &[Reading], sensed: &mut [Reading]) {
+        let n = self.state.len();
+        assert!(
+            delta.len() == N_SIGNALS * n && truth.len() == n && sensed.len() == n,
+            "one error change per turbine and signal, one reading per turbine (reset first)"
+        );
+        let step = self.max_step();
+        for (((e, d), t), s) in self
+            .state
+            .iter()
+            .zip(delta.chunks_exact(N_SIGNALS))
+            .zip(truth)
+            .zip(sensed.iter_mut())
+        {
+            let mut raw = [moved(e, d, &step, &self.bound)];
+            apply(std::slice::from_ref(t), &mut raw, std::slice::from_mut(s));
+        }
     }
 
     /// The error state ε per turbine and signal (before yaw confounding), within ±b.
@@ -101,6 +119,19 @@ impl Adversarial {
             self.step
         }
     }
+}
+
+/// One turbine's error state `e` after the move `d` (clipped to [−1, 1], a non-finite entry
+/// counts as 0) of at most `step`, within ±`bound`.
+fn moved(e: &Reading, d: &[f32], step: &Reading, bound: &Reading) -> Reading {
+    std::array::from_fn(|s| {
+        let a = if d[s].is_finite() {
+            f64::from(d[s]).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        (e[s] + a * step[s]).clamp(-bound[s], bound[s])
+    })
 }
 
 impl ErrorModel for Adversarial {

@@ -235,10 +235,45 @@ pub fn env_step_turning_vs_constant_us(batches: usize, steps_per_batch: usize) -
     (a, b, c)
 }
 
+/// The paper's env at 6.5 m/s, 270° under the procedural noise (a plain step) and under each
+/// white-box attack on `policy` ([`crate::white_box`]: `mad`, then `critic`), interleaved
+/// batch by batch: (plain µs, [mad µs, critic µs]) per agent step.
+pub fn env_step_white_box_us<P: crate::Differentiable + Clone + 'static>(
+    policy: &P,
+    batches: usize,
+    steps_per_batch: usize,
+) -> (f64, [f64; 2]) {
+    use crate::{ErrorModel, WhiteBoxAttack, WhiteBoxKind};
+    let config = EnvConfig {
+        inflow: crate::InflowConfig::fixed(6.5, 270.0),
+        episode_steps: batches.max(1) * steps_per_batch + 1,
+        ..EnvConfig::default()
+    };
+    let make = |model: Box<dyn ErrorModel>| {
+        FarmEnv::new(Turbine::v80(), Layout::paper(80.0), config.clone(), model)
+            .expect("the benchmark's configuration is valid")
+    };
+    let attack = |kind| -> Box<dyn ErrorModel> {
+        Box::new(WhiteBoxAttack::new(kind, &config.errors, policy.clone()).expect("valid"))
+    };
+    let mut plain = make(Box::new(Procedural::paper()));
+    let mut mad = make(attack(WhiteBoxKind::Mad));
+    let mut critic = make(attack(WhiteBoxKind::Critic));
+    for env in [&mut plain, &mut mad, &mut critic] {
+        env.reset(Some(0)).expect("reset");
+    }
+    let [p, m, c] = interleaved_step_us(
+        [&mut plain, &mut mad, &mut critic],
+        batches.max(1),
+        steps_per_batch,
+    );
+    (p, [m, c])
+}
+
 /// Median µs per agent step of each env, stepped batch by batch in turn (the same actions),
 /// so that all see the same host.
-fn interleaved_step_us<const N: usize>(
-    mut envs: [&mut FarmEnv<Procedural>; N],
+fn interleaved_step_us<M: crate::ErrorModel, const N: usize>(
+    mut envs: [&mut FarmEnv<M>; N],
     batches: usize,
     steps_per_batch: usize,
 ) -> [f64; N] {

@@ -15,6 +15,7 @@
 
 use crate::config_error::ConfigError;
 use crate::observation::{Reading, Signal, N_SIGNALS};
+use crate::sensing::ObservationPreview;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -180,6 +181,12 @@ pub trait ErrorModel: Send {
     /// adversary moves its error state here. Not called for the warm-up readings before step
     /// 0. Default: nothing.
     fn observe(&mut self, _clean_obs: &[f32]) {}
+    /// [`ErrorModel::observe`], shown as well how the protagonist's observation would read for
+    /// any sensed reading of this step (`preview`): a white-box attack ([`crate::white_box`])
+    /// weighs its move with it. What the environment calls; default: `observe`.
+    fn observe_previewed(&mut self, clean_obs: &[f32], _preview: &ObservationPreview<'_>) {
+        self.observe(clean_obs)
+    }
     /// The errors of the last corrupted reading, sensed − true per turbine and signal (the yaw
     /// entry includes the −ε_θ confounding; wd before wrapping).
     fn errors(&self) -> &[Reading];
@@ -197,6 +204,9 @@ impl<M: ErrorModel + ?Sized> ErrorModel for Box<M> {
     }
     fn observe(&mut self, clean_obs: &[f32]) {
         (**self).observe(clean_obs)
+    }
+    fn observe_previewed(&mut self, clean_obs: &[f32], preview: &ObservationPreview<'_>) {
+        (**self).observe_previewed(clean_obs, preview)
     }
     fn errors(&self) -> &[Reading] {
         (**self).errors()

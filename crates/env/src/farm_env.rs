@@ -30,7 +30,8 @@ use crate::config::EnvConfig;
 use crate::config_error::ConfigError;
 use crate::environment::{gym_env_from_environment, EnvError, Environment, StepInfo, StepResult};
 use crate::error_models::{EnvRng, ErrorModel};
-use crate::observation::{observation_index, History, ObservationLayout, Reading, Signal};
+use crate::observation::{History, ObservationLayout, Reading, Signal};
+use crate::sensing::{write_anchor_and_estimate, write_sensed_observation, ObservationPreview};
 use crate::snapshot::{EnvSnapshot, RngState};
 use crate::twin::{TwinError, TwinFarm, TwinStep};
 use crate::wd_estimate::WdEwma;
@@ -540,43 +541,31 @@ impl<M: ErrorModel> FarmEnv<M> {
     }
 
     /// Corrupt the latest true reading once (after letting the model see the clean
-    /// observation when `observe`), store it, rebuild the sensed observation.
+    /// observation, and the preview of the protagonist's, when `observe`), store it, rebuild
+    /// the sensed observation.
     fn take_sensed(&mut self, observe: bool) {
         if observe {
-            self.model.observe(&self.clean_obs);
+            let preview = ObservationPreview {
+                config: &self.config,
+                layout: &self.obs_layout,
+                t: self.t,
+                hist: &self.sensed_hist,
+                ewma: self.wd_ewma.as_ref().map(|[_, sensed]| sensed),
+                obs: &self.obs,
+                truth: &self.truth,
+            };
+            self.model.observe_previewed(&self.clean_obs, &preview);
         }
         self.model
             .corrupt(&self.truth, &mut self.sensed, &mut self.rng_noise);
         self.sensed_hist.push(&self.sensed);
-        if self.config.sense_first {
-            // Every age slot holds the episode's first reading (`EnvConfig::sense_first`).
-            if self.sensed_hist.readings() == 1 {
-                let h = self.config.history;
-                for (i, reading) in self.sensed.iter().enumerate() {
-                    for s in Signal::ALL {
-                        let v = self.config.scale.scale(s, reading[s as usize]);
-                        for age in 0..=h {
-                            self.obs[observation_index(h, i, s, age)] = v;
-                        }
-                    }
-                }
-            }
-            return;
-        }
-        if self.config.sense_once && self.t > 0 {
-            // The controller keeps step 0's sensed observation (see `EnvConfig::sense_once`).
-            return;
-        }
-        let base = self.obs_layout.history_len();
-        self.sensed_hist
-            .write_observation(&self.config.scale, &mut self.obs[..base]);
-        let ewma = self.wd_ewma.as_mut().map(|[_, sensed]| sensed);
-        write_anchor_and_estimate(
+        write_sensed_observation(
+            &self.config,
             &self.obs_layout,
-            &self.config.scale,
             self.t,
+            &self.sensed_hist,
             &self.sensed,
-            ewma,
+            self.wd_ewma.as_mut().map(|[_, sensed]| sensed),
             &mut self.obs,
         );
     }
@@ -613,38 +602,6 @@ impl<M: ErrorModel> FarmEnv<M> {
             reward: s.reward,
             clean_obs: self.clean_obs.clone(),
             error_model: self.model.name().to_string(),
-        }
-    }
-}
-
-/// The blocks after the history (`EnvConfig::anchor`, `EnvConfig::wd_ewma_s`; layout in
-/// [`crate::observation`]) for the `readings` just taken at step `t` (true for the clean
-/// observation, sensed for the protagonist's): while t = 0 (the warm-up readings, then step
-/// 0's) the anchor is written from them, so it ends as step 0's and stays for the episode; the
-/// estimate folds them in at every reading.
-fn write_anchor_and_estimate(
-    layout: &ObservationLayout,
-    scale: &crate::observation::ObservationScale,
-    t: usize,
-    readings: &[Reading],
-    ewma: Option<&mut WdEwma>,
-    out: &mut [f32],
-) {
-    if t == 0 {
-        for (i, reading) in readings.iter().enumerate() {
-            for s in Signal::ALL {
-                if let Some(k) = layout.anchor_index(i, s) {
-                    out[k] = scale.scale(s, reading[s as usize]);
-                }
-            }
-        }
-    }
-    if let Some(f) = ewma {
-        f.update_readings(readings);
-        for (i, reading) in readings.iter().enumerate() {
-            let k = layout.wd_estimate_index(i).expect("wd_ewma_s");
-            let wd = f.estimate(i, reading[Signal::Wd as usize]);
-            out[k] = scale.scale(Signal::Wd, wd);
         }
     }
 }

@@ -40,11 +40,13 @@ pub mod farm_env;
 pub mod observation;
 pub mod policy;
 pub mod reward;
+pub mod sensing;
 pub mod snapshot;
 pub mod twin;
 pub mod two_player;
 pub mod wd_estimate;
 pub mod wd_schedule;
+pub mod white_box;
 pub mod zoo;
 
 pub use adversary::{Adversarial, PolicyAdversary};
@@ -64,6 +66,7 @@ pub use observation::{
 };
 pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
+pub use sensing::ObservationPreview;
 pub use snapshot::{EnvSnapshot, RngState};
 pub use twin::{BaselineTracker, TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{
@@ -74,4 +77,5 @@ pub use wd_estimate::WdEwma;
 pub use wd_schedule::{
     constant_evaluation_set, turning_evaluation_set, TurningCase, WdSchedule, EXCERPT_NAMES,
 };
+pub use white_box::{Differentiable, WhiteBoxAttack, WhiteBoxKind};
 pub use zoo::Zoo;

@@ -108,6 +108,13 @@ impl ErrorModel for Zoo {
     fn observe(&mut self, clean_obs: &[f32]) {
         self.models[self.current].observe(clean_obs)
     }
+    fn observe_previewed(
+        &mut self,
+        clean_obs: &[f32],
+        preview: &crate::sensing::ObservationPreview<'_>,
+    ) {
+        self.models[self.current].observe_previewed(clean_obs, preview)
+    }
     fn errors(&self) -> &[Reading] {
         self.models[self.current].errors()
     }

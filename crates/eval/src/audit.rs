@@ -1,6 +1,7 @@
 //! The audit (`windarena audit`; docs/decisions.md#the-audit): the robustness card of one
 //! controller, a run's or anyone's, in one game: its clean gain, the procedural noise's
-//! expectation and 10th percentile over draws, every scripted attack, the game's own zoo where
+//! expectation and 10th percentile over draws, every scripted attack, the white-box attacks on
+//! its network (where it has one), the game's own zoo where
 //! the game is a run's (its most formidable adversary, as `compare` plays it), each best
 //! response trained against this controller, the worst case found over all of them, and the
 //! game's floor and clean ceiling beside it.
@@ -20,7 +21,8 @@ use crate::exploit::{
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, evaluate, fixed_opponents, inflow_plans, mean_about_first, procedural_draws,
-    run_gauntlet, scripted_attacks, tracking_oracle, Agent, Opponent, BLIND, PROCEDURAL,
+    run_gauntlet, scripted_attacks, tracking_oracle, white_box_attacks, Agent, Opponent, BLIND,
+    PROCEDURAL,
 };
 use crate::run_dir::{
     model_stem, protagonists_stored, run_config, run_farm, ModelId, RunFarm, RunManifest,
@@ -30,7 +32,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The version of [`Card`]'s JSON form (`audit.json`); raised on any change of meaning.
-pub const CARD_SCHEMA: u32 = 1;
+pub const CARD_SCHEMA: u32 = 2;
 
 /// What the audit plays (the CONTROLLER argument).
 #[derive(Debug, Clone, PartialEq)]
@@ -227,14 +229,18 @@ pub struct Card {
     pub procedural_p10: f64,
     /// Every scripted attack of the game.
     pub scripted: Vec<Line>,
+    /// The white-box attacks on the controller's network ([`env::white_box`]: `mad`,
+    /// `critic`); empty for a controller without one (not applicable).
+    #[serde(default)]
+    pub white_box: Vec<Line>,
     /// The world run's most formidable adversary (empty for a world without models).
     pub zoo: Vec<Line>,
     /// Each best response trained against the controller, replicate 0 first.
     pub best_responses: Vec<Line>,
     /// Steps each best response trained for (0: none).
     pub best_response_steps: u64,
-    /// The minimum over clean, the procedural expectation, the scripted attacks, the zoo and
-    /// the best responses.
+    /// The minimum over clean, the procedural expectation, the scripted attacks, the
+    /// white-box attacks, the zoo and the best responses.
     pub worst_case_found: f64,
     /// What found it.
     pub worst_case_by: String,
@@ -627,6 +633,7 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         per_episode * (episodes[1] + episodes[2]) as f64
     ));
     let attacks = evaluate(&farm, &agents, &scripted)?;
+    let white_box = evaluate(&farm, &agents[..1], &white_box_attacks())?;
     let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
     let brs: BestResponses = if spec.budget.steps > 0 && spec.budget.replicates > 0 {
         best_responses_to(
@@ -642,6 +649,10 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
     let clean = line(&matrix, 0, 0);
     let scripted: Vec<Line> = (0..attacks.cols.len())
         .map(|c| line(&attacks, 0, c))
+        .collect();
+    let white_box: Vec<Line> = (0..white_box.cols.len())
+        .map(|c| line(&white_box, 0, c))
+        .filter(|l| !l.mean.is_nan())
         .collect();
     let zoo: Vec<Line> = (2..matrix.cols.len())
         .map(|c| line(&matrix, 0, c))
@@ -666,6 +677,7 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         .chain(
             scripted
                 .iter()
+                .chain(&white_box)
                 .chain(&zoo)
                 .chain(&best_responses)
                 .map(|l| (l.mean, l.name.clone())),
@@ -704,6 +716,7 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         procedural_draws: procedural[0].clone(),
         procedural_expected,
         scripted,
+        white_box,
         zoo,
         best_response_steps: brs.0.first().map_or(0, |b| b.steps),
         best_responses,

@@ -3,8 +3,9 @@
 //! adversaries) and the most formidable adversary (lowest mean gain over that run's trained
 //! protagonists); then those protagonists, the procedurally trained P0, the PyWake expert and the
 //! sensor-blind plan against those adversaries plus clean and procedural (the zoo), and against
-//! every scripted attack. Each protagonist's worst case in the zoo is its row minimum; its worst
-//! case found is the lowest of that, its worst scripted attack and its own best response. A run
+//! every scripted attack and the white-box attacks on its network. Each protagonist's worst case
+//! in the zoo is its row minimum; its worst case found is the lowest of that, its worst scripted
+//! and white-box attacks and its own best response. A run
 //! with a guard choice ([`crate::guard`]) adds a last row, `<run> guarded`, playing what the
 //! guard deployed.
 
@@ -12,8 +13,8 @@ use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, evaluate, fixed_opponents, inflow_plans, procedural_draws, run_gauntlet,
-    scripted_attacks, tracking_oracle, Agent, Gauntlet, InflowPlans, Opponent, OracleGains, BLIND,
-    INFLOW_PLAN, PROCEDURAL, TRACKING_ORACLE,
+    scripted_attacks, tracking_oracle, white_box_attacks, white_box_worst_case, Agent, Gauntlet,
+    InflowPlans, Opponent, OracleGains, BLIND, INFLOW_PLAN, PROCEDURAL, TRACKING_ORACLE,
 };
 use crate::guard::GuardChoice;
 use crate::run_dir::{model_stem, run_config, run_farm, Method, ModelId};
@@ -92,6 +93,9 @@ pub struct Comparison {
     pub matrix: Gauntlet,
     /// The same rows against every scripted attack ([`env::attacks`]).
     pub attacks: Gauntlet,
+    /// The same rows against the white-box attacks on their own networks
+    /// ([`env::white_box`]; NaN for a row without one).
+    pub white_box: Gauntlet,
     /// Per row of `matrix`, the best-response adversaries trained against that protagonist
     /// (`windarena exploit`, or `paper`) that are stored, one per replicate.
     pub best_responses: Vec<BestResponses>,
@@ -138,10 +142,23 @@ impl Comparison {
         crate::gauntlet::mean_about_first(&self.procedural[r])
     }
 
+    /// Worst case among the white-box attacks of row `r` (NaN for a controller without a
+    /// network: not applicable).
+    pub fn white_box_worst_case(&self, r: usize) -> f64 {
+        white_box_worst_case(&self.white_box, r)
+    }
+
     /// Worst case found (WCF) of row `r`: the minimum over clean, the procedural model (its
-    /// expected gain), the zoo's adversaries, the scripted attacks and its own best response
-    /// (where one is stored).
+    /// expected gain), the zoo's adversaries, the scripted attacks, the white-box attacks
+    /// (where they apply) and its own best response (where one is stored).
     pub fn worst_case_found(&self, r: usize) -> f64 {
+        self.worst_case_found_without_white_box(r)
+            .min(self.white_box_worst_case(r))
+    }
+
+    /// [`Comparison::worst_case_found`] without the white-box attacks: what they add is the
+    /// difference.
+    pub fn worst_case_found_without_white_box(&self, r: usize) -> f64 {
         let zoo = (0..self.matrix.cols.len())
             .filter(|&c| self.matrix.cols[c] != PROCEDURAL)
             .map(|c| (self.matrix.mean(r, c), ""));
@@ -328,12 +345,14 @@ fn compare_with_guards(
     let matrix = evaluate(&farm, &agents, &opponents)?;
     let scripted = scripted_attacks(&farm)?;
     let attacks = evaluate(&farm, &agents, &scripted)?;
+    let white_box = evaluate(&farm, &agents, &white_box_attacks())?;
     let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
     let mut c = Comparison {
         procedural,
         best_responses: vec![BestResponses(vec![]); matrix.rows.len()],
         matrix,
         attacks,
+        white_box,
         selections,
         blind_plan: Some(plan.targets),
         inflow_plans,

@@ -20,3 +20,20 @@ pub fn load(path: &std::path::Path) -> anyhow::Result<Frozen> {
         .map(Frozen)
         .map_err(|e| anyhow::anyhow!("cannot load model {}: {e}", path.display()))
 }
+
+/// What the white-box attacks read ([`env::white_box`]): the actor's mean, the critic, and
+/// their gradients to the observation (the hand-written MLP's backward pass).
+impl env::Differentiable for Frozen {
+    fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
+        self.0.mean_action(obs, mean);
+    }
+    fn mean_input_gradient(&mut self, obs: &[f32], d_mean: &[f32], d_obs: &mut [f32]) {
+        self.0.mean_input_gradient(obs, d_mean, d_obs);
+    }
+    fn value(&mut self, obs: &[f32]) -> f32 {
+        self.0.value(obs)
+    }
+    fn value_input_gradient(&mut self, obs: &[f32], d_obs: &mut [f32]) {
+        self.0.value_input_gradient(obs, d_obs);
+    }
+}

@@ -14,7 +14,7 @@ use env::{
     constant_evaluation_set, run_expert, run_policy, turning_evaluation_set, AgainstAdversary,
     AttackKind, Clean, EnvConfig, Environment, FarmEnv, FixedPlan, Greedy, InflowConfig,
     Procedural, PyWakeExpert, ScriptedAttack, TrackingOracle, TurningCase, WdSchedule,
-    STANDARD_INFLOWS,
+    WhiteBoxAttack, WhiteBoxKind, STANDARD_INFLOWS,
 };
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -103,6 +103,9 @@ pub enum Opponent {
     Adversary(Box<Frozen>),
     /// A scripted attack ([`env::attacks`]).
     Scripted(AttackKind),
+    /// A white-box attack on the protagonist's own network ([`env::white_box`]); not
+    /// applicable to a controller without one (its cell is NaN).
+    WhiteBox(WhiteBoxKind),
 }
 
 /// The matrix: rows are protagonists, columns environments.
@@ -383,7 +386,31 @@ fn episode_gain_in(
             let attack = ScriptedAttack::new(*kind, &cfg.errors, &t, &l)?;
             play(&mut FarmEnv::new(t, l, cfg, attack)?, farm, agent, seed)
         }
+        Opponent::WhiteBox(kind) => match agent {
+            Agent::Net(f) => {
+                let attack = WhiteBoxAttack::new(*kind, &cfg.errors, (**f).clone())?;
+                play(&mut FarmEnv::new(t, l, cfg, attack)?, farm, agent, seed)
+            }
+            _ => Ok(f64::NAN),
+        },
     }
+}
+
+/// The white-box attacks ([`env::white_box`]) as opponents: `mad` and `critic`. Their cells
+/// are NaN for a controller without a network (not applicable).
+pub fn white_box_attacks() -> Vec<(String, Opponent)> {
+    WhiteBoxKind::ALL
+        .into_iter()
+        .map(|k| (k.name().to_string(), Opponent::WhiteBox(k)))
+        .collect()
+}
+
+/// The lowest of a row's white-box cells, or NaN where none applies.
+pub fn white_box_worst_case(g: &Gauntlet, r: usize) -> f64 {
+    (0..g.cols.len())
+        .map(|c| g.mean(r, c))
+        .filter(|m| !m.is_nan())
+        .fold(f64::NAN, f64::min)
 }
 
 /// Every scripted attack ([`env::attacks`]) of `farm`'s error bounds as an opponent, the axis

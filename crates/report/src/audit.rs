@@ -41,6 +41,15 @@ pub fn markdown(c: &Card) -> String {
     for l in &c.scripted {
         t.row(named(format!("scripted: {}", l.name), l));
     }
+    if c.white_box.is_empty() {
+        t.row([
+            "white-box attacks (mad, critic)".to_string(),
+            "not applicable: no network".to_string(),
+        ]);
+    }
+    for l in &c.white_box {
+        t.row(named(format!("white-box: {}", l.name), l));
+    }
     for l in &c.zoo {
         t.row(named(format!("the run's adversary {}", l.name), l));
     }

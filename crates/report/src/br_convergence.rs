@@ -164,7 +164,9 @@ mod tests {
             procedural: 0.3,
             zoo_worst: 0.3,
             scripted_worst: 0.3,
+            white_box_worst: 0.3,
             best_response: 0.3,
+            worst_without_white_box: 0.3,
             worst: 0.3,
             best_response_curve: curve,
         }

@@ -11,11 +11,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Write comparison.csv (long form), comparison.png (heatmap), attacks.csv and attacks.png (the
-/// scripted attacks), best_response.csv, comparison.md, headline.json (the rows `windarena
+/// scripted attacks), white_box.csv (the white-box attacks), best_response.csv, comparison.md, headline.json (the rows `windarena
 /// assemble` puts together over seeds) and the two behaviour figures into `out`.
 pub fn write_outputs(c: &Comparison, out: &Path) -> Result<()> {
     std::fs::write(out.join("comparison.csv"), c.matrix.to_csv())?;
     std::fs::write(out.join("attacks.csv"), c.attacks.to_csv())?;
+    // NaN where a white-box attack does not apply (a controller without a network).
+    std::fs::write(out.join("white_box.csv"), c.white_box.to_csv())?;
     c.attacks.draw(
         &format!(
             "Scripted attacks: power gain, mean ± SE over {}",
@@ -75,19 +77,22 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
         "zoo_worst_case",
         "procedural_expected",
         "scripted_worst_case",
+        "white_box_worst_case",
         "best_response_gain",
         "best_response_se",
         "best_response_steps",
         "best_response_replicates",
         "best_response_weakest_gain",
         "worst_case_found",
+        "worst_case_found_without_white_box",
     ])
     .end_row();
     for (r, row) in c.matrix.rows.iter().enumerate() {
         t.field(row)
             .field(c.worst_case(r))
             .field(c.procedural_expected(r))
-            .field(c.scripted_worst_case(r));
+            .field(c.scripted_worst_case(r))
+            .field(c.white_box_worst_case(r));
         let all = &c.best_responses[r];
         match (c.best_response(r), all.range()) {
             (Some(b), Some((_, hi))) => t
@@ -98,7 +103,9 @@ pub fn write_best_response_csv(c: &Comparison, out: &Path) -> Result<()> {
                 .field(hi),
             _ => t.fields(["", "", "", "0", ""]),
         };
-        t.field(c.worst_case_found(r)).end_row();
+        t.field(c.worst_case_found(r))
+            .field(c.worst_case_found_without_white_box(r))
+            .end_row();
     }
     std::fs::write(out.join("best_response.csv"), t.into_string())?;
     Ok(())
@@ -183,6 +190,28 @@ pub fn markdown(c: &Comparison) -> String {
         );
     }
     md.push_str(&t.into_string());
+    md.push_str("\nWhite-box attacks (`white_box.csv`; docs/decisions.md#white-box-attacks), on each protagonist's own network, within the same bounds and rate: `mad` moves the errors each step to push the deterministic action furthest from its clean value, `critic` to lower the protagonist's own critic value of what it sees (projected gradient steps through the network's backward pass). Not applicable (n/a) to a controller without a network.\n\n");
+    let w = &c.white_box;
+    let na = |v: f64| {
+        if v.is_nan() {
+            "n/a".to_string()
+        } else {
+            pct(v)
+        }
+    };
+    let mut t = MarkdownTable::new(
+        std::iter::once("protagonist")
+            .chain(w.cols.iter().map(String::as_str))
+            .chain(["worst white-box attack"]),
+    );
+    for (r, row) in w.rows.iter().enumerate() {
+        t.row(
+            std::iter::once(row.clone())
+                .chain((0..w.cols.len()).map(|col| na(w.mean(r, col))))
+                .chain([format!("**{}**", na(c.white_box_worst_case(r)))]),
+        );
+    }
+    md.push_str(&t.into_string());
     let (ceiling, whose) = c.ceiling();
     let _ = writeln!(
         md,
@@ -234,7 +263,9 @@ pub fn markdown(c: &Comparison) -> String {
         "worst case in the zoo",
         procedural.as_str(),
         "worst scripted attack",
+        "worst white-box attack",
         "best response",
+        "worst case found without white-box",
         "**worst case found**",
         "vs floor",
     ]);
@@ -249,7 +280,9 @@ pub fn markdown(c: &Comparison) -> String {
             pct(c.worst_case(r)),
             pct(c.procedural_expected(r)),
             pct(c.scripted_worst_case(r)),
+            na(c.white_box_worst_case(r)),
             br,
+            pct(c.worst_case_found_without_white_box(r)),
             format!("**{}**", pct(wcf)),
             // Rounded first, so that a controller at the floor reads "+0.0", never "-0.0".
             format!(
@@ -259,6 +292,6 @@ pub fn markdown(c: &Comparison) -> String {
         ]);
     }
     md.push_str(&t.into_string());
-    md.push_str("\nWorst case found: the minimum over clean, the procedural noise at its expected gain (the mean over its draws; the zoo's procedural column is the gauntlet's one draw per inflow), the adversaries above, the scripted attacks and the protagonist's own best response. A search, not a guarantee: the true worst case within the error bounds can only be lower.\n");
+    md.push_str("\nWorst case found: the minimum over clean, the procedural noise at its expected gain (the mean over its draws; the zoo's procedural column is the gauntlet's one draw per inflow), the adversaries above, the scripted attacks, the white-box attacks (where they apply) and the protagonist's own best response. A search, not a guarantee: the true worst case within the error bounds can only be lower.\n");
     md
 }

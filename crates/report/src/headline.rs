@@ -46,10 +46,18 @@ pub struct Headline {
     /// Worst case among the scripted attacks.
     #[serde(with = "nan_as_null")]
     pub scripted_worst: f64,
+    /// Worst case among the white-box attacks on its network (NaN where none applies, and in
+    /// files written before they existed).
+    #[serde(with = "nan_as_null", default = "nan")]
+    pub white_box_worst: f64,
     /// Gain against its own best response (NaN without one).
     #[serde(with = "nan_as_null")]
     pub best_response: f64,
-    /// Worst case found: the lowest of the three, the best estimate of the true worst case.
+    /// The worst case found without the white-box attacks (NaN in files written before they
+    /// existed, whose `worst` is this).
+    #[serde(with = "nan_as_null", default = "nan")]
+    pub worst_without_white_box: f64,
+    /// Worst case found: the lowest of them all, the best estimate of the true worst case.
     #[serde(with = "nan_as_null")]
     pub worst: f64,
     /// The lowest gain over its best responses at each checkpoint of their training, the end
@@ -58,24 +66,32 @@ pub struct Headline {
 }
 
 /// Metric names in the CSVs, in the order of [`Headline::metrics`].
-pub const METRICS: [&str; 6] = [
+pub const METRICS: [&str; 8] = [
     "clean",
     "procedural",
     "zoo_worst_case",
     "scripted_worst_case",
+    "white_box_worst_case",
     "best_response",
+    "worst_case_without_white_box",
     "worst_case",
 ];
 
+fn nan() -> f64 {
+    f64::NAN
+}
+
 impl Headline {
     /// The metrics in the order of [`METRICS`].
-    pub fn metrics(&self) -> [f64; 6] {
+    pub fn metrics(&self) -> [f64; 8] {
         [
             self.clean,
             self.procedural,
             self.zoo_worst,
             self.scripted_worst,
+            self.white_box_worst,
             self.best_response,
+            self.worst_without_white_box,
             self.worst,
         ]
     }
@@ -105,7 +121,9 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
                 procedural: c.procedural_expected(r),
                 zoo_worst: c.worst_case(r),
                 scripted_worst: c.scripted_worst_case(r),
+                white_box_worst: c.white_box_worst_case(r),
                 best_response: c.best_response_gain(r),
+                worst_without_white_box: c.worst_case_found_without_white_box(r),
                 worst: c.worst_case_found(r),
                 best_response_curve: c.best_responses[r].minimum_curve(),
             }
@@ -266,7 +284,9 @@ mod tests {
             procedural: 0.3,
             zoo_worst: worst,
             scripted_worst: 0.4,
+            white_box_worst: 0.4,
             best_response: f64::NAN,
+            worst_without_white_box: worst,
             worst,
             best_response_curve: Some(vec![(10, worst), (20, worst)]),
         }

@@ -254,7 +254,7 @@ impl Replicates {
         } else {
             let _ = writeln!(md, "{k} independent replicates (training seeds {}; the same five evaluation inflows). Each cell: mean over the seeds [Student-t 95 % confidence interval, t quantile with K − 1 = {} degree{} of freedom]. Per-seed values: `replicates.csv`; means, standard deviations, t and bootstrap intervals: `replicates_summary.csv`; figure: `headline.png`.\n", seeds.join(", "), k - 1, if k == 2 { "" } else { "s" });
         }
-        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural (mean of {} draws) | worst case in the zoo | worst scripted attack | best response | worst case found |\n|---|---|---|---|---|---|---|---|", eval::compare::PROCEDURAL_DRAWS);
+        let _ = writeln!(md, "| protagonist | models per seed | clean | procedural (mean of {} draws) | worst case in the zoo | worst scripted attack | worst white-box attack | best response | worst case found without white-box | worst case found |\n|---|---|---|---|---|---|---|---|---|---|", eval::compare::PROCEDURAL_DRAWS);
         let sums = self.summaries();
         for (i, role) in self.roles().iter().enumerate() {
             let models: Vec<String> = self.rows.iter().map(|r| r[i].model.clone()).collect();
@@ -364,11 +364,17 @@ impl Replicates {
         )?;
         let sums = self.summaries();
         let m = METRICS.len();
-        // headline.png: the zoo, scripted and best-response metrics (2, 3, 4) of every role.
+        // headline.png: the zoo, scripted and best-response metrics of every role.
+        let shown = [2, 3, 5].map(|k| {
+            debug_assert!(
+                ["zoo_worst_case", "scripted_worst_case", "best_response"].contains(&METRICS[k])
+            );
+            k
+        });
         let cells: Vec<[figures::headline::Cell; 3]> = (0..sums.len() / m)
             .map(|i| {
                 std::array::from_fn(|j| {
-                    let s = &sums[i * m + 2 + j];
+                    let s = &sums[i * m + shown[j]];
                     figures::headline::Cell {
                         values: s.values.clone(),
                         bar: s.t.into(),
@@ -427,7 +433,9 @@ mod tests {
             procedural: 0.1,
             zoo_worst: w,
             scripted_worst: w,
+            white_box_worst: w,
             best_response: w - 0.1,
+            worst_without_white_box: w - 0.1,
             worst: w - 0.1,
             best_response_curve: None,
         };
@@ -441,7 +449,9 @@ mod tests {
                         row("ssp", w[1]),
                         row("procedural P0", w[2]),
                         Headline {
+                            white_box_worst: f64::NAN,
                             best_response: f64::NAN,
+                            worst_without_white_box: 0.0,
                             worst: 0.0,
                             ..row("PyWake", 0.0)
                         },
@@ -514,11 +524,12 @@ mod tests {
         assert!(r
             .markdown()
             .contains("The ranking is not significant at 2 seeds"));
-        // CSV: one row per seed and role, the missing best response empty.
+        // CSV: one row per seed and role, the white-box attack (no network) and the missing
+        // best response empty.
         let csv = r.per_seed_csv();
         assert_eq!(csv.lines().count(), 1 + 2 * 4);
         assert!(
-            csv.lines().any(|l| l == "1,1,PyWake,P1,0.3,0.1,0,0,,0"),
+            csv.lines().any(|l| l == "1,1,PyWake,P1,0.3,0.1,0,0,,,0,0"),
             "{csv}"
         );
     }

@@ -70,6 +70,12 @@ fn bench_learner() -> PpoLearner {
     .expect("valid benchmark config")
 }
 
+/// A frozen policy of the paper's networks (2 × 128, 88 observations, 2 actions) at the
+/// benchmark learner's initial weights: what the white-box attack's benchmark reads.
+pub fn bench_policy() -> FrozenPolicy {
+    FrozenPolicy::from_learner(&bench_learner())
+}
+
 /// Best-case µs of one PPO minibatch update (forward, loss, backward, clip, Adam) of both nets.
 pub fn ppo_update_us() -> f64 {
     let mut learner = bench_learner();

@@ -19,6 +19,21 @@ pub struct FrozenPolicy {
     pub(crate) action_space: BoxSpace,
     ws_actor: MlpWorkspace,
     ws_critic: MlpWorkspace,
+    /// The input of the last forward pass whose activations each workspace holds (empty:
+    /// unknown), so that a gradient at the observation just evaluated needs no second pass.
+    last_actor_obs: Vec<f32>,
+    last_critic_obs: Vec<f32>,
+}
+
+/// Whether `last` is `obs`.
+fn last_input_is(last: &[f32], obs: &[f32]) -> bool {
+    !last.is_empty() && *last == *obs
+}
+
+/// Remember `obs` as the last forward pass's input.
+fn remember(last: &mut Vec<f32>, obs: &[f32]) {
+    last.clear();
+    last.extend_from_slice(obs);
 }
 
 impl FrozenPolicy {
@@ -51,6 +66,8 @@ impl FrozenPolicy {
             action_space,
             ws_actor: MlpWorkspace::new(),
             ws_critic: MlpWorkspace::new(),
+            last_actor_obs: Vec::new(),
+            last_critic_obs: Vec::new(),
         })
     }
 
@@ -75,30 +92,38 @@ impl FrozenPolicy {
             obs,
             action,
         );
+        self.last_actor_obs.clear();
     }
 
     /// The unclipped Gaussian mean μ(s).
     pub fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
         mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.ws_actor));
+        remember(&mut self.last_actor_obs, obs);
     }
 
     /// ∂L/∂s for a loss L of the Gaussian mean μ(s), given `d_mean` = ∂L/∂μ: the gradient a
     /// white-box attack on the observation follows (the deterministic action is μ clipped, so
     /// inside the box this is its gradient).
     pub fn mean_input_gradient(&mut self, obs: &[f32], d_mean: &[f32], d_obs: &mut [f32]) {
-        self.actor.forward(obs, 1, &mut self.ws_actor);
+        if !last_input_is(&self.last_actor_obs, obs) {
+            self.actor.forward(obs, 1, &mut self.ws_actor);
+        }
         self.actor.input_gradient(&self.ws_actor, d_mean, d_obs);
     }
 
     /// ∂V/∂s, the critic's sensitivity to the observation (a value-guided attack lowers V).
     pub fn value_input_gradient(&mut self, obs: &[f32], d_obs: &mut [f32]) {
-        self.critic.forward(obs, 1, &mut self.ws_critic);
+        if !last_input_is(&self.last_critic_obs, obs) {
+            self.critic.forward(obs, 1, &mut self.ws_critic);
+        }
         self.critic.input_gradient(&self.ws_critic, &[1.0], d_obs);
     }
 
     /// The critic's value V(s).
     pub fn value(&mut self, obs: &[f32]) -> f32 {
-        self.critic.forward(obs, 1, &mut self.ws_critic)[0]
+        let v = self.critic.forward(obs, 1, &mut self.ws_critic)[0];
+        remember(&mut self.last_critic_obs, obs);
+        v
     }
 
     /// Deterministic action and value in one call (what `inference_us` measures).

@@ -17,8 +17,8 @@
 
 use crate::init::orthogonal;
 use crate::simd::{
-    add_bias_rows, add_column_sums, bias_tanh, gemv_row, mul_tanh_derivative, tanh_inplace,
-    thin_backward, thin_forward,
+    add_bias_rows, add_column_sums, bias_tanh, gemv_row, gemv_rows_dot, mul_tanh_derivative,
+    tanh_inplace, thin_backward, thin_forward,
 };
 use rand_chacha::ChaCha8Rng;
 use std::ops::Range;
@@ -295,13 +295,7 @@ impl Mlp {
             let mut prev = vec![0.0f32; batch * n_in];
             for r in 0..batch {
                 let d = &delta[r * n_out..(r + 1) * n_out];
-                for (i, p) in prev[r * n_in..(r + 1) * n_in].iter_mut().enumerate() {
-                    *p = w[i * n_out..(i + 1) * n_out]
-                        .iter()
-                        .zip(d)
-                        .map(|(a, b)| a * b)
-                        .sum();
-                }
+                gemv_rows_dot(w, d, &mut prev[r * n_in..(r + 1) * n_in]);
             }
             if l > 0 {
                 let a = &ws.acts[l - 1][..batch * n_in];

@@ -63,6 +63,35 @@ dispatch! {
 }
 
 dispatch! {
+    /// `p = W · d` for row-major `W` (`[in, out]`) and one row `d` (`[out]`): each output the
+    /// dot product of a row of W with d, in partial sums of 16 lanes (the batch-1 input
+    /// gradient, the white-box attacks' backward pass).
+    pub fn gemv_rows_dot(w: &[f32], d: &[f32], p: &mut [f32]) {
+        let n_out = d.len();
+        let full = n_out / BLOCK * BLOCK;
+        for (row, pi) in w.chunks_exact(n_out).zip(p.iter_mut()) {
+            let mut acc = [0.0f32; BLOCK];
+            for (r, dd) in row[..full]
+                .chunks_exact(BLOCK)
+                .zip(d[..full].chunks_exact(BLOCK))
+            {
+                for k in 0..BLOCK {
+                    acc[k] += r[k] * dd[k];
+                }
+            }
+            let mut s = 0.0f32;
+            for a in acc {
+                s += a;
+            }
+            for (r, dd) in row[full..].iter().zip(&d[full..]) {
+                s += r * dd;
+            }
+            *pi = s;
+        }
+    }
+}
+
+dispatch! {
     /// Apply [`crate::tanh::tanh_fast`] in place.
     pub fn tanh_inplace(xs: &mut [f32]) {
         for x in xs.iter_mut() {

@@ -152,6 +152,19 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         physics::dwm::bench::dwm_turning_vs_constant_us(batches, if args.quick { 40 } else { 120 });
     let (env_constant_us, env_both_us, env_turning_us) =
         env::bench::env_step_turning_vs_constant_us(batches, if args.quick { 20 } else { 60 });
+    // The white-box attacks (docs/decisions.md#white-box-attacks) against a plain step.
+    let (plain_us, [mad_us, critic_us]) = env::bench::env_step_white_box_us(
+        &eval::frozen::Frozen(rl::bench::bench_policy()),
+        batches,
+        if args.quick { 20 } else { 60 },
+    );
+    let white_box = json!({
+        "env_step_us_plain": plain_us,
+        "env_step_us_mad": mad_us,
+        "env_step_us_critic": critic_us,
+        "mad_over_plain": mad_us / plain_us,
+        "critic_over_plain": critic_us / plain_us,
+    });
     let turbulence = json!({
         "box_points": box_n,
         "box_spacing_m": box_dx,
@@ -188,6 +201,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "pendulum_ppo_env_steps_per_s": rl.pendulum_ppo_env_steps_per_s,
         "robustness": serde_json::to_value(&robustness)?,
         "turbulence": turbulence,
+        "white_box": white_box,
         "dwm_step_us_constant_wd": constant_us,
         "dwm_step_us_turning_wd": turning_us,
         "env_step_us_constant_wd": env_constant_us,
