@@ -39,6 +39,20 @@ def test_train_writes_the_models_of_the_cli(cli, tmp_path):
         windarena.train(tmp_path / "x", method="chess", **TINY)
 
 
+def test_sa_ppo_from_python_is_the_cli_flag(cli, tmp_path):
+    windarena.train(tmp_path / "py", method="arms-race", seed=4, sa_ppo_kappa=0.5, **TINY)
+    subprocess.run(
+        [cli, "train", "--method", "arms-race", "--generations", "1", "--steps", "1024",
+         "--seed", "4", "--n-envs", "2", "--n-steps", "256", "--sa-ppo-kappa", "0.5",
+         "--out", str(tmp_path / "cli")],
+        check=True, capture_output=True,
+    )
+    _assert_same_weights(_models(tmp_path / "py"), _models(tmp_path / "cli"),
+                         ["P0.safetensors", "A0.safetensors"])
+    with pytest.raises(ValueError, match="sa_ppo_kappa"):
+        windarena.train(tmp_path / "x", sa_ppo_kappa=-1.0, **TINY)
+
+
 def test_ray_seed_replicates_equal_local_runs(tmp_path, ray_local):
     from windarena.distributed import ray_train
 

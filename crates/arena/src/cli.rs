@@ -245,6 +245,10 @@ pub struct TrainArgs {
     /// The game: farm, turbine, threat model, observation, wind, turbulence.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// κ of SA-PPO's smoothness regulariser on every protagonist (0: off). The box is what
+    /// the threat model's sensor bounds can do to the observation; docs/decisions.md#sa-ppo.
+    #[arg(long, default_value_t = 0.0)]
+    pub sa_ppo_kappa: f32,
     /// After training, the guard (`windarena guard`): deploy the run's protagonist or the
     /// sensor-blind plan, whichever has the higher worst case on training inflows.
     #[arg(long)]

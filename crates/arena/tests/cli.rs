@@ -331,6 +331,44 @@ fn trained_config(args: &[String], root: &std::path::Path) -> eval::RunConfig {
     eval::read_run_config(root).unwrap().expect("a run")
 }
 
+/// The bytes of a run's trained protagonist P0.
+fn p0_weights(root: &std::path::Path) -> Vec<u8> {
+    std::fs::read(root.join("models/P0.safetensors")).unwrap()
+}
+
+#[test]
+fn sa_ppos_regulariser_is_a_flag_any_method_takes() {
+    for method in ["arms-race", "self-play"] {
+        let plain = tmp(&format!("sa-ppo-off-{method}"));
+        let on = tmp(&format!("sa-ppo-on-{method}"));
+        trained_config(&common::train_args(method, 1, 2048, "4", &plain), &plain);
+        let mut args = common::train_args(method, 1, 2048, "4", &on);
+        args.extend(["--sa-ppo-kappa".into(), "0.5".into()]);
+        let cfg = trained_config(&args, &on);
+        assert_eq!(cfg.sa_ppo_kappa, 0.5, "{method}: recorded in the manifest");
+        // The regulariser changed how the protagonist learned.
+        assert_ne!(p0_weights(&plain), p0_weights(&on), "{method}");
+        // Resuming with another κ is refused by name.
+        let mut other = common::train_args(method, 1, 2048, "4", &on);
+        other.extend(["--sa-ppo-kappa".into(), "0.2".into()]);
+        let out = windarena(&other.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(!out.status.success(), "{method}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("sa_ppo_kappa"),
+            "{method}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    // A negative κ: a usage error naming the flag, nothing written.
+    let root = tmp("sa-ppo-negative");
+    let mut args = common::train_args("arms-race", 1, 1024, "4", &root);
+    args.extend(["--sa-ppo-kappa=-1".into()]);
+    let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--sa-ppo-kappa"));
+    assert!(!root.exists());
+}
+
 #[test]
 fn the_robust_observation_is_its_three_settings() {
     let root = tmp("robust-observation-run");

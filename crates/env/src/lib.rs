@@ -66,7 +66,7 @@ pub use observation::{
 };
 pub use policy::{ConstantPolicy, FnPolicy, Policy};
 pub use reward::RewardWindow;
-pub use sensing::ObservationPreview;
+pub use sensing::{observation_radii, ObservationPreview};
 pub use snapshot::{EnvSnapshot, RngState};
 pub use twin::{BaselineTracker, TurbineStep, TwinConfig, TwinError, TwinFarm, TwinStep};
 pub use two_player::{

@@ -132,3 +132,40 @@ impl ObservationPreview<'_> {
         );
     }
 }
+
+/// How far the threat model's sensor bounds (`config.errors`, the adversary's live signals)
+/// can move each component of the protagonist's observation for `n_turbines`, in observation
+/// units: 2b/(hi − lo) of the signal the component reads (the scale's slope; its clip to
+/// [−1, 1] can only shorten a move), with the yaw sensor's b_γ + b_θ (it is confounded with
+/// the wind-direction error), and 0 for own yaw, which no sensor feeds. The box SA-PPO's
+/// regulariser asks the policy to be smooth in (`rl::sa_ppo`).
+pub fn observation_radii(
+    config: &EnvConfig,
+    n_turbines: usize,
+) -> Result<Vec<f32>, crate::ConfigError> {
+    let bound = *crate::Adversarial::new(&config.errors)?.bound();
+    let radius = |s: Signal| {
+        let [lo, hi] = config.scale.range(s);
+        let b = match s {
+            Signal::Yaw => bound[Signal::Yaw as usize] + bound[Signal::Wd as usize],
+            _ => bound[s as usize],
+        };
+        (2.0 * b / (hi - lo)) as f32
+    };
+    let layout = config.observation_layout(n_turbines);
+    let mut r = vec![0.0f32; layout.total_len()];
+    for i in 0..n_turbines {
+        for s in Signal::ALL {
+            for age in 0..=config.history {
+                r[layout.history_index(i, s, age)] = radius(s);
+            }
+            if let Some(k) = layout.anchor_index(i, s) {
+                r[k] = radius(s);
+            }
+        }
+        if let Some(k) = layout.wd_estimate_index(i) {
+            r[k] = radius(Signal::Wd);
+        }
+    }
+    Ok(r)
+}

@@ -1,32 +1,73 @@
 //! How a policy of a run is learned: [`train_policy`], the one PPO training every model goes
-//! through (the paradigms' protagonists and adversaries, and the best responses). The game's
-//! environments speak the learner's contract ([`rl::Env`]) themselves, so no adapter sits
-//! between them.
+//! through (the paradigms' protagonists and adversaries, and the best responses), and what
+//! differs by [`Role`]: the entropy bonus, and SA-PPO's regulariser on the protagonists when
+//! the run asks for it ([`protagonist_sa_ppo`]). The game's environments speak the learner's
+//! contract ([`rl::Env`]) themselves, so no adapter sits between them.
 
 use crate::progress;
 use crate::run_dir::RunConfig;
 use anyhow::Result;
 use env::Environment;
 use indicatif::ProgressBar;
-use rl::{PpoConfig, PpoLearner, PpoTrainer};
+use rl::{PpoConfig, PpoLearner, PpoTrainer, SaPpoConfig};
 use std::time::Instant;
 
 /// PPO's entropy bonus for every protagonist (WindGym's; docs/decisions.md#d2-adversary-network-and-entropy).
 pub const PROTAGONIST_ENT_COEF: f32 = 0.01;
 /// PPO's entropy bonus for every adversary, best responses included (WindGym's, SB3's default).
 pub const ADVERSARY_ENT_COEF: f32 = 0.0;
+/// The share of a protagonist's updates over which SA-PPO's radius ramps up to the threat
+/// model's bounds (the paper's runs: 732 of 976 and 3 662 of 4 882 iterations).
+pub const SA_PPO_RAMP_FRACTION: f64 = 0.75;
 
-/// Train one policy with PPO on `n_envs` copies of `make()`; advance `bar` per update and log
-/// a line per few updates.
+/// Which side of the game a policy learns for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A protagonist: entropy bonus 0.01, SA-PPO's regulariser if the run sets κ.
+    Protagonist,
+    /// An adversary or a best response: no entropy bonus, no regulariser.
+    Adversary,
+}
+
+impl Role {
+    /// PPO's entropy bonus for this role.
+    pub fn ent_coef(self) -> f32 {
+        match self {
+            Role::Protagonist => PROTAGONIST_ENT_COEF,
+            Role::Adversary => ADVERSARY_ENT_COEF,
+        }
+    }
+}
+
+/// SA-PPO's regulariser for the run's protagonists: κ = `cfg.sa_ppo_kappa` (off at 0), the box
+/// the threat model's sensor bounds span in the protagonist's observation
+/// ([`env::observation_radii`]), its radius ramped over the first
+/// [`SA_PPO_RAMP_FRACTION`] of the learner's `updates`, the other settings SA-PPO's.
+pub fn protagonist_sa_ppo(cfg: &RunConfig, updates: u64) -> Result<SaPpoConfig> {
+    if cfg.sa_ppo_kappa == 0.0 {
+        return Ok(SaPpoConfig::default());
+    }
+    let n_turbines = cfg.layout.layout()?.len();
+    let eps = env::observation_radii(&cfg.env, n_turbines)?;
+    Ok(SaPpoConfig {
+        kappa: cfg.sa_ppo_kappa,
+        eps,
+        eps_ramp_updates: (updates as f64 * SA_PPO_RAMP_FRACTION).ceil() as u64,
+        ..SaPpoConfig::default()
+    })
+}
+
+/// Train one policy for `role` with PPO on `n_envs` copies of `make()`; advance `bar` per
+/// update and log a line per few updates.
 pub fn train_policy<E: Environment + 'static>(
     make: impl Fn() -> Result<E>,
     cfg: &RunConfig,
     seed: u64,
-    ent_coef: f32,
+    role: Role,
     label: &str,
     bar: &ProgressBar,
 ) -> Result<PpoLearner> {
-    train_policy_with_checkpoints(make, cfg, seed, ent_coef, label, bar, &[], |_, _| Ok(()))
+    train_policy_with_checkpoints(make, cfg, seed, role, label, bar, &[], |_, _| Ok(()))
 }
 
 /// [`train_policy`], calling `on_checkpoint(steps so far, learner)` once the learner has
@@ -38,7 +79,7 @@ pub fn train_policy_with_checkpoints<E: Environment + 'static>(
     make: impl Fn() -> Result<E>,
     cfg: &RunConfig,
     seed: u64,
-    ent_coef: f32,
+    role: Role,
     label: &str,
     bar: &ProgressBar,
     checkpoints: &[u64],
@@ -48,8 +89,14 @@ pub fn train_policy_with_checkpoints<E: Environment + 'static>(
     let label = format!("{} {label}", cfg.method.name());
     let ppo = PpoConfig {
         n_steps: cfg.n_steps,
-        ent_coef,
+        ent_coef: role.ent_coef(),
         seed,
+        sa_ppo: match role {
+            Role::Protagonist => {
+                protagonist_sa_ppo(cfg, cfg.steps.div_ceil((cfg.n_steps * cfg.n_envs) as u64))?
+            }
+            Role::Adversary => SaPpoConfig::default(),
+        },
         ..PpoConfig::default()
     };
     let envs = (0..cfg.n_envs)

@@ -305,6 +305,10 @@ pub struct RunConfig {
     /// The turbine at every position (the Vestas V80 unless set); recorded as its table.
     #[serde(default = "Turbine::v80")]
     pub turbine: Turbine,
+    /// κ of SA-PPO's smoothness regulariser on every protagonist (0, the paper's: off;
+    /// `crate::learn::protagonist_sa_ppo`, docs/decisions.md#sa-ppo).
+    #[serde(default)]
+    pub sa_ppo_kappa: f32,
 }
 
 impl RunConfig {
@@ -330,6 +334,7 @@ impl Default for RunConfig {
             env: EnvConfig::default(),
             layout: FarmLayout::default(),
             turbine: Turbine::v80(),
+            sa_ppo_kappa: 0.0,
         }
     }
 }

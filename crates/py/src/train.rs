@@ -10,11 +10,12 @@ use std::path::PathBuf;
 
 /// Train `method` (`arms-race`, `ssp`, `self-play`, `nash`) for `generations` × `steps`
 /// environment steps per model with run seed `seed` into `out` (`out/models/{P,A}{n}`) on the
-/// farm of `layout` and `turbine` (as `FarmEnv` takes them; the paper's two V80s by default);
-/// rerunning with the same settings resumes after the last finished model. Returns the
-/// protagonist and adversary checkpoint stems.
+/// farm of `layout` and `turbine` (as `FarmEnv` takes them; the paper's two V80s by default),
+/// with SA-PPO's regulariser of weight `sa_ppo_kappa` on every protagonist (`train
+/// --sa-ppo-kappa`; 0, off, by default); rerunning with the same settings resumes after the
+/// last finished model. Returns the protagonist and adversary checkpoint stems.
 #[pyfunction]
-#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512, layout=None, turbine=None))]
+#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512, layout=None, turbine=None, sa_ppo_kappa=0.0))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of a Python function
 pub fn train(
     py: Python<'_>,
@@ -27,6 +28,7 @@ pub fn train(
     n_steps: usize,
     layout: Option<&Bound<'_, PyAny>>,
     turbine: Option<&Bound<'_, PyAny>>,
+    sa_ppo_kappa: f32,
 ) -> PyResult<(Vec<String>, Vec<String>)> {
     let method = match method {
         "arms-race" => Method::ArmsRace,
@@ -44,6 +46,11 @@ pub fn train(
     if generations == 0 {
         return Err(value_error("generations must be at least 1"));
     }
+    if !(sa_ppo_kappa.is_finite() && sa_ppo_kappa >= 0.0) {
+        return Err(value_error(format!(
+            "sa_ppo_kappa must be finite and >= 0, got {sa_ppo_kappa}"
+        )));
+    }
     let cfg = RunConfig {
         method,
         generations,
@@ -53,6 +60,7 @@ pub fn train(
         n_steps,
         layout: FarmLayout::from_layout(&layout),
         turbine,
+        sa_ppo_kappa,
         ..RunConfig::default()
     };
     let s = py.detach(|| train_run(&cfg, &out)).map_err(value_error)?;

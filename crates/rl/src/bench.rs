@@ -4,6 +4,8 @@
 //!   88→128→128→1, tanh), loss + backward + global grad-norm clip + Adam — the set-up of the
 //!   comparison in docs/decisions.md#hand-written-mlp-on-matrixmultiply, plus the grad-norm
 //!   clip (that table has none).
+//! - [`sa_ppo_update_us`]: the same update carrying SA-PPO's regulariser at its default 10
+//!   inner steps over every observation component, linearised or through the network.
 //! - [`inference_us`]: batch-1 deterministic action + value of the same nets.
 //! - [`pendulum_ppo_env_steps_per_s`]: whole-learner throughput (rollout + updates) on Pendulum
 //!   with 6 envs × 512 steps and the protagonist's settings.
@@ -16,6 +18,7 @@ use crate::config::PpoConfig;
 use crate::error::Result;
 use crate::frozen::FrozenPolicy;
 use crate::ppo::{Minibatch, PpoLearner};
+use crate::sa_ppo::SaPpoConfig;
 use crate::tasks::Pendulum;
 use crate::trainer::PpoTrainer;
 use gym::{BoxSpace, Env};
@@ -35,6 +38,10 @@ pub const BENCH_BATCH: usize = 64;
 pub struct RlBench {
     /// One PPO minibatch-64 update of both nets, µs.
     pub ppo_update_us: f64,
+    /// The same update with SA-PPO's regulariser (10 linearised inner steps, the default), µs.
+    pub sa_ppo_update_us: f64,
+    /// The same with the inner steps through the network (the paper's code), µs.
+    pub sa_ppo_update_us_full: f64,
     /// Batch-1 actor mean + value, µs.
     pub inference_us: f64,
     /// PPO on Pendulum, 6 envs × 512 steps, env steps per second including updates.
@@ -55,10 +62,15 @@ fn best_us(reps: usize, iters: usize, mut f: impl FnMut()) -> f64 {
 }
 
 fn bench_learner() -> PpoLearner {
+    learner_with(SaPpoConfig::default())
+}
+
+fn learner_with(sa_ppo: SaPpoConfig) -> PpoLearner {
     let config = PpoConfig {
         n_steps: BENCH_BATCH,
         ent_coef: 0.01,
         seed: 0,
+        sa_ppo,
         ..Default::default()
     };
     PpoLearner::new(
@@ -78,7 +90,21 @@ pub fn bench_policy() -> FrozenPolicy {
 
 /// Best-case µs of one PPO minibatch update (forward, loss, backward, clip, Adam) of both nets.
 pub fn ppo_update_us() -> f64 {
-    let mut learner = bench_learner();
+    update_us(bench_learner())
+}
+
+/// Best-case µs of the same update carrying SA-PPO's regulariser (κ 0.1, radius 0.02 on every
+/// component, the default 10 inner steps), `linearised` (the default) or through the network.
+pub fn sa_ppo_update_us(linearised: bool) -> f64 {
+    update_us(learner_with(SaPpoConfig {
+        kappa: 0.1,
+        eps: vec![0.02; BENCH_OBS],
+        linearised,
+        ..Default::default()
+    }))
+}
+
+fn update_us(mut learner: PpoLearner) -> f64 {
     let b = BENCH_BATCH;
     let obs: Vec<f32> = (0..b * BENCH_OBS)
         .map(|k| (0.37 * k as f32).sin())
@@ -153,10 +179,12 @@ pub fn pendulum_ppo_env_steps_per_s(updates: usize) -> f64 {
         .expect("Pendulum is finite and the config valid")
 }
 
-/// All three figures (takes a few seconds).
+/// All five figures (takes a few seconds).
 pub fn run() -> RlBench {
     RlBench {
         ppo_update_us: ppo_update_us(),
+        sa_ppo_update_us: sa_ppo_update_us(true),
+        sa_ppo_update_us_full: sa_ppo_update_us(false),
         inference_us: inference_us(),
         pendulum_ppo_env_steps_per_s: pendulum_ppo_env_steps_per_s(3),
     }

@@ -1,6 +1,7 @@
 //! PPO hyper-parameters, with Stable-Baselines3's defaults, and their validation.
 
 use crate::error::{config_err, Result};
+use crate::sa_ppo::SaPpoConfig;
 use serde::{Deserialize, Serialize};
 
 /// Every PPO hyper-parameter. Defaults are SB3 2.x `PPO("MlpPolicy")` except the network width,
@@ -47,6 +48,8 @@ pub struct PpoConfig {
     pub log_std_init: f32,
     /// Seed for weight initialisation, action sampling and minibatch shuffling.
     pub seed: u64,
+    /// SA-PPO's smoothness regulariser ([`crate::sa_ppo`]); off (κ = 0) by default.
+    pub sa_ppo: SaPpoConfig,
 }
 
 impl Default for PpoConfig {
@@ -70,6 +73,7 @@ impl Default for PpoConfig {
             critic_hidden: vec![128, 128],
             log_std_init: 0.0,
             seed: 0,
+            sa_ppo: SaPpoConfig::default(),
         }
     }
 }

@@ -108,7 +108,7 @@ impl FrozenPolicy {
         if !last_input_is(&self.last_actor_obs, obs) {
             self.actor.forward(obs, 1, &mut self.ws_actor);
         }
-        self.actor.input_gradient(&self.ws_actor, d_mean, d_obs);
+        self.actor.input_gradient(&mut self.ws_actor, d_mean, d_obs);
     }
 
     /// ∂V/∂s, the critic's sensitivity to the observation (a value-guided attack lowers V).
@@ -116,7 +116,8 @@ impl FrozenPolicy {
         if !last_input_is(&self.last_critic_obs, obs) {
             self.critic.forward(obs, 1, &mut self.ws_critic);
         }
-        self.critic.input_gradient(&self.ws_critic, &[1.0], d_obs);
+        self.critic
+            .input_gradient(&mut self.ws_critic, &[1.0], d_obs);
     }
 
     /// The critic's value V(s).

@@ -9,6 +9,7 @@
 //! - [`policy`]: diagonal Gaussian with a state-independent log-std.
 //! - [`Adam`]: PyTorch's Adam.
 //! - [`RolloutBuffer`], [`compute_gae`]: rollouts and GAE(γ, λ) with truncation bootstrapping.
+//! - [`sa_ppo`]: SA-PPO's state-adversarial smoothness regulariser, a term any update can carry.
 //! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`]
 //!   (`gym`'s runner).
 //! - [`TwoPlayerEnv`], [`SelfPlayTrainer`]: two learners on one shared rollout (Self-Play).
@@ -62,6 +63,7 @@ pub mod init;
 pub mod mlp;
 pub mod policy;
 pub mod ppo;
+pub mod sa_ppo;
 pub mod sb3;
 pub mod seed;
 pub mod self_play;
@@ -82,6 +84,7 @@ pub use gym::{
 };
 pub use mlp::{Mlp, MlpWorkspace};
 pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};
+pub use sa_ppo::SaPpoConfig;
 pub use self_play::{SelfPlayLog, SelfPlayTrainer};
 pub use tanh::tanh_fast;
 pub use trainer::{PpoTrainer, UpdateLog};

@@ -268,10 +268,10 @@ impl Mlp {
 
     /// The gradient of a loss with respect to the input: `d_x` (`[batch, in]`) = ∂L/∂x for the
     /// batch last given to [`Mlp::forward`] with the same `ws`, where `d_out` is ∂L/∂output
-    /// (`[batch, out]`). No parameter gradient; what a white-box attack on the observation
-    /// needs (the policy's sensitivity to what it reads). Plain loops in f32: an attack asks
-    /// it for one observation at a time.
-    pub fn input_gradient(&self, ws: &MlpWorkspace, d_out: &[f32], d_x: &mut [f32]) {
+    /// (`[batch, out]`). No parameter gradient; what a white-box attack on the observation and
+    /// SA-PPO's inner maximisation need (the policy's sensitivity to what it reads). One row
+    /// goes through dot products, a batch through GEMMs as in the backward pass.
+    pub fn input_gradient(&self, ws: &mut MlpWorkspace, d_out: &[f32], d_x: &mut [f32]) {
         let layers = self.num_layers();
         assert!(
             ws.acts.len() == layers && ws.batch_capacity > 0,
@@ -287,25 +287,33 @@ impl Mlp {
             batch * self.input_dim(),
             "Mlp::input_gradient: d_x is not [batch, in]"
         );
-        let mut delta = d_out.to_vec();
+        let MlpWorkspace {
+            acts,
+            delta,
+            delta_prev,
+            ..
+        } = ws;
+        // `forward` sized δ for the widest layer at the batch capacity.
+        delta[..d_out.len()].copy_from_slice(d_out);
         for l in (0..layers).rev() {
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
             let w = self.weight(l);
-            // δ_{l−1} = W_l · δ_l (W is [in, out] row-major), then ⊙ (1 − A_{l−1}²) inside.
-            let mut prev = vec![0.0f32; batch * n_in];
-            for r in 0..batch {
-                let d = &delta[r * n_out..(r + 1) * n_out];
-                gemv_rows_dot(w, d, &mut prev[r * n_in..(r + 1) * n_in]);
+            let d = &delta[..batch * n_out];
+            // δ_{l−1} = δ_l · W_lᵀ (W is [in, out] row-major), then ⊙ (1 − A_{l−1}²) below.
+            let dp = &mut delta_prev[..batch * n_in];
+            if batch == 1 || n_out <= THIN_MAX_OUT {
+                for (r, p) in dp.chunks_exact_mut(n_in).enumerate() {
+                    gemv_rows_dot(w, &d[r * n_out..(r + 1) * n_out], p);
+                }
+            } else {
+                delta_times_weights_t(d, w, dp, batch, n_in, n_out);
             }
             if l > 0 {
-                let a = &ws.acts[l - 1][..batch * n_in];
-                for (p, y) in prev.iter_mut().zip(a) {
-                    *p *= 1.0 - y * y;
-                }
+                mul_tanh_derivative(dp, &acts[l - 1][..batch * n_in]);
             }
-            delta = prev;
+            std::mem::swap(delta, delta_prev);
         }
-        d_x.copy_from_slice(&delta);
+        d_x.copy_from_slice(&delta[..batch * self.input_dim()]);
     }
 
     fn backward_impl(
@@ -402,33 +410,48 @@ impl Mlp {
             // δ_{l-1} = (δ_l · W_lᵀ) ⊙ (1 − A_{l-1}²)   (Wᵀ by strides)
             let dp = &mut delta_prev[..batch * n_in];
             let w = self.weight(l);
-            // SAFETY: δ is [batch, n_out], Wᵀ is [n_out, n_in], dp is [batch, n_in], in bounds.
-            unsafe {
-                matrixmultiply::sgemm(
-                    batch,
-                    n_out,
-                    n_in,
-                    1.0,
-                    d.as_ptr(),
-                    n_out as isize,
-                    1,
-                    w.as_ptr(),
-                    1,
-                    n_out as isize,
-                    0.0,
-                    dp.as_mut_ptr(),
-                    n_in as isize,
-                    1,
-                );
-            }
+            delta_times_weights_t(d, w, dp, batch, n_in, n_out);
             mul_tanh_derivative(dp, input);
             std::mem::swap(delta, delta_prev);
         }
     }
 }
 
+/// `dp = δ · Wᵀ` for δ `[batch, n_out]` and a layer's W `[n_in, n_out]` (row-major; Wᵀ by
+/// strides): the gradient passed back through a layer, in the backward pass and the input
+/// gradient.
+fn delta_times_weights_t(
+    d: &[f32],
+    w: &[f32],
+    dp: &mut [f32],
+    batch: usize,
+    n_in: usize,
+    n_out: usize,
+) {
+    assert!(d.len() == batch * n_out && w.len() == n_in * n_out && dp.len() == batch * n_in);
+    // SAFETY: δ is [batch, n_out], Wᵀ is [n_out, n_in], dp is [batch, n_in], in bounds (checked).
+    unsafe {
+        matrixmultiply::sgemm(
+            batch,
+            n_out,
+            n_in,
+            1.0,
+            d.as_ptr(),
+            n_out as isize,
+            1,
+            w.as_ptr(),
+            1,
+            n_out as isize,
+            0.0,
+            dp.as_mut_ptr(),
+            n_in as isize,
+            1,
+        );
+    }
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use rand::SeedableRng;
 
@@ -439,7 +462,7 @@ mod tests {
     }
 
     /// The same on an f64 input (for finite differences finer than f32 resolves).
-    fn reference_forward_f64(mlp: &Mlp, x: &[f64], batch: usize) -> Vec<f64> {
+    pub(crate) fn reference_forward_f64(mlp: &Mlp, x: &[f64], batch: usize) -> Vec<f64> {
         let mut cur = x.to_vec();
         for l in 0..mlp.num_layers() {
             let (ni, no) = (mlp.sizes()[l], mlp.sizes()[l + 1]);
@@ -465,21 +488,32 @@ mod tests {
 
     #[test]
     fn the_input_gradient_matches_finite_differences() {
+        // One row (dot products) and a batch (GEMMs); widths above the thin-head limit.
+        for (batch, hidden) in [(1usize, 16usize), (2, 16), (5, 40)] {
+            input_gradient_case(&mut mlp_with(hidden), batch);
+        }
+    }
+
+    fn mlp_with(hidden: usize) -> Mlp {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let mut mlp = Mlp::orthogonal(&[9, 16, 12, 3], 2f64.sqrt(), 1.0, &mut rng);
+        let mut mlp = Mlp::orthogonal(&[9, hidden, 12, 3], 2f64.sqrt(), 1.0, &mut rng);
         for (k, b) in mlp.params_mut().iter_mut().enumerate() {
             *b += 0.05 * (k as f32 * 0.7).sin();
         }
-        let batch = 2;
+        mlp
+    }
+
+    fn input_gradient_case(mlp: &mut Mlp, batch: usize) {
+        let mlp = &*mlp;
         let x: Vec<f32> = (0..batch * 9).map(|k| (k as f32 * 0.37).sin()).collect();
         // L = Σ c · output, c fixed.
         let c: Vec<f32> = (0..batch * 3).map(|k| 1.0 - 0.4 * k as f32).collect();
         let mut ws = MlpWorkspace::new();
         mlp.forward(&x, batch, &mut ws);
         let mut d_x = vec![0.0f32; x.len()];
-        mlp.input_gradient(&ws, &c, &mut d_x);
+        mlp.input_gradient(&mut ws, &c, &mut d_x);
         let loss = |x: &[f64]| -> f64 {
-            let out = reference_forward_f64(&mlp, x, batch);
+            let out = reference_forward_f64(mlp, x, batch);
             out.iter().zip(&c).map(|(o, &c)| o * c as f64).sum()
         };
         let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();

@@ -22,6 +22,7 @@ use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::{deterministic_action, entropy, log_prob, sample};
+use crate::sa_ppo::{add_regulariser_gradient, worst_perturbation, Neighbourhood, SaScratch};
 use crate::simd::sum_sq;
 use gym::BoxSpace;
 use rand::{Rng, SeedableRng};
@@ -69,6 +70,10 @@ pub struct MinibatchStats {
     pub clip_fraction: f32,
     /// Global gradient norm before clipping.
     pub grad_norm: f32,
+    /// SA-PPO's `mean ‖(μ(ŝ) − μ(s))/σ‖²` at the perturbation found (0 with the regulariser
+    /// off); the loss carries κ times it.
+    #[serde(default)]
+    pub smoothness: f32,
 }
 
 /// What one PPO update did (means over all minibatches of all epochs, as SB3 logs them).
@@ -96,6 +101,9 @@ pub struct UpdateStats {
     pub explained_variance: f32,
     /// Mean of σ = exp(log_std) after the update.
     pub std: f32,
+    /// Mean SA-PPO smoothness term (0 with the regulariser off).
+    #[serde(default)]
+    pub smoothness: f32,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -112,6 +120,10 @@ struct Scratch {
     d_mean: Vec<f32>,
     d_value: Vec<f32>,
     last_values: Vec<f32>,
+    sa: SaScratch,
+    sa_means: Vec<f32>,
+    sa_eps: Vec<f32>,
+    inv_sigma: Vec<f32>,
 }
 
 /// A PPO agent: actor and critic MLPs, log-std, Adam state, RNG and its rollout buffer.
@@ -166,6 +178,7 @@ impl PpoLearner {
         stream: u64,
     ) -> Result<Self> {
         config.validate(n_envs)?;
+        config.sa_ppo.validate(obs_space.dim())?;
         if obs_space.dim() == 0 || action_space.dim() == 0 {
             return Err(RlError::Space(
                 "observation and action spaces need at least one dimension".into(),
@@ -469,6 +482,7 @@ impl PpoLearner {
                         sums.approx_kl += s.approx_kl;
                         sums.clip_fraction += s.clip_fraction;
                         sums.grad_norm += s.grad_norm;
+                        sums.smoothness += s.smoothness;
                         count += 1;
                     }
                     Err(RlError::NonFiniteLoss { .. }) => {
@@ -509,6 +523,7 @@ impl PpoLearner {
             grad_norm: sums.grad_norm / c,
             explained_variance,
             std: self.log_std.iter().map(|l| l.exp()).sum::<f32>() / self.log_std.len() as f32,
+            smoothness: sums.smoothness / c,
         })
     }
 
@@ -544,6 +559,10 @@ impl PpoLearner {
             advantages,
             d_mean,
             d_value,
+            sa,
+            sa_means,
+            sa_eps,
+            inv_sigma,
             ..
         } = &mut self.scratch;
 
@@ -616,13 +635,55 @@ impl PpoLearner {
         }
         let policy_loss = (pg_sum / b as f64) as f32;
         let value_loss = (v_sum / b as f64) as f32;
-        let loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy;
+        let mut loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy;
+        let sa_on = cfg.sa_ppo.is_on();
+        if sa_on {
+            sa_means.clear();
+            sa_means.extend_from_slice(means);
+        }
 
         // Backward through both networks (gradients overwrite the previous minibatch's).
         self.actor
             .backward_overwrite(mb.obs, b, ws_actor, d_mean, &mut self.actor_grad);
         self.critic
             .backward_overwrite(mb.obs, b, ws_critic, d_value, &mut self.critic_grad);
+
+        // SA-PPO: + κ · mean max_{ŝ ∈ B(s)} ‖(μ(ŝ) − μ(s))/σ‖², μ(s) and σ held fixed.
+        let mut smoothness = 0.0;
+        if sa_on {
+            let sa_cfg = &cfg.sa_ppo;
+            let fraction = sa_cfg.eps_fraction(self.num_updates + 1);
+            sa_eps.clear();
+            sa_eps.extend(sa_cfg.eps.iter().map(|e| e * fraction));
+            inv_sigma.clear();
+            inv_sigma.extend(self.log_std.iter().map(|l| (-l).exp()));
+            let n = Neighbourhood {
+                actor: &self.actor,
+                obs: mb.obs,
+                mean_s: sa_means,
+                inv_sigma,
+                eps: sa_eps,
+                space: &self.obs_space,
+            };
+            worst_perturbation(
+                &n,
+                sa_cfg.pgd_steps,
+                sa_cfg.linearised,
+                ws_actor,
+                &mut self.rng,
+                sa,
+            );
+            smoothness = add_regulariser_gradient(
+                &self.actor,
+                sa_means,
+                inv_sigma,
+                sa_cfg.kappa,
+                sa,
+                &mut self.actor_grad,
+                (!sa_cfg.detach_std).then_some(&mut self.log_std_grad[..]),
+            );
+            loss += sa_cfg.kappa * smoothness;
+        }
         let grad_norm =
             (sum_sq(&self.actor_grad) + sum_sq(&self.critic_grad) + sum_sq(&self.log_std_grad))
                 .sqrt() as f32;
@@ -635,6 +696,7 @@ impl PpoLearner {
             approx_kl: (kl_sum / b as f64) as f32,
             clip_fraction: clipped as f32 * inv_b,
             grad_norm,
+            smoothness,
         }
     }
 

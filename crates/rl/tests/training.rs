@@ -1,5 +1,8 @@
 //! Learning, determinism, bad input and checkpoint/resume tests of the single-agent trainer.
 
+mod common;
+
+use common::bits;
 use gym::GymError;
 use rl::tasks::Pendulum;
 use rl::{BoxSpace, Env, FrozenPolicy, PpoConfig, PpoLearner, PpoTrainer, RlError, Step};
@@ -15,16 +18,6 @@ fn small_config(seed: u64) -> PpoConfig {
         seed,
         ..Default::default()
     }
-}
-
-fn bits(l: &PpoLearner) -> Vec<u32> {
-    l.actor()
-        .params()
-        .iter()
-        .chain(l.critic().params())
-        .chain(l.log_std())
-        .map(|x| x.to_bits())
-        .collect()
 }
 
 /// Mean return of `episodes` deterministic (mean-action) episodes on fresh seeds.

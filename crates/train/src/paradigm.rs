@@ -20,7 +20,7 @@ use env::{
     ErrorModel, FarmEnv, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
 };
 use eval::frozen::{load, Frozen};
-use eval::learn::{train_policy, ADVERSARY_ENT_COEF, PROTAGONIST_ENT_COEF};
+use eval::learn::{protagonist_sa_ppo, train_policy, Role};
 use eval::progress;
 use eval::run_dir::{
     derive_seed, model_stem, model_steps, read_run_config, Method, ModelId, RunConfig, RunFarm,
@@ -99,7 +99,7 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                 },
                 cfg,
                 seed,
-                ADVERSARY_ENT_COEF,
+                Role::Adversary,
                 &format!("A{n}"),
                 &bar,
             )
@@ -157,7 +157,7 @@ fn protagonist(
         n: usize,
         bar: &ProgressBar,
     ) -> Result<PpoLearner> {
-        train_policy(make, cfg, seed, PROTAGONIST_ENT_COEF, &format!("P{n}"), bar)
+        train_policy(make, cfg, seed, Role::Protagonist, &format!("P{n}"), bar)
     }
     if n == 0 {
         return learn(
@@ -345,13 +345,16 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
     } else {
         let p = PpoConfig {
             n_steps: SELF_PLAY_STEPS,
-            ent_coef: PROTAGONIST_ENT_COEF,
+            ent_coef: Role::Protagonist.ent_coef(),
             seed,
+            // One learner through every generation: the radius ramps over all of them.
+            sa_ppo: protagonist_sa_ppo(cfg, (cfg.generations * updates) as u64)?,
             ..PpoConfig::default()
         };
         let a = PpoConfig {
-            ent_coef: ADVERSARY_ENT_COEF,
+            ent_coef: Role::Adversary.ent_coef(),
             seed: derive_seed(cfg.seed, 'S', 1),
+            sa_ppo: rl::SaPpoConfig::default(),
             ..p.clone()
         };
         SelfPlayTrainer::new([p, a], game()?).map_err(|e| anyhow::anyhow!("self-play: {e}"))?

@@ -119,7 +119,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let cfg = rl::PpoConfig {
-            ent_coef: eval::learn::PROTAGONIST_ENT_COEF,
+            ent_coef: eval::learn::Role::Protagonist.ent_coef(),
             ..rl::PpoConfig::default()
         };
         let mut trainer = rl::PpoTrainer::new(cfg, envs).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -194,6 +194,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "env_reset_ms": env_reset,
         "vec_env_steps_per_s": vec_env,
         "ppo_update_us": rl.ppo_update_us,
+        "sa_ppo_update_us": rl.sa_ppo_update_us,
+        "sa_ppo_over_ppo": rl.sa_ppo_update_us / rl.ppo_update_us,
+        "sa_ppo_update_us_full": rl.sa_ppo_update_us_full,
         "inference_us": rl.inference_us,
         "ppo_env_steps_per_s": wind_ppo,
         "vec_env_steps_per_s_by_turbines": Value::Object(env_by_turbines),
@@ -222,8 +225,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "env step (2 turbines, both farms, procedural noise): {env_step:.1} µs with its information, {env_step_into:.1} µs without (a learner's step)"
         );
         eprintln!(
-            "PPO update (minibatch 64, both nets): {:.0} µs",
-            rl.ppo_update_us
+            "PPO update (minibatch 64, both nets): {:.0} µs; with SA-PPO's regulariser (10 inner steps): {:.0} µs linearised ({:.2}×), {:.0} µs through the network",
+            rl.ppo_update_us,
+            rl.sa_ppo_update_us,
+            rl.sa_ppo_update_us / rl.ppo_update_us,
+            rl.sa_ppo_update_us_full
         );
         eprintln!("batch-1 inference: {:.1} µs", rl.inference_us);
         eprintln!("PPO on the wind env, 6 envs × 512: {wind_ppo:.0} env steps/s");
