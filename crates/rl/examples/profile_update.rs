@@ -7,7 +7,10 @@ fn main() {
     let sa = args.next().as_deref() == Some("sa");
     for _ in 0..n {
         if sa {
-            println!("sa_ppo_update_us {:.1}", rl::bench::sa_ppo_update_us(true));
+            println!(
+                "sa_ppo_update_us {:.1}",
+                rl::bench::sa_ppo_update_us_with(3, false)
+            );
         } else {
             println!("ppo_update_us {:.1}", rl::bench::ppo_update_us());
         }

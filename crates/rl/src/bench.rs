@@ -4,8 +4,9 @@
 //!   88→128→128→1, tanh), loss + backward + global grad-norm clip + Adam — the set-up of the
 //!   comparison in docs/decisions.md#hand-written-mlp-on-matrixmultiply, plus the grad-norm
 //!   clip (that table has none).
-//! - [`sa_ppo_update_us`]: the same update carrying SA-PPO's regulariser at its default 10
-//!   inner steps over every observation component, linearised or through the network.
+//! - [`sa_ppo_update_us_with`]: the same update carrying SA-PPO's regulariser over every
+//!   observation component: its default (3 steps through the network), 10 linearised steps,
+//!   and the paper's 10 through the network.
 //! - [`inference_us`]: batch-1 deterministic action + value of the same nets.
 //! - [`pendulum_ppo_env_steps_per_s`]: whole-learner throughput (rollout + updates) on Pendulum
 //!   with 6 envs × 512 steps and the protagonist's settings.
@@ -38,10 +39,13 @@ pub const BENCH_BATCH: usize = 64;
 pub struct RlBench {
     /// One PPO minibatch-64 update of both nets, µs.
     pub ppo_update_us: f64,
-    /// The same update with SA-PPO's regulariser (10 linearised inner steps, the default), µs.
+    /// The same update with SA-PPO's regulariser at its default (3 inner steps through the
+    /// network), µs.
     pub sa_ppo_update_us: f64,
-    /// The same with the inner steps through the network (the paper's code), µs.
-    pub sa_ppo_update_us_full: f64,
+    /// The same with 10 linearised inner steps, µs.
+    pub sa_ppo_update_us_linearised: f64,
+    /// The same with the paper's 10 inner steps through the network, µs.
+    pub sa_ppo_update_us_paper: f64,
     /// Batch-1 actor mean + value, µs.
     pub inference_us: f64,
     /// PPO on Pendulum, 6 envs × 512 steps, env steps per second including updates.
@@ -94,11 +98,12 @@ pub fn ppo_update_us() -> f64 {
 }
 
 /// Best-case µs of the same update carrying SA-PPO's regulariser (κ 0.1, radius 0.02 on every
-/// component, the default 10 inner steps), `linearised` (the default) or through the network.
-pub fn sa_ppo_update_us(linearised: bool) -> f64 {
+/// component) with `steps` inner steps, `linearised` or through the network.
+pub fn sa_ppo_update_us_with(steps: usize, linearised: bool) -> f64 {
     update_us(learner_with(SaPpoConfig {
         kappa: 0.1,
         eps: vec![0.02; BENCH_OBS],
+        pgd_steps: steps,
         linearised,
         ..Default::default()
     }))
@@ -183,8 +188,9 @@ pub fn pendulum_ppo_env_steps_per_s(updates: usize) -> f64 {
 pub fn run() -> RlBench {
     RlBench {
         ppo_update_us: ppo_update_us(),
-        sa_ppo_update_us: sa_ppo_update_us(true),
-        sa_ppo_update_us_full: sa_ppo_update_us(false),
+        sa_ppo_update_us: sa_ppo_update_us_with(SaPpoConfig::default().pgd_steps, false),
+        sa_ppo_update_us_linearised: sa_ppo_update_us_with(10, true),
+        sa_ppo_update_us_paper: sa_ppo_update_us_with(10, false),
         inference_us: inference_us(),
         pendulum_ppo_env_steps_per_s: pendulum_ppo_env_steps_per_s(3),
     }

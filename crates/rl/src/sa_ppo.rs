@@ -12,15 +12,14 @@
 //! the smoothness is asked for exactly where an adversary can push.
 //!
 //! As in the paper's code and configurations: the inner maximum is sought by `pgd_steps`
-//! signed-gradient steps of ε/`pgd_steps` from a random corner step (its SGLD noise, at
-//! inverse temperature 1e-5, only breaks ties and is left out); μ(s) is held fixed and σ is
-//! not (`detach_std` holds it too); the radius ramps linearly from 0 to ε over
-//! `eps_ramp_updates` updates (the paper's runs: the first 75 % of training). One departure,
-//! for speed: by default the steps follow the actor's first-order model at s
-//! (`linearised`), from one input-gradient pass per action component, and only the final
-//! ŝ goes through the network; measured on trained policies it finds 99.8 % of the
-//! divergence the paper's network-at-every-step search finds, at 40 % of its cost.
-//! docs/decisions.md#sa-ppo has the reasons and the numbers.
+//! signed-gradient steps of ε/`pgd_steps` through the network from a random corner step (its
+//! SGLD noise, at inverse temperature 1e-5, only breaks ties and is left out); μ(s) is held
+//! fixed and σ is not (`detach_std` holds it too); the radius ramps linearly from 0 to ε over
+//! `eps_ramp_updates` updates (the paper's runs: the first 75 % of training). The default of 3
+//! steps (the paper's code: 10; its ATLA configurations: 2) keeps the update within 3× PPO's
+//! and finds 90 % of the 10-step maximum on a trained wind protagonist; `linearised` steps on
+//! the actor's first-order model instead, cheaper, but in the wind game's wide box it finds
+//! only 69 %. docs/decisions.md#sa-ppo has the numbers.
 
 use crate::error::{config_err, Result};
 use crate::mlp::{Mlp, MlpWorkspace};
@@ -35,16 +34,16 @@ use serde::{Deserialize, Serialize};
 pub struct SaPpoConfig {
     /// κ, the regulariser's weight (0: off, the update is PPO's bit for bit).
     pub kappa: f32,
-    /// Signed-gradient steps of the inner maximisation (the paper's code: 10).
+    /// Signed-gradient steps of the inner maximisation (3; the paper's code: 10).
     pub pgd_steps: usize,
     /// Updates over which the radius ramps linearly from 0 to ε (0: full ε from the first).
     pub eps_ramp_updates: u64,
     /// Hold σ fixed in the regulariser (false, as the paper's configurations: the term then
     /// also pulls log σ up, which smooths π as a distribution).
     pub detach_std: bool,
-    /// Take the inner steps on the actor's first-order model at s (true, the default: the
-    /// update stays within 3× PPO's) instead of through the network at every step (the
-    /// paper's code); the regulariser itself is always evaluated through the network.
+    /// Take the inner steps on the actor's first-order model at s instead of through the
+    /// network at every step (false, the paper's); cheaper per step, weaker where the box is
+    /// wide. The regulariser itself is always evaluated through the network.
     pub linearised: bool,
     /// Half-width ε_k of the perturbation box per observation component, in observation units
     /// (one per component when κ > 0).
@@ -55,10 +54,10 @@ impl Default for SaPpoConfig {
     fn default() -> Self {
         Self {
             kappa: 0.0,
-            pgd_steps: 10,
+            pgd_steps: 3,
             eps_ramp_updates: 0,
             detach_std: false,
-            linearised: true,
+            linearised: false,
             eps: Vec::new(),
         }
     }

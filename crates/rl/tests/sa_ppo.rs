@@ -89,7 +89,7 @@ fn the_regulariser_makes_the_policy_smoother_in_the_box() {
     );
     eprintln!("worst divergence in the box: SA-PPO {s}, PPO {p}");
     assert!(s < 0.25 * p, "SA-PPO {s} against PPO {p}");
-    // The linearised search (training's default) finds nearly what the full one finds.
+    // On Pendulum's narrow box the linearised search finds nearly what the full one finds.
     for l in [&ppo.learner, &sa.learner] {
         let (full, lin) = (
             worst_divergence(l, 10, false),

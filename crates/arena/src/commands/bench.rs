@@ -196,7 +196,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "ppo_update_us": rl.ppo_update_us,
         "sa_ppo_update_us": rl.sa_ppo_update_us,
         "sa_ppo_over_ppo": rl.sa_ppo_update_us / rl.ppo_update_us,
-        "sa_ppo_update_us_full": rl.sa_ppo_update_us_full,
+        "sa_ppo_update_us_linearised": rl.sa_ppo_update_us_linearised,
+        "sa_ppo_update_us_paper": rl.sa_ppo_update_us_paper,
         "inference_us": rl.inference_us,
         "ppo_env_steps_per_s": wind_ppo,
         "vec_env_steps_per_s_by_turbines": Value::Object(env_by_turbines),
@@ -225,11 +226,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "env step (2 turbines, both farms, procedural noise): {env_step:.1} µs with its information, {env_step_into:.1} µs without (a learner's step)"
         );
         eprintln!(
-            "PPO update (minibatch 64, both nets): {:.0} µs; with SA-PPO's regulariser (10 inner steps): {:.0} µs linearised ({:.2}×), {:.0} µs through the network",
+            "PPO update (minibatch 64, both nets): {:.0} µs; with SA-PPO's regulariser: {:.0} µs ({:.2}×; 3 inner steps), {:.0} µs with 10 linearised, {:.0} µs with the paper's 10",
             rl.ppo_update_us,
             rl.sa_ppo_update_us,
             rl.sa_ppo_update_us / rl.ppo_update_us,
-            rl.sa_ppo_update_us_full
+            rl.sa_ppo_update_us_linearised,
+            rl.sa_ppo_update_us_paper
         );
         eprintln!("batch-1 inference: {:.1} µs", rl.inference_us);
         eprintln!("PPO on the wind env, 6 envs × 512: {wind_ppo:.0} env steps/s");
