@@ -92,9 +92,10 @@ pub fn train_policy_with_checkpoints<E: Environment + 'static>(
         ent_coef: role.ent_coef(),
         seed,
         sa_ppo: match role {
-            Role::Protagonist => {
-                protagonist_sa_ppo(cfg, cfg.steps.div_ceil((cfg.n_steps * cfg.n_envs) as u64))?
-            }
+            Role::Protagonist => protagonist_sa_ppo(
+                cfg,
+                crate::run_dir::model_steps(cfg) / (cfg.n_steps * cfg.n_envs) as u64,
+            )?,
             Role::Adversary => SaPpoConfig::default(),
         },
         ..PpoConfig::default()

@@ -208,8 +208,10 @@ pub fn worst_perturbation(
     } = scratch;
     lo.clear();
     hi.clear();
-    step.clear();
     x.clear();
+    // One step's length per observation component.
+    step.clear();
+    step.extend(n.eps.iter().map(|e| e / steps as f32));
     for row in n.obs.chunks_exact(od) {
         for (k, &s) in row.iter().enumerate() {
             let (l, h) = (
@@ -218,8 +220,7 @@ pub fn worst_perturbation(
             );
             lo.push(l);
             hi.push(h);
-            let a = n.eps[k] / steps as f32;
-            step.push(a);
+            let a = step[k];
             // The random start: one step to a random side (none where nothing can move).
             let start = if a > 0.0 {
                 s + if rng.gen::<bool>() { a } else { -a }
@@ -233,15 +234,16 @@ pub fn worst_perturbation(
     d_x.resize(n.obs.len(), 0.0);
     // x ← clamp(x + sign(g) · step) (sign 0 for g = 0), branch-free so it vectorises.
     let signed_step = |x: &mut [f32], g: &[f32]| {
-        for ((((x, &g), &a), &l), &h) in x
-            .iter_mut()
-            .zip(g)
-            .zip(step.iter())
-            .zip(lo.iter())
-            .zip(hi.iter())
+        for (((x, g), l), h) in x
+            .chunks_exact_mut(od)
+            .zip(g.chunks_exact(od))
+            .zip(lo.chunks_exact(od))
+            .zip(hi.chunks_exact(od))
         {
-            let sign = f32::from(u8::from(g > 0.0)) - f32::from(u8::from(g < 0.0));
-            *x = (*x + sign * a).max(l).min(h);
+            for ((((x, &g), &a), &l), &h) in x.iter_mut().zip(g).zip(step.iter()).zip(l).zip(h) {
+                let sign = f32::from(u8::from(g > 0.0)) - f32::from(u8::from(g < 0.0));
+                *x = (*x + sign * a).max(l).min(h);
+            }
         }
     };
     if !linearised {
