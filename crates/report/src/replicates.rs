@@ -365,12 +365,8 @@ impl Replicates {
         let sums = self.summaries();
         let m = METRICS.len();
         // headline.png: the zoo, scripted and best-response metrics of every role.
-        let shown = [2, 3, 5].map(|k| {
-            debug_assert!(
-                ["zoo_worst_case", "scripted_worst_case", "best_response"].contains(&METRICS[k])
-            );
-            k
-        });
+        let shown = ["zoo_worst_case", "scripted_worst_case", "best_response"]
+            .map(|name| METRICS.iter().position(|&m| m == name).expect("a metric"));
         let cells: Vec<[figures::headline::Cell; 3]> = (0..sums.len() / m)
             .map(|i| {
                 std::array::from_fn(|j| {
