@@ -1,6 +1,7 @@
 """Training from Python: `windarena.train` is `windarena train`; seed replicates on Ray are
 bit-identical to local runs."""
 
+import pathlib
 import subprocess
 
 import pytest
@@ -67,6 +68,14 @@ def test_ray_seed_replicates_equal_local_runs(tmp_path, ray_local):
         _assert_same_weights(remote, mine, ["P0.safetensors", "A0.safetensors"])
     # different seeds, different models
     assert _models(tmp_path / "ray" / "arms-race-seed0") != _models(tmp_path / "ray" / "arms-race-seed1")
+    # SA-PPO's regulariser reaches the workers: the CLI's weights under its run name.
+    [d] = ray_train(tmp_path / "ray", method="arms-race", seeds=[0], num_cpus_per_task=1, sa_ppo_kappa=0.5, **TINY)
+    assert d.rsplit("/", 1)[1] == "arms-race+sa-ppo-seed0"
+    windarena.train(tmp_path / "local-sa", method="arms-race", seed=0, sa_ppo_kappa=0.5, **TINY)
+    _assert_same_weights(_models(pathlib.Path(d)), _models(tmp_path / "local-sa"), ["P0.safetensors", "A0.safetensors"])
+    assert _models(pathlib.Path(d))["P0.safetensors"] != _models(tmp_path / "ray" / "arms-race-seed0")["P0.safetensors"]
+    with pytest.raises(ValueError, match="sa_ppo_kappa"):
+        ray_train(tmp_path / "ray", seeds=[0], sa_ppo_kappa=-1.0, **TINY)
 
 
 TOY = """

@@ -21,6 +21,7 @@ trained on a worker is bit-identical to the same run trained locally.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 import tempfile
@@ -115,11 +116,13 @@ def ray_gauntlet(
     return Gauntlet([n for n, _ in rows], [n for n, _ in cols], gains, list(cases))
 
 
-def _train_task(method: str, seed: int, generations: int, steps: int, n_envs: int, n_steps: int) -> Dict[str, bytes]:
+def _train_task(
+    method: str, seed: int, generations: int, steps: int, n_envs: int, n_steps: int, sa_ppo_kappa: float
+) -> Dict[str, bytes]:
     """One training run in a worker's temp directory; every file of the run directory."""
     d = tempfile.mkdtemp(prefix="windarena-train-")
     try:
-        _native.train(d, method, generations, steps, seed, n_envs, n_steps)
+        _native.train(d, method, generations, steps, seed, n_envs, n_steps, sa_ppo_kappa=sa_ppo_kappa)
         files = {}
         for root, _, names in os.walk(d):
             for n in names:
@@ -142,23 +145,29 @@ def ray_train(
     n_steps: int = 512,
     num_cpus_per_task: float = 2.0,
     address: Optional[str] = None,
+    sa_ppo_kappa: float = 0.0,
 ) -> List[str]:
-    """Seed replicates of one method on Ray: run ``out/<method>-seed<s>`` for each seed.
+    """Seed replicates of one method on Ray: run ``out/<method>-seed<s>`` for each seed
+    (``out/<method>+sa-ppo-seed<s>`` with SA-PPO's regulariser, ``sa_ppo_kappa`` > 0, on every
+    protagonist, as ``windarena.train``'s).
 
     Each run is one task (``windarena.train`` on a worker, which uses ``num_cpus_per_task``
     cores); its files come back through the object store and are written under ``out``.
     Returns the run directories, ready for :func:`ray_gauntlet` or ``windarena gauntlet``.
     """
+    if not (math.isfinite(sa_ppo_kappa) and sa_ppo_kappa >= 0.0):
+        raise ValueError(f"sa_ppo_kappa must be finite and >= 0, got {sa_ppo_kappa}")
     import ray
 
     if not ray.is_initialized():
         ray.init(address=address)
     seeds = [int(s) for s in seeds]
     task = ray.remote(num_cpus=num_cpus_per_task)(_train_task)
-    refs = [task.remote(method, s, generations, steps, n_envs, n_steps) for s in seeds]
+    refs = [task.remote(method, s, generations, steps, n_envs, n_steps, sa_ppo_kappa) for s in seeds]
+    name = f"{method}+sa-ppo" if sa_ppo_kappa > 0.0 else method
     dirs = []
     for s, files in zip(seeds, ray.get(refs)):
-        d = os.path.join(os.fspath(out), f"{method}-seed{s}")
+        d = os.path.join(os.fspath(out), f"{name}-seed{s}")
         for rel, data in files.items():
             p = os.path.join(d, rel)
             os.makedirs(os.path.dirname(p), exist_ok=True)

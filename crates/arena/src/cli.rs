@@ -221,6 +221,14 @@ fn method_parser() -> impl clap::builder::TypedValueParser<Value = eval::Method>
     .map(|name| eval::Method::from_name(&name).expect("a possible value names a method"))
 }
 
+/// SA-PPO's κ: a finite number ≥ 0.
+fn kappa_parser(text: &str) -> Result<f32, String> {
+    match text.parse::<f32>() {
+        Ok(k) if k.is_finite() && k >= 0.0 => Ok(k),
+        _ => Err(format!("must be a finite number >= 0, got {text}")),
+    }
+}
+
 /// `windarena train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -247,7 +255,7 @@ pub struct TrainArgs {
     pub world: WorldArgs,
     /// κ of SA-PPO's smoothness regulariser on every protagonist (0: off). The box is what
     /// the threat model's sensor bounds can do to the observation; docs/decisions.md#sa-ppo.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = kappa_parser)]
     pub sa_ppo_kappa: f32,
     /// After training, the guard (`windarena guard`): deploy the run's protagonist or the
     /// sensor-blind plan, whichever has the higher worst case on training inflows.
@@ -467,6 +475,13 @@ pub struct PaperArgs {
     /// The ambient turbulence of every run (laminar by default, as the paper).
     #[command(flatten)]
     pub turbulence: TurbulenceArgs,
+    /// With κ > 0, every method is trained a second time with SA-PPO's smoothness regulariser
+    /// of this κ on its protagonists, into `OUT/<method>+sa-ppo` after the plain runs, and
+    /// compared beside them: the comparison gains each `<method>+sa-ppo` row and `SA-PPO P0`,
+    /// SA-PPO the baseline (P0 trained with the regulariser against the procedural noise
+    /// alone); docs/decisions.md#sa-ppo.
+    #[arg(long, default_value_t = 0.0, value_parser = kappa_parser)]
+    pub sa_ppo_kappa: f32,
     /// The guard after each run's training (`windarena guard`): the comparison adds a
     /// `<method> guarded` row, the run's protagonist or the sensor-blind plan, whichever has
     /// the higher worst case on training inflows.

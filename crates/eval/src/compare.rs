@@ -1,13 +1,13 @@
 //! The cross-method comparison (docs/decisions.md#selection-for-the-cross-comparison; the paper's
 //! §4.2 and Figure 5): per run, the best protagonist (highest mean gain over that run's
 //! adversaries) and the most formidable adversary (lowest mean gain over that run's trained
-//! protagonists); then those protagonists, the procedurally trained P0, the PyWake expert and the
-//! sensor-blind plan against those adversaries plus clean and procedural (the zoo), and against
-//! every scripted attack and the white-box attacks on its network. Each protagonist's worst case
-//! in the zoo is its row minimum; its worst case found is the lowest of that, its worst scripted
-//! and white-box attacks and its own best response. A run
-//! with a guard choice ([`crate::guard`]) adds a last row, `<run> guarded`, playing what the
-//! guard deployed.
+//! protagonists); then those protagonists, the procedurally trained P0 (and SA-PPO's, one per
+//! κ: [`p0_rows`]), the PyWake expert and the sensor-blind plan against those adversaries plus
+//! clean and procedural (the zoo), and against every scripted attack and the white-box attacks
+//! on its network. Each protagonist's worst case in the zoo is its row minimum; its worst case
+//! found is the lowest of that, its worst scripted and white-box attacks and its own best
+//! response. A run with a guard choice ([`crate::guard`]) adds a last row, `<run> guarded`,
+//! playing what the guard deployed.
 
 use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
@@ -88,8 +88,8 @@ pub fn select(run: &str, dir: &Path, g: &Gauntlet) -> Result<Selection> {
 pub struct Comparison {
     /// One per run, in the order given.
     pub selections: Vec<Selection>,
-    /// Rows: each run's best protagonist, P0 (procedural, of the first run), PyWake, the
-    /// sensor-blind plan. Columns: clean, procedural, each run's most formidable adversary.
+    /// Rows: each run's best protagonist, the P0 rows ([`p0_rows`]), PyWake, the sensor-blind
+    /// plan. Columns: clean, procedural, each run's most formidable adversary.
     pub matrix: Gauntlet,
     /// The same rows against every scripted attack ([`env::attacks`]).
     pub attacks: Gauntlet,
@@ -110,6 +110,9 @@ pub struct Comparison {
     /// Per row of `matrix`, its gain against the procedural model for each of
     /// [`PROCEDURAL_DRAWS`] noise draws (draw 0 is the matrix's procedural cell).
     pub procedural: Vec<Vec<f64>>,
+    /// The P0 rows, after the runs' selected protagonists: (row, index of the run in
+    /// `selections` whose P0 it plays), as [`p0_rows`] chooses them.
+    pub p0s: Vec<(usize, usize)>,
     /// The guarded rows, after the sensor-blind plan: (row, index of its run in `selections`,
     /// the run's guard choice), one per run with a `guard.json` ([`crate::guard`]).
     pub guards: Vec<(usize, usize, GuardChoice)>,
@@ -216,7 +219,9 @@ impl Comparison {
             .map(|(r, s)| (r, s.dir.clone(), Target::Net(s.best_protagonist)))
             .collect();
         let first = self.selections[0].dir.clone();
-        t.push((self.selections.len(), first.clone(), Target::Net(0)));
+        for &(r, s) in &self.p0s {
+            t.push((r, self.selections[s].dir.clone(), Target::Net(0)));
+        }
         if let Some(r) = self.matrix.rows.iter().position(|r| r == "PyWake") {
             t.push((r, first.clone(), Target::PyWake));
         }
@@ -283,6 +288,14 @@ fn compare_with_guards(
             || dir.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
+        // Rows are named by their run's directory: two of one name could not be told apart.
+        if let Some(twin) = selections.iter().find(|s: &&Selection| s.run == run) {
+            anyhow::bail!(
+                "{} and {} are both named {run}: a comparison's rows are named by their run's directory, so give runs distinct names",
+                twin.dir.display(),
+                dir.display()
+            );
+        }
         selections.push(select(&run, dir, g)?);
     }
     let farm = run_farm(&runs[0].0)?;
@@ -302,22 +315,19 @@ fn compare_with_guards(
             Agent::Net(Box::new(load(&stem)?)),
         ));
     }
-    // P0 of the first run whose P0 met procedural noise only (every method but Self-Play,
-    // whose P0 learns against A0); a comparison of Self-Play runs alone shows the first run's
-    // P0 under its own name.
-    let mut p0 = None;
-    for s in &selections {
-        if run_config(&s.dir)?.method != Method::SelfPlay {
-            p0 = Some(("procedural P0".to_string(), &s.dir));
-            break;
-        }
+    let p0s = p0_rows(&selections)?;
+    for (label, s) in &p0s {
+        let dir = &selections[*s].dir;
+        agents.push((
+            label.clone(),
+            Agent::Net(Box::new(load(&model_stem(dir, ModelId::P(0)))?)),
+        ));
     }
-    let (p0_label, p0_dir) =
-        p0.unwrap_or_else(|| (format!("{} P0", selections[0].run), &selections[0].dir));
-    agents.push((
-        p0_label,
-        Agent::Net(Box::new(load(&model_stem(p0_dir, ModelId::P(0)))?)),
-    ));
+    let p0s = p0s
+        .into_iter()
+        .enumerate()
+        .map(|(i, (_, s))| (selections.len() + i, s))
+        .collect();
     agents.push(("PyWake".to_string(), Agent::PyWake));
     let plan = blind_plan(&selections[0].dir, &farm)?;
     let inflow_plans = Some(inflow_plans(&selections[0].dir, &farm)?);
@@ -357,12 +367,49 @@ fn compare_with_guards(
         blind_plan: Some(plan.targets),
         inflow_plans,
         tracking_oracle,
+        p0s,
         guards: guarded,
     };
     for (r, dir, target) in c.exploit_targets() {
         c.best_responses[r] = load_best_responses(&dir, &target);
     }
     Ok(c)
+}
+
+/// The name of the P0 row trained with the procedural noise alone and no regulariser.
+pub const PROCEDURAL_P0: &str = "procedural P0";
+
+/// The P0 rows of a comparison of `selections`, as (label, index of the run whose P0 it is).
+/// P0 of every method but Self-Play is trained against the procedural noise alone, so runs of
+/// one SA-PPO κ share it: one row per κ among those runs, from the first run with it, in the
+/// order they come. κ = 0 is [`PROCEDURAL_P0`]; a κ > 0 is SA-PPO the baseline, `SA-PPO P0`
+/// (`SA-PPO κ=K P0` when the runs hold several). A comparison of Self-Play runs alone (whose
+/// P0 learns against A0) shows the first run's P0 under its run's name.
+pub fn p0_rows(selections: &[Selection]) -> Result<Vec<(String, usize)>> {
+    let mut kappas: Vec<(f32, usize)> = vec![];
+    for (i, s) in selections.iter().enumerate() {
+        let c = run_config(&s.dir)?;
+        if c.method != Method::SelfPlay && !kappas.iter().any(|k| k.0 == c.sa_ppo_kappa) {
+            kappas.push((c.sa_ppo_kappa, i));
+        }
+    }
+    if kappas.is_empty() {
+        return Ok(vec![(format!("{} P0", selections[0].run), 0)]);
+    }
+    let several = kappas.iter().filter(|k| k.0 > 0.0).count() > 1;
+    Ok(kappas
+        .into_iter()
+        .map(|(kappa, i)| {
+            let label = if kappa == 0.0 {
+                PROCEDURAL_P0.to_string()
+            } else if several {
+                format!("SA-PPO κ={kappa} P0")
+            } else {
+                "SA-PPO P0".to_string()
+            };
+            (label, i)
+        })
+        .collect())
 }
 
 /// The lowest of named gains, and whose (the first of equals): a worst case found is the
@@ -403,12 +450,19 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
     let g = &c.matrix;
     let farm = run_farm(&c.selections[0].dir)?;
     let k = c.selections.len();
+    // The first P0 row: the procedural one when the comparison has it.
+    let (p0_row, p0_run) = c.p0s[0];
     let robust = (0..k)
         .max_by(|&a, &b| c.worst_case_found(a).total_cmp(&c.worst_case_found(b)))
         .expect("at least one run");
     let adv_col = (2..g.cols.len())
         .min_by(|&a, &b| {
-            let m = |col: usize| (0..=k).map(|r| g.mean(r, col)).sum::<f64>();
+            let m = |col: usize| {
+                (0..k)
+                    .chain(c.p0s.iter().map(|p| p.0))
+                    .map(|r| g.mean(r, col))
+                    .sum::<f64>()
+            };
             m(a).total_cmp(&m(b))
         })
         .expect("at least one adversary");
@@ -421,8 +475,8 @@ pub fn draw_behaviour(c: &Comparison, out: &Path) -> Result<()> {
     let players = [
         (
             "procedural",
-            k,
-            model_stem(&c.selections[0].dir, ModelId::P(0)),
+            p0_row,
+            model_stem(&c.selections[p0_run].dir, ModelId::P(0)),
         ),
         (
             "robust",

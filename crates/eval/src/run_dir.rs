@@ -311,7 +311,21 @@ pub struct RunConfig {
     pub sa_ppo_kappa: f32,
 }
 
+/// What [`RunConfig::run_name`] appends for a run whose protagonists carry SA-PPO's regulariser.
+pub const SA_PPO_SUFFIX: &str = "+sa-ppo";
+
 impl RunConfig {
+    /// The run's directory name where several runs sit side by side (`paper`,
+    /// `train::train_concurrently`): its method, followed by [`SA_PPO_SUFFIX`] when κ > 0
+    /// (`arms-race+sa-ppo`). The comparison's rows are named by their run's directory.
+    pub fn run_name(&self) -> String {
+        if self.sa_ppo_kappa > 0.0 {
+            format!("{}{SA_PPO_SUFFIX}", self.method.name())
+        } else {
+            self.method.name().to_string()
+        }
+    }
+
     /// The run's turbine, checked layout and error model settings.
     pub fn farm(&self) -> Result<RunFarm> {
         Ok(RunFarm {

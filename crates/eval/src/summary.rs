@@ -102,9 +102,17 @@ pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
 }
 
 /// The figure style of a line named after a method (its index in [`Method::ALL`]), so that a
-/// method keeps its colour and marker in every figure.
+/// method keeps its colour and marker in every figure; a method's run with SA-PPO
+/// (`arms-race+sa-ppo`, [`crate::RunConfig::run_name`]) takes the index after all of them.
 pub fn style(name: &str) -> Option<usize> {
-    Method::ALL.iter().position(|k| k.name() == name)
+    let (method, offset) = match name.strip_suffix(crate::run_dir::SA_PPO_SUFFIX) {
+        Some(m) => (m, Method::ALL.len()),
+        None => (name, 0),
+    };
+    Method::ALL
+        .iter()
+        .position(|k| k.name() == method)
+        .map(|i| i + offset)
 }
 
 impl From<Interval> for Bar {

@@ -49,11 +49,17 @@ pub fn draw_summary_intervals(data: &[SummaryLine], title: &str, path: &Path) ->
     let root = BitMapBackend::new(path, (1500, 900)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(title, (FONT, 24))?;
+    // The methods' colours, then lighter ones for the same methods with SA-PPO (style 4 + m:
+    // `eval::summary::style`), which keep their method's marker.
     let colors = [
         RGBColor(200, 30, 30),
         RGBColor(30, 90, 200),
         RGBColor(40, 150, 60),
         RGBColor(150, 60, 170),
+        RGBColor(240, 130, 120),
+        RGBColor(120, 170, 240),
+        RGBColor(130, 210, 140),
+        RGBColor(205, 150, 220),
     ];
     for (k, cell) in root.split_evenly((2, 3)).iter().enumerate() {
         let vals = data

@@ -107,8 +107,8 @@ pub fn headline(c: &Comparison) -> Vec<Headline> {
             let (role, model) = if r < k {
                 let s = &c.selections[r];
                 (s.run.clone(), format!("P{}", s.best_protagonist))
-            } else if r == k {
-                (g.rows[r].clone(), "P0".into()) // `procedural P0` unless Self-Play only
+            } else if c.p0s.iter().any(|&(row, _)| row == r) {
+                (g.rows[r].clone(), "P0".into())
             } else if let Some((_, _, choice)) = c.guards.iter().find(|(row, _, _)| *row == r) {
                 (g.rows[r].clone(), choice.chosen.clone())
             } else {

@@ -235,9 +235,10 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
     Ok(())
 }
 
-/// Figure 4 over the seeds: per method and generation the mean of each panel over the
-/// replicates with its 95 % t-interval (`summary.png`), data in `summary.csv`.
-pub fn write_summary_over_seeds(reports: &[Report], methods: &[Method], out: &Path) -> Result<()> {
+/// Figure 4 over the seeds: per run (`runs`, the replicates' run directory names in their
+/// order, which a method names, `+sa-ppo` with SA-PPO) and generation the mean of each panel
+/// over the replicates with its 95 % t-interval (`summary.png`), data in `summary.csv`.
+pub fn write_summary_over_seeds(reports: &[Report], runs: &[String], out: &Path) -> Result<()> {
     use eval::summary::{series_over_seeds, style};
     use figures::summary::draw_summary_intervals;
     let mut csv = CsvTable::new();
@@ -251,11 +252,11 @@ pub fn write_summary_over_seeds(reports: &[Report], methods: &[Method], out: &Pa
     }
     csv.end_row();
     let mut data = vec![];
-    for (m, method) in methods.iter().enumerate() {
+    for (m, name) in runs.iter().enumerate() {
         let gs: Vec<_> = reports.iter().map(|r| &r.gauntlets[m].1).collect();
         let s = series_over_seeds(&gs);
         for n in 0..s[0].len() {
-            csv.field(method.name()).field(n).field(gs.len());
+            csv.field(name).field(n).field(gs.len());
             for panel in &s {
                 let i = panel[n];
                 csv.fields([i.mean, i.lo, i.hi]);
@@ -263,8 +264,8 @@ pub fn write_summary_over_seeds(reports: &[Report], methods: &[Method], out: &Pa
             csv.end_row();
         }
         data.push((
-            method.name().to_string(),
-            style(method.name()),
+            name.clone(),
+            style(name),
             s.map(|p| p.into_iter().map(Into::into).collect()),
         ));
     }

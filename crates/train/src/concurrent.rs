@@ -6,7 +6,8 @@ use eval::{read_run_config, Method, RunConfig};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Train the paradigms `methods` into `out/<method>` at once. Self-Play steps one environment
+/// Train the paradigms `methods` into `out/<name>` at once, each named by
+/// [`RunConfig::run_name`] (its method, `+sa-ppo` when `base` sets SA-PPO's κ). Self-Play steps one environment
 /// on one core and every PPO update runs on the caller's thread, so one run alone leaves a
 /// core idle much of the time; side by side they keep both busy. Results do not depend on this
 /// (every run is deterministic whatever the scheduling). Arms Race, SSP and the Nash zoo share
@@ -25,7 +26,7 @@ pub fn train_concurrently(
         method,
         ..base.clone()
     };
-    let dir = |m: Method| out.join(m.name());
+    let dir = |m: Method| out.join(cfg(m).run_name());
     let timed = |c: RunConfig| -> Result<f64> {
         let t0 = Instant::now();
         train_run(&c, &dir(c.method))?;
@@ -110,4 +111,33 @@ fn copy_generation_zero(from: &Path, to: &Path) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With SA-PPO's κ the runs are named `<method>+sa-ppo` and carry κ; the methods sharing
+    /// generation 0 share its P0, trained with the regulariser.
+    #[test]
+    fn sa_ppo_runs_are_named_by_their_method_and_the_regulariser() {
+        let out = std::env::temp_dir().join(format!("windarena-concurrent-{}", std::process::id()));
+        let base = RunConfig {
+            generations: 1,
+            steps: 1024,
+            n_envs: 2,
+            n_steps: 512,
+            sa_ppo_kappa: 0.5,
+            ..RunConfig::default()
+        };
+        let runs = train_concurrently(&out, &base, &[Method::ArmsRace, Method::Ssp]).unwrap();
+        let dirs: Vec<PathBuf> = runs.into_iter().map(|r| r.0).collect();
+        assert_eq!(dirs, [out.join("arms-race+sa-ppo"), out.join("ssp+sa-ppo")]);
+        for d in &dirs {
+            assert_eq!(read_run_config(d).unwrap().unwrap().sa_ppo_kappa, 0.5);
+        }
+        let p0 = |d: &Path| std::fs::read(d.join("models/P0.safetensors")).unwrap();
+        assert_eq!(p0(&dirs[0]), p0(&dirs[1]));
+        let _ = std::fs::remove_dir_all(&out);
+    }
 }

@@ -22,12 +22,6 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
-    if !(args.sa_ppo_kappa.is_finite() && args.sa_ppo_kappa >= 0.0) {
-        usage!(
-            "--sa-ppo-kappa must be finite and >= 0, got {}",
-            args.sa_ppo_kappa
-        );
-    }
     let (turbine, layout, env) = super::farm_args::game(&args.world, args.n_envs)?;
     let cfg = RunConfig {
         method: args.method,

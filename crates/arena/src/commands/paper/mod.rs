@@ -305,11 +305,6 @@ fn replicates(
 ) -> Result<Replicated> {
     let (generations, steps, exploit_steps) = budget.parts();
     let k_seeds = args.seeds;
-    let method_names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
-    let names = method_names.join(", ");
-    eprintln!(
-        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each {names} concurrently, {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])"
-    );
     let mut base = RunConfig {
         generations,
         steps,
@@ -318,6 +313,20 @@ fn replicates(
     };
     args.game.apply(&mut base.env)?;
     apply_turbulence(args, &mut base)?;
+    // The plain runs, then (with --sa-ppo-kappa) the same methods with SA-PPO's regulariser.
+    let mut bases = vec![base.clone()];
+    if args.sa_ppo_kappa > 0.0 {
+        bases.push(RunConfig {
+            sa_ppo_kappa: args.sa_ppo_kappa,
+            ..base
+        });
+    }
+    let run_names = run_names(&bases, methods);
+    let names = run_names.join(", ");
+    eprintln!(
+        "[4/5] co-training: {k_seeds} replicate(s) in sequence, each {names} ({} at a time), {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])",
+        methods.len()
+    );
     // Each replicate is trained and then reported (gauntlets, best responses, comparison)
     // before the next starts, so that finished replicates are complete on disk and each
     // replicate's wall time is that of a one-seed paper run.
@@ -326,8 +335,14 @@ fn replicates(
     let (mut train_wall, mut report_wall) = (0.0, 0.0);
     for k in 0..k_seeds {
         let dir = replicate_dir(out, k, k_seeds);
-        let clock = timing::Clock::start(&dir, &method_names);
-        let runs = train_replicate(&base, methods, k, k_seeds, out)?;
+        let clock = timing::Clock::start(
+            &dir,
+            &run_names.iter().map(String::as_str).collect::<Vec<_>>(),
+        );
+        let mut runs = vec![];
+        for b in &bases {
+            runs.extend(train_replicate(b, methods, k, k_seeds, out)?);
+        }
         clock.reporting();
         if args.guard {
             for (run, _) in &runs {
@@ -373,7 +388,7 @@ fn replicates(
     );
     reps.write(out)?;
     if k_seeds > 1 {
-        report::runs::write_summary_over_seeds(&reports, methods, out)?;
+        report::runs::write_summary_over_seeds(&reports, &run_names, out)?;
     }
 
     Ok(Replicated {
@@ -449,6 +464,9 @@ fn write_summary(
     }
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
     writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); {}. Within a replicate the methods ({names}) trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others') and {report_wall:.0} s for the gauntlets, best responses and comparisons. Arms Race, SSP and the Nash zoo share generation 0 (the same seeds and procedural environment make it identical), trained once by the first of them and copied.\n", if exploit_steps > 0 { format!("best-response adversaries {exploit_steps} steps each") } else { "no best responses (`--exploit-steps 0`)".into() })?;
+    if args.sa_ppo_kappa > 0.0 {
+        writeln!(md, "Then the same methods again with SA-PPO's smoothness regulariser on their protagonists (κ {}, docs/decisions.md#sa-ppo), into `<method>+sa-ppo`, after the plain runs; their P0, trained with it against the procedural noise alone, is the `SA-PPO P0` row, SA-PPO the baseline.\n", args.sa_ppo_kappa)?;
+    }
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
     writeln!(md, "|---|---|---|---|---|")?;
@@ -504,7 +522,7 @@ fn write_manifest(
         "replicate_seeds": r.seeds, "exploit_steps": budget.exploit_steps, "guard": args.guard,
         "version": env!("CARGO_PKG_VERSION"),
         "inflow": { "ws": ws, "wd": wd }, "layout": { "x": layout.x(), "y": layout.y() },
-        "methods": method_names,
+        "methods": method_names, "sa_ppo_kappa": args.sa_ppo_kappa,
         "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": budget.generations, "steps_per_model": budget.steps, "train_wall_s": r.train_wall, "report_wall_s": r.report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
     std::fs::write(
@@ -512,6 +530,23 @@ fn write_manifest(
         serde_json::to_string_pretty(&manifest)?,
     )?;
     Ok(())
+}
+
+/// The runs' directory names in a replicate, in training order: each of `bases` (the plain
+/// runs, then the SA-PPO ones) with each of `methods`.
+fn run_names(bases: &[RunConfig], methods: &[Method]) -> Vec<String> {
+    bases
+        .iter()
+        .flat_map(|b| {
+            methods.iter().map(|&method| {
+                RunConfig {
+                    method,
+                    ..b.clone()
+                }
+                .run_name()
+            })
+        })
+        .collect()
 }
 
 /// `methods` without repeats, in the order given.
