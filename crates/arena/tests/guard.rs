@@ -47,9 +47,15 @@ fn the_guard_deploys_the_best_worst_case_and_the_comparison_plays_it() {
     let scores = g["scores"].as_array().unwrap();
     let names: Vec<&str> = scores.iter().map(|s| s["name"].as_str().unwrap()).collect();
     assert_eq!(names, ["sensor-blind", "P0", "P1"]);
+    // The white-box attacks play the networks only.
     for s in scores {
         let f = |k: &str| s[k].as_f64().unwrap();
-        let parts = [f("clean"), f("procedural"), f("adversaries"), f("scripted")];
+        let mut parts = vec![f("clean"), f("procedural"), f("adversaries"), f("scripted")];
+        if s["name"] == "sensor-blind" {
+            assert!(s["white_box"].is_null(), "{s}");
+        } else {
+            parts.push(f("white_box"));
+        }
         assert_eq!(
             f("worst_case"),
             parts.iter().cloned().fold(f64::INFINITY, f64::min),

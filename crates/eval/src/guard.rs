@@ -2,7 +2,8 @@
 //! or above the game's floor. It scores each trained protagonist P0 … of a run and the
 //! sensor-blind plan by its worst case on inflows drawn from the training distribution (never
 //! the five evaluation inflows), against the attacks that are cheap to play: clean, the
-//! procedural noise at its expected gain, the run's adversaries and every scripted attack. It
+//! procedural noise at its expected gain, the run's adversaries, every scripted attack and the
+//! white-box attacks on a network's own gradients ([`env::white_box`]). It
 //! deploys the one whose worst case is highest, the plan on a tie (it reads nothing). So a
 //! controller that reads its sensors is deployed only where reading them was found to be worth
 //! more than ignoring them. Best responses are too dear for the choice; they stay an evaluation
@@ -19,7 +20,7 @@ use crate::exploit::Target;
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, episode_gain_at, mean_about_first, run_models, scripted_attacks, weight_hashes,
-    Agent, Opponent, BLIND, CLEAN, PROCEDURAL,
+    white_box_attacks, Agent, Opponent, BLIND, CLEAN, PROCEDURAL,
 };
 use crate::run_dir::{
     file_hash, model_stem, read_stored, run_farm, write_atomic, ModelId, RunFarm,
@@ -42,7 +43,7 @@ pub const GUARD_PROCEDURAL_DRAWS: u64 = 4;
 const GUARD_SEED: u64 = 0x6A4D_5EED_0017;
 /// The scoring's version, part of a record's inputs hash: raise it when [`score`] changes what
 /// it computes, so that records scored the old way are scored again rather than reused.
-const SCORING_VERSION: u32 = 1;
+const SCORING_VERSION: u32 = 2;
 
 /// One candidate's scores: mean gains G over the guard's inflows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,9 +60,14 @@ pub struct Score {
     pub adversaries: Option<f64>,
     /// The lowest over the scripted attacks.
     pub scripted: f64,
+    /// The lowest over the white-box attacks (`None` for a controller without a network, and
+    /// in records scored before they joined, scoring version 1).
+    #[serde(default)]
+    pub white_box: Option<f64>,
     /// The lowest of the above: what the choice maximises.
     pub worst_case: f64,
-    /// What set the worst case: `clean`, `procedural`, `A<n>` or a scripted attack's name.
+    /// What set the worst case: `clean`, `procedural`, `A<n>`, a scripted attack's name or a
+    /// white-box attack's (`mad`, `critic`).
     pub binding: String,
 }
 
@@ -135,8 +141,9 @@ pub fn guard_inflows(farm: &RunFarm) -> Vec<(f64, f64)> {
 }
 
 /// Score `candidates` (name, weights hash, agent) on `farm`'s guard inflows ([`guard_inflows`])
-/// against clean, the procedural noise, `adversaries` and the scripted attacks, every episode
-/// in parallel (the result does not depend on the thread count).
+/// against clean, the procedural noise, `adversaries`, the scripted attacks and (for a
+/// network) the white-box attacks, every episode in parallel (the result does not depend on
+/// the thread count).
 pub fn score(
     farm: &RunFarm,
     candidates: &[(String, Option<String>, Agent)],
@@ -145,7 +152,8 @@ pub fn score(
     let inflows = guard_inflows(farm);
     let n_in = inflows.len();
     let draws = GUARD_PROCEDURAL_DRAWS;
-    // Opponent columns: clean, the procedural draws, the adversaries, the scripted attacks.
+    // Opponent columns: clean, the procedural draws, the adversaries, the scripted attacks,
+    // the white-box attacks (NaN for a controller without a network: not played).
     let mut opponents: Vec<(String, Opponent, u64)> = vec![(CLEAN.into(), Opponent::Clean, 0)];
     for j in 0..draws {
         opponents.push((PROCEDURAL.into(), Opponent::Procedural, j));
@@ -154,6 +162,10 @@ pub fn score(
         opponents.push((name.clone(), o.clone(), 0));
     }
     for (name, o) in scripted_attacks(farm)? {
+        opponents.push((name, o, 0));
+    }
+    let first_white_box = opponents.len();
+    for (name, o) in white_box_attacks() {
         opponents.push((name, o, 0));
     }
     let tasks: Vec<(usize, usize, usize)> = (0..candidates.len())
@@ -182,21 +194,22 @@ pub fn score(
         let d: Vec<f64> = (1..=draws as usize).map(|c| mean(r, c)).collect();
         let procedural = mean_about_first(&d);
         let column_min = |cs: std::ops::Range<usize>| {
-            cs.map(|c| (mean(r, c), opponents[c].0.clone())).fold(
-                (f64::INFINITY, String::new()),
-                |a, b| {
+            cs.map(|c| (mean(r, c), opponents[c].0.clone()))
+                .filter(|m| !m.0.is_nan())
+                .fold((f64::INFINITY, String::new()), |a, b| {
                     if b.0 < a.0 {
                         b
                     } else {
                         a
                     }
-                },
-            )
+                })
         };
         let first_adv = 1 + draws as usize;
         let first_scripted = first_adv + adversaries.len();
         let adv = column_min(first_adv..first_scripted);
-        let scripted = column_min(first_scripted..opponents.len());
+        let scripted = column_min(first_scripted..first_white_box);
+        let white_box = column_min(first_white_box..opponents.len());
+        let white_box = white_box.0.is_finite().then_some(white_box);
         let mut parts = vec![
             (mean(r, 0), CLEAN.to_string()),
             (procedural, PROCEDURAL.to_string()),
@@ -205,6 +218,7 @@ pub fn score(
             parts.push(adv.clone());
         }
         parts.push(scripted.clone());
+        parts.extend(white_box.clone());
         let (worst_case, binding) =
             parts
                 .into_iter()
@@ -222,6 +236,7 @@ pub fn score(
             procedural,
             adversaries: (!adversaries.is_empty()).then_some(adv.0),
             scripted: scripted.0,
+            white_box: white_box.map(|w| w.0),
             worst_case,
             binding,
         });
@@ -290,10 +305,11 @@ pub fn choose(dir: &Path) -> Result<GuardChoice> {
 
 /// Hash of what a guard choice depends on (`run_dir::inputs_hash`): the scoring's version,
 /// the run's farm and game, the plan, every model's (name, weights hash), the guard's inflows
-/// and procedural draws, and the scripted attacks' names.
+/// and procedural draws, and the scripted and white-box attacks' names.
 fn choice_inputs(farm: &RunFarm, plan: &[f64], models: &[(String, String)]) -> Result<String> {
     let attacks: Vec<String> = scripted_attacks(farm)?
         .into_iter()
+        .chain(white_box_attacks())
         .map(|(n, _)| n)
         .collect();
     let extra = format!(
@@ -367,6 +383,7 @@ mod tests {
             procedural: worst_case,
             adversaries: None,
             scripted: worst_case,
+            white_box: None,
             worst_case,
             binding: "clean".into(),
         }

@@ -36,6 +36,7 @@ pub fn markdown(g: &GuardChoice) -> String {
         "procedural (mean)",
         "worst adversary of the run",
         "worst scripted attack",
+        "worst white-box attack",
         "**worst case**",
         "set by",
     ]);
@@ -50,12 +51,13 @@ pub fn markdown(g: &GuardChoice) -> String {
             pct(s.procedural),
             s.adversaries.map_or("–".into(), pct),
             pct(s.scripted),
+            s.white_box.map_or("n/a".into(), pct),
             format!("**{}**", pct(s.worst_case)),
             s.binding.clone(),
         ]);
     }
     format!(
-        "The guard deploys **{}**: the highest worst case over {GUARD_INFLOWS} inflows drawn from the training distribution (clean, {} procedural draws per inflow, the run's adversaries, every scripted attack).\n\n{}",
+        "The guard deploys **{}**: the highest worst case over {GUARD_INFLOWS} inflows drawn from the training distribution (clean, {} procedural draws per inflow, the run's adversaries, every scripted attack, the white-box attacks on a network).\n\n{}",
         g.chosen,
         g.procedural_draws,
         t.into_string()
