@@ -6,6 +6,7 @@
 //!
 //! - [`Mlp`]: tanh MLP, hand-written forward/backward on `matrixmultiply` (strided GEMMs, GEMV at
 //!   batch 1, rational [`tanh_fast`]), orthogonal init.
+//! - [`gru`]: a GRU layer (PyTorch's gates) with backpropagation through time over episode resets.
 //! - [`policy`]: diagonal Gaussian with a state-independent log-std.
 //! - [`Adam`]: PyTorch's Adam.
 //! - [`RolloutBuffer`], [`compute_gae`]: rollouts and GAE(γ, λ) with truncation bootstrapping.
@@ -59,6 +60,7 @@ pub mod error;
 pub mod files;
 pub mod frozen;
 pub mod gae;
+pub mod gru;
 pub mod init;
 pub mod mlp;
 pub mod policy;
