@@ -35,11 +35,28 @@ pub struct RolloutBuffer {
     pub returns: Vec<f32>,
     /// Next step index to fill (0..=n_steps).
     pub pos: usize,
+    /// Width of the recurrent actor's state (0 for a feed-forward actor).
+    pub hidden_dim: usize,
+    /// The actor's GRU state entering each step, after the reset at an episode start
+    /// `[n_steps × n_envs, hidden_dim]` (empty for a feed-forward actor): the initial state of
+    /// each chunk the recurrent update replays ([`crate::recurrent`]).
+    pub hidden_states: Vec<f32>,
 }
 
 impl RolloutBuffer {
     /// An empty buffer for `n_steps × n_envs` transitions.
     pub fn new(n_steps: usize, n_envs: usize, obs_dim: usize, action_dim: usize) -> Self {
+        Self::with_hidden(n_steps, n_envs, obs_dim, action_dim, 0)
+    }
+
+    /// An empty buffer that also keeps a `hidden_dim`-wide recurrent state per transition.
+    pub fn with_hidden(
+        n_steps: usize,
+        n_envs: usize,
+        obs_dim: usize,
+        action_dim: usize,
+        hidden_dim: usize,
+    ) -> Self {
         let n = n_steps * n_envs;
         Self {
             n_steps,
@@ -55,6 +72,8 @@ impl RolloutBuffer {
             advantages: vec![0.0; n],
             returns: vec![0.0; n],
             pos: 0,
+            hidden_dim,
+            hidden_states: vec![0.0; n * hidden_dim],
         }
     }
 

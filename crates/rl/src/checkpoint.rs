@@ -6,6 +6,12 @@
 //!   `critic.0.weight`, …), so the file loads into WindGym's Self-Play `Agent` state_dict; Adam's
 //!   moments as `adam.exp_avg.<name>` / `adam.exp_avg_sq.<name>`; for trainer checkpoints also the
 //!   vector-environment state (`vec_env.*`). Several learners are prefixed `player0.`, `player1.`.
+//!   A recurrent actor ([`crate::recurrent`]) adds its GRU under PyTorch `nn.GRU`'s names in
+//!   module `actor_gru` (`actor_gru.weight_ih_l0` `[3·hidden, obs]`, `actor_gru.weight_hh_l0`
+//!   `[3·hidden, hidden]`, `actor_gru.bias_ih_l0`, `actor_gru.bias_hh_l0` `[3·hidden]`, gate
+//!   blocks r, z, n as PyTorch's), their Adam moments likewise, and each env's rollout state
+//!   `rollout.actor_gru_hidden` `[n_envs, hidden]`; its `actor_mean.0.weight` is then
+//!   `[h1, hidden]`. A feed-forward learner's file has none of these and is unchanged.
 //! - `P.json`: format and version, per learner the architecture, spaces, hyper-parameters, step
 //!   and update counts, Adam step, RNG state (ChaCha8 seed, stream and word position), and the
 //!   size and FNV-1a-64 checksum of the tensor file.
@@ -15,7 +21,7 @@
 //! Loading checks everything before building anything: a truncated, corrupt or mismatched file
 //! is an error, never a half-loaded learner.
 //!
-//! (About 650 lines, over the usual 600: the format is one contract — every tensor name, the
+//! (About 800 lines, over the usual 600: the format is one contract — every tensor name, the
 //! sidecar's fields and the checks that refuse a file before anything is built — and is easier
 //! to keep consistent read in one place; the trainers' own parts are in `trainer.rs` and
 //! `self_play.rs`.)
@@ -23,6 +29,7 @@
 use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
 use crate::frozen::FrozenPolicy;
+use crate::gru::Gru;
 use crate::mlp::Mlp;
 use crate::ppo::PpoLearner;
 use gym::{BoxSpace, RngState};
@@ -47,15 +54,31 @@ pub struct Architecture {
     pub activation: String,
     /// Action distribution.
     pub distribution: String,
+    /// A recurrent actor's GRU (absent for a feed-forward actor, and from older files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gru: Option<GruArchitecture>,
+}
+
+/// The recurrent actor's GRU as recorded in the sidecar.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GruArchitecture {
+    /// Input width (the observation's).
+    pub input: usize,
+    /// State width (the actor MLP's input).
+    pub hidden: usize,
 }
 
 impl Architecture {
-    fn of(learner_actor: &Mlp, learner_critic: &Mlp) -> Self {
+    fn of(learner_actor: &Mlp, learner_critic: &Mlp, gru: Option<&Gru>) -> Self {
         Self {
             actor: learner_actor.sizes().to_vec(),
             critic: learner_critic.sizes().to_vec(),
             activation: "tanh".into(),
             distribution: "diag_gaussian_state_independent_log_std".into(),
+            gru: gru.map(|g| GruArchitecture {
+                input: g.input_dim(),
+                hidden: g.hidden_dim(),
+            }),
         }
     }
 }
@@ -232,6 +255,46 @@ fn mlp_tensors(set: &mut TensorSet, prefix: &str, module: &str, mlp: &Mlp, flat:
     }
 }
 
+/// The GRU's tensor names in a file (PyTorch `nn.GRU`'s, module `actor_gru`).
+pub const GRU_TENSORS: [&str; 4] = [
+    "actor_gru.weight_ih_l0",
+    "actor_gru.weight_hh_l0",
+    "actor_gru.bias_ih_l0",
+    "actor_gru.bias_hh_l0",
+];
+
+/// Name of each env's rollout state of a recurrent learner, `[n_envs, hidden]`.
+pub const GRU_ROLLOUT_HIDDEN: &str = "rollout.actor_gru_hidden";
+
+/// `(range in the flat vector, rows, columns)` of each of [`GRU_TENSORS`] in this crate's
+/// layout; the weights are stored `[in, 3·hidden]`, the transpose of the file's.
+fn gru_parts(gru: &Gru) -> [(std::ops::Range<usize>, usize, usize); 4] {
+    let (i, h) = (gru.input_dim(), gru.hidden_dim());
+    [
+        (gru.w_input_range(), i, 3 * h),
+        (gru.w_hidden_range(), h, 3 * h),
+        (gru.b_input_range(), 1, 3 * h),
+        (gru.b_hidden_range(), 1, 3 * h),
+    ]
+}
+
+/// A GRU's parameters (or a moment in their layout) under [`GRU_TENSORS`], prefixed.
+fn gru_tensors(set: &mut TensorSet, prefix: &str, gru: &Gru, flat: &[f32]) {
+    for (name, (range, rows, cols)) in GRU_TENSORS.iter().zip(gru_parts(gru)) {
+        let p = &flat[range];
+        let t = if rows == 1 {
+            f32_tensor(vec![cols], p.iter().copied())
+        } else {
+            // [in, 3h] → PyTorch [3h, in]
+            f32_tensor(
+                vec![cols, rows],
+                (0..cols).flat_map(|c| (0..rows).map(move |r| p[r * cols + c])),
+            )
+        };
+        set.insert(format!("{prefix}{name}"), t);
+    }
+}
+
 /// (name prefix, actor, critic, log-std) of one parameter-shaped group (weights or a moment).
 type ParamGroup<'a> = (&'a str, &'a [f32], &'a [f32], &'a [f32]);
 
@@ -261,12 +324,25 @@ fn learner_tensors(set: &mut TensorSet, l: &PpoLearner, prefix: &str) {
             f32_tensor(vec![1, ad], s.iter().copied()),
         );
     }
+    if let Some(r) = &l.recurrent {
+        for (g, flat) in [
+            ("", r.gru.params()),
+            ("adam.exp_avg.", &r.adam.m[..]),
+            ("adam.exp_avg_sq.", &r.adam.v[..]),
+        ] {
+            gru_tensors(set, &format!("{prefix}{g}"), &r.gru, flat);
+        }
+        set.insert(
+            format!("{prefix}{GRU_ROLLOUT_HIDDEN}"),
+            f32_tensor(vec![l.n_envs, r.hidden_dim()], r.hidden.iter().copied()),
+        );
+    }
 }
 
 fn learner_meta(l: &PpoLearner, prefix: &str) -> LearnerMeta {
     LearnerMeta {
         prefix: prefix.into(),
-        architecture: Architecture::of(&l.actor, &l.critic),
+        architecture: Architecture::of(&l.actor, &l.critic, l.gru()),
         observation_space: l.obs_space.clone(),
         action_space: l.action_space.clone(),
         config: l.config.clone(),
@@ -436,6 +512,26 @@ impl Checkpoint {
             .collect())
     }
 
+    /// Read a GRU's flat parameters (or a moment; this crate's layout) from [`GRU_TENSORS`].
+    fn read_gru(&self, st: &SafeTensors<'_>, prefix: &str, shape_of: &Gru) -> Result<Vec<f32>> {
+        let mut flat = vec![0.0f32; shape_of.num_params()];
+        for (name, (range, rows, cols)) in GRU_TENSORS.iter().zip(gru_parts(shape_of)) {
+            let name = format!("{prefix}{name}");
+            if rows == 1 {
+                flat[range].copy_from_slice(&self.get_f32(st, &name, &[cols])?);
+                continue;
+            }
+            let w = self.get_f32(st, &name, &[cols, rows])?;
+            let dst = &mut flat[range];
+            for c in 0..cols {
+                for r in 0..rows {
+                    dst[r * cols + c] = w[c * rows + r];
+                }
+            }
+        }
+        Ok(flat)
+    }
+
     /// Read an MLP's flat parameters (this crate's layout) from CleanRL-named tensors.
     fn read_mlp(
         &self,
@@ -476,7 +572,14 @@ impl Checkpoint {
         let od = m.observation_space.dim();
         let ad = m.action_space.dim();
         let a = &m.architecture;
-        let ok = a.actor.first() == Some(&od)
+        // A recurrent actor's MLP reads the GRU's state; the GRU, the observation.
+        let actor_in = match (&a.gru, &m.config.recurrent) {
+            (None, None) => Some(od),
+            (Some(g), Some(r)) if g.input == od && g.hidden == r.hidden => Some(g.hidden),
+            _ => None,
+        };
+        let ok = actor_in.is_some()
+            && a.actor.first() == actor_in.as_ref()
             && a.actor.last() == Some(&ad)
             && a.critic.first() == Some(&od)
             && a.critic.last() == Some(&1)
@@ -518,6 +621,19 @@ impl Checkpoint {
         let (wa, wc, ls) = read_group("", &l)?;
         let (ma, mc, ms) = read_group("adam.exp_avg.", &l)?;
         let (va, vc, vs) = read_group("adam.exp_avg_sq.", &l)?;
+        let gru = match &l.recurrent {
+            None => None,
+            Some(r) => Some([
+                self.read_gru(&st, p, &r.gru)?,
+                self.read_gru(&st, &format!("{p}adam.exp_avg."), &r.gru)?,
+                self.read_gru(&st, &format!("{p}adam.exp_avg_sq."), &r.gru)?,
+                self.get_f32(
+                    &st,
+                    &format!("{p}{GRU_ROLLOUT_HIDDEN}"),
+                    &[m.n_envs, r.hidden_dim()],
+                )?,
+            ]),
+        };
         let rng = m.rng.rng();
         if m.last_episode_starts.len() != m.n_envs {
             return Err(corrupt(
@@ -533,6 +649,11 @@ impl Checkpoint {
         l.adam_actor.t = m.adam_steps;
         l.adam_critic.t = m.adam_steps;
         l.adam_log_std.t = m.adam_steps;
+        if let (Some(r), Some([w, mo, v, hidden])) = (&mut l.recurrent, gru) {
+            r.gru.params_mut().copy_from_slice(&w);
+            (r.adam.m, r.adam.v, r.adam.t) = (mo, v, m.adam_steps);
+            r.hidden = hidden;
+        }
         l.rng = rng;
         l.num_timesteps = m.num_timesteps;
         l.num_updates = m.num_updates;
@@ -594,27 +715,41 @@ impl PpoLearner {
         Checkpoint::read(path.as_ref())?.learner(0)
     }
 
-    /// Replace this learner's weights and log-std with learner `index` of the checkpoint at
-    /// `path` (a warm start: Adam state, RNG and counters are kept). Errors if the architecture
-    /// or spaces differ.
+    /// Replace this learner's weights and log-std (and a recurrent actor's GRU) with learner
+    /// `index` of the checkpoint at `path` (a warm start: Adam state, RNG, counters and the
+    /// rollout states are kept). Errors if the architecture or spaces differ.
     pub fn load_weights(&mut self, path: impl AsRef<Path>, index: usize) -> Result<()> {
         let path = path.as_ref();
         let ck = Checkpoint::read(path)?;
         let m = ck.learner_meta(index)?;
-        let arch = Architecture::of(&self.actor, &self.critic);
+        let arch = Architecture::of(&self.actor, &self.critic, self.gru());
         if m.architecture != arch {
-            return Err(mismatch(
-                path,
-                "architecture",
-                (&arch.actor, &arch.critic),
-                (&m.architecture.actor, &m.architecture.critic),
-            ));
+            let a = &m.architecture;
+            // Feed-forward on both sides: the message as before the recurrent actor.
+            return Err(if arch.gru.is_none() && a.gru.is_none() {
+                mismatch(
+                    path,
+                    "architecture",
+                    (&arch.actor, &arch.critic),
+                    (&a.actor, &a.critic),
+                )
+            } else {
+                mismatch(
+                    path,
+                    "architecture",
+                    (&arch.actor, &arch.critic, &arch.gru),
+                    (&a.actor, &a.critic, &a.gru),
+                )
+            });
         }
         check_spaces(path, m, &self.obs_space, &self.action_space)?;
         let other = ck.learner(index)?;
         self.actor = other.actor;
         self.critic = other.critic;
         self.log_std = other.log_std;
+        if let (Some(mine), Some(theirs)) = (&mut self.recurrent, other.recurrent) {
+            mine.gru = theirs.gru;
+        }
         Ok(())
     }
 }
@@ -631,16 +766,25 @@ impl FrozenPolicy {
     }
 
     /// Save the policy's networks as a learner checkpoint (fresh Adam state, stream-0 RNG), so
-    /// it can be loaded again with [`FrozenPolicy::load`] or warm-started.
+    /// it can be loaded again with [`FrozenPolicy::load`] or warm-started. A recurrent
+    /// policy's GRU is saved with it (under [`GRU_TENSORS`]; `config.recurrent` takes its
+    /// width, and its `seq_len`, or the default, is kept); its state is not.
     pub fn save(&self, path: impl AsRef<Path>, config: &PpoConfig) -> Result<()> {
         let mut cfg = config.clone();
         cfg.actor_hidden = self.actor.sizes()[1..self.actor.num_layers()].to_vec();
         cfg.critic_hidden = self.critic.sizes()[1..self.critic.num_layers()].to_vec();
         cfg.n_steps = cfg.n_steps.max(cfg.batch_size);
+        cfg.recurrent = self.gru().map(|g| crate::config::RecurrentConfig {
+            hidden: g.hidden_dim(),
+            ..cfg.recurrent.clone().unwrap_or_default()
+        });
         let mut l = PpoLearner::new(cfg, self.obs_space.clone(), self.action_space.clone(), 1)?;
         l.actor = self.actor.clone();
         l.critic = self.critic.clone();
         l.log_std = self.log_std.clone();
+        if let (Some(r), Some(g)) = (&mut l.recurrent, self.gru()) {
+            r.gru = g.clone();
+        }
         l.save(path)
     }
 }

@@ -50,6 +50,33 @@ pub struct PpoConfig {
     pub seed: u64,
     /// SA-PPO's smoothness regulariser ([`crate::sa_ppo`]); off (κ = 0) by default.
     pub sa_ppo: SaPpoConfig,
+    /// A recurrent actor (observation → GRU → actor MLP → μ, [`crate::recurrent`]); `None`, the
+    /// default, is the feed-forward actor. Absent from the JSON when `None`, so configs and
+    /// checkpoints written before it existed read and write unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recurrent: Option<RecurrentConfig>,
+}
+
+/// The recurrent actor's settings ([`PpoConfig::recurrent`]): the GRU's width and the length
+/// of the chunks the update backpropagates through.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecurrentConfig {
+    /// Width of the GRU's state, which is also the actor MLP's input width (64).
+    pub hidden: usize,
+    /// Steps per backpropagation-through-time chunk (16): each env's rollout is cut into chunks
+    /// of this many consecutive steps, a minibatch is `batch_size / seq_len` whole chunks, and
+    /// no gradient flows between chunks. `n_steps` and `batch_size` must be multiples of it.
+    pub seq_len: usize,
+}
+
+impl Default for RecurrentConfig {
+    fn default() -> Self {
+        Self {
+            hidden: 64,
+            seq_len: 16,
+        }
+    }
 }
 
 impl Default for PpoConfig {
@@ -74,6 +101,7 @@ impl Default for PpoConfig {
             log_std_init: 0.0,
             seed: 0,
             sa_ppo: SaPpoConfig::default(),
+            recurrent: None,
         }
     }
 }
@@ -176,6 +204,47 @@ impl PpoConfig {
         }
         if !self.log_std_init.is_finite() {
             return Err(config_err("log_std_init", "must be finite"));
+        }
+        if let Some(r) = &self.recurrent {
+            r.validate(self)?;
+        }
+        Ok(())
+    }
+}
+
+impl RecurrentConfig {
+    /// Check the settings against the rest of `config`, naming the bad field.
+    fn validate(&self, config: &PpoConfig) -> Result<()> {
+        if self.hidden == 0 {
+            return Err(config_err("recurrent.hidden", "must be at least 1"));
+        }
+        if self.seq_len == 0 {
+            return Err(config_err("recurrent.seq_len", "must be at least 1"));
+        }
+        if config.n_steps % self.seq_len != 0 {
+            return Err(config_err(
+                "recurrent.seq_len",
+                format!(
+                    "{} does not divide n_steps {} (each env's rollout is cut into whole chunks)",
+                    self.seq_len, config.n_steps
+                ),
+            ));
+        }
+        if config.batch_size % self.seq_len != 0 {
+            return Err(config_err(
+                "recurrent.seq_len",
+                format!(
+                    "{} does not divide batch_size {} (a minibatch is whole chunks)",
+                    self.seq_len, config.batch_size
+                ),
+            ));
+        }
+        if config.sa_ppo.is_on() {
+            return Err(config_err(
+                "recurrent",
+                "cannot be combined with SA-PPO (sa_ppo.kappa > 0) yet: its regulariser \
+                 perturbs one observation of a feed-forward actor",
+            ));
         }
         Ok(())
     }
@@ -294,6 +363,54 @@ mod tests {
         for (c, f) in bad {
             assert_eq!(field_of(c.validate(1).unwrap_err()), f);
         }
+    }
+
+    #[test]
+    fn the_recurrent_settings_are_checked_and_absent_by_default() {
+        let r = |hidden, seq_len| PpoConfig {
+            recurrent: Some(RecurrentConfig { hidden, seq_len }),
+            ..Default::default()
+        };
+        r(64, 16).validate(1).unwrap();
+        assert_eq!(r(64, 16).recurrent, Some(RecurrentConfig::default()));
+        for (c, f) in [
+            (r(0, 16), "recurrent.hidden"),
+            (r(64, 0), "recurrent.seq_len"),
+            (r(64, 48), "recurrent.seq_len"),
+            (
+                PpoConfig {
+                    batch_size: 80,
+                    ..r(64, 32)
+                },
+                "recurrent.seq_len",
+            ),
+            (
+                PpoConfig {
+                    sa_ppo: SaPpoConfig {
+                        kappa: 0.1,
+                        ..Default::default()
+                    },
+                    ..r(64, 16)
+                },
+                "recurrent",
+            ),
+        ] {
+            assert_eq!(field_of(c.validate(1).unwrap_err()), f);
+        }
+        // Old configs read as feed-forward, and a feed-forward config writes no `recurrent`.
+        let c: PpoConfig = serde_json::from_str(r#"{"n_steps": 512}"#).unwrap();
+        assert_eq!(c.recurrent, None);
+        assert!(!serde_json::to_string(&c).unwrap().contains("recurrent"));
+        let c: PpoConfig = serde_json::from_str(r#"{"recurrent": {"seq_len": 8}}"#).unwrap();
+        assert_eq!(
+            c.recurrent,
+            Some(RecurrentConfig {
+                hidden: 64,
+                seq_len: 8
+            })
+        );
+        let back: PpoConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back, c);
     }
 
     #[test]

@@ -2,14 +2,23 @@
 //!
 //! This is what other crates evaluate: a trained protagonist or adversary loaded from a
 //! checkpoint and acted deterministically (SB3's `predict(deterministic=True)`), e.g. in a gauntlet.
+//!
+//! A recurrent policy ([`crate::recurrent`]) also holds its GRU and the state of the one
+//! episode it is acting in: [`FrozenPolicy::act`] advances the state, everything else
+//! ([`FrozenPolicy::mean_action`], [`FrozenPolicy::mean_input_gradient`]) reads it without
+//! advancing it, and the caller zeroes it with [`FrozenPolicy::reset_state`] at every episode
+//! start (a no-op for a feed-forward policy, so callers can always call it). The critic is
+//! feed-forward either way.
 
 use crate::error::{Result, RlError};
+use crate::gru::{Gru, GruWorkspace};
 use crate::mlp::{Mlp, MlpWorkspace};
 use crate::policy::deterministic_action;
 use crate::ppo::PpoLearner;
 use gym::BoxSpace;
 
-/// Actor, critic and log-std of a trained agent, for inference only. `Clone` it per thread.
+/// Actor, critic and log-std of a trained agent (and a recurrent actor's GRU and state), for
+/// inference only. `Clone` it per thread (a clone carries the state it had).
 #[derive(Clone, Debug)]
 pub struct FrozenPolicy {
     pub(crate) actor: Mlp,
@@ -23,6 +32,20 @@ pub struct FrozenPolicy {
     /// unknown), so that a gradient at the observation just evaluated needs no second pass.
     last_actor_obs: Vec<f32>,
     last_critic_obs: Vec<f32>,
+    /// A recurrent actor's GRU and its state (`None` for a feed-forward actor).
+    pub(crate) recurrent: Option<FrozenGru>,
+}
+
+/// The GRU of a recurrent frozen policy and the state of its current episode.
+#[derive(Clone, Debug)]
+pub(crate) struct FrozenGru {
+    pub(crate) gru: Gru,
+    ws: GruWorkspace,
+    /// The state entering the next step, `[hidden]`.
+    hidden: Vec<f32>,
+    /// ∂L/∂(the step's new state), and a parameter-gradient sink, for the input gradient.
+    d_hidden: Vec<f32>,
+    d_params: Vec<f32>,
 }
 
 /// Whether `last` is `obs`.
@@ -45,7 +68,23 @@ impl FrozenPolicy {
         obs_space: BoxSpace,
         action_space: BoxSpace,
     ) -> Result<Self> {
-        if actor.input_dim() != obs_space.dim() || critic.input_dim() != obs_space.dim() {
+        if actor.input_dim() != obs_space.dim() {
+            return Err(RlError::Space(
+                "actor/critic input width differs from the observation space".into(),
+            ));
+        }
+        Self::assemble(actor, critic, log_std, obs_space, action_space)
+    }
+
+    /// [`new`](Self::new) without the check of the actor's input width.
+    fn assemble(
+        actor: Mlp,
+        critic: Mlp,
+        log_std: Vec<f32>,
+        obs_space: BoxSpace,
+        action_space: BoxSpace,
+    ) -> Result<Self> {
+        if critic.input_dim() != obs_space.dim() {
             return Err(RlError::Space(
                 "actor/critic input width differs from the observation space".into(),
             ));
@@ -68,50 +107,155 @@ impl FrozenPolicy {
             ws_critic: MlpWorkspace::new(),
             last_actor_obs: Vec::new(),
             last_critic_obs: Vec::new(),
+            recurrent: None,
         })
     }
 
-    /// A snapshot of a learner's current networks.
+    /// A recurrent policy from parts: `gru` reads the observation, `actor` its state (checked
+    /// for consistent dimensions). Its state starts at zero.
+    pub fn recurrent(
+        gru: Gru,
+        actor: Mlp,
+        critic: Mlp,
+        log_std: Vec<f32>,
+        obs_space: BoxSpace,
+        action_space: BoxSpace,
+    ) -> Result<Self> {
+        if gru.input_dim() != obs_space.dim() || actor.input_dim() != gru.hidden_dim() {
+            return Err(RlError::Space(format!(
+                "GRU {} → {} does not fit observations of dim {} and an actor reading {}",
+                gru.input_dim(),
+                gru.hidden_dim(),
+                obs_space.dim(),
+                actor.input_dim()
+            )));
+        }
+        let mut p = Self::assemble(actor, critic, log_std, obs_space, action_space)?;
+        let h = gru.hidden_dim();
+        p.recurrent = Some(FrozenGru {
+            ws: GruWorkspace::new(),
+            hidden: vec![0.0; h],
+            d_hidden: vec![0.0; h],
+            d_params: vec![0.0; gru.num_params()],
+            gru,
+        });
+        Ok(p)
+    }
+
+    /// A snapshot of a learner's current networks (a recurrent one's state starts at zero,
+    /// not at the learner's evaluation state).
     pub fn from_learner(learner: &PpoLearner) -> Self {
-        Self::new(
+        let parts = (
             learner.actor().clone(),
             learner.critic().clone(),
             learner.log_std().to_vec(),
             learner.observation_space().clone(),
             learner.action_space().clone(),
-        )
+        );
+        match learner.gru() {
+            None => Self::new(parts.0, parts.1, parts.2, parts.3, parts.4),
+            Some(g) => Self::recurrent(g.clone(), parts.0, parts.1, parts.2, parts.3, parts.4),
+        }
         .expect("a learner's parts are consistent")
     }
 
+    /// Whether the actor is recurrent (holds a state between calls of [`act`](Self::act)).
+    pub fn is_recurrent(&self) -> bool {
+        self.recurrent.is_some()
+    }
+
+    /// The recurrent actor's GRU (`None` for a feed-forward actor).
+    pub fn gru(&self) -> Option<&Gru> {
+        self.recurrent.as_ref().map(|r| &r.gru)
+    }
+
+    /// The recurrent state entering the next [`act`](Self::act), `[hidden]` (empty for a
+    /// feed-forward actor).
+    pub fn hidden_state(&self) -> &[f32] {
+        self.recurrent.as_ref().map_or(&[], |r| &r.hidden[..])
+    }
+
+    /// Start a new episode: zero the recurrent state. Call it before the first step of every
+    /// episode; a no-op for a feed-forward actor.
+    pub fn reset_state(&mut self) {
+        if let Some(r) = &mut self.recurrent {
+            r.hidden.fill(0.0);
+            self.last_actor_obs.clear();
+        }
+    }
+
     /// Deterministic action: the Gaussian mean clipped to the action box (batch-1 GEMV path).
+    /// A recurrent actor first advances its state by this observation and reads μ from the new
+    /// state (the same arithmetic as the learner's [`PpoLearner::predict`], bit for bit).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        deterministic_action(
-            &self.actor,
-            &mut self.ws_actor,
-            &self.action_space,
-            obs,
-            action,
-        );
+        match &mut self.recurrent {
+            None => deterministic_action(
+                &self.actor,
+                &mut self.ws_actor,
+                &self.action_space,
+                obs,
+                action,
+            ),
+            Some(r) => {
+                r.gru.step(obs, &mut r.hidden, 1, &mut r.ws);
+                deterministic_action(
+                    &self.actor,
+                    &mut self.ws_actor,
+                    &self.action_space,
+                    &r.hidden,
+                    action,
+                );
+            }
+        }
         self.last_actor_obs.clear();
     }
 
-    /// The unclipped Gaussian mean μ(s).
+    /// The unclipped Gaussian mean μ(s). A recurrent actor reads it from the state one step
+    /// on from its current one, which is *not* advanced: the mean [`act`](Self::act) would
+    /// take for `obs` now.
     pub fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
-        mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.ws_actor));
+        mean.copy_from_slice(self.mean_forward(obs));
         remember(&mut self.last_actor_obs, obs);
+    }
+
+    /// The forward pass of [`mean_action`](Self::mean_action) (its activations stay in the
+    /// workspaces for the input gradient); returns μ.
+    fn mean_forward(&mut self, obs: &[f32]) -> &[f32] {
+        match &mut self.recurrent {
+            None => self.actor.forward(obs, 1, &mut self.ws_actor),
+            Some(r) => {
+                // One step from the held state (the same arithmetic as `Gru::step`).
+                let next = r
+                    .gru
+                    .forward_sequence(obs, &r.hidden, &[false], 1, 1, &mut r.ws);
+                self.actor.forward(next, 1, &mut self.ws_actor)
+            }
+        }
     }
 
     /// ∂L/∂s for a loss L of the Gaussian mean μ(s), given `d_mean` = ∂L/∂μ: the gradient a
     /// white-box attack on the observation follows (the deterministic action is μ clipped, so
-    /// inside the box this is its gradient).
+    /// inside the box this is its gradient). For a recurrent actor, the gradient of
+    /// [`mean_action`](Self::mean_action)'s μ through this one GRU step, with the state
+    /// entering it held fixed (an attack perturbs the current observation only).
     pub fn mean_input_gradient(&mut self, obs: &[f32], d_mean: &[f32], d_obs: &mut [f32]) {
         if !last_input_is(&self.last_actor_obs, obs) {
-            self.actor.forward(obs, 1, &mut self.ws_actor);
+            self.mean_forward(obs);
         }
-        self.actor.input_gradient(&mut self.ws_actor, d_mean, d_obs);
+        match &mut self.recurrent {
+            None => self.actor.input_gradient(&mut self.ws_actor, d_mean, d_obs),
+            Some(r) => {
+                self.actor
+                    .input_gradient(&mut self.ws_actor, d_mean, &mut r.d_hidden);
+                r.d_params.fill(0.0);
+                r.gru
+                    .backward_sequence(&mut r.ws, &r.d_hidden, &mut r.d_params, Some(d_obs), None);
+            }
+        }
     }
 
     /// ∂V/∂s, the critic's sensitivity to the observation (a value-guided attack lowers V).
+    /// The critic is feed-forward for a recurrent actor too, so this needs no state.
     pub fn value_input_gradient(&mut self, obs: &[f32], d_obs: &mut [f32]) {
         if !last_input_is(&self.last_critic_obs, obs) {
             self.critic.forward(obs, 1, &mut self.ws_critic);

@@ -13,6 +13,8 @@
 //! - [`sa_ppo`]: SA-PPO's state-adversarial smoothness regulariser, a term any update can carry.
 //! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`]
 //!   (`gym`'s runner).
+//! - [`recurrent`]: an actor with memory (observation → GRU → actor MLP), switched on by
+//!   [`PpoConfig::recurrent`]; the critic stays feed-forward.
 //! - [`TwoPlayerEnv`], [`SelfPlayTrainer`]: two learners on one shared rollout (Self-Play).
 //! - [`checkpoint`]: safetensors + JSON, atomic, exact resume; [`FrozenPolicy`] for inference.
 //! - [`files`] (atomic writes, the content hash) and [`seed`] (SplitMix64 seed derivation): the
@@ -65,6 +67,7 @@ pub mod init;
 pub mod mlp;
 pub mod policy;
 pub mod ppo;
+pub mod recurrent;
 pub mod sa_ppo;
 pub mod sb3;
 pub mod seed;
@@ -77,7 +80,7 @@ pub mod trainer;
 pub use adam::{Adam, AdamConfig};
 pub use buffer::RolloutBuffer;
 pub use checkpoint::Checkpoint;
-pub use config::PpoConfig;
+pub use config::{PpoConfig, RecurrentConfig};
 pub use error::{Result, RlError};
 pub use frozen::FrozenPolicy;
 pub use gae::compute_gae;
@@ -86,6 +89,7 @@ pub use gym::{
 };
 pub use mlp::{Mlp, MlpWorkspace};
 pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};
+pub use recurrent::SequenceMinibatch;
 pub use sa_ppo::SaPpoConfig;
 pub use self_play::{SelfPlayLog, SelfPlayTrainer};
 pub use tanh::tanh_fast;

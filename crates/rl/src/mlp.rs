@@ -250,7 +250,7 @@ impl Mlp {
         d_out: &[f32],
         grads: &mut [f32],
     ) {
-        self.backward_impl(x, batch, ws, d_out, grads, false);
+        self.backward_impl(x, batch, ws, d_out, grads, false, None);
     }
 
     /// Like [`Mlp::backward`] but *overwrites* `grads` (saves zeroing them and reading them in
@@ -263,7 +263,26 @@ impl Mlp {
         d_out: &[f32],
         grads: &mut [f32],
     ) {
-        self.backward_impl(x, batch, ws, d_out, grads, true);
+        self.backward_impl(x, batch, ws, d_out, grads, true, None);
+    }
+
+    /// Like [`Mlp::backward_overwrite`], and also writes ∂L/∂x into `d_x` (`[batch, in]`) from
+    /// the same backward pass: what a layer below the MLP needs (the recurrent actor's GRU).
+    pub fn backward_overwrite_with_input_gradient(
+        &self,
+        x: &[f32],
+        batch: usize,
+        ws: &mut MlpWorkspace,
+        d_out: &[f32],
+        grads: &mut [f32],
+        d_x: &mut [f32],
+    ) {
+        assert_eq!(
+            d_x.len(),
+            batch * self.input_dim(),
+            "Mlp::backward: d_x is not [batch, in]"
+        );
+        self.backward_impl(x, batch, ws, d_out, grads, true, Some(d_x));
     }
 
     /// The gradient of a loss with respect to the input: `d_x` (`[batch, in]`) = ∂L/∂x for the
@@ -316,6 +335,8 @@ impl Mlp {
         d_x.copy_from_slice(&delta[..batch * self.input_dim()]);
     }
 
+    /// The backward pass; with `d_x`, also ∂L/∂x (layer 0's δ times its Wᵀ).
+    #[allow(clippy::too_many_arguments)]
     fn backward_impl(
         &self,
         x: &[f32],
@@ -324,6 +345,7 @@ impl Mlp {
         d_out: &[f32],
         grads: &mut [f32],
         overwrite: bool,
+        mut d_x: Option<&mut [f32]>,
     ) {
         assert_eq!(
             grads.len(),
@@ -369,7 +391,7 @@ impl Mlp {
                 }
                 // Thin head: the same three products by hand (see `simd::thin_backward`).
                 let dp: &mut [f32] = if l == 0 {
-                    &mut []
+                    d_x.take().unwrap_or(&mut [])
                 } else {
                     &mut delta_prev[..batch * n_in]
                 };
@@ -405,6 +427,10 @@ impl Mlp {
             // ∂L/∂b_l += Σ_batch δ_l
             add_column_sums(&mut grads[br], d);
             if l == 0 {
+                if let Some(dx) = d_x.take() {
+                    // ∂L/∂x = δ_0 · W_0ᵀ (no activation below the input).
+                    delta_times_weights_t(d, self.weight(0), dx, batch, n_in, n_out);
+                }
                 break;
             }
             // δ_{l-1} = (δ_l · W_lᵀ) ⊙ (1 − A_{l-1}²)   (Wᵀ by strides)
@@ -530,6 +556,34 @@ pub(crate) mod tests {
                 "entry {k}: {} against finite differences {fd}",
                 d_x[k]
             );
+        }
+    }
+
+    #[test]
+    fn the_backward_pass_with_input_gradient_agrees_with_both_halves() {
+        // A wide first layer (GEMM) and a thin one (the hand-written kernel).
+        for sizes in [&[9usize, 16, 12, 3][..], &[7, 3]] {
+            let mut rng = ChaCha8Rng::seed_from_u64(4);
+            let mlp = Mlp::orthogonal(sizes, 2f64.sqrt(), 1.0, &mut rng);
+            let (ni, no, batch) = (sizes[0], *sizes.last().unwrap(), 5);
+            let x: Vec<f32> = (0..batch * ni).map(|k| (k as f32 * 0.37).sin()).collect();
+            let c: Vec<f32> = (0..batch * no).map(|k| 1.0 - 0.3 * k as f32).collect();
+            let mut ws = MlpWorkspace::new();
+            let (mut g1, mut g2) = (vec![1.0; mlp.num_params()], vec![2.0; mlp.num_params()]);
+            let (mut dx1, mut dx2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+            mlp.forward(&x, batch, &mut ws);
+            mlp.backward_overwrite(&x, batch, &mut ws, &c, &mut g1);
+            mlp.forward(&x, batch, &mut ws);
+            mlp.input_gradient(&mut ws, &c, &mut dx1);
+            mlp.forward(&x, batch, &mut ws);
+            mlp.backward_overwrite_with_input_gradient(&x, batch, &mut ws, &c, &mut g2, &mut dx2);
+            assert_eq!(g1, g2, "{sizes:?}: parameter gradients");
+            for (a, b) in dx1.iter().zip(&dx2) {
+                assert!(
+                    (a - b).abs() <= 1e-5 * a.abs().max(1.0),
+                    "{sizes:?}: {a} vs {b}"
+                );
+            }
         }
     }
 

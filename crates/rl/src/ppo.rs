@@ -12,16 +12,22 @@
 //!    ([`PpoLearner::train_minibatch`]) of the clipped surrogate, value MSE and entropy bonus,
 //!    global gradient-norm clip, Adam.
 //!
-//! (About 680 lines, over the usual 600: the learner is kept in one file so that its rollout
+//! With [`PpoConfig::recurrent`] set the actor reads a GRU's state instead of the observation;
+//! what differs (the per-env state in the rollout, minibatches of whole sequences) is in
+//! [`crate::recurrent`], and the per-step loss is the same code.
+//!
+//! (About 900 lines, over the usual 600: the learner is kept in one file so that its rollout
 //! bookkeeping and update read in order against the 37 details above; the policy's formulas
-//! are in `policy.rs`, GAE in `gae.rs`, the buffer in `buffer.rs`.)
+//! are in `policy.rs`, GAE in `gae.rs`, the buffer in `buffer.rs`, the recurrent actor's
+//! sequence update in `recurrent.rs`.)
 
 use crate::adam::{Adam, AdamConfig};
 use crate::buffer::RolloutBuffer;
 use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
 use crate::mlp::{Mlp, MlpWorkspace};
-use crate::policy::{deterministic_action, entropy, log_prob, sample};
+use crate::policy::{clip_to_box, deterministic_action, entropy, log_prob, sample};
+use crate::recurrent::RecurrentCore;
 use crate::sa_ppo::{add_regulariser_gradient, worst_perturbation, Neighbourhood, SaScratch};
 use crate::simd::sum_sq;
 use gym::BoxSpace;
@@ -107,18 +113,18 @@ pub struct UpdateStats {
 }
 
 #[derive(Clone, Debug, Default)]
-struct Scratch {
-    ws_actor: MlpWorkspace,
-    ws_critic: MlpWorkspace,
-    indices: Vec<usize>,
-    mb_obs: Vec<f32>,
-    mb_actions: Vec<f32>,
-    mb_old_log_probs: Vec<f32>,
-    mb_advantages: Vec<f32>,
-    mb_returns: Vec<f32>,
-    advantages: Vec<f32>,
-    d_mean: Vec<f32>,
-    d_value: Vec<f32>,
+pub(crate) struct Scratch {
+    pub(crate) ws_actor: MlpWorkspace,
+    pub(crate) ws_critic: MlpWorkspace,
+    pub(crate) indices: Vec<usize>,
+    pub(crate) mb_obs: Vec<f32>,
+    pub(crate) mb_actions: Vec<f32>,
+    pub(crate) mb_old_log_probs: Vec<f32>,
+    pub(crate) mb_advantages: Vec<f32>,
+    pub(crate) mb_returns: Vec<f32>,
+    pub(crate) advantages: Vec<f32>,
+    pub(crate) d_mean: Vec<f32>,
+    pub(crate) d_value: Vec<f32>,
     last_values: Vec<f32>,
     sa: SaScratch,
     sa_means: Vec<f32>,
@@ -126,7 +132,24 @@ struct Scratch {
     inv_sigma: Vec<f32>,
 }
 
-/// A PPO agent: actor and critic MLPs, log-std, Adam state, RNG and its rollout buffer.
+/// The per-step PPO loss of a minibatch, everything but the networks' backward passes.
+pub(crate) struct LossTerms {
+    pub(crate) policy_loss: f32,
+    pub(crate) value_loss: f32,
+    pub(crate) entropy: f32,
+    pub(crate) approx_kl: f32,
+    pub(crate) clip_fraction: f32,
+}
+
+impl LossTerms {
+    /// `L_clip + vf_coef · L_V − ent_coef · H`.
+    pub(crate) fn loss(&self, cfg: &PpoConfig) -> f32 {
+        self.policy_loss + cfg.vf_coef * self.value_loss - cfg.ent_coef * self.entropy
+    }
+}
+
+/// A PPO agent: actor and critic MLPs, log-std, Adam state, RNG and its rollout buffer (and,
+/// with [`PpoConfig::recurrent`], the actor's GRU and each env's state: [`crate::recurrent`]).
 ///
 /// Use it through a trainer ([`crate::PpoTrainer`], [`crate::SelfPlayTrainer`]) or drive it
 /// directly: per step [`act`](Self::act) then [`record`](Self::record); after `n_steps` steps
@@ -140,9 +163,9 @@ pub struct PpoLearner {
     pub(crate) actor: Mlp,
     pub(crate) critic: Mlp,
     pub(crate) log_std: Vec<f32>,
-    actor_grad: Vec<f32>,
-    critic_grad: Vec<f32>,
-    log_std_grad: Vec<f32>,
+    pub(crate) actor_grad: Vec<f32>,
+    pub(crate) critic_grad: Vec<f32>,
+    pub(crate) log_std_grad: Vec<f32>,
     pub(crate) adam_actor: Adam,
     pub(crate) adam_critic: Adam,
     pub(crate) adam_log_std: Adam,
@@ -151,14 +174,18 @@ pub struct PpoLearner {
     pub(crate) last_episode_starts: Vec<bool>,
     pub(crate) num_timesteps: u64,
     pub(crate) num_updates: u64,
-    scratch: Scratch,
+    pub(crate) scratch: Scratch,
+    /// The recurrent actor's GRU, its gradient and Adam state, and the per-env states
+    /// (`None` for a feed-forward actor).
+    pub(crate) recurrent: Option<RecurrentCore>,
 }
 
 impl PpoLearner {
     /// A freshly initialised learner for `n_envs` environments with these spaces.
     ///
     /// Weights are drawn from a ChaCha8 RNG seeded with `config.seed` on stream 0 (actor, then
-    /// critic), and the same RNG then drives action sampling and minibatch shuffling.
+    /// critic, then a recurrent actor's GRU), and the same RNG then drives action sampling and
+    /// minibatch shuffling.
     pub fn new(
         config: PpoConfig,
         obs_space: BoxSpace,
@@ -197,20 +224,22 @@ impl PpoLearner {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         rng.set_stream(stream);
         let (od, ad) = (obs_space.dim(), action_space.dim());
-        let sizes = |hidden: &[usize], out: usize| {
-            let mut s = vec![od];
+        let sizes = |input: usize, hidden: &[usize], out: usize| {
+            let mut s = vec![input];
             s.extend_from_slice(hidden);
             s.push(out);
             s
         };
+        // A recurrent actor's MLP reads the GRU's state, a feed-forward one the observation.
+        let actor_in = config.recurrent.as_ref().map_or(od, |r| r.hidden);
         let actor = Mlp::orthogonal(
-            &sizes(&config.actor_hidden, ad),
+            &sizes(actor_in, &config.actor_hidden, ad),
             HIDDEN_GAIN,
             ACTOR_HEAD_GAIN,
             &mut rng,
         );
         let critic = Mlp::orthogonal(
-            &sizes(&config.critic_hidden, 1),
+            &sizes(od, &config.critic_hidden, 1),
             HIDDEN_GAIN,
             CRITIC_HEAD_GAIN,
             &mut rng,
@@ -221,6 +250,11 @@ impl PpoLearner {
             beta2: config.adam_beta2,
             eps: config.adam_eps,
         };
+        let recurrent = config
+            .recurrent
+            .as_ref()
+            .map(|r| RecurrentCore::new(od, r.hidden, n_envs, adam, &mut rng));
+        let hidden_dim = config.recurrent.as_ref().map_or(0, |r| r.hidden);
         Ok(Self {
             obs_space,
             action_space,
@@ -235,11 +269,12 @@ impl PpoLearner {
             actor,
             critic,
             rng,
-            buffer: RolloutBuffer::new(config.n_steps, n_envs, od, ad),
+            buffer: RolloutBuffer::with_hidden(config.n_steps, n_envs, od, ad, hidden_dim),
             last_episode_starts: vec![true; n_envs],
             num_timesteps: 0,
             num_updates: 0,
             scratch: Scratch::default(),
+            recurrent,
             config,
         })
     }
@@ -260,7 +295,8 @@ impl PpoLearner {
     pub fn num_envs(&self) -> usize {
         self.n_envs
     }
-    /// The actor MLP (observation → action mean).
+    /// The actor MLP (observation → action mean; GRU state → action mean for a recurrent
+    /// actor).
     pub fn actor(&self) -> &Mlp {
         &self.actor
     }
@@ -299,19 +335,52 @@ impl PpoLearner {
 
     /// Deterministic action for one observation: the Gaussian mean clipped to the action box
     /// (SB3's `predict(deterministic=True)`). Uses the batch-1 GEMV path.
+    ///
+    /// A recurrent actor runs on its own single-env *evaluation state*, apart from the
+    /// rollout's per-env states: each call is one step of one episode and advances it. Call
+    /// [`reset_eval_state`](Self::reset_eval_state) at every episode start (a new learner or
+    /// one loaded from a checkpoint starts at zero). A [`crate::FrozenPolicy`] of the learner
+    /// acts the same, bit for bit, from the same state.
     pub fn predict(&mut self, obs: &[f32], action: &mut [f32]) {
-        deterministic_action(
-            &self.actor,
-            &mut self.scratch.ws_actor,
-            &self.action_space,
-            obs,
-            action,
-        );
+        match &mut self.recurrent {
+            None => deterministic_action(
+                &self.actor,
+                &mut self.scratch.ws_actor,
+                &self.action_space,
+                obs,
+                action,
+            ),
+            Some(rec) => {
+                rec.gru.step(obs, &mut rec.eval_hidden, 1, &mut rec.ws);
+                let mean = self
+                    .actor
+                    .forward(&rec.eval_hidden, 1, &mut self.scratch.ws_actor);
+                clip_to_box(
+                    mean,
+                    &self.action_space.low,
+                    &self.action_space.high,
+                    action,
+                );
+            }
+        }
     }
 
-    /// Unclipped Gaussian mean μ(s) for one observation.
+    /// Unclipped Gaussian mean μ(s) for one observation. For a recurrent actor: the mean
+    /// [`predict`](Self::predict) would take from the evaluation state, which is *not*
+    /// advanced (the state is held fixed).
     pub fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
-        mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.scratch.ws_actor));
+        match &mut self.recurrent {
+            None => mean.copy_from_slice(self.actor.forward(obs, 1, &mut self.scratch.ws_actor)),
+            Some(rec) => {
+                rec.eval_next.clone_from(&rec.eval_hidden);
+                rec.gru.step(obs, &mut rec.eval_next, 1, &mut rec.ws);
+                mean.copy_from_slice(self.actor.forward(
+                    &rec.eval_next,
+                    1,
+                    &mut self.scratch.ws_actor,
+                ));
+            }
+        }
     }
 
     /// V(s) for one observation.
@@ -326,6 +395,10 @@ impl PpoLearner {
     /// Rollout step, first half: for the current observations of all envs (`[n_envs, obs_dim]`)
     /// sample `a ~ N(μ(s), σ²)`, store `s`, `a`, `log π(a|s)` and `V(s)` in the buffer, and write
     /// `a` into `env_actions` for the environments, which clip it to their action box.
+    ///
+    /// A recurrent actor first zeroes the state of each env whose previous step ended its
+    /// episode, stores the state entering this step in the buffer, and advances every env's
+    /// state by one GRU step (all envs in one batch); μ is read from the new state.
     pub fn act(&mut self, obs: &[f32], env_actions: &mut [f32]) {
         let (n, od, ad) = (self.n_envs, self.obs_space.dim(), self.action_space.dim());
         assert!(
@@ -345,7 +418,17 @@ impl PpoLearner {
         let row = self.buffer.pos * n;
         let buf_obs = &mut self.buffer.obs[row * od..(row + n) * od];
         buf_obs.copy_from_slice(obs);
-        let means = self.actor.forward(obs, n, &mut self.scratch.ws_actor);
+        let means = match &mut self.recurrent {
+            None => self.actor.forward(obs, n, &mut self.scratch.ws_actor),
+            Some(rec) => {
+                let h = rec.hidden_dim();
+                rec.reset_ended(&self.last_episode_starts);
+                self.buffer.hidden_states[row * h..(row + n) * h].copy_from_slice(&rec.hidden);
+                rec.gru.step(obs, &mut rec.hidden, n, &mut rec.ws);
+                self.actor
+                    .forward(&rec.hidden, n, &mut self.scratch.ws_actor)
+            }
+        };
         let values = self.critic.forward(obs, n, &mut self.scratch.ws_critic);
         for e in 0..n {
             let mean = &means[e * ad..(e + 1) * ad];
@@ -421,11 +504,17 @@ impl PpoLearner {
     /// The PPO update on the full buffer: `n_epochs` passes, each over a fresh random permutation
     /// cut into minibatches of `batch_size` (a smaller last one if the rollout is not a
     /// multiple, as SB3 does). Clears the buffer. Returns SB3's logged means.
+    ///
+    /// A recurrent learner's minibatches are whole sequences instead
+    /// ([`crate::recurrent`]); the rest is the same.
     pub fn update(&mut self) -> Result<UpdateStats> {
         assert!(
             self.buffer.is_full(),
             "PpoLearner::update before the rollout is complete"
         );
+        if self.recurrent.is_some() {
+            return self.update_sequences();
+        }
         let total = self.buffer.len();
         let (od, ad, bs) = (
             self.obs_space.dim(),
@@ -473,29 +562,10 @@ impl PpoLearner {
                     advantages: adv,
                     returns: ret,
                 };
-                match self.train_minibatch(batch) {
-                    Ok(s) => {
-                        sums.loss += s.loss;
-                        sums.policy_loss += s.policy_loss;
-                        sums.value_loss += s.value_loss;
-                        sums.entropy += s.entropy;
-                        sums.approx_kl += s.approx_kl;
-                        sums.clip_fraction += s.clip_fraction;
-                        sums.grad_norm += s.grad_norm;
-                        sums.smoothness += s.smoothness;
-                        count += 1;
-                    }
-                    Err(RlError::NonFiniteLoss { .. }) => {
-                        result = Err(RlError::NonFiniteLoss {
-                            update: self.num_updates + 1,
-                            epoch,
-                        });
-                        break 'epochs;
-                    }
-                    Err(e) => {
-                        result = Err(e);
-                        break 'epochs;
-                    }
+                let step = self.train_minibatch(batch);
+                if let Err(e) = accumulate(&mut sums, &mut count, step, self.num_updates, epoch) {
+                    result = Err(e);
+                    break 'epochs;
                 }
             }
         }
@@ -507,11 +577,17 @@ impl PpoLearner {
         self.scratch.mb_advantages = adv;
         self.scratch.mb_returns = ret;
         result?;
+        Ok(self.finish_update(&sums, count))
+    }
+
+    /// After the last minibatch: clear the buffer, count the update, and average the
+    /// minibatches' statistics (`count` of them summed in `sums`).
+    pub(crate) fn finish_update(&mut self, sums: &MinibatchStats, count: usize) -> UpdateStats {
         let explained_variance = explained_variance(&self.buffer.values, &self.buffer.returns);
         self.buffer.clear();
         self.num_updates += 1;
         let c = count as f32;
-        Ok(UpdateStats {
+        UpdateStats {
             update: self.num_updates,
             total_steps: self.num_timesteps,
             loss: sums.loss / c,
@@ -524,7 +600,7 @@ impl PpoLearner {
             explained_variance,
             std: self.log_std.iter().map(|l| l.exp()).sum::<f32>() / self.log_std.len() as f32,
             smoothness: sums.smoothness / c,
-        })
+        }
     }
 
     /// One gradient step on one minibatch: [`compute_gradients`](Self::compute_gradients), then
@@ -533,6 +609,11 @@ impl PpoLearner {
     /// returned.
     pub fn train_minibatch(&mut self, mb: Minibatch<'_>) -> Result<MinibatchStats> {
         let stats = self.compute_gradients(mb);
+        self.apply_if_finite(stats)
+    }
+
+    /// Apply the gradients just computed unless the loss or gradient is non-finite.
+    pub(crate) fn apply_if_finite(&mut self, stats: MinibatchStats) -> Result<MinibatchStats> {
         if !stats.loss.is_finite() || !stats.grad_norm.is_finite() {
             return Err(RlError::NonFiniteLoss {
                 update: self.num_updates + 1,
@@ -546,12 +627,18 @@ impl PpoLearner {
     /// The PPO loss on one minibatch and its gradient with respect to every parameter (left in
     /// the learner, see [`gradients`](Self::gradients)); the weights are not changed. Uses the
     /// config's `normalize_advantage`, `clip_range`, `ent_coef` and `vf_coef`.
+    ///
+    /// # Panics
+    /// On a recurrent learner, whose minibatches are sequences
+    /// ([`compute_sequence_gradients`](Self::compute_sequence_gradients)).
     pub fn compute_gradients(&mut self, mb: Minibatch<'_>) -> MinibatchStats {
+        assert!(
+            self.recurrent.is_none(),
+            "PpoLearner::compute_gradients on a recurrent learner: its minibatches are \
+             sequences (compute_sequence_gradients)"
+        );
         let (od, ad) = (self.obs_space.dim(), self.action_space.dim());
-        let b = mb.old_log_probs.len();
-        assert!(b > 0, "empty minibatch");
-        assert!(mb.obs.len() == b * od && mb.actions.len() == b * ad);
-        assert!(mb.advantages.len() == b && mb.returns.len() == b);
+        let b = check_minibatch(&mb, od, ad);
         let cfg = &self.config;
         let Scratch {
             ws_actor,
@@ -569,73 +656,16 @@ impl PpoLearner {
         // Forward: μ(s) from the actor, V(s) from the critic.
         let means = self.actor.forward(mb.obs, b, ws_actor);
         let values = self.critic.forward(mb.obs, b, ws_critic);
-
-        // Advantage normalisation per minibatch: Â ← (Â − mean) / (std + 1e-8), std with ddof 1
-        // (torch.std), skipped for a single sample as in SB3.
-        advantages.clear();
-        advantages.extend_from_slice(mb.advantages);
-        if cfg.normalize_advantage && b > 1 {
-            let mean = advantages.iter().map(|&x| x as f64).sum::<f64>() / b as f64;
-            let var = advantages
-                .iter()
-                .map(|&x| (x as f64 - mean).powi(2))
-                .sum::<f64>()
-                / (b - 1) as f64;
-            let (mean, denom) = (mean as f32, var.sqrt() as f32 + ADV_NORM_EPS);
-            for a in advantages.iter_mut() {
-                *a = (*a - mean) / denom;
-            }
-        }
-
-        d_mean.clear();
-        d_mean.resize(b * ad, 0.0);
-        d_value.clear();
-        d_value.resize(b, 0.0);
-        self.log_std_grad.iter_mut().for_each(|g| *g = 0.0);
-        let (clip, inv_b) = (cfg.clip_range, 1.0 / b as f32);
-        let (mut pg_sum, mut v_sum, mut kl_sum, mut clipped) = (0.0f64, 0.0f64, 0.0f64, 0usize);
-        for i in 0..b {
-            let mean = &means[i * ad..(i + 1) * ad];
-            let act = &mb.actions[i * ad..(i + 1) * ad];
-            // log π(a|s) = Σ_j −½ z_j² − log σ_j − ½ log 2π,  z = (a − μ)/σ
-            let logp = log_prob(mean, &self.log_std, act);
-            // ρ = π(a|s) / π_old(a|s)
-            let log_ratio = logp - mb.old_log_probs[i];
-            let ratio = log_ratio.exp();
-            let adv = advantages[i];
-            // L_clip = −min(ρ Â, clip(ρ, 1 − ε, 1 + ε) Â)
-            let surr1 = ratio * adv;
-            let surr2 = ratio.clamp(1.0 - clip, 1.0 + clip) * adv;
-            pg_sum += -(surr1.min(surr2)) as f64;
-            // ∂L_clip/∂log π = −ρ Â where the unclipped term is the minimum, else 0.
-            let d_logp = if surr1 <= surr2 {
-                -ratio * adv * inv_b
-            } else {
-                0.0
-            };
-            // ∂log π/∂μ_j = z_j/σ_j,  ∂log π/∂log σ_j = z_j² − 1
-            for j in 0..ad {
-                let inv_sigma = (-self.log_std[j]).exp();
-                let z = (act[j] - mean[j]) * inv_sigma;
-                d_mean[i * ad + j] = d_logp * z * inv_sigma;
-                self.log_std_grad[j] += d_logp * (z * z - 1.0);
-            }
-            // approx KL = (ρ − 1) − log ρ;  clip fraction counts |ρ − 1| > ε
-            kl_sum += ((ratio - 1.0) - log_ratio) as f64;
-            clipped += ((ratio - 1.0).abs() > clip) as usize;
-            // L_V = vf_coef · mean((V − R)²)  (plain MSE, no ½, SB3):  ∂/∂V = vf_coef · 2(V − R)/B
-            let err = values[i] - mb.returns[i];
-            v_sum += (err as f64).powi(2);
-            d_value[i] = cfg.vf_coef * 2.0 * err * inv_b;
-        }
-        // Entropy bonus −ent_coef · mean(H), H = Σ_j (½ + ½ log 2π + log σ_j): ∂/∂log σ_j = −ent_coef
-        let entropy = entropy(&self.log_std);
-        for g in self.log_std_grad.iter_mut() {
-            *g -= cfg.ent_coef;
-        }
-        let policy_loss = (pg_sum / b as f64) as f32;
-        let value_loss = (v_sum / b as f64) as f32;
-        let mut loss = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy;
+        let terms = loss_terms(
+            cfg,
+            &self.log_std,
+            means,
+            values,
+            &mb,
+            (advantages, d_mean, d_value),
+            &mut self.log_std_grad,
+        );
+        let mut loss = terms.loss(cfg);
         let sa_on = cfg.sa_ppo.is_on();
         if sa_on {
             sa_means.clear();
@@ -690,11 +720,11 @@ impl PpoLearner {
 
         MinibatchStats {
             loss,
-            policy_loss,
-            value_loss,
-            entropy,
-            approx_kl: (kl_sum / b as f64) as f32,
-            clip_fraction: clipped as f32 * inv_b,
+            policy_loss: terms.policy_loss,
+            value_loss: terms.value_loss,
+            entropy: terms.entropy,
+            approx_kl: terms.approx_kl,
+            clip_fraction: terms.clip_fraction,
             grad_norm,
             smoothness,
         }
@@ -703,7 +733,8 @@ impl PpoLearner {
     /// Clip the gradients of [`compute_gradients`](Self::compute_gradients) to the global norm
     /// `max_grad_norm` (if set; `grad_norm` is their current norm) and take one Adam step.
     pub fn apply_gradients(&mut self, grad_norm: f32) {
-        // Global gradient-norm clip over actor, critic and log-std (torch.nn.utils.clip_grad_norm_):
+        // Global gradient-norm clip over actor, critic, log-std and a recurrent actor's GRU
+        // (torch.nn.utils.clip_grad_norm_):
         // g ← g · min(1, max_norm / (‖g‖ + 1e-6)), applied inside the Adam pass.
         let coef = match self.config.max_grad_norm {
             Some(max_norm) if max_norm / (grad_norm + 1e-6) < 1.0 => max_norm / (grad_norm + 1e-6),
@@ -716,12 +747,142 @@ impl PpoLearner {
             .step_scaled(self.critic.params_mut(), &self.critic_grad, coef);
         self.adam_log_std
             .step_scaled(&mut self.log_std, &self.log_std_grad, coef);
+        if let Some(rec) = &mut self.recurrent {
+            rec.adam.step_scaled(rec.gru.params_mut(), &rec.grad, coef);
+        }
     }
 
     /// Gradients of the last minibatch before clipping (the clip factor is applied inside the
-    /// Adam pass): actor, critic, log-std, in the parameter layouts of [`Mlp`].
+    /// Adam pass): actor, critic, log-std, in the parameter layouts of [`Mlp`] (a recurrent
+    /// actor's GRU: [`gru_gradient`](Self::gru_gradient)).
     pub fn gradients(&self) -> (&[f32], &[f32], &[f32]) {
         (&self.actor_grad, &self.critic_grad, &self.log_std_grad)
+    }
+}
+
+/// The rows of a minibatch, after checking every field has as many.
+pub(crate) fn check_minibatch(mb: &Minibatch<'_>, od: usize, ad: usize) -> usize {
+    let b = mb.old_log_probs.len();
+    assert!(b > 0, "empty minibatch");
+    assert!(mb.obs.len() == b * od && mb.actions.len() == b * ad);
+    assert!(mb.advantages.len() == b && mb.returns.len() == b);
+    b
+}
+
+/// The per-step PPO loss of a minibatch given the actor's means and the critic's values on
+/// its rows, and its gradient with respect to them (into `d_mean` `[b, act]`, `d_value` `[b]`)
+/// and to log σ (overwriting `log_std_grad`); `advantages` receives the (normalised)
+/// advantages. The one home of the loss, for feed-forward and recurrent actors alike.
+pub(crate) fn loss_terms(
+    cfg: &PpoConfig,
+    log_std: &[f32],
+    means: &[f32],
+    values: &[f32],
+    mb: &Minibatch<'_>,
+    (advantages, d_mean, d_value): (&mut Vec<f32>, &mut Vec<f32>, &mut Vec<f32>),
+    log_std_grad: &mut [f32],
+) -> LossTerms {
+    let ad = log_std.len();
+    let b = mb.old_log_probs.len();
+    // Advantage normalisation per minibatch: Â ← (Â − mean) / (std + 1e-8), std with ddof 1
+    // (torch.std), skipped for a single sample as in SB3.
+    advantages.clear();
+    advantages.extend_from_slice(mb.advantages);
+    if cfg.normalize_advantage && b > 1 {
+        let mean = advantages.iter().map(|&x| x as f64).sum::<f64>() / b as f64;
+        let var = advantages
+            .iter()
+            .map(|&x| (x as f64 - mean).powi(2))
+            .sum::<f64>()
+            / (b - 1) as f64;
+        let (mean, denom) = (mean as f32, var.sqrt() as f32 + ADV_NORM_EPS);
+        for a in advantages.iter_mut() {
+            *a = (*a - mean) / denom;
+        }
+    }
+
+    d_mean.clear();
+    d_mean.resize(b * ad, 0.0);
+    d_value.clear();
+    d_value.resize(b, 0.0);
+    log_std_grad.iter_mut().for_each(|g| *g = 0.0);
+    let (clip, inv_b) = (cfg.clip_range, 1.0 / b as f32);
+    let (mut pg_sum, mut v_sum, mut kl_sum, mut clipped) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    for i in 0..b {
+        let mean = &means[i * ad..(i + 1) * ad];
+        let act = &mb.actions[i * ad..(i + 1) * ad];
+        // log π(a|s) = Σ_j −½ z_j² − log σ_j − ½ log 2π,  z = (a − μ)/σ
+        let logp = log_prob(mean, log_std, act);
+        // ρ = π(a|s) / π_old(a|s)
+        let log_ratio = logp - mb.old_log_probs[i];
+        let ratio = log_ratio.exp();
+        let adv = advantages[i];
+        // L_clip = −min(ρ Â, clip(ρ, 1 − ε, 1 + ε) Â)
+        let surr1 = ratio * adv;
+        let surr2 = ratio.clamp(1.0 - clip, 1.0 + clip) * adv;
+        pg_sum += -(surr1.min(surr2)) as f64;
+        // ∂L_clip/∂log π = −ρ Â where the unclipped term is the minimum, else 0.
+        let d_logp = if surr1 <= surr2 {
+            -ratio * adv * inv_b
+        } else {
+            0.0
+        };
+        // ∂log π/∂μ_j = z_j/σ_j,  ∂log π/∂log σ_j = z_j² − 1
+        for j in 0..ad {
+            let inv_sigma = (-log_std[j]).exp();
+            let z = (act[j] - mean[j]) * inv_sigma;
+            d_mean[i * ad + j] = d_logp * z * inv_sigma;
+            log_std_grad[j] += d_logp * (z * z - 1.0);
+        }
+        // approx KL = (ρ − 1) − log ρ;  clip fraction counts |ρ − 1| > ε
+        kl_sum += ((ratio - 1.0) - log_ratio) as f64;
+        clipped += ((ratio - 1.0).abs() > clip) as usize;
+        // L_V = vf_coef · mean((V − R)²)  (plain MSE, no ½, SB3):  ∂/∂V = vf_coef · 2(V − R)/B
+        let err = values[i] - mb.returns[i];
+        v_sum += (err as f64).powi(2);
+        d_value[i] = cfg.vf_coef * 2.0 * err * inv_b;
+    }
+    // Entropy bonus −ent_coef · mean(H), H = Σ_j (½ + ½ log 2π + log σ_j): ∂/∂log σ_j = −ent_coef
+    let entropy = entropy(log_std);
+    for g in log_std_grad.iter_mut() {
+        *g -= cfg.ent_coef;
+    }
+    LossTerms {
+        policy_loss: (pg_sum / b as f64) as f32,
+        value_loss: (v_sum / b as f64) as f32,
+        entropy,
+        approx_kl: (kl_sum / b as f64) as f32,
+        clip_fraction: clipped as f32 * inv_b,
+    }
+}
+
+/// Add one minibatch's statistics to `sums` (and count it), or turn its error into the
+/// update's: a non-finite loss is reported with this update's index and `epoch`.
+pub(crate) fn accumulate(
+    sums: &mut MinibatchStats,
+    count: &mut usize,
+    step: Result<MinibatchStats>,
+    num_updates: u64,
+    epoch: usize,
+) -> Result<()> {
+    match step {
+        Ok(s) => {
+            sums.loss += s.loss;
+            sums.policy_loss += s.policy_loss;
+            sums.value_loss += s.value_loss;
+            sums.entropy += s.entropy;
+            sums.approx_kl += s.approx_kl;
+            sums.clip_fraction += s.clip_fraction;
+            sums.grad_norm += s.grad_norm;
+            sums.smoothness += s.smoothness;
+            *count += 1;
+            Ok(())
+        }
+        Err(RlError::NonFiniteLoss { .. }) => Err(RlError::NonFiniteLoss {
+            update: num_updates + 1,
+            epoch,
+        }),
+        Err(e) => Err(e),
     }
 }
 

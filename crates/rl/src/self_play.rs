@@ -89,7 +89,8 @@ impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
     }
 
     /// Freeze (`false`) or unfreeze a player. A frozen player acts with its deterministic mean
-    /// action and is not updated.
+    /// action and is not updated (a recurrent one on its per-env rollout states, still reset
+    /// at each env's episode starts: [`PpoLearner::act_deterministic`]).
     pub fn set_training(&mut self, player: usize, training: bool) {
         self.training[player] = training;
     }
@@ -106,6 +107,8 @@ impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
                 let obs = self.envs.observations(p);
                 if self.training[p] {
                     self.learners[p].act(obs, &mut self.env_actions[p]);
+                } else if self.learners[p].is_recurrent() {
+                    self.learners[p].act_deterministic(obs, &mut self.env_actions[p]);
                 } else {
                     let (od, ad) = (
                         self.envs.observation_space(p).dim(),
@@ -130,6 +133,9 @@ impl<E: TwoPlayerEnv> SelfPlayTrainer<E> {
                         self.envs.truncated(),
                         self.envs.final_observations(p),
                     );
+                } else if self.learners[p].is_recurrent() {
+                    self.learners[p]
+                        .observe_episode_ends(self.envs.terminated(), self.envs.truncated());
                 }
             }
             for ep in self.envs.drain_episodes() {
