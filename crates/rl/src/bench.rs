@@ -7,6 +7,10 @@
 //! - [`sa_ppo_update_us_with`]: the same update carrying SA-PPO's regulariser over every
 //!   observation component: its default (3 steps through the network), 10 linearised steps,
 //!   and the paper's 10 through the network.
+//! - [`recurrent_ppo_update_us`]: the same update with a recurrent actor (observation → GRU of
+//!   64 → actor 64→128→128→2): 4 sequences of 16 steps, backpropagated through time.
+//! - [`rollout_step_us`], [`recurrent_rollout_step_us`]: one rollout step of the learner
+//!   (`act` + `record`) for 6 envs, feed-forward and recurrent actor, environment excluded.
 //! - [`inference_us`]: batch-1 deterministic action + value of the same nets.
 //! - [`pendulum_ppo_env_steps_per_s`]: whole-learner throughput (rollout + updates) on Pendulum
 //!   with 6 envs × 512 steps and the protagonist's settings.
@@ -15,10 +19,11 @@
 //! machine the minimum estimates the code's own cost, while means and medians mostly measure the
 //! neighbours. Times are wall-clock; compare figures measured in one run.
 
-use crate::config::PpoConfig;
+use crate::config::{PpoConfig, RecurrentConfig};
 use crate::error::Result;
 use crate::frozen::FrozenPolicy;
 use crate::ppo::{Minibatch, PpoLearner};
+use crate::recurrent::SequenceMinibatch;
 use crate::sa_ppo::SaPpoConfig;
 use crate::tasks::Pendulum;
 use crate::trainer::PpoTrainer;
@@ -33,6 +38,12 @@ pub const BENCH_OBS: usize = 88;
 pub const BENCH_ACT: usize = 2;
 /// Minibatch size.
 pub const BENCH_BATCH: usize = 64;
+/// GRU width of the recurrent benchmark actor.
+pub const BENCH_GRU: usize = 64;
+/// Steps per sequence of the recurrent benchmark update (`BENCH_BATCH / BENCH_SEQ` sequences).
+pub const BENCH_SEQ: usize = 16;
+/// Envs of the rollout-step benchmarks (the paper's 6).
+pub const BENCH_ENVS: usize = 6;
 
 /// The learner's benchmark figures (JSON keys as in docs/decisions.md#benchmark-json-keys).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -46,6 +57,12 @@ pub struct RlBench {
     pub sa_ppo_update_us_linearised: f64,
     /// The same with the paper's 10 inner steps through the network, µs.
     pub sa_ppo_update_us_paper: f64,
+    /// The same update with a recurrent actor (GRU 64, 4 sequences of 16 steps), µs.
+    pub recurrent_ppo_update_us: f64,
+    /// One rollout step (act + record) of 6 envs, feed-forward actor, µs.
+    pub rollout_step_us: f64,
+    /// The same with the recurrent actor, µs.
+    pub recurrent_rollout_step_us: f64,
     /// Batch-1 actor mean + value, µs.
     pub inference_us: f64,
     /// PPO on Pendulum, 6 envs × 512 steps, env steps per second including updates.
@@ -70,18 +87,42 @@ fn bench_learner() -> PpoLearner {
 }
 
 fn learner_with(sa_ppo: SaPpoConfig) -> PpoLearner {
-    let config = PpoConfig {
+    learner_for(
+        PpoConfig {
+            sa_ppo,
+            ..bench_config()
+        },
+        1,
+    )
+}
+
+/// The benchmark's settings: the paper's networks, minibatch 64, ent 0.01.
+fn bench_config() -> PpoConfig {
+    PpoConfig {
         n_steps: BENCH_BATCH,
         ent_coef: 0.01,
         seed: 0,
-        sa_ppo,
         ..Default::default()
-    };
+    }
+}
+
+/// The recurrent actor of the benchmarks: GRU of [`BENCH_GRU`], sequences of [`BENCH_SEQ`].
+fn recurrent_config() -> PpoConfig {
+    PpoConfig {
+        recurrent: Some(RecurrentConfig {
+            hidden: BENCH_GRU,
+            seq_len: BENCH_SEQ,
+        }),
+        ..bench_config()
+    }
+}
+
+fn learner_for(config: PpoConfig, n_envs: usize) -> PpoLearner {
     PpoLearner::new(
         config,
         BoxSpace::uniform(BENCH_OBS, -1.0, 1.0),
         BoxSpace::uniform(BENCH_ACT, -1.0, 1.0),
-        1,
+        n_envs,
     )
     .expect("valid benchmark config")
 }
@@ -109,32 +150,109 @@ pub fn sa_ppo_update_us_with(steps: usize, linearised: bool) -> f64 {
     }))
 }
 
-fn update_us(mut learner: PpoLearner) -> f64 {
+/// A fixed minibatch of [`BENCH_BATCH`] rows: observations, actions, old log-probs,
+/// advantages, returns.
+fn minibatch_data() -> [Vec<f32>; 5] {
     let b = BENCH_BATCH;
-    let obs: Vec<f32> = (0..b * BENCH_OBS)
-        .map(|k| (0.37 * k as f32).sin())
-        .collect();
-    let actions: Vec<f32> = (0..b * BENCH_ACT)
-        .map(|k| 0.5 * (1.1 * k as f32).sin())
-        .collect();
-    let old: Vec<f32> = (0..b)
-        .map(|k| -2.0 + 0.1 * (0.7 * k as f32).sin())
-        .collect();
-    let adv: Vec<f32> = (0..b).map(|k| (0.3 * k as f32 + 0.5).sin()).collect();
-    let ret: Vec<f32> = (0..b).map(|k| 0.5 * (0.2 * k as f32).cos()).collect();
-    let mb = Minibatch {
-        obs: &obs,
-        actions: &actions,
-        old_log_probs: &old,
-        advantages: &adv,
-        returns: &ret,
-    };
+    [
+        (0..b * BENCH_OBS)
+            .map(|k| (0.37 * k as f32).sin())
+            .collect(),
+        (0..b * BENCH_ACT)
+            .map(|k| 0.5 * (1.1 * k as f32).sin())
+            .collect(),
+        (0..b)
+            .map(|k| -2.0 + 0.1 * (0.7 * k as f32).sin())
+            .collect(),
+        (0..b).map(|k| (0.3 * k as f32 + 0.5).sin()).collect(),
+        (0..b).map(|k| 0.5 * (0.2 * k as f32).cos()).collect(),
+    ]
+}
+
+fn minibatch(data: &[Vec<f32>; 5]) -> Minibatch<'_> {
+    let [obs, actions, old, adv, ret] = data;
+    Minibatch {
+        obs,
+        actions,
+        old_log_probs: old,
+        advantages: adv,
+        returns: ret,
+    }
+}
+
+fn update_us(mut learner: PpoLearner) -> f64 {
+    let data = minibatch_data();
+    let mb = minibatch(&data);
     for _ in 0..50 {
         black_box(learner.train_minibatch(mb).expect("finite"));
     }
     best_us(200, 10, || {
         black_box(learner.train_minibatch(mb).expect("finite"));
     })
+}
+
+/// Best-case µs of one PPO minibatch update with the recurrent actor (observation → GRU 64 →
+/// actor 2×128; critic 2×128 on the observation): 64 transitions as 4 sequences of 16 steps,
+/// one with an episode start inside, forward and backpropagation through time, loss, clip,
+/// Adam. Beside [`ppo_update_us`], the feed-forward update of the same minibatch size.
+pub fn recurrent_ppo_update_us() -> f64 {
+    let mut learner = learner_for(recurrent_config(), 1);
+    let data = minibatch_data();
+    let n_seq = BENCH_BATCH / BENCH_SEQ;
+    let mut starts = vec![false; BENCH_BATCH];
+    starts[5 * n_seq + 2] = true;
+    let h0: Vec<f32> = (0..n_seq * BENCH_GRU)
+        .map(|k| 0.3 * (0.9 * k as f32).sin())
+        .collect();
+    let mb = SequenceMinibatch {
+        steps: minibatch(&data),
+        episode_starts: &starts,
+        initial_hidden: &h0,
+        seq_len: BENCH_SEQ,
+    };
+    for _ in 0..50 {
+        black_box(learner.train_sequence_minibatch(mb).expect("finite"));
+    }
+    best_us(200, 10, || {
+        black_box(learner.train_sequence_minibatch(mb).expect("finite"));
+    })
+}
+
+/// Best-case µs of one rollout step of the learner for [`BENCH_ENVS`] envs with the
+/// feed-forward actor: `act` (actor and critic forward, sampling, storing) and `record`; the
+/// environments' own step is not included.
+pub fn rollout_step_us() -> f64 {
+    rollout_us(learner_for(bench_config(), BENCH_ENVS))
+}
+
+/// [`rollout_step_us`] with the recurrent actor (one GRU step of all envs before the actor).
+pub fn recurrent_rollout_step_us() -> f64 {
+    rollout_us(learner_for(recurrent_config(), BENCH_ENVS))
+}
+
+fn rollout_us(mut learner: PpoLearner) -> f64 {
+    let n = BENCH_ENVS;
+    let obs: Vec<f32> = (0..n * BENCH_OBS)
+        .map(|k| (0.3 + 0.37 * k as f32).sin())
+        .collect();
+    let mut actions = vec![0.0f32; n * BENCH_ACT];
+    let rewards = vec![0.1f32; n];
+    let mut ended = vec![false; n];
+    ended[n - 1] = true;
+    let running = vec![false; n];
+    let mut step = || {
+        if learner.buffer.is_full() {
+            learner.buffer.clear();
+        }
+        learner.act(black_box(&obs), &mut actions);
+        // One env's episode ends every step, so a recurrent actor resets a state each time.
+        learner.record(&rewards, &ended, &running, &obs);
+        black_box(&actions);
+    };
+    for _ in 0..200 {
+        step();
+    }
+    best_us(200, 20, step)
 }
 
 /// Best-case µs of one batch-1 deterministic action + value.
@@ -184,13 +302,16 @@ pub fn pendulum_ppo_env_steps_per_s(updates: usize) -> f64 {
         .expect("Pendulum is finite and the config valid")
 }
 
-/// All five figures (takes a few seconds).
+/// All the figures (takes a few seconds).
 pub fn run() -> RlBench {
     RlBench {
         ppo_update_us: ppo_update_us(),
         sa_ppo_update_us: sa_ppo_update_us_with(SaPpoConfig::default().pgd_steps, false),
         sa_ppo_update_us_linearised: sa_ppo_update_us_with(10, true),
         sa_ppo_update_us_paper: sa_ppo_update_us_with(10, false),
+        recurrent_ppo_update_us: recurrent_ppo_update_us(),
+        rollout_step_us: rollout_step_us(),
+        recurrent_rollout_step_us: recurrent_rollout_step_us(),
         inference_us: inference_us(),
         pendulum_ppo_env_steps_per_s: pendulum_ppo_env_steps_per_s(3),
     }
