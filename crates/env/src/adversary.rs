@@ -188,6 +188,7 @@ impl<P: Policy> ErrorModel for PolicyAdversary<P> {
     fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
         self.errors.reset(n_turbines, rng);
         self.action = vec![0.0; Adversarial::action_len(n_turbines)];
+        self.policy.reset();
     }
     fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {
         self.errors.corrupt(truth, sensed, rng)

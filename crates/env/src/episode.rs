@@ -74,11 +74,13 @@ pub fn run_expert(
     run_episode(env, seed, |_, info, a| expert.act(info, a))
 }
 
-/// One episode of a [`Policy`] acting on the observation.
+/// One episode of a [`Policy`] acting on the observation (reset first: a policy with memory
+/// starts the episode from none).
 pub fn run_policy(
     env: &mut impl Environment,
     seed: Option<u64>,
     policy: &mut impl Policy,
 ) -> Result<EpisodeTrace, EnvError> {
+    policy.reset();
     run_episode(env, seed, |obs, _, a| policy.act(obs, a))
 }

@@ -553,6 +553,8 @@ impl<M: ErrorModel> FarmEnv<M> {
                 ewma: self.wd_ewma.as_ref().map(|[_, sensed]| sensed),
                 obs: &self.obs,
                 truth: &self.truth,
+                // A warm-up reading is followed by another one before step 0's.
+                read: self.warm_next >= self.warm.len(),
             };
             self.model.observe_previewed(&self.clean_obs, &preview);
         }

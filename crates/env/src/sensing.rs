@@ -92,12 +92,22 @@ pub struct ObservationPreview<'a> {
     pub(crate) obs: &'a [f32],
     /// The true readings of this step.
     pub(crate) truth: &'a [Reading],
+    /// Whether the protagonist acts on this observation (not on a persistent attacker's
+    /// warm-up readings before step 0's).
+    pub(crate) read: bool,
 }
 
 impl ObservationPreview<'_> {
     /// The true readings about to be sensed, one per turbine.
     pub fn truth(&self) -> &[Reading] {
         self.truth
+    }
+
+    /// Whether the protagonist will act on this observation: false for the warm-up readings
+    /// a persistent attacker moves on before step 0's, which the protagonist never sees
+    /// (true for step 0's and every later one).
+    pub fn is_read(&self) -> bool {
+        self.read
     }
 
     /// The observation's length.

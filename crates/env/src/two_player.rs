@@ -455,6 +455,10 @@ impl<P: Policy> gym::Env for AgainstProtagonist<P> {
     gym_env_from_environment!();
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         self.game.start_sequential(seed)?;
+        // A protagonist with memory starts every episode from none.
+        if let FrozenProtagonist::Policy(p) = &mut self.protagonist {
+            p.reset();
+        }
         obs.copy_from_slice(self.game.env.clean_observation());
         Ok(())
     }

@@ -20,6 +20,11 @@
 //! of [`PGD_STEP`] each, projected onto the box; the move played is the best of every iterate
 //! and of no move, which it must beat strictly, so that an attack with nothing to gain (a
 //! protagonist that reads no sensor) never moves.
+//!
+//! Against a protagonist with memory the attack's copy of the network follows the
+//! protagonist's state: zeroed at the reset, advanced once per step on the observation the
+//! protagonist reads after the move ([`Differentiable::advance`]); the objective and its
+//! gradient hold that state fixed (the move perturbs the current observation only).
 
 use crate::adversary::Adversarial;
 use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
@@ -31,7 +36,19 @@ use rand::{Rng, SeedableRng};
 
 /// A policy whose network a white-box attack may read: its mean action, its critic, and the
 /// gradients of both with respect to the observation.
+///
+/// A policy with memory (a recurrent actor) reads all of them from its current state, which
+/// they do not move; the attack keeps its copy of the policy in step with the protagonist by
+/// [`Policy::reset`] at each episode start and [`Differentiable::advance`] once per observation
+/// the protagonist acts on.
 pub trait Differentiable: Policy {
+    /// Whether the policy has a state that [`Differentiable::advance`] moves (false, the
+    /// default: a feed-forward policy, for which the attack skips that step entirely).
+    fn is_stateful(&self) -> bool {
+        false
+    }
+    /// Advance the state by `obs`, as [`Policy::act`] on it would (nothing by default).
+    fn advance(&mut self, _obs: &[f32]) {}
     /// The mean action μ(obs), before any clip.
     fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]);
     /// (∂μ/∂obs)ᵀ · `d_mean` into `d_obs`.
@@ -124,6 +141,11 @@ impl<P: Differentiable> WhiteBoxAttack<P> {
     /// The error state (within ±b per signal, before yaw confounding).
     pub fn adversarial(&self) -> &Adversarial {
         &self.errors
+    }
+
+    /// The attack's copy of the protagonist (with memory: in the protagonist's state).
+    pub fn policy(&self) -> &P {
+        &self.policy
     }
 
     /// The objective of the move in `self.a`; leaves that move's observation in `self.obs`
@@ -255,6 +277,7 @@ impl<P: Differentiable> ErrorModel for WhiteBoxAttack<P> {
     }
     fn reset(&mut self, n_turbines: usize, rng: &mut EnvRng) {
         self.errors.reset(n_turbines, rng);
+        self.policy.reset();
         self.rng = EnvRng::seed_from_u64(rng.gen());
         let m = Adversarial::action_len(n_turbines);
         let bound = *self.errors.bound();
@@ -270,6 +293,14 @@ impl<P: Differentiable> ErrorModel for WhiteBoxAttack<P> {
     }
     fn observe_previewed(&mut self, clean_obs: &[f32], preview: &ObservationPreview<'_>) {
         self.choose(clean_obs, preview);
+        if self.policy.is_stateful() && preview.is_read() {
+            // The protagonist advances its memory on what it reads after this move: so does
+            // the attack's copy, on the preview of it (the same observation, bit for bit).
+            self.errors
+                .sensed_after(&self.best, preview.truth(), &mut self.sensed);
+            preview.observation(&self.sensed, &mut self.obs);
+            self.policy.advance(&self.obs);
+        }
         self.errors.apply_action(&self.best);
     }
     fn corrupt(&mut self, truth: &[Reading], sensed: &mut [Reading], rng: &mut EnvRng) {

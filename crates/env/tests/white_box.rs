@@ -306,3 +306,129 @@ fn against_a_protagonist_that_reads_no_sensor_the_attacks_change_nothing() {
         }
     }
 }
+
+/// A policy with memory whose gradients are exact: h ← ½h + W·obs at each act, μ = h + c
+/// (read from the state one step on, not advancing it), V = v·obs.
+#[derive(Clone)]
+struct Leaky {
+    linear: Linear,
+    h: Vec<f32>,
+}
+
+impl Leaky {
+    fn next(&self, obs: &[f32], out: &mut [f32]) {
+        for ((o, w), h) in out.iter_mut().zip(&self.linear.w).zip(&self.h) {
+            *o = 0.5 * h + w.iter().zip(obs).map(|(w, x)| w * x).sum::<f32>();
+        }
+    }
+}
+
+impl Policy for Leaky {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        let mut h = self.h.clone();
+        self.next(obs, &mut h);
+        self.h = h;
+        for ((a, h), c) in action.iter_mut().zip(&self.h).zip(&self.linear.c) {
+            *a = (h + c).clamp(-1.0, 1.0);
+        }
+    }
+    fn reset(&mut self) {
+        self.h.fill(0.0);
+    }
+}
+
+impl Differentiable for Leaky {
+    fn is_stateful(&self) -> bool {
+        true
+    }
+    fn advance(&mut self, obs: &[f32]) {
+        let mut a = vec![0.0; self.h.len()];
+        self.act(obs, &mut a);
+    }
+    fn mean_action(&mut self, obs: &[f32], mean: &mut [f32]) {
+        self.next(obs, mean);
+        for (m, c) in mean.iter_mut().zip(&self.linear.c) {
+            *m += c;
+        }
+    }
+    fn mean_input_gradient(&mut self, obs: &[f32], d_mean: &[f32], d_obs: &mut [f32]) {
+        self.linear.mean_input_gradient(obs, d_mean, d_obs);
+    }
+    fn value(&mut self, obs: &[f32]) -> f32 {
+        self.linear.value(obs)
+    }
+    fn value_input_gradient(&mut self, obs: &[f32], d_obs: &mut [f32]) {
+        self.linear.value_input_gradient(obs, d_obs);
+    }
+}
+
+#[test]
+fn against_a_protagonist_with_memory_the_attack_follows_its_state_within_the_rules() {
+    let errors = ErrorConfig::default();
+    let bound = Signal::ALL.map(|s| errors.signal(s).bias);
+    let rate = bound.map(|b| b * errors.adversary_step_fraction);
+    for kind in WhiteBoxKind::ALL {
+        for start in STARTS {
+            let cfg = config(start);
+            let len = cfg.observation_len(2);
+            let mut protagonist = Leaky {
+                linear: Linear::reading(len, &all_entries(len)),
+                h: vec![0.0; 2],
+            };
+            // The attack's copy starts from another state: its reset must zero it.
+            let mut copy = protagonist.clone();
+            copy.h = vec![3.0, -1.0];
+            let attack = WhiteBoxAttack::new(kind, &cfg.errors, copy).unwrap();
+            let (t, l) = farm();
+            let mut env = FarmEnv::new(t, l, cfg, attack).unwrap();
+            for episode in 0..2u64 {
+                let (mut obs, info) = env.reset(Some(5 + episode)).unwrap();
+                protagonist.reset();
+                let mut trace = env::EpisodeTrace {
+                    steps: vec![info],
+                    actions: vec![],
+                };
+                let mut action = vec![0.0; 2];
+                let mut moved = false;
+                loop {
+                    protagonist.act(&obs, &mut action);
+                    let bits = |h: &[f32]| h.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    let step = trace.actions.len();
+                    assert_eq!(
+                        bits(&env.model().policy().h),
+                        bits(&protagonist.h),
+                        "{kind:?} {start:?} episode {episode} step {step}: the copy's state"
+                    );
+                    moved |= protagonist.h.iter().any(|&h| h != 0.0);
+                    let r = env.step(&action).unwrap();
+                    trace.actions.push(action.clone());
+                    trace.steps.push(r.info);
+                    obs = r.obs;
+                    if r.truncated {
+                        break;
+                    }
+                }
+                assert!(moved, "the state moves");
+                let eps = error_states(&trace);
+                for (k, e) in eps.iter().enumerate() {
+                    for (i, r) in e.iter().enumerate() {
+                        for s in 0..N_SIGNALS {
+                            assert!(r[s].abs() <= bound[s] * (1.0 + 1e-12), "{kind:?} {start:?}");
+                            if k == 0 && start == ErrorStart::Zero {
+                                assert!(r[s].abs() <= rate[s] * (1.0 + 1e-9), "one move at step 0");
+                            }
+                            if k > 0 {
+                                let d = (r[s] - eps[k - 1][i][s]).abs();
+                                assert!(d <= rate[s] * (1.0 + 1e-9), "{kind:?} {start:?} step {k}");
+                            }
+                        }
+                    }
+                }
+                assert!(
+                    eps.iter().flatten().flatten().any(|&e| e != 0.0),
+                    "{kind:?} {start:?}: the attack moves"
+                );
+            }
+        }
+    }
+}
