@@ -257,6 +257,18 @@ pub struct TrainArgs {
     /// the threat model's sensor bounds can do to the observation; docs/decisions.md#sa-ppo.
     #[arg(long, default_value_t = 0.0, value_parser = kappa_parser)]
     pub sa_ppo_kappa: f32,
+    /// Protagonists with memory: observation → GRU → the actor MLP (the critic stays
+    /// feed-forward; adversaries and best responses too); not with --sa-ppo-kappa > 0.
+    /// docs/decisions.md#a-policy-with-memory.
+    #[arg(long)]
+    pub recurrent: bool,
+    /// The GRU's width with --recurrent.
+    #[arg(long, default_value_t = 64, requires = "recurrent")]
+    pub recurrent_hidden: usize,
+    /// Steps per backpropagation-through-time chunk with --recurrent (it must divide
+    /// --n-steps and the minibatch of 64).
+    #[arg(long, default_value_t = 16, requires = "recurrent")]
+    pub recurrent_seq_len: usize,
     /// After training, the guard (`windarena guard`): deploy the run's protagonist or the
     /// sensor-blind plan, whichever has the higher worst case on training inflows.
     #[arg(long)]
@@ -482,6 +494,12 @@ pub struct PaperArgs {
     /// alone); docs/decisions.md#sa-ppo.
     #[arg(long, default_value_t = 0.0, value_parser = kappa_parser)]
     pub sa_ppo_kappa: f32,
+    /// Every method is trained a second time with recurrent protagonists (GRU of 64, chunks
+    /// of 16: `train --recurrent`), into `OUT/<method>+gru` after the plain runs, and compared
+    /// beside them: the comparison gains each `<method>+gru` row and `GRU P0`; not with
+    /// --sa-ppo-kappa > 0. docs/decisions.md#a-policy-with-memory.
+    #[arg(long)]
+    pub recurrent: bool,
     /// The guard after each run's training (`windarena guard`): the comparison adds a
     /// `<method> guarded` row, the run's protagonist or the sensor-blind plan, whichever has
     /// the higher worst case on training inflows.

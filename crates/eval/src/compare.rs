@@ -381,31 +381,43 @@ pub const PROCEDURAL_P0: &str = "procedural P0";
 
 /// The P0 rows of a comparison of `selections`, as (label, index of the run whose P0 it is).
 /// P0 of every method but Self-Play is trained against the procedural noise alone, so runs of
-/// one SA-PPO κ share it: one row per κ among those runs, from the first run with it, in the
-/// order they come. κ = 0 is [`PROCEDURAL_P0`]; a κ > 0 is SA-PPO the baseline, `SA-PPO P0`
-/// (`SA-PPO κ=K P0` when the runs hold several). A comparison of Self-Play runs alone (whose
-/// P0 learns against A0) shows the first run's P0 under its run's name.
+/// one SA-PPO κ and one actor (feed-forward or recurrent) share it: one row per (κ, recurrent)
+/// among those runs, from the first run with it, in the order they come. κ = 0 feed-forward is
+/// [`PROCEDURAL_P0`]; a κ > 0 is SA-PPO the baseline, `SA-PPO P0` (`SA-PPO κ=K P0` when the
+/// runs hold several); a recurrent P0 is `GRU P0` (`GRU SA-PPO P0` with a κ, were both ever
+/// allowed together). A comparison of Self-Play runs alone (whose P0 learns against A0) shows
+/// the first run's P0 under its run's name.
 pub fn p0_rows(selections: &[Selection]) -> Result<Vec<(String, usize)>> {
-    let mut kappas: Vec<(f32, usize)> = vec![];
+    let mut keys: Vec<((f32, bool), usize)> = vec![];
     for (i, s) in selections.iter().enumerate() {
         let c = run_config(&s.dir)?;
-        if c.method != Method::SelfPlay && !kappas.iter().any(|k| k.0 == c.sa_ppo_kappa) {
-            kappas.push((c.sa_ppo_kappa, i));
+        let key = (c.sa_ppo_kappa, c.recurrent.is_some());
+        if c.method != Method::SelfPlay && !keys.iter().any(|k| k.0 == key) {
+            keys.push((key, i));
         }
     }
-    if kappas.is_empty() {
+    if keys.is_empty() {
         return Ok(vec![(format!("{} P0", selections[0].run), 0)]);
     }
-    let several = kappas.iter().filter(|k| k.0 > 0.0).count() > 1;
-    Ok(kappas
+    let mut kappas: Vec<f32> = keys.iter().map(|k| k.0 .0).filter(|&k| k > 0.0).collect();
+    kappas.sort_by(f32::total_cmp);
+    kappas.dedup();
+    let several = kappas.len() > 1;
+    Ok(keys
         .into_iter()
-        .map(|(kappa, i)| {
-            let label = if kappa == 0.0 {
-                PROCEDURAL_P0.to_string()
+        .map(|((kappa, recurrent), i)| {
+            let sa_ppo = if kappa == 0.0 {
+                None
             } else if several {
-                format!("SA-PPO κ={kappa} P0")
+                Some(format!("SA-PPO κ={kappa}"))
             } else {
-                "SA-PPO P0".to_string()
+                Some("SA-PPO".to_string())
+            };
+            let label = match (recurrent, sa_ppo) {
+                (false, None) => PROCEDURAL_P0.to_string(),
+                (false, Some(s)) => format!("{s} P0"),
+                (true, None) => "GRU P0".to_string(),
+                (true, Some(s)) => format!("GRU {s} P0"),
             };
             (label, i)
         })

@@ -23,13 +23,23 @@ pub const SA_PPO_RAMP_FRACTION: f64 = 0.75;
 /// Which side of the game a policy learns for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
-    /// A protagonist: entropy bonus 0.01, SA-PPO's regulariser if the run sets κ.
+    /// A protagonist: entropy bonus 0.01, SA-PPO's regulariser if the run sets κ, recurrent
+    /// if the run is.
     Protagonist,
     /// An adversary or a best response: no entropy bonus, no regulariser.
     Adversary,
 }
 
 impl Role {
+    /// The recurrent actor of this role in run `cfg`: the run's (`RunConfig::recurrent`) for a
+    /// protagonist, none for an adversary or a best response.
+    pub fn recurrent(self, cfg: &RunConfig) -> Option<rl::RecurrentConfig> {
+        match self {
+            Role::Protagonist => cfg.recurrent.clone(),
+            Role::Adversary => None,
+        }
+    }
+
     /// PPO's entropy bonus for this role.
     pub fn ent_coef(self) -> f32 {
         match self {
@@ -98,6 +108,7 @@ pub fn train_policy_with_checkpoints<E: Environment + 'static>(
             )?,
             Role::Adversary => SaPpoConfig::default(),
         },
+        recurrent: role.recurrent(cfg),
         ..PpoConfig::default()
     };
     let envs = (0..cfg.n_envs)

@@ -309,21 +309,32 @@ pub struct RunConfig {
     /// `crate::learn::protagonist_sa_ppo`, docs/decisions.md#sa-ppo).
     #[serde(default)]
     pub sa_ppo_kappa: f32,
+    /// A recurrent actor (GRU, `rl::recurrent`) for every protagonist; `None`, the paper's:
+    /// feed-forward. Adversaries and best responses stay feed-forward. Not written when `None`,
+    /// so that the manifests (and hashes) of every feed-forward run are what they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recurrent: Option<rl::RecurrentConfig>,
 }
 
 /// What [`RunConfig::run_name`] appends for a run whose protagonists carry SA-PPO's regulariser.
 pub const SA_PPO_SUFFIX: &str = "+sa-ppo";
+/// What [`RunConfig::run_name`] appends for a run whose protagonists are recurrent.
+pub const GRU_SUFFIX: &str = "+gru";
 
 impl RunConfig {
     /// The run's directory name where several runs sit side by side (`paper`,
     /// `train::train_concurrently`): its method, followed by [`SA_PPO_SUFFIX`] when κ > 0
-    /// (`arms-race+sa-ppo`). The comparison's rows are named by their run's directory.
+    /// (`arms-race+sa-ppo`) and by [`GRU_SUFFIX`] when its protagonists are recurrent
+    /// (`arms-race+gru`). The comparison's rows are named by their run's directory.
     pub fn run_name(&self) -> String {
+        let mut name = self.method.name().to_string();
         if self.sa_ppo_kappa > 0.0 {
-            format!("{}{SA_PPO_SUFFIX}", self.method.name())
-        } else {
-            self.method.name().to_string()
+            name.push_str(SA_PPO_SUFFIX);
         }
+        if self.recurrent.is_some() {
+            name.push_str(GRU_SUFFIX);
+        }
+        name
     }
 
     /// The run's turbine, checked layout and error model settings.
@@ -349,6 +360,7 @@ impl Default for RunConfig {
             layout: FarmLayout::default(),
             turbine: Turbine::v80(),
             sa_ppo_kappa: 0.0,
+            recurrent: None,
         }
     }
 }
@@ -460,6 +472,31 @@ mod tests {
             assert_eq!(m.to_string(), m.name());
         }
         assert_eq!(Method::from_name("arms_race"), None);
+    }
+
+    /// A run is named by its method and what its protagonists carry; a feed-forward run's
+    /// config writes no `recurrent`, so its manifest (and hash) is what it was.
+    #[test]
+    fn run_names_and_manifests_of_recurrent_runs() {
+        let plain = RunConfig::default();
+        assert_eq!(plain.run_name(), "arms-race");
+        assert!(serde_json::to_value(&plain)
+            .unwrap()
+            .get("recurrent")
+            .is_none());
+        let gru = RunConfig {
+            method: Method::Ssp,
+            recurrent: Some(rl::RecurrentConfig::default()),
+            ..RunConfig::default()
+        };
+        assert_eq!(gru.run_name(), "ssp+gru");
+        let back: RunConfig = serde_json::from_value(serde_json::to_value(&gru).unwrap()).unwrap();
+        assert_eq!(back.recurrent, gru.recurrent);
+        let both = RunConfig {
+            sa_ppo_kappa: 0.5,
+            ..gru
+        };
+        assert_eq!(both.run_name(), "ssp+sa-ppo+gru");
     }
 
     #[test]

@@ -103,16 +103,22 @@ pub fn draw_summary(runs: &[(String, &Gauntlet)], path: &Path) -> Result<()> {
 
 /// The figure style of a line named after a method (its index in [`Method::ALL`]), so that a
 /// method keeps its colour and marker in every figure; a method's run with SA-PPO
-/// (`arms-race+sa-ppo`, [`crate::RunConfig::run_name`]) takes the index after all of them.
+/// (`arms-race+sa-ppo`, [`crate::RunConfig::run_name`]) takes the index after all of them, and
+/// its recurrent run (`arms-race+gru`) the index after those (a run with both, after that).
 pub fn style(name: &str) -> Option<usize> {
-    let (method, offset) = match name.strip_suffix(crate::run_dir::SA_PPO_SUFFIX) {
-        Some(m) => (m, Method::ALL.len()),
+    let n = Method::ALL.len();
+    let (name, gru) = match name.strip_suffix(crate::run_dir::GRU_SUFFIX) {
+        Some(m) => (m, 2 * n),
+        None => (name, 0),
+    };
+    let (method, sa_ppo) = match name.strip_suffix(crate::run_dir::SA_PPO_SUFFIX) {
+        Some(m) => (m, n),
         None => (name, 0),
     };
     Method::ALL
         .iter()
         .position(|k| k.name() == method)
-        .map(|i| i + offset)
+        .map(|i| i + sa_ppo + gru)
 }
 
 impl From<Interval> for Bar {
@@ -150,6 +156,16 @@ mod tests {
             gains,
             case_columns: crate::gauntlet::case_columns(&crate::RunFarm::default()),
         }
+    }
+
+    #[test]
+    fn a_method_keeps_its_marker_with_sa_ppo_and_memory() {
+        let n = Method::ALL.len();
+        assert_eq!(style("arms-race"), Some(0));
+        assert_eq!(style("ssp+sa-ppo"), Some(1 + n));
+        assert_eq!(style("ssp+gru"), Some(1 + 2 * n));
+        assert_eq!(style("ssp+sa-ppo+gru"), Some(1 + 3 * n));
+        assert_eq!(style("nobody+gru"), None);
     }
 
     #[test]

@@ -50,7 +50,8 @@ pub fn draw_summary_intervals(data: &[SummaryLine], title: &str, path: &Path) ->
     root.fill(&WHITE)?;
     let root = root.titled(title, (FONT, 24))?;
     // The methods' colours, then lighter ones for the same methods with SA-PPO (style 4 + m:
-    // `eval::summary::style`), which keep their method's marker.
+    // `eval::summary::style`), then darker ones for their recurrent runs (style 8 + m), which
+    // keep their method's marker.
     let colors = [
         RGBColor(200, 30, 30),
         RGBColor(30, 90, 200),
@@ -60,6 +61,10 @@ pub fn draw_summary_intervals(data: &[SummaryLine], title: &str, path: &Path) ->
         RGBColor(120, 170, 240),
         RGBColor(130, 210, 140),
         RGBColor(205, 150, 220),
+        RGBColor(120, 10, 10),
+        RGBColor(10, 40, 120),
+        RGBColor(15, 85, 30),
+        RGBColor(85, 25, 100),
     ];
     for (k, cell) in root.split_evenly((2, 3)).iter().enumerate() {
         let vals = data

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Train the paradigms `methods` into `out/<name>` at once, each named by
-/// [`RunConfig::run_name`] (its method, `+sa-ppo` when `base` sets SA-PPO's κ). Self-Play steps one environment
+/// [`RunConfig::run_name`] (its method, `+sa-ppo` when `base` sets SA-PPO's κ, `+gru` when its
+/// protagonists are recurrent). Self-Play steps one environment
 /// on one core and every PPO update runs on the caller's thread, so one run alone leaves a
 /// core idle much of the time; side by side they keep both busy. Results do not depend on this
 /// (every run is deterministic whatever the scheduling). Arms Race, SSP and the Nash zoo share

@@ -349,12 +349,14 @@ fn self_play(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
             seed,
             // One learner through every generation: the radius ramps over all of them.
             sa_ppo: protagonist_sa_ppo(cfg, (cfg.generations * updates) as u64)?,
+            recurrent: Role::Protagonist.recurrent(cfg),
             ..PpoConfig::default()
         };
         let a = PpoConfig {
             ent_coef: Role::Adversary.ent_coef(),
             seed: derive_seed(cfg.seed, 'S', 1),
             sa_ppo: rl::SaPpoConfig::default(),
+            recurrent: Role::Adversary.recurrent(cfg),
             ..p.clone()
         };
         SelfPlayTrainer::new([p, a], game()?).map_err(|e| anyhow::anyhow!("self-play: {e}"))?

@@ -22,6 +22,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.n_steps
         );
     }
+    let recurrent = recurrent_config(args)?;
     let (turbine, layout, env) = super::farm_args::game(&args.world, args.n_envs)?;
     let cfg = RunConfig {
         method: args.method,
@@ -34,6 +35,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         turbine,
         env,
         sa_ppo_kappa: args.sa_ppo_kappa,
+        recurrent,
     };
     let t0 = std::time::Instant::now();
     let s = train_run(&cfg, &args.out)?;
@@ -54,4 +56,29 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `--recurrent` and its settings, checked before anything is written: PPO refuses a GRU with
+/// SA-PPO's regulariser, and a chunk length that does not divide the rollout or the minibatch
+/// (the check is PPO's own, on the protagonists' settings).
+fn recurrent_config(args: &TrainArgs) -> Result<Option<rl::RecurrentConfig>> {
+    if !args.recurrent {
+        return Ok(None);
+    }
+    if args.sa_ppo_kappa > 0.0 {
+        usage!("--recurrent cannot be combined with --sa-ppo-kappa > 0: SA-PPO's regulariser is defined for a feed-forward actor only");
+    }
+    let r = rl::RecurrentConfig {
+        hidden: args.recurrent_hidden,
+        seq_len: args.recurrent_seq_len,
+    };
+    let ppo = rl::PpoConfig {
+        n_steps: args.n_steps,
+        recurrent: Some(r.clone()),
+        ..rl::PpoConfig::default()
+    };
+    if let Err(e) = ppo.validate(args.n_envs) {
+        usage!("--recurrent-hidden / --recurrent-seq-len: {e}");
+    }
+    Ok(Some(r))
 }

@@ -95,6 +95,9 @@ fn check(args: &PaperArgs) -> Result<()> {
     args.game.apply(&mut cfg.env)?;
     apply_turbulence(args, &mut cfg)?;
     let rollout = (RunConfig::default().n_envs * RunConfig::default().n_steps) as u64;
+    if args.recurrent && args.sa_ppo_kappa > 0.0 {
+        usage!("--recurrent cannot be combined with --sa-ppo-kappa > 0: SA-PPO's regulariser is defined for a feed-forward actor only");
+    }
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
     }
@@ -318,6 +321,13 @@ fn replicates(
     if args.sa_ppo_kappa > 0.0 {
         bases.push(RunConfig {
             sa_ppo_kappa: args.sa_ppo_kappa,
+            ..base.clone()
+        });
+    }
+    // And (with --recurrent) the same methods with recurrent protagonists.
+    if args.recurrent {
+        bases.push(RunConfig {
+            recurrent: Some(rl::RecurrentConfig::default()),
             ..base
         });
     }
@@ -467,6 +477,9 @@ fn write_summary(
     if args.sa_ppo_kappa > 0.0 {
         writeln!(md, "Then the same methods again with SA-PPO's smoothness regulariser on their protagonists (κ {}, docs/decisions.md#sa-ppo), into `<method>+sa-ppo`, after the plain runs; their P0, trained with it against the procedural noise alone, is the `SA-PPO P0` row, SA-PPO the baseline.\n", args.sa_ppo_kappa)?;
     }
+    if args.recurrent {
+        writeln!(md, "Then the same methods again with recurrent protagonists (GRU of 64 before the actor MLP, chunks of 16; docs/decisions.md#a-policy-with-memory), into `<method>+gru`, after the plain runs; their P0, trained against the procedural noise alone, is the `GRU P0` row.\n")?;
+    }
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
     writeln!(md, "|---|---|---|---|---|")?;
@@ -525,6 +538,11 @@ fn write_manifest(
         "methods": method_names, "sa_ppo_kappa": args.sa_ppo_kappa,
         "stages": ["physics", "co-training", "gauntlet", "best-response", "comparison"], "generations": budget.generations, "steps_per_model": budget.steps, "train_wall_s": r.train_wall, "report_wall_s": r.report_wall, "replicates": replicate_timings, "wall_s": t_start.elapsed().as_secs_f64(),
     });
+    let mut manifest = manifest;
+    if args.recurrent {
+        // Recorded only when set, so that a feed-forward paper run's manifest is unchanged.
+        manifest["recurrent"] = serde_json::to_value(rl::RecurrentConfig::default())?;
+    }
     std::fs::write(
         out.join("manifest.json"),
         serde_json::to_string_pretty(&manifest)?,
