@@ -48,6 +48,23 @@ impl NativePolicy {
         }
     }
 
+    /// `policy` loaded from `path`, refused with a `ValueError` naming the file when it is
+    /// recurrent: a `Policy` acts on each observation (or batch row) on its own, with no
+    /// episode to carry a memory through, so a GRU network would act on a state nobody resets.
+    /// windarena's own evaluations (`gauntlet`, `compare`, `audit`, and a recurrent network as
+    /// a frozen player inside them) reset it at every episode and play it correctly.
+    fn feed_forward(policy: FrozenPolicy, path: &Path) -> PyResult<FrozenPolicy> {
+        if policy.is_recurrent() {
+            return Err(value_error(format!(
+                "{} is a recurrent policy (trained with --recurrent): windarena.Policy acts on \
+                 one observation at a time without an episode's memory, so it cannot play it; \
+                 evaluate it with gauntlet, compare or audit, which reset its state every episode",
+                path.display()
+            )));
+        }
+        Ok(policy)
+    }
+
     fn lock(&self) -> PyResult<MutexGuard<'_, Controller>> {
         self.controller
             .lock()
@@ -210,7 +227,7 @@ fn run_controller(dir: &Path, name: &str) -> PyResult<NativePolicy> {
     match target {
         Target::Net(k) => {
             let stem = model_stem(dir, ModelId::P(k));
-            let policy = load_policy(&stem)?;
+            let policy = NativePolicy::feed_forward(load_policy(&stem)?, &stem)?;
             let (obs, act) = (
                 BoxSpace::uniform(obs_dim, -1.0, 1.0),
                 BoxSpace::uniform(n, -1.0, 1.0),
@@ -238,7 +255,9 @@ fn run_controller(dir: &Path, name: &str) -> PyResult<NativePolicy> {
 #[pymethods]
 impl NativePolicy {
     /// Load a checkpoint written by `windarena train` (stem or `.json`/`.safetensors` path);
-    /// `index` picks the player of a two-player (Self-Play) checkpoint.
+    /// `index` picks the player of a two-player (Self-Play) checkpoint. A recurrent network
+    /// (`train --recurrent`) is refused with a `ValueError` naming the file: a `Policy` has no
+    /// episode to reset its memory at; windarena's evaluations play it.
     #[staticmethod]
     #[pyo3(signature = (path, index=0))]
     fn load(path: &Bound<'_, PyAny>, index: usize) -> PyResult<Self> {
@@ -249,12 +268,13 @@ impl NativePolicy {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         if index == 0 {
-            return load_policy(&p).map(|f| Self::wrap(f, name));
+            let f = Self::feed_forward(load_policy(&p)?, &p)?;
+            return Ok(Self::wrap(f, name));
         }
         load_policy(&p)?;
-        FrozenPolicy::load_player(&p, index)
-            .map(|f| Self::wrap(f, name))
-            .map_err(|e| value_error(format!("cannot load model {}: {e}", p.display())))
+        let f = FrozenPolicy::load_player(&p, index)
+            .map_err(|e| value_error(format!("cannot load model {}: {e}", p.display())))?;
+        Ok(Self::wrap(Self::feed_forward(f, &p)?, name))
     }
 
     /// The controller `controller` of run `run_dir` as the evaluations play it: `guarded`
