@@ -198,6 +198,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "sa_ppo_over_ppo": rl.sa_ppo_update_us / rl.ppo_update_us,
         "sa_ppo_update_us_linearised": rl.sa_ppo_update_us_linearised,
         "sa_ppo_update_us_paper": rl.sa_ppo_update_us_paper,
+        "recurrent_ppo_update_us": rl.recurrent_ppo_update_us,
+        "rollout_step_us": rl.rollout_step_us,
+        "recurrent_rollout_step_us": rl.recurrent_rollout_step_us,
         "inference_us": rl.inference_us,
         "ppo_env_steps_per_s": wind_ppo,
         "vec_env_steps_per_s_by_turbines": Value::Object(env_by_turbines),
@@ -232,6 +235,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             rl.sa_ppo_update_us / rl.ppo_update_us,
             rl.sa_ppo_update_us_linearised,
             rl.sa_ppo_update_us_paper
+        );
+        eprintln!(
+            "with a recurrent actor (GRU 64, 4 × 16 steps): PPO update {:.0} µs; rollout step of 6 envs {:.1} µs ({:.1} µs feed-forward)",
+            rl.recurrent_ppo_update_us, rl.recurrent_rollout_step_us, rl.rollout_step_us
         );
         eprintln!("batch-1 inference: {:.1} µs", rl.inference_us);
         eprintln!("PPO on the wind env, 6 envs × 512: {wind_ppo:.0} env steps/s");
