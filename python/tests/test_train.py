@@ -54,6 +54,26 @@ def test_sa_ppo_from_python_is_the_cli_flag(cli, tmp_path):
         windarena.train(tmp_path / "x", sa_ppo_kappa=-1.0, **TINY)
 
 
+def test_memory_from_python_is_the_cli_flag(cli, tmp_path):
+    windarena.train(tmp_path / "py", method="arms-race", seed=4, recurrent=True, **TINY)
+    subprocess.run(
+        [cli, "train", "--method", "arms-race", "--generations", "1", "--steps", "1024",
+         "--seed", "4", "--n-envs", "2", "--n-steps", "256", "--recurrent",
+         "--out", str(tmp_path / "cli")],
+        check=True, capture_output=True,
+    )
+    _assert_same_weights(_models(tmp_path / "py"), _models(tmp_path / "cli"),
+                         ["P0.safetensors", "A0.safetensors"])
+    # windarena.Policy has no episode to reset a memory at: the file is refused by name.
+    with pytest.raises(ValueError, match="P0.*recurrent"):
+        windarena.Policy.load(tmp_path / "py" / "models" / "P0")
+    with pytest.raises(ValueError, match="sa_ppo_kappa"):
+        windarena.train(tmp_path / "x", recurrent=True, sa_ppo_kappa=0.5, **TINY)
+    with pytest.raises(ValueError, match="recurrent"):
+        windarena.train(tmp_path / "y", recurrent=True, generations=1, steps=1024, n_envs=2, n_steps=200)
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+
+
 def test_ray_seed_replicates_equal_local_runs(tmp_path, ray_local):
     from windarena.distributed import ray_train
 

@@ -12,10 +12,11 @@ use std::path::PathBuf;
 /// environment steps per model with run seed `seed` into `out` (`out/models/{P,A}{n}`) on the
 /// farm of `layout` and `turbine` (as `FarmEnv` takes them; the paper's two V80s by default),
 /// with SA-PPO's regulariser of weight `sa_ppo_kappa` on every protagonist (`train
-/// --sa-ppo-kappa`; 0, off, by default); rerunning with the same settings resumes after the
+/// --sa-ppo-kappa`; 0, off, by default) or, with `recurrent`, protagonists with memory (`train
+/// --recurrent`: a GRU of 64, chunks of 16); rerunning with the same settings resumes after the
 /// last finished model. Returns the protagonist and adversary checkpoint stems.
 #[pyfunction]
-#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512, layout=None, turbine=None, sa_ppo_kappa=0.0))]
+#[pyo3(signature = (out, method="arms-race", generations=10, steps=250_000, seed=0, n_envs=6, n_steps=512, layout=None, turbine=None, sa_ppo_kappa=0.0, recurrent=false))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of a Python function
 pub fn train(
     py: Python<'_>,
@@ -29,6 +30,7 @@ pub fn train(
     layout: Option<&Bound<'_, PyAny>>,
     turbine: Option<&Bound<'_, PyAny>>,
     sa_ppo_kappa: f32,
+    recurrent: bool,
 ) -> PyResult<(Vec<String>, Vec<String>)> {
     let method = match method {
         "arms-race" => Method::ArmsRace,
@@ -51,6 +53,21 @@ pub fn train(
             "sa_ppo_kappa must be finite and >= 0, got {sa_ppo_kappa}"
         )));
     }
+    if recurrent && sa_ppo_kappa > 0.0 {
+        return Err(value_error(
+            "recurrent cannot be combined with sa_ppo_kappa > 0: SA-PPO's regulariser is defined for a feed-forward actor only",
+        ));
+    }
+    let recurrent = recurrent.then(rl::RecurrentConfig::default);
+    if let Some(r) = &recurrent {
+        let ppo = rl::PpoConfig {
+            n_steps,
+            recurrent: Some(r.clone()),
+            ..rl::PpoConfig::default()
+        };
+        ppo.validate(n_envs)
+            .map_err(|e| value_error(format!("recurrent: {e}")))?;
+    }
     let cfg = RunConfig {
         method,
         generations,
@@ -61,6 +78,7 @@ pub fn train(
         layout: FarmLayout::from_layout(&layout),
         turbine,
         sa_ppo_kappa,
+        recurrent,
         ..RunConfig::default()
     };
     let s = py.detach(|| train_run(&cfg, &out)).map_err(value_error)?;
