@@ -2,8 +2,8 @@
 //! The run records its setting and is named by it in a comparison (`GRU P0`); its networks
 //! carry GRU tensors (its adversaries none) and learn otherwise than a plain run's; a rerun
 //! resumes without training; another setting is refused by name; every evaluation of it,
-//! the white-box attacks included, gives finite numbers; `--recurrent` with SA-PPO's κ is a
-//! usage error that writes nothing.
+//! the white-box attacks included, gives finite numbers; `train --recurrent` with SA-PPO's κ
+//! is a usage error that writes nothing (in `paper` they are runs of their own).
 
 mod common;
 
@@ -174,16 +174,4 @@ fn memory_with_sa_ppo_is_a_usage_error_that_writes_nothing() {
         assert_eq!(out.status.code(), Some(2), "{extra:?}");
         assert!(!dir.exists(), "{extra:?}");
     }
-    let paper = root().join("paper-with-sa-ppo");
-    let out = windarena(&[
-        "paper",
-        "--quick",
-        "--recurrent",
-        "--sa-ppo-kappa",
-        "0.5",
-        "--out",
-        paper.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(!paper.exists());
 }

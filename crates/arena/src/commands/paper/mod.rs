@@ -95,9 +95,6 @@ fn check(args: &PaperArgs) -> Result<()> {
     args.game.apply(&mut cfg.env)?;
     apply_turbulence(args, &mut cfg)?;
     let rollout = (RunConfig::default().n_envs * RunConfig::default().n_steps) as u64;
-    if args.recurrent && args.sa_ppo_kappa > 0.0 {
-        usage!("--recurrent cannot be combined with --sa-ppo-kappa > 0: SA-PPO's regulariser is defined for a feed-forward actor only");
-    }
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
     }
@@ -316,21 +313,7 @@ fn replicates(
     };
     args.game.apply(&mut base.env)?;
     apply_turbulence(args, &mut base)?;
-    // The plain runs, then (with --sa-ppo-kappa) the same methods with SA-PPO's regulariser.
-    let mut bases = vec![base.clone()];
-    if args.sa_ppo_kappa > 0.0 {
-        bases.push(RunConfig {
-            sa_ppo_kappa: args.sa_ppo_kappa,
-            ..base.clone()
-        });
-    }
-    // And (with --recurrent) the same methods with recurrent protagonists.
-    if args.recurrent {
-        bases.push(RunConfig {
-            recurrent: Some(rl::RecurrentConfig::default()),
-            ..base
-        });
-    }
+    let bases = variants(&base, args.sa_ppo_kappa, args.recurrent);
     let run_names = run_names(&bases, methods);
     let names = run_names.join(", ");
     eprintln!(
@@ -550,6 +533,27 @@ fn write_manifest(
     Ok(())
 }
 
+/// The run settings of a replicate, in training order: `base` (the plain runs), then with
+/// `sa_ppo_kappa` > 0 the same with SA-PPO's regulariser, then with `recurrent` the same with
+/// recurrent protagonists. Each variant is a run of its own, so SA-PPO (defined for a
+/// feed-forward actor) and memory never meet in one run and both flags may be given.
+fn variants(base: &RunConfig, sa_ppo_kappa: f32, recurrent: bool) -> Vec<RunConfig> {
+    let mut v = vec![base.clone()];
+    if sa_ppo_kappa > 0.0 {
+        v.push(RunConfig {
+            sa_ppo_kappa,
+            ..base.clone()
+        });
+    }
+    if recurrent {
+        v.push(RunConfig {
+            recurrent: Some(rl::RecurrentConfig::default()),
+            ..base.clone()
+        });
+    }
+    v
+}
+
 /// The runs' directory names in a replicate, in training order: each of `bases` (the plain
 /// runs, then the SA-PPO ones) with each of `methods`.
 fn run_names(bases: &[RunConfig], methods: &[Method]) -> Vec<String> {
@@ -576,4 +580,36 @@ fn dedup_methods(methods: &[Method]) -> Vec<Method> {
         }
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With both flags a replicate holds the plain runs, the SA-PPO ones and the recurrent
+    /// ones, each of its own: no run carries both SA-PPO and memory.
+    #[test]
+    fn sa_ppo_and_memory_are_runs_of_their_own() {
+        let base = RunConfig::default();
+        let v = variants(&base, 0.3, true);
+        let methods = [Method::ArmsRace, Method::Ssp];
+        assert_eq!(
+            run_names(&v, &methods),
+            [
+                "arms-race",
+                "ssp",
+                "arms-race+sa-ppo",
+                "ssp+sa-ppo",
+                "arms-race+gru",
+                "ssp+gru"
+            ]
+        );
+        for c in &v {
+            assert!(!(c.sa_ppo_kappa > 0.0 && c.recurrent.is_some()), "{c:?}");
+        }
+        let same = |a: &RunConfig, b: &RunConfig| format!("{a:?}") == format!("{b:?}");
+        assert!(same(&v[0], &base));
+        let plain = variants(&base, 0.0, false);
+        assert!(plain.len() == 1 && same(&plain[0], &base));
+    }
 }
