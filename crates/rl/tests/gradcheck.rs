@@ -2,35 +2,11 @@
 //! MLP and of the full PPO loss against central differences of an independent f64 reference
 //! implementation (scalar loops, exact `tanh`).
 
+mod common;
+
+use common::mlp_ref;
 use proptest::prelude::*;
 use rl::{BoxSpace, Minibatch, Mlp, MlpWorkspace, PpoConfig, PpoLearner};
-
-/// f64 reference forward of an MLP in this crate's layout (per layer W `[in, out]` then b).
-fn mlp_ref(sizes: &[usize], p: &[f64], x: &[f64], batch: usize) -> Vec<f64> {
-    let mut cur = x.to_vec();
-    let mut off = 0;
-    let layers = sizes.len() - 1;
-    for l in 0..layers {
-        let (ni, no) = (sizes[l], sizes[l + 1]);
-        let (w, b) = (
-            &p[off..off + ni * no],
-            &p[off + ni * no..off + ni * no + no],
-        );
-        off += ni * no + no;
-        let mut next = vec![0.0; batch * no];
-        for r in 0..batch {
-            for o in 0..no {
-                let mut s = b[o];
-                for i in 0..ni {
-                    s += cur[r * ni + i] * w[i * no + o];
-                }
-                next[r * no + o] = if l + 1 < layers { s.tanh() } else { s };
-            }
-        }
-        cur = next;
-    }
-    cur
-}
 
 fn close(analytic: f32, fd: f64) -> bool {
     (analytic as f64 - fd).abs() <= 2e-4 + 2e-3 * fd.abs()

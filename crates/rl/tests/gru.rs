@@ -2,61 +2,13 @@
 //! independent f64 reference (scalar loops, exact `tanh` and `σ`), the single step against the
 //! sequence pass bit for bit, episode resets, and deterministic initialisation.
 
+mod common;
+
+use common::{gru_ref, rel_err};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl::gru::{Gru, GruWorkspace};
-
-/// f64 reference forward in the crate's layout (`W_i`, `W_h`, `b_i`, `b_h`; gates r, z, n):
-/// the states after every step, `[T, B, hidden]`.
-#[allow(clippy::too_many_arguments)]
-fn gru_ref(
-    ni: usize,
-    nh: usize,
-    p: &[f64],
-    x: &[f64],
-    h0: &[f64],
-    starts: &[bool],
-    t: usize,
-    b: usize,
-) -> Vec<f64> {
-    let g3 = 3 * nh;
-    let w_i = &p[..ni * g3];
-    let w_h = &p[ni * g3..(ni + nh) * g3];
-    let b_i = &p[(ni + nh) * g3..(ni + nh + 1) * g3];
-    let b_h = &p[(ni + nh + 1) * g3..];
-    let sigma = |a: f64| 1.0 / (1.0 + (-a).exp());
-    let mut h = h0.to_vec();
-    let mut out = Vec::with_capacity(t * b * nh);
-    for s in 0..t {
-        let mut next = vec![0.0; b * nh];
-        for j in 0..b {
-            if starts[s * b + j] {
-                h[j * nh..(j + 1) * nh].iter_mut().for_each(|v| *v = 0.0);
-            }
-            let xr = &x[(s * b + j) * ni..(s * b + j + 1) * ni];
-            let hr = &h[j * nh..(j + 1) * nh];
-            // Pre-activations of the input part and the recurrent part, per gate column.
-            let lin = |col: usize| -> (f64, f64) {
-                let gi = b_i[col] + (0..ni).map(|k| xr[k] * w_i[k * g3 + col]).sum::<f64>();
-                let gh = b_h[col] + (0..nh).map(|k| hr[k] * w_h[k * g3 + col]).sum::<f64>();
-                (gi, gh)
-            };
-            for k in 0..nh {
-                let (ir, hr_) = lin(k);
-                let (iz, hz) = lin(nh + k);
-                let (in_, hn) = lin(2 * nh + k);
-                let r = sigma(ir + hr_);
-                let z = sigma(iz + hz);
-                let n = (in_ + r * hn).tanh();
-                next[j * nh + k] = (1.0 - z) * n + z * hr[k];
-            }
-        }
-        h = next;
-        out.extend_from_slice(&h);
-    }
-    out
-}
 
 fn uniform(rng: &mut ChaCha8Rng, n: usize, bound: f32) -> Vec<f32> {
     (0..n).map(|_| rng.gen_range(-bound..bound)).collect()
@@ -68,17 +20,6 @@ fn to64(v: &[f32]) -> Vec<f64> {
 
 fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
-}
-
-/// `‖a − fd‖ / ‖fd‖` (both as f64).
-fn rel_err(analytic: &[f32], fd: &[f64]) -> f64 {
-    let diff: f64 = analytic
-        .iter()
-        .zip(fd)
-        .map(|(&a, &f)| (a as f64 - f).powi(2))
-        .sum();
-    let norm: f64 = fd.iter().map(|f| f * f).sum();
-    (diff / norm.max(1e-300)).sqrt()
 }
 
 /// Central differences of `loss` at `v` in every coordinate.
