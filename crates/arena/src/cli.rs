@@ -496,10 +496,15 @@ pub struct PaperArgs {
     pub sa_ppo_kappa: f32,
     /// Every method is trained a second time with recurrent protagonists (GRU of 64, chunks
     /// of 16: `train --recurrent`), into `OUT/<method>+gru` after the plain runs, and compared
-    /// beside them: the comparison gains each `<method>+gru` row and `GRU P0`; not with
-    /// --sa-ppo-kappa > 0. docs/decisions.md#a-policy-with-memory.
+    /// beside them: the comparison gains each `<method>+gru` row and `GRU P0`. With
+    /// --sa-ppo-kappa too, each is a run of its own. docs/decisions.md#a-policy-with-memory.
     #[arg(long)]
     pub recurrent: bool,
+    /// The methods that --sa-ppo-kappa and --recurrent train a second time, comma-separated
+    /// (default: every one of --methods; each must be one of them). The variants' P0 rows
+    /// (`SA-PPO P0`, `GRU P0`) need only one.
+    #[arg(long, value_parser = method_parser(), value_delimiter = ',', value_name = "METHODS")]
+    pub variants_of: Vec<eval::Method>,
     /// The guard after each run's training (`windarena guard`): the comparison adds a
     /// `<method> guarded` row, the run's protagonist or the sensor-blind plan, whichever has
     /// the higher worst case on training inflows.

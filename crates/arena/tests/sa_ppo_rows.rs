@@ -124,3 +124,32 @@ fn paper_refuses_a_negative_kappa_and_writes_nothing() {
         assert!(!out_dir.exists(), "{bad}");
     }
 }
+
+#[test]
+fn paper_refuses_variants_of_outside_the_methods_and_writes_nothing() {
+    let out_dir = root().join("paper-variants-of");
+    let o = out_dir.to_str().unwrap();
+    let cases: [(&[&str], &str); 2] = [
+        (
+            &[
+                "--methods",
+                "arms-race",
+                "--sa-ppo-kappa",
+                "0.3",
+                "--variants-of",
+                "ssp",
+            ],
+            "ssp is not one of --methods",
+        ),
+        (&["--variants-of", "arms-race"], "give one of them"),
+    ];
+    for (flags, says) in cases {
+        let mut a = vec!["paper", "--quick", "--out", o];
+        a.extend_from_slice(flags);
+        let out = windarena(&a);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--variants-of") && err.contains(says), "{err}");
+        assert!(!out_dir.exists(), "{flags:?}");
+    }
+}

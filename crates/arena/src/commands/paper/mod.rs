@@ -73,9 +73,26 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let physics = physics_stage(out, args.quick)?;
     let budget = Budget::of(args);
     let methods = dedup_methods(&args.methods);
-    let replicated = replicates(args, &budget, &methods, out)?;
-    write_summary(args, &budget, &methods, &physics, &replicated, out)?;
-    write_manifest(args, &budget, &methods, &replicated, t_start, out)?;
+    let variants_of = variant_methods(args, &methods);
+    let replicated = replicates(args, &budget, &methods, &variants_of, out)?;
+    write_summary(
+        args,
+        &budget,
+        &methods,
+        &variants_of,
+        &physics,
+        &replicated,
+        out,
+    )?;
+    write_manifest(
+        args,
+        &budget,
+        &methods,
+        &variants_of,
+        &replicated,
+        t_start,
+        out,
+    )?;
     eprintln!(
         "done in {:.1} s: {}",
         t_start.elapsed().as_secs_f64(),
@@ -98,7 +115,32 @@ fn check(args: &PaperArgs) -> Result<()> {
     if let Some(n) = args.exploit_steps.filter(|&n| n > 0 && n < rollout) {
         usage!("--exploit-steps {n} is less than one rollout ({rollout} steps); 0 skips the best responses");
     }
+    if !args.variants_of.is_empty() {
+        if args.sa_ppo_kappa == 0.0 && !args.recurrent {
+            usage!("--variants-of names the methods that --sa-ppo-kappa and --recurrent train again; give one of them");
+        }
+        if let Some(m) = args.variants_of.iter().find(|m| !args.methods.contains(m)) {
+            usage!(
+                "--variants-of: {} is not one of --methods ({})",
+                m.name(),
+                args.methods
+                    .iter()
+                    .map(|m| m.name())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            );
+        }
+    }
     Ok(())
+}
+
+/// The methods the SA-PPO and recurrent variants train: `--variants-of`, or every method.
+fn variant_methods(args: &PaperArgs, methods: &[Method]) -> Vec<Method> {
+    if args.variants_of.is_empty() {
+        methods.to_vec()
+    } else {
+        dedup_methods(&args.variants_of)
+    }
 }
 
 /// `--turbulence` and its flags in every run's environment, checked on the run's farm.
@@ -301,6 +343,7 @@ fn replicates(
     args: &PaperArgs,
     budget: &Budget,
     methods: &[Method],
+    variants_of: &[Method],
     out: &std::path::Path,
 ) -> Result<Replicated> {
     let (generations, steps, exploit_steps) = budget.parts();
@@ -313,8 +356,12 @@ fn replicates(
     };
     args.game.apply(&mut base.env)?;
     apply_turbulence(args, &mut base)?;
-    let bases = variants(&base, args.sa_ppo_kappa, args.recurrent);
-    let run_names = run_names(&bases, methods);
+    let plan = plan(
+        variants(&base, args.sa_ppo_kappa, args.recurrent),
+        methods,
+        variants_of,
+    );
+    let run_names = run_names(&plan);
     let names = run_names.join(", ");
     eprintln!(
         "[4/5] co-training: {k_seeds} replicate(s) in sequence, each {names} ({} at a time), {generations} generations × {steps} steps per model, then its gauntlets, best responses and comparison ([5/5])",
@@ -333,8 +380,8 @@ fn replicates(
             &run_names.iter().map(String::as_str).collect::<Vec<_>>(),
         );
         let mut runs = vec![];
-        for b in &bases {
-            runs.extend(train_replicate(b, methods, k, k_seeds, out)?);
+        for (b, ms) in &plan {
+            runs.extend(train_replicate(b, ms, k, k_seeds, out)?);
         }
         clock.reporting();
         if args.guard {
@@ -400,6 +447,7 @@ fn write_summary(
     args: &PaperArgs,
     budget: &Budget,
     methods: &[Method],
+    variants_of: &[Method],
     physics: &Physics,
     replicated: &Replicated,
     out: &std::path::Path,
@@ -421,6 +469,12 @@ fn write_summary(
         .map(|m| m.name())
         .collect::<Vec<_>>()
         .join(", ");
+    let again = if variants_of == methods {
+        "the same methods".to_string()
+    } else {
+        let v: Vec<&str> = variants_of.iter().map(|m| m.name()).collect();
+        v.join(", ")
+    };
     let zero = |c: &[(f64, f64)]| c.iter().find(|p| p.0 == 0.0).map_or(f64::NAN, |p| p.1);
     let mut md = String::new();
     writeln!(
@@ -458,10 +512,10 @@ fn write_summary(
     writeln!(md, "\nFiles: `yaw_sweep.csv`, `yaw_sweep.png`, `expert_setpoints.csv`, `flow_field.png` (Figure 2).\n")?;
     writeln!(md, "{generations} generations, {steps} environment steps per model (the paper: 10 × 250 000); {}. Within a replicate the methods ({names}) trained concurrently, sharing the cores, replicates one after another: {train_wall:.0} s of wall time for the training (each run's own time below overlaps the others') and {report_wall:.0} s for the gauntlets, best responses and comparisons. Arms Race, SSP and the Nash zoo share generation 0 (the same seeds and procedural environment make it identical), trained once by the first of them and copied.\n", if exploit_steps > 0 { format!("best-response adversaries {exploit_steps} steps each") } else { "no best responses (`--exploit-steps 0`)".into() })?;
     if args.sa_ppo_kappa > 0.0 {
-        writeln!(md, "Then the same methods again with SA-PPO's smoothness regulariser on their protagonists (κ {}, docs/decisions.md#sa-ppo), into `<method>+sa-ppo`, after the plain runs; their P0, trained with it against the procedural noise alone, is the `SA-PPO P0` row, SA-PPO the baseline.\n", args.sa_ppo_kappa)?;
+        writeln!(md, "Then {again} again with SA-PPO's smoothness regulariser on their protagonists (κ {}, docs/decisions.md#sa-ppo), into `<method>+sa-ppo`, after the plain runs; their P0, trained with it against the procedural noise alone, is the `SA-PPO P0` row, SA-PPO the baseline.\n", args.sa_ppo_kappa)?;
     }
     if args.recurrent {
-        writeln!(md, "Then the same methods again with recurrent protagonists (GRU of 64 before the actor MLP, chunks of 16; docs/decisions.md#a-policy-with-memory), into `<method>+gru`, after the plain runs; their P0, trained against the procedural noise alone, is the `GRU P0` row.\n")?;
+        writeln!(md, "Then {again} again with recurrent protagonists (GRU of 64 before the actor MLP, chunks of 16; docs/decisions.md#a-policy-with-memory), into `<method>+gru`, after the plain runs; their P0, trained against the procedural noise alone, is the `GRU P0` row.\n")?;
     }
     writeln!(md, "Wall time per replicate, summed over the invocations that trained it (`timing.json` in each replicate's directory; a rerun that only re-reports is not counted):\n")?;
     writeln!(md, "| replicate | seed | co-training (s) | gauntlets, best responses, comparison (s) | in one uninterrupted run |")?;
@@ -492,6 +546,7 @@ fn write_manifest(
     args: &PaperArgs,
     budget: &Budget,
     methods: &[Method],
+    variants_of: &[Method],
     replicated: &Replicated,
     t_start: Instant,
     out: &std::path::Path,
@@ -526,6 +581,10 @@ fn write_manifest(
         // Recorded only when set, so that a feed-forward paper run's manifest is unchanged.
         manifest["recurrent"] = serde_json::to_value(rl::RecurrentConfig::default())?;
     }
+    if args.recurrent || args.sa_ppo_kappa > 0.0 {
+        let names: Vec<&str> = variants_of.iter().map(|m| m.name()).collect();
+        manifest["variants_of"] = json!(names);
+    }
     std::fs::write(
         out.join("manifest.json"),
         serde_json::to_string_pretty(&manifest)?,
@@ -554,12 +613,25 @@ fn variants(base: &RunConfig, sa_ppo_kappa: f32, recurrent: bool) -> Vec<RunConf
     v
 }
 
-/// The runs' directory names in a replicate, in training order: each of `bases` (the plain
-/// runs, then the SA-PPO ones) with each of `methods`.
-fn run_names(bases: &[RunConfig], methods: &[Method]) -> Vec<String> {
-    bases
-        .iter()
-        .flat_map(|b| {
+/// Each run setting of `variants` with the methods it trains: the plain runs (the first)
+/// every one of `methods`, the SA-PPO and recurrent variants those of `variants_of`.
+fn plan(
+    variants: Vec<RunConfig>,
+    methods: &[Method],
+    variants_of: &[Method],
+) -> Vec<(RunConfig, Vec<Method>)> {
+    variants
+        .into_iter()
+        .enumerate()
+        .map(|(i, b)| (b, if i == 0 { methods } else { variants_of }.to_vec()))
+        .collect()
+}
+
+/// The runs' directory names in a replicate, in training order: each run setting of `plan`
+/// with each of its methods.
+fn run_names(plan: &[(RunConfig, Vec<Method>)]) -> Vec<String> {
+    plan.iter()
+        .flat_map(|(b, methods)| {
             methods.iter().map(|&method| {
                 RunConfig {
                     method,
@@ -594,7 +666,7 @@ mod tests {
         let v = variants(&base, 0.3, true);
         let methods = [Method::ArmsRace, Method::Ssp];
         assert_eq!(
-            run_names(&v, &methods),
+            run_names(&plan(v.clone(), &methods, &methods)),
             [
                 "arms-race",
                 "ssp",
@@ -611,5 +683,23 @@ mod tests {
         assert!(same(&v[0], &base));
         let plain = variants(&base, 0.0, false);
         assert!(plain.len() == 1 && same(&plain[0], &base));
+    }
+
+    /// `--variants-of` trains the variants for its methods only; the plain runs keep all.
+    #[test]
+    fn variants_of_a_subset() {
+        let v = variants(&RunConfig::default(), 0.3, true);
+        let all = Method::ALL;
+        assert_eq!(
+            run_names(&plan(v, &all, &[Method::ArmsRace])),
+            [
+                "arms-race",
+                "ssp",
+                "self-play",
+                "nash",
+                "arms-race+sa-ppo",
+                "arms-race+gru"
+            ]
+        );
     }
 }
