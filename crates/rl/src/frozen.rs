@@ -68,23 +68,28 @@ impl FrozenPolicy {
         obs_space: BoxSpace,
         action_space: BoxSpace,
     ) -> Result<Self> {
-        if actor.input_dim() != obs_space.dim() {
-            return Err(RlError::Space(
-                "actor/critic input width differs from the observation space".into(),
-            ));
-        }
-        Self::assemble(actor, critic, log_std, obs_space, action_space)
+        Self::assemble(
+            actor.input_dim(),
+            actor,
+            critic,
+            log_std,
+            obs_space,
+            action_space,
+        )
     }
 
-    /// [`new`](Self::new) without the check of the actor's input width.
+    /// [`new`](Self::new) for an actor behind a layer that reads the observation: `reads` is
+    /// that layer's input width (the actor's own for a feed-forward policy), checked with the
+    /// critic's against the observation space.
     fn assemble(
+        reads: usize,
         actor: Mlp,
         critic: Mlp,
         log_std: Vec<f32>,
         obs_space: BoxSpace,
         action_space: BoxSpace,
     ) -> Result<Self> {
-        if critic.input_dim() != obs_space.dim() {
+        if reads != obs_space.dim() || critic.input_dim() != obs_space.dim() {
             return Err(RlError::Space(
                 "actor/critic input width differs from the observation space".into(),
             ));
@@ -130,7 +135,14 @@ impl FrozenPolicy {
                 actor.input_dim()
             )));
         }
-        let mut p = Self::assemble(actor, critic, log_std, obs_space, action_space)?;
+        let mut p = Self::assemble(
+            gru.input_dim(),
+            actor,
+            critic,
+            log_std,
+            obs_space,
+            action_space,
+        )?;
         let h = gru.hidden_dim();
         p.recurrent = Some(FrozenGru {
             ws: GruWorkspace::new(),

@@ -112,16 +112,60 @@ pub struct UpdateStats {
     pub smoothness: f32,
 }
 
+/// A minibatch's rows gathered from the rollout buffer into contiguous storage (kept between
+/// minibatches so that gathering allocates nothing).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct MinibatchRows {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    old_log_probs: Vec<f32>,
+    advantages: Vec<f32>,
+    returns: Vec<f32>,
+}
+
+impl MinibatchRows {
+    /// Empty it for the next minibatch.
+    fn clear(&mut self) {
+        for v in [
+            &mut self.obs,
+            &mut self.actions,
+            &mut self.old_log_probs,
+            &mut self.advantages,
+            &mut self.returns,
+        ] {
+            v.clear();
+        }
+    }
+
+    /// Append buffer row `r` (`od` observation and `ad` action components a row).
+    pub(crate) fn push(&mut self, buffer: &RolloutBuffer, r: usize, od: usize, ad: usize) {
+        self.obs
+            .extend_from_slice(&buffer.obs[r * od..(r + 1) * od]);
+        self.actions
+            .extend_from_slice(&buffer.actions[r * ad..(r + 1) * ad]);
+        self.old_log_probs.push(buffer.log_probs[r]);
+        self.advantages.push(buffer.advantages[r]);
+        self.returns.push(buffer.returns[r]);
+    }
+
+    /// The rows as a minibatch.
+    pub(crate) fn minibatch(&self) -> Minibatch<'_> {
+        Minibatch {
+            obs: &self.obs,
+            actions: &self.actions,
+            old_log_probs: &self.old_log_probs,
+            advantages: &self.advantages,
+            returns: &self.returns,
+        }
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
     pub(crate) ws_actor: MlpWorkspace,
     pub(crate) ws_critic: MlpWorkspace,
     pub(crate) indices: Vec<usize>,
-    pub(crate) mb_obs: Vec<f32>,
-    pub(crate) mb_actions: Vec<f32>,
-    pub(crate) mb_old_log_probs: Vec<f32>,
-    pub(crate) mb_advantages: Vec<f32>,
-    pub(crate) mb_returns: Vec<f32>,
+    pub(crate) rows: MinibatchRows,
     pub(crate) advantages: Vec<f32>,
     pub(crate) d_mean: Vec<f32>,
     pub(crate) d_value: Vec<f32>,
@@ -515,54 +559,45 @@ impl PpoLearner {
         if self.recurrent.is_some() {
             return self.update_sequences();
         }
-        let total = self.buffer.len();
-        let (od, ad, bs) = (
-            self.obs_space.dim(),
-            self.action_space.dim(),
+        let (od, ad) = (self.obs_space.dim(), self.action_space.dim());
+        self.run_epochs(
+            self.buffer.len(),
             self.config.batch_size,
-        );
+            |l, group, rows| {
+                for &k in group {
+                    rows.push(&l.buffer, k, od, ad);
+                }
+                l.train_minibatch(rows.minibatch())
+            },
+        )
+    }
+
+    /// The epochs of an update: `n_epochs` passes over `total` items (transitions, or a
+    /// recurrent learner's chunks), each a fresh Fisher–Yates permutation cut into groups of
+    /// `per_batch` (a smaller last one); `train` gathers a group's rows into the emptied
+    /// `rows` and trains on them. The minibatches' statistics are averaged; the first failure
+    /// ends the update.
+    pub(crate) fn run_epochs(
+        &mut self,
+        total: usize,
+        per_batch: usize,
+        mut train: impl FnMut(&mut Self, &[usize], &mut MinibatchRows) -> Result<MinibatchStats>,
+    ) -> Result<UpdateStats> {
         let mut sums = MinibatchStats::default();
         let mut count = 0usize;
         let mut indices = std::mem::take(&mut self.scratch.indices);
         indices.clear();
         indices.extend(0..total);
-        let mut mb = [
-            std::mem::take(&mut self.scratch.mb_obs),
-            std::mem::take(&mut self.scratch.mb_actions),
-            std::mem::take(&mut self.scratch.mb_old_log_probs),
-            std::mem::take(&mut self.scratch.mb_advantages),
-            std::mem::take(&mut self.scratch.mb_returns),
-        ];
+        let mut rows = std::mem::take(&mut self.scratch.rows);
         let mut result = Ok(());
         'epochs: for epoch in 0..self.config.n_epochs {
-            // Fisher–Yates shuffle of all transition indices.
             for i in (1..total).rev() {
                 let j = self.rng.gen_range(0..=i);
                 indices.swap(i, j);
             }
-            for chunk in indices.chunks(bs) {
-                // Gather the minibatch rows into contiguous buffers.
-                let [o, a, lp, adv, ret] = &mut mb;
-                o.clear();
-                a.clear();
-                lp.clear();
-                adv.clear();
-                ret.clear();
-                for &k in chunk {
-                    o.extend_from_slice(&self.buffer.obs[k * od..(k + 1) * od]);
-                    a.extend_from_slice(&self.buffer.actions[k * ad..(k + 1) * ad]);
-                    lp.push(self.buffer.log_probs[k]);
-                    adv.push(self.buffer.advantages[k]);
-                    ret.push(self.buffer.returns[k]);
-                }
-                let batch = Minibatch {
-                    obs: o,
-                    actions: a,
-                    old_log_probs: lp,
-                    advantages: adv,
-                    returns: ret,
-                };
-                let step = self.train_minibatch(batch);
+            for group in indices.chunks(per_batch) {
+                rows.clear();
+                let step = train(self, group, &mut rows);
                 if let Err(e) = accumulate(&mut sums, &mut count, step, self.num_updates, epoch) {
                     result = Err(e);
                     break 'epochs;
@@ -570,12 +605,7 @@ impl PpoLearner {
             }
         }
         self.scratch.indices = indices;
-        let [o, a, lp, adv, ret] = mb;
-        self.scratch.mb_obs = o;
-        self.scratch.mb_actions = a;
-        self.scratch.mb_old_log_probs = lp;
-        self.scratch.mb_advantages = adv;
-        self.scratch.mb_returns = ret;
+        self.scratch.rows = rows;
         result?;
         Ok(self.finish_update(&sums, count))
     }
@@ -858,7 +888,7 @@ pub(crate) fn loss_terms(
 
 /// Add one minibatch's statistics to `sums` (and count it), or turn its error into the
 /// update's: a non-finite loss is reported with this update's index and `epoch`.
-pub(crate) fn accumulate(
+fn accumulate(
     sums: &mut MinibatchStats,
     count: &mut usize,
     step: Result<MinibatchStats>,

@@ -44,11 +44,9 @@ use crate::error::Result;
 use crate::gru::{Gru, GruWorkspace};
 use crate::policy::clip_to_box;
 use crate::ppo::{
-    accumulate, check_minibatch, loss_terms, Minibatch, MinibatchStats, PpoLearner, Scratch,
-    UpdateStats,
+    check_minibatch, loss_terms, Minibatch, MinibatchStats, PpoLearner, Scratch, UpdateStats,
 };
 use crate::simd::sum_sq;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 /// A minibatch of whole sequences for a recurrent learner: `n_seq` sequences of `seq_len`
@@ -331,83 +329,36 @@ impl PpoLearner {
         let h = self.recurrent.as_ref().expect("recurrent").hidden_dim();
         let per_batch = self.config.batch_size / seq;
         let total = n * (self.config.n_steps / seq);
-        let mut sums = MinibatchStats::default();
-        let mut count = 0usize;
-        let mut indices = std::mem::take(&mut self.scratch.indices);
-        indices.clear();
-        indices.extend(0..total);
-        let rec = self.recurrent.as_mut().expect("recurrent");
-        let mut starts = std::mem::take(&mut rec.mb_starts);
-        let mut h0 = std::mem::take(&mut rec.mb_h0);
-        let mut mb = [
-            std::mem::take(&mut self.scratch.mb_obs),
-            std::mem::take(&mut self.scratch.mb_actions),
-            std::mem::take(&mut self.scratch.mb_old_log_probs),
-            std::mem::take(&mut self.scratch.mb_advantages),
-            std::mem::take(&mut self.scratch.mb_returns),
-        ];
-        let mut result = Ok(());
-        'epochs: for epoch in 0..self.config.n_epochs {
-            // Fisher–Yates shuffle of the chunks.
-            for i in (1..total).rev() {
-                let j = self.rng.gen_range(0..=i);
-                indices.swap(i, j);
+        // Buffer row of step s of chunk k (step-major buffer: row = t · n_envs + e).
+        let row = move |k: usize, s: usize| ((k / n) * seq + s) * n + k % n;
+        self.run_epochs(total, per_batch, |l, group, rows| {
+            let rec = l.recurrent.as_mut().expect("recurrent");
+            let mut starts = std::mem::take(&mut rec.mb_starts);
+            let mut h0 = std::mem::take(&mut rec.mb_h0);
+            starts.clear();
+            h0.clear();
+            for &k in group {
+                let r = row(k, 0);
+                h0.extend_from_slice(&l.buffer.hidden_states[r * h..(r + 1) * h]);
             }
-            for chunk in indices.chunks(per_batch) {
-                let [o, a, lp, adv, ret] = &mut mb;
-                for v in [&mut *o, &mut *a, &mut *lp, &mut *adv, &mut *ret] {
-                    v.clear();
-                }
-                starts.clear();
-                h0.clear();
-                // Buffer row of step s of chunk k (step-major buffer: row = t · n_envs + e).
-                let row = |k: usize, s: usize| ((k / n) * seq + s) * n + k % n;
-                for &k in chunk {
-                    let r = row(k, 0);
-                    h0.extend_from_slice(&self.buffer.hidden_states[r * h..(r + 1) * h]);
-                }
-                // Time-major: all chunks' step 0, then all chunks' step 1, ...
-                for s in 0..seq {
-                    for &k in chunk {
-                        let r = row(k, s);
-                        o.extend_from_slice(&self.buffer.obs[r * od..(r + 1) * od]);
-                        a.extend_from_slice(&self.buffer.actions[r * ad..(r + 1) * ad]);
-                        lp.push(self.buffer.log_probs[r]);
-                        adv.push(self.buffer.advantages[r]);
-                        ret.push(self.buffer.returns[r]);
-                        starts.push(self.buffer.episode_starts[r]);
-                    }
-                }
-                let batch = SequenceMinibatch {
-                    steps: Minibatch {
-                        obs: o,
-                        actions: a,
-                        old_log_probs: lp,
-                        advantages: adv,
-                        returns: ret,
-                    },
-                    episode_starts: &starts,
-                    initial_hidden: &h0,
-                    seq_len: seq,
-                };
-                let step = self.train_sequence_minibatch(batch);
-                if let Err(e) = accumulate(&mut sums, &mut count, step, self.num_updates, epoch) {
-                    result = Err(e);
-                    break 'epochs;
+            // Time-major: all chunks' step 0, then all chunks' step 1, ...
+            for s in 0..seq {
+                for &k in group {
+                    let r = row(k, s);
+                    rows.push(&l.buffer, r, od, ad);
+                    starts.push(l.buffer.episode_starts[r]);
                 }
             }
-        }
-        self.scratch.indices = indices;
-        let [o, a, lp, adv, ret] = mb;
-        self.scratch.mb_obs = o;
-        self.scratch.mb_actions = a;
-        self.scratch.mb_old_log_probs = lp;
-        self.scratch.mb_advantages = adv;
-        self.scratch.mb_returns = ret;
-        let rec = self.recurrent.as_mut().expect("recurrent");
-        rec.mb_starts = starts;
-        rec.mb_h0 = h0;
-        result?;
-        Ok(self.finish_update(&sums, count))
+            let step = l.train_sequence_minibatch(SequenceMinibatch {
+                steps: rows.minibatch(),
+                episode_starts: &starts,
+                initial_hidden: &h0,
+                seq_len: seq,
+            });
+            let rec = l.recurrent.as_mut().expect("recurrent");
+            rec.mb_starts = starts;
+            rec.mb_h0 = h0;
+            step
+        })
     }
 }
