@@ -277,6 +277,15 @@ pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
 }
 
 /// The comparison of `runs` with each run's guard choice (`guards[i]` of `runs[i]`).
+/// The name of a run's rows in a comparison, its tables and figures: its directory's name
+/// (the method, `+sa-ppo` or `+gru` for its variants, as `RunConfig::run_name` names it).
+pub fn row_name(dir: &Path) -> String {
+    dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
 fn compare_with_guards(
     runs: &[(PathBuf, Gauntlet)],
     guards: Vec<Option<GuardChoice>>,
@@ -284,10 +293,7 @@ fn compare_with_guards(
     anyhow::ensure!(!runs.is_empty(), "give at least one run directory");
     let mut selections = vec![];
     for (dir, g) in runs {
-        let run = dir.file_name().map_or_else(
-            || dir.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        let run = row_name(dir);
         // Rows are named by their run's directory: two of one name could not be told apart.
         if let Some(twin) = selections.iter().find(|s: &&Selection| s.run == run) {
             anyhow::bail!(

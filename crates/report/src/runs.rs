@@ -60,12 +60,7 @@ pub fn report_runs(
     runs: &[(PathBuf, Option<f64>)],
     exploit: Option<exploit::ExploitBudget>,
 ) -> Result<Report> {
-    let name = |d: &Path| {
-        d.file_name().map_or_else(
-            || d.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        )
-    };
+    let name = |d: &Path| eval::compare::row_name(d);
     let mut gauntlets: Vec<(PathBuf, Gauntlet)> = vec![];
     let over = match runs.first() {
         Some((d, _)) if eval::run_farm(d)?.turning() => {
@@ -235,10 +230,11 @@ pub fn best_responses(c: &mut Comparison, steps: u64, replicates: usize) -> Resu
     Ok(())
 }
 
-/// Figure 4 over the seeds: per run (`runs`, the replicates' run directory names in their
-/// order, which a method names, `+sa-ppo` with SA-PPO) and generation the mean of each panel
-/// over the replicates with its 95 % t-interval (`summary.png`), data in `summary.csv`.
-pub fn write_summary_over_seeds(reports: &[Report], runs: &[String], out: &Path) -> Result<()> {
+/// Figure 4 over the seeds: per run (named by its directory, as the comparison's rows are:
+/// the method, `+sa-ppo` or `+gru` for its variants; the same runs in the same order in every
+/// replicate) and generation the mean of each panel over the replicates with its 95 %
+/// t-interval (`summary.png`), data in `summary.csv`.
+pub fn write_summary_over_seeds(reports: &[Report], out: &Path) -> Result<()> {
     use eval::summary::{series_over_seeds, style};
     use figures::summary::draw_summary_intervals;
     let mut csv = CsvTable::new();
@@ -251,6 +247,20 @@ pub fn write_summary_over_seeds(reports: &[Report], runs: &[String], out: &Path)
         ]);
     }
     csv.end_row();
+    let names = |r: &Report| -> Vec<String> {
+        r.gauntlets
+            .iter()
+            .map(|(dir, _)| eval::compare::row_name(dir))
+            .collect()
+    };
+    let runs = reports.first().map(names).unwrap_or_default();
+    if let Some(r) = reports.iter().find(|r| names(r) != runs) {
+        anyhow::bail!(
+            "the replicates hold other runs: {} and {}",
+            runs.join(", "),
+            names(r).join(", ")
+        );
+    }
     let mut data = vec![];
     for (m, name) in runs.iter().enumerate() {
         let gs: Vec<_> = reports.iter().map(|r| &r.gauntlets[m].1).collect();

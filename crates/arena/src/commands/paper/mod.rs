@@ -428,7 +428,7 @@ fn replicates(
     );
     reps.write(out)?;
     if k_seeds > 1 {
-        report::runs::write_summary_over_seeds(&reports, &run_names, out)?;
+        report::runs::write_summary_over_seeds(&reports, out)?;
     }
 
     Ok(Replicated {
