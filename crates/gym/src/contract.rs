@@ -8,8 +8,63 @@
 //! as the learner's f32. Actions arrive as the learner sampled them and the environment clips
 //! them to its action box (as Gymnasium's `ClipAction` wrapper would), so they are clipped
 //! once; a deterministic policy's mean is clipped by the policy itself. Both traits are `Send` so copies can be stepped on rayon's threads.
+//!
+//! A single-agent environment may also wait, midway through its step, on a player outside it
+//! that is best called once for all copies of a vector (a Python controller: [`BatchActor`]);
+//! it then names that player ([`Env::batch_player`]) and splits its step in two
+//! ([`Env::step_begin`], [`Env::step_finish`]), and the runner calls the player once per
+//! vector step with the observations of every copy that waits on it.
 
 use crate::space::BoxSpace;
+use std::sync::Arc;
+
+/// A player outside the environments of a vector that acts for many of them in one call: the
+/// runner gives it the observations of every copy that waits on it, stacked, instead of each
+/// copy calling it alone (one Python call per vector step instead of one per copy).
+pub trait BatchActor: Send + Sync {
+    /// Write the actions for `n` observations (≥ 1): `obs` is `[n, obs_dim]` and `actions`
+    /// `[n, action_dim]`, row-major, row i the action for observation i.
+    fn act_batch(&self, n: usize, obs: &[f32], actions: &mut [f32]);
+}
+
+/// Any `Fn(n, obs, actions)` of [`BatchActor::act_batch`]'s form is a batch actor.
+impl<F: Fn(usize, &[f32], &mut [f32]) + Send + Sync> BatchActor for F {
+    fn act_batch(&self, n: usize, obs: &[f32], actions: &mut [f32]) {
+        self(n, obs, actions)
+    }
+}
+
+/// The outside player an environment's steps wait on ([`Env::batch_player`]) and the lengths
+/// of its observation and action.
+#[derive(Clone)]
+pub struct BatchPlayer {
+    /// Who acts; every copy of a vector must name the same one (the same `Arc`).
+    pub actor: Arc<dyn BatchActor>,
+    /// Length of one observation it reads.
+    pub obs_dim: usize,
+    /// Length of one action it writes.
+    pub action_dim: usize,
+}
+
+impl std::fmt::Debug for BatchPlayer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "BatchPlayer({} → {} at {:p})",
+            self.obs_dim,
+            self.action_dim,
+            Arc::as_ptr(&self.actor)
+        )
+    }
+}
+
+impl BatchPlayer {
+    /// Whether `other` is the same player (the same actor, the same lengths).
+    pub fn same_as(&self, other: &BatchPlayer) -> bool {
+        Arc::ptr_eq(&self.actor, &other.actor)
+            && (self.obs_dim, self.action_dim) == (other.obs_dim, other.action_dim)
+    }
+}
 
 /// What one step returns besides the observation (Gymnasium's `(obs, reward, terminated,
 /// truncated, info)` minus the parts written into the buffer and the information).
@@ -46,6 +101,32 @@ pub trait Env: Send {
     /// Restore a state produced by [`Env::save_state`].
     fn load_state(&mut self, _state: &[u8]) -> Result<(), String> {
         Err("this environment does not support state snapshots".into())
+    }
+    /// The outside player this environment's steps wait on, when it is best called for all
+    /// copies of a vector at once; `None` (the default) for an environment that steps alone.
+    /// With `Some`, [`crate::VecGame`] steps every copy in three phases: [`Env::step_begin`],
+    /// one [`BatchActor::act_batch`] with the observations of the copies that wait, then
+    /// [`Env::step_finish`]. It must not change over the environment's life.
+    fn batch_player(&self) -> Option<BatchPlayer> {
+        None
+    }
+    /// The first part of a step with `action`, up to where the outside player acts: whether it
+    /// acts in this step, its observation then written into `query` (`obs_dim` long). The
+    /// default does nothing and returns `false` (its whole step is [`Env::step_finish`]'s).
+    fn step_begin(&mut self, _action: &[f32], _query: &mut [f32]) -> Result<bool, Self::Error> {
+        Ok(false)
+    }
+    /// The rest of the step begun by [`Env::step_begin`] with the same `action`: `reply` is the
+    /// outside player's action where `step_begin` returned `true`, else `None`; writes the next
+    /// observation into `obs`. The two together must equal [`Env::step_into`] in which the
+    /// player is called for this observation alone. The default is [`Env::step_into`].
+    fn step_finish(
+        &mut self,
+        action: &[f32],
+        _reply: Option<&[f32]>,
+        obs: &mut [f32],
+    ) -> Result<Step, Self::Error> {
+        self.step_into(action, obs)
     }
 }
 
@@ -92,7 +173,8 @@ pub struct GameStep<const P: usize> {
 }
 
 /// A game of `P` players acting at once: what [`crate::VecGame`] steps. Every [`Env`] is a
-/// `Game<1>` and every [`TwoPlayerEnv`] a `Game<2>`; implement those, not this.
+/// `Game<1>` and every [`TwoPlayerEnv`] a `Game<2>`; implement those, not this. The split step
+/// ([`Env::batch_player`]) is a single-agent environment's: a two-player game steps alone.
 pub trait Game<const P: usize>: Send {
     /// Why a reset or step was refused.
     type Error: std::error::Error + Send + Sync + 'static;
@@ -112,6 +194,27 @@ pub trait Game<const P: usize>: Send {
     fn save_state(&self) -> Option<Vec<u8>>;
     /// As [`Env::load_state`].
     fn load_state(&mut self, state: &[u8]) -> Result<(), String>;
+    /// As [`Env::batch_player`].
+    fn batch_player(&self) -> Option<BatchPlayer> {
+        None
+    }
+    /// As [`Env::step_begin`].
+    fn step_begin(
+        &mut self,
+        _actions: [&[f32]; P],
+        _query: &mut [f32],
+    ) -> Result<bool, Self::Error> {
+        Ok(false)
+    }
+    /// As [`Env::step_finish`].
+    fn step_finish(
+        &mut self,
+        actions: [&[f32]; P],
+        _reply: Option<&[f32]>,
+        obs: [&mut [f32]; P],
+    ) -> Result<GameStep<P>, Self::Error> {
+        self.step_into(actions, obs)
+    }
 }
 
 impl<E: Env> Game<1> for E {
@@ -142,6 +245,25 @@ impl<E: Env> Game<1> for E {
     }
     fn load_state(&mut self, state: &[u8]) -> Result<(), String> {
         Env::load_state(self, state)
+    }
+    fn batch_player(&self) -> Option<BatchPlayer> {
+        Env::batch_player(self)
+    }
+    fn step_begin(&mut self, [action]: [&[f32]; 1], query: &mut [f32]) -> Result<bool, E::Error> {
+        Env::step_begin(self, action, query)
+    }
+    fn step_finish(
+        &mut self,
+        [action]: [&[f32]; 1],
+        reply: Option<&[f32]>,
+        [obs]: [&mut [f32]; 1],
+    ) -> Result<GameStep<1>, E::Error> {
+        let s = Env::step_finish(self, action, reply, obs)?;
+        Ok(GameStep {
+            rewards: [s.reward],
+            terminated: s.terminated,
+            truncated: s.truncated,
+        })
     }
 }
 

@@ -10,6 +10,8 @@
 //! - [`VecGame`]: the one vectorised runner, N copies stepped with rayon with same-step
 //!   autoreset and final observations for truncation bootstrapping; [`VecEnv`] and
 //!   [`VecTwoPlayerEnv`] are its single-agent and two-player forms.
+//! - [`BatchActor`]: a player outside the environments that the runner calls once per step
+//!   for every copy waiting on it ([`Env::batch_player`]), e.g. a Python controller.
 //! - [`RngState`]: where a ChaCha8 stream stands, as every snapshot and checkpoint stores it.
 //!
 //! Determinism: each copy owns its random streams (copy i is reset with `seed + i` once), so
@@ -23,7 +25,9 @@ pub mod rng;
 pub mod space;
 pub mod vector;
 
-pub use contract::{Env, Game, GameStep, Step, TwoPlayerEnv, TwoPlayerStep};
+pub use contract::{
+    BatchActor, BatchPlayer, Env, Game, GameStep, Step, TwoPlayerEnv, TwoPlayerStep,
+};
 pub use error::GymError;
 pub use rng::RngState;
 pub use space::BoxSpace;

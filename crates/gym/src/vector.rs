@@ -14,8 +14,14 @@
 //! observation of an episode that just ended, for truncation bootstrapping. Non-finite
 //! observations and rewards are refused, naming the step and the copy, before a learner sees
 //! them. Rewards are stored as f32, the learner's precision.
+//!
+//! Copies that wait on an outside player ([`crate::Env::batch_player`], a Python controller)
+//! are stepped in three phases instead: every copy begins its step (in parallel as above),
+//! the player is called once with the observations of the copies that wait on it, stacked in
+//! copy order, and every copy finishes its step with its row of the reply (in parallel). The
+//! results are those of each copy calling the player alone.
 
-use crate::contract::Game;
+use crate::contract::{BatchPlayer, Game, GameStep};
 use crate::error::GymError;
 use crate::space::BoxSpace;
 use rayon::prelude::*;
@@ -123,7 +129,45 @@ impl<E: Game<P>, const P: usize> Slot<E, P> {
     ) -> Option<T> {
         self.finished = None;
         let obs = self.obs.each_mut().map(|o| o.as_mut_slice());
-        let s = match self.env.step_into(actions, obs) {
+        let s = self.env.step_into(actions, obs);
+        self.stepped(index, s, inspect)
+    }
+
+    /// The first phase of a split step with `actions`: whether the copy waits on the outside
+    /// player (its observation then in `query`); `None` if the step was refused.
+    fn begin(&mut self, actions: [&[f32]; P], query: &mut [f32]) -> Option<bool> {
+        self.finished = None;
+        match self.env.step_begin(actions, query) {
+            Ok(waits) => Some(waits),
+            Err(e) => {
+                self.error = Some(e.into());
+                None
+            }
+        }
+    }
+
+    /// The last phase of a split step: finish it with the outside player's `reply` (where the
+    /// copy waited), then as [`Slot::step`].
+    fn finish<T>(
+        &mut self,
+        index: usize,
+        actions: [&[f32]; P],
+        reply: Option<&[f32]>,
+        inspect: &impl Fn(&E) -> T,
+    ) -> Option<T> {
+        let obs = self.obs.each_mut().map(|o| o.as_mut_slice());
+        let s = self.env.step_finish(actions, reply, obs);
+        self.stepped(index, s, inspect)
+    }
+
+    /// Book the step's outcome `s`: rewards, episode accumulators, `inspect`, autoreset.
+    fn stepped<T>(
+        &mut self,
+        index: usize,
+        s: Result<GameStep<P>, E::Error>,
+        inspect: &impl Fn(&E) -> T,
+    ) -> Option<T> {
+        let s = match s {
             Ok(s) => s,
             Err(e) => {
                 self.error = Some(e.into());
@@ -175,7 +219,28 @@ pub struct VecGame<E, const P: usize> {
     steps: u64,
     parallel: bool,
     episodes: Vec<EpisodeRecord<P>>,
+    batch: Option<Batch>,
     _alive: Alive,
+}
+
+/// Where a copy stands after the first phase of a split step.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Begun {
+    /// Its step was refused (the error is in its slot).
+    Refused,
+    /// It does not wait on the outside player in this step.
+    Alone,
+    /// It waits on the outside player, its observation in its query row.
+    Waits,
+}
+
+/// The outside player the copies wait on and its buffers: each copy's observation for it
+/// (`[n_envs, obs_dim]`), then those of the copies waiting in a step, stacked, and its reply.
+struct Batch {
+    player: BatchPlayer,
+    queries: Vec<f32>,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
 }
 
 impl<E: Game<P>, const P: usize> VecGame<E, P> {
@@ -207,7 +272,35 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
                 }
             }
         }
+        let player = envs[0].batch_player();
+        for (i, e) in envs.iter().enumerate().skip(1) {
+            let same = match (&player, e.batch_player()) {
+                (None, None) => true,
+                (Some(a), Some(b)) => a.same_as(&b),
+                _ => false,
+            };
+            if !same {
+                return Err(GymError::Space(format!(
+                    "env {i} does not wait on the outside player env 0 waits on"
+                )));
+            }
+        }
+        if let Some(p) = player
+            .as_ref()
+            .filter(|p| p.obs_dim == 0 || p.action_dim == 0)
+        {
+            return Err(GymError::Space(format!(
+                "the outside player the copies wait on reads {} and writes {} entries; it needs both",
+                p.obs_dim, p.action_dim
+            )));
+        }
         let n = envs.len();
+        let batch = player.map(|player| Batch {
+            queries: vec![0.0; n * player.obs_dim],
+            obs: Vec::with_capacity(n * player.obs_dim),
+            actions: Vec::with_capacity(n * player.action_dim),
+            player,
+        });
         let od: [usize; P] = std::array::from_fn(|p| obs_space[p].dim());
         let slots = envs
             .into_iter()
@@ -236,6 +329,7 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
             steps: 0,
             parallel: true,
             episodes: Vec::new(),
+            batch,
             _alive: Alive::enter(),
         })
     }
@@ -269,8 +363,10 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
     }
 
     /// Step every copy with each player's actions (`actions[p]` is `[n_envs, action_dim_p]`,
-    /// as the learner drew them: each environment clips them to its box). Errors (naming step and copy) on a refused step or
-    /// a non-finite observation or reward; the offending data is not passed on.
+    /// as the learner drew them: each environment clips them to its box); copies that wait on
+    /// an outside player are stepped in three phases (module docs). Errors (naming step and
+    /// copy) on a refused step or a non-finite observation or reward; the offending data is not
+    /// passed on.
     pub fn step(&mut self, actions: [&[f32]; P]) -> Result<(), GymError> {
         self.run(actions, &|_: &E| ()).map(|_| ())
     }
@@ -302,6 +398,9 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
         let row = |i: usize| -> [&[f32]; P] {
             std::array::from_fn(|p| &actions[p][i * ad[p]..(i + 1) * ad[p]])
         };
+        if self.batch.is_some() {
+            return self.run_split(row, inspect);
+        }
         let seen: Vec<Option<T>> = if forks(self.parallel, n) {
             self.slots
                 .par_iter_mut()
@@ -313,6 +412,87 @@ impl<E: Game<P>, const P: usize> VecGame<E, P> {
                 .iter_mut()
                 .enumerate()
                 .map(|(i, s)| s.step(i, row(i), inspect))
+                .collect()
+        };
+        self.gather()?;
+        self.steps += 1;
+        Ok(seen.into_iter().flatten().collect())
+    }
+
+    /// [`VecGame::run`] for copies that wait on an outside player (module docs): every copy
+    /// begins its step with its actions `row(i)`, the player acts once for the copies that
+    /// wait (stacked in copy order; no call if none does), every copy that began finishes.
+    fn run_split<'a, T: Send>(
+        &mut self,
+        row: impl Fn(usize) -> [&'a [f32]; P] + Sync,
+        inspect: &(impl Fn(&E) -> T + Sync),
+    ) -> Result<Vec<T>, GymError> {
+        let fork = forks(self.parallel, self.slots.len());
+        let Self { slots, batch, .. } = self;
+        let b = batch
+            .as_mut()
+            .expect("run_split: copies that wait on a player");
+        let (od, k) = (b.player.obs_dim, b.player.action_dim);
+        let begin = |i: usize, s: &mut Slot<E, P>, query: &mut [f32]| match s.begin(row(i), query) {
+            None => Begun::Refused,
+            Some(false) => Begun::Alone,
+            Some(true) => Begun::Waits,
+        };
+        let begun: Vec<Begun> = if fork {
+            slots
+                .par_iter_mut()
+                .zip(b.queries.par_chunks_mut(od))
+                .enumerate()
+                .map(|(i, (s, q))| begin(i, s, q))
+                .collect()
+        } else {
+            slots
+                .iter_mut()
+                .zip(b.queries.chunks_mut(od))
+                .enumerate()
+                .map(|(i, (s, q))| begin(i, s, q))
+                .collect()
+        };
+        b.obs.clear();
+        for (q, _) in b
+            .queries
+            .chunks(od)
+            .zip(&begun)
+            .filter(|(_, &w)| w == Begun::Waits)
+        {
+            b.obs.extend_from_slice(q);
+        }
+        let m = b.obs.len() / od;
+        b.actions.clear();
+        b.actions.resize(m * k, 0.0);
+        if m > 0 {
+            b.player.actor.act_batch(m, &b.obs, &mut b.actions);
+        }
+        // Each waiting copy's row of the reply, in copy order.
+        let mut rows = b.actions.chunks(k);
+        let replies: Vec<Option<&[f32]>> = begun
+            .iter()
+            .map(|&w| if w == Begun::Waits { rows.next() } else { None })
+            .collect();
+        let finish = |i: usize, s: &mut Slot<E, P>, w: Begun, reply: Option<&[f32]>| {
+            if w == Begun::Refused {
+                return None;
+            }
+            s.finish(i, row(i), reply, inspect)
+        };
+        let seen: Vec<Option<T>> = if fork {
+            slots
+                .par_iter_mut()
+                .zip(begun.par_iter().zip(&replies))
+                .enumerate()
+                .map(|(i, (s, (&w, &r)))| finish(i, s, w, r))
+                .collect()
+        } else {
+            slots
+                .iter_mut()
+                .zip(begun.iter().zip(&replies))
+                .enumerate()
+                .map(|(i, (s, (&w, &r)))| finish(i, s, w, r))
                 .collect()
         };
         self.gather()?;
@@ -565,6 +745,196 @@ mod tests {
                 truncated: true,
             })
         }
+    }
+
+    /// Records each call's number of observations; acts 0.5 × each observation.
+    #[derive(Default)]
+    struct Recorder(std::sync::Mutex<Vec<usize>>);
+
+    impl crate::contract::BatchActor for Recorder {
+        fn act_batch(&self, n: usize, obs: &[f32], actions: &mut [f32]) {
+            assert_eq!((obs.len(), actions.len()), (n, n));
+            self.0.lock().unwrap().push(n);
+            for (a, o) in actions.iter_mut().zip(obs) {
+                *a = 0.5 * o;
+            }
+        }
+    }
+
+    /// Waits on an outside player except every third step (shifted by its start): reward = its
+    /// action plus the player's; episodes of 4 steps; an action above 10 is refused. With
+    /// `split`, it names the player and the runner calls it batched; without, it calls it
+    /// alone for its own observation.
+    struct Relay {
+        t: u32,
+        start: f32,
+        actor: std::sync::Arc<Recorder>,
+        split: bool,
+    }
+
+    impl Relay {
+        fn copies(n: usize, split: bool) -> (Vec<Relay>, std::sync::Arc<Recorder>) {
+            let actor = std::sync::Arc::new(Recorder::default());
+            let relays = (0..n)
+                .map(|_| Relay {
+                    t: 0,
+                    start: 0.0,
+                    actor: actor.clone(),
+                    split,
+                })
+                .collect();
+            (relays, actor)
+        }
+    }
+
+    impl Env for Relay {
+        type Error = std::io::Error;
+        fn observation_space(&self) -> BoxSpace {
+            BoxSpace::uniform(1, 0.0, 100.0)
+        }
+        fn action_space(&self) -> BoxSpace {
+            BoxSpace::uniform(1, -10.0, 10.0)
+        }
+        fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), Self::Error> {
+            if let Some(s) = seed {
+                self.start = s as f32;
+            }
+            self.t = 0;
+            obs[0] = self.start;
+            Ok(())
+        }
+        fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<Step, Self::Error> {
+            let mut query = [0.0];
+            let reply = if Env::step_begin(self, action, &mut query)? {
+                let mut a = [0.0];
+                crate::contract::BatchActor::act_batch(&*self.actor, 1, &query, &mut a);
+                Some(a)
+            } else {
+                None
+            };
+            self.finish(action, reply.as_ref().map(|a| &a[..]), obs)
+        }
+        fn batch_player(&self) -> Option<BatchPlayer> {
+            self.split.then(|| BatchPlayer {
+                actor: self.actor.clone(),
+                obs_dim: 1,
+                action_dim: 1,
+            })
+        }
+        fn step_begin(&mut self, action: &[f32], query: &mut [f32]) -> Result<bool, Self::Error> {
+            if action[0] > 10.0 {
+                return Err(std::io::Error::other("an action above 10"));
+            }
+            self.t += 1;
+            query[0] = self.start + self.t as f32;
+            Ok((self.t + self.start as u32) % 3 != 0)
+        }
+        fn step_finish(
+            &mut self,
+            action: &[f32],
+            reply: Option<&[f32]>,
+            obs: &mut [f32],
+        ) -> Result<Step, Self::Error> {
+            self.finish(action, reply, obs)
+        }
+    }
+
+    impl Relay {
+        fn finish(
+            &mut self,
+            action: &[f32],
+            reply: Option<&[f32]>,
+            obs: &mut [f32],
+        ) -> Result<Step, std::io::Error> {
+            obs[0] = self.start + 10.0 * self.t as f32;
+            Ok(Step {
+                reward: (action[0] + reply.map_or(0.0, |r| r[0])) as f64,
+                terminated: false,
+                truncated: self.t == 4,
+            })
+        }
+    }
+
+    /// Per step: observations, rewards, truncation flags, final observations; the episodes.
+    type RelayTrace = (
+        Vec<(Vec<f32>, Vec<f32>, Vec<bool>, Vec<f32>)>,
+        Vec<EpisodeRecord>,
+    );
+
+    fn relay_run(split: bool, sequential: bool) -> (RelayTrace, Vec<usize>) {
+        let (relays, actor) = Relay::copies(3, split);
+        let mut v = VecEnv::new(relays, 0).unwrap();
+        if sequential {
+            v = v.sequential();
+        }
+        let steps = (0..10)
+            .map(|k| {
+                let a = [k as f32 * 0.1, -0.2, 0.3];
+                v.step([&a]).unwrap();
+                (
+                    v.observations(0).to_vec(),
+                    v.rewards(0).to_vec(),
+                    v.truncated().to_vec(),
+                    v.final_observations(0).to_vec(),
+                )
+            })
+            .collect();
+        let calls = actor.0.lock().unwrap().clone();
+        ((steps, v.drain_episodes()), calls)
+    }
+
+    /// Copies that wait on an outside player are stepped as if each called it alone, and it is
+    /// called once per step with the observations of the copies that wait, never with none.
+    #[test]
+    fn an_outside_player_is_called_once_per_step_for_the_copies_that_wait() {
+        let (alone, calls) = relay_run(false, true);
+        assert_eq!(
+            calls,
+            vec![1; 20],
+            "two of the three copies wait in each step"
+        );
+        for sequential in [true, false] {
+            let (split, calls) = relay_run(true, sequential);
+            assert_eq!(split, alone, "sequential: {sequential}");
+            assert_eq!(calls, vec![2; 10]);
+        }
+        assert_eq!(alone.1.len(), 6);
+        // All copies at a step where none waits: no call.
+        let (relays, actor) = Relay::copies(2, true);
+        let mut v = VecEnv::new(relays, 0).unwrap();
+        v.reset_each(&[Some(3), Some(6)]).unwrap();
+        v.step([&[0.0, 0.0]]).unwrap();
+        v.step([&[0.0, 0.0]]).unwrap();
+        v.step([&[0.0, 0.0]]).unwrap();
+        assert_eq!(actor.0.lock().unwrap().clone(), vec![2, 2]);
+    }
+
+    #[test]
+    fn a_split_step_refused_by_a_copy_names_it_and_copies_must_share_the_player() {
+        let (relays, _) = Relay::copies(3, true);
+        let mut v = VecEnv::new(relays, 0).unwrap();
+        v.step([&[0.0, 0.0, 0.0]]).unwrap();
+        let e = v.step([&[0.0, 11.0, 0.0]]).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                GymError::Env {
+                    step: 1,
+                    env: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let (mut relays, _) = Relay::copies(2, true);
+        relays.push(Relay::copies(1, true).0.pop().unwrap());
+        let e = VecEnv::new(relays, 0).err().expect("refused");
+        assert!(e.to_string().contains("env 2 does not wait on"), "{e}");
+        let (mut relays, _) = Relay::copies(1, false);
+        relays[0].split = true;
+        let (alone, _) = Relay::copies(1, false);
+        relays.extend(alone);
+        assert!(VecEnv::new(relays, 0).is_err());
     }
 
     fn counters(n: usize) -> Vec<Counter> {
