@@ -35,6 +35,7 @@ use crate::policy::Policy;
 use crate::snapshot::EnvSnapshot;
 use crate::zoo::Zoo;
 use physics::{Layout, Turbine};
+use std::sync::Arc;
 
 /// What one two-player step produced.
 #[derive(Debug, Clone, PartialEq)]
@@ -392,6 +393,11 @@ pub enum FrozenProtagonist<P> {
     /// An expert acting on the step's information: its sensed readings and where its own
     /// actuators point (the PyWake-style expert, the sensor-blind plan).
     Expert(Box<dyn crate::Expert>),
+    /// A deterministic controller from outside the game acting on the sensed observation, best
+    /// called for many copies at once (a Python callable): the environment names it as its
+    /// [`gym::Env::batch_player`], so that the vector runner calls it once per step for all
+    /// copies whose protagonist acts. Memoryless: nothing is reset between episodes.
+    Batched(Arc<dyn gym::BatchActor>),
 }
 
 /// The adversary learns against a frozen protagonist acting on the sensed observation (or, for
@@ -401,10 +407,17 @@ pub enum FrozenProtagonist<P> {
 ///
 /// The info of a step has that step's truth, powers and reward; its sensed readings and errors
 /// are those of the previous step's reading (the new one is sensed on the next move).
+///
+/// With a [`FrozenProtagonist::Batched`] protagonist its step splits in two for the vector
+/// runner ([`gym::Env::step_begin`]: the adversary's move and the sensed observation;
+/// [`gym::Env::step_finish`]: the protagonist's action and the advance), the same step as
+/// [`gym::Env::step_into`], which calls the controller for its one observation.
 pub struct AgainstProtagonist<P> {
     game: TwoPlayerFarmEnv,
     protagonist: FrozenProtagonist<P>,
     action: Vec<f32>,
+    /// Between [`gym::Env::step_begin`] and [`gym::Env::step_finish`].
+    begun: bool,
 }
 
 impl<P: Policy> AgainstProtagonist<P> {
@@ -418,13 +431,67 @@ impl<P: Policy> AgainstProtagonist<P> {
         Self::with(game, FrozenProtagonist::Expert(protagonist))
     }
 
+    /// The outside controller `protagonist` ([`FrozenProtagonist::Batched`]) steers the farm
+    /// of `game`.
+    pub fn against_batched(game: TwoPlayerFarmEnv, protagonist: Arc<dyn gym::BatchActor>) -> Self {
+        Self::with(game, FrozenProtagonist::Batched(protagonist))
+    }
+
     fn with(game: TwoPlayerFarmEnv, protagonist: FrozenProtagonist<P>) -> Self {
         let action = vec![0.0; game.protagonist_action_len()];
         Self {
             game,
             protagonist,
             action,
+            begun: false,
         }
+    }
+
+    /// The adversary's move of a step (its `action` changes the error state and the pending
+    /// reading is sensed): whether the protagonist acts on it (not on a warm-up reading).
+    fn sense_for(&mut self, action: &[f32]) -> Result<bool, EnvError> {
+        if self.game.env.is_over() {
+            return Err(EnvError::EpisodeOver {
+                steps: self.game.env.episode_step(),
+            });
+        }
+        self.game.sense_only(action)?;
+        Ok(!self.game.env.is_pending())
+    }
+
+    /// The rest of the step after [`AgainstProtagonist::sense_for`]: on a warm-up reading
+    /// nothing more; otherwise the protagonist acts (`reply`, the outside controller's action
+    /// given by the runner, or its own) and the farm advances.
+    fn finish(&mut self, reply: Option<&[f32]>, obs: &mut [f32]) -> Result<gym::Step, EnvError> {
+        if self.game.env.is_pending() {
+            // The persistent attacker's move on a warm-up reading: the farm is not yet
+            // controlled, so there is no reward; the next reading is its input.
+            obs.copy_from_slice(self.game.env.clean_observation());
+            return Ok(gym::Step {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+            });
+        }
+        match (reply, &mut self.protagonist) {
+            (Some(a), _) => self.action.copy_from_slice(a),
+            (None, FrozenProtagonist::Policy(p)) => {
+                p.act(self.game.env.observation(), &mut self.action)
+            }
+            (None, FrozenProtagonist::Expert(e)) => {
+                e.act(&self.game.env.current_info(), &mut self.action)
+            }
+            (None, FrozenProtagonist::Batched(b)) => {
+                b.act_batch(1, self.game.env.observation(), &mut self.action)
+            }
+        }
+        let reward = self.game.env.advance(&self.action)?;
+        obs.copy_from_slice(self.game.env.clean_observation());
+        Ok(gym::Step {
+            reward: -reward,
+            terminated: false,
+            truncated: self.game.env.is_over(),
+        })
     }
 
     /// The game.
@@ -447,6 +514,7 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
         self.game.snapshot()
     }
     fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        self.begun = false;
         self.game.restore(snapshot)
     }
 }
@@ -454,6 +522,7 @@ impl<P: Policy> Environment for AgainstProtagonist<P> {
 impl<P: Policy> gym::Env for AgainstProtagonist<P> {
     gym_env_from_environment!();
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.begun = false;
         self.game.start_sequential(seed)?;
         // A protagonist with memory starts every episode from none.
         if let FrozenProtagonist::Policy(p) = &mut self.protagonist {
@@ -463,33 +532,64 @@ impl<P: Policy> gym::Env for AgainstProtagonist<P> {
         Ok(())
     }
     fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<gym::Step, EnvError> {
-        if self.game.env.is_over() {
-            return Err(EnvError::EpisodeOver {
-                steps: self.game.env.episode_step(),
-            });
+        if self.begun {
+            return Err(EnvError::OutOfTurn(
+                "a split step was begun: step_finish comes next",
+            ));
         }
-        self.game.sense_only(action)?;
-        if self.game.env.is_pending() {
-            // The persistent attacker's move on a warm-up reading: the farm is not yet
-            // controlled, so there is no reward; the next reading is its input.
-            obs.copy_from_slice(self.game.env.clean_observation());
-            return Ok(gym::Step {
-                reward: 0.0,
-                terminated: false,
-                truncated: false,
-            });
+        self.sense_for(action)?;
+        self.finish(None, obs)
+    }
+    /// The outside controller of [`FrozenProtagonist::Batched`]; none for the others.
+    fn batch_player(&self) -> Option<gym::BatchPlayer> {
+        match &self.protagonist {
+            FrozenProtagonist::Batched(actor) => Some(gym::BatchPlayer {
+                actor: actor.clone(),
+                obs_dim: self.game.observation_len(),
+                action_dim: self.game.protagonist_action_len(),
+            }),
+            _ => None,
         }
-        match &mut self.protagonist {
-            FrozenProtagonist::Policy(p) => p.act(self.game.env.observation(), &mut self.action),
-            FrozenProtagonist::Expert(e) => e.act(&self.game.env.current_info(), &mut self.action),
+    }
+    /// The adversary's move; the outside controller waits on the sensed observation (`query`)
+    /// unless the reading is a warm-up one. Any other protagonist acts in
+    /// [`gym::Env::step_finish`], as in [`gym::Env::step_into`].
+    fn step_begin(&mut self, action: &[f32], query: &mut [f32]) -> Result<bool, EnvError> {
+        if self.begun {
+            return Err(EnvError::OutOfTurn(
+                "a split step was begun: step_finish comes next",
+            ));
         }
-        let reward = self.game.env.advance(&self.action)?;
-        obs.copy_from_slice(self.game.env.clean_observation());
-        Ok(gym::Step {
-            reward: -reward,
-            terminated: false,
-            truncated: self.game.env.is_over(),
-        })
+        let acts = self.sense_for(action)?;
+        self.begun = true;
+        let waits = acts && matches!(self.protagonist, FrozenProtagonist::Batched(_));
+        if waits {
+            query.copy_from_slice(self.game.env.observation());
+        }
+        Ok(waits)
+    }
+    fn step_finish(
+        &mut self,
+        _action: &[f32],
+        reply: Option<&[f32]>,
+        obs: &mut [f32],
+    ) -> Result<gym::Step, EnvError> {
+        if !std::mem::take(&mut self.begun) {
+            return Err(EnvError::OutOfTurn(
+                "step_finish without step_begin: the adversary moves first",
+            ));
+        }
+        if let Some(a) = reply {
+            let expected = self.action.len();
+            if a.len() != expected {
+                return Err(EnvError::ActionLength {
+                    who: "protagonist",
+                    expected,
+                    got: a.len(),
+                });
+            }
+        }
+        self.finish(reply, obs)
     }
 }
 

@@ -114,3 +114,69 @@ fn a_vector_snapshot_resumes_exactly_across_auto_resets() {
     }
     assert!(VecEnv::new(farms(3), 0).unwrap().restore(&snap).is_err());
 }
+
+/// A deterministic protagonist reading its whole observation.
+fn steer(o: &[f32], a: &mut [f32]) {
+    for (i, x) in a.iter_mut().enumerate() {
+        *x = (o.iter().skip(i).step_by(7).sum::<f32>() * 0.9).sin();
+    }
+}
+
+/// The adversary's view of a protagonist called batched (an outside controller,
+/// `FrozenProtagonist::Batched`) steps as the same protagonist played as a policy, bit for bit,
+/// under both threat models and across autoresets; the runner calls it once per vector step
+/// with every copy's sensed observation, and not at all on the persistent attacker's warm-up
+/// readings (the protagonist does not act on them).
+#[test]
+fn a_batched_protagonist_plays_as_the_same_policy_and_is_called_once_per_step() {
+    use env::{AgainstProtagonist, ErrorStart, FnPolicy, TwoPlayerFarmEnv};
+    use std::sync::{Arc, Mutex};
+    type Steer = FnPolicy<fn(&[f32], &mut [f32])>;
+    for start in [ErrorStart::Zero, ErrorStart::Adversary] {
+        let mut config = EnvConfig {
+            episode_steps: 5,
+            ..EnvConfig::default()
+        };
+        config.errors.start = start;
+        let game = || TwoPlayerFarmEnv::new(Turbine::v80(), Layout::paper(80.0), config.clone());
+        let calls = Arc::new(Mutex::new(vec![]));
+        let seen = calls.clone();
+        let actor: Arc<dyn gym::BatchActor> =
+            Arc::new(move |n: usize, obs: &[f32], actions: &mut [f32]| {
+                seen.lock().unwrap().push(n);
+                let (d, k) = (obs.len() / n, actions.len() / n);
+                for (o, a) in obs.chunks(d).zip(actions.chunks_mut(k)) {
+                    steer(o, a);
+                }
+            });
+        let policy: Vec<_> = (0..3)
+            .map(|_| {
+                AgainstProtagonist::new(game().unwrap(), FnPolicy(steer as fn(&[f32], &mut [f32])))
+            })
+            .collect();
+        let batched: Vec<_> = (0..3)
+            .map(|_| AgainstProtagonist::<Steer>::against_batched(game().unwrap(), actor.clone()))
+            .collect();
+        let (mut a, mut b) = (
+            VecEnv::new(policy, 7).unwrap(),
+            VecEnv::new(batched, 7).unwrap(),
+        );
+        let steps = 14;
+        for k in 0..steps {
+            let adversary = act(k, 3 * 8);
+            a.step([&adversary]).unwrap();
+            b.step([&adversary]).unwrap();
+            assert_eq!(a.observations(0), b.observations(0), "{start:?} step {k}");
+            assert_eq!(a.final_observations(0), b.final_observations(0));
+            assert_eq!(a.rewards(0), b.rewards(0), "{start:?} step {k}");
+            assert_eq!(a.truncated(), b.truncated());
+        }
+        assert_eq!(a.drain_episodes(), b.drain_episodes());
+        let calls = calls.lock().unwrap().clone();
+        assert!(calls.iter().all(|&n| n == 3), "{start:?}: {calls:?}");
+        match start {
+            ErrorStart::Zero => assert_eq!(calls.len(), steps),
+            _ => assert!(calls.len() < steps, "{start:?}: warm-up readings called it"),
+        }
+    }
+}
