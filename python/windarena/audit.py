@@ -119,13 +119,15 @@ def audit(
     (default ``DIR/audit/<name>`` in a run's game, else ``audit/<name>``).
 
     ``controller`` may also be a :class:`windarena.Policy` (audited as its file) or any callable
-    ``obs (1, d) float32 -> actions (k,) or (1, k)``, deterministic, named ``name`` (default its
-    ``__name__``) on the card. A callable is called once per environment step (taking the GIL;
-    the Rust work runs without it) while it is evaluated and while best responses train
-    against it, so it costs what it costs in Python; nothing identifies its behaviour, so its
-    best responses are trained afresh on every audit. It is first called on a zero
-    observation: an exception, a wrong number of actions or a non-finite one is a ValueError
-    naming it, then or at the end (nothing is written then).
+    ``obs (n, d) float32 -> actions (n, k)``, row i the action for observation i, deterministic,
+    named ``name`` (default its ``__name__``) on the card. While a best response trains
+    against it, it is called once per vector step with the observations of all the copies
+    whose controller acts (n = 6 in the paper's game); an evaluation episode calls it with its
+    one observation per step (n = 1). Each call takes the GIL; the Rust work around it runs
+    without. Nothing identifies a callable's behaviour, so its best responses are trained
+    afresh on every audit. It is first called on a zero observation: an exception, an array of
+    another shape than (n, k) or a non-finite action is a ValueError naming it, then or at the
+    end (nothing is written then).
 
     ``threat_models`` (``["zero", "adversary"]``, …) audits under each, one card each in
     ``out/errors-<model>``, and returns the list of cards; without it, one card of the game's

@@ -502,7 +502,7 @@ pub fn check_controller(label: &str, c: &Controller, farm: &RunFarm, world: &Pat
         Controller::External(x) => {
             let obs = vec![0.0f32; farm.env.observation_len(farm.layout.len())];
             let mut action = vec![0.0f32; farm.layout.len()];
-            (x.act)(&obs, &mut action);
+            x.act.act_batch(1, &obs, &mut action);
             match (x.errors)() {
                 Some(e) => crate::usage!("controller {}: {e}", x.name),
                 None => Ok(()),

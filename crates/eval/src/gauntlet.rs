@@ -36,21 +36,22 @@ pub enum Agent {
     External(External),
 }
 
-/// How an [`External`] acts: observation → action.
-pub type ExternalAct = dyn Fn(&[f32], &mut [f32]) + Send + Sync;
 /// An [`External`]'s first failure so far.
 pub type ExternalErrors = dyn Fn() -> Option<String> + Send + Sync;
 
-/// A deterministic controller from outside windarena, observation → action, callable from any
-/// thread (the Python bindings' callables). `errors` reports the first failure of a call (a
-/// wrong shape, a non-finite action, an exception), after which the calls write zeros: the
-/// audit checks it before writing a card.
+/// A deterministic controller from outside windarena, observations → actions, callable from
+/// any thread (the Python bindings' callables). It acts for many observations in one call
+/// ([`gym::BatchActor`]): a best response trains against it with one call per vector step for
+/// all the copies whose protagonist acts (`env::FrozenProtagonist::Batched`); an evaluation
+/// episode calls it for its one observation per step. `errors` reports the first failure of a
+/// call (a wrong shape, a non-finite action, an exception), after which the calls write zeros:
+/// the audit checks it before writing a card.
 #[derive(Clone)]
 pub struct External {
     /// Its name on the card and in the files.
     pub name: String,
-    /// Write the action for an observation.
-    pub act: std::sync::Arc<ExternalAct>,
+    /// Write the actions for a batch of observations, one row each.
+    pub act: std::sync::Arc<dyn gym::BatchActor>,
     /// The first failure of a call so far, if any.
     pub errors: std::sync::Arc<ExternalErrors>,
     /// What tells this controller from any other (its process and the moment it was made):
@@ -59,10 +60,11 @@ pub struct External {
 }
 
 impl External {
-    /// `name`, acting by `act`, its failures reported by `errors`.
+    /// `name`, acting by `act(n, observations [n, d], actions [n, k])`, its failures reported
+    /// by `errors`.
     pub fn new(
         name: impl Into<String>,
-        act: impl Fn(&[f32], &mut [f32]) + Send + Sync + 'static,
+        act: impl Fn(usize, &[f32], &mut [f32]) + Send + Sync + 'static,
         errors: impl Fn() -> Option<String> + Send + Sync + 'static,
     ) -> Self {
         Self {
@@ -86,9 +88,10 @@ impl PartialEq for External {
     }
 }
 
+/// One observation at a time, as an evaluation episode plays it.
 impl env::Policy for External {
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        (self.act)(obs, action)
+        self.act.act_batch(1, obs, action)
     }
 }
 
