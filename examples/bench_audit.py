@@ -12,9 +12,10 @@ best responses of --exploit-steps steps (one replicate) from a fresh output dire
 Runs alternate (native, sb3, native, sb3, ...) on the shared host; the lower of each is kept.
 
 With --callable it also audits a NumPy MLP of the same size behind a Python function (the
-generic callable path: one call per environment step, each taking the GIL) and reports the env
-steps/s of its best response (steps over the best response's wall time, its checkpoint
-evaluations included; target >= 2 000 on 2 cores).
+generic callable path: one call per vector step for the best response's six copies, one per
+step of each evaluation episode, each taking the GIL) and reports the env steps/s of its best
+response (steps over the best response's wall time, its checkpoint evaluations included;
+target >= 2 000 on 2 cores).
 """
 
 import argparse

@@ -124,10 +124,12 @@ def audit(
     against it, it is called once per vector step with the observations of all the copies
     whose controller acts (n = 6 in the paper's game); an evaluation episode calls it with its
     one observation per step (n = 1). Each call takes the GIL; the Rust work around it runs
-    without. Nothing identifies a callable's behaviour, so its best responses are trained
+    without. Row i should not depend on the other rows (NumPy's matrix product can differ in
+    the last bits between one row and six: the best responses then train against the batched
+    actions). Nothing identifies a callable's behaviour, so its best responses are trained
     afresh on every audit. It is first called on a zero observation: an exception, an array of
     another shape than (n, k) or a non-finite action is a ValueError naming it, then or at the
-    end (nothing is written then).
+    end (no card is written then).
 
     ``threat_models`` (``["zero", "adversary"]``, …) audits under each, one card each in
     ``out/errors-<model>``, and returns the list of cards; without it, one card of the game's
