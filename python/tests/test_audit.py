@@ -70,10 +70,10 @@ def test_a_callable_plays_as_the_same_network_does(tmp_path):
             windarena.audit(bad, out=tmp_path / "bad", exploit_steps=0)
     assert not (tmp_path / "bad").exists()
     # One action whatever the batch: found when the best response calls it for six, at the
-    # end (its game and best response are stored by then, as any world's), and no card.
+    # end, and what the audit wrote by then (its game, the best response) is removed again.
     with pytest.raises(ValueError, match=r"shape \(1, 2\) for 6 observations, expected \(6, 2\)"):
         windarena.audit(lambda obs: policy(obs[:1]), out=tmp_path / "late", exploit_steps=3072,
                         exploit_replicates=1)
-    assert not any((tmp_path / "late" / f).exists() for f in ["audit.json", "audit.md", "audit.png"])
+    assert not (tmp_path / "late").exists()
     with pytest.raises(TypeError, match="got int"):
         windarena.audit(3, out=tmp_path / "bad")

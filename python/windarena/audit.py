@@ -129,7 +129,8 @@ def audit(
     actions). Nothing identifies a callable's behaviour, so its best responses are trained
     afresh on every audit. It is first called on a zero observation: an exception, an array of
     another shape than (n, k) or a non-finite action is a ValueError naming it, then or at the
-    end (no card is written then).
+    end; a failure found only at the end removes what the audit wrote (its output folder, and
+    in a run its best responses against the callable), so nothing is left.
 
     ``threat_models`` (``["zero", "adversary"]``, …) audits under each, one card each in
     ``out/errors-<model>``, and returns the list of cards; without it, one card of the game's

@@ -417,6 +417,11 @@ pub fn audit_request(req: &AuditRequest) -> Result<Vec<(Card, PathBuf)>> {
             check_world(world, cfg)?;
         }
     }
+    // An outside controller may fail only once it plays (a non-finite action, or a wrong
+    // shape for a batch, after the probe passed): then what this audit wrote is removed.
+    let undo = req.external.as_ref().map(|_| {
+        Undo::record(std::iter::once(out_root.as_path()).chain(plans.iter().map(|p| p.0.as_path())))
+    });
     // A Stable-Baselines3 model, accepted above, is kept beside the cards as the windarena
     // policy it was imported as, `OUT/policy`, and audited as that file.
     let imported = match &controller {
@@ -451,15 +456,83 @@ pub fn audit_request(req: &AuditRequest) -> Result<Vec<(Card, PathBuf)>> {
             },
             seed: req.seed.unwrap_or(base.seed),
         };
-        let card = audit(&spec)?;
-        if let Some(x) = &req.external {
+        let card = audit(&spec);
+        if let (Some(x), Some(undo)) = (&req.external, &undo) {
             if let Some(e) = (x.errors)() {
+                undo.undo();
                 crate::usage!("controller {}: {e}", x.name);
             }
         }
-        cards.push((card, out));
+        cards.push((card?, out));
     }
     Ok(cards)
+}
+
+/// The files and folders under some roots before an audit writes, so that what it wrote can
+/// be removed again ([`Undo::undo`]): a root that did not exist goes whole; in one that did,
+/// every file and folder not there before (files it rewrote, such as a run's `exploit.csv`,
+/// are rewritten from the run's own stored results, so they read as before).
+struct Undo {
+    roots: Vec<(PathBuf, Option<std::collections::BTreeSet<PathBuf>>)>,
+}
+
+impl Undo {
+    /// Record what is under each of `roots` now.
+    fn record<'a>(roots: impl Iterator<Item = &'a Path>) -> Self {
+        let mut v: Vec<(PathBuf, Option<std::collections::BTreeSet<PathBuf>>)> = vec![];
+        for r in roots {
+            if v.iter().any(|(p, _)| p == r) {
+                continue;
+            }
+            let before = r.exists().then(|| {
+                let mut set = std::collections::BTreeSet::new();
+                walk(r, &mut set);
+                set
+            });
+            v.push((r.to_path_buf(), before));
+        }
+        Self { roots: v }
+    }
+
+    /// Remove what was written since [`Undo::record`] (best effort: a failure to remove is
+    /// not a second error beside the controller's).
+    fn undo(&self) {
+        for (root, before) in &self.roots {
+            match before {
+                None => {
+                    let _ = std::fs::remove_dir_all(root);
+                }
+                Some(before) => {
+                    let mut now = std::collections::BTreeSet::new();
+                    walk(root, &mut now);
+                    // Deepest first, so that a new folder is empty when its turn comes.
+                    let new: Vec<&PathBuf> = now.difference(before).collect();
+                    for p in new.into_iter().rev() {
+                        if p.is_dir() {
+                            let _ = std::fs::remove_dir_all(p);
+                        } else {
+                            let _ = std::fs::remove_file(p);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Every file and folder under `dir` (not following links), into `out`.
+fn walk(dir: &Path, out: &mut std::collections::BTreeSet<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+        out.insert(p.clone());
+        if is_dir {
+            walk(&p, out);
+        }
+    }
 }
 
 /// How to audit: the controller, its world, the best-response budget and seed.
@@ -733,6 +806,43 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What an audit wrote goes again: a root made since goes whole; in one that was there,
+    /// new files and folders go, what was there stays (also when rewritten).
+    #[test]
+    fn undo_removes_what_was_written_since_the_record() {
+        let base = std::env::temp_dir().join(format!("windarena-undo-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&base);
+        let (run, out) = (base.join("run"), base.join("run/audit/x"));
+        std::fs::create_dir_all(run.join("exploit")).unwrap();
+        std::fs::write(run.join("manifest.json"), "m").unwrap();
+        std::fs::write(run.join("exploit/P0.json"), "p").unwrap();
+        let undo = Undo::record([out.as_path(), run.as_path()].into_iter());
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("manifest.json"), "o").unwrap();
+        std::fs::write(run.join("exploit/external-f.json"), "e").unwrap();
+        std::fs::create_dir_all(run.join("new/deeper")).unwrap();
+        std::fs::write(run.join("new/deeper/f"), "n").unwrap();
+        std::fs::write(run.join("exploit.csv"), "t").unwrap();
+        std::fs::write(run.join("manifest.json"), "m").unwrap();
+        undo.undo();
+        let mut left = std::collections::BTreeSet::new();
+        walk(&base, &mut left);
+        let left: Vec<String> = left
+            .iter()
+            .map(|p| p.strip_prefix(&base).unwrap().display().to_string())
+            .collect();
+        assert_eq!(
+            left,
+            [
+                "run",
+                "run/exploit",
+                "run/exploit/P0.json",
+                "run/manifest.json"
+            ]
+        );
+        std::fs::remove_dir_all(&base).unwrap();
+    }
 
     #[test]
     fn controllers_are_read_from_their_names_and_bad_ones_refused() {
