@@ -660,10 +660,7 @@ pub fn audit(spec: &AuditSpec) -> Result<Card> {
         .with_extension("json")
         .is_file();
     if has_models {
-        let run = world.file_name().map_or_else(
-            || world.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        let run = crate::compare::row_name(world);
         let g = run_gauntlet(world)?;
         let s = select(&run, world, &g)?;
         let stem = model_stem(world, ModelId::A(s.formidable_adversary));
