@@ -449,7 +449,13 @@ impl<P: Policy> AgainstProtagonist<P> {
 
     /// The adversary's move of a step (its `action` changes the error state and the pending
     /// reading is sensed): whether the protagonist acts on it (not on a warm-up reading).
+    /// Refused while a split step is begun and not finished, or after the episode's end.
     fn sense_for(&mut self, action: &[f32]) -> Result<bool, EnvError> {
+        if self.begun {
+            return Err(EnvError::OutOfTurn(
+                "a split step was begun: step_finish comes next",
+            ));
+        }
         if self.game.env.is_over() {
             return Err(EnvError::EpisodeOver {
                 steps: self.game.env.episode_step(),
@@ -532,11 +538,6 @@ impl<P: Policy> gym::Env for AgainstProtagonist<P> {
         Ok(())
     }
     fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<gym::Step, EnvError> {
-        if self.begun {
-            return Err(EnvError::OutOfTurn(
-                "a split step was begun: step_finish comes next",
-            ));
-        }
         self.sense_for(action)?;
         self.finish(None, obs)
     }
@@ -555,11 +556,6 @@ impl<P: Policy> gym::Env for AgainstProtagonist<P> {
     /// unless the reading is a warm-up one. Any other protagonist acts in
     /// [`gym::Env::step_finish`], as in [`gym::Env::step_into`].
     fn step_begin(&mut self, action: &[f32], query: &mut [f32]) -> Result<bool, EnvError> {
-        if self.begun {
-            return Err(EnvError::OutOfTurn(
-                "a split step was begun: step_finish comes next",
-            ));
-        }
         let acts = self.sense_for(action)?;
         self.begun = true;
         let waits = acts && matches!(self.protagonist, FrozenProtagonist::Batched(_));
