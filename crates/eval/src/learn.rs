@@ -67,34 +67,47 @@ pub fn protagonist_sa_ppo(cfg: &RunConfig, updates: u64) -> Result<SaPpoConfig> 
     })
 }
 
-/// Train one policy for `role` with PPO on `n_envs` copies of `make()`; advance `bar` per
+/// One policy to train: the run whose settings it learns with, its seed and [`Role`], the
+/// name its progress lines carry (`P3`, `A3`, `BR(…)`) and the bar it advances per update.
+pub struct TrainJob<'a> {
+    /// The run's configuration (PPO's n_steps, the copies, the budget, SA-PPO, recurrence).
+    pub cfg: &'a RunConfig,
+    /// PPO's seed.
+    pub seed: u64,
+    /// Which side of the game it learns for.
+    pub role: Role,
+    /// The model's name in progress lines.
+    pub label: &'a str,
+    /// Advanced by each update's steps.
+    pub bar: &'a ProgressBar,
+}
+
+/// Train one policy with PPO on the job's `n_envs` copies of `make()`; advance its bar per
 /// update and log a line per few updates.
 pub fn train_policy<E: Environment + 'static>(
     make: impl Fn() -> Result<E>,
-    cfg: &RunConfig,
-    seed: u64,
-    role: Role,
-    label: &str,
-    bar: &ProgressBar,
+    job: &TrainJob<'_>,
 ) -> Result<PpoLearner> {
-    train_policy_with_checkpoints(make, cfg, seed, role, label, bar, &[], |_, _| Ok(()))
+    train_policy_with_checkpoints(make, job, &[], |_, _| Ok(()))
 }
 
 /// [`train_policy`], calling `on_checkpoint(steps so far, learner)` once the learner has
 /// trained past each of `checkpoints` (ascending; those ≥ the budget are skipped). Training is
 /// the same to the last bit with or without checkpoints: PPO only stops between updates to
 /// call it.
-#[allow(clippy::too_many_arguments)]
 pub fn train_policy_with_checkpoints<E: Environment + 'static>(
     make: impl Fn() -> Result<E>,
-    cfg: &RunConfig,
-    seed: u64,
-    role: Role,
-    label: &str,
-    bar: &ProgressBar,
+    job: &TrainJob<'_>,
     checkpoints: &[u64],
     mut on_checkpoint: impl FnMut(u64, &PpoLearner) -> Result<()>,
 ) -> Result<PpoLearner> {
+    let &TrainJob {
+        cfg,
+        seed,
+        role,
+        label,
+        bar,
+    } = job;
     bar.set_message(format!("{label} of {} gens", cfg.generations));
     let label = format!("{} {label}", cfg.method.name());
     let ppo = PpoConfig {

@@ -6,7 +6,7 @@
 use env::{AgainstProtagonist, ErrorStart, Policy, TwoPlayerFarmEnv};
 use eval::frozen::Frozen;
 use eval::gauntlet::External;
-use eval::learn::{train_policy, Role};
+use eval::learn::{train_policy, Role, TrainJob};
 use eval::RunConfig;
 use rl::{BoxSpace, FrozenPolicy, PpoConfig, PpoLearner};
 use std::sync::{Arc, Mutex};
@@ -53,7 +53,14 @@ fn a_best_response_to_a_batched_controller_is_the_one_to_its_network() {
             || TwoPlayerFarmEnv::new(farm.turbine.clone(), farm.layout.clone(), cfg.env.clone());
         let train = |make: &dyn Fn() -> anyhow::Result<AgainstProtagonist<Frozen>>| {
             let bar = indicatif::ProgressBar::hidden();
-            train_policy(make, &cfg, 11, Role::Adversary, "BR", &bar).unwrap()
+            let job = TrainJob {
+                cfg: &cfg,
+                seed: 11,
+                role: Role::Adversary,
+                label: "BR",
+                bar: &bar,
+            };
+            train_policy(make, &job).unwrap()
         };
         let direct = train(&|| Ok(AgainstProtagonist::new(game()?, net.clone())));
 

@@ -85,9 +85,17 @@ fn lock<T>(m: &Mutex<T>) -> PyResult<MutexGuard<'_, T>> {
 #[pyclass(module = "windarena._native", name = "FarmEnv")]
 pub struct NativeFarmEnv {
     env: Mutex<FarmEnv<Box<dyn ErrorModel>>>,
+    /// Observation length (88 for 2 turbines).
+    #[pyo3(get, name = "observation_len")]
     obs_len: usize,
+    /// Action length (one per turbine).
+    #[pyo3(get, name = "action_len")]
     n_turbines: usize,
+    /// The yaw change of a full action a = ±1 over one agent step (deg; paper 2°).
+    #[pyo3(get)]
     max_yaw_change_deg: f64,
+    /// The resolved configuration as TOML (defaults filled in).
+    #[pyo3(get)]
     config_toml: String,
     /// The expert of `expert_action` for the running episode (new at every reset, as the
     /// gauntlet and `simulate` start one per episode).
@@ -228,26 +236,6 @@ impl NativeFarmEnv {
             .transpose()
     }
 
-    /// Observation length (88 for 2 turbines).
-    #[getter]
-    fn observation_len(&self) -> usize {
-        self.obs_len
-    }
-    /// Action length (one per turbine).
-    #[getter]
-    fn action_len(&self) -> usize {
-        self.n_turbines
-    }
-    /// The yaw change of a full action a = ±1 over one agent step (deg; paper 2°).
-    #[getter]
-    fn max_yaw_change_deg(&self) -> f64 {
-        self.max_yaw_change_deg
-    }
-    /// The resolved configuration as TOML (defaults filled in).
-    #[getter]
-    fn config_toml(&self) -> &str {
-        &self.config_toml
-    }
     /// Ground-frame turbine positions, (n, 2) metres.
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -267,8 +255,14 @@ impl NativeFarmEnv {
 #[pyclass(module = "windarena._native", name = "ArenaEnv")]
 pub struct NativeArenaEnv {
     game: Mutex<TwoPlayerFarmEnv>,
+    /// Observation length of either player.
+    #[pyo3(get, name = "observation_len")]
     obs_len: usize,
+    /// Protagonist action length (one per turbine).
+    #[pyo3(get, name = "protagonist_action_len")]
     n_turbines: usize,
+    /// Adversary action length (one per turbine and signal).
+    #[pyo3(get)]
     adversary_action_len: usize,
 }
 
@@ -357,22 +351,6 @@ impl NativeArenaEnv {
             info_dict(py, &s.info)?,
         ))
     }
-
-    /// Observation length of either player.
-    #[getter]
-    fn observation_len(&self) -> usize {
-        self.obs_len
-    }
-    /// Protagonist action length (one per turbine).
-    #[getter]
-    fn protagonist_action_len(&self) -> usize {
-        self.n_turbines
-    }
-    /// Adversary action length (one per turbine and signal).
-    #[getter]
-    fn adversary_action_len(&self) -> usize {
-        self.adversary_action_len
-    }
 }
 
 /// N farm environments stepped in parallel on Rust threads by the one vectorised runner
@@ -381,8 +359,14 @@ impl NativeArenaEnv {
 #[pyclass(module = "windarena._native", name = "VecFarmEnv")]
 pub struct NativeVecFarmEnv {
     envs: Mutex<gym::VecEnv<FarmEnv<Box<dyn ErrorModel>>>>,
+    /// Number of copies.
+    #[pyo3(get, name = "num_envs")]
     n: usize,
+    /// Observation length of each copy.
+    #[pyo3(get, name = "observation_len")]
     obs_len: usize,
+    /// Action length of each copy.
+    #[pyo3(get)]
     action_len: usize,
 }
 
@@ -540,22 +524,6 @@ impl NativeVecFarmEnv {
             PyArray1::from_vec(py, fin).reshape([self.n, od])?,
             info,
         ))
-    }
-
-    /// Number of copies.
-    #[getter]
-    fn num_envs(&self) -> usize {
-        self.n
-    }
-    /// Observation length of each copy.
-    #[getter]
-    fn observation_len(&self) -> usize {
-        self.obs_len
-    }
-    /// Action length of each copy.
-    #[getter]
-    fn action_len(&self) -> usize {
-        self.action_len
     }
 }
 

@@ -33,8 +33,14 @@ enum Controller {
 #[pyclass(module = "windarena._native", name = "Policy")]
 pub struct NativePolicy {
     controller: Mutex<Controller>,
+    /// Observation dimension.
+    #[pyo3(get, name = "observation_dim")]
     obs_dim: usize,
+    /// Action dimension.
+    #[pyo3(get, name = "action_dim")]
     act_dim: usize,
+    /// What acts: `P3` (a run's protagonist or a checkpoint's stem), `sensor-blind`, `random`.
+    #[pyo3(get)]
     name: String,
 }
 
@@ -485,12 +491,6 @@ impl NativePolicy {
         Ok(PyArray1::from_slice(py, p.log_std()))
     }
 
-    /// What acts: `P3` (a run's protagonist or a checkpoint's stem), `sensor-blind`, `random`.
-    #[getter]
-    fn name(&self) -> &str {
-        &self.name
-    }
-
     /// The sensor-blind plan's target yaw per turbine (deg); `None` for a network.
     #[getter]
     fn plan(&self) -> PyResult<Option<Vec<f64>>> {
@@ -498,16 +498,5 @@ impl NativePolicy {
             Controller::Net(_) => None,
             Controller::Plan(p) => Some(p.targets().to_vec()),
         })
-    }
-
-    /// Observation dimension.
-    #[getter]
-    fn observation_dim(&self) -> usize {
-        self.obs_dim
-    }
-    /// Action dimension.
-    #[getter]
-    fn action_dim(&self) -> usize {
-        self.act_dim
     }
 }

@@ -59,6 +59,9 @@ fn remember(last: &mut Vec<f32>, obs: &[f32]) {
     last.extend_from_slice(obs);
 }
 
+/// A policy's networks and spaces: actor, critic, log-std, observation space, action space.
+type Parts = (Mlp, Mlp, Vec<f32>, BoxSpace, BoxSpace);
+
 impl FrozenPolicy {
     /// Assemble from parts (checked for consistent dimensions).
     pub fn new(
@@ -68,27 +71,30 @@ impl FrozenPolicy {
         obs_space: BoxSpace,
         action_space: BoxSpace,
     ) -> Result<Self> {
-        Self::assemble(
-            actor.input_dim(),
-            actor,
-            critic,
-            log_std,
-            obs_space,
-            action_space,
-        )
+        Self::assemble(None, (actor, critic, log_std, obs_space, action_space))
     }
 
-    /// [`new`](Self::new) for an actor behind a layer that reads the observation: `reads` is
-    /// that layer's input width (the actor's own for a feed-forward policy), checked with the
-    /// critic's against the observation space.
-    fn assemble(
-        reads: usize,
-        actor: Mlp,
-        critic: Mlp,
-        log_std: Vec<f32>,
-        obs_space: BoxSpace,
-        action_space: BoxSpace,
-    ) -> Result<Self> {
+    /// [`new`](Self::new), or with `gru` a recurrent policy: `gru` reads the observation, the
+    /// actor its state, which starts at zero. Dimensions are checked.
+    fn assemble(gru: Option<Gru>, parts: Parts) -> Result<Self> {
+        let (actor, critic, log_std, obs_space, action_space) = parts;
+        let reads = match &gru {
+            None => actor.input_dim(),
+            Some(gru)
+                if actor.input_dim() == gru.hidden_dim() && gru.input_dim() == obs_space.dim() =>
+            {
+                gru.input_dim()
+            }
+            Some(gru) => {
+                return Err(RlError::Space(format!(
+                    "GRU {} → {} does not fit observations of dim {} and an actor reading {}",
+                    gru.input_dim(),
+                    gru.hidden_dim(),
+                    obs_space.dim(),
+                    actor.input_dim()
+                )))
+            }
+        };
         if reads != obs_space.dim() || critic.input_dim() != obs_space.dim() {
             return Err(RlError::Space(
                 "actor/critic input width differs from the observation space".into(),
@@ -112,46 +118,17 @@ impl FrozenPolicy {
             ws_critic: MlpWorkspace::new(),
             last_actor_obs: Vec::new(),
             last_critic_obs: Vec::new(),
-            recurrent: None,
+            recurrent: gru.map(|gru| {
+                let h = gru.hidden_dim();
+                FrozenGru {
+                    ws: GruWorkspace::new(),
+                    hidden: vec![0.0; h],
+                    d_hidden: vec![0.0; h],
+                    d_params: vec![0.0; gru.num_params()],
+                    gru,
+                }
+            }),
         })
-    }
-
-    /// A recurrent policy from parts: `gru` reads the observation, `actor` its state (checked
-    /// for consistent dimensions). Its state starts at zero.
-    pub fn recurrent(
-        gru: Gru,
-        actor: Mlp,
-        critic: Mlp,
-        log_std: Vec<f32>,
-        obs_space: BoxSpace,
-        action_space: BoxSpace,
-    ) -> Result<Self> {
-        if gru.input_dim() != obs_space.dim() || actor.input_dim() != gru.hidden_dim() {
-            return Err(RlError::Space(format!(
-                "GRU {} → {} does not fit observations of dim {} and an actor reading {}",
-                gru.input_dim(),
-                gru.hidden_dim(),
-                obs_space.dim(),
-                actor.input_dim()
-            )));
-        }
-        let mut p = Self::assemble(
-            gru.input_dim(),
-            actor,
-            critic,
-            log_std,
-            obs_space,
-            action_space,
-        )?;
-        let h = gru.hidden_dim();
-        p.recurrent = Some(FrozenGru {
-            ws: GruWorkspace::new(),
-            hidden: vec![0.0; h],
-            d_hidden: vec![0.0; h],
-            d_params: vec![0.0; gru.num_params()],
-            gru,
-        });
-        Ok(p)
     }
 
     /// A snapshot of a learner's current networks (a recurrent one's state starts at zero,
@@ -164,11 +141,7 @@ impl FrozenPolicy {
             learner.observation_space().clone(),
             learner.action_space().clone(),
         );
-        match learner.gru() {
-            None => Self::new(parts.0, parts.1, parts.2, parts.3, parts.4),
-            Some(g) => Self::recurrent(g.clone(), parts.0, parts.1, parts.2, parts.3, parts.4),
-        }
-        .expect("a learner's parts are consistent")
+        Self::assemble(learner.gru().cloned(), parts).expect("a learner's parts are consistent")
     }
 
     /// Whether the actor is recurrent (holds a state between calls of [`act`](Self::act)).
@@ -312,23 +285,24 @@ impl FrozenPolicy {
 
     /// Error unless this policy was trained for exactly these spaces.
     pub fn expect_spaces(&self, obs_space: &BoxSpace, action_space: &BoxSpace) -> Result<()> {
-        if &self.obs_space != obs_space {
-            return Err(RlError::Space(format!(
-                "policy expects observations of dim {} in {:?}..{:?}, got dim {}",
-                self.obs_space.dim(),
-                self.obs_space.low,
-                self.obs_space.high,
-                obs_space.dim()
-            )));
-        }
-        if &self.action_space != action_space {
-            return Err(RlError::Space(format!(
-                "policy produces actions of dim {} in {:?}..{:?}, env wants dim {}",
-                self.action_space.dim(),
-                self.action_space.low,
-                self.action_space.high,
-                action_space.dim()
-            )));
+        for (mine, theirs, what, given) in [
+            (&self.obs_space, obs_space, "expects observations", "got"),
+            (
+                &self.action_space,
+                action_space,
+                "produces actions",
+                "env wants",
+            ),
+        ] {
+            if mine != theirs {
+                return Err(RlError::Space(format!(
+                    "policy {what} of dim {} in {:?}..{:?}, {given} dim {}",
+                    mine.dim(),
+                    mine.low,
+                    mine.high,
+                    theirs.dim()
+                )));
+            }
         }
         Ok(())
     }

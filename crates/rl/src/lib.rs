@@ -87,7 +87,7 @@ pub use gae::compute_gae;
 pub use gym::{
     BoxSpace, Env, EpisodeRecord, Step, TwoPlayerEnv, TwoPlayerStep, VecEnv, VecTwoPlayerEnv,
 };
-pub use mlp::{Mlp, MlpWorkspace};
+pub use mlp::{Grads, Mlp, MlpWorkspace};
 pub use ppo::{Minibatch, MinibatchStats, PpoLearner, UpdateStats};
 pub use recurrent::SequenceMinibatch;
 pub use sa_ppo::SaPpoConfig;

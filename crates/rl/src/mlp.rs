@@ -69,6 +69,27 @@ impl MlpWorkspace {
         self.delta = vec![0.0; widest * cap];
         self.delta_prev = vec![0.0; widest * cap];
     }
+
+    /// The start of a backward pass: δ ← `d_out` (`forward` sized δ for the widest layer at
+    /// the batch capacity). Returns the activations it reads and the two δ buffers it swaps.
+    fn seed_delta(&mut self, d_out: &[f32]) -> (&[Vec<f32>], &mut Vec<f32>, &mut Vec<f32>) {
+        let MlpWorkspace {
+            acts,
+            delta,
+            delta_prev,
+            ..
+        } = self;
+        delta[..d_out.len()].copy_from_slice(d_out);
+        (acts, delta, delta_prev)
+    }
+}
+
+/// Where [`Mlp::backward`] puts the parameter gradient.
+pub enum Grads<'g> {
+    /// Added to what the slice holds (zero it first for a fresh gradient).
+    Add(&'g mut [f32]),
+    /// Written over it (saves zeroing it and reading it in the GEMMs; what the PPO update uses).
+    Overwrite(&'g mut [f32]),
 }
 
 impl Mlp {
@@ -238,53 +259,6 @@ impl Mlp {
         &ws.acts[layers - 1][..batch * self.output_dim()]
     }
 
-    /// Backward pass for the batch last given to [`Mlp::forward`] with the same `ws`.
-    ///
-    /// `x` is that input again, `d_out` is `∂L/∂output` (`[batch, out]`). Parameter gradients are
-    /// *added* to `grads` (same layout as [`Mlp::params`]); zero it first for a fresh gradient.
-    pub fn backward(
-        &self,
-        x: &[f32],
-        batch: usize,
-        ws: &mut MlpWorkspace,
-        d_out: &[f32],
-        grads: &mut [f32],
-    ) {
-        self.backward_impl(x, batch, ws, d_out, grads, false, None);
-    }
-
-    /// Like [`Mlp::backward`] but *overwrites* `grads` (saves zeroing them and reading them in
-    /// the GEMMs; what the PPO update uses).
-    pub fn backward_overwrite(
-        &self,
-        x: &[f32],
-        batch: usize,
-        ws: &mut MlpWorkspace,
-        d_out: &[f32],
-        grads: &mut [f32],
-    ) {
-        self.backward_impl(x, batch, ws, d_out, grads, true, None);
-    }
-
-    /// Like [`Mlp::backward_overwrite`], and also writes ∂L/∂x into `d_x` (`[batch, in]`) from
-    /// the same backward pass: what a layer below the MLP needs (the recurrent actor's GRU).
-    pub fn backward_overwrite_with_input_gradient(
-        &self,
-        x: &[f32],
-        batch: usize,
-        ws: &mut MlpWorkspace,
-        d_out: &[f32],
-        grads: &mut [f32],
-        d_x: &mut [f32],
-    ) {
-        assert_eq!(
-            d_x.len(),
-            batch * self.input_dim(),
-            "Mlp::backward: d_x is not [batch, in]"
-        );
-        self.backward_impl(x, batch, ws, d_out, grads, true, Some(d_x));
-    }
-
     /// The gradient of a loss with respect to the input: `d_x` (`[batch, in]`) = ∂L/∂x for the
     /// batch last given to [`Mlp::forward`] with the same `ws`, where `d_out` is ∂L/∂output
     /// (`[batch, out]`). No parameter gradient; what a white-box attack on the observation and
@@ -301,19 +275,8 @@ impl Mlp {
             d_out.len() == batch * self.output_dim() && batch <= ws.batch_capacity,
             "Mlp::input_gradient: d_out is not [batch, out]"
         );
-        assert_eq!(
-            d_x.len(),
-            batch * self.input_dim(),
-            "Mlp::input_gradient: d_x is not [batch, in]"
-        );
-        let MlpWorkspace {
-            acts,
-            delta,
-            delta_prev,
-            ..
-        } = ws;
-        // `forward` sized δ for the widest layer at the batch capacity.
-        delta[..d_out.len()].copy_from_slice(d_out);
+        self.check_input_gradient("Mlp::input_gradient", d_x, batch);
+        let (acts, delta, delta_prev) = ws.seed_delta(d_out);
         for l in (0..layers).rev() {
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
             let w = self.weight(l);
@@ -335,18 +298,37 @@ impl Mlp {
         d_x.copy_from_slice(&delta[..batch * self.input_dim()]);
     }
 
-    /// The backward pass; with `d_x`, also ∂L/∂x (layer 0's δ times its Wᵀ).
-    #[allow(clippy::too_many_arguments)]
-    fn backward_impl(
+    /// Panics unless `d_x` is `[batch, in]` (`who` names the caller).
+    fn check_input_gradient(&self, who: &str, d_x: &[f32], batch: usize) {
+        assert_eq!(
+            d_x.len(),
+            batch * self.input_dim(),
+            "{who}: d_x is not [batch, in]"
+        );
+    }
+
+    /// Backward pass for the batch last given to [`Mlp::forward`] with the same `ws`.
+    ///
+    /// `x` is that input again, `d_out` is `∂L/∂output` (`[batch, out]`). The parameter
+    /// gradient goes into `grads` (same layout as [`Mlp::params`]), added or written over;
+    /// with `d_x` (`[batch, in]`), ∂L/∂x too, from the same pass (layer 0's δ times its Wᵀ):
+    /// what a layer below the MLP needs (the recurrent actor's GRU).
+    pub fn backward(
         &self,
         x: &[f32],
         batch: usize,
         ws: &mut MlpWorkspace,
         d_out: &[f32],
-        grads: &mut [f32],
-        overwrite: bool,
+        grads: Grads<'_>,
         mut d_x: Option<&mut [f32]>,
     ) {
+        let (grads, overwrite) = match grads {
+            Grads::Add(g) => (g, false),
+            Grads::Overwrite(g) => (g, true),
+        };
+        if let Some(d_x) = &d_x {
+            self.check_input_gradient("Mlp::backward", d_x, batch);
+        }
         assert_eq!(
             grads.len(),
             self.params.len(),
@@ -366,13 +348,7 @@ impl Mlp {
             ws.batch_capacity >= batch && ws.acts.len() == self.num_layers(),
             "Mlp::backward before forward"
         );
-        let MlpWorkspace {
-            acts,
-            delta,
-            delta_prev,
-            ..
-        } = ws;
-        delta[..d_out.len()].copy_from_slice(d_out);
+        let (acts, delta, delta_prev) = ws.seed_delta(d_out);
         for l in (0..self.num_layers()).rev() {
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
             let input: &[f32] = if l == 0 {
@@ -572,11 +548,18 @@ pub(crate) mod tests {
             let (mut g1, mut g2) = (vec![1.0; mlp.num_params()], vec![2.0; mlp.num_params()]);
             let (mut dx1, mut dx2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
             mlp.forward(&x, batch, &mut ws);
-            mlp.backward_overwrite(&x, batch, &mut ws, &c, &mut g1);
+            mlp.backward(&x, batch, &mut ws, &c, Grads::Overwrite(&mut g1), None);
             mlp.forward(&x, batch, &mut ws);
             mlp.input_gradient(&mut ws, &c, &mut dx1);
             mlp.forward(&x, batch, &mut ws);
-            mlp.backward_overwrite_with_input_gradient(&x, batch, &mut ws, &c, &mut g2, &mut dx2);
+            mlp.backward(
+                &x,
+                batch,
+                &mut ws,
+                &c,
+                Grads::Overwrite(&mut g2),
+                Some(&mut dx2),
+            );
             assert_eq!(g1, g2, "{sizes:?}: parameter gradients");
             for (a, b) in dx1.iter().zip(&dx2) {
                 assert!(

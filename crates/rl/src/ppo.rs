@@ -25,7 +25,7 @@ use crate::adam::{Adam, AdamConfig};
 use crate::buffer::RolloutBuffer;
 use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
-use crate::mlp::{Mlp, MlpWorkspace};
+use crate::mlp::{Grads, Mlp, MlpWorkspace};
 use crate::policy::{clip_to_box, deterministic_action, entropy, log_prob, sample};
 use crate::recurrent::RecurrentCore;
 use crate::sa_ppo::{add_regulariser_gradient, worst_perturbation, Neighbourhood, SaScratch};
@@ -166,14 +166,21 @@ pub(crate) struct Scratch {
     pub(crate) ws_critic: MlpWorkspace,
     pub(crate) indices: Vec<usize>,
     pub(crate) rows: MinibatchRows,
-    pub(crate) advantages: Vec<f32>,
-    pub(crate) d_mean: Vec<f32>,
-    pub(crate) d_value: Vec<f32>,
+    pub(crate) loss: LossScratch,
     last_values: Vec<f32>,
     sa: SaScratch,
     sa_means: Vec<f32>,
     sa_eps: Vec<f32>,
     inv_sigma: Vec<f32>,
+}
+
+/// What the loss of a minibatch writes besides its value: the (normalised) advantages, and
+/// ∂L/∂μ and ∂L/∂V for the networks' backward passes.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LossScratch {
+    pub(crate) advantages: Vec<f32>,
+    pub(crate) d_mean: Vec<f32>,
+    pub(crate) d_value: Vec<f32>,
 }
 
 /// The per-step PPO loss of a minibatch, everything but the networks' backward passes.
@@ -189,6 +196,21 @@ impl LossTerms {
     /// `L_clip + vf_coef · L_V − ent_coef · H`.
     pub(crate) fn loss(&self, cfg: &PpoConfig) -> f32 {
         self.policy_loss + cfg.vf_coef * self.value_loss - cfg.ent_coef * self.entropy
+    }
+
+    /// The minibatch's statistics: these terms with its total `loss`, gradient norm and
+    /// SA-PPO smoothness term.
+    pub(crate) fn stats(&self, loss: f32, grad_norm: f32, smoothness: f32) -> MinibatchStats {
+        MinibatchStats {
+            loss,
+            policy_loss: self.policy_loss,
+            value_loss: self.value_loss,
+            entropy: self.entropy,
+            approx_kl: self.approx_kl,
+            clip_fraction: self.clip_fraction,
+            grad_norm,
+            smoothness,
+        }
     }
 }
 
@@ -673,9 +695,7 @@ impl PpoLearner {
         let Scratch {
             ws_actor,
             ws_critic,
-            advantages,
-            d_mean,
-            d_value,
+            loss: grads,
             sa,
             sa_means,
             sa_eps,
@@ -692,7 +712,7 @@ impl PpoLearner {
             means,
             values,
             &mb,
-            (advantages, d_mean, d_value),
+            grads,
             &mut self.log_std_grad,
         );
         let mut loss = terms.loss(cfg);
@@ -703,10 +723,12 @@ impl PpoLearner {
         }
 
         // Backward through both networks (gradients overwrite the previous minibatch's).
+        let actor_grad = Grads::Overwrite(&mut self.actor_grad);
         self.actor
-            .backward_overwrite(mb.obs, b, ws_actor, d_mean, &mut self.actor_grad);
+            .backward(mb.obs, b, ws_actor, &grads.d_mean, actor_grad, None);
+        let critic_grad = Grads::Overwrite(&mut self.critic_grad);
         self.critic
-            .backward_overwrite(mb.obs, b, ws_critic, d_value, &mut self.critic_grad);
+            .backward(mb.obs, b, ws_critic, &grads.d_value, critic_grad, None);
 
         // SA-PPO: + κ · mean max_{ŝ ∈ B(s)} ‖(μ(ŝ) − μ(s))/σ‖², μ(s) and σ held fixed.
         let mut smoothness = 0.0;
@@ -748,16 +770,7 @@ impl PpoLearner {
             (sum_sq(&self.actor_grad) + sum_sq(&self.critic_grad) + sum_sq(&self.log_std_grad))
                 .sqrt() as f32;
 
-        MinibatchStats {
-            loss,
-            policy_loss: terms.policy_loss,
-            value_loss: terms.value_loss,
-            entropy: terms.entropy,
-            approx_kl: terms.approx_kl,
-            clip_fraction: terms.clip_fraction,
-            grad_norm,
-            smoothness,
-        }
+        terms.stats(loss, grad_norm, smoothness)
     }
 
     /// Clip the gradients of [`compute_gradients`](Self::compute_gradients) to the global norm
@@ -809,9 +822,14 @@ pub(crate) fn loss_terms(
     means: &[f32],
     values: &[f32],
     mb: &Minibatch<'_>,
-    (advantages, d_mean, d_value): (&mut Vec<f32>, &mut Vec<f32>, &mut Vec<f32>),
+    grads: &mut LossScratch,
     log_std_grad: &mut [f32],
 ) -> LossTerms {
+    let LossScratch {
+        advantages,
+        d_mean,
+        d_value,
+    } = grads;
     let ad = log_std.len();
     let b = mb.old_log_probs.len();
     // Advantage normalisation per minibatch: Â ← (Â − mean) / (std + 1e-8), std with ddof 1

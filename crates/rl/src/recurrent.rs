@@ -42,6 +42,7 @@
 use crate::adam::{Adam, AdamConfig};
 use crate::error::Result;
 use crate::gru::{Gru, GruWorkspace};
+use crate::mlp::Grads;
 use crate::policy::clip_to_box;
 use crate::ppo::{
     check_minibatch, loss_terms, Minibatch, MinibatchStats, PpoLearner, Scratch, UpdateStats,
@@ -264,9 +265,7 @@ impl PpoLearner {
         let Scratch {
             ws_actor,
             ws_critic,
-            advantages,
-            d_mean,
-            d_value,
+            loss: grads,
             ..
         } = &mut self.scratch;
         let obs = mb.steps.obs;
@@ -283,41 +282,33 @@ impl PpoLearner {
             means,
             values,
             &mb.steps,
-            (advantages, d_mean, d_value),
+            grads,
             &mut self.log_std_grad,
         );
 
         // Backward: actor (also to its input, the states), then through time into the GRU.
         rec.d_hidden.resize(rows * h, 0.0);
-        self.actor.backward_overwrite_with_input_gradient(
+        self.actor.backward(
             states,
             rows,
             ws_actor,
-            d_mean,
-            &mut self.actor_grad,
-            &mut rec.d_hidden,
+            &grads.d_mean,
+            Grads::Overwrite(&mut self.actor_grad),
+            Some(&mut rec.d_hidden),
         );
         rec.grad.fill(0.0);
         rec.gru
             .backward_sequence(&mut rec.ws, &rec.d_hidden, &mut rec.grad, None, None);
+        let critic_grad = Grads::Overwrite(&mut self.critic_grad);
         self.critic
-            .backward_overwrite(obs, rows, ws_critic, d_value, &mut self.critic_grad);
+            .backward(obs, rows, ws_critic, &grads.d_value, critic_grad, None);
 
         let grad_norm = (sum_sq(&self.actor_grad)
             + sum_sq(&self.critic_grad)
             + sum_sq(&self.log_std_grad)
             + sum_sq(&rec.grad))
         .sqrt() as f32;
-        MinibatchStats {
-            loss: terms.loss(cfg),
-            policy_loss: terms.policy_loss,
-            value_loss: terms.value_loss,
-            entropy: terms.entropy,
-            approx_kl: terms.approx_kl,
-            clip_fraction: terms.clip_fraction,
-            grad_norm,
-            smoothness: 0.0,
-        }
+        terms.stats(terms.loss(cfg), grad_norm, 0.0)
     }
 
     /// [`update`](Self::update) of a recurrent learner: `n_epochs` passes, each over a fresh

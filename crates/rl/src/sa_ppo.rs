@@ -22,7 +22,7 @@
 //! only 69 %. docs/decisions.md#sa-ppo has the numbers.
 
 use crate::error::{config_err, Result};
-use crate::mlp::{Mlp, MlpWorkspace};
+use crate::mlp::{Grads, Mlp, MlpWorkspace};
 use crate::simd::gemv_rows_dot;
 use gym::BoxSpace;
 use rand::Rng;
@@ -324,7 +324,7 @@ pub fn add_regulariser_gradient(
         }
     }
     let total = divergence(mean_x, mean_s, inv_sigma, kappa / batch as f32, d_mean);
-    actor.backward(x, batch, ws, d_mean, actor_grad);
+    actor.backward(x, batch, ws, d_mean, Grads::Add(actor_grad), None);
     (total / batch as f64) as f32
 }
 

@@ -6,7 +6,7 @@ mod common;
 
 use common::mlp_ref;
 use proptest::prelude::*;
-use rl::{BoxSpace, Minibatch, Mlp, MlpWorkspace, PpoConfig, PpoLearner};
+use rl::{BoxSpace, Grads, Minibatch, Mlp, MlpWorkspace, PpoConfig, PpoLearner};
 
 fn close(analytic: f32, fd: f64) -> bool {
     (analytic as f64 - fd).abs() <= 2e-4 + 2e-3 * fd.abs()
@@ -41,7 +41,7 @@ proptest! {
         let mut ws = MlpWorkspace::new();
         mlp.forward(&x, batch, &mut ws);
         let mut grads = vec![0.0f32; mlp.num_params()];
-        mlp.backward(&x, batch, &mut ws, &c, &mut grads);
+        mlp.backward(&x, batch, &mut ws, &c, Grads::Add(&mut grads), None);
 
         let p64: Vec<f64> = mlp.params().iter().map(|&v| v as f64).collect();
         let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();

@@ -20,7 +20,7 @@ use env::{
     ErrorModel, FarmEnv, PolicyAdversary, Procedural, TwoPlayerFarmEnv,
 };
 use eval::frozen::{load, Frozen};
-use eval::learn::{protagonist_sa_ppo, train_policy, Role};
+use eval::learn::{protagonist_sa_ppo, train_policy, Role, TrainJob};
 use eval::progress;
 use eval::run_dir::{
     derive_seed, model_stem, model_steps, read_run_config, Method, ModelId, RunConfig, RunFarm,
@@ -97,11 +97,13 @@ pub fn train_run(cfg: &RunConfig, dir: &Path) -> Result<RunSummary> {
                     )?;
                     Ok(AgainstProtagonist::new(game, prot.clone()))
                 },
-                cfg,
-                seed,
-                Role::Adversary,
-                &format!("A{n}"),
-                &bar,
+                &TrainJob {
+                    cfg,
+                    seed,
+                    role: Role::Adversary,
+                    label: &format!("A{n}"),
+                    bar: &bar,
+                },
             )
         })?;
         summary.adversaries.push(a_stem);
@@ -157,7 +159,14 @@ fn protagonist(
         n: usize,
         bar: &ProgressBar,
     ) -> Result<PpoLearner> {
-        train_policy(make, cfg, seed, Role::Protagonist, &format!("P{n}"), bar)
+        let job = TrainJob {
+            cfg,
+            seed,
+            role: Role::Protagonist,
+            label: &format!("P{n}"),
+            bar,
+        };
+        train_policy(make, &job)
     }
     if n == 0 {
         return learn(

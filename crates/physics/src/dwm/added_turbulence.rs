@@ -216,7 +216,7 @@ impl AddedTurbulence {
         let (u_t, t) = time;
         let norm = &mut norm[..points.len()];
         norm.fill([0.0; 4]);
-        train.deficit_and_norm_at(xq, points, radius, wd_now, out, norm);
+        train.deficit_at(xq, points, radius, wd_now, out, Some(norm));
         for ((o, n), &(y, z)) in out.iter_mut().zip(norm.iter()).zip(points) {
             if n == &[0.0; 4] {
                 continue; // no wake here: a = 0

@@ -111,17 +111,6 @@ pub struct TurbineState {
     pub ct: f64,
 }
 
-/// The yaw actuator's one DWM step (docs/physics.md#dwm-yaw-actuator-and-sensing): Δ =
-/// clip(`wanted`, ±`rate`), γ ← clip(γ + Δ, ±`lim`), the executed change added to
-/// `executed`; returns Δ (what a budget spends).
-fn turn_by(yaw: &mut f64, executed: &mut f64, wanted: f64, rate: f64, lim: f64) -> f64 {
-    let delta = wanted.clamp(-rate, rate);
-    let before = *yaw;
-    *yaw = (*yaw + delta).clamp(-lim, lim);
-    *executed += *yaw - before;
-    delta
-}
-
 /// A wind farm simulated in time with the Dynamic Wake Meandering model.
 ///
 /// ```
@@ -256,7 +245,7 @@ impl<'a> WakeSum<'a> {
                 acc,
                 norm,
             ),
-            None => train.deficit_at(x, points, self.radius, self.wd_now, acc),
+            None => train.deficit_at(x, points, self.radius, self.wd_now, acc, None),
         }
     }
 }
@@ -726,39 +715,36 @@ impl DwmFarm {
     ///
     /// [`step`]: DwmFarm::step
     pub fn apply_yaw_budget(&mut self, budget_deg: &mut [f64]) {
-        assert_eq!(
-            budget_deg.len(),
-            self.n_turbines(),
-            "one budget per turbine"
-        );
-        let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
-        for ((y, b), e) in self
-            .yaw_deg
-            .iter_mut()
-            .zip(budget_deg.iter_mut())
-            .zip(&mut self.executed_deg)
-        {
-            *b -= turn_by(y, e, *b, rate, lim);
+        self.turn_each("budget", budget_deg.len(), |i, _| budget_deg[i]);
+        let rate = self.config.yaw_rate_deg_per_step;
+        for b in budget_deg {
+            *b -= b.clamp(-rate, rate);
         }
     }
 
     /// Turn each turbine toward `target_deg` at the actuator rate (one step's worth):
     /// [`DwmFarm::apply_yaw_budget`] with the budget `target − γ`, without allocating one.
     pub fn yaw_toward(&mut self, target_deg: &[f64]) {
-        assert_eq!(
-            target_deg.len(),
-            self.n_turbines(),
-            "one target per turbine"
-        );
+        self.turn_each("target", target_deg.len(), |i, yaw| target_deg[i] - yaw);
+    }
+
+    /// The yaw actuator's one DWM step for each turbine i
+    /// (docs/physics.md#dwm-yaw-actuator-and-sensing): Δ = clip(`wanted(i, γ_i)`, ±rate),
+    /// γ_i ← clip(γ_i + Δ, ±limit), the executed change added to what the turbine executed.
+    /// `n` is the caller's count of `what` (one per turbine).
+    fn turn_each(&mut self, what: &str, n: usize, mut wanted: impl FnMut(usize, f64) -> f64) {
+        assert_eq!(n, self.n_turbines(), "one {what} per turbine");
         let (rate, lim) = (self.config.yaw_rate_deg_per_step, self.config.yaw_limit_deg);
-        for ((y, t), e) in self
+        for (i, (y, e)) in self
             .yaw_deg
             .iter_mut()
-            .zip(target_deg)
             .zip(&mut self.executed_deg)
+            .enumerate()
         {
-            let wanted = t - *y;
-            turn_by(y, e, wanted, rate, lim);
+            let delta = wanted(i, *y).clamp(-rate, rate);
+            let before = *y;
+            *y = (*y + delta).clamp(-lim, lim);
+            *e += *y - before;
         }
     }
 

@@ -185,6 +185,12 @@ impl ParticleTrain {
     /// `xq` are evolved to their own travel distances (that is the lazy part of
     /// docs/physics.md#lazy-marching).
     /// `wd_now` is the current wind direction (rad) for the yaw projection.
+    ///
+    /// With `norm` (one slot per point), also, per point, the normalised deficit vector d
+    /// (the projected deficit without `u_scale`) and the radial gradient g = ∂U/∂(r/R) of the
+    /// normalised profile, both interpolated between the two particles with the deficit's
+    /// weights, added to `norm` as (d_u, d_v, d_w, g): what the wake-added turbulence needs
+    /// (docs/turbulence.md#wake-added-turbulence). `out` gets the same either way.
     pub fn deficit_at(
         &mut self,
         xq: f64,
@@ -192,40 +198,29 @@ impl ParticleTrain {
         radius: f64,
         wd_now: f64,
         out: &mut [[f64; 3]],
+        norm: Option<&mut [[f64; 4]]>,
     ) {
-        self.deficit_impl::<false>(xq, points, radius, wd_now, out, &mut []);
+        match norm {
+            None => self.deficit_impl::<false>(xq, points, (radius, wd_now), out, &mut []),
+            Some(norm) => {
+                assert_eq!(norm.len(), points.len(), "one norm slot per point");
+                self.deficit_impl::<true>(xq, points, (radius, wd_now), out, norm);
+            }
+        }
     }
 
-    /// [`ParticleTrain::deficit_at`], and besides, per point, the normalised deficit vector d
-    /// (the projected deficit without `u_scale`) and the radial gradient g = ∂U/∂(r/R) of the
-    /// normalised profile, both interpolated between the two particles with the deficit's
-    /// weights, added to `norm` as (d_u, d_v, d_w, g): what the wake-added turbulence needs
-    /// (docs/turbulence.md#wake-added-turbulence). `out` gets exactly what `deficit_at` gives.
-    pub fn deficit_and_norm_at(
-        &mut self,
-        xq: f64,
-        points: &[(f64, f64)],
-        radius: f64,
-        wd_now: f64,
-        out: &mut [[f64; 3]],
-        norm: &mut [[f64; 4]],
-    ) {
-        assert_eq!(norm.len(), points.len(), "one norm slot per point");
-        self.deficit_impl::<true>(xq, points, radius, wd_now, out, norm);
-    }
-
-    /// The two above; `NORM` selects whether `norm` is filled (one code path, so that `out` is
-    /// the same bit for bit either way).
+    /// [`ParticleTrain::deficit_at`]; `NORM` selects whether `norm` is filled (one code path,
+    /// so that `out` is the same bit for bit either way). `geometry` is (radius, wd_now).
     #[inline(always)]
     fn deficit_impl<const NORM: bool>(
         &mut self,
         xq: f64,
         points: &[(f64, f64)],
-        radius: f64,
-        wd_now: f64,
+        geometry: (f64, f64),
         out: &mut [[f64; 3]],
         norm: &mut [[f64; 4]],
     ) {
+        let (radius, wd_now) = geometry;
         let Some((j, k)) = self.bracket(xq) else {
             return;
         };
