@@ -4,11 +4,9 @@
 //! step can be read next to its equation (CleanRL-style). It knows nothing of wind farms: any
 //! environment behind the narrow [`Env`] trait (f32 slices in and out) can be learned.
 //!
-//! - [`Mlp`]: tanh MLP, hand-written forward/backward on `matrixmultiply` (strided GEMMs, GEMV at
-//!   batch 1, rational [`tanh_fast`]), orthogonal init.
-//! - [`gru`]: a GRU layer (PyTorch's gates) with backpropagation through time over episode resets.
+//! - [`Mlp`], [`gru`], [`Adam`]: the networks and the optimiser, from `windarena-nn` (the
+//!   hand-written core on `matrixmultiply`), re-exported under the same module names.
 //! - [`policy`]: diagonal Gaussian with a state-independent log-std.
-//! - [`Adam`]: PyTorch's Adam.
 //! - [`RolloutBuffer`], [`compute_gae`]: rollouts and GAE(γ, λ) with truncation bootstrapping.
 //! - [`sa_ppo`]: SA-PPO's state-adversarial smoothness regulariser, a term any update can carry.
 //! - [`PpoLearner`]: the clipped-surrogate update; [`PpoTrainer`] runs it on a [`VecEnv`]
@@ -53,7 +51,6 @@
 
 #![warn(missing_docs)]
 
-pub mod adam;
 pub mod bench;
 pub mod buffer;
 pub mod checkpoint;
@@ -62,9 +59,6 @@ pub mod error;
 pub mod files;
 pub mod frozen;
 pub mod gae;
-pub mod gru;
-pub mod init;
-pub mod mlp;
 pub mod policy;
 pub mod ppo;
 pub mod recurrent;
@@ -72,10 +66,12 @@ pub mod sa_ppo;
 pub mod sb3;
 pub mod seed;
 pub mod self_play;
-pub mod simd;
-pub mod tanh;
 pub mod tasks;
 pub mod trainer;
+
+/// The networks, their kernels and the optimiser (`windarena-nn`), under the module names
+/// they had here.
+pub use nn::{adam, gru, init, mlp, simd, tanh};
 
 pub use adam::{Adam, AdamConfig};
 pub use buffer::RolloutBuffer;

@@ -478,7 +478,7 @@ mod tests {
         // R in f64 through the reference forward pass, the step the one f32 really took.
         let x64: Vec<f64> = s.x.iter().map(|&v| f64::from(v)).collect();
         let r_at = |a: &Mlp, log_std: [f64; 2]| -> f64 {
-            let m = crate::mlp::tests::reference_forward_f64(a, &x64, batch);
+            let m = a.forward_f64(&x64, batch);
             let mut total = 0.0;
             for (i, mu) in m.iter().enumerate() {
                 let z = (mu - f64::from(mean_s[i])) * (-log_std[i % ad]).exp();

@@ -9,7 +9,7 @@
 //!
 //! The `.zip` (SB3's `save_to_zip_file`) holds `data`, a JSON of the model's attributes (the
 //! spaces and policy keywords readable, the rest pickled), and `policy.pth`, the policy's
-//! `state_dict()` as `torch.save` writes it: a zip of a pickle ([`pickle`]) naming each tensor's
+//! `state_dict()` as `torch.save` writes it: a zip of a pickle (`pickle`) naming each tensor's
 //! storage and the storages' raw little-endian bytes.
 
 mod pickle;

@@ -48,7 +48,7 @@ pub fn angle_normalize(x: f64) -> f64 {
 }
 
 impl Pendulum {
-    /// A pendulum hanging still; call [`Env::reset`] before stepping.
+    /// A pendulum hanging still; call [`Env::reset_into`] before stepping.
     pub fn new() -> Self {
         Self {
             theta: std::f64::consts::PI,

@@ -298,6 +298,38 @@ impl Mlp {
         d_x.copy_from_slice(&delta[..batch * self.input_dim()]);
     }
 
+    /// The same network in f64, one scalar loop per output (no GEMM, no fast tanh): the
+    /// reference the fast paths are checked against, and fine enough for finite differences
+    /// that f32 cannot resolve. `x` is `[batch, in]`; returns `[batch, out]`.
+    pub fn forward_f64(&self, x: &[f64], batch: usize) -> Vec<f64> {
+        assert_eq!(
+            x.len(),
+            batch * self.input_dim(),
+            "Mlp::forward_f64: input is not [batch, in]"
+        );
+        let mut cur = x.to_vec();
+        for l in 0..self.num_layers() {
+            let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
+            let (w, b) = (self.weight(l), self.bias(l));
+            let mut next = vec![0.0; batch * no];
+            for r in 0..batch {
+                for o in 0..no {
+                    let mut s = b[o] as f64;
+                    for i in 0..ni {
+                        s += cur[r * ni + i] * w[i * no + o] as f64;
+                    }
+                    next[r * no + o] = if l + 1 < self.num_layers() {
+                        s.tanh()
+                    } else {
+                        s
+                    };
+                }
+            }
+            cur = next;
+        }
+        cur
+    }
+
     /// Panics unless `d_x` is `[batch, in]` (`who` names the caller).
     fn check_input_gradient(&self, who: &str, d_x: &[f32], batch: usize) {
         assert_eq!(
@@ -453,39 +485,14 @@ fn delta_times_weights_t(
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
     use rand::SeedableRng;
 
-    /// Straightforward scalar reference forward in f64.
+    /// The f64 reference forward pass on an f32 input.
     fn reference_forward(mlp: &Mlp, x: &[f32], batch: usize) -> Vec<f64> {
         let x: Vec<f64> = x.iter().map(|&v| v as f64).collect();
-        reference_forward_f64(mlp, &x, batch)
-    }
-
-    /// The same on an f64 input (for finite differences finer than f32 resolves).
-    pub(crate) fn reference_forward_f64(mlp: &Mlp, x: &[f64], batch: usize) -> Vec<f64> {
-        let mut cur = x.to_vec();
-        for l in 0..mlp.num_layers() {
-            let (ni, no) = (mlp.sizes()[l], mlp.sizes()[l + 1]);
-            let (w, b) = (mlp.weight(l), mlp.bias(l));
-            let mut next = vec![0.0; batch * no];
-            for r in 0..batch {
-                for o in 0..no {
-                    let mut s = b[o] as f64;
-                    for i in 0..ni {
-                        s += cur[r * ni + i] * w[i * no + o] as f64;
-                    }
-                    next[r * no + o] = if l + 1 < mlp.num_layers() {
-                        s.tanh()
-                    } else {
-                        s
-                    };
-                }
-            }
-            cur = next;
-        }
-        cur
+        mlp.forward_f64(&x, batch)
     }
 
     #[test]
@@ -515,7 +522,7 @@ pub(crate) mod tests {
         let mut d_x = vec![0.0f32; x.len()];
         mlp.input_gradient(&mut ws, &c, &mut d_x);
         let loss = |x: &[f64]| -> f64 {
-            let out = reference_forward_f64(mlp, x, batch);
+            let out = mlp.forward_f64(x, batch);
             out.iter().zip(&c).map(|(o, &c)| o * c as f64).sum()
         };
         let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
