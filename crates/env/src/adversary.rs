@@ -4,7 +4,8 @@
 //! [`crate::error_models`].
 
 use crate::config_error::ConfigError;
-use crate::error_models::{apply, EnvRng, ErrorConfig, ErrorModel};
+use crate::error_config::{ErrorConfig, ErrorStart};
+use crate::error_models::{apply, EnvRng, ErrorModel};
 use crate::observation::{Reading, Signal, N_SIGNALS};
 use crate::policy::Policy;
 
@@ -41,7 +42,7 @@ impl Adversarial {
         Ok(Self {
             bound,
             step: bound.map(|b| b * config.adversary_step_fraction),
-            first_free: config.start == crate::error_models::ErrorStart::Entrenched,
+            first_free: config.start == ErrorStart::Entrenched,
             moved: false,
             state: Vec::new(),
             errors: Vec::new(),

@@ -28,7 +28,8 @@
 //! exactly as a trained adversary does.
 
 use crate::adversary::Adversarial;
-use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
+use crate::error_config::ErrorConfig;
+use crate::error_models::{EnvRng, ErrorModel};
 use crate::observation::{Reading, Signal, N_SIGNALS};
 use crate::ConfigError;
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};

@@ -3,7 +3,7 @@
 //! offending key as it is spelled in the TOML configuration.
 
 use crate::config_error::ConfigError;
-use crate::error_models::ErrorConfig;
+use crate::error_config::ErrorConfig;
 use crate::observation::{ObservationLayout, ObservationScale};
 use crate::twin::TwinConfig;
 use crate::wd_schedule::WdSchedule;
@@ -281,7 +281,7 @@ mod tests {
 
     /// `EnvConfig` as it was before `anchor` and `wd_ewma_s`, with the derived `Debug`.
     mod before {
-        use crate::error_models::ErrorConfig;
+        use crate::error_config::ErrorConfig;
         use crate::observation::ObservationScale;
         use crate::twin::TwinConfig;
 

@@ -34,6 +34,7 @@ pub mod config;
 pub mod config_error;
 pub mod environment;
 pub mod episode;
+pub mod error_config;
 pub mod error_models;
 pub mod experts;
 pub mod farm_env;
@@ -55,9 +56,8 @@ pub use config::{EnvConfig, InflowConfig};
 pub use config_error::ConfigError;
 pub use environment::{EnvError, Environment, StepInfo, StepResult};
 pub use episode::{run_episode, run_expert, run_policy, EpisodeTrace, STANDARD_INFLOWS};
-pub use error_models::{
-    Clean, EnvRng, ErrorConfig, ErrorModel, ErrorStart, Procedural, SignalError,
-};
+pub use error_config::{ErrorConfig, ErrorStart, SignalError};
+pub use error_models::{Clean, EnvRng, ErrorModel, Procedural};
 pub use experts::{Expert, FixedPlan, Greedy, PlanSearch, PyWakeExpert, TrackingOracle};
 pub use farm_env::FarmEnv;
 pub use observation::{

@@ -27,7 +27,8 @@
 //! gradient hold that state fixed (the move perturbs the current observation only).
 
 use crate::adversary::Adversarial;
-use crate::error_models::{EnvRng, ErrorConfig, ErrorModel};
+use crate::error_config::ErrorConfig;
+use crate::error_models::{EnvRng, ErrorModel};
 use crate::observation::{Reading, N_SIGNALS};
 use crate::policy::Policy;
 use crate::sensing::ObservationPreview;

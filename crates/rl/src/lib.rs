@@ -62,6 +62,7 @@ pub mod gae;
 pub mod policy;
 pub mod ppo;
 pub mod recurrent;
+mod recurrent_core;
 pub mod sa_ppo;
 pub mod sb3;
 pub mod seed;

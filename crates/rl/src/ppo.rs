@@ -27,7 +27,7 @@ use crate::config::PpoConfig;
 use crate::error::{Result, RlError};
 use crate::mlp::{Grads, Mlp, MlpWorkspace};
 use crate::policy::{clip_to_box, deterministic_action, entropy, log_prob, sample};
-use crate::recurrent::RecurrentCore;
+use crate::recurrent_core::RecurrentCore;
 use crate::sa_ppo::{add_regulariser_gradient, worst_perturbation, Neighbourhood, SaScratch};
 use crate::simd::sum_sq;
 use gym::BoxSpace;
