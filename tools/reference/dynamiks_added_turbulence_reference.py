@@ -1,5 +1,5 @@
 """Reference episodes of DYNAMIKS' DWM model with wake-added turbulence (IsotropicMannTurbulence),
-for windarena's physics::dwm::added_turbulence (test crates/physics/tests/dwm_dynamiks_added_turbulence.rs).
+for windarena's physics::dwm::added_turbulence (test crates/physics/tests/physics_tests/dwm_dynamiks_added_turbulence.rs).
 
 Run from the repository root, in a throw-away virtual environment (the same pins as
 dynamiks_turbulence_reference.py, whose site box, farm and episodes this reuses):

@@ -2,7 +2,7 @@
 DYNAMIKS 0.0.7: the environment's whole episode (spin-up, warm-up, agent steps of two DWM steps
 with the yaw budget, the zero-yaw baseline farm with its tracker, the reward window) rebuilt on
 DYNAMIKS' DWMFlowSimulation and MetmastSite, for the test
-crates/arena/tests/wind_direction_cli.rs (docs/physics.md#dwm-a-turning-wind).
+crates/arena/tests/arena_tests/wind_direction_cli.rs (docs/physics.md#dwm-a-turning-wind).
 
 Run from the repository root in the throw-away virtual environment of
 dynamiks_wind_direction_reference.py (its docstring has the pip line):

@@ -1,5 +1,5 @@
 """Reference episodes of DYNAMIKS' DWM model in a hipersim Mann box, for windarena's turbulent
-DWM farm (physics::dwm with a FrozenField; test crates/physics/tests/dwm_dynamiks_turbulence.rs).
+DWM farm (physics::dwm with a FrozenField; test crates/physics/tests/physics_tests/dwm_dynamiks_turbulence.rs).
 
 Run from the repository root, in a throw-away virtual environment:
 

@@ -1,6 +1,6 @@
 """Reference episodes of DYNAMIKS' DWM model in a wind that turns within the episode, for
 windarena's wind-direction series (physics::dwm::wind_direction; test
-crates/physics/tests/dwm_dynamiks_wind_direction.rs).
+crates/physics/tests/physics_tests/dwm_dynamiks_wind_direction.rs).
 
 Run from the repository root, in a throw-away virtual environment (the same one as
 dynamiks_turbulence_reference.py):

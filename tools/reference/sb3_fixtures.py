@@ -1,4 +1,4 @@
-"""Stable-Baselines3 models for the Rust importer's tests (`crates/rl/tests/sb3_import.rs`).
+"""Stable-Baselines3 models for the Rust importer's tests (`crates/rl/tests/rl_tests/sb3_import.rs`).
 
 Writes into `crates/rl/tests/data/sb3/`:
 

@@ -28,15 +28,16 @@
 //! up; values are the fluctuations only (no mean wind), stored as `f32` like hipersim's boxes,
 //! and sampled in `f64`.
 //!
-//! Reference tests (`tests/reference.rs`, against hipersim 0.1.22 numbers in `tests/data/`,
-//! made by `tools/reference/mann_reference.py`): hipersim's square-root tensor with its
-//! low-wavenumber correction, the expected box spectra built from it, the analytic one-point
-//! spectra and the theoretical TI (`spectrum_TI`) of several boxes, a hipersim HAWC2 box read
-//! and sampled in and far outside its grid under each bounds choice, and its one-point spectra,
-//! all to float tolerances; generated boxes, which cannot be hipersim's bit for bit (it draws
-//! from numpy's PCG64), statistically: seed-mean spectra and σ_u, σ_v/σ_u, σ_w/σ_u, ρ_uw
-//! against the exact expectation and against hipersim's seed means. `tests/properties.rs`
-//! checks invariants (TI scaling, symmetries, sampling, bounds, advection, HAWC2 round trips).
+//! Reference tests (`tests/turbulence_tests/reference.rs`, against hipersim 0.1.22 numbers in
+//! `tests/data/`, made by `tools/reference/mann_reference.py`): hipersim's square-root tensor
+//! with its low-wavenumber correction, the expected box spectra built from it, the analytic
+//! one-point spectra and the theoretical TI (`spectrum_TI`) of several boxes, a hipersim HAWC2
+//! box read and sampled in and far outside its grid under each bounds choice, and its one-point
+//! spectra, all to float tolerances; generated boxes, which cannot be hipersim's bit for bit (it
+//! draws from numpy's PCG64), statistically: seed-mean spectra and σ_u, σ_v/σ_u, σ_w/σ_u, ρ_uw
+//! against the exact expectation and against hipersim's seed means.
+//! `tests/turbulence_tests/properties.rs` checks invariants (TI scaling, symmetries, sampling,
+//! bounds, advection, HAWC2 round trips).
 
 pub mod box_spectra;
 pub mod config;

@@ -3,9 +3,7 @@
 //! sensor-blind plan's card sits on the floor; a policy file is audited in a run's game; bad
 //! input is one line naming the problem, exit 2, nothing written.
 
-mod common;
-
-use common::{ok, train_tiny, windarena};
+use crate::common::{ok, train_tiny, windarena};
 use serde_json::Value;
 
 fn f(v: &Value) -> f64 {

@@ -1,9 +1,7 @@
 //! The command-line contract (docs/decisions.md#command-line-contract): outputs, CSV columns, and
 //! bad input rejected with one line naming the argument and exit code 2.
 
-mod common;
-
-use common::windarena;
+use crate::common::{self, windarena};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("windarena-cli-{}", std::process::id()));

@@ -1,5 +1,4 @@
 //! Shared helpers of the arena integration tests: running the binary, a tiny training run.
-#![allow(dead_code)]
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -4,9 +4,7 @@
 //! plays exactly the chosen controller, and a choice that no longer matches the run's weights
 //! is refused by name.
 
-mod common;
-
-use common::{ok, train_args, windarena};
+use crate::common::{ok, train_args, windarena};
 
 #[test]
 fn the_guard_deploys_the_best_worst_case_and_the_comparison_plays_it() {

@@ -2,9 +2,7 @@
 //! records the layout in the manifest, and the gauntlet evaluates on that farm; bad layout
 //! specifications are refused naming the argument.
 
-mod common;
-
-use common::windarena;
+use crate::common::windarena;
 
 #[test]
 fn a_3x3_farm_trains_and_runs_the_gauntlet() {

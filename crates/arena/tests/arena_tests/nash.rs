@@ -4,7 +4,7 @@
 //! gets its cells evaluated again, a resumed run gives the same models and records, and the
 //! thread count changes nothing.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 use std::path::Path;

@@ -3,9 +3,7 @@
 //! each mean and SE those of its five per-inflow gains, Greedy's gain is 0; the headline rows
 //! are the comparison's worst cases and the best responses stored in the runs).
 
-mod common;
-
-use common::{ok, windarena};
+use crate::common::{self, ok, windarena};
 use std::collections::HashMap;
 
 /// A row's mean_gain and se_gain are the mean and standard error of its five per-inflow gains

@@ -5,9 +5,7 @@
 //! the white-box attacks included, gives finite numbers; `train --recurrent` with SA-PPO's κ
 //! is a usage error that writes nothing (in `paper` they are runs of their own).
 
-mod common;
-
-use common::{ok, train_args, windarena};
+use crate::common::{ok, train_args, windarena};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {

@@ -3,9 +3,7 @@
 //! run (the four methods side by side, SSP's and the Nash zoo's generation 0 copied from Arms
 //! Race), and different replicates give different models.
 
-mod common;
-
-use common::{ok, train_tiny};
+use crate::common::{ok, train_tiny};
 use eval::RunConfig;
 use std::path::Path;
 use train::replicates::{replicate_seed, train_replicates};

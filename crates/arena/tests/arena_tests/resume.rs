@@ -2,7 +2,7 @@
 //! uninterrupted run (training is deterministic for a seed, so an interrupted model is simply
 //! trained again; the Nash zoo's meta-game records too); a corrupt or truncated model is reported, never loaded.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -3,9 +3,7 @@
 //! reported and kept, `--generations` may grow but not shrink, and a run trained on a custom
 //! turbine is evaluated on that turbine.
 
-mod common;
-
-use common::{ok, train_args, windarena};
+use crate::common::{ok, train_args, windarena};
 use eval::frozen::load;
 use eval::gauntlet::{episode_gain, Agent, Opponent};
 use eval::{run_farm, RunFarm};

@@ -3,9 +3,7 @@
 //! SA-PPO the baseline), each playing its own run's network; runs of one name are refused;
 //! `paper --sa-ppo-kappa` takes only a finite κ ≥ 0.
 
-mod common;
-
-use common::{ok, train_args, windarena};
+use crate::common::{ok, train_args, windarena};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {

@@ -2,9 +2,7 @@
 //! manifest are written, a rerun resumes without retraining, and the gauntlet is well formed
 //! and reused while its inputs match.
 
-mod common;
-
-use common::{ok, train_tiny, windarena};
+use crate::common::{self, ok, train_tiny, windarena};
 
 #[test]
 fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {

@@ -3,9 +3,7 @@
 //! manifest records the turbulence and whose gauntlet runs in it, and bad flags refused with
 //! exit code 2, naming the flag, nothing written.
 
-mod common;
-
-use common::{ok, train_args, windarena};
+use crate::common::{ok, train_args, windarena};
 use std::path::{Path, PathBuf};
 
 /// A small Mann box covering the paper's farm (640 m across at 8 m), so that tests are fast.

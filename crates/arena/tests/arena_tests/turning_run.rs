@@ -2,9 +2,7 @@
 //! evaluated on the held-out turning set by every command: the Nash zoo's meta-game, the
 //! gauntlet and a best response each have one gain per case (docs/decisions.md#evaluation-in-a-turning-wind).
 
-mod common;
-
-use common::{mean_se, ok, train_args, windarena};
+use crate::common::{mean_se, ok, train_args, windarena};
 
 #[test]
 fn a_turning_run_is_trained_on_random_ramps_and_evaluated_on_the_held_out_set() {

@@ -13,13 +13,11 @@
 //! on that; the aim, < 1 W at every step, is checked too. The reference farm's Ainslie
 //! TI is 0.07 (`--ti 0.07`), as in the physics reference.
 //!
-//! The Mann-box half of the aim is the physics' (crates/physics/tests/dwm_dynamiks_wind_direction.rs
-//! replays the same series in DYNAMIKS' box); the episode logic checked here does not depend on
-//! the inflow.
+//! The Mann-box half of the aim is the physics'
+//! (crates/physics/tests/physics_tests/dwm_dynamiks_wind_direction.rs replays the same series in
+//! DYNAMIKS' box); the episode logic checked here does not depend on the inflow.
 
-mod common;
-
-use common::{ok, windarena};
+use crate::common::{ok, windarena};
 use serde_json::Value;
 use std::collections::HashMap;
 

@@ -1,6 +1,5 @@
 //! Shared helpers of the env integration tests: a few environment builders (the reference
 //! data comes from the `testdata` crate).
-#![allow(dead_code)]
 
 use env::{Clean, EnvConfig, FarmEnv, InflowConfig};
 use physics::{Layout, Turbine};

@@ -2,9 +2,7 @@
 //! inflows (docs/decisions.md#evaluation); Greedy is the baseline exactly; under adversarial errors
 //! the PyWake expert can be pushed to the baseline but not below.
 
-mod common;
-
-use common::{clean_env, config};
+use crate::common::{clean_env, config};
 use env::{
     run_expert, AgainstAdversary, ConstantPolicy, Environment, Expert, Greedy, PyWakeExpert,
     STANDARD_INFLOWS as INFLOWS,

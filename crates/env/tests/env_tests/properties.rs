@@ -2,9 +2,7 @@
 //! bounds, zero errors = clean, seeded reproducibility, zero-sum rewards, and that the history
 //! keeps what was sensed.
 
-mod common;
-
-use common::clean_env;
+use crate::common::clean_env;
 use env::{
     Adversarial, AgainstAdversary, AgainstProtagonist, ConstantPolicy, EnvConfig, Environment,
     ErrorConfig, ErrorModel, FarmEnv, FnPolicy, PolicyAdversary, Procedural, TwoPlayerFarmEnv,

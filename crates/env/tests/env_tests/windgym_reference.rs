@@ -9,15 +9,13 @@
 //! keep the margins their doc comments state; the original acceptance bound, 1 % of rated
 //! power (20 kW), is implied.
 
-mod common;
-
-use common::{clean_env, config};
+use crate::common::{clean_env, config};
 use env::{windgym_order, Environment};
 use testdata::read_rows;
 
 /// The last DWM step's power of either farm (W): measured 1.3e-8 W, margin 80 000× (5e-10 of
 /// rated power, room for a rounding-level change of the DWM arithmetic, as in
-/// `crates/physics/tests/dwm_reference.rs`).
+/// `crates/physics/tests/physics_tests/dwm_reference.rs`).
 const POWER_TOL: f64 = 1e-3;
 /// The agent-step mean power, relative to WindGym's float32 value: measured 7.7e-8, margin 26×.
 const STEP_MEAN_REL: f64 = 2e-6;

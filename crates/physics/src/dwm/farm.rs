@@ -1320,7 +1320,8 @@ mod tests {
     /// u2 against the C6 value to its printed digits (half a unit of the fifth decimal) and
     /// against DYNAMIKS' own, `u_1` of `dwm_yaw_sweep_ws6.5.csv` at dt 5, to 1e-9 m/s
     /// (measured 2026-12-24: below 1e-12 m/s at γ = 0 and 20°; the margin leaves room for a
-    /// rounding-level change of the yaw arithmetic, as in `tests/dwm_reference.rs`).
+    /// rounding-level change of the yaw arithmetic, as in
+    /// `tests/physics_tests/dwm_reference.rs`).
     fn assert_u2(u2: f64, printed: f64, dynamiks: f64) {
         assert!((u2 - printed).abs() <= 5e-6, "u2 = {u2}, C6 {printed}");
         assert!(

@@ -1,50 +1,18 @@
-//! The hot paths allocate nothing after construction, counted with a tracking allocator: the
-//! steady-state farm evaluation and a whole serial-refine optimisation (`optimize_into`), and
-//! sampling turbulence (a frozen Mann box and white noise).
+//! The hot paths allocate nothing after construction, counted with the tracking allocator
+//! (`alloc_count`): the steady-state farm evaluation and a whole serial-refine optimisation
+//! (`optimize_into`), and sampling turbulence (a frozen Mann box and white noise).
 
+use crate::alloc_count;
 use physics::steady::{Inflow, SerialRefine, SteadyWakeModel};
 use physics::{Layout, Turbine};
-use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
-use std::cell::Cell;
 use std::sync::Arc;
 use turbulence::{generate_mann, FrozenField, MannParams, RandomTurbulence};
 
-/// Counts allocations made on threads that opted in, so the test harness's own threads don't
-/// interfere.
-struct Counting;
-
-thread_local! {
-    static TRACK: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
-        if TRACK.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: AllocLayout, new_size: usize) -> *mut u8 {
-        if TRACK.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        System.realloc(ptr, layout, new_size)
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
 fn allocations_in(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    TRACK.with(|t| t.set(true));
+    alloc_count::start();
     f();
-    TRACK.with(|t| t.set(false));
-    COUNT.with(Cell::get)
+    alloc_count::stop();
+    alloc_count::count()
 }
 
 #[test]

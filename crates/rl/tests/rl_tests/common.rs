@@ -1,6 +1,5 @@
 //! Helpers shared by the learner's integration tests: bit comparisons, and the f64 reference
 //! implementations (scalar loops, exact `tanh` and `σ`) the gradient checks differentiate.
-#![allow(dead_code)] // each test file uses its own share
 
 use rl::PpoLearner;
 

@@ -2,9 +2,7 @@
 //! MLP and of the full PPO loss against central differences of an independent f64 reference
 //! implementation (scalar loops, exact `tanh`).
 
-mod common;
-
-use common::mlp_ref;
+use crate::common::mlp_ref;
 use proptest::prelude::*;
 use rl::{BoxSpace, Minibatch, Mlp, MlpWorkspace, PpoConfig, PpoLearner};
 

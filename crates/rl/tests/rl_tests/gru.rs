@@ -2,9 +2,7 @@
 //! independent f64 reference (scalar loops, exact `tanh` and `σ`), the single step against the
 //! sequence pass bit for bit, episode resets, and deterministic initialisation.
 
-mod common;
-
-use common::{gru_ref, rel_err};
+use crate::common::{gru_ref, rel_err};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

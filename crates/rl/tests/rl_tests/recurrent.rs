@@ -2,9 +2,7 @@
 //! of an f64 reference, a memory task a feed-forward actor cannot solve, exact resume from a
 //! checkpoint taken mid-episode, the frozen policy's state path, bad files, determinism.
 
-mod common;
-
-use common::{gru_ref, mlp_ref, rel_err};
+use crate::common::{gru_ref, mlp_ref, rel_err};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl::checkpoint::{GRU_ROLLOUT_HIDDEN, GRU_TENSORS};

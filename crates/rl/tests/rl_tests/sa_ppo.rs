@@ -2,9 +2,7 @@
 //! smoother where the box lets an adversary push, it resumes from a checkpoint exactly, and a
 //! bad setting is refused by name.
 
-mod common;
-
-use common::bits;
+use crate::common::bits;
 use rand::SeedableRng;
 use rl::sa_ppo::{add_regulariser_gradient, worst_perturbation, Neighbourhood, SaScratch};
 use rl::tasks::Pendulum;

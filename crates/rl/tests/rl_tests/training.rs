@@ -1,8 +1,6 @@
 //! Learning, determinism, bad input and checkpoint/resume tests of the single-agent trainer.
 
-mod common;
-
-use common::bits;
+use crate::common::bits;
 use gym::GymError;
 use rl::tasks::Pendulum;
 use rl::{BoxSpace, Env, FrozenPolicy, PpoConfig, PpoLearner, PpoTrainer, RlError, Step};

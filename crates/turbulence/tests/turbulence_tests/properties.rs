@@ -1,7 +1,8 @@
 //! Invariants of the turbulence crate as property tests: Mann boxes scaled to a TI (mean and
 //! variance against their exact statistics), the mirror symmetry that makes v uncorrelated with
 //! u and w, trilinear sampling, Repeat/Mirror bounds, frozen advection, and HAWC2 round trips
-//! (that sampling allocates nothing is in `crates/physics/tests/no_allocation.rs`).
+//! (that sampling allocates nothing is in
+//! `crates/physics/tests/physics_tests/no_allocation.rs`).
 
 use proptest::prelude::*;
 use std::sync::Arc;
