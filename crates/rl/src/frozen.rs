@@ -78,23 +78,19 @@ impl FrozenPolicy {
     /// actor its state, which starts at zero. Dimensions are checked.
     fn assemble(gru: Option<Gru>, parts: Parts) -> Result<Self> {
         let (actor, critic, log_std, obs_space, action_space) = parts;
-        let reads = match &gru {
-            None => actor.input_dim(),
-            Some(gru)
-                if actor.input_dim() == gru.hidden_dim() && gru.input_dim() == obs_space.dim() =>
-            {
-                gru.input_dim()
-            }
-            Some(gru) => {
+        if let Some(gru) = &gru {
+            if gru.input_dim() != obs_space.dim() || actor.input_dim() != gru.hidden_dim() {
                 return Err(RlError::Space(format!(
                     "GRU {} → {} does not fit observations of dim {} and an actor reading {}",
                     gru.input_dim(),
                     gru.hidden_dim(),
                     obs_space.dim(),
                     actor.input_dim()
-                )))
+                )));
             }
-        };
+        }
+        // What reads the observation: the GRU (checked above), or the actor itself.
+        let reads = gru.as_ref().map_or(actor.input_dim(), Gru::input_dim);
         if reads != obs_space.dim() || critic.input_dim() != obs_space.dim() {
             return Err(RlError::Space(
                 "actor/critic input width differs from the observation space".into(),
