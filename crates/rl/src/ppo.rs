@@ -695,7 +695,7 @@ impl PpoLearner {
         let Scratch {
             ws_actor,
             ws_critic,
-            loss: grads,
+            loss: loss_out,
             sa,
             sa_means,
             sa_eps,
@@ -712,7 +712,7 @@ impl PpoLearner {
             means,
             values,
             &mb,
-            grads,
+            loss_out,
             &mut self.log_std_grad,
         );
         let mut loss = terms.loss(cfg);
@@ -725,10 +725,10 @@ impl PpoLearner {
         // Backward through both networks (gradients overwrite the previous minibatch's).
         let actor_grad = Grads::Overwrite(&mut self.actor_grad);
         self.actor
-            .backward(mb.obs, b, ws_actor, &grads.d_mean, actor_grad, None);
+            .backward(mb.obs, b, ws_actor, &loss_out.d_mean, actor_grad, None);
         let critic_grad = Grads::Overwrite(&mut self.critic_grad);
         self.critic
-            .backward(mb.obs, b, ws_critic, &grads.d_value, critic_grad, None);
+            .backward(mb.obs, b, ws_critic, &loss_out.d_value, critic_grad, None);
 
         // SA-PPO: + κ · mean max_{ŝ ∈ B(s)} ‖(μ(ŝ) − μ(s))/σ‖², μ(s) and σ held fixed.
         let mut smoothness = 0.0;
@@ -822,14 +822,14 @@ pub(crate) fn loss_terms(
     means: &[f32],
     values: &[f32],
     mb: &Minibatch<'_>,
-    grads: &mut LossScratch,
+    out: &mut LossScratch,
     log_std_grad: &mut [f32],
 ) -> LossTerms {
     let LossScratch {
         advantages,
         d_mean,
         d_value,
-    } = grads;
+    } = out;
     let ad = log_std.len();
     let b = mb.old_log_probs.len();
     // Advantage normalisation per minibatch: Â ← (Â − mean) / (std + 1e-8), std with ddof 1

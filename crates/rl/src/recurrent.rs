@@ -200,7 +200,7 @@ impl PpoLearner {
         let Scratch {
             ws_actor,
             ws_critic,
-            loss: grads,
+            loss: loss_out,
             ..
         } = &mut self.scratch;
         let obs = mb.steps.obs;
@@ -217,7 +217,7 @@ impl PpoLearner {
             means,
             values,
             &mb.steps,
-            grads,
+            loss_out,
             &mut self.log_std_grad,
         );
 
@@ -227,7 +227,7 @@ impl PpoLearner {
             states,
             rows,
             ws_actor,
-            &grads.d_mean,
+            &loss_out.d_mean,
             Grads::Overwrite(&mut self.actor_grad),
             Some(&mut rec.d_hidden),
         );
@@ -236,7 +236,7 @@ impl PpoLearner {
             .backward_sequence(&mut rec.ws, &rec.d_hidden, &mut rec.grad, None, None);
         let critic_grad = Grads::Overwrite(&mut self.critic_grad);
         self.critic
-            .backward(obs, rows, ws_critic, &grads.d_value, critic_grad, None);
+            .backward(obs, rows, ws_critic, &loss_out.d_value, critic_grad, None);
 
         let grad_norm = (sum_sq(&self.actor_grad)
             + sum_sq(&self.critic_grad)
