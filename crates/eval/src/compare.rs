@@ -12,12 +12,15 @@
 use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
-    blind_plan, evaluate, fixed_opponents, inflow_plans, procedural_draws, run_gauntlet,
+    blind_plan, cases_key, evaluate, fixed_opponents, inflow_plans, procedural_draws, run_gauntlet,
     scripted_attacks, tracking_oracle, white_box_attacks, white_box_worst_case, Agent, Gauntlet,
     InflowPlans, Opponent, OracleGains, BLIND, INFLOW_PLAN, PROCEDURAL, TRACKING_ORACLE,
 };
 use crate::guard::GuardChoice;
-use crate::run_dir::{model_stem, run_config, run_farm, Method, ModelId};
+use crate::run_dir::{
+    file_hash, inputs_hash, model_stem, read_stored, run_config, run_farm, write_atomic, Method,
+    ModelId,
+};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -249,9 +252,11 @@ impl Comparison {
     }
 }
 
-/// Compare the runs in `dirs` (each a `windarena train` directory; its gauntlet is computed
-/// afresh and written to its `gauntlet.csv`).
-pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
+/// Compare the runs in `dirs` (each a `windarena train` directory; its gauntlet is computed,
+/// or reused while its inputs match, and written to its `gauntlet.csv`). With `store` (the
+/// comparison's output directory) the evaluated tables are kept in its [`EVALUATION_FILE`]
+/// and reused while their inputs match.
+pub fn compare(dirs: &[PathBuf], store: Option<&Path>) -> Result<Comparison> {
     anyhow::ensure!(!dirs.is_empty(), "give at least one run directory");
     // A stale guard choice is refused before any gauntlet is played.
     let guards = dirs
@@ -264,16 +269,39 @@ pub fn compare(dirs: &[PathBuf]) -> Result<Comparison> {
         std::fs::write(dir.join("gauntlet.csv"), g.to_csv())?;
         runs.push((dir.clone(), g));
     }
-    compare_with_guards(&runs, guards)
+    compare_with_guards(&runs, guards, store)
 }
 
 /// [`compare`] for runs whose gauntlets are already computed.
-pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)]) -> Result<Comparison> {
+pub fn compare_gauntlets(runs: &[(PathBuf, Gauntlet)], store: Option<&Path>) -> Result<Comparison> {
     let guards = runs
         .iter()
         .map(|(d, _)| crate::guard::read(d))
         .collect::<Result<Vec<_>>>()?;
-    compare_with_guards(runs, guards)
+    compare_with_guards(runs, guards, store)
+}
+
+/// The comparison's evaluated tables in its output directory, reused while their inputs match
+/// (a resumed `paper` reports its finished replicates again without playing their episodes).
+pub const EVALUATION_FILE: &str = "evaluation.json";
+/// The comparison's evaluation version, part of its record's inputs hash: raise it when the
+/// rows, the opponents, the scripted or white-box attacks or the procedural draws change what
+/// they compute.
+const EVALUATION_VERSION: u32 = 1;
+
+/// What [`EVALUATION_FILE`] holds: the hash of its inputs and the tables the episodes gave.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct EvaluationRecord {
+    inputs: String,
+    matrix: Gauntlet,
+    attacks: Gauntlet,
+    white_box: Gauntlet,
+    procedural: Vec<Vec<f64>>,
+}
+
+/// A network of the comparison, for the inputs hash: its weights' hash.
+fn model_identity(stem: &Path) -> Result<String> {
+    file_hash(&stem.with_extension("safetensors"))
 }
 
 /// The comparison of `runs` with each run's guard choice (`guards[i]` of `runs[i]`).
@@ -289,6 +317,7 @@ pub fn row_name(dir: &Path) -> String {
 fn compare_with_guards(
     runs: &[(PathBuf, Gauntlet)],
     guards: Vec<Option<GuardChoice>>,
+    store: Option<&Path>,
 ) -> Result<Comparison> {
     anyhow::ensure!(!runs.is_empty(), "give at least one run directory");
     let mut selections = vec![];
@@ -314,20 +343,19 @@ fn compare_with_guards(
         );
     }
     let mut agents = vec![];
+    // (row or column, what it plays) for the stored evaluation's inputs hash.
+    let mut identities: Vec<(String, String)> = vec![];
     for s in &selections {
         let stem = model_stem(&s.dir, ModelId::P(s.best_protagonist));
-        agents.push((
-            format!("{} P{}", s.run, s.best_protagonist),
-            Agent::Net(Box::new(load(&stem)?)),
-        ));
+        let label = format!("{} P{}", s.run, s.best_protagonist);
+        identities.push((label.clone(), model_identity(&stem)?));
+        agents.push((label, Agent::Net(Box::new(load(&stem)?))));
     }
     let p0s = p0_rows(&selections)?;
     for (label, s) in &p0s {
-        let dir = &selections[*s].dir;
-        agents.push((
-            label.clone(),
-            Agent::Net(Box::new(load(&model_stem(dir, ModelId::P(0)))?)),
-        ));
+        let stem = model_stem(&selections[*s].dir, ModelId::P(0));
+        identities.push((label.clone(), model_identity(&stem)?));
+        agents.push((label.clone(), Agent::Net(Box::new(load(&stem)?))));
     }
     let p0s = p0s
         .into_iter()
@@ -346,23 +374,64 @@ fn compare_with_guards(
     let mut guarded = vec![];
     for (i, (s, g)) in selections.iter().zip(guards).enumerate() {
         if let Some(g) = g {
-            agents.push((format!("{} guarded", s.run), g.agent(&s.dir)?));
+            let label = format!("{} guarded", s.run);
+            let weights = match g.target() {
+                Target::Net(n) => model_identity(&model_stem(&s.dir, ModelId::P(n)))?,
+                _ => String::new(),
+            };
+            identities.push((label.clone(), format!("{g:?}|{weights}")));
+            agents.push((label, g.agent(&s.dir)?));
             guarded.push((agents.len() - 1, i, g));
         }
     }
     let mut opponents = fixed_opponents();
     for s in &selections {
         let stem = model_stem(&s.dir, ModelId::A(s.formidable_adversary));
-        opponents.push((
-            format!("{} A{}", s.run, s.formidable_adversary),
-            Opponent::Adversary(Box::new(load(&stem)?)),
-        ));
+        let label = format!("{} A{}", s.run, s.formidable_adversary);
+        identities.push((label.clone(), model_identity(&stem)?));
+        opponents.push((label, Opponent::Adversary(Box::new(load(&stem)?))));
     }
-    let matrix = evaluate(&farm, &agents, &opponents)?;
-    let scripted = scripted_attacks(&farm)?;
-    let attacks = evaluate(&farm, &agents, &scripted)?;
-    let white_box = evaluate(&farm, &agents, &white_box_attacks())?;
-    let procedural = procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?;
+    let inputs = inputs_hash(
+        &format!("compare v{EVALUATION_VERSION}"),
+        &farm,
+        &plan.targets,
+        &identities,
+        &format!("{}|{PROCEDURAL_DRAWS}", cases_key(&farm)),
+    );
+    let path = store.map(|d| d.join(EVALUATION_FILE));
+    let stored = path
+        .as_deref()
+        .and_then(read_stored::<EvaluationRecord>)
+        .filter(|r| r.inputs == inputs);
+    let record = match (stored, &path) {
+        (Some(r), Some(p)) => {
+            crate::progress::log(format!(
+                "evaluation of the comparison: reused ({})",
+                p.display()
+            ));
+            r
+        }
+        _ => {
+            let record = EvaluationRecord {
+                matrix: evaluate(&farm, &agents, &opponents)?,
+                attacks: evaluate(&farm, &agents, &scripted_attacks(&farm)?)?,
+                white_box: evaluate(&farm, &agents, &white_box_attacks())?,
+                procedural: procedural_draws(&farm, &agents, PROCEDURAL_DRAWS)?,
+                inputs,
+            };
+            if let Some(p) = &path {
+                write_atomic(p, serde_json::to_string(&record)?)?;
+            }
+            record
+        }
+    };
+    let EvaluationRecord {
+        matrix,
+        attacks,
+        white_box,
+        procedural,
+        ..
+    } = record;
     let mut c = Comparison {
         procedural,
         best_responses: vec![BestResponses(vec![]); matrix.rows.len()],

@@ -119,6 +119,7 @@ pub struct Gauntlet {
     /// Column names (clean, procedural, A0 …).
     pub cols: Vec<String>,
     /// Per cell the gains, one per evaluation case ([`evaluation_cases`]).
+    #[serde(deserialize_with = "nan_from_null")]
     pub gains: Vec<Vec<Vec<f64>>>,
     /// The per-case gain columns of its CSV ([`case_columns`]); left out of the stored
     /// record for the five standard inflows, as before the turning set existed.
@@ -127,6 +128,22 @@ pub struct Gauntlet {
         skip_serializing_if = "is_standard_case_columns"
     )]
     pub case_columns: Vec<String>,
+}
+
+/// JSON has no NaN, and serde_json writes one as `null` (the white-box cells of a row without
+/// a network): read `null` back as NaN, so that a stored table round-trips.
+fn nan_from_null<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<Vec<Vec<f64>>>, D::Error> {
+    let cells: Vec<Vec<Vec<Option<f64>>>> = serde::Deserialize::deserialize(d)?;
+    Ok(cells
+        .into_iter()
+        .map(|row| {
+            row.into_iter()
+                .map(|cell| cell.into_iter().map(|g| g.unwrap_or(f64::NAN)).collect())
+                .collect()
+        })
+        .collect())
 }
 
 impl Gauntlet {

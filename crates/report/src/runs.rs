@@ -125,12 +125,12 @@ pub fn report_runs(
     std::fs::write(out.join("summary.csv"), csv.into_string())?;
     writeln!(md, "Figure 4 (`summary.png`, data in `summary.csv`): the six per-generation panels, one line per run.\n")?;
     eprintln!("comparison of {} runs", gauntlets.len());
-    let mut comparison = compare_gauntlets(&gauntlets)?;
+    let cmp_dir = out.join("comparison");
+    std::fs::create_dir_all(&cmp_dir)?;
+    let mut comparison = compare_gauntlets(&gauntlets, Some(&cmp_dir))?;
     if let Some(b) = exploit.filter(|b| b.steps > 0 && b.replicates > 0) {
         best_responses(&mut comparison, b.steps, b.replicates)?;
     }
-    let cmp_dir = out.join("comparison");
-    std::fs::create_dir_all(&cmp_dir)?;
     crate::comparison::write_outputs(&comparison, &cmp_dir)?;
     writeln!(md, "## Cross-method comparison\n")?;
     writeln!(md, "Each run's best protagonist (highest mean gain over its own adversaries) and most formidable adversary (lowest mean gain over its own protagonists), with the procedurally trained P0, the PyWake expert and the sensor-blind plan, against them, clean, procedural and every scripted attack; worst case in the zoo = row minimum, worst case found = the lowest of clean, the procedural noise's mean over {} draws, the adversaries, the worst scripted attack and the own best response (`comparison/`).\n", eval::compare::PROCEDURAL_DRAWS)?;

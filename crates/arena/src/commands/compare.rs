@@ -21,7 +21,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
             .join("comparison")
     });
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let c = compare(&args.dirs)?;
+    let c = compare(&args.dirs, Some(&out))?;
     write_outputs(&c, &out)?;
     if args.json {
         let rows: Vec<_> = (0..c.matrix.rows.len())

@@ -1,6 +1,6 @@
 //! Co-training and the gauntlet end to end on a tiny budget (one rollout per model): models and
-//! manifest are written, a rerun resumes without retraining, and the gauntlet is well formed
-//! and reused while its inputs match.
+//! manifest are written, a rerun resumes without retraining, and the gauntlet and the
+//! comparison are well formed and reused while their inputs match.
 
 use crate::common::{self, ok, train_tiny, windarena};
 
@@ -205,6 +205,38 @@ fn every_paradigm_trains_resumes_and_runs_the_gauntlet() {
         "searched again"
     );
     assert_eq!(std::fs::read_to_string(&plans_path).unwrap(), stored);
+    // The comparison's tables are stored beside its outputs with their inputs' hash: the rerun
+    // played no episode and gave the same rows to the bit (the NaN white-box cells of the rows
+    // without a network included); a marked record comes back as written; with other inputs
+    // the episodes are played again, to the same bits.
+    let reused = |out: &std::process::Output| {
+        String::from_utf8_lossy(&out.stderr).contains("evaluation of the comparison: reused")
+    };
+    assert!(reused(&out));
+    let rows_of = |out: &std::process::Output| -> Vec<serde_json::Value> {
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    assert_eq!(rows_of(&out), rows);
+    let evaluation = root.join("comparison").join("evaluation.json");
+    let stored: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&evaluation).unwrap()).unwrap();
+    let compare_with = |record: &serde_json::Value| {
+        std::fs::write(&evaluation, serde_json::to_string(record).unwrap()).unwrap();
+        let out = windarena(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(out.status.success());
+        out
+    };
+    let mut marked = stored.clone();
+    let cases = marked["matrix"]["gains"][0][0].as_array().unwrap().len();
+    marked["matrix"]["gains"][0][0] = serde_json::json!(vec![9.0; cases]);
+    let out = compare_with(&marked);
+    assert!(reused(&out));
+    assert_eq!(rows_of(&out)[0]["clean"].as_f64(), Some(9.0));
+    let mut other = stored.clone();
+    other["inputs"] = "0000000000000000".into();
+    let out = compare_with(&other);
+    assert!(!reused(&out));
+    assert_eq!(rows_of(&out), rows);
     // The report of the folder of runs: report.md, Figure 4 and the comparison.
     let out = windarena(&["report", root.to_str().unwrap()]);
     assert!(
