@@ -13,13 +13,13 @@ use crate::exploit::{load_best_responses, BestResponses, ExploitResult, Target};
 use crate::frozen::load;
 use crate::gauntlet::{
     blind_plan, cases_key, evaluate, fixed_opponents, inflow_plans, procedural_draws, run_gauntlet,
-    scripted_attacks, tracking_oracle, white_box_attacks, white_box_worst_case, Agent, Gauntlet,
-    InflowPlans, Opponent, OracleGains, BLIND, INFLOW_PLAN, PROCEDURAL, TRACKING_ORACLE,
+    scripted_attacks, tracking_oracle, weight_hashes, white_box_attacks, white_box_worst_case,
+    Agent, Gauntlet, InflowPlans, Opponent, OracleGains, BLIND, INFLOW_PLAN, PROCEDURAL,
+    TRACKING_ORACLE,
 };
 use crate::guard::GuardChoice;
 use crate::run_dir::{
-    file_hash, inputs_hash, model_stem, read_stored, run_config, run_farm, write_atomic, Method,
-    ModelId,
+    inputs_hash, model_stem, read_stored, run_config, run_farm, write_atomic, Method, ModelId,
 };
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -299,12 +299,6 @@ struct EvaluationRecord {
     procedural: Vec<Vec<f64>>,
 }
 
-/// A network of the comparison, for the inputs hash: its weights' hash.
-fn model_identity(stem: &Path) -> Result<String> {
-    file_hash(&stem.with_extension("safetensors"))
-}
-
-/// The comparison of `runs` with each run's guard choice (`guards[i]` of `runs[i]`).
 /// The name of a run's rows in a comparison, its tables and figures: its directory's name
 /// (the method, `+sa-ppo` or `+gru` for its variants, as `RunConfig::run_name` names it).
 pub fn row_name(dir: &Path) -> String {
@@ -314,6 +308,7 @@ pub fn row_name(dir: &Path) -> String {
     )
 }
 
+/// The comparison of `runs` with each run's guard choice (`guards[i]` of `runs[i]`).
 fn compare_with_guards(
     runs: &[(PathBuf, Gauntlet)],
     guards: Vec<Option<GuardChoice>>,
@@ -343,19 +338,21 @@ fn compare_with_guards(
         );
     }
     let mut agents = vec![];
-    // (row or column, what it plays) for the stored evaluation's inputs hash.
-    let mut identities: Vec<(String, String)> = vec![];
+    // For the stored evaluation's inputs hash: (row or column, model stem) of every network
+    // played, and (row, choice) of every guarded row.
+    let mut nets: Vec<(String, PathBuf)> = vec![];
+    let mut choices: Vec<(String, String)> = vec![];
     for s in &selections {
         let stem = model_stem(&s.dir, ModelId::P(s.best_protagonist));
         let label = format!("{} P{}", s.run, s.best_protagonist);
-        identities.push((label.clone(), model_identity(&stem)?));
-        agents.push((label, Agent::Net(Box::new(load(&stem)?))));
+        agents.push((label.clone(), Agent::Net(Box::new(load(&stem)?))));
+        nets.push((label, stem));
     }
     let p0s = p0_rows(&selections)?;
     for (label, s) in &p0s {
         let stem = model_stem(&selections[*s].dir, ModelId::P(0));
-        identities.push((label.clone(), model_identity(&stem)?));
         agents.push((label.clone(), Agent::Net(Box::new(load(&stem)?))));
+        nets.push((label.clone(), stem));
     }
     let p0s = p0s
         .into_iter()
@@ -375,11 +372,10 @@ fn compare_with_guards(
     for (i, (s, g)) in selections.iter().zip(guards).enumerate() {
         if let Some(g) = g {
             let label = format!("{} guarded", s.run);
-            let weights = match g.target() {
-                Target::Net(n) => model_identity(&model_stem(&s.dir, ModelId::P(n)))?,
-                _ => String::new(),
-            };
-            identities.push((label.clone(), format!("{g:?}|{weights}")));
+            if let Target::Net(n) = g.target() {
+                nets.push((label.clone(), model_stem(&s.dir, ModelId::P(n))));
+            }
+            choices.push((label.clone(), format!("{g:?}")));
             agents.push((label, g.agent(&s.dir)?));
             guarded.push((agents.len() - 1, i, g));
         }
@@ -388,9 +384,11 @@ fn compare_with_guards(
     for s in &selections {
         let stem = model_stem(&s.dir, ModelId::A(s.formidable_adversary));
         let label = format!("{} A{}", s.run, s.formidable_adversary);
-        identities.push((label.clone(), model_identity(&stem)?));
-        opponents.push((label, Opponent::Adversary(Box::new(load(&stem)?))));
+        opponents.push((label.clone(), Opponent::Adversary(Box::new(load(&stem)?))));
+        nets.push((label, stem));
     }
+    let mut identities = weight_hashes(&nets)?;
+    identities.extend(choices);
     let inputs = inputs_hash(
         &format!("compare v{EVALUATION_VERSION}"),
         &farm,
